@@ -1,0 +1,56 @@
+# somkb: a knowledge base with an embedded Prolog-style reasoner for
+# Semantic Object Maps (SOM+) of kitchens.
+cmake_minimum_required(VERSION 3.22)
+# C as well as CXX: Debian's PCL config pulls in VTK, whose MPI target needs C.
+project(somkb VERSION 0.1.0 LANGUAGES C CXX)
+
+option(SOMKB_BUILD_TESTS "Unit, golden and conformance tests" ON)
+option(SOMKB_BUILD_BENCHMARKS "Google Benchmark suite and figure drivers" ON)
+option(SOMKB_WITH_MAPPING "PCL/OpenCV/CGAL capture pipeline and simulator" ON)
+option(SOMKB_WERROR "Treat warnings as errors" OFF)
+set(SOMKB_SANITIZERS "" CACHE STRING "Sanitizers to build with, e.g. address;undefined")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_C_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/tools/cmake")
+include(SomkbHelpers)
+
+find_package(Threads REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(RAPTOR2 REQUIRED IMPORTED_TARGET raptor2)
+pkg_check_modules(CCD REQUIRED IMPORTED_TARGET ccd)
+if(SOMKB_WITH_MAPPING)
+  # Heavy stacks are used only inside src/mapping/.
+  find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search features filters registration surface segmentation sample_consensus)
+  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d)
+  find_package(CGAL REQUIRED)
+endif()
+
+configure_file(include/somkb/config.h.in "${PROJECT_BINARY_DIR}/include/somkb/config.h")
+
+add_subdirectory(src)
+
+if(SOMKB_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()

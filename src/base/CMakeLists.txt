@@ -1,0 +1,3 @@
+somkb_add_library(base
+  SRCS status.cc
+  DEPS Threads::Threads)

@@ -1,0 +1,62 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// somkb: the command-line front end (see commands.h for the exit codes).
+#include <cstdio>
+#include <exception>
+#include <iostream>
+
+#include "cli/commands.h"
+#include "somkb/config.h"
+
+namespace somkb::cli {
+
+int Fail(const std::string& message) {
+  std::fprintf(stderr, "somkb: %s\n", message.c_str());
+  return 2;
+}
+
+}  // namespace somkb::cli
+
+int main(int argc, char** argv) {
+  using somkb::cli::CliContext;
+  CLI::App app{"somkb: a Semantic Object Map knowledge base with an embedded reasoner"};
+  app.set_version_flag("--version", SOMKB_VERSION);
+  app.require_subcommand(0, 1);
+  CliContext ctx;
+  app.add_option("--kb", ctx.kb_path, "Knowledge-base file (SQLite), created when missing");
+  app.add_flag("-q,--quiet", ctx.quiet, "No progress output (for scripts)");
+
+  somkb::cli::RegisterStoreCommands(app, ctx);
+  somkb::cli::RegisterPrologCommand(app, ctx);
+  somkb::cli::RegisterQueryCommand(app, ctx);
+  somkb::cli::RegisterServerCommands(app, ctx);
+#if SOMKB_HAVE_MAPPING
+  somkb::cli::RegisterMappingCommands(app, ctx);
+#endif
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "somkb: %s\nRun 'somkb --help' for the commands and their options.\n",
+                 e.what());
+    return 2;
+  }
+  if (!ctx.run) {
+    std::cout << app.help();
+    return 2;
+  }
+  try {
+    return ctx.run();
+  } catch (const std::bad_alloc&) {
+    return somkb::cli::Fail("out of memory; try a smaller input or raise the memory limit");
+  } catch (const std::exception& e) {
+    return somkb::cli::Fail(std::string("internal error: ") + e.what() +
+                            "; please report it with the command that caused it");
+  }
+}

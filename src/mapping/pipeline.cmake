@@ -1,0 +1,1 @@
+# Pipeline sources: list(APPEND SOMKB_MAPPING_SRCS ...), list(APPEND SOMKB_MAPPING_PRIVATE_DEPS ...)
