@@ -47,6 +47,7 @@ endif()
 configure_file(include/somkb/config.h.in "${PROJECT_BINARY_DIR}/include/somkb/config.h")
 
 add_subdirectory(src)
+add_subdirectory(tools)
 
 if(SOMKB_BUILD_TESTS)
   enable_testing()

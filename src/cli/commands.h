@@ -28,6 +28,7 @@ void RegisterStoreCommands(CLI::App& app, CliContext& ctx);     // load, export,
 void RegisterPrologCommand(CLI::App& app, CliContext& ctx);     // prolog
 void RegisterQueryCommand(CLI::App& app, CliContext& ctx);      // query
 void RegisterServerCommands(CLI::App& app, CliContext& ctx);    // serve, ask, tell, repl
-void RegisterMappingCommands(CLI::App& app, CliContext& ctx);   // simulate, import
+void RegisterSimulateCommand(CLI::App& app, CliContext& ctx);   // simulate (mapping builds only)
+void RegisterImportCommand(CLI::App& app, CliContext& ctx);     // import (mapping builds only)
 
 }  // namespace somkb::cli

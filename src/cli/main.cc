@@ -31,7 +31,8 @@ int main(int argc, char** argv) {
   somkb::cli::RegisterQueryCommand(app, ctx);
   somkb::cli::RegisterServerCommands(app, ctx);
 #if SOMKB_HAVE_MAPPING
-  somkb::cli::RegisterMappingCommands(app, ctx);
+  somkb::cli::RegisterSimulateCommand(app, ctx);
+  somkb::cli::RegisterImportCommand(app, ctx);
 #endif
 
   try {

@@ -3,6 +3,6 @@
 
 namespace somkb::cli {
 
-void RegisterMappingCommands(CLI::App& /*app*/, CliContext& /*ctx*/) {}
+void RegisterSimulateCommand(CLI::App& /*app*/, CliContext& /*ctx*/) {}
 
 }  // namespace somkb::cli

@@ -1,0 +1,1 @@
+# Pipeline figure driver(s).
