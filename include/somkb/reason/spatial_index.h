@@ -1,0 +1,43 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// A static bounding-volume hierarchy over axis-aligned boxes: the spatial
+// index that keeps relation queries with unbound arguments from being
+// quadratic. Built once per evaluated world state (one per distinct time a
+// query asks about), then queried for all items overlapping a region.
+//
+// Thread safety: Build() is not thread-safe; a built index is immutable and
+// may be queried from many threads at once.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <vector>
+
+namespace somkb::reason {
+
+class SpatialIndex {
+ public:
+  // Indexes `items`; item i is reported as i by Query().
+  void Build(const std::vector<Eigen::AlignedBox3d>& items);
+
+  // Appends to `out` every item whose box intersects `region` (closed boxes,
+  // so touching counts). Order is unspecified.
+  void Query(const Eigen::AlignedBox3d& region, std::vector<uint32_t>* out) const;
+
+  size_t size() const { return items_.size(); }
+
+ private:
+  struct Node {
+    Eigen::AlignedBox3d bounds;
+    uint32_t first = 0;  // leaf: first index into order_; inner: left child
+    uint32_t count = 0;  // leaf: number of items; inner: 0
+    uint32_t right = 0;  // inner: right child
+  };
+  uint32_t BuildRange(uint32_t begin, uint32_t end);
+
+  std::vector<Eigen::AlignedBox3d> items_;
+  std::vector<uint32_t> order_;
+  std::vector<Node> nodes_;
+};
+
+}  // namespace somkb::reason
