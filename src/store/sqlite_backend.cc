@@ -1,0 +1,335 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "store/sqlite_backend.h"
+
+#include <sqlite3.h>
+
+#include <chrono>
+#include <ctime>
+#include <system_error>
+
+namespace somkb::store::internal {
+namespace {
+
+constexpr int kApplicationId = 0x534f4d4b;  // "SOMK"
+constexpr const char* kSchemaVersion = "1";
+
+constexpr const char* kSchemaSql = R"sql(
+CREATE TABLE IF NOT EXISTS meta(key TEXT PRIMARY KEY, value TEXT NOT NULL) WITHOUT ROWID;
+CREATE TABLE IF NOT EXISTS terms(id INTEGER PRIMARY KEY, kind INTEGER NOT NULL,
+  value BLOB NOT NULL, datatype INTEGER NOT NULL, lang TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS quads(g INTEGER NOT NULL, s INTEGER NOT NULL, p INTEGER NOT NULL,
+  o INTEGER NOT NULL, PRIMARY KEY(g, s, p, o)) WITHOUT ROWID;
+CREATE TABLE IF NOT EXISTS rules(name TEXT PRIMARY KEY, text TEXT NOT NULL) WITHOUT ROWID;
+)sql";
+
+// A prepared statement that finalizes itself.
+class Stmt {
+ public:
+  Stmt() = default;
+  ~Stmt() { sqlite3_finalize(stmt_); }
+  Stmt(const Stmt&) = delete;
+  Stmt& operator=(const Stmt&) = delete;
+  int Prepare(sqlite3* db, const char* sql) { return sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr); }
+  sqlite3_stmt* get() const { return stmt_; }
+
+ private:
+  sqlite3_stmt* stmt_ = nullptr;
+};
+
+std::string NowIso() {
+  std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+}  // namespace
+
+Status SqliteBackend::Error(int rc, const std::string& what) const {
+  const std::string file = path_.string();
+  const char* detail = db_ != nullptr ? sqlite3_errmsg(db_) : sqlite3_errstr(rc);
+  std::string msg = what + " " + file + ": " + detail;
+  switch (rc & 0xff) {
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+      return FailedPreconditionError(msg + "; another process is using the knowledge base: stop it "
+                                           "(e.g. 'somkb serve') or wait, then retry");
+    case SQLITE_CORRUPT:
+    case SQLITE_NOTADB:
+      return CorruptionError(msg + "; the file is not a somkb database or is damaged: restore it "
+                                   "from a backup or give another --kb file");
+    case SQLITE_FULL:
+      return ResourceExhaustedError(msg + "; the disk is full: free space and retry (nothing of "
+                                          "this commit was stored)");
+    case SQLITE_READONLY:
+    case SQLITE_PERM:
+    case SQLITE_AUTH:
+      return PermissionDeniedError(msg + "; the file or its directory is not writable: check "
+                                         "permissions");
+    case SQLITE_CANTOPEN:
+      return IOError(msg + "; check that the directory exists and is writable");
+    case SQLITE_NOMEM:
+      return ResourceExhaustedError(msg + "; out of memory");
+    default:
+      return IOError(msg + "; check the disk and retry");
+  }
+}
+
+Status SqliteBackend::Exec(const char* sql) {
+  char* err = nullptr;
+  int rc = sqlite3_exec(db_, sql, nullptr, nullptr, &err);
+  sqlite3_free(err);
+  if (rc != SQLITE_OK) return Error(rc, "sqlite error on");
+  return Status::Ok();
+}
+
+Result<std::unique_ptr<SqliteBackend>> SqliteBackend::Open(const std::filesystem::path& path,
+                                                           bool read_only) {
+  sqlite3* db = nullptr;
+  int flags = read_only ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+  flags |= SQLITE_OPEN_NOMUTEX;
+  int rc = sqlite3_open_v2(path.c_str(), &db, flags, nullptr);
+  std::unique_ptr<SqliteBackend> b(new SqliteBackend(db, path));
+  if (rc != SQLITE_OK) return b->Error(rc, "cannot open");
+  sqlite3_busy_timeout(db, 5000);
+  sqlite3_extended_result_codes(db, 1);
+
+  // application_id tells a somkb file from any other SQLite file.
+  Stmt app;
+  rc = app.Prepare(db, "PRAGMA application_id");
+  if (rc != SQLITE_OK) return b->Error(rc, "cannot read");
+  rc = sqlite3_step(app.get());
+  if (rc != SQLITE_ROW) return b->Error(rc, "cannot read");
+  int app_id = sqlite3_column_int(app.get(), 0);
+  Stmt count;
+  rc = count.Prepare(db, "SELECT count(*) FROM sqlite_schema");
+  if (rc != SQLITE_OK || sqlite3_step(count.get()) != SQLITE_ROW) return b->Error(rc, "cannot read");
+  int tables = sqlite3_column_int(count.get(), 0);
+  if (app_id != kApplicationId && (tables != 0 || app_id != 0)) {
+    return CorruptionError(path.string() + " is a SQLite database of another program, not a somkb "
+                           "knowledge base; give another --kb file");
+  }
+  if (read_only) {
+    if (tables == 0) return NotFoundError(path.string() + " is empty; load data into it first");
+    return b;
+  }
+  SOMKB_RETURN_IF_ERROR(b->Exec("PRAGMA journal_mode=WAL"));
+  SOMKB_RETURN_IF_ERROR(b->Exec("PRAGMA synchronous=FULL"));
+  SOMKB_RETURN_IF_ERROR(b->Exec("PRAGMA cache_size=-65536"));
+  if (app_id != kApplicationId) {
+    SOMKB_RETURN_IF_ERROR(b->Exec("BEGIN IMMEDIATE"));
+    Status st = b->Exec(kSchemaSql);
+    if (st.ok()) st = b->Exec("PRAGMA application_id=1397705035");
+    if (st.ok()) {
+      std::string sql = std::string("INSERT OR IGNORE INTO meta VALUES('somkb.schema_version','") +
+                        kSchemaVersion + "'),('somkb.created','" + NowIso() +
+                        "'),('somkb.commit_seq','0')";
+      st = b->Exec(sql.c_str());
+    }
+    if (st.ok()) st = b->Exec("COMMIT");
+    if (!st.ok()) {
+      (void)b->Exec("ROLLBACK");
+      return st;
+    }
+  }
+  return b;
+}
+
+SqliteBackend::~SqliteBackend() { sqlite3_close_v2(db_); }
+
+Status SqliteBackend::Load(Dictionary* dict, LoadedData* out) {
+  Stmt meta;
+  int rc = meta.Prepare(db_, "SELECT key, value FROM meta");
+  if (rc != SQLITE_OK) return Error(rc, "cannot read");
+  while ((rc = sqlite3_step(meta.get())) == SQLITE_ROW) {
+    out->meta[reinterpret_cast<const char*>(sqlite3_column_text(meta.get(), 0))] =
+        reinterpret_cast<const char*>(sqlite3_column_text(meta.get(), 1));
+  }
+  if (rc != SQLITE_DONE) return Error(rc, "cannot read");
+  auto sv = out->meta.find("somkb.schema_version");
+  if (sv == out->meta.end() || sv->second != kSchemaVersion) {
+    return FailedPreconditionError(path_.string() + " has schema version " +
+                                   (sv == out->meta.end() ? std::string("(none)") : sv->second) +
+                                   ", this somkb reads version " + kSchemaVersion +
+                                   "; export it with the somkb that wrote it and load it again");
+  }
+  out->version = std::strtoull(out->meta["somkb.commit_seq"].c_str(), nullptr, 10);
+  out->meta.erase("somkb.schema_version");
+  out->meta.erase("somkb.commit_seq");
+
+  Stmt n;
+  if ((rc = n.Prepare(db_, "SELECT count(*) FROM terms")) != SQLITE_OK) return Error(rc, "cannot read");
+  if (sqlite3_step(n.get()) == SQLITE_ROW) dict->Reserve(static_cast<std::size_t>(sqlite3_column_int64(n.get(), 0)));
+
+  Stmt terms;
+  rc = terms.Prepare(db_, "SELECT id, kind, value, datatype, lang FROM terms ORDER BY id");
+  if (rc != SQLITE_OK) return Error(rc, "cannot read");
+  while ((rc = sqlite3_step(terms.get())) == SQLITE_ROW) {
+    sqlite3_stmt* s = terms.get();
+    auto id = static_cast<TermId>(sqlite3_column_int64(s, 0));
+    auto kind = static_cast<TermKind>(sqlite3_column_int(s, 1));
+    const void* v = sqlite3_column_blob(s, 2);
+    int vlen = sqlite3_column_bytes(s, 2);
+    auto dt = static_cast<TermId>(sqlite3_column_int64(s, 3));
+    const unsigned char* lang = sqlite3_column_text(s, 4);
+    int llen = sqlite3_column_bytes(s, 4);
+    std::string_view value(v ? static_cast<const char*>(v) : "", static_cast<std::size_t>(vlen));
+    std::string_view language(lang ? reinterpret_cast<const char*>(lang) : "", static_cast<std::size_t>(llen));
+    if (!dict->AppendLoaded(id, kind, value, dt, language)) {
+      return CorruptionError(path_.string() + ": term " + std::to_string(id) +
+                             " is damaged; restore the file from a backup");
+    }
+  }
+  if (rc != SQLITE_DONE) return Error(rc, "cannot read terms of");
+
+  Stmt quads;
+  rc = quads.Prepare(db_, "SELECT g, s, p, o FROM quads ORDER BY g, s, p, o");
+  if (rc != SQLITE_OK) return Error(rc, "cannot read");
+  const TermId max_id = dict->size();
+  TermId cur_g = kAny;
+  std::vector<Key>* keys = nullptr;
+  while ((rc = sqlite3_step(quads.get())) == SQLITE_ROW) {
+    sqlite3_stmt* s = quads.get();
+    auto g = static_cast<TermId>(sqlite3_column_int64(s, 0));
+    Key k{static_cast<TermId>(sqlite3_column_int64(s, 1)), static_cast<TermId>(sqlite3_column_int64(s, 2)),
+          static_cast<TermId>(sqlite3_column_int64(s, 3))};
+    if (g == 0 || g > max_id || k.a == 0 || k.a > max_id || k.b == 0 || k.b > max_id || k.c == 0 ||
+        k.c > max_id) {
+      return CorruptionError(path_.string() + ": a quad refers to a missing term; restore the "
+                             "file from a backup");
+    }
+    if (keys == nullptr || g != cur_g) {
+      out->graphs.emplace_back(g, std::vector<Key>());
+      keys = &out->graphs.back().second;
+      cur_g = g;
+    }
+    keys->push_back(k);
+  }
+  if (rc != SQLITE_DONE) return Error(rc, "cannot read quads of");
+
+  Stmt rules;
+  if ((rc = rules.Prepare(db_, "SELECT name, text FROM rules")) != SQLITE_OK) return Error(rc, "cannot read");
+  while ((rc = sqlite3_step(rules.get())) == SQLITE_ROW) {
+    const auto* name = reinterpret_cast<const char*>(sqlite3_column_text(rules.get(), 0));
+    const auto* text = static_cast<const char*>(sqlite3_column_blob(rules.get(), 1));
+    int len = sqlite3_column_bytes(rules.get(), 1);
+    out->rules[name] = std::string(text ? text : "", static_cast<std::size_t>(len));
+  }
+  if (rc != SQLITE_DONE) return Error(rc, "cannot read rules of");
+  return Status::Ok();
+}
+
+Status SqliteBackend::Commit(const CommitData& data) {
+  int rc = sqlite3_exec(db_, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr);
+  if (rc != SQLITE_OK) return Error(rc, "cannot write");
+  Status st = CommitLocked(data);
+  if (st.ok()) {
+    rc = sqlite3_exec(db_, "COMMIT", nullptr, nullptr, nullptr);
+    if (rc == SQLITE_OK) return Status::Ok();
+    st = Error(rc, "cannot commit to");
+  }
+  sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+  return st;
+}
+
+Status SqliteBackend::CommitLocked(const CommitData& data) {
+  int rc;
+  {
+    Stmt seq;
+    if ((rc = seq.Prepare(db_, "SELECT value FROM meta WHERE key='somkb.commit_seq'")) != SQLITE_OK)
+      return Error(rc, "cannot read");
+    rc = sqlite3_step(seq.get());
+    if (rc != SQLITE_ROW) return Error(rc, "cannot read");
+    auto on_disk = std::strtoull(reinterpret_cast<const char*>(sqlite3_column_text(seq.get(), 0)), nullptr, 10);
+    if (on_disk != data.expected_version) {
+      return FailedPreconditionError(
+          path_.string() + " was changed by another process since it was opened; close the other "
+                           "writer and reopen the knowledge base");
+    }
+  }
+  if (data.last_term >= data.first_new_term) {
+    Stmt ins;
+    if ((rc = ins.Prepare(db_, "INSERT INTO terms VALUES(?,?,?,?,?)")) != SQLITE_OK)
+      return Error(rc, "cannot write");
+    sqlite3_stmt* s = ins.get();
+    for (TermId id = data.first_new_term; id <= data.last_term; ++id) {
+      TermView t = data.dict->Get(id);
+      sqlite3_bind_int64(s, 1, id);
+      sqlite3_bind_int(s, 2, static_cast<int>(t.kind));
+      sqlite3_bind_blob(s, 3, t.value.data(), static_cast<int>(t.value.size()), SQLITE_STATIC);
+      sqlite3_bind_int64(s, 4, data.dict->DatatypeId(id));
+      sqlite3_bind_text(s, 5, t.language.data(), static_cast<int>(t.language.size()), SQLITE_STATIC);
+      if ((rc = sqlite3_step(s)) != SQLITE_DONE) return Error(rc, "cannot write terms to");
+      sqlite3_reset(s);
+    }
+  }
+  if (!data.dels->empty()) {
+    Stmt del;
+    if ((rc = del.Prepare(db_, "DELETE FROM quads WHERE g=? AND s=? AND p=? AND o=?")) != SQLITE_OK)
+      return Error(rc, "cannot write");
+    for (const Quad& q : *data.dels) {
+      sqlite3_bind_int64(del.get(), 1, q.g);
+      sqlite3_bind_int64(del.get(), 2, q.s);
+      sqlite3_bind_int64(del.get(), 3, q.p);
+      sqlite3_bind_int64(del.get(), 4, q.o);
+      if ((rc = sqlite3_step(del.get())) != SQLITE_DONE) return Error(rc, "cannot write to");
+      sqlite3_reset(del.get());
+    }
+  }
+  if (!data.adds->empty()) {
+    Stmt ins;
+    if ((rc = ins.Prepare(db_, "INSERT OR IGNORE INTO quads VALUES(?,?,?,?)")) != SQLITE_OK)
+      return Error(rc, "cannot write");
+    for (const Quad& q : *data.adds) {
+      sqlite3_bind_int64(ins.get(), 1, q.g);
+      sqlite3_bind_int64(ins.get(), 2, q.s);
+      sqlite3_bind_int64(ins.get(), 3, q.p);
+      sqlite3_bind_int64(ins.get(), 4, q.o);
+      if ((rc = sqlite3_step(ins.get())) != SQLITE_DONE) return Error(rc, "cannot write to");
+      sqlite3_reset(ins.get());
+    }
+  }
+  if (!data.rules->empty()) {
+    Stmt put, del;
+    if ((rc = put.Prepare(db_, "INSERT OR REPLACE INTO rules VALUES(?,?)")) != SQLITE_OK ||
+        (rc = del.Prepare(db_, "DELETE FROM rules WHERE name=?")) != SQLITE_OK)
+      return Error(rc, "cannot write");
+    for (const auto& r : *data.rules) {
+      sqlite3_stmt* s = r.put ? put.get() : del.get();
+      sqlite3_bind_text(s, 1, r.name.data(), static_cast<int>(r.name.size()), SQLITE_STATIC);
+      if (r.put) sqlite3_bind_blob(s, 2, r.text.data(), static_cast<int>(r.text.size()), SQLITE_STATIC);
+      if ((rc = sqlite3_step(s)) != SQLITE_DONE) return Error(rc, "cannot write rules to");
+      sqlite3_reset(s);
+    }
+  }
+  Stmt meta;
+  if ((rc = meta.Prepare(db_, "INSERT OR REPLACE INTO meta VALUES(?,?)")) != SQLITE_OK)
+    return Error(rc, "cannot write");
+  auto put_meta = [&](const std::string& k, const std::string& v) {
+    sqlite3_bind_text(meta.get(), 1, k.data(), static_cast<int>(k.size()), SQLITE_STATIC);
+    sqlite3_bind_text(meta.get(), 2, v.data(), static_cast<int>(v.size()), SQLITE_STATIC);
+    int r = sqlite3_step(meta.get());
+    sqlite3_reset(meta.get());
+    return r;
+  };
+  for (const auto& [k, v] : *data.meta) {
+    if ((rc = put_meta(k, v)) != SQLITE_DONE) return Error(rc, "cannot write to");
+  }
+  if ((rc = put_meta("somkb.commit_seq", std::to_string(data.new_version))) != SQLITE_DONE)
+    return Error(rc, "cannot write to");
+  return Status::Ok();
+}
+
+std::uint64_t SqliteBackend::FileBytes() const {
+  std::error_code ec;
+  std::uint64_t n = 0;
+  auto a = std::filesystem::file_size(path_, ec);
+  if (!ec) n += a;
+  auto b = std::filesystem::file_size(path_.string() + "-wal", ec);
+  if (!ec) n += b;
+  return n;
+}
+
+}  // namespace somkb::store::internal

@@ -1,0 +1,148 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "somkb/store/term.h"
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+namespace somkb::store {
+namespace {
+
+void AppendEscaped(std::string_view s, std::string* out) {
+  for (char c : s) {
+    switch (c) {
+      case '"': out->append("\\\""); break;
+      case '\\': out->append("\\\\"); break;
+      case '\n': out->append("\\n"); break;
+      case '\r': out->append("\\r"); break;
+      case '\t': out->append("\\t"); break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04X", static_cast<unsigned>(c));
+          out->append(buf);
+        } else {
+          out->push_back(c);
+        }
+    }
+  }
+}
+
+void AppendIri(std::string_view iri, std::string* out) {
+  out->push_back('<');
+  for (char c : iri) {
+    unsigned char u = static_cast<unsigned char>(c);
+    if (u <= 0x20 || c == '<' || c == '>' || c == '"' || c == '{' || c == '}' || c == '|' ||
+        c == '^' || c == '`' || c == '\\') {
+      char buf[12];
+      std::snprintf(buf, sizeof buf, "\\u%04X", static_cast<unsigned>(u));
+      out->append(buf);
+    } else {
+      out->push_back(c);
+    }
+  }
+  out->push_back('>');
+}
+
+std::string NTriples(const TermView& t) {
+  std::string out;
+  switch (t.kind) {
+    case TermKind::kIri:
+      AppendIri(t.value, &out);
+      break;
+    case TermKind::kBlank:
+      out.append("_:").append(t.value);
+      break;
+    case TermKind::kLiteral:
+      out.push_back('"');
+      AppendEscaped(t.value, &out);
+      out.push_back('"');
+      if (!t.language.empty()) {
+        out.push_back('@');
+        out.append(t.language);
+      } else if (!t.datatype.empty() && t.datatype != vocab::kXsdString) {
+        out.append("^^");
+        AppendIri(t.datatype, &out);
+      }
+      break;
+  }
+  return out;
+}
+
+}  // namespace
+
+Term Term::Iri(std::string iri) { return Term{TermKind::kIri, std::move(iri), {}, {}}; }
+Term Term::Blank(std::string label) { return Term{TermKind::kBlank, std::move(label), {}, {}}; }
+Term Term::Literal(std::string lexical, std::string datatype) {
+  if (datatype.empty()) datatype = std::string(vocab::kXsdString);
+  return Term{TermKind::kLiteral, std::move(lexical), std::move(datatype), {}};
+}
+Term Term::LangLiteral(std::string lexical, std::string language) {
+  return Term{TermKind::kLiteral, std::move(lexical), std::string(vocab::kRdfLangString),
+              std::move(language)};
+}
+Term Term::Integer(std::int64_t v) {
+  return Literal(std::to_string(v), std::string(vocab::kXsdInteger));
+}
+Term Term::Double(double v) {
+  char buf[64];
+  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s = ec == std::errc() ? std::string(buf, end) : std::to_string(v);
+  if (std::isfinite(v) && s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  if (std::isinf(v)) s = v > 0 ? "INF" : "-INF";
+  if (std::isnan(v)) s = "NaN";
+  return Literal(std::move(s), std::string(vocab::kXsdDouble));
+}
+Term Term::Boolean(bool v) {
+  return Literal(v ? "true" : "false", std::string(vocab::kXsdBoolean));
+}
+
+std::string Term::ToNTriples() const { return NTriples(TermView(*this)); }
+
+Term TermView::ToTerm() const {
+  return Term{kind, std::string(value), std::string(datatype), std::string(language)};
+}
+std::string TermView::ToNTriples() const { return NTriples(*this); }
+
+std::optional<double> TermView::AsDouble() const {
+  if (kind != TermKind::kLiteral || !language.empty()) return std::nullopt;
+  bool numeric_type = datatype.substr(0, vocab::kXsd.size()) == vocab::kXsd &&
+                      datatype != vocab::kXsdString && datatype != vocab::kXsdBoolean &&
+                      datatype != vocab::kXsdDateTime;
+  if (!numeric_type && datatype != vocab::kXsdString) return std::nullopt;
+  std::string_view v = value;
+  while (!v.empty() && (v.front() == ' ' || v.front() == '\t' || v.front() == '\n')) v.remove_prefix(1);
+  while (!v.empty() && (v.back() == ' ' || v.back() == '\t' || v.back() == '\n')) v.remove_suffix(1);
+  if (v.empty()) return std::nullopt;
+  if (v == "INF" || v == "+INF") return HUGE_VAL;
+  if (v == "-INF") return -HUGE_VAL;
+  if (v.front() == '+') v.remove_prefix(1);
+  double d = 0;
+  auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), d);
+  if (ec != std::errc() || ptr != v.data() + v.size()) return std::nullopt;
+  return d;
+}
+
+std::size_t HashTerm(const TermView& t) {
+  // FNV-1a over the fields with separators; fast and stable across runs.
+  std::uint64_t h = 1469598103934665603ull ^ static_cast<std::uint64_t>(t.kind);
+  auto mix = [&h](std::string_view s) {
+    for (unsigned char c : s) {
+      h ^= c;
+      h *= 1099511628211ull;
+    }
+    h ^= 0xff;
+    h *= 1099511628211ull;
+  };
+  mix(t.value);
+  if (t.kind == TermKind::kLiteral) {
+    mix(t.datatype);
+    mix(t.language);
+  }
+  h ^= h >> 29;
+  return static_cast<std::size_t>(h);
+}
+
+}  // namespace somkb::store
