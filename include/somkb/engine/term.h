@@ -1,0 +1,144 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// Terms of the Prolog engine: the process-wide atom table, the 16-byte cell
+// every term is made of, TermRef (a read-only view of a term inside a query's
+// heap or inside an OwnedTerm) and OwnedTerm (a self-contained copy that can
+// be kept across queries and threads).
+//
+// Thread safety: the atom table is safe to use from any thread. A TermRef is
+// used by one thread; it stays valid until the engine next runs Prolog code
+// for its query (Query::Next(), or the return of the foreign predicate that
+// received it), because garbage collection moves cells. Copy what must live
+// longer into an OwnedTerm. An OwnedTerm is an immutable value.
+#pragma once
+
+#include <cstdint>
+#include <initializer_list>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace somkb::engine {
+
+// Index of an atom in the process-wide atom table; atoms are never freed.
+using AtomId = uint32_t;
+
+// Returns the id of the atom with text `name`, adding it when new.
+AtomId InternAtom(std::string_view name);
+// The text of an atom; the view stays valid for the life of the process.
+std::string_view AtomName(AtomId id);
+
+namespace internal {
+
+// Cell tags. A term is one cell; compound terms and strings own a block of
+// cells in the same store that a kStr/kString cell points to.
+enum Tag : uint8_t {
+  kRef = 0,     // value: index of the cell referred to; an unbound variable refers to itself
+  kAtom = 1,    // value: AtomId
+  kInt = 2,     // value: int64 (bit pattern)
+  kFloat = 3,   // value: double (bit pattern)
+  kStr = 4,     // value: index of the kFunctor cell of a compound term
+  kFunctor = 5, // value: AtomId of the name, aux: arity; the arguments follow it
+  kString = 6,  // value: index of the kStringHeader cell
+  kStringHeader = 7,  // aux: length in bytes; ceil(len/8) kRaw cells of bytes follow
+  kRaw = 8,     // value: untyped payload (string bytes, frame fields); never a term
+  kUnset = 9,   // a clause-variable slot not yet given a value (engine internal)
+  kVarSlot = 10,  // in a compiled clause: value is the variable's slot number
+  kFrame = 11,  // header of an engine-internal block; aux: block size in cells
+};
+
+// One word of term memory: 16 bytes, no heap allocation per node.
+struct Cell {
+  uint64_t value = 0;
+  uint32_t aux = 0;
+  uint8_t tag = kRef;
+};
+static_assert(sizeof(Cell) == 16);
+
+}  // namespace internal
+
+// What a term is, after following variable bindings.
+enum class TermKind { kVariable, kAtom, kInteger, kFloat, kString, kCompound };
+
+// Options of the term writer (write/1, print/1, writeq/1, write_canonical/1, write_term/2).
+struct WriteOptions {
+  bool quoted = true;          // quote atoms and strings where needed (writeq)
+  bool ignore_ops = false;     // write operators in canonical f(A,B) form
+  bool number_vars = true;     // write '$VAR'(N) as A, B, ... Z, A1, ...
+  int max_depth = 0;           // 0: unlimited; deeper subterms print as ...
+    bool brace_terms = true;     // write {}(X) as {X}
+};
+
+// A read-only view of a term: dereferenced on construction.
+class TermRef {
+ public:
+  TermRef() = default;
+  TermRef(const std::vector<internal::Cell>* store, internal::Cell cell);
+
+  TermKind kind() const;
+  bool IsVar() const { return kind() == TermKind::kVariable; }
+  bool IsAtom() const { return cell_.tag == internal::kAtom; }
+  bool IsInt() const { return cell_.tag == internal::kInt; }
+  bool IsFloat() const { return cell_.tag == internal::kFloat; }
+  bool IsNumber() const { return IsInt() || IsFloat(); }
+  bool IsString() const { return cell_.tag == internal::kString; }
+  bool IsCompound() const { return cell_.tag == internal::kStr; }
+  bool IsAtomic() const { return IsAtom() || IsNumber() || IsString(); }
+  bool IsCallable() const { return IsAtom() || IsCompound(); }
+  bool IsNil() const;       // the atom []
+  bool IsListCell() const;  // '.'(H, T) (ISO list functor), written [H|T]
+
+  AtomId atom() const;               // requires IsAtom()
+  std::string_view AtomText() const; // requires IsAtom()
+  int64_t IntValue() const;          // requires IsInt()
+  double FloatValue() const;         // requires IsFloat()
+  double NumberValue() const;        // int or float as double; requires IsNumber()
+  std::string StringValue() const;   // requires IsString() (a copy of the text)
+  AtomId NameAtom() const;           // compound name; requires IsCompound()
+  std::string_view Name() const;     // compound name; requires IsCompound()
+  uint32_t Arity() const;            // 0 unless IsCompound()
+  TermRef Arg(uint32_t i) const;     // i in [0, Arity()); requires IsCompound()
+
+  // Writes the term as writeq/1 does (or as `options` say). Variables print as _G<n>.
+  std::string ToString() const;
+  std::string ToString(const WriteOptions& options) const;
+
+  // Engine internals.
+  const internal::Cell& cell() const { return cell_; }
+  const std::vector<internal::Cell>* store() const { return store_; }
+
+ private:
+  const std::vector<internal::Cell>* store_ = nullptr;
+  internal::Cell cell_;
+};
+
+// A self-contained immutable term: its own cells, safe to keep and share.
+class OwnedTerm {
+ public:
+  OwnedTerm();  // the atom []
+  // Copies `term` (and everything it refers to). Unbound variables become
+  // fresh variables local to the copy (shared occurrences stay shared).
+  static OwnedTerm Copy(TermRef term);
+  static OwnedTerm Atom(std::string_view name);
+  static OwnedTerm Int(int64_t value);
+  static OwnedTerm Float(double value);
+  static OwnedTerm String(std::string_view text);
+  static OwnedTerm Var();  // a fresh variable
+  static OwnedTerm Compound(std::string_view name, const std::vector<OwnedTerm>& args);
+  static OwnedTerm List(const std::vector<OwnedTerm>& items);
+
+  TermRef ref() const { return TermRef(&cells_, root_); }
+  std::string ToString() const { return ref().ToString(); }
+
+  // Engine internals.
+  const std::vector<internal::Cell>& cells() const { return cells_; }
+  internal::Cell root() const { return root_; }
+  OwnedTerm(std::vector<internal::Cell> cells, internal::Cell root)
+      : cells_(std::move(cells)), root_(root) {}
+
+ private:
+  std::vector<internal::Cell> cells_;
+  internal::Cell root_;
+};
+
+}  // namespace somkb::engine

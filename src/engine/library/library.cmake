@@ -1,0 +1,5 @@
+# Owned by the engine library engineer. Append C++ sources (relative to this
+# folder) to SOMKB_ENGINE_LIBRARY_SRCS and Prolog files to SOMKB_ENGINE_LIBRARY_PL;
+# see src/engine/CMakeLists.txt. library.cc is already listed. The .pl files
+# are consulted in this order: error.pl first (the others use its checks).
+list(APPEND SOMKB_ENGINE_LIBRARY_PL error.pl lists.pl apply.pl bags.pl)

@@ -1,0 +1,373 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "engine/writer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "engine/atom_table.h"
+
+namespace somkb::engine::internal {
+namespace {
+
+bool IsSymbolChar(char c) {
+  switch (c) {
+    case '+': case '-': case '*': case '/': case '\\': case '^': case '<': case '>': case '=':
+    case '~': case ':': case '.': case '?': case '@': case '#': case '&': case '$':
+      return true;
+    default:
+      return false;
+  }
+}
+bool IsAlnum(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+         (static_cast<unsigned char>(c) >= 0x80);
+}
+
+class Writer {
+ public:
+  Writer(std::string& out, const Store& s, const WriteOptions& o, const OpTable& ops)
+      : out_(out), s_(s), o_(o), ops_(ops) {}
+
+  void Write(Cell t, int prio, int depth);
+
+ private:
+  // Emits a token, inserting a space when it would glue to the previous one.
+  void Token(std::string_view tok) {
+    if (tok.empty()) return;
+    if (!out_.empty()) {
+      char a = out_.back();
+      char b = tok.front();
+      if ((IsAlnum(a) && IsAlnum(b)) || (IsSymbolChar(a) && IsSymbolChar(b)) ||
+          (a == ',' && !o_.quoted && false)) {
+        out_.push_back(' ');
+      }
+    }
+    out_.append(tok);
+  }
+  void Raw(std::string_view s) { out_.append(s); }
+  void AtomTok(AtomId a) {
+    std::string tmp;
+    AppendAtom(tmp, Name(a), o_.quoted);
+    Token(tmp);
+  }
+  bool WriteVarName(Cell t);
+  void WriteAtomic(Cell t);
+  void WriteList(Cell t, int depth);
+
+  std::string& out_;
+  const Store& s_;
+  const WriteOptions& o_;
+  const OpTable& ops_;
+};
+
+void Writer::WriteAtomic(Cell t) {
+  switch (t.tag) {
+    case kAtom:
+      AtomTok(AtomOf(t));
+      return;
+    case kInt: {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(IntOf(t)));
+      Token(buf);
+      return;
+    }
+    case kFloat: {
+      double v = FloatOf(t);
+      if (std::isinf(v)) {
+        Token(o_.quoted ? (v > 0 ? "1.0Inf" : "-1.0Inf") : (v > 0 ? "inf" : "-inf"));
+      } else if (std::isnan(v)) {
+        Token(o_.quoted ? "1.5NaN" : "nan");
+      } else {
+        Token(FormatFloat(v));
+      }
+      return;
+    }
+    case kString: {
+      std::string text = StringText(s_, t);
+      if (!o_.quoted) {
+        Token(text);
+        return;
+      }
+      std::string q = "\"";
+      for (char c : text) {
+        switch (c) {
+          case '"': q += "\\\""; break;
+          case '\\': q += "\\\\"; break;
+          case '\n': q += "\\n"; break;
+          case '\t': q += "\\t"; break;
+          default: q.push_back(c);
+        }
+      }
+      q.push_back('"');
+      Token(q);
+      return;
+    }
+    case kRef: {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "_G%llu", static_cast<unsigned long long>(t.value));
+      Token(buf);
+      return;
+    }
+    default:
+      Token("<?>");
+  }
+}
+
+bool Writer::WriteVarName(Cell t) {
+  // '$VAR'(N) as A..Z, A1...; '$VAR'('Name') as Name.
+  const Cell& f = s_[t.value];
+  if (!o_.number_vars || AtomOf(f) != Atoms().dollar_var || f.aux != 1) return false;
+  Cell a = Deref(s_, s_[t.value + 1]);
+  if (a.tag == kInt && IntOf(a) >= 0) {
+    int64_t n = IntOf(a);
+    std::string name(1, static_cast<char>('A' + n % 26));
+    if (n >= 26) name += std::to_string(n / 26);
+    Token(name);
+    return true;
+  }
+  if (a.tag == kAtom) {
+    Token(Name(AtomOf(a)));
+    return true;
+  }
+  return false;
+}
+
+void Writer::WriteList(Cell t, int depth) {
+  Raw("[");
+  int count = 0;
+  while (true) {
+    if (o_.max_depth && count >= o_.max_depth) {
+      Raw("...");
+      break;
+    }
+    Write(s_[t.value + 1], 999, depth + 1);
+    Cell tail = Deref(s_, s_[t.value + 2]);
+    ++count;
+    if (tail.tag == kStr && AtomOf(s_[tail.value]) == Atoms().dot && s_[tail.value].aux == 2) {
+      Raw(",");
+      t = tail;
+      continue;
+    }
+    if (tail.tag == kAtom && AtomOf(tail) == Atoms().nil) break;
+    Raw("|");
+    Write(tail, 999, depth + 1);
+    break;
+  }
+  Raw("]");
+}
+
+void Writer::Write(Cell t, int prio, int depth) {
+  std::string closers;  // pending ")" of tail-written right operands
+  while (true) {
+    t = Deref(s_, t);
+    if (o_.max_depth && depth > o_.max_depth) {
+      Token("...");
+      break;
+    }
+    if (depth > 200000) {  // bounded C++ stack for pathological left-nested terms
+      Token("...");
+      break;
+    }
+    if (t.tag != kStr) {
+      if (t.tag == kAtom && prio < 1200) {
+        OpDef d = ops_.Lookup(AtomOf(t));
+        if (d.any() && std::max({d.prefix, d.infix, d.postfix}) > prio && !o_.ignore_ops) {
+          Raw("(");
+          WriteAtomic(t);
+          Raw(")");
+          break;
+        }
+      }
+      WriteAtomic(t);
+      break;
+    }
+    const Cell& f = s_[t.value];
+    AtomId name = AtomOf(f);
+    uint32_t arity = f.aux;
+    const WellKnownAtoms& A = Atoms();
+    if (name == A.dot && arity == 2) {
+      WriteList(t, depth);
+      break;
+    }
+    if (WriteVarName(t)) break;
+    if (!o_.ignore_ops) {
+      if (name == A.curly && arity == 1 && o_.brace_terms) {
+        Token("{");
+        Write(s_[t.value + 1], 1200, depth + 1);
+        Raw("}");
+        break;
+      }
+      OpDef d = ops_.Lookup(name);
+      if (arity == 2 && d.infix) {
+        int p = d.infix;
+        int lp = d.infix_type == OpType::kYfx ? p : p - 1;
+        int rp = d.infix_type == OpType::kXfy ? p : p - 1;
+        bool paren = p > prio;
+        if (paren) Token("(");
+        Write(s_[t.value + 1], lp, depth + 1);
+        if (name == A.comma) {
+          Raw(",");
+        } else {
+          std::string tmp;
+          AppendAtom(tmp, Name(name), o_.quoted);
+          bool alpha = !tmp.empty() && IsAlnum(tmp[0]);
+          if (alpha || name == A.arrow || name == Intern(":-") || name == A.soft_arrow) {
+            if (alpha) {
+              Raw(" ");
+              Raw(tmp);
+              Raw(" ");
+            } else {
+              Token(tmp);
+            }
+          } else {
+            Token(tmp);
+          }
+        }
+        if (paren) closers.insert(closers.begin(), ')');
+        t = s_[t.value + 2];
+        prio = rp;
+        ++depth;
+        continue;
+      }
+      if (arity == 1 && d.prefix && name != A.minus && name != A.plus) {
+        // fallthrough to generic prefix handling below
+      }
+      if (arity == 1 && d.prefix) {
+        int p = d.prefix;
+        int ap = d.prefix_type == OpType::kFy ? p : p - 1;
+        Cell arg = Deref(s_, s_[t.value + 1]);
+        bool paren = p > prio;
+        if (paren) Token("(");
+        AtomTok(name);
+        // - 1 and - (1) differ from -1: separate a prefix minus/plus from a number.
+        if ((arg.tag == kInt || arg.tag == kFloat) && (name == A.minus || name == A.plus)) Raw(" ");
+        if (arg.tag == kAtom && ops_.Lookup(AtomOf(arg)).any()) Raw(" ");
+        if (arg.tag == kStr) {
+          OpDef ad = ops_.Lookup(AtomOf(s_[arg.value]));
+          uint32_t aa = s_[arg.value].aux;
+          if ((aa == 2 && ad.infix > ap) || (aa == 1 && ad.prefix > ap)) {
+            // operand will be parenthesized; keep "-(a+b)" glued as SWI does
+          }
+        }
+        if (paren) closers.insert(closers.begin(), ')');
+        t = s_[t.value + 1];
+        prio = ap;
+        ++depth;
+        continue;
+      }
+      if (arity == 1 && d.postfix) {
+        int p = d.postfix;
+        int ap = d.postfix_type == OpType::kYf ? p : p - 1;
+        bool paren = p > prio;
+        if (paren) Token("(");
+        Write(s_[t.value + 1], ap, depth + 1);
+        AtomTok(name);
+        if (paren) Raw(")");
+        break;
+      }
+    }
+    // Canonical form name(arg, ...).
+    AtomTok(name);
+    Raw("(");
+    for (uint32_t i = 0; i + 1 < arity; ++i) {
+      Write(s_[t.value + 1 + i], 999, depth + 1);
+      Raw(",");
+    }
+    closers.insert(closers.begin(), ')');
+    t = s_[t.value + arity];
+    prio = 999;
+    ++depth;
+  }
+  Raw(closers);
+}
+
+}  // namespace
+
+bool AtomNeedsQuotes(std::string_view s) {
+  if (s.empty()) return true;
+  if (s == "[]" || s == "!" || s == ";" || s == "{}") return false;
+  if (s == ",") return true;
+  if (s == "|") return true;
+  unsigned char c0 = static_cast<unsigned char>(s[0]);
+  if (c0 >= 'a' && c0 <= 'z') {
+    for (char c : s) {
+      if (!IsAlnum(c)) return true;
+    }
+    return false;
+  }
+  bool all_symbol = true;
+  for (char c : s) {
+    if (!IsSymbolChar(c)) {
+      all_symbol = false;
+      break;
+    }
+  }
+  return !all_symbol;
+}
+
+void AppendAtom(std::string& out, std::string_view name, bool quoted) {
+  if (!quoted || !AtomNeedsQuotes(name)) {
+    out.append(name);
+    return;
+  }
+  out.push_back('\'');
+  for (char c : name) {
+    switch (c) {
+      case '\'': out += "\\'"; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      case '\r': out += "\\r"; break;
+      case '\a': out += "\\a"; break;
+      case '\b': out += "\\b"; break;
+      case '\f': out += "\\f"; break;
+      case '\v': out += "\\v"; break;
+      case '\0': out += "\\0\\"; break;
+      default: out.push_back(c);
+    }
+  }
+  out.push_back('\'');
+}
+
+std::string FormatFloat(double v) {
+  char buf[64];
+  for (int prec = 15; prec <= 17; ++prec) {
+    std::snprintf(buf, sizeof buf, "%.*g", prec, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  std::string s = buf;
+  size_t e = s.find('e');
+  if (s.find('.') == std::string::npos) {
+    if (e == std::string::npos) {
+      s += ".0";
+    } else {
+      s.insert(e, ".0");
+    }
+  }
+  // SWI writes 1.0e22 and 1.0e-7 (no "+" and no leading zeros in the exponent).
+  e = s.find('e');
+  if (e != std::string::npos) {
+    std::string mant = s.substr(0, e);
+    std::string ex = s.substr(e + 1);
+    bool neg = !ex.empty() && ex[0] == '-';
+    if (!ex.empty() && (ex[0] == '+' || ex[0] == '-')) ex = ex.substr(1);
+    while (ex.size() > 2 && ex[0] == '0') ex = ex.substr(1);
+    s = mant + "e" + (neg ? "-" : "") + ex;
+  }
+  return s;
+}
+
+void WriteTerm(std::string& out, const Store& s, Cell t, const WriteOptions& options,
+               const OpTable& ops) {
+  Writer w(out, s, options, ops);
+  w.Write(t, 1200, 0);
+}
+
+const OpTable& DefaultOps() {
+  static const OpTable* ops = new OpTable();
+  return *ops;
+}
+
+}  // namespace somkb::engine::internal

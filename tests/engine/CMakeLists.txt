@@ -1,0 +1,7 @@
+# somkb_engine_test: the engine's unit tests. The library engineer appends
+# files (relative to this folder) to SOMKB_ENGINE_TEST_SRCS in library.cmake.
+set(SOMKB_ENGINE_TEST_SRCS
+  term_test.cc
+)
+include(${CMAKE_CURRENT_SOURCE_DIR}/library.cmake OPTIONAL)
+somkb_add_test(somkb_engine_test SRCS ${SOMKB_ENGINE_TEST_SRCS} DEPS somkb::engine)
