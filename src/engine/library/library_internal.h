@@ -1,0 +1,18 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// Registration functions of the library's builtin families; library.cc
+// calls each from RegisterLibraryBuiltins().
+#pragma once
+
+#include "somkb/engine/builtin.h"
+
+namespace somkb::engine::library {
+
+// atom_codes/2 ... sub_atom/5, strings, term_to_atom/2, char_type/2 (atoms.cc).
+void RegisterAtomBuiltins(BuiltinRegistry& registry);
+// msort/2, sort/2, sort/4, keysort/2 (sort.cc).
+void RegisterSortBuiltins(BuiltinRegistry& registry);
+// format/1,2,3 (format.cc).
+void RegisterFormatBuiltins(BuiltinRegistry& registry);
+
+}  // namespace somkb::engine::library
