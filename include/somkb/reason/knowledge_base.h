@@ -187,4 +187,8 @@ class KnowledgeBase {
   virtual store::TripleStore& store() = 0;
 };
 
+// Checks Prolog clause text for syntax errors without consulting it
+// anywhere: OK, or InvalidArgument listing "name:line:column: ..." per error.
+Status CheckRuleSyntax(std::string_view text, std::string_view name);
+
 }  // namespace somkb::reason

@@ -1,0 +1,139 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// Internal state shared by the KnowledgeBase implementation and the foreign
+// predicates it registers: what is derived from one store snapshot (schema
+// closures, units, computable declarations, the perception timeline and the
+// evaluated world states), and the per-query context the predicates receive.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <shared_mutex>
+#include <string>
+#include <unordered_map>
+#include <unordered_set>
+#include <vector>
+
+#include "somkb/engine/builtin.h"
+#include "somkb/engine/engine.h"
+#include "somkb/reason/timeline.h"
+#include "somkb/reason/units.h"
+#include "somkb/reason/world_state.h"
+#include "somkb/store/snapshot.h"
+#include "somkb/store/triple_store.h"
+
+namespace somkb::reason::internal {
+
+using store::TermId;
+
+inline constexpr std::string_view kKnowrob = "http://knowrob.org/kb/knowrob.owl#";
+inline constexpr std::string_view kComputable = "http://knowrob.org/kb/computable.owl#";
+
+// Everything the predicates derive from one snapshot (keyed by its version).
+// The schema part is built at construction; the timeline on first use.
+class Derived {
+ public:
+  explicit Derived(const store::Snapshot& snap);
+
+  uint64_t version() const { return version_; }
+
+  // Adjacency of the schema (ids of IRIs): children and parents.
+  std::unordered_map<TermId, std::vector<TermId>> sub_classes, super_classes;
+  std::unordered_map<TermId, std::vector<TermId>> sub_props, super_props;
+  std::unordered_map<TermId, std::vector<TermId>> inverse_of;
+  std::unordered_set<TermId> transitive, symmetric;
+  // Computable declarations: target property -> Prolog command names.
+  std::unordered_map<TermId, std::vector<std::string>> computables;
+  UnitTable units;
+
+  // Reflexive-transitive closures, in BFS order (the start first).
+  std::vector<TermId> Down(const std::unordered_map<TermId, std::vector<TermId>>& edges,
+                           TermId start) const;
+
+  // The perception timeline and object dimensions (metres), built once.
+  struct Perceptions {
+    PerceptionTimeline timeline;
+    std::unordered_map<TermId, Eigen::Vector3d> dims;  // x depth, y width, z height
+  };
+  const Perceptions& perceptions() const;
+
+  // The world state at canonical time `t` under `semantics` (cached).
+  std::shared_ptr<const WorldState> WorldAt(double t, Semantics semantics) const;
+
+ private:
+  store::Snapshot snap_;
+  uint64_t version_ = 0;
+  mutable std::once_flag perceptions_once_;
+  mutable std::unique_ptr<Perceptions> perceptions_;
+  mutable std::mutex worlds_mu_;
+  mutable std::map<std::pair<double, int>, std::shared_ptr<const WorldState>> worlds_;
+};
+
+class KbImpl;
+
+// The context of one query, handed to every foreign predicate.
+struct QueryState {
+  KbImpl* kb = nullptr;
+  store::Snapshot snap;
+  std::shared_ptr<const Derived> derived;
+  double now = 0;  // the query's reference time (AskOptions::time or wall clock)
+  Semantics semantics = Semantics::kOriented;
+  // After the query's own rdf_assert/perceive: see the new store state.
+  void Refresh();
+};
+
+// The QueryState of a foreign predicate's query.
+QueryState& State(engine::CallContext& ctx);
+
+// Thread-safe prefix table (rdf_register_prefix/2).
+class Prefixes {
+ public:
+  Prefixes();
+  std::optional<std::string> Expand(std::string_view prefix) const;
+  void Register(std::string prefix, std::string ns);
+
+ private:
+  mutable std::shared_mutex mu_;
+  std::unordered_map<std::string, std::string> map_;
+};
+
+// Registers the RDF predicates (rdf/3,4, rdf_has/3, ...) and the perception,
+// spatial and unit predicates into `engine`.
+void RegisterRdfBuiltins(engine::Engine& engine);
+void RegisterSpatialBuiltins(engine::Engine& engine);
+
+// Text of an RDF resource argument: an atom (IRI), or prefix:local expanded.
+// Unbound: nullopt. Throws a Prolog error for other terms / unknown prefixes.
+std::optional<std::string> ResourceArg(engine::CallContext& ctx, engine::TermRef t);
+// The store id of a bound resource argument; nullopt when unbound. Sets
+// *unknown when it is bound but the store has never seen it.
+std::optional<TermId> ResourceId(engine::CallContext& ctx, engine::TermRef t, bool* unknown);
+// The Prolog form of a store term: IRIs as atoms, blank nodes as '_:label',
+// literals as literal(type(T, Lex)), literal(lang(L, Lex)) or literal(Lex).
+engine::TermRef ToProlog(engine::CallContext& ctx, TermId id);
+// The numeric value of a literal in SI (unit-typed literals converted);
+// nullopt when not numeric.
+std::optional<double> NumericSi(const QueryState& qs, TermId id);
+// A time argument: a number (seconds) or a TimePoint IRI named timepoint_<seconds>.
+double TimeArg(engine::CallContext& ctx, engine::TermRef t);
+// Seconds encoded in a TimePoint IRI (...#timepoint_1377777000.5); nullopt if not one.
+std::optional<double> TimeFromIri(std::string_view iri);
+// Formats seconds as KnowRob does in timepoint names (integers without ".0").
+std::string FormatSeconds(double seconds);
+
+// Writes that foreign predicates make (rdf_assert, perceive) go through this.
+class KbImpl {
+ public:
+  virtual ~KbImpl() = default;
+  virtual store::TripleStore& store_ref() = 0;
+  virtual Prefixes& prefixes() = 0;
+  virtual std::shared_ptr<const Derived> DerivedFor(const store::Snapshot& snap) const = 0;
+  // Perceive as KnowledgeBase::Perceive, serialized with the other writes.
+  virtual Result<std::string> PerceiveImpl(std::string_view object,
+                                           const std::array<double, 16>& pose, double time) = 0;
+  virtual Status CommitBatch(const store::WriteBatch& batch) = 0;
+};
+
+}  // namespace somkb::reason::internal

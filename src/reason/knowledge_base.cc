@@ -1,0 +1,496 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "somkb/reason/knowledge_base.h"
+
+#include <chrono>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <streambuf>
+
+#include "reason/bundled.h"
+#include "reason/kb_internal.h"
+
+namespace somkb::reason {
+namespace {
+
+using internal::Derived;
+using internal::QueryState;
+
+constexpr std::string_view kMetaOntology = "somkb.reason.ontology_loaded";
+
+// Forwards what a query writes to AskOptions::output (or drops it).
+class FunctionBuf : public std::streambuf {
+ public:
+  explicit FunctionBuf(std::function<void(std::string_view)> fn) : fn_(std::move(fn)) {}
+
+ protected:
+  int overflow(int c) override {
+    if (c != EOF) {
+      const char ch = static_cast<char>(c);
+      if (fn_) fn_(std::string_view(&ch, 1));
+    }
+    return c;
+  }
+  std::streamsize xsputn(const char* s, std::streamsize n) override {
+    if (fn_) fn_(std::string_view(s, static_cast<size_t>(n)));
+    return n;
+  }
+
+ private:
+  std::function<void(std::string_view)> fn_;
+};
+
+Value ToValue(engine::TermRef t) {
+  Value v;
+  switch (t.kind()) {
+    case engine::TermKind::kVariable:
+      v.kind = Value::Kind::kVariable;
+      v.text = t.ToString();
+      return v;
+    case engine::TermKind::kAtom:
+      v.kind = t.IsNil() ? Value::Kind::kList : Value::Kind::kAtom;
+      if (!t.IsNil()) v.text = std::string(t.AtomText());
+      return v;
+    case engine::TermKind::kInteger:
+      v.kind = Value::Kind::kInteger;
+      v.integer = t.IntValue();
+      return v;
+    case engine::TermKind::kFloat:
+      v.kind = Value::Kind::kFloat;
+      v.real = t.FloatValue();
+      return v;
+    case engine::TermKind::kString:
+      v.kind = Value::Kind::kString;
+      v.text = t.StringValue();
+      return v;
+    case engine::TermKind::kCompound:
+      break;
+  }
+  if (t.IsListCell()) {
+    // Walk the list iteratively: answers can hold very long lists.
+    engine::TermRef cur = t;
+    std::vector<Value> items;
+    while (cur.IsListCell()) {
+      items.push_back(ToValue(cur.Arg(0)));
+      cur = cur.Arg(1);
+    }
+    if (cur.IsNil()) {
+      v.kind = Value::Kind::kList;
+      v.args = std::move(items);
+      return v;
+    }
+    // A partial list: '[|]'(H, T) nested, as swipl writes [a|T].
+    Value tail = ToValue(cur);
+    for (auto it = items.rbegin(); it != items.rend(); ++it) {
+      Value cell;
+      cell.kind = Value::Kind::kCompound;
+      cell.text = "[|]";
+      cell.args = {std::move(*it), std::move(tail)};
+      tail = std::move(cell);
+    }
+    return tail;
+  }
+  v.kind = Value::Kind::kCompound;
+  v.text = std::string(t.Name());
+  for (uint32_t i = 0; i < t.Arity(); ++i) v.args.push_back(ToValue(t.Arg(i)));
+  return v;
+}
+
+Status MapQueryError(const Status& s) {
+  // The engine reports uncaught Prolog errors as kInvalidArgument; the facade
+  // keeps kInvalidArgument for syntax errors in the goal text.
+  if (s.code() == StatusCode::kInvalidArgument) {
+    return Status(StatusCode::kFailedPrecondition, "goal raised: " + s.message());
+  }
+  return s;
+}
+
+class AnswersImpl : public Answers {
+ public:
+  AnswersImpl(engine::Query q, std::shared_ptr<QueryState> state,
+              std::unique_ptr<FunctionBuf> buf, std::unique_ptr<std::ostream> out, size_t limit)
+      : state_(std::move(state)),
+        buf_(std::move(buf)),
+        out_(std::move(out)),
+        query_(std::move(q)),
+        limit_(limit) {}
+
+  Result<bool> Next(Solution* out) override {
+    if (done_ || (limit_ != 0 && count_ >= limit_)) return false;
+    Result<bool> more = query_.Next();
+    if (!more.ok()) {
+      done_ = true;
+      return MapQueryError(more.status());
+    }
+    if (!*more) {
+      done_ = true;
+      return false;
+    }
+    ++count_;
+    out->bindings.clear();
+    const auto& names = query_.variable_names();
+    for (size_t i = 0; i < names.size(); ++i) {
+      out->bindings.push_back({names[i], ToValue(query_.value(i))});
+    }
+    if (out_) out_->flush();
+    return true;
+  }
+
+  const std::vector<std::string>& variables() const override { return query_.variable_names(); }
+
+ private:
+  std::shared_ptr<QueryState> state_;
+  std::unique_ptr<FunctionBuf> buf_;
+  std::unique_ptr<std::ostream> out_;
+  engine::Query query_;
+  size_t limit_;
+  size_t count_ = 0;
+  bool done_ = false;
+};
+
+class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
+ public:
+  Status Init(std::unique_ptr<store::TripleStore> st, const KbOptions& options) {
+    store_ = std::move(st);
+    SOMKB_ASSIGN_OR_RETURN(engine_, engine::Engine::Create());
+    internal::RegisterRdfBuiltins(*engine_);
+    internal::RegisterSpatialBuiltins(*engine_);
+    if (options.load_ontology) SOMKB_RETURN_IF_ERROR(LoadBundledOntology());
+    if (options.consult_rules) {
+      for (const auto& file : internal::BundledRules()) {
+        std::vector<engine::Diagnostic> diags;
+        Status st2 = engine_->ConsultText(file.text, file.name, &diags);
+        if (!st2.ok()) {
+          return InternalError("bundled rules " + std::string(file.name) +
+                               " do not load: " + st2.message() +
+                               "; this is a bug, please report it");
+        }
+      }
+      const store::Snapshot snap = store_->GetSnapshot();
+      for (const std::string& name : snap.RuleSourceNames()) {
+        std::optional<std::string> text = snap.RuleSource(name);
+        if (!text) continue;
+        Status st2 = engine_->ConsultText(*text, name);
+        if (!st2.ok()) {
+          return InvalidArgumentError("rule source '" + name + "' stored in the KB does not load: " +
+                                      st2.message() + "; fix it and load it again");
+        }
+      }
+    }
+    return Status::Ok();
+  }
+
+  // --- KnowledgeBase -------------------------------------------------------
+
+  Result<std::unique_ptr<Answers>> Ask(std::string_view goal,
+                                       const AskOptions& options) const override {
+    auto state = std::make_shared<QueryState>();
+    state->kb = const_cast<KnowledgeBaseImpl*>(this);
+    state->snap = store_->GetSnapshot();
+    state->derived = DerivedFor(state->snap);
+    state->now = options.time.value_or(
+        std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
+            .count());
+    state->semantics = options.semantics;
+    auto buf = std::make_unique<FunctionBuf>(options.output);
+    auto out = std::make_unique<std::ostream>(buf.get());
+    engine::QueryOptions qo;
+    qo.limits.max_inferences = options.max_inferences;
+    qo.limits.timeout = options.timeout;
+    qo.limits.max_memory_bytes = options.max_memory_bytes;
+    qo.limits.cancel = options.cancel;
+    qo.user_context = state;
+    qo.output = out.get();
+    std::string text = StripFinalDot(goal);
+    Result<engine::Query> q = engine_->StartQuery(text, std::move(qo));
+    if (!q.ok()) return q.status();
+    return std::unique_ptr<Answers>(std::make_unique<AnswersImpl>(
+        std::move(q).value(), std::move(state), std::move(buf), std::move(out), options.limit));
+  }
+
+  Status Tell(const std::vector<Triple>& triples, std::string_view graph) override {
+    store::WriteBatch batch;
+    const store::Term g = store::Term::Iri(GraphOrDefault(graph));
+    for (size_t i = 0; i < triples.size(); ++i) {
+      const Triple& t = triples[i];
+      if (t.s.is_literal()) {
+        return InvalidArgumentError("triple " + std::to_string(i + 1) +
+                                    ": the subject is a literal; use an IRI or blank node");
+      }
+      if (!t.p.is_iri()) {
+        return InvalidArgumentError("triple " + std::to_string(i + 1) +
+                                    ": the predicate must be an IRI");
+      }
+      batch.Add(t.s, t.p, t.o, g);
+    }
+    return CommitBatch(batch);
+  }
+
+  Status TellRdf(std::string_view text, std::string_view graph) override {
+    store::WriteBatch batch;
+    store::LoadOptions lo;
+    lo.graph = GraphOrDefault(graph);
+    lo.format = store::RdfFormat::kTurtle;
+    Result<store::LoadReport> r = store::ParseRdfString(text, "<told>", lo, &batch);
+    if (!r.ok()) return r.status();
+    return CommitBatch(batch);
+  }
+
+  Status TellClauses(std::string_view text, std::string_view name) override {
+    std::lock_guard<std::mutex> lock(write_mu_);
+    SOMKB_RETURN_IF_ERROR(CheckSyntax(text, name));
+    store::WriteBatch batch;
+    batch.PutRuleSource(std::string(name), std::string(text));
+    SOMKB_RETURN_IF_ERROR(store_->Commit(batch));
+    return engine_->ConsultText(text, name);
+  }
+
+  Result<std::uint64_t> Forget(const std::optional<store::Term>& s,
+                               const std::optional<store::Term>& p,
+                               const std::optional<store::Term>& o,
+                               std::string_view graph) override {
+    std::lock_guard<std::mutex> lock(write_mu_);
+    const store::Snapshot snap = store_->GetSnapshot();
+    store::QuadPattern pat;
+    auto bind = [&](const std::optional<store::Term>& t, store::TermId* field) {
+      if (!t) return true;
+      auto id = snap.Lookup(*t);
+      if (!id) return false;
+      *field = *id;
+      return true;
+    };
+    if (!bind(s, &pat.s) || !bind(p, &pat.p) || !bind(o, &pat.o)) return std::uint64_t{0};
+    if (!graph.empty()) {
+      auto g = snap.LookupIri(graph);
+      if (!g) return std::uint64_t{0};
+      pat.g = *g;
+    }
+    store::WriteBatch batch;
+    std::uint64_t n = 0;
+    snap.Scan(pat, [&](const store::Quad& q) {
+      batch.Remove(q);
+      ++n;
+      return true;
+    });
+    if (n > 0) SOMKB_RETURN_IF_ERROR(store_->Commit(batch));
+    return n;
+  }
+
+  Result<std::string> Perceive(std::string_view object, const std::array<double, 16>& pose,
+                               double time) override {
+    return PerceiveImpl(object, pose, time);
+  }
+
+  Result<LoadSummary> Load(const std::filesystem::path& path, std::string_view graph) override {
+    LoadSummary summary;
+    if (path.extension() == ".pl") {
+      std::ifstream in(path, std::ios::binary);
+      if (!in) {
+        return NotFoundError("cannot read " + path.string() + "; check the path and permissions");
+      }
+      std::stringstream ss;
+      ss << in.rdbuf();
+      summary.kind = "rules";
+      SOMKB_RETURN_IF_ERROR(TellClauses(ss.str(), path.filename().string()));
+      return summary;
+    }
+    std::lock_guard<std::mutex> lock(write_mu_);
+    store::LoadOptions lo;
+    lo.graph = GraphOrDefault(graph);
+    SOMKB_ASSIGN_OR_RETURN(summary.rdf, store::LoadRdfFile(store_.get(), path, lo));
+    summary.kind = "rdf";
+    return summary;
+  }
+
+  KbStats Stats() const override {
+    KbStats s;
+    s.store = store_->Stats();
+    const store::Snapshot snap = store_->GetSnapshot();
+    s.rule_sources = snap.RuleSourceNames().size();
+    const auto& p = DerivedFor(snap)->perceptions();
+    s.perceptions = p.timeline.perception_count();
+    s.perceived_objects = p.timeline.objects().size();
+    return s;
+  }
+
+  store::TripleStore& store() override { return *store_; }
+
+  // --- internal::KbImpl ----------------------------------------------------
+
+  store::TripleStore& store_ref() override { return *store_; }
+  internal::Prefixes& prefixes() override { return prefixes_; }
+
+  std::shared_ptr<const Derived> DerivedFor(const store::Snapshot& snap) const override {
+    std::lock_guard<std::mutex> lock(derived_mu_);
+    if (derived_ && derived_->version() == snap.version()) return derived_;
+    auto d = std::make_shared<const Derived>(snap);
+    // Keep the newest: an old snapshot's query gets its own, uncached.
+    if (!derived_ || derived_->version() < snap.version()) derived_ = d;
+    return d;
+  }
+
+  Status CommitBatch(const store::WriteBatch& batch) override {
+    std::lock_guard<std::mutex> lock(write_mu_);
+    return store_->Commit(batch);
+  }
+
+  Result<std::string> PerceiveImpl(std::string_view object, const std::array<double, 16>& pose,
+                                   double time) override {
+    for (double v : pose) {
+      if (!std::isfinite(v)) {
+        return InvalidArgumentError("perceive: the pose of <" + std::string(object) +
+                                    "> has a non-finite entry; give 16 finite numbers, row-major");
+      }
+    }
+    if (!std::isfinite(time)) {
+      return InvalidArgumentError("perceive: the time is not a finite number of seconds");
+    }
+    std::lock_guard<std::mutex> lock(write_mu_);
+    const store::Snapshot snap = store_->GetSnapshot();
+    const std::string ko(internal::kKnowrob);
+    const std::string secs = internal::FormatSeconds(time);
+    std::string local(object);
+    if (auto hash = local.find_last_of("#/"); hash != std::string::npos) local = local.substr(hash + 1);
+    std::string d = ko + "SemanticMapPerception_" + local + "_" + secs;
+    for (int n = 2; snap.LookupIri(d).has_value(); ++n) {
+      d = ko + "SemanticMapPerception_" + local + "_" + secs + "_" + std::to_string(n);
+    }
+    const std::string m = ko + "RotationMatrix3D_" + d.substr(ko.size() + 22);
+    const std::string tp = ko + "timepoint_" + secs;
+    const store::Term g = store::Term::Iri(std::string(store::kSpatialGraph));
+    const store::Term type = store::Term::Iri(std::string(store::vocab::kRdfType));
+    auto iri = [](const std::string& s) { return store::Term::Iri(s); };
+    store::WriteBatch b;
+    b.Add(iri(d), type, iri(ko + "SemanticMapPerception"), g);
+    b.Add(iri(d), iri(ko + "objectActedOn"), iri(std::string(object)), g);
+    b.Add(iri(d), iri(ko + "eventOccursAt"), iri(m), g);
+    b.Add(iri(d), iri(ko + "startTime"), iri(tp), g);
+    b.Add(iri(tp), type, iri(ko + "TimePoint"), g);
+    b.Add(iri(m), type, iri(ko + "RotationMatrix3D"), g);
+    for (int r = 0; r < 4; ++r) {
+      for (int c = 0; c < 4; ++c) {
+        b.Add(iri(m), iri(ko + "m" + std::to_string(r) + std::to_string(c)),
+              store::Term::Double(pose[static_cast<size_t>(4 * r + c)]), g);
+      }
+    }
+    // The detection chain: latestDetectionOfObject on the object,
+    // previousDetectionOfObject from each perception to the one before it.
+    const auto& tl = DerivedFor(snap)->perceptions().timeline;
+    auto obj_id = snap.LookupIri(object);
+    const Detection* latest = obj_id ? tl.Latest(*obj_id) : nullptr;
+    const Detection* before = obj_id ? tl.At(*obj_id, time) : nullptr;
+    if (before != nullptr) {
+      b.Add(iri(d), iri(ko + "previousDetectionOfObject"),
+            snap.Get(static_cast<store::TermId>(before->perception)).ToTerm(), g);
+    }
+    if (latest == nullptr || latest->start <= time) {
+      if (auto latest_p = snap.LookupIri(ko + "latestDetectionOfObject"); latest_p && obj_id) {
+        snap.Scan(store::QuadPattern{.s = *obj_id, .p = *latest_p}, [&](const store::Quad& q) {
+          b.Remove(q);
+          return true;
+        });
+      }
+      b.Add(iri(std::string(object)), iri(ko + "latestDetectionOfObject"), iri(d), g);
+    }
+    SOMKB_RETURN_IF_ERROR(store_->Commit(b));
+    return d;
+  }
+
+ private:
+  static std::string StripFinalDot(std::string_view goal) {
+    std::string g(goal);
+    while (!g.empty() && std::isspace(static_cast<unsigned char>(g.back()))) g.pop_back();
+    if (!g.empty() && g.back() == '.' && (g.size() < 2 || g[g.size() - 2] != '.')) g.pop_back();
+    return g;
+  }
+
+  static std::string GraphOrDefault(std::string_view graph) {
+    if (graph.empty() || graph == "A") return std::string(store::kAssertionGraph);
+    if (graph == "T") return std::string(store::kTerminologyGraph);
+    if (graph == "S") return std::string(store::kSpatialGraph);
+    return std::string(graph);
+  }
+
+  // Consults the text into a scratch engine: reports syntax errors with their
+  // line and column without touching this KB's program.
+  Status CheckSyntax(std::string_view text, std::string_view name) const {
+    return CheckRuleSyntax(text, name);
+  }
+
+  Status LoadBundledOntology() {
+    const store::Snapshot snap = store_->GetSnapshot();
+    if (snap.Meta(std::string(kMetaOntology)).has_value()) return Status::Ok();
+    store::WriteBatch batch;
+    store::LoadOptions lo;
+    lo.graph = std::string(store::kTerminologyGraph);
+    lo.format = store::RdfFormat::kTurtle;
+    for (const auto& file : internal::BundledOntology()) {
+      Result<store::LoadReport> r = store::ParseRdfString(file.text, file.name, lo, &batch);
+      if (!r.ok()) {
+        return InternalError("bundled ontology " + std::string(file.name) +
+                             " does not parse: " + r.status().message() +
+                             "; this is a bug, please report it");
+      }
+    }
+    batch.PutMeta(std::string(kMetaOntology), "1");
+    return store_->Commit(batch);
+  }
+
+  std::unique_ptr<store::TripleStore> store_;
+  std::unique_ptr<engine::Engine> engine_;
+  internal::Prefixes prefixes_;
+  mutable std::mutex derived_mu_;
+  mutable std::shared_ptr<const Derived> derived_;
+  std::mutex write_mu_;
+};
+
+}  // namespace
+
+Status CheckRuleSyntax(std::string_view text, std::string_view name) {
+  engine::EngineOptions eo;
+  eo.load_library = false;
+  auto scratch = engine::Engine::Create(eo);
+  if (!scratch.ok()) return scratch.status();
+  std::vector<engine::Diagnostic> diags;
+  (void)(*scratch)->ConsultText(text, name, &diags);
+  std::string errors;
+  for (const auto& d : diags) {
+    if (d.severity != engine::Diagnostic::Severity::kError) continue;
+    if (d.message.find("syntax") == std::string::npos) continue;  // directives may fail here
+    if (!errors.empty()) errors += "\n";
+    errors += d.ToString();
+  }
+  if (!errors.empty()) {
+    return InvalidArgumentError(errors + "\nfix the clauses and load them again");
+  }
+  return Status::Ok();
+}
+
+Result<std::unique_ptr<KnowledgeBase>> KnowledgeBase::Open(const std::filesystem::path& path,
+                                                           const KbOptions& options) {
+  SOMKB_ASSIGN_OR_RETURN(auto st, store::TripleStore::Open(path, options.store));
+  auto kb = std::make_unique<KnowledgeBaseImpl>();
+  SOMKB_RETURN_IF_ERROR(kb->Init(std::move(st), options).WithContext(path.string()));
+  return std::unique_ptr<KnowledgeBase>(std::move(kb));
+}
+
+Result<std::unique_ptr<KnowledgeBase>> KnowledgeBase::OpenMemory(const KbOptions& options) {
+  auto kb = std::make_unique<KnowledgeBaseImpl>();
+  SOMKB_RETURN_IF_ERROR(kb->Init(store::TripleStore::OpenMemory(options.store), options));
+  return std::unique_ptr<KnowledgeBase>(std::move(kb));
+}
+
+Result<std::vector<Solution>> KnowledgeBase::AskAll(std::string_view goal,
+                                                    const AskOptions& options) const {
+  SOMKB_ASSIGN_OR_RETURN(auto answers, Ask(goal, options));
+  std::vector<Solution> out;
+  while (true) {
+    Solution s;
+    SOMKB_ASSIGN_OR_RETURN(bool more, answers->Next(&s));
+    if (!more) break;
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+}  // namespace somkb::reason
