@@ -1,0 +1,83 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// Batch import of a capture: read the views one at a time, preprocess them,
+// register them (sequential ICP from the pose guess or from features, then
+// ICP between overlapping views and a pose-graph optimisation), and write the
+// merged cloud and trajectory. Recording into the knowledge base is done by
+// the caller from the returned report (see import_kb.h).
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "somkb/base/result.h"
+#include "somkb/mapping/capture.h"
+#include "somkb/mapping/preprocess.h"
+#include "somkb/mapping/registration.h"
+
+namespace somkb::mapping {
+
+// Progress of an import: called after every unit of work of a stage.
+struct ImportProgress {
+  std::string stage;   // "preprocess", "odometry", "loops", "pose graph", "merge", "write"
+  std::size_t done = 0;
+  std::size_t total = 0;
+  double elapsed_s = 0.0;  // since the import started
+};
+using ProgressCallback = std::function<void(const ImportProgress&)>;
+
+// Options of ImportCapture.
+struct ImportOptions {
+  CaptureOptions capture;
+  PreprocessOptions preprocess;
+  IcpOptions icp;
+  PoseGraphOptions pose_graph;
+  bool skip_bad = false;             // skip views that fail to load, else fail before writing
+  bool use_pose_guess = true;        // odometry/VIEWPOINT as the initial guess when present
+  bool loop_closure = true;          // ICP between overlapping non-neighbours + pose graph
+  double min_loop_overlap = 0.3;     // frustum overlap to try a pair
+  int max_loops_per_view = 3;        // best-overlapping earlier views tried per view
+  double min_pair_fitness = 0.3;     // pairs below are not trusted
+  double max_pair_rmse = 0.03;       // m; pairs above are not trusted
+  double merge_voxel = 0.01;         // m; voxel of the merged cloud
+  std::string out_dir;               // where files go; empty = nothing written
+  ProgressCallback progress;         // optional
+};
+
+// One registered pair as reported.
+struct ImportPair {
+  std::size_t source = 0;
+  std::size_t target = 0;
+  bool loop = false;
+  bool accepted = false;
+  PairQuality quality;
+};
+
+// What an import produced.
+struct ImportReport {
+  std::string capture_dir;
+  CaptureKind kind = CaptureKind::kTum;
+  CameraIntrinsics intrinsics;
+  std::vector<FrameInfo> frames;              // the views kept (skipped ones removed)
+  std::vector<Eigen::Isometry3d> poses;       // estimated world_from_camera, one per kept frame
+  std::vector<ImportPair> pairs;
+  std::vector<std::string> skipped;           // "file: reason" of views skipped by --skip-bad
+  PoseGraphSummary pose_graph;
+  std::size_t raw_points = 0;
+  std::size_t merged_points = 0;
+  std::vector<std::string> written;           // files written to out_dir
+  double seconds = 0.0;
+  // ATE of the estimate and of the pose guess against the truth, when both exist (m; < 0 = n/a).
+  double ate_rmse = -1.0;
+  double guess_ate_rmse = -1.0;
+};
+
+// Runs the whole import. Nothing is written unless every stage succeeded.
+Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportOptions& options);
+
+// Writes a point set as binary little-endian PLY / binary PCD (x y z, normals, rgb).
+Status WritePly(const std::string& path, const PointSet& cloud);
+Status WritePcd(const std::string& path, const PointSet& cloud);
+
+}  // namespace somkb::mapping

@@ -1,0 +1,388 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// The import pipeline: stream views through preprocessing (two workers, one
+// full-resolution view each), chain them by ICP from the pose guess (or from
+// ORB features when there is none), add ICP edges between non-neighbouring
+// views whose frusta overlap, optimise the pose graph, and write the merged
+// cloud and trajectory only when every stage succeeded.
+#include "somkb/mapping/import.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <thread>
+
+namespace somkb::mapping {
+namespace fs = std::filesystem;
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+double Seconds(Clock::time_point since) {
+  return std::chrono::duration<double>(Clock::now() - since).count();
+}
+
+double AngleDeg(const Eigen::Isometry3d& t) { return Eigen::AngleAxisd(t.linear()).angle() * 180.0 / M_PI; }
+
+// ICP information rescaled to ~1000 effective observations so edges of views
+// with different point counts weigh alike; a small isotropic part keeps
+// directions a planar scene cannot fix solvable.
+Mat6 EdgeInformation(const PairResult& r) {
+  Mat6 info = r.information;
+  const double tr = info.trace();
+  if (tr > 0) info *= 3000.0 / tr;
+  info += Mat6::Identity() * std::max(1.0, info.diagonal().maxCoeff() * 1e-3);
+  return info;
+}
+
+bool Trusted(const PairQuality& q, const ImportOptions& o) {
+  return q.fitness >= o.min_pair_fitness && q.inlier_rmse <= o.max_pair_rmse;
+}
+
+}  // namespace
+
+Status WritePly(const std::string& path, const PointSet& cloud) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) return IOError(path + ": cannot write; check the folder is writable");
+  const bool normals = cloud.has_normals(), colors = cloud.has_colors();
+  out << "ply\nformat binary_little_endian 1.0\ncomment somkb import\nelement vertex " << cloud.size()
+      << "\nproperty float x\nproperty float y\nproperty float z\n";
+  if (normals) out << "property float nx\nproperty float ny\nproperty float nz\n";
+  if (colors) out << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+  out << "end_header\n";
+  std::vector<char> buf;
+  buf.reserve(cloud.size() * 27);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const char* p = reinterpret_cast<const char*>(cloud.points[i].data());
+    buf.insert(buf.end(), p, p + 12);
+    if (normals) {
+      const char* n = reinterpret_cast<const char*>(cloud.normals[i].data());
+      buf.insert(buf.end(), n, n + 12);
+    }
+    if (colors) buf.insert(buf.end(), cloud.colors[i].begin(), cloud.colors[i].end());
+  }
+  out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
+  out.close();
+  if (!out) return IOError(path + ": write failed (disk full?)");
+  return Status::Ok();
+}
+
+Status WritePcd(const std::string& path, const PointSet& cloud) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) return IOError(path + ": cannot write; check the folder is writable");
+  const bool normals = cloud.has_normals(), colors = cloud.has_colors();
+  const int fields = 3 + (normals ? 3 : 0) + (colors ? 1 : 0);
+  out << "# .PCD v0.7 - Point Cloud Data file format (somkb import)\nVERSION 0.7\nFIELDS x y z"
+      << (normals ? " normal_x normal_y normal_z" : "") << (colors ? " rgb" : "") << "\nSIZE";
+  for (int i = 0; i < fields; ++i) out << " 4";
+  out << "\nTYPE";
+  for (int i = 0; i < fields; ++i) out << " F";
+  out << "\nCOUNT";
+  for (int i = 0; i < fields; ++i) out << " 1";
+  out << "\nWIDTH " << cloud.size() << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << cloud.size()
+      << "\nDATA binary\n";
+  std::vector<char> buf;
+  buf.reserve(cloud.size() * static_cast<std::size_t>(fields) * 4);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const char* p = reinterpret_cast<const char*>(cloud.points[i].data());
+    buf.insert(buf.end(), p, p + 12);
+    if (normals) {
+      const char* n = reinterpret_cast<const char*>(cloud.normals[i].data());
+      buf.insert(buf.end(), n, n + 12);
+    }
+    if (colors) {
+      const std::uint32_t rgb = (static_cast<std::uint32_t>(cloud.colors[i][0]) << 16) |
+                                (static_cast<std::uint32_t>(cloud.colors[i][1]) << 8) | cloud.colors[i][2];
+      const char* c = reinterpret_cast<const char*>(&rgb);
+      buf.insert(buf.end(), c, c + 4);
+    }
+  }
+  out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
+  out.close();
+  if (!out) return IOError(path + ": write failed (disk full?)");
+  return Status::Ok();
+}
+
+Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportOptions& options) {
+  const auto start = Clock::now();
+  SOMKB_RETURN_IF_ERROR(options.preprocess.Validate());
+  if (!(options.merge_voxel > 0)) return InvalidArgumentError("import: merge_voxel must be > 0 m");
+  SOMKB_ASSIGN_OR_RETURN(Capture capture, Capture::Open(capture_dir, options.capture));
+  if (!options.out_dir.empty()) {
+    std::error_code ec;
+    fs::create_directories(options.out_dir, ec);
+    if (ec || !fs::is_directory(options.out_dir)) {
+      return IOError(options.out_dir + ": cannot create the output folder (" + ec.message() +
+                     "); choose a writable --out");
+    }
+  }
+  auto report_progress = [&](const char* stage, std::size_t done, std::size_t total) {
+    if (options.progress) options.progress({stage, done, total, Seconds(start)});
+  };
+  ImportReport report;
+  report.capture_dir = capture.dir();
+  report.kind = capture.kind();
+  report.intrinsics = capture.intrinsics();
+
+  // 1. Preprocess, streamed: each worker holds one full-resolution view.
+  const std::size_t n_all = capture.size();
+  std::vector<std::optional<ProcessedView>> processed(n_all);
+  std::vector<Status> errors(n_all);
+  std::atomic<std::size_t> next{0}, done{0};
+  PreprocessOptions pre = options.preprocess;
+  const int workers = std::max(1, std::min<int>(pre.threads, static_cast<int>(n_all)));
+  pre.threads = 1;
+  auto work = [&](bool main_thread) {
+    for (;;) {
+      const std::size_t i = next.fetch_add(1);
+      if (i >= n_all) break;
+      auto view = capture.LoadView(i);
+      if (!view.ok()) {
+        errors[i] = view.status();
+      } else {
+        auto pv = Preprocess(*view, pre);
+        if (pv.ok()) processed[i] = std::move(*pv);
+        else errors[i] = pv.status();
+      }
+      const std::size_t d = done.fetch_add(1) + 1;
+      if (main_thread) report_progress("preprocess", d, n_all);
+    }
+  };
+  {
+    std::vector<std::thread> pool;
+    for (int w = 1; w < workers; ++w) pool.emplace_back(work, false);
+    work(true);
+    for (auto& t : pool) t.join();
+  }
+  report_progress("preprocess", n_all, n_all);
+  std::vector<ProcessedView> views;
+  for (std::size_t i = 0; i < n_all; ++i) {
+    if (errors[i].ok()) {
+      views.push_back(std::move(*processed[i]));
+      continue;
+    }
+    if (!options.skip_bad) {
+      return Status(errors[i].code(), errors[i].message() + " (view " + std::to_string(i + 1) + " of " +
+                                          std::to_string(n_all) + "; nothing was written)");
+    }
+    report.skipped.push_back(errors[i].message());
+  }
+  processed.clear();
+  if (views.empty()) return FailedPreconditionError(capture_dir + ": no view could be read; nothing was written");
+  for (const auto& v : views) {
+    report.frames.push_back(v.info);
+    report.raw_points += v.raw_points;
+  }
+  const std::vector<double>& voxels = options.preprocess.icp_levels;
+  const std::size_t n = views.size();
+  const bool guess = options.use_pose_guess &&
+                     std::all_of(views.begin(), views.end(), [](const ProcessedView& v) { return v.info.pose_guess.has_value(); });
+
+  // 2. Odometry chain: view i registered onto view i-1.
+  std::vector<Eigen::Isometry3d> poses(n, Eigen::Isometry3d::Identity());
+  if (guess) poses[0] = *views[0].info.pose_guess;
+  std::vector<PoseEdge> edges;
+  for (std::size_t i = 1; i < n; ++i) {
+    std::vector<Eigen::Isometry3d> inits;
+    if (guess) {
+      inits.push_back(views[i - 1].info.pose_guess->inverse() * *views[i].info.pose_guess);
+    } else {
+      auto f = FeatureGuess(views[i].features, views[i - 1].features);
+      if (f && f->translation().norm() < 0.5 && AngleDeg(*f) < 30) inits.push_back(*f);
+      inits.push_back(Eigen::Isometry3d::Identity());
+    }
+    std::optional<PairResult> best;
+    for (const auto& init : inits) {
+      auto r = RegisterPointToPlane(views[i].levels, views[i - 1].levels, voxels, init, options.icp);
+      if (r.ok() && (!best || r->quality.fitness > best->quality.fitness)) best = *r;
+      if (best && Trusted(best->quality, options)) break;
+    }
+    ImportPair pair{i, i - 1, false, false, {}};
+    PoseEdge edge;
+    edge.i = i - 1;
+    edge.j = i;
+    if (best) {
+      best->quality.overlap = FrustumOverlap(views[i].levels.front(), best->target_from_source, capture.intrinsics(),
+                                             options.preprocess.min_depth, options.preprocess.max_depth);
+      pair.quality = best->quality;
+    }
+    if (best && Trusted(best->quality, options)) {
+      pair.accepted = true;
+      edge.i_from_j = best->target_from_source;
+      edge.information = EdgeInformation(*best);
+    } else {
+      // Keep the chain connected with the pose guess (or no motion), weakly.
+      edge.i_from_j = inits.front();
+      edge.information = Mat6::Identity() * (guess ? 10.0 : 1.0);
+    }
+    report.pairs.push_back(pair);
+    edges.push_back(edge);
+    poses[i] = poses[i - 1] * edge.i_from_j;
+    report_progress("odometry", i, n - 1);
+  }
+
+  // 3. Loop edges between overlapping non-neighbours, then the pose graph.
+  if (options.loop_closure && n > 2) {
+    struct Cand { std::size_t src, tgt; double overlap; };
+    std::vector<Cand> cands;
+    for (std::size_t i = 2; i < n; ++i) {
+      std::vector<Cand> mine;
+      for (std::size_t j = 0; j + 1 < i; ++j) {
+        const double ov = FrustumOverlap(views[i].levels.front(), poses[j].inverse() * poses[i], capture.intrinsics(),
+                                         options.preprocess.min_depth, options.preprocess.max_depth);
+        if (ov >= options.min_loop_overlap) mine.push_back({i, j, ov});
+      }
+      std::sort(mine.begin(), mine.end(), [](const Cand& a, const Cand& b) { return a.overlap > b.overlap; });
+      // Spread the picks over time: a pick must be 5 views from the others.
+      std::vector<std::size_t> picked;
+      for (const auto& c : mine) {
+        if (static_cast<int>(picked.size()) >= options.max_loops_per_view) break;
+        bool near = c.tgt + 1 >= i;
+        for (std::size_t p : picked) near = near || (c.tgt > p ? c.tgt - p : p - c.tgt) < 5;
+        if (near) continue;
+        picked.push_back(c.tgt);
+        cands.push_back(c);
+      }
+    }
+    std::vector<std::optional<PairResult>> results(cands.size());
+    std::atomic<std::size_t> cnext{0}, cdone{0};
+    auto loop_work = [&](bool main_thread) {
+      for (;;) {
+        const std::size_t k = cnext.fetch_add(1);
+        if (k >= cands.size()) break;
+        const auto& c = cands[k];
+        const Eigen::Isometry3d init = poses[c.tgt].inverse() * poses[c.src];
+        auto r = RegisterPointToPlane(views[c.src].levels, views[c.tgt].levels, voxels, init, options.icp);
+        if (r.ok()) {
+          r->quality.overlap = c.overlap;
+          results[k] = *r;
+        }
+        const std::size_t d = cdone.fetch_add(1) + 1;
+        if (main_thread) report_progress("loops", d, cands.size());
+      }
+    };
+    {
+      std::vector<std::thread> pool;
+      for (int w = 1; w < workers; ++w) pool.emplace_back(loop_work, false);
+      loop_work(true);
+      for (auto& t : pool) t.join();
+    }
+    std::size_t loops = 0;
+    for (std::size_t k = 0; k < cands.size(); ++k) {
+      ImportPair pair{cands[k].src, cands[k].tgt, true, false, {}};
+      if (results[k]) {
+        pair.quality = results[k]->quality;
+        const Eigen::Isometry3d init = poses[cands[k].tgt].inverse() * poses[cands[k].src];
+        const Eigen::Isometry3d corr = init.inverse() * results[k]->target_from_source;
+        if (Trusted(pair.quality, options) && corr.translation().norm() < 0.3 && AngleDeg(corr) < 15) {
+          pair.accepted = true;
+          PoseEdge e;
+          e.i = cands[k].tgt;
+          e.j = cands[k].src;
+          e.i_from_j = results[k]->target_from_source;
+          e.information = EdgeInformation(*results[k]);
+          e.loop = true;
+          edges.push_back(e);
+          ++loops;
+        }
+      }
+      report.pairs.push_back(pair);
+    }
+    if (loops > 0) {
+      report_progress("pose graph", 0, 1);
+      SOMKB_ASSIGN_OR_RETURN(report.pose_graph, OptimisePoseGraph(poses, edges, options.pose_graph));
+      // Mark pruned loops as not accepted in the report.
+      for (auto& p : report.pairs) {
+        if (!p.loop || !p.accepted) continue;
+        const bool kept = std::any_of(edges.begin(), edges.end(), [&](const PoseEdge& e) {
+          return e.loop && e.i == p.target && e.j == p.source;
+        });
+        p.accepted = kept;
+      }
+      report_progress("pose graph", 1, 1);
+    }
+  }
+  report.poses = poses;
+
+  // 4. Figures against the truth, when there is one.
+  if (std::all_of(report.frames.begin(), report.frames.end(), [](const FrameInfo& f) { return f.truth.has_value(); }) &&
+      n >= 3) {
+    std::vector<Eigen::Isometry3d> truth;
+    for (const auto& f : report.frames) truth.push_back(*f.truth);
+    auto ate = AbsoluteTrajectoryError(poses, truth);
+    if (ate.ok()) report.ate_rmse = ate->rmse;
+    if (std::all_of(report.frames.begin(), report.frames.end(), [](const FrameInfo& f) { return f.pose_guess.has_value(); })) {
+      std::vector<Eigen::Isometry3d> g;
+      for (const auto& f : report.frames) g.push_back(*f.pose_guess);
+      auto gate = AbsoluteTrajectoryError(g, truth);
+      if (gate.ok()) report.guess_ate_rmse = gate->rmse;
+    }
+  }
+
+  // 5. Merge: views moved into the world, voxelised in chunks so memory stays bounded.
+  PointSet merged;
+  for (std::size_t i = 0; i < n; ++i) {
+    const PointSet& f = views[i].fine;
+    const Eigen::Matrix3f r = poses[i].linear().cast<float>();
+    const Eigen::Vector3f t = poses[i].translation().cast<float>();
+    const bool normals = f.has_normals(), colors = f.has_colors();
+    for (std::size_t k = 0; k < f.size(); ++k) {
+      merged.points.push_back(r * f.points[k] + t);
+      if (normals) merged.normals.push_back(r * f.normals[k]);
+      if (colors) merged.colors.push_back(f.colors[k]);
+    }
+    // Views differ in what they carry (PCD without colour): keep arrays aligned.
+    if (merged.normals.size() != merged.points.size()) merged.normals.clear();
+    if (merged.colors.size() != merged.points.size()) merged.colors.clear();
+    if (merged.size() > 4000000) merged = VoxelDownsample(merged, options.merge_voxel);
+    views[i].levels.clear();
+    report_progress("merge", i + 1, n);
+  }
+  views.clear();
+  merged = VoxelDownsample(merged, options.merge_voxel);
+  report.merged_points = merged.size();
+
+  // 6. Write, only now that everything succeeded.
+  if (!options.out_dir.empty()) {
+    const fs::path out(options.out_dir);
+    std::vector<StampedPose> traj;
+    for (std::size_t i = 0; i < n; ++i) traj.push_back({report.frames[i].timestamp, poses[i]});
+    const std::string files[] = {(out / "trajectory.txt").string(), (out / "cloud.ply").string(),
+                                 (out / "cloud.pcd").string(), (out / "import.json").string()};
+    SOMKB_RETURN_IF_ERROR(WriteTumTrajectory(files[0], traj));
+    SOMKB_RETURN_IF_ERROR(WritePly(files[1], merged));
+    SOMKB_RETURN_IF_ERROR(WritePcd(files[2], merged));
+    nlohmann::json j;
+    j["capture"] = report.capture_dir;
+    j["kind"] = CaptureKindName(report.kind);
+    j["views"] = n;
+    j["skipped"] = report.skipped;
+    j["merged_points"] = report.merged_points;
+    j["raw_points"] = report.raw_points;
+    if (report.ate_rmse >= 0) j["ate_rmse_m"] = report.ate_rmse;
+    if (report.guess_ate_rmse >= 0) j["pose_guess_ate_rmse_m"] = report.guess_ate_rmse;
+    for (const auto& p : report.pairs) {
+      j["pairs"].push_back({{"source", p.source}, {"target", p.target}, {"loop", p.loop}, {"accepted", p.accepted},
+                            {"fitness", p.quality.fitness}, {"inlier_rmse_m", p.quality.inlier_rmse},
+                            {"overlap", p.quality.overlap}, {"iterations", p.quality.iterations}});
+    }
+    std::ofstream js(files[3]);
+    js << j.dump(1) << "\n";
+    js.close();
+    if (!js) return IOError(files[3] + ": write failed (disk full?)");
+    report.written.assign(std::begin(files), std::end(files));
+    report_progress("write", 1, 1);
+  }
+  report.seconds = Seconds(start);
+  return report;
+}
+
+}  // namespace somkb::mapping

@@ -1,0 +1,228 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// import_figures: prints the registration/import figures of issue 7.
+//   ATE (TUM definition) of the import on ../shared/data/tum_fr1_desk and on a
+//   simulated kitchen (--sim DIR), beside the raw odometry's ATE; ICP time and
+//   accuracy per pair against PCL's point-to-point IterativeClosestPoint in the
+//   same run; the pairwise chain's per-pair inlier RMSE; wall time and peak
+//   memory of a whole import. Figures are printed, never asserted.
+// Usage: import_figures [--shared DIR] [--sim CAPTURE] [--repeat N] [--smoke]
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/registration/icp.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "somkb/mapping/capture.h"
+#include "somkb/mapping/import.h"
+#include "somkb/mapping/preprocess.h"
+#include "somkb/mapping/registration.h"
+
+namespace fs = std::filesystem;
+using namespace somkb::mapping;  // NOLINT: a driver program
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+double PeakRssMb() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return static_cast<double>(ru.ru_maxrss) / 1024.0;
+}
+
+void PoseError(const Eigen::Isometry3d& est, const Eigen::Isometry3d& truth, double& mm, double& deg) {
+  const Eigen::Isometry3d d = truth.inverse() * est;
+  mm = d.translation().norm() * 1000.0;
+  deg = Eigen::AngleAxisd(d.linear()).angle() * 180.0 / M_PI;
+}
+
+void ImportFigure(const char* name, const std::string& dir, ImportOptions opt) {
+  const auto t0 = Clock::now();
+  auto r = ImportCapture(dir, opt);
+  const double wall = Since(t0);
+  if (!r.ok()) {
+    std::printf("%s: import failed: %s\n", name, r.status().ToString().c_str());
+    return;
+  }
+  std::size_t accepted_loops = 0, loops = 0;
+  for (const auto& p : r->pairs) {
+    if (p.loop) {
+      ++loops;
+      accepted_loops += p.accepted;
+    }
+  }
+  std::printf("%s: %zu views, import %.2f s wall, peak RSS %.0f MB, %zu raw -> %zu merged points, "
+              "%zu/%zu loop pairs kept, %d pruned\n",
+              name, r->poses.size(), wall, PeakRssMb(), r->raw_points, r->merged_points, accepted_loops, loops,
+              r->pose_graph.pruned_edges);
+  if (r->ate_rmse >= 0) {
+    std::printf("%s: ATE RMSE %.1f mm (import)   pose guess ATE %s\n", name, r->ate_rmse * 1000,
+                r->guess_ate_rmse >= 0 ? (std::to_string(r->guess_ate_rmse * 1000).substr(0, 6) + " mm").c_str()
+                                       : "n/a (no odometry: identity)");
+    if (r->guess_ate_rmse < 0) {
+      std::vector<Eigen::Isometry3d> ident(r->poses.size(), Eigen::Isometry3d::Identity()), truth;
+      for (const auto& f : r->frames) truth.push_back(*f.truth);
+      // Identity poses have no extent to align: ATE of "no motion" is the truth's spread about its mean.
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (const auto& t : truth) mean += t.translation();
+      mean /= static_cast<double>(truth.size());
+      double s = 0;
+      for (const auto& t : truth) s += (t.translation() - mean).squaredNorm();
+      std::printf("%s: raw identity (no motion) ATE %.1f mm\n", name, std::sqrt(s / static_cast<double>(truth.size())) * 1000);
+    }
+  }
+}
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr ToPcl(const PointSet& s) {
+  auto c = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  for (const auto& p : s.points) c->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  return c;
+}
+
+// Our ICP against PCL's point-to-point ICP on one pair (both from `init`).
+void IcpVersusPcl(const char* name, const ProcessedView& src, const ProcessedView& tgt, const std::vector<double>& levels,
+                  const Eigen::Isometry3d& init, const Eigen::Isometry3d* truth, int repeat, double pcl_max_corr) {
+  std::vector<double> ours_t, pcl_t;
+  PairResult ours;
+  Eigen::Isometry3d theirs = Eigen::Isometry3d::Identity();
+  int pcl_iters = 0;
+  for (int k = 0; k < repeat; ++k) {
+    auto t0 = Clock::now();
+    auto r = RegisterPointToPlane(src.levels, tgt.levels, levels, init, {});
+    ours_t.push_back(Since(t0));
+    if (!r.ok()) {
+      std::printf("%s: our ICP failed: %s\n", name, r.status().ToString().c_str());
+      return;
+    }
+    ours = *r;
+  }
+  auto s = ToPcl(src.levels.back());
+  auto t = ToPcl(tgt.levels.back());
+  for (int k = 0; k < repeat; ++k) {
+    pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
+    icp.setInputSource(s);
+    icp.setInputTarget(t);
+    icp.setMaxCorrespondenceDistance(pcl_max_corr);
+    icp.setMaximumIterations(100);
+    icp.setTransformationEpsilon(1e-10);
+    icp.setEuclideanFitnessEpsilon(1e-12);
+    pcl::PointCloud<pcl::PointXYZ> out;
+    auto t0 = Clock::now();
+    icp.align(out, init.matrix().cast<float>());
+    pcl_t.push_back(Since(t0));
+    theirs.matrix() = icp.getFinalTransformation().cast<double>();
+    pcl_iters = 0;
+  }
+  (void)pcl_iters;
+  const double mo = Median(ours_t), mp = Median(pcl_t);
+  std::printf("%s: ICP per pair median of %d: ours (point-to-plane LM, %zu levels, %zu pts) %.3f s, "
+              "PCL IterativeClosestPoint (%zu pts) %.3f s, PCL/ours %.1fx\n",
+              name, repeat, levels.size(), src.levels.back().size(), mo, s->size(), mp, mp / std::max(mo, 1e-9));
+  std::printf("%s:   ours fitness %.3f inlier RMSE %.2f mm, %d iterations\n", name, ours.quality.fitness,
+              ours.quality.inlier_rmse * 1000, ours.quality.iterations);
+  if (truth) {
+    double a, b, c, d;
+    PoseError(ours.target_from_source, *truth, a, b);
+    PoseError(theirs, *truth, c, d);
+    std::printf("%s:   error vs truth: ours %.2f mm %.3f deg, PCL %.2f mm %.3f deg\n", name, a, b, c, d);
+  } else {
+    double a, b;
+    PoseError(ours.target_from_source, theirs, a, b);
+    std::printf("%s:   ours vs PCL differ by %.2f mm %.3f deg\n", name, a, b);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string shared = SOMKB_SHARED_DIR;
+  std::string sim;
+  int repeat = 3;
+  bool smoke = false;
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--shared" && i + 1 < argc) shared = argv[++i];
+    else if (a == "--sim" && i + 1 < argc) sim = argv[++i];
+    else if (a == "--repeat" && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--smoke") smoke = true;
+    else {
+      std::fprintf(stderr, "usage: import_figures [--shared DIR] [--sim CAPTURE] [--repeat N] [--smoke]\n");
+      return 2;
+    }
+  }
+  if (smoke) repeat = 1;
+  const std::string data = shared + "/data";
+  const std::string tum = data + "/tum_fr1_desk";
+  const std::string pairwise = data + "/pcl_data/pairwise";
+  if (fs::exists(tum)) {
+    ImportOptions opt;
+    if (smoke) opt.capture.max_frames = 3;
+    ImportFigure("tum_fr1_desk", tum, opt);
+    // ICP pair frame 0 -> frame 8 against the mocap truth.
+    auto cap = Capture::Open(tum);
+    if (cap.ok() && cap->size() >= 9 && !smoke) {
+      PreprocessOptions po;
+      po.icp_levels = {0.04, 0.02, 0.01};
+      auto v0 = cap->LoadView(0), v8 = cap->LoadView(8);
+      if (v0.ok() && v8.ok()) {
+        auto p0 = Preprocess(*v0, po), p8 = Preprocess(*v8, po);
+        if (p0.ok() && p8.ok()) {
+          const Eigen::Isometry3d truth = v0->info.truth->inverse() * *v8->info.truth;
+          IcpVersusPcl("tum 8->0", *p8, *p0, po.icp_levels, Eigen::Isometry3d::Identity(), &truth, repeat, 0.05);
+        }
+      }
+    }
+  } else {
+    std::printf("tum_fr1_desk: skipped, %s not found\n", tum.c_str());
+  }
+  if (fs::exists(pairwise)) {
+    ImportOptions opt;
+    if (smoke) opt.capture.max_frames = 2;
+    auto t0 = Clock::now();
+    auto r = ImportCapture(pairwise, opt);
+    if (r.ok()) {
+      std::printf("pairwise: %zu views registered in %.2f s\n", r->poses.size(), Since(t0));
+      for (const auto& p : r->pairs) {
+        std::printf("pairwise:   %zu -> %zu%s fitness %.3f inlier RMSE %.2f mm overlap %.2f %s\n", p.source + 1,
+                    p.target + 1, p.loop ? " (loop)" : "", p.quality.fitness, p.quality.inlier_rmse * 1000,
+                    p.quality.overlap, p.accepted ? "accepted" : "rejected");
+      }
+    } else {
+      std::printf("pairwise: import failed: %s\n", r.status().ToString().c_str());
+    }
+    if (!smoke) {
+      auto cap = Capture::Open(pairwise);
+      PreprocessOptions po;
+      po.icp_levels = {0.04, 0.02, 0.01};
+      auto a = cap->LoadView(0), b = cap->LoadView(1);
+      if (a.ok() && b.ok()) {
+        auto pa = Preprocess(*a, po), pb = Preprocess(*b, po);
+        if (pa.ok() && pb.ok()) {
+          IcpVersusPcl("pairwise 2->1", *pb, *pa, po.icp_levels, Eigen::Isometry3d::Identity(), nullptr, repeat, 0.05);
+        }
+      }
+    }
+  } else {
+    std::printf("pairwise: skipped, %s not found\n", pairwise.c_str());
+  }
+  if (!sim.empty()) {
+    ImportOptions opt;
+    if (smoke) opt.capture.max_frames = 4;
+    ImportFigure("sim", sim, opt);
+  }
+  return 0;
+}
