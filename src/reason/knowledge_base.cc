@@ -245,6 +245,12 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     return engine_->ConsultText(text, name);
   }
 
+  Status Consult(std::string_view text, std::string_view name) override {
+    std::lock_guard<std::mutex> lock(write_mu_);
+    SOMKB_RETURN_IF_ERROR(CheckSyntax(text, name));
+    return engine_->ConsultText(text, name);
+  }
+
   Result<std::uint64_t> Forget(const std::optional<store::Term>& s,
                                const std::optional<store::Term>& p,
                                const std::optional<store::Term>& o,

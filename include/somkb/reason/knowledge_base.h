@@ -166,6 +166,9 @@ class KnowledgeBase {
   // Consults Prolog clauses and persists them as the rule source `name`
   // (replacing an earlier source of that name). Nothing changes on a syntax error.
   virtual Status TellClauses(std::string_view text, std::string_view name = "told.pl") = 0;
+  // Consults Prolog clauses into this open KB only (not persisted), e.g.
+  // `somkb query -c rules.pl`. Nothing changes on a syntax error.
+  virtual Status Consult(std::string_view text, std::string_view name) = 0;
   // Removes every triple matching the pattern (unset = any) in `graph` (empty = all graphs).
   // Returns the number removed.
   virtual Result<std::uint64_t> Forget(const std::optional<store::Term>& s,
