@@ -1,8 +1,152 @@
 // SPDX-License-Identifier: BSD-3-Clause
+//
+// somkb load / export / stats: the store's command-line face.
+#include <fmt/core.h>
+
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
 #include "cli/commands.h"
+#include "somkb/store/rdf_io.h"
+#include "somkb/store/triple_store.h"
 
 namespace somkb::cli {
+namespace {
 
-void RegisterStoreCommands(CLI::App& /*app*/, CliContext& /*ctx*/) {}
+using store::TripleStore;
+
+Result<std::unique_ptr<TripleStore>> OpenKb(const CliContext& ctx, bool read_only = false) {
+  if (ctx.kb_path.empty()) {
+    return InvalidArgumentError("no knowledge base given; pass --kb FILE.db before the command");
+  }
+  store::StoreOptions options;
+  options.read_only = read_only;
+  return TripleStore::Open(ctx.kb_path, options);
+}
+
+// Rule files are stored as text under their file name. The reasoner checks
+// their syntax; this is the one place where that check belongs.
+Status AddRuleSource(const std::string& file, store::WriteBatch* batch) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return NotFoundError(file + ": cannot read the file; check the path");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  batch->PutRuleSource(file, std::move(text));
+  return Status::Ok();
+}
+
+bool IsRuleFile(const std::string& file) {
+  return file.size() > 3 && file.compare(file.size() - 3, 3, ".pl") == 0;
+}
+
+int RunLoad(const CliContext& ctx, const std::vector<std::string>& files, const std::string& graph) {
+  auto kb = OpenKb(ctx);
+  if (!kb.ok()) return Fail(kb.status().message());
+  for (const std::string& file : files) {
+    store::WriteBatch batch;
+    if (IsRuleFile(file)) {
+      Status st = AddRuleSource(file, &batch);
+      if (st.ok()) st = (*kb)->Commit(batch);
+      if (!st.ok()) return Fail(st.message());
+      if (!ctx.quiet) fmt::print("{}: stored as rule source\n", file);
+      continue;
+    }
+    store::LoadOptions options;
+    if (!graph.empty()) {
+      if (graph == "T") options.graph = std::string(store::kTerminologyGraph);
+      else if (graph == "A") options.graph = std::string(store::kAssertionGraph);
+      else if (graph == "S") options.graph = std::string(store::kSpatialGraph);
+      else options.graph = graph;
+    }
+    auto report = store::LoadRdfFile(kb->get(), file, options);
+    if (!report.ok()) return Fail(report.status().message() + " (nothing of this file was stored)");
+    if (!ctx.quiet) {
+      fmt::print("{}: {} triples read, {} new, into <{}> ({})\n", file, report->triples_read,
+                 report->triples_added, options.graph, store::FormatName(report->format));
+      for (const auto& s : report->skipped) {
+        fmt::print("  {}:{}: {}\n", file, s.line, s.reason);
+      }
+    }
+  }
+  return 0;
+}
+
+int RunExport(const CliContext& ctx, const std::string& format_name, const std::string& out_path,
+              const std::string& graph) {
+  auto format = store::ParseFormatName(format_name);
+  if (!format || (*format != store::RdfFormat::kTurtle && *format != store::RdfFormat::kNTriples)) {
+    return Fail("unknown export format '" + format_name + "'; use --format turtle or ntriples");
+  }
+  auto kb = OpenKb(ctx, /*read_only=*/true);
+  if (!kb.ok()) return Fail(kb.status().message());
+  store::Snapshot snap = (*kb)->GetSnapshot();
+  store::WriteOptions options;
+  options.format = *format;
+  if (!graph.empty()) {
+    std::string iri = graph == "T" ? std::string(store::kTerminologyGraph)
+                      : graph == "A" ? std::string(store::kAssertionGraph)
+                      : graph == "S" ? std::string(store::kSpatialGraph)
+                                     : graph;
+    auto id = snap.LookupIri(iri);
+    if (!id) return Fail("the knowledge base has no graph <" + iri + ">; run 'somkb stats' to list them");
+    options.graph = *id;
+  }
+  Status st;
+  if (out_path.empty() || out_path == "-") {
+    st = store::WriteRdf(snap, options, &std::cout);
+  } else {
+    std::ofstream out(out_path, std::ios::binary);
+    if (!out) return Fail(out_path + ": cannot create the file; check the directory and permissions");
+    st = store::WriteRdf(snap, options, &out);
+  }
+  if (!st.ok()) return Fail(st.message());
+  return 0;
+}
+
+int RunStats(const CliContext& ctx) {
+  auto kb = OpenKb(ctx, /*read_only=*/true);
+  if (!kb.ok()) return Fail(kb.status().message());
+  store::StoreStats s = (*kb)->Stats();
+  fmt::print("knowledge base: {}\n", ctx.kb_path);
+  fmt::print("triples:        {}\n", s.quads);
+  for (const auto& [g, n] : s.per_graph) fmt::print("  <{}>: {}\n", g, n);
+  fmt::print("distinct terms: {}\n", s.terms);
+  fmt::print("rule sources:   {}\n", s.rule_sources);
+  fmt::print("db size:        {} bytes\n", s.file_bytes);
+  fmt::print("memory:         {} bytes\n", s.memory_bytes);
+  return 0;
+}
+
+}  // namespace
+
+void RegisterStoreCommands(CLI::App& app, CliContext& ctx) {
+  struct Args {
+    std::vector<std::string> files;
+    std::string graph;
+    std::string format = "turtle";
+    std::string out;
+    std::string export_graph;
+  };
+  auto args = std::make_shared<Args>();
+
+  CLI::App* load = app.add_subcommand("load", "Load RDF files (N-Triples, Turtle, RDF/XML) or .pl rule files");
+  load->add_option("files", args->files, "Files to load, each as one transaction")->required();
+  load->add_option("--graph", args->graph,
+                   "Graph IRI to load into, or T / A / S (default A: assertions)");
+  load->callback([&ctx, args] { ctx.run = [&ctx, args] { return RunLoad(ctx, args->files, args->graph); }; });
+
+  CLI::App* exp = app.add_subcommand("export", "Write the knowledge base as Turtle or N-Triples");
+  exp->add_option("--format", args->format, "turtle (default) or ntriples");
+  exp->add_option("--graph", args->export_graph, "Only this graph (IRI, or T / A / S)");
+  exp->add_option("out", args->out, "Output file (default: standard output)");
+  exp->callback([&ctx, args] {
+    ctx.run = [&ctx, args] { return RunExport(ctx, args->format, args->out, args->export_graph); };
+  });
+
+  CLI::App* stats = app.add_subcommand("stats", "Triples per graph, distinct terms, db size");
+  stats->callback([&ctx] { ctx.run = [&ctx] { return RunStats(ctx); }; });
+}
 
 }  // namespace somkb::cli
