@@ -453,24 +453,35 @@ bool RegisterPrefix(CallContext& ctx) {
   return true;
 }
 
-// rdf_global_id(?Prefix:Local, ?IRI).
+// rdf_global_id(?Prefix:Local, ?IRI): with IRI bound, its short form under
+// a registered prefix (or the IRI itself); else the expansion of Prefix:Local.
 bool GlobalId(CallContext& ctx) {
-  TermRef short_form = ctx.Arg(0);
-  if (!short_form.IsVar()) {
-    auto iri = ResourceArg(ctx, short_form);
-    return ctx.UnifyArg(1, ctx.MakeAtom(*iri));
-  }
   TermRef iri = ctx.Arg(1);
-  if (iri.IsVar()) ctx.ThrowInstantiationError();
+  if (iri.IsVar()) {
+    auto text = ResourceArg(ctx, ctx.Arg(0));
+    if (!text) ctx.ThrowInstantiationError();
+    return ctx.UnifyArg(1, ctx.MakeAtom(*text));
+  }
   const std::string text = AtomicText(ctx, iri);
-  for (std::string_view p : {"knowrob", "rdf", "rdfs", "owl", "xsd"}) {
+  TermRef short_form = ctx.Arg(0);
+  std::vector<std::string> candidates;
+  if (short_form.IsCompound() && short_form.Name() == ":" && short_form.Arity() == 2 &&
+      short_form.Arg(0).IsAtom()) {
+    candidates.emplace_back(short_form.Arg(0).AtomText());
+  } else if (short_form.IsVar()) {
+    candidates = {"knowrob", "rdf", "rdfs", "owl", "xsd", "unit"};
+  } else {
+    auto expanded = ResourceArg(ctx, short_form);
+    return *expanded == text;
+  }
+  for (const std::string& p : candidates) {
     auto ns = State(ctx).kb->prefixes().Expand(p);
     if (ns && text.size() > ns->size() && text.compare(0, ns->size(), *ns) == 0) {
       TermRef args[2] = {ctx.MakeAtom(p), ctx.MakeAtom(text.substr(ns->size()))};
       return ctx.UnifyArg(0, ctx.MakeCompound(":", args));
     }
   }
-  return ctx.UnifyArg(0, iri);
+  return short_form.IsVar() && ctx.UnifyArg(0, iri);
 }
 
 // somkb_computable(?Property, -Command): the Prolog predicates computing

@@ -4,6 +4,13 @@ set(SOMKB_REASON_TEST_SRCS
   spatial_test.cc
   units_test.cc
 )
+# The KnowledgeBase tests need the engine's solver; they join the suite as soon
+# as the engine target carries it (src/engine/machine.cc).
+get_target_property(_somkb_engine_srcs somkb_engine SOURCES)
+list(FILTER _somkb_engine_srcs INCLUDE REGEX "machine\\.cc$")
+if(_somkb_engine_srcs)
+  list(APPEND SOMKB_REASON_TEST_SRCS knowledge_base_test.cc)
+endif()
 somkb_add_test(somkb_reason_test
   SRCS ${SOMKB_REASON_TEST_SRCS}
   DEPS somkb::reason)

@@ -1,0 +1,2 @@
+% What is inside the refrigerator now, and what was inside at t1 (1700000600)?
+findall(N, (holds(in_ContGeneric(X, knowrob:'Refrigerator1')), \+ owl_has(knowrob:'Refrigerator1', knowrob:properPhysicalParts, X), rdf_global_id(knowrob:N, X)), L1), sort(L1, Now), findall(N, (holds(in_ContGeneric(X, knowrob:'Refrigerator1'), 1700000600), \+ owl_has(knowrob:'Refrigerator1', knowrob:properPhysicalParts, X), rdf_global_id(knowrob:N, X)), L2), sort(L2, AtT1).
