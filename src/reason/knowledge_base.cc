@@ -381,8 +381,25 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     }
     // The detection chain: latestDetectionOfObject on the object,
     // previousDetectionOfObject from each perception to the one before it.
-    const auto& tl = DerivedFor(snap)->perceptions().timeline;
+    // Only this object's perceptions are read (not the whole timeline).
     auto obj_id = snap.LookupIri(object);
+    PerceptionTimeline tl;
+    if (obj_id) {
+      auto acted = snap.LookupIri(ko + "objectActedOn");
+      auto start = snap.LookupIri(ko + "startTime");
+      if (acted && start) {
+        snap.Scan(store::QuadPattern{.p = *acted, .o = *obj_id}, [&](const store::Quad& q) {
+          snap.Scan(store::QuadPattern{.s = q.s, .p = *start}, [&](const store::Quad& t) {
+            store::TermView v = snap.Get(t.o);
+            std::optional<double> secs = v.is_literal() ? v.AsDouble() : internal::TimeFromIri(v.value);
+            if (secs) tl.Add(*obj_id, Detection{*secs, q.s, {}});
+            return false;
+          });
+          return true;
+        });
+      }
+    }
+    tl.Finish();
     const Detection* latest = obj_id ? tl.Latest(*obj_id) : nullptr;
     const Detection* before = obj_id ? tl.At(*obj_id, time) : nullptr;
     if (before != nullptr) {

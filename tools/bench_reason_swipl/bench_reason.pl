@@ -7,7 +7,8 @@
 % The rules follow KnowRob hydro's comp_spatial (axis-aligned boxes grown by
 % 0.05 m) with the correct object_detection (start(D) =< T < next start).
 %
-% Usage: swipl -q bench_reason.pl FACTS.pl ITERATIONS ALL_PAIRS(0|1)
+% Usage: swipl -q bench_reason.pl FACTS ITERATIONS ALL_PAIRS(0|1)
+% (FACTS must not end in .pl: swipl would consult it as a second script).
 % Prints: paper_us P50 P99 SOLUTIONS / allpairs_ms MS PAIRS
 :- initialization(main, main).
 
@@ -68,6 +69,7 @@ main :-
     current_prolog_flag(argv, [Facts, ItA, AllA | _]),
     atom_number(ItA, It), atom_number(AllA, All),
     load_files(Facts, [silent(true)]),
+    time_paper(_, _),  % warm-up: lets swipl build its just-in-time indexes
     findall(Us-N, (between(1, It, _), time_paper(Us, N)), Runs),
     pairs_keys_values(Runs, Times, [Sols | _]),
     msort(Times, Sorted),

@@ -177,7 +177,7 @@ int main(int argc, char** argv) {
     long pairs = (pr.ok() && !pr->empty()) ? static_cast<long>(pr->at(0).bindings.back().value.integer) : -1;
     SwiplResult sw;
     if (swipl != "none") {
-      const auto facts = tmp / ("kitchen_" + std::to_string(n) + ".pl");
+      const auto facts = tmp / ("kitchen_" + std::to_string(n) + ".facts");
       if (WriteFacts(**kb, facts)) {
         const int sw_iters = n >= 10000 ? 5 : n >= 1000 ? 20 : 100;
         sw = RunSwipl(swipl, facts, std::min(sw_iters, iters), n <= swipl_pairs_max);
