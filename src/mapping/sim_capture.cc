@@ -536,10 +536,11 @@ Result<CaptureSummary> SimulateCapture(const SimulatorOptions& options) {
 
   sim::Rng rng(sim::Hash(options.kitchen.seed, 0xE915));
   const std::vector<int> episodes = ChooseEpisodes(kitchen, options.interactions, rng);
+  uint64_t episode_rays = 0;  // not in the sequence's rays-per-second figure
   for (size_t e = 0; e < episodes.size(); ++e) {
     auto t = std::chrono::steady_clock::now();
     SOMKB_RETURN_IF_ERROR(WriteEpisode(kitchen, episodes[e], options, static_cast<int>(e), rng, root, &summary,
-                                       &summary.rays));
+                                       &episode_rays));
     summary.write_seconds += Seconds(t);
   }
   summary.interactions = static_cast<int>(episodes.size());

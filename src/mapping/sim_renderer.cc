@@ -269,7 +269,7 @@ Status CameraIntrinsics::Validate() const {
 }
 
 Status DepthNoiseModel::Validate() const {
-  if (!(sigma_z_coefficient >= 0) || !(baseline > 0) || subpixel < 1) {
+  if (!(sigma_z_coefficient >= 0) || !(baseline > 0) || !(ir_focal > 0) || subpixel < 1) {
     return InvalidArgumentError(
         "depth noise: sigma_z_coefficient must be >= 0, baseline > 0 and subpixel >= 1 (Kinect: 1.4e-3, 0.075, 8)");
   }
@@ -407,7 +407,7 @@ RenderedFrame SceneRenderer::Render(const Eigen::Isometry3d& camera_in_world, co
 
   // Depth: edge dropout against the 4-neighbourhood, then disparity noise
   // and quantisation (see DepthNoiseModel).
-  const double fb = in.fx * noise.baseline;
+  const double fb = noise.ir_focal * noise.baseline;
   const double sigma_total = noise.sigma_z_coefficient * fb;     // disparity px
   const double sigma_quant = (1.0 / noise.subpixel) / std::sqrt(12.0);
   const double sigma_d = sigma_total > sigma_quant ? std::sqrt(sigma_total * sigma_total - sigma_quant * sigma_quant)

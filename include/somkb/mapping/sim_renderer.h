@@ -32,11 +32,12 @@ struct CameraIntrinsics {
   Status Validate() const;
 };
 
-// The Kinect depth model. Depth z comes from disparity d = fx * baseline / z,
-// measured to 1/subpixel pixel. Following Khoshelham & Elberink (2012),
+// The Kinect depth model. Depth z comes from disparity d = f_ir * baseline / z
+// in the IR camera's native pixels (f_ir = 580 px), measured to 1/subpixel
+// pixel, whatever the resolution rendered. Following Khoshelham & Elberink (2012),
 // "Accuracy and resolution of Kinect depth data for indoor mapping
 // applications", Sensors 12(2), the random depth error grows as
-// sigma_z = (z^2 / (fx * b)) * sigma_d, about 1.4e-3 * z^2 m; Nguyen, Izadi
+// sigma_z = (z^2 / (f_ir * b)) * sigma_d, about 1.4e-3 * z^2 m; Nguyen, Izadi
 // and Lovell (2012, 3DIMPVT) measure a similar axial curve and show that it
 // rises sharply past ~70 degrees of incidence. Here Gaussian disparity noise
 // and the disparity quantisation together give sigma_z = sigma_z_coefficient * z^2.
@@ -44,6 +45,7 @@ struct DepthNoiseModel {
   bool enabled = true;               // false: exact depth, no holes but range and specular
   double sigma_z_coefficient = 1.4e-3;  // sigma_z / z^2, 1/m
   double baseline = 0.075;           // projector-camera baseline, metres
+  double ir_focal = 580.0;           // IR camera focal length, native pixels
   int subpixel = 8;                  // disparity resolution is 1/subpixel pixel
   double min_range = 0.45;           // metres; nearer gives no reading
   double max_range = 4.5;            // metres; farther gives no reading
