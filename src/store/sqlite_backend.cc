@@ -97,16 +97,19 @@ Result<std::unique_ptr<SqliteBackend>> SqliteBackend::Open(const std::filesystem
   sqlite3_extended_result_codes(db, 1);
 
   // application_id tells a somkb file from any other SQLite file.
+  int app_id = 0, tables = 0;
+  {
   Stmt app;
   rc = app.Prepare(db, "PRAGMA application_id");
   if (rc != SQLITE_OK) return b->Error(rc, "cannot read");
   rc = sqlite3_step(app.get());
   if (rc != SQLITE_ROW) return b->Error(rc, "cannot read");
-  int app_id = sqlite3_column_int(app.get(), 0);
+  app_id = sqlite3_column_int(app.get(), 0);
   Stmt count;
   rc = count.Prepare(db, "SELECT count(*) FROM sqlite_schema");
   if (rc != SQLITE_OK || sqlite3_step(count.get()) != SQLITE_ROW) return b->Error(rc, "cannot read");
-  int tables = sqlite3_column_int(count.get(), 0);
+  tables = sqlite3_column_int(count.get(), 0);
+  }  // statements finalized: no read transaction stays open
   if (app_id != kApplicationId && (tables != 0 || app_id != 0)) {
     return CorruptionError(path.string() + " is a SQLite database of another program, not a somkb "
                            "knowledge base; give another --kb file");
@@ -121,7 +124,7 @@ Result<std::unique_ptr<SqliteBackend>> SqliteBackend::Open(const std::filesystem
   if (app_id != kApplicationId) {
     SOMKB_RETURN_IF_ERROR(b->Exec("BEGIN IMMEDIATE"));
     Status st = b->Exec(kSchemaSql);
-    if (st.ok()) st = b->Exec("PRAGMA application_id=1397705035");
+    if (st.ok()) st = b->Exec(("PRAGMA application_id=" + std::to_string(kApplicationId)).c_str());
     if (st.ok()) {
       std::string sql = std::string("INSERT OR IGNORE INTO meta VALUES('somkb.schema_version','") +
                         kSchemaVersion + "'),('somkb.created','" + NowIso() +
@@ -258,9 +261,12 @@ Status SqliteBackend::CommitLocked(const CommitData& data) {
       TermView t = data.dict->Get(id);
       sqlite3_bind_int64(s, 1, id);
       sqlite3_bind_int(s, 2, static_cast<int>(t.kind));
-      sqlite3_bind_blob(s, 3, t.value.data(), static_cast<int>(t.value.size()), SQLITE_STATIC);
+      // Never bind a null pointer: SQLite would store NULL instead of "".
+      sqlite3_bind_blob(s, 3, t.value.empty() ? "" : t.value.data(), static_cast<int>(t.value.size()),
+                        SQLITE_STATIC);
       sqlite3_bind_int64(s, 4, data.dict->DatatypeId(id));
-      sqlite3_bind_text(s, 5, t.language.data(), static_cast<int>(t.language.size()), SQLITE_STATIC);
+      sqlite3_bind_text(s, 5, t.language.empty() ? "" : t.language.data(),
+                        static_cast<int>(t.language.size()), SQLITE_STATIC);
       if ((rc = sqlite3_step(s)) != SQLITE_DONE) return Error(rc, "cannot write terms to");
       sqlite3_reset(s);
     }
@@ -299,7 +305,7 @@ Status SqliteBackend::CommitLocked(const CommitData& data) {
     for (const auto& r : *data.rules) {
       sqlite3_stmt* s = r.put ? put.get() : del.get();
       sqlite3_bind_text(s, 1, r.name.data(), static_cast<int>(r.name.size()), SQLITE_STATIC);
-      if (r.put) sqlite3_bind_blob(s, 2, r.text.data(), static_cast<int>(r.text.size()), SQLITE_STATIC);
+      if (r.put) sqlite3_bind_blob(s, 2, r.text.c_str(), static_cast<int>(r.text.size()), SQLITE_STATIC);
       if ((rc = sqlite3_step(s)) != SQLITE_DONE) return Error(rc, "cannot write rules to");
       sqlite3_reset(s);
     }

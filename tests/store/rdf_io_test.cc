@@ -1,0 +1,289 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "somkb/store/rdf_io.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "store/test_util.h"
+
+namespace somkb::store {
+namespace {
+
+using testing::TempDir;
+
+std::filesystem::path Write(const TempDir& dir, const std::string& name, const std::string& text) {
+  auto p = dir.path() / name;
+  std::ofstream(p, std::ios::binary) << text;
+  return p;
+}
+
+// Triples of a snapshot as strings, blank nodes replaced by a colour from
+// iterated neighbourhood refinement (Weisfeiler-Lehman). When every blank node
+// gets a distinct colour, equal outputs mean the graphs are isomorphic.
+struct Canonical {
+  std::multiset<std::string> triples;
+  bool colours_unique = true;
+};
+
+Canonical Canonicalize(const Snapshot& s) {
+  std::vector<Quad> quads;
+  s.Scan(QuadPattern{}, [&](const Quad& q) {
+    quads.push_back(q);
+    return true;
+  });
+  std::map<TermId, std::size_t> colour;
+  for (const Quad& q : quads) {
+    if (s.Get(q.s).is_blank()) colour[q.s] = 0;
+    if (s.Get(q.o).is_blank()) colour[q.o] = 0;
+  }
+  auto name = [&](TermId id) {
+    TermView t = s.Get(id);
+    return t.is_blank() ? "_:c" + std::to_string(colour[id]) : t.ToNTriples();
+  };
+  for (int round = 0; round < 6; ++round) {
+    std::map<TermId, std::multiset<std::string>> sig;
+    for (const Quad& q : quads) {
+      if (colour.count(q.s)) sig[q.s].insert("out " + name(q.p) + " " + name(q.o));
+      if (colour.count(q.o)) sig[q.o].insert("in " + name(q.s) + " " + name(q.p));
+    }
+    std::map<TermId, std::size_t> next;
+    for (auto& [id, c] : colour) {
+      std::string all = std::to_string(c);
+      for (const auto& x : sig[id]) all += "|" + x;
+      next[id] = std::hash<std::string>()(all);
+    }
+    colour = next;
+  }
+  Canonical out;
+  std::set<std::size_t> seen;
+  for (auto& [id, c] : colour) out.colours_unique = out.colours_unique && seen.insert(c).second;
+  for (const Quad& q : quads) out.triples.insert(name(q.s) + " " + name(q.p) + " " + name(q.o));
+  return out;
+}
+
+const char* kKitchenTtl = R"ttl(@prefix rdf: <http://www.w3.org/1999/02/22-rdf-syntax-ns#> .
+@prefix xsd: <http://www.w3.org/2001/XMLSchema#> .
+@prefix knowrob: <http://knowrob.org/kb/knowrob.owl#> .
+@prefix map: <http://knowrob.org/kb/ias_semantic_map.owl#> .
+@prefix unit: <http://qudt.org/vocab/unit#> .
+@base <http://knowrob.org/kb/ias_semantic_map.owl> .
+
+map:Cupboard3 a knowrob:Cupboard ;
+    knowrob:widthOfObject "0.58"^^xsd:float ;
+    knowrob:depthOfObject "0.4"^^xsd:double ;
+    knowrob:heightOfObject "0.7" ;
+    knowrob:volume "12.5"^^unit:Liter ;
+    knowrob:doors 2 ;
+    knowrob:open false ;
+    knowrob:price 3.50 ;
+    knowrob:label "Schrank"@de, "cupboard"@en, "with \"quotes\"\nand a newline" ;
+    knowrob:properPhysicalParts map:Door4, <#Handle7> .
+map:Door4 knowrob:hingedTo map:Cupboard3 ;
+    knowrob:openingTrajectory [ a knowrob:Trajectory ;
+        knowrob:pointOnTrajectory [ knowrob:x 0.1 ; knowrob:y 0.2 ] ,
+                                  [ knowrob:x 0.3 ; knowrob:y 0.4 ] ] .
+map:Perception1 knowrob:startTime "2026-12-13T04:00:00Z"^^xsd:dateTime ;
+    knowrob:points ( 1 2 3 ) .
+_:lonely knowrob:mentions _:other .
+_:other knowrob:name "other" .
+)ttl";
+
+TEST(RdfIoTest, TurtleRoundTripIsIsomorphic) {
+  TempDir dir;
+  auto src = Write(dir, "kitchen.ttl", kKitchenTtl);
+  auto a = TripleStore::OpenMemory();
+  auto report = LoadRdfFile(a.get(), src);
+  ASSERT_TRUE(report.ok()) << report.status();
+  EXPECT_EQ(report->format, RdfFormat::kTurtle);
+  EXPECT_EQ(report->triples_read, 32u);
+  EXPECT_EQ(a->GetSnapshot().size(), 32u);
+  EXPECT_EQ(report->prefixes.at("knowrob"), "http://knowrob.org/kb/knowrob.owl#");
+  // @base resolves <#Handle7>; types are kept exactly.
+  Snapshot sa = a->GetSnapshot();
+  EXPECT_TRUE(sa.LookupIri("http://knowrob.org/kb/ias_semantic_map.owl#Handle7"));
+  EXPECT_TRUE(sa.Lookup(Term::Literal("12.5", "http://qudt.org/vocab/unit#Liter")));
+  EXPECT_TRUE(sa.Lookup(Term::Literal("0.58", std::string(vocab::kXsdFloat))));
+  EXPECT_TRUE(sa.Lookup(Term::Literal("3.50", std::string(vocab::kXsdDecimal))));
+  EXPECT_TRUE(sa.Lookup(Term::Literal("0.7")));
+
+  for (RdfFormat fmt : {RdfFormat::kTurtle, RdfFormat::kNTriples}) {
+    std::ostringstream out;
+    WriteOptions wo;
+    wo.format = fmt;
+    wo.prefixes["map"] = "http://knowrob.org/kb/ias_semantic_map.owl#";
+    ASSERT_TRUE(WriteRdf(sa, wo, &out).ok());
+    if (fmt == RdfFormat::kTurtle) {
+      EXPECT_NE(out.str().find("@prefix knowrob: <http://knowrob.org/kb/knowrob.owl#>"), std::string::npos);
+      EXPECT_NE(out.str().find("map:Cupboard3"), std::string::npos);
+    }
+    auto back = Write(dir, fmt == RdfFormat::kTurtle ? "back.ttl" : "back.nt", out.str());
+    auto b = TripleStore::OpenMemory();
+    auto r2 = LoadRdfFile(b.get(), back);
+    ASSERT_TRUE(r2.ok()) << r2.status() << "\n" << out.str();
+    Canonical ca = Canonicalize(sa), cb = Canonicalize(b->GetSnapshot());
+    ASSERT_TRUE(ca.colours_unique);
+    EXPECT_EQ(ca.triples, cb.triples) << out.str();
+  }
+}
+
+TEST(RdfIoTest, NTriplesReaderHandlesEscapesCommentsAndBlankScopes) {
+  TempDir dir;
+  auto f = Write(dir, "x.nt",
+                 "# a comment\n"
+                 "<http://e/s> <http://e/p> \"caf\\u00E9 \\\"x\\\"\\t\" .\r\n"
+                 "\n"
+                 "_:b1 <http://e/p> \"1\"^^<http://www.w3.org/2001/XMLSchema#integer> . # trailing\n"
+                 "<http://e/s> <http://e/p> \"hi\"@en-GB .\n"
+                 "<http://e/s\\u0041> <http://e/p> _:b1 .");
+  auto kb = TripleStore::OpenMemory();
+  auto r = LoadRdfFile(kb.get(), f);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->triples_read, 4u);
+  Snapshot s = kb->GetSnapshot();
+  EXPECT_TRUE(s.Lookup(Term::Literal("caf\xC3\xA9 \"x\"\t")));
+  EXPECT_TRUE(s.Lookup(Term::LangLiteral("hi", "en-GB")));
+  EXPECT_TRUE(s.LookupIri("http://e/sA"));
+  // A second load of the same file gets its own blank node.
+  ASSERT_TRUE(LoadRdfFile(kb.get(), f).ok());
+  EXPECT_EQ(kb->GetSnapshot().size(), 6u);
+}
+
+struct BadInput {
+  const char* name;
+  std::string text;
+  int line;
+};
+
+TEST(RdfIoTest, MalformedInputsNameFileAndLineAndLeaveStoreUnchanged) {
+  TempDir dir;
+  auto kb_or = TripleStore::Open(dir.path() / "kb.db");
+  ASSERT_TRUE(kb_or.ok());
+  auto& kb = *kb_or;
+  ASSERT_TRUE(LoadRdfFile(kb.get(), Write(dir, "good.ttl", kKitchenTtl)).ok());
+  const Snapshot before = kb->GetSnapshot();
+  std::string ttl = kKitchenTtl;
+  std::string binary;
+  for (int i = 0; i < 2000; ++i) binary.push_back(static_cast<char>((i * 37) & 0xff));
+  const std::vector<BadInput> cases = {
+      {"truncated.nt", "<http://e/a> <http://e/p> <http://e/b> .\n<http://e/a> <http://e/p> \"unfinished", 2},
+      {"truncated2.nt", "<http://e/a> <http://e/p> <http://e/b> .\n<http://e/a> <http://e/p> <http://e/", 2},
+      {"nodot.nt", "<http://e/a> <http://e/p> <http://e/b>\n", 1},
+      {"badiri.nt", "<http://e/a> <http://e/p> <http://e/b> .\n<http://e/a b> <http://e/p> <http://e/c> .\n", 2},
+      {"relative.nt", "\n\n<a> <http://e/p> <http://e/c> .\n", 3},
+      {"badescape.nt", "<http://e/a> <http://e/p> \"x\\q\" .\n", 1},
+      {"badlang.nt", "<http://e/a> <http://e/p> \"x\"@ .\n", 1},
+      {"baddt.nt", "<http://e/a> <http://e/p> \"x\"^^xsd:int .\n", 1},
+      {"litsubject.nt", "\"x\" <http://e/p> <http://e/c> .\n", 1},
+      {"truncated.ttl", ttl.substr(0, ttl.find("map:Door4") + 30), 0},
+      {"badiri.ttl", "@prefix e: <http://e/> .\n\ne:a e:p <http://e/x y> .\n", 3},
+      {"badlit.ttl", "@prefix e: <http://e/> .\ne:a e:p \"never closed .\n", 2},
+      {"truncated.owl",
+       "<?xml version=\"1.0\"?>\n<rdf:RDF xmlns:rdf=\"http://www.w3.org/1999/02/22-rdf-syntax-ns#\">\n"
+       "  <rdf:Description rdf:about=\"http://e/a\">\n    <rdf:type rdf:resource=\"http://e/C\"/>\n",
+       0},
+      {"binary.ttl", binary, 1},
+  };
+  for (const auto& c : cases) {
+    auto path = Write(dir, c.name, c.text);
+    auto r = LoadRdfFile(kb.get(), path);
+    ASSERT_FALSE(r.ok()) << c.name;
+    const std::string& m = r.status().message();
+    EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << c.name << ": " << m;
+    EXPECT_NE(m.find(path.string() + ":"), std::string::npos) << c.name << ": " << m;
+    if (c.line > 0) {
+      EXPECT_NE(m.find(path.string() + ":" + std::to_string(c.line) + ":"), std::string::npos)
+          << c.name << ": " << m;
+    }
+    Snapshot after = kb->GetSnapshot();
+    EXPECT_EQ(after.size(), before.size()) << c.name;
+    EXPECT_EQ(after.version(), before.version()) << c.name;
+  }
+  // And the durable copy agrees.
+  kb.reset();
+  auto again = TripleStore::Open(dir.path() / "kb.db");
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ((*again)->GetSnapshot().size(), before.size());
+}
+
+TEST(RdfIoTest, MissingFileIsNotFound) {
+  auto kb = TripleStore::OpenMemory();
+  auto r = LoadRdfFile(kb.get(), "/nonexistent/dir/x.ttl");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kNotFound);
+}
+
+std::filesystem::path KnowrobDir() { return std::filesystem::path(SOMKB_SHARED_DIR) / "data" / "knowrob"; }
+
+// Expected counts are what raptor2's own parser reports: `rapper -c -i rdfxml FILE`
+// (statements parsed; the store keeps distinct triples).
+TEST(RdfIoTest, KnowrobOntologyLoadsWithRaptorsCount) {
+  auto file = KnowrobDir() / "knowrob.owl";
+  if (!std::filesystem::exists(file)) GTEST_SKIP() << "../shared/data/knowrob absent: " << file;
+  auto kb = TripleStore::OpenMemory();
+  LoadOptions o;
+  o.graph = std::string(kTerminologyGraph);
+  auto r = LoadRdfFile(kb.get(), file, o);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->triples_read, 4135u);
+  EXPECT_EQ(kb->GetSnapshot().size(), 4135u);
+  Snapshot s = kb->GetSnapshot();
+  auto g = s.LookupIri(kTerminologyGraph);
+  ASSERT_TRUE(g);
+  EXPECT_EQ(s.Count(QuadPattern{kAny, kAny, kAny, *g}), 4135u);
+  EXPECT_TRUE(s.LookupIri("http://knowrob.org/kb/knowrob.owl#Cupboard"));
+}
+
+TEST(RdfIoTest, IasSemanticMapLoadsWithRaptorsCountAndRecordsImports) {
+  auto file = KnowrobDir() / "ias_semantic_map.owl";
+  if (!std::filesystem::exists(file)) GTEST_SKIP() << "../shared/data/knowrob absent: " << file;
+  auto kb = TripleStore::OpenMemory();
+  auto r = LoadRdfFile(kb.get(), file);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->triples_read, 2601u);           // rapper -c
+  EXPECT_EQ(kb->GetSnapshot().size(), 2600u);  // one statement is stated twice
+  EXPECT_NE(std::find(r->imports.begin(), r->imports.end(), "package://knowrob_common/owl/knowrob.owl"),
+            r->imports.end());
+  bool reported = false;
+  for (const auto& s : r->skipped) reported |= s.line > 0 && s.reason.find("package://") != std::string::npos;
+  EXPECT_TRUE(reported);
+  Snapshot s = kb->GetSnapshot();
+  auto closet = s.LookupIri("http://knowrob.org/kb/ias_semantic_map.owl#closet0");
+  auto width = s.LookupIri("http://knowrob.org/kb/knowrob.owl#widthOfObject");
+  ASSERT_TRUE(closet && width);
+  std::vector<std::string> widths;
+  s.Scan(QuadPattern{*closet, *width, kAny, kAny}, [&](const Quad& q) {
+    widths.push_back(s.Get(q.o).ToNTriples());
+    return true;
+  });
+  EXPECT_EQ(widths, std::vector<std::string>{"\"1.04643\"^^<http://www.w3.org/2001/XMLSchema#float>"});
+}
+
+TEST(RdfIoTest, XmlBaseDifferentFromDefaultNamespaceResolvesAbouts) {
+  auto file = KnowrobDir() / "comp_spatial.owl";
+  if (!std::filesystem::exists(file)) GTEST_SKIP() << "../shared/data/knowrob absent: " << file;
+  auto kb = TripleStore::OpenMemory();
+  auto r = LoadRdfFile(kb.get(), file);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->triples_read, 52u);  // rapper -c
+  EXPECT_TRUE(kb->GetSnapshot().LookupIri("http://knowrob.org/kb/comp_spatial.owl#computeInCenterOf"));
+}
+
+TEST(RdfIoTest, AllKnowrobFixturesLoad) {
+  if (!std::filesystem::exists(KnowrobDir())) GTEST_SKIP() << "../shared/data/knowrob absent";
+  const std::map<std::string, std::uint64_t> counts = {
+      {"comp_spatial.owl", 52}, {"ias_map_addons.owl", 74}, {"knowrob_units.owl", 16},
+      {"test_comp_spatial.owl", 116}};  // rapper -c
+  for (const auto& [name, n] : counts) {
+    auto kb = TripleStore::OpenMemory();
+    auto r = LoadRdfFile(kb.get(), KnowrobDir() / name);
+    ASSERT_TRUE(r.ok()) << name << ": " << r.status();
+    EXPECT_EQ(r->triples_read, n) << name;
+  }
+}
+
+}  // namespace
+}  // namespace somkb::store
