@@ -33,12 +33,10 @@ bool TextToList(CallContext& c, bool chars, bool make_string) {
     return c.Unify(l, chars ? MakeChars(c, text) : MakeCodes(c, text));
   }
   std::string text;
-  if (make_string) {
-    // SWI's string_codes/string_chars accept any text as the second argument.
-    if (l.IsString() || (l.IsAtom() && !l.IsNil())) {
-      text = *TextOf(c, l, kTextAtom | kTextString);
-      return c.Unify(a, c.MakeString(text));
-    }
+  if (l.IsString() || (make_string && l.IsAtom() && !l.IsNil())) {
+    // SWI accepts a string (and for string_codes/2 any text) as the list.
+    text = *TextOf(c, l, kTextAtom | kTextString);
+    return c.Unify(a, make_string ? c.MakeString(text) : c.MakeAtom(text));
   }
   text = chars ? CharsToText(c, l) : CodesToText(c, l);
   return c.Unify(a, make_string ? c.MakeString(text) : c.MakeAtom(text));
@@ -73,8 +71,9 @@ bool NumberToText(CallContext& c, NumberMode mode) {
   TermRef n = c.Arg(0);
   TermRef t = c.Arg(1);
   std::optional<std::string> text;
-  if (mode == NumberMode::kString) {
+  if (mode == NumberMode::kString || t.IsString()) {
     if (!t.IsVar()) text = TextOf(c, t, kTextAny);
+    if (!t.IsVar() && !text) c.ThrowTypeError("string", t);
   } else if (WalkList(t, nullptr) == ListShape::kProper) {
     // A ground list is parsed even when the number is given (ISO 8.16.7).
     bool ground = true;
@@ -91,10 +90,9 @@ bool NumberToText(CallContext& c, NumberMode mode) {
   }
   if (text) {
     if (mode == NumberMode::kString) {
-      // SWI allows layout around the number in number_string/2.
-      std::string s = *text;
-      while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
-      return c.Unify(n, ParseNumberOrThrow(c, s));
+      // As SWI, number_string/2 fails on text that is not a number.
+      std::optional<ParsedNumber> p = ParseNumber(*text);
+      return p && c.Unify(n, MakeNumber(c, *p));
     }
     return c.Unify(n, ParseNumberOrThrow(c, *text));
   }

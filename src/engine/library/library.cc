@@ -11,6 +11,7 @@ namespace somkb::engine {
 void RegisterLibraryBuiltins(BuiltinRegistry& registry) {
   library::RegisterAtomBuiltins(registry);
   library::RegisterSortBuiltins(registry);
+  library::RegisterListBuiltins(registry);
   library::RegisterFormatBuiltins(registry);
 }
 

@@ -3,4 +3,4 @@
 # see src/engine/CMakeLists.txt. library.cc is already listed. The .pl files
 # are consulted in this order: error.pl first (the others use its checks).
 list(APPEND SOMKB_ENGINE_LIBRARY_PL error.pl lists.pl apply.pl bags.pl)
-list(APPEND SOMKB_ENGINE_LIBRARY_SRCS text.cc atoms.cc sort.cc format.cc)
+list(APPEND SOMKB_ENGINE_LIBRARY_SRCS text.cc atoms.cc sort.cc lists.cc format.cc)

@@ -12,6 +12,8 @@ namespace somkb::engine::library {
 void RegisterAtomBuiltins(BuiltinRegistry& registry);
 // msort/2, sort/2, sort/4, keysort/2 (sort.cc).
 void RegisterSortBuiltins(BuiltinRegistry& registry);
+// '$sum_numbers'/2, '$max_numbers'/2, '$min_numbers'/2 (lists.cc).
+void RegisterListBuiltins(BuiltinRegistry& registry);
 // format/1,2,3 (format.cc).
 void RegisterFormatBuiltins(BuiltinRegistry& registry);
 
