@@ -1,0 +1,67 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// Backend: what the socket server asks and tells. The product's backend is an
+// adapter over reason::KnowledgeBase (kb_backend.h); tests use small fakes.
+//
+// Thread safety
+// -------------
+// Ask() and Stats() are called from several worker threads at once; each
+// cursor is used by one thread at a time (possibly a different one for each
+// Next() call, when a slow reader made the server park it). The write ops
+// (Tell, Forget, Perceive, Load) are called from a single writer thread, one
+// at a time; each returns only when its change is durable.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "somkb/base/result.h"
+#include "somkb/base/status.h"
+#include "somkb/server/protocol.h"
+
+namespace somkb::server {
+
+// An ask as the server hands it to the backend (limits already resolved).
+struct AskSpec {
+  std::string query;
+  std::chrono::steady_clock::time_point deadline;  // DeadlineExceeded after this
+  std::optional<double> time;                      // reference time, seconds since epoch
+  bool text_format = false;                        // bindings as Prolog text strings
+  uint64_t max_inferences = 0;                     // 0: the backend's default
+  uint64_t max_memory_bytes = 0;                   // 0: the backend's default
+  // Set when the client went away or the server stops: stop as soon as possible.
+  const std::atomic<bool>* cancel = nullptr;
+};
+
+// Iterates the solutions of one ask, lazily, on the snapshot taken by Ask().
+class AskCursor {
+ public:
+  virtual ~AskCursor() = default;
+  // Fills `out` with the next solution and returns true, returns false when
+  // there are no more, or an error (DeadlineExceeded, ResourceExhausted,
+  // Cancelled, or a Prolog exception) that ends the ask.
+  virtual Result<bool> Next(Bindings* out) = 0;
+};
+
+// The knowledge base behind a server.
+class Backend {
+ public:
+  virtual ~Backend() = default;
+  // Parses the goal (InvalidArgument with the position on a syntax error) and
+  // returns a cursor over a consistent snapshot of the knowledge base.
+  virtual Result<std::unique_ptr<AskCursor>> Ask(const AskSpec& spec) = 0;
+  // The write ops return how many triples/clauses they added or removed.
+  virtual Result<uint64_t> Tell(const TellRequest& request) = 0;
+  virtual Result<uint64_t> Forget(const ForgetRequest& request) = 0;
+  virtual Result<uint64_t> Perceive(const PerceiveRequest& request) = 0;
+  virtual Result<uint64_t> Load(const LoadRequest& request) = 0;
+  // Counts for {"op":"stats"} (triples per graph, terms, clauses...).
+  virtual Result<nlohmann::json> Stats() = 0;
+};
+
+}  // namespace somkb::server

@@ -1,0 +1,217 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// The tell/ask wire protocol of `somkb serve`: a pure codec (no I/O) between
+// request/reply lines and typed values. The server, the clients and the
+// tests share it, so the protocol is defined in exactly one place.
+//
+// Protocol (version 1)
+// --------------------
+// Transport: a Unix-domain stream socket (never TCP). Every request is one
+// line of JSON (UTF-8, terminated by '\n'; a trailing '\r' is ignored, empty
+// lines are ignored). Every request object carries an "id" (an integer or a
+// string) that is echoed in every reply line for it. A connection handles its
+// requests in the order they arrive; use several connections for parallel
+// asks. Each request ends with exactly one terminal line: either
+//   {"id":ID,"done":true,...}             success
+//   {"id":ID,"error":{"code":C,"message":M}}   failure (after any solutions sent)
+//
+// Requests:
+//   {"id":1,"op":"ask","query":"GOAL","limit":N,"timeout_ms":T,"time":S,"format":"json"}
+//       GOAL is Prolog text; the final '.' is optional. limit (>= 0, 0 = no
+//       limit, the default), timeout_ms (> 0; default and ceiling set by the
+//       server), time (seconds since the epoch: the reference time for
+//       time-dependent predicates such as holds/2; default now), format
+//       ("json", the default, or "text": bindings as Prolog text as written
+//       by `somkb query`) are optional. One line per solution as found:
+//         {"id":1,"solution":{"B":"http://knowrob.org/kb/knowrob.owl#Drawer1","N":3}}
+//       binding every named variable of the goal (not those starting with
+//       '_'), then {"id":1,"done":true,"count":n}.
+//   {"id":2,"op":"tell","triples":[[S,P,O],...],"graph":"A"}
+//   {"id":3,"op":"tell","clauses":"fact(a). rule(X) :- fact(X)."}
+//       Triples: S and P are IRIs; O is an IRI (a JSON string), a number
+//       (xsd:integer or xsd:double), a boolean (xsd:boolean) or a literal
+//       object {"literal":"text","type":IRI} / {"literal":"text","lang":"en"}.
+//       IRIs may be prefixed (knowrob:Cup67) with the prefixes rdf, rdfs,
+//       owl, xsd, knowrob. graph defaults to "A". Acknowledged with
+//       {"id":2,"done":true,"count":n} only once the change is durable.
+//   {"id":4,"op":"forget","triples":[[S,P,O],...],"graph":G}
+//       Removes matching triples; null in any position matches anything;
+//       graph is optional (all graphs). {"id":4,"done":true,"count":removed}.
+//   {"id":5,"op":"perceive","object":IRI,"pose":[16 numbers],"time":S}
+//       Records a reified, timed perception of the object (row-major 4x4
+//       pose in metres; time in seconds since the epoch, default now).
+//   {"id":6,"op":"load","path":"/abs/file.ttl"}   (a file the server can read:
+//       .ttl/.nt/.owl/.rdf as RDF, .pl as rules)
+//   {"id":7,"op":"stats"}  -> {"id":7,"done":true,"stats":{...}}
+//
+// Values in solutions ("format":"json"):
+//   IRIs and atoms            -> JSON strings (IRIs always in full)
+//   integers and floats       -> JSON numbers
+//   Prolog strings            -> JSON strings
+//   proper lists              -> JSON arrays
+//   literal(type(T,V))        -> {"literal":V,"type":T};  literal(V) -> {"literal":V}
+//   unbound variables         -> {"var":"_G12"}
+//   other compound terms      -> {"functor":"f","args":[...]}
+//
+// Error codes (stable; clients may switch on them):
+//   bad_json        the line is not a JSON object: fix the request encoding
+//   unknown_op      "op" is not one of the ops above
+//   bad_field       a field is missing or has the wrong type (message names it)
+//   too_large       the line exceeds the server's limit; the connection is closed
+//   syntax_error    the goal or clause text does not parse (message has the position)
+//   exception       the goal raised an uncaught Prolog error
+//   timeout         the ask ran past its timeout_ms; its worker is freed
+//   resource        the ask exceeded its memory/inference/depth limit
+//   not_found       a file or object named by the request does not exist
+//   io_error        the knowledge base could not read or write its file
+//   permission_denied  the peer's uid is not allowed (connection closed)
+//   busy            the server is at its connection limit; retry later
+//   shutting_down   the server is stopping; reconnect after restart
+//   internal        a bug: please report it with the request
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "somkb/base/result.h"
+#include "somkb/base/status.h"
+
+namespace somkb::server {
+
+// The stable error codes of the protocol (see the header comment).
+enum class ErrorCode {
+  kBadJson,
+  kUnknownOp,
+  kBadField,
+  kTooLarge,
+  kSyntaxError,
+  kException,
+  kTimeout,
+  kResource,
+  kNotFound,
+  kIoError,
+  kPermissionDenied,
+  kBusy,
+  kShuttingDown,
+  kCancelled,
+  kInternal,
+};
+
+// The wire name of a code ("bad_json").
+std::string_view ErrorCodeName(ErrorCode code);
+
+// The code for a wire name; kInternal for names this version does not know.
+ErrorCode ErrorCodeFromName(std::string_view name);
+
+// The wire code for a backend Status. `for_ask` maps invalid_argument to
+// syntax_error (a goal that does not parse) rather than bad_field.
+ErrorCode ErrorCodeFromStatus(const Status& status, bool for_ask);
+
+// The Status a client reports for an error reply (code mapped back).
+Status StatusFromError(ErrorCode code, const std::string& message);
+
+// A request's id: an integer or a string, kept as JSON to echo it verbatim.
+using RequestId = nlohmann::json;
+
+// One RDF node of a tell/forget triple.
+struct RdfNode {
+  enum class Kind { kIri, kLiteral, kAny };
+  Kind kind = Kind::kIri;
+  std::string text;      // the IRI (prefixes left as written) or the lexical form
+  std::string datatype;  // literal datatype IRI; empty for plain/lang literals
+  std::string lang;      // literal language tag
+};
+
+// One triple of a tell/forget request.
+struct RdfTriple {
+  RdfNode subject, predicate, object;
+};
+
+// {"op":"ask",...}
+struct AskRequest {
+  std::string query;
+  uint64_t limit = 0;                   // 0: all solutions
+  std::optional<uint32_t> timeout_ms;   // unset: the server's default
+  std::optional<double> time;           // reference time, seconds since epoch
+  bool text_format = false;             // "format":"text"
+};
+
+// {"op":"tell",...}: either triples or clauses.
+struct TellRequest {
+  std::vector<RdfTriple> triples;
+  std::string graph = "A";
+  std::optional<std::string> clauses;
+};
+
+// {"op":"forget",...}
+struct ForgetRequest {
+  std::vector<RdfTriple> patterns;
+  std::optional<std::string> graph;     // unset: every graph
+};
+
+// {"op":"perceive",...}
+struct PerceiveRequest {
+  std::string object;
+  std::array<double, 16> pose{};        // row-major 4x4
+  std::optional<double> time;
+};
+
+// {"op":"load",...}
+struct LoadRequest {
+  std::string path;
+};
+
+// {"op":"stats"}
+struct StatsRequest {};
+
+using RequestBody = std::variant<AskRequest, TellRequest, ForgetRequest, PerceiveRequest,
+                                 LoadRequest, StatsRequest>;
+
+// A decoded, validated request.
+struct Request {
+  RequestId id;
+  RequestBody body;
+  // True for the ops that change the knowledge base (run serialized).
+  bool IsWrite() const;
+};
+
+// A request that could not be decoded: the reply to send for it.
+struct DecodeError {
+  RequestId id;          // null when the line had no usable id
+  ErrorCode code;
+  std::string message;
+};
+
+// Decodes one request line (without its '\n'). Never throws.
+std::variant<Request, DecodeError> DecodeRequest(std::string_view line);
+
+// One solution: each named variable with its value, in order of appearance.
+using Bindings = std::vector<std::pair<std::string, nlohmann::json>>;
+
+// Reply lines, each ending in '\n'. They are appended to `out` so a writer
+// can batch them without copies.
+void AppendSolution(const RequestId& id, const Bindings& bindings, std::string* out);
+void AppendDone(const RequestId& id, uint64_t count, std::string* out);
+void AppendDoneWith(const RequestId& id, std::string_view key, const nlohmann::json& value,
+                    std::string* out);
+void AppendError(const RequestId& id, ErrorCode code, std::string_view message, std::string* out);
+
+// Request lines (with '\n'), for clients.
+std::string EncodeAsk(const RequestId& id, const AskRequest& ask);
+std::string EncodeTell(const RequestId& id, const TellRequest& tell);
+
+// Converts a triple to its wire form [s, p, o].
+nlohmann::json EncodeTriple(const RdfTriple& triple);
+
+// Parses one wire triple [s, p, o] (`allow_any`: null matches anything).
+// `where` names the field in error messages ("triples[3]").
+Result<RdfTriple> DecodeTriple(const nlohmann::json& value, bool allow_any, const std::string& where);
+
+}  // namespace somkb::server

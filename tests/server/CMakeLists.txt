@@ -1,0 +1,3 @@
+somkb_add_test(somkb_server_test
+  SRCS protocol_test.cc server_test.cc
+  DEPS somkb::server)
