@@ -41,6 +41,14 @@ somkb_add_library(engine
     term_copy.cc
     ops.cc
     writer.cc
+    reader.cc
+    program.cc
+    machine.cc
+    gc.cc
+    arith.cc
+    builtins.cc
+    context.cc
+    engine.cc
     registry.cc
     ${_lib_srcs}
     "${_somkb_pl_cc}"

@@ -4,7 +4,8 @@
 // true (succeed once) or false (fail). A nondeterministic one is a NondetFn
 // returning Outcome::kRetry to succeed and be called again on backtracking
 // (with the same arguments and its redo_state() kept), kTrue to succeed for
-// the last time, or kFail. Arguments are read through CallContext as typed
+// the last time, kFail, or kNext when this attempt's unification failed and
+// the next candidate should be tried at once (bindings are undone first). Arguments are read through CallContext as typed
 // TermRefs; results are given back by unifying arguments with built terms.
 //
 // Errors: the Throw* members raise a Prolog exception (an ISO error term,
@@ -36,6 +37,7 @@ enum class Outcome {
   kFail,   // no (more) solutions
   kTrue,   // a solution, and the last one
   kRetry,  // a solution; call me again on backtracking
+  kNext,   // no solution from this attempt: undo its bindings and call me again now
 };
 
 // The view a foreign predicate gets of its call and its query.

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <string_view>
@@ -100,12 +101,19 @@ class Query {
   std::string BindingsText() const;
   // Number of inferences made so far by this query.
   uint64_t inferences() const;
+  // The exit code if the goal called halt/0,1 (Next() then reports kCancelled).
+  std::optional<int> halt_code() const;
   void Close();
+
+  // Engine internals.
+  internal::Machine* machine() const { return m_.get(); }
 
  private:
   friend class Engine;
   Query();
   std::unique_ptr<internal::Machine> m_;
+  std::vector<std::string> names_;
+  bool finished_ = false;
 };
 
 class Engine {
@@ -139,6 +147,10 @@ class Engine {
 
   // Runs goal once: true if it succeeded, false if it failed, error if it raised.
   Result<bool> RunOnce(std::string_view goal, QueryOptions options = {});
+
+  // A person-readable account of an uncaught error ball, as SWI-Prolog
+  // prints it: "Unknown procedure: foo/0", "Arithmetic: evaluation error: zero_divisor".
+  static std::string DescribeError(TermRef ball);
 
   // Engine internals.
   internal::Program* program() const { return program_.get(); }

@@ -1,0 +1,399 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "somkb/engine/engine.h"
+
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "engine/atom_table.h"
+#include "engine/builtins.h"
+#include "engine/library_text.h"
+#include "engine/machine.h"
+#include "engine/program.h"
+#include "engine/reader.h"
+#include "engine/term_copy.h"
+#include "engine/writer.h"
+
+namespace somkb::engine {
+
+using internal::Cell;
+using internal::Machine;
+
+std::string Diagnostic::ToString() const {
+  std::string s = location.file + ":" + std::to_string(location.line) + ":" + std::to_string(location.column) +
+                  ": " + (severity == Severity::kError ? "error" : "warning") + ": " + message;
+  return s;
+}
+
+// --- Query -------------------------------------------------------------------------
+
+Query::Query() = default;
+Query::Query(Query&&) noexcept = default;
+Query& Query::operator=(Query&&) noexcept = default;
+Query::~Query() = default;
+
+Result<bool> Query::Next() {
+  if (!m_ || finished_) return false;
+  Machine::RunResult r = m_->Run();
+  if (r == Machine::RunResult::kTrue) return true;
+  finished_ = true;
+  if (r == Machine::RunResult::kFalse) return false;
+  if (m_->halted()) return Status(StatusCode::kCancelled, "halt(" + std::to_string(m_->halt_code()) + ") called");
+  TermRef ball = exception();
+  std::string text = ball.ToString();
+  StatusCode code = StatusCode::kInvalidArgument;
+  if (ball.IsCompound() && ball.Name() == "error" && ball.Arity() == 2) {
+    TermRef f = ball.Arg(0);
+    if (f.IsCompound() && f.Name() == "resource_error" && f.Arity() == 1 && f.Arg(0).IsAtom()) {
+      std::string_view what = f.Arg(0).AtomText();
+      code = what == "time" ? StatusCode::kDeadlineExceeded
+             : what == "cancelled" ? StatusCode::kCancelled
+                                   : StatusCode::kResourceExhausted;
+    }
+  }
+  return Status(code, "goal raised " + text + ": " + Engine::DescribeError(ball));
+}
+
+const std::vector<std::string>& Query::variable_names() const { return names_; }
+
+TermRef Query::value(size_t i) const {
+  return TermRef(&m_->heap(), internal::MakeRef(m_->query_vars()[i]));
+}
+
+TermRef Query::value(std::string_view name) const {
+  for (size_t i = 0; i < names_.size(); ++i) {
+    if (names_[i] == name) return value(i);
+  }
+  return TermRef();
+}
+
+TermRef Query::exception() const { return TermRef(&m_->ball_store(), m_->ball()); }
+
+std::string Query::BindingsText() const {
+  std::string out;
+  WriteOptions o;
+  for (size_t i = 0; i < names_.size(); ++i) {
+    TermRef v = value(i);
+    if (v.IsVar() && v.cell().value == m_->query_vars()[i]) continue;
+    if (!out.empty()) out += ", ";
+    out += names_[i] + " = " + v.ToString(o);
+  }
+  return out.empty() ? "true" : out;
+}
+
+uint64_t Query::inferences() const { return m_ ? m_->inferences() : 0; }
+
+std::optional<int> Query::halt_code() const {
+  if (m_ && m_->halted()) return m_->halt_code();
+  return std::nullopt;
+}
+
+void Query::Close() {
+  if (m_) m_->Close();
+  finished_ = true;
+}
+
+// --- Engine ------------------------------------------------------------------------
+
+namespace {
+
+// Predicates that need the Engine (consult) or are accepted for SWI compatibility.
+void RegisterEngineBuiltins(Engine* engine) {
+  BuiltinRegistry r;
+  auto consult = [engine](CallContext& c) -> bool {
+    TermRef f = c.Arg(0);
+    if (f.IsVar()) c.ThrowInstantiationError();
+    std::vector<TermRef> files;
+    if (f.IsListCell() || f.IsNil()) {
+      for (TermRef t = f; t.IsListCell(); t = t.Arg(1)) files.push_back(t.Arg(0));
+    } else {
+      files.push_back(f);
+    }
+    for (TermRef file : files) {
+      std::string path;
+      if (file.IsAtom()) {
+        path = std::string(file.AtomText());
+      } else if (file.IsString()) {
+        path = file.StringValue();
+      } else if (file.IsCompound() && file.Name() == "library") {
+        continue;  // bundled libraries are always loaded
+      } else {
+        c.ThrowTypeError("atom", file);
+      }
+      std::ifstream probe(path);
+      if (!probe && std::ifstream(path + ".pl")) path += ".pl";
+      if (!std::ifstream(path)) c.ThrowExistenceError("source_sink", file);
+      std::vector<Diagnostic> diags;
+      Status st = engine->ConsultFile(path, &diags);
+      for (const Diagnostic& d : diags) {
+        std::cerr << (d.severity == Diagnostic::Severity::kError ? "ERROR: " : "Warning: ") << d.location.file
+                  << ":" << d.location.line << ":" << d.location.column << ": " << d.message << "\n";
+      }
+    }
+    return true;
+  };
+  r.AddDet("consult", 1, consult);
+  r.AddDet("ensure_loaded", 1, consult);
+  r.AddDet("use_module", 1, [](CallContext&) { return true; });
+  r.AddDet("use_module", 2, [](CallContext&) { return true; });
+  r.AddDet("module", 2, [](CallContext&) { return true; });
+  r.AddDet("set_stream", 2, [](CallContext&) { return true; });
+  r.AddDet("style_check", 1, [](CallContext&) { return true; });
+  engine->RegisterAll(r);
+}
+
+std::string PredIndicatorText(TermRef pi) { return pi.ToString(); }
+
+}  // namespace
+
+Engine::Engine() : program_(std::make_unique<internal::Program>()) {}
+Engine::~Engine() = default;
+
+Result<std::unique_ptr<Engine>> Engine::Create(const EngineOptions& options) {
+  std::unique_ptr<Engine> engine(new Engine());
+  internal::RegisterCoreBuiltins(*engine->program_);
+  RegisterEngineBuiltins(engine.get());
+  BuiltinRegistry lib;
+  RegisterLibraryBuiltins(lib);
+  engine->RegisterAll(lib);
+  if (options.load_library) {
+    for (const internal::LibraryText& t : internal::LibraryTexts()) {
+      std::vector<Diagnostic> diags;
+      Status st = engine->ConsultText(t.text, t.file, &diags);
+      if (!st.ok()) return Status(StatusCode::kInternal, "bundled " + std::string(t.file) + ": " + st.message());
+    }
+  }
+  return engine;
+}
+
+void Engine::RegisterDet(std::string_view name, uint32_t arity, DetFn fn) {
+  internal::Predicate* p = program_->Lookup(internal::Intern(name), arity);
+  p->nondet = nullptr;
+  p->det = std::move(fn);
+  p->foreign.store(true);
+  p->defined.store(true);
+}
+
+void Engine::RegisterNondet(std::string_view name, uint32_t arity, NondetFn fn) {
+  internal::Predicate* p = program_->Lookup(internal::Intern(name), arity);
+  p->det = nullptr;
+  p->nondet = std::move(fn);
+  p->foreign.store(true);
+  p->defined.store(true);
+}
+
+void Engine::RegisterAll(const BuiltinRegistry& registry) {
+  for (const BuiltinRegistry::Entry& e : registry.entries()) {
+    if (e.det) {
+      RegisterDet(e.name, e.arity, e.det);
+    } else {
+      RegisterNondet(e.name, e.arity, e.nondet);
+    }
+  }
+}
+
+Result<Query> Engine::StartQuery(std::string_view goal, QueryOptions options) {
+  Query q;
+  q.m_ = std::make_unique<Machine>(program_.get(), this, std::move(options));
+  Machine& m = *q.m_;
+  internal::Reader reader(goal, program_->ops(), m.read_options());
+  internal::ReadTerm rt;
+  internal::SyntaxError err;
+  if (!reader.ReadSingle(m.heap(), &rt, &err)) {
+    return InvalidArgumentError("syntax error in goal at column " + std::to_string(err.column) + ": " +
+                                err.message + " (goal: " + std::string(goal) + ")");
+  }
+  for (const auto& [name, cell] : rt.var_names) {
+    if (name[0] == '_') continue;
+    q.names_.push_back(name);
+    m.query_vars().push_back(m.Deref(cell).value);
+  }
+  for (const auto& [name, value] : m.options().bindings) {
+    bool found = false;
+    for (const auto& [vname, cell] : rt.var_names) {
+      if (vname == name) {
+        Cell v = internal::CopyTermInto(value.cells(), value.root(), m.heap());
+        if (!m.Unify(cell, v)) return InvalidArgumentError("binding for " + name + " does not unify");
+        found = true;
+      }
+    }
+    if (!found) return InvalidArgumentError("binding for " + name + ": no such variable in the goal");
+  }
+  m.SetGoal(rt.term);
+  return q;
+}
+
+Result<Query> Engine::StartQuery(const OwnedTerm& goal, QueryOptions options) {
+  Query q;
+  q.m_ = std::make_unique<Machine>(program_.get(), this, std::move(options));
+  Machine& m = *q.m_;
+  Cell g = internal::CopyTermInto(goal.cells(), goal.root(), m.heap());
+  std::vector<uint64_t> vars;
+  internal::TermVariables(m.heap(), g, vars);
+  for (size_t i = 0; i < vars.size(); ++i) {
+    q.names_.push_back("_" + std::to_string(i));
+    m.query_vars().push_back(vars[i]);
+  }
+  m.SetGoal(g);
+  return q;
+}
+
+Result<bool> Engine::RunOnce(std::string_view goal, QueryOptions options) {
+  SOMKB_ASSIGN_OR_RETURN(Query q, StartQuery(goal, std::move(options)));
+  return q.Next();
+}
+
+Status Engine::ConsultFile(const std::filesystem::path& path, std::vector<Diagnostic>* diagnostics) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return NotFoundError("cannot read " + path.string() + "; check the path and permissions");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  std::string file = path.string();
+  {
+    // Reconsult: a file loaded again replaces its own predicates.
+    std::lock_guard<std::mutex> lock(program_->db_mutex());
+    auto it = program_->file_preds.find(file);
+    if (it != program_->file_preds.end()) {
+      for (internal::Predicate* p : it->second) program_->EraseAll(p);
+      program_->file_preds.erase(it);
+    }
+  }
+  return ConsultText(text, file, diagnostics);
+}
+
+Status Engine::ConsultText(std::string_view text, std::string_view file, std::vector<Diagnostic>* diagnostics) {
+  using internal::Atoms;
+  std::vector<Diagnostic> local;
+  std::vector<Diagnostic>& diags = diagnostics ? *diagnostics : local;
+  size_t first_diag = diags.size();
+  internal::ConsultState st;
+  st.file = std::string(file);
+  st.diagnostics = &diags;
+  auto add = [&](Diagnostic::Severity sev, int line, int col, std::string msg) {
+    diags.push_back(Diagnostic{sev, SourceLocation{std::string(file), line, col}, std::move(msg)});
+  };
+  std::vector<std::pair<OwnedTerm, std::pair<int, int>>> init_goals;
+  auto run_goal = [&](const OwnedTerm& goal, int line, int col) {
+    auto q = StartQuery(goal);
+    if (!q.ok()) {
+      add(Diagnostic::Severity::kError, line, col, q.status().message());
+      return;
+    }
+    Result<bool> r = q->Next();
+    if (!r.ok()) {
+      if (q->halt_code()) return;
+      add(Diagnostic::Severity::kError, line, col, DescribeError(q->exception()));
+      add(Diagnostic::Severity::kWarning, line, col, "Goal (directive) failed: user:" + goal.ToString());
+    } else if (!*r) {
+      add(Diagnostic::Severity::kWarning, line, col, "Goal (directive) failed: user:" + goal.ToString());
+    }
+  };
+
+  internal::ReadOptions ro;
+  ro.double_quotes = program_->double_quotes.load();
+  internal::Reader reader(text, program_->ops(), ro);
+  internal::Store store;
+  AtomId neck = internal::Intern(":-");
+  AtomId query = internal::Intern("?-");
+  AtomId init = internal::Intern("initialization");
+  while (true) {
+    store.clear();
+    store.push_back(internal::MakeAtomCell(Atoms().nil));
+    internal::ReadTerm rt;
+    internal::SyntaxError err;
+    int res = reader.Next(store, &rt, &err);
+    if (res == 0) break;
+    if (res < 0) {
+      add(Diagnostic::Severity::kError, err.line, err.column, "syntax error: " + err.message);
+      continue;
+    }
+    if (!rt.singletons.empty()) {
+      std::string names;
+      for (const std::string& s : rt.singletons) names += (names.empty() ? "" : ",") + s;
+      add(Diagnostic::Severity::kWarning, rt.line, rt.column, "Singleton variables: [" + names + "]");
+    }
+    Cell t = internal::Deref(store, rt.term);
+    if (t.tag == internal::kStr && store[t.value].aux == 1 &&
+        (internal::AtomOf(store[t.value]) == neck || internal::AtomOf(store[t.value]) == query)) {
+      Cell goal = internal::Deref(store, store[t.value + 1]);
+      OwnedTerm g = OwnedTerm::Copy(TermRef(&store, goal));
+      TermRef gr = g.ref();
+      if (gr.IsCompound() && gr.NameAtom() == init && (gr.Arity() == 1 || gr.Arity() == 2)) {
+        init_goals.emplace_back(OwnedTerm::Copy(gr.Arg(0)), std::make_pair(rt.line, rt.column));
+      } else {
+        run_goal(g, rt.line, rt.column);
+      }
+      internal::ReadOptions now;
+      now.double_quotes = program_->double_quotes.load();
+      reader.set_options(now);
+      continue;
+    }
+    std::string e = program_->AddClause(store, t, true, true, &st);
+    if (!e.empty()) {
+      std::string msg = e;
+      if (e.rfind("permission_error", 0) == 0) {
+        size_t p = e.rfind(", ");
+        msg = "No permission to modify static procedure `" + e.substr(p + 2, e.size() - p - 3) + "'";
+      } else if (e == "instantiation_error") {
+        msg = "Arguments are not sufficiently instantiated (clause head is a variable)";
+      } else {
+        msg = "clause head or body is not callable: " + TermRef(&store, t).ToString();
+      }
+      add(Diagnostic::Severity::kError, rt.line, rt.column, msg);
+    }
+  }
+  for (const auto& [goal, pos] : init_goals) run_goal(goal, pos.first, pos.second);
+
+  std::string all;
+  bool error = false;
+  for (size_t i = first_diag; i < diags.size(); ++i) {
+    if (diags[i].severity == Diagnostic::Severity::kError || diags[i].message.rfind("Goal (directive) failed", 0) == 0) {
+      error = true;
+    }
+    if (!all.empty()) all += "\n";
+    all += diags[i].ToString();
+  }
+  if (error) return InvalidArgumentError(all);
+  return Status::Ok();
+}
+
+std::string Engine::DescribeError(TermRef ball) {
+  if (!(ball.IsCompound() && ball.Name() == "error" && ball.Arity() == 2)) {
+    return "Unknown message: " + ball.ToString();
+  }
+  TermRef f = ball.Arg(0);
+  TermRef ctx = ball.Arg(1);
+  std::string where;
+  if (ctx.IsCompound() && ctx.Name() == "context" && ctx.Arity() == 2 && !ctx.Arg(0).IsVar()) {
+    where = PredIndicatorText(ctx.Arg(0)) + ": ";
+  }
+  std::string name = f.IsCompound() ? std::string(f.Name()) : f.IsAtom() ? std::string(f.AtomText()) : "";
+  if (name == "instantiation_error") return where + "Arguments are not sufficiently instantiated";
+  if (name == "existence_error" && f.Arity() == 2 && f.Arg(0).IsAtom() && f.Arg(0).AtomText() == "procedure") {
+    return where + "Unknown procedure: " + f.Arg(1).ToString();
+  }
+  if (name == "evaluation_error" && f.Arity() == 1) {
+    return where + "Arithmetic: evaluation error: `" + f.Arg(0).ToString() + "'";
+  }
+  if (name == "type_error" && f.Arity() == 2) {
+    return where + "Type error: `" + f.Arg(0).ToString() + "' expected, found `" + f.Arg(1).ToString() + "'";
+  }
+  if (name == "domain_error" && f.Arity() == 2) {
+    return where + "Domain error: `" + f.Arg(0).ToString() + "' expected, found `" + f.Arg(1).ToString() + "'";
+  }
+  if (name == "permission_error" && f.Arity() == 3) {
+    return where + "No permission to " + f.Arg(0).ToString() + " " + f.Arg(1).ToString() + " `" +
+           f.Arg(2).ToString() + "'";
+  }
+  if (name == "resource_error" && f.Arity() == 1) {
+    return where + "Not enough resources: " + f.Arg(0).ToString();
+  }
+  if (name == "syntax_error" && f.Arity() == 1) return where + "Syntax error: " + f.Arg(0).ToString();
+  if (name == "existence_error" && f.Arity() == 2) {
+    return where + f.Arg(0).ToString() + " `" + f.Arg(1).ToString() + "' does not exist";
+  }
+  return where + "Unknown error term: " + f.ToString();
+}
+
+}  // namespace somkb::engine

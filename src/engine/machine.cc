@@ -1,0 +1,1215 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "engine/machine.h"
+
+#include <cstring>
+#include <iostream>
+#include <new>
+
+#include "engine/atom_table.h"
+#include "engine/term_copy.h"
+#include "engine/writer.h"
+#include "somkb/base/check.h"
+
+namespace somkb::engine::internal {
+namespace {
+
+constexpr uint64_t kFrameBody = 0;
+constexpr uint64_t kFrameGoal = 1;
+constexpr uint32_t kFrameSize = 6;
+
+// A canonical byte string of a term up to variable renaming (for tables).
+void VariantKey(const Store& s, Cell t, std::string& out) {
+  std::unordered_map<uint64_t, uint32_t> vars;
+  std::vector<Cell> stack{t};
+  while (!stack.empty()) {
+    Cell c = Deref(s, stack.back());
+    stack.pop_back();
+    out.push_back(static_cast<char>(c.tag));
+    uint64_t v = c.value;
+    uint32_t aux = 0;
+    switch (c.tag) {
+      case kRef: {
+        auto [it, inserted] = vars.emplace(c.value, static_cast<uint32_t>(vars.size()));
+        v = it->second;
+        break;
+      }
+      case kStr: {
+        const Cell& f = s[c.value];
+        v = f.value;
+        aux = f.aux;
+        for (uint32_t i = f.aux; i-- > 0;) stack.push_back(s[c.value + 1 + i]);
+        break;
+      }
+      case kString: {
+        std::string text = StringText(s, c);
+        v = text.size();
+        out.append(reinterpret_cast<const char*>(&v), sizeof v);
+        out.append(text);
+        continue;
+      }
+      default:
+        break;
+    }
+    out.append(reinterpret_cast<const char*>(&v), sizeof v);
+    out.append(reinterpret_cast<const char*>(&aux), sizeof aux);
+  }
+}
+
+}  // namespace
+
+Machine::Machine(Program* program, Engine* engine, QueryOptions options)
+    : program_(program), engine_(engine), options_(std::move(options)) {
+  query_gen_ = program_->RegisterQuery();
+  args_.resize(256);
+  heap_.reserve(1 << 12);
+  start_ = std::chrono::steady_clock::now();
+  max_inferences_ = options_.limits.max_inferences;
+  if (options_.limits.timeout.count() > 0) {
+    has_deadline_ = true;
+    deadline_ = start_ + options_.limits.timeout;
+  }
+  heap_.push_back(MakeAtomCell(Atoms().nil));  // index 0 is never a variable
+  pred_tbl_add_ = program_->Lookup(Intern("$tbl_add"), 2);
+  pred_tbl_run_ = program_->Lookup(Intern("$tbl_run"), 1);
+}
+
+Machine::~Machine() {
+  Flush();
+  cps_.clear();
+  program_->UnregisterQuery(query_gen_);
+}
+
+void Machine::SetGoal(Cell goal) {
+  cont_ = PushFrame(kFrameGoal, goal, 0, kNone, kNone, 0);
+  // A barrier at the bottom so that the goal's cut is local to it.
+  started_ = false;
+  done_ = false;
+}
+
+void Machine::Close() {
+  cps_.clear();
+  collectors_.clear();
+  done_ = true;
+}
+
+Cell Machine::NewList(const std::vector<Cell>& items, Cell tail) {
+  Cell list = tail;
+  for (size_t k = items.size(); k-- > 0;) list = NewCompound(Atoms().dot, {items[k], list});
+  return list;
+}
+
+uint64_t Machine::PushFrame(uint64_t kind, Cell a, uint64_t pc, uint64_t env, uint64_t next,
+                            uint64_t cut_b) {
+  uint64_t f = heap_.size();
+  heap_.push_back(Cell{kind, kFrameSize, kFrame});
+  heap_.push_back(a);
+  heap_.push_back(MakeRawCell(pc));
+  heap_.push_back(env == kNone ? MakeRawCell(kNone) : MakeRef(env));
+  heap_.push_back(next == kNone ? MakeRawCell(kNone) : MakeRef(next));
+  heap_.push_back(MakeRawCell(cut_b));
+  return f;
+}
+
+uint64_t Machine::SaveArgs(uint32_t n) {
+  uint64_t b = heap_.size();
+  heap_.push_back(Cell{0, n + 1, kFrame});
+  for (uint32_t i = 0; i < n; ++i) heap_.push_back(args_[i]);
+  return b;
+}
+
+void Machine::RestoreArgs(uint64_t block, uint32_t n) {
+  for (uint32_t i = 0; i < n; ++i) args_[i] = heap_[block + 1 + i];
+}
+
+ChoicePoint& Machine::PushCp(CpKind kind) {
+  ChoicePoint& cp = cps_.emplace_back();
+  cp.kind = kind;
+  cp.heap_top = heap_.size();
+  cp.trail_top = trail_.size();
+  cp.cont = cont_;
+  return cp;
+}
+
+void Machine::PopCp() {
+  ChoicePoint& cp = cps_.back();
+  if (cp.kind == CpKind::kFindall) {
+    if (!collectors_.empty()) collectors_.pop_back();
+  } else if (cp.kind == CpKind::kTableIter) {
+    // Abandoned evaluation (cut or exception): forget the partial table.
+    size_t id = cp.aux;
+    if (!table_stack_.empty() && table_stack_.back() == id) table_stack_.pop_back();
+    for (auto it = table_index_.begin(); it != table_index_.end(); ++it) {
+      if (it->second == id) {
+        table_index_.erase(it);
+        break;
+      }
+    }
+  }
+  cps_.pop_back();
+}
+
+void Machine::CutTo(uint64_t height) {
+  while (cps_.size() > height) PopCp();
+}
+
+void Machine::UndoTrail(uint64_t mark) {
+  while (trail_.size() > mark) {
+    const TrailEntry& e = trail_.back();
+    heap_[e.index] = e.old;
+    trail_.pop_back();
+  }
+}
+
+bool Machine::Occurs(uint64_t var, Cell t) const {
+  std::vector<Cell> stack{t};
+  while (!stack.empty()) {
+    Cell c = internal::Deref(heap_, stack.back());
+    stack.pop_back();
+    if (c.tag == kRef) {
+      if (c.value == var) return true;
+    } else if (c.tag == kStr) {
+      uint32_t n = heap_[c.value].aux;
+      for (uint32_t i = 0; i < n; ++i) stack.push_back(heap_[c.value + 1 + i]);
+    }
+  }
+  return false;
+}
+
+bool Machine::Unify(Cell a, Cell b) {
+  bool occurs = program_->occurs_check.load(std::memory_order_relaxed);
+  std::vector<std::pair<Cell, Cell>> stack;
+  while (true) {
+    a = Deref(a);
+    b = Deref(b);
+    if (a.tag == kRef) {
+      if (b.tag == kRef) {
+        if (a.value != b.value) {
+          if (a.value < b.value) {
+            Bind(b.value, a);
+          } else {
+            Bind(a.value, b);
+          }
+        }
+      } else {
+        if (occurs && b.tag == kStr && Occurs(a.value, b)) return false;
+        Bind(a.value, b);
+      }
+    } else if (b.tag == kRef) {
+      if (occurs && a.tag == kStr && Occurs(b.value, a)) return false;
+      Bind(b.value, a);
+    } else if (a.tag != b.tag) {
+      return false;
+    } else if (a.tag == kStr) {
+      if (a.value != b.value) {
+        const Cell& fa = heap_[a.value];
+        const Cell& fb = heap_[b.value];
+        if (fa.value != fb.value || fa.aux != fb.aux) return false;
+        uint32_t n = fa.aux;
+        for (uint32_t i = n; i-- > 1;) stack.emplace_back(heap_[a.value + 1 + i], heap_[b.value + 1 + i]);
+        a = heap_[a.value + 1];
+        b = heap_[b.value + 1];
+        continue;
+      }
+    } else if (a.tag == kString) {
+      if (a.value != b.value) {
+        const Cell& ha = heap_[a.value];
+        const Cell& hb = heap_[b.value];
+        if (ha.aux != hb.aux) return false;
+        size_t words = (ha.aux + 7) / 8;
+        for (size_t i = 1; i <= words; ++i) {
+          if (heap_[a.value + i].value != heap_[b.value + i].value) return false;
+        }
+      }
+    } else if (a.value != b.value) {
+      return false;
+    }
+    if (stack.empty()) return true;
+    a = stack.back().first;
+    b = stack.back().second;
+    stack.pop_back();
+  }
+}
+
+// Standard order: Var < Number < Atom < String < Compound.
+int Machine::Compare(Cell a, Cell b) const {
+  auto rank = [](const Cell& c) {
+    switch (c.tag) {
+      case kRef: return 0;
+      case kInt: case kFloat: return 1;
+      case kAtom: return 3;
+      case kString: return 4;
+      default: return 5;
+    }
+  };
+  std::vector<std::pair<Cell, Cell>> stack{{a, b}};
+  while (!stack.empty()) {
+    Cell x = internal::Deref(heap_, stack.back().first);
+    Cell y = internal::Deref(heap_, stack.back().second);
+    stack.pop_back();
+    int rx = rank(x), ry = rank(y);
+    if (rx != ry) return rx < ry ? -1 : 1;
+    switch (x.tag) {
+      case kRef:
+        if (x.value != y.value) return x.value < y.value ? -1 : 1;
+        break;
+      case kInt: case kFloat: {
+        if (x.tag == kInt && y.tag == kInt) {
+          if (IntOf(x) != IntOf(y)) return IntOf(x) < IntOf(y) ? -1 : 1;
+          break;
+        }
+        double dx = x.tag == kInt ? static_cast<double>(IntOf(x)) : FloatOf(x);
+        double dy = y.tag == kInt ? static_cast<double>(IntOf(y)) : FloatOf(y);
+        if (dx < dy) return -1;
+        if (dx > dy) return 1;
+        if (x.tag != y.tag) return x.tag == kFloat ? -1 : 1;  // 1.0 @< 1
+        break;
+      }
+      case kAtom:
+        if (x.value != y.value) {
+          int c = Name(AtomOf(x)).compare(Name(AtomOf(y)));
+          if (c != 0) return c < 0 ? -1 : 1;
+        }
+        break;
+      case kString: {
+        int c = StringText(heap_, x).compare(StringText(heap_, y));
+        if (c != 0) return c < 0 ? -1 : 1;
+        break;
+      }
+      case kStr: {
+        if (x.value == y.value) break;
+        const Cell& fx = heap_[x.value];
+        const Cell& fy = heap_[y.value];
+        if (fx.aux != fy.aux) return fx.aux < fy.aux ? -1 : 1;
+        if (fx.value != fy.value) {
+          int c = Name(AtomOf(fx)).compare(Name(AtomOf(fy)));
+          if (c != 0) return c < 0 ? -1 : 1;
+        }
+        for (uint32_t i = fx.aux; i-- > 0;) stack.emplace_back(heap_[x.value + 1 + i], heap_[y.value + 1 + i]);
+        break;
+      }
+      default:
+        break;
+    }
+  }
+  return 0;
+}
+
+// --- clause templates -------------------------------------------------------
+
+Cell Machine::Build(const Clause& c, Cell t, uint64_t env) {
+  struct Item {
+    Cell t;
+    uint64_t slot;
+  };
+  std::vector<Item> stack;
+  auto one = [&](Cell x) -> Cell {
+    switch (x.tag) {
+      case kVarSlot: {
+        uint64_t idx = env + 1 + x.value;
+        Cell s = heap_[idx];
+        if (s.tag == kUnset) {
+          heap_[idx] = MakeRef(idx);
+          return MakeRef(idx);
+        }
+        return s.tag == kRef ? s : s;
+      }
+      case kStr: {
+        const Cell& f = c.cells[x.value];
+        uint64_t base = heap_.size();
+        heap_.push_back(f);
+        heap_.resize(base + 1 + f.aux);
+        for (uint32_t i = f.aux; i-- > 0;) stack.push_back({c.cells[x.value + 1 + i], base + 1 + i});
+        return MakeStrCell(base);
+      }
+      case kString: {
+        uint64_t base = heap_.size();
+        size_t n = StringBlockSize(c.cells[x.value].aux);
+        for (size_t i = 0; i < n; ++i) heap_.push_back(c.cells[x.value + i]);
+        return Cell{base, 0, kString};
+      }
+      default:
+        return x;
+    }
+  };
+  Cell root = one(t);
+  while (!stack.empty()) {
+    Item it = stack.back();
+    stack.pop_back();
+    Cell v = one(it.t);
+    heap_[it.slot] = v;
+  }
+  return root;
+}
+
+bool Machine::UnifyHead(const Clause& c, Cell t, Cell v, uint64_t env) {
+  // Fast paths first; nested structure goes through an explicit stack.
+  std::vector<std::pair<Cell, Cell>>* stack = nullptr;
+  std::vector<std::pair<Cell, Cell>> local;
+  while (true) {
+    switch (t.tag) {
+      case kVarSlot: {
+        uint64_t idx = env + 1 + t.value;
+        Cell s = heap_[idx];
+        if (s.tag == kUnset) {
+          Cell d = Deref(v);
+          heap_[idx] = d;
+        } else if (!Unify(MakeRef(idx), v)) {
+          return false;
+        }
+        break;
+      }
+      case kStr: {
+        Cell d = Deref(v);
+        if (d.tag == kRef) {
+          Cell built = Build(c, t, env);
+          if (program_->occurs_check.load(std::memory_order_relaxed) && Occurs(d.value, built)) return false;
+          Bind(d.value, built);
+        } else if (d.tag == kStr) {
+          const Cell& f = heap_[d.value];
+          const Cell& tf = c.cells[t.value];
+          if (f.value != tf.value || f.aux != tf.aux) return false;
+          if (stack == nullptr) stack = &local;
+          uint32_t n = tf.aux;
+          for (uint32_t i = n; i-- > 1;) stack->emplace_back(c.cells[t.value + 1 + i], heap_[d.value + 1 + i]);
+          t = c.cells[t.value + 1];
+          v = heap_[d.value + 1];
+          continue;
+        } else {
+          return false;
+        }
+        break;
+      }
+      case kString: {
+        Cell d = Deref(v);
+        if (d.tag == kRef) {
+          Bind(d.value, Build(c, t, env));
+        } else if (d.tag != kString) {
+          return false;
+        } else {
+          const Cell& h = c.cells[t.value];
+          if (heap_[d.value].aux != h.aux) return false;
+          size_t words = (h.aux + 7) / 8;
+          for (size_t i = 1; i <= words; ++i) {
+            if (heap_[d.value + i].value != c.cells[t.value + i].value) return false;
+          }
+        }
+        break;
+      }
+      default: {
+        Cell d = Deref(v);
+        if (d.tag == kRef) {
+          Bind(d.value, t);
+        } else if (d.tag != t.tag || d.value != t.value) {
+          return false;
+        }
+        break;
+      }
+    }
+    if (stack == nullptr || stack->empty()) return true;
+    t = stack->back().first;
+    v = stack->back().second;
+    stack->pop_back();
+  }
+}
+
+void Machine::LoadArgs(const Clause& c, Cell goal, uint64_t env, uint32_t n) {
+  if (args_.size() < n) args_.resize(n);
+  for (uint32_t i = 0; i < n; ++i) {
+    Cell a = c.cells[goal.value + 1 + i];
+    switch (a.tag) {
+      case kVarSlot: {
+        uint64_t idx = env + 1 + a.value;
+        Cell s = heap_[idx];
+        if (s.tag == kUnset) {
+          heap_[idx] = MakeRef(idx);
+          args_[i] = MakeRef(idx);
+        } else {
+          args_[i] = s;
+        }
+        break;
+      }
+      case kStr:
+      case kString:
+        args_[i] = Build(c, a, env);
+        break;
+      default:
+        args_[i] = a;
+    }
+  }
+}
+
+void Machine::RenameClause(const Clause& c, Cell* head, Cell* body) {
+  uint64_t env = heap_.size();
+  heap_.push_back(Cell{0, c.num_vars + 1, kFrame});
+  heap_.resize(env + 1 + c.num_vars, Cell{0, 0, kUnset});
+  *head = Build(c, c.head, env);
+  *body = Build(c, c.body_term, env);
+}
+
+bool Machine::Matches(Cell head, const Clause& c) {
+  ChoicePoint& cp = PushCp(CpKind::kBarrier);
+  uint64_t mark = cp.trail_top;
+  uint64_t htop = cp.heap_top;
+  Cell h, b;
+  RenameClause(c, &h, &b);
+  bool u = Unify(head, h);
+  UndoTrail(mark);
+  heap_.resize(htop);
+  cps_.pop_back();
+  return u;
+}
+
+// --- solving ------------------------------------------------------------------
+
+Clause* Machine::NextCandidate(ClauseIter& it) {
+  while (true) {
+    uint32_t pos;
+    if (it.list != nullptr) {
+      if (it.pos < it.list->size()) {
+        pos = (*it.list)[it.pos++];
+        if (pos >= it.size) continue;
+      } else {
+        it.list = nullptr;
+        it.pos = it.tail_start;
+        continue;
+      }
+    } else {
+      if (it.pos >= it.size) return nullptr;
+      pos = it.pos++;
+    }
+    Clause* c = it.arr->slots[pos];
+    if (!c->visible(it.gen)) continue;
+    bool ok = true;
+    for (uint8_t k = 0; k < it.nkeys; ++k) {
+      const ArgKey& a = it.keys[k];
+      const ArgKey& b = c->keys[k];
+      if (a.tag != 0 && b.tag != 0 && !(a == b)) {
+        ok = false;
+        break;
+      }
+    }
+    if (ok) return c;
+  }
+}
+
+[[noreturn]] void Machine::ThrowUnknown(Predicate* p) {
+  Cell pi = NewCompound(Atoms().slash, {MakeAtomCell(p->name), MakeIntCell(p->arity)});
+  Cell formal = NewCompound(Atoms().existence_error, {MakeAtomCell(Atoms().procedure), pi});
+  ThrowError(formal, NewVar());
+}
+
+bool Machine::ResolveClauses(Predicate* p, uint32_t n) {
+  ClauseIter it;
+  it.arr = p->clauses.load(std::memory_order_acquire);
+  if (it.arr == nullptr) {
+    if (p->dynamic.load() || p->defined.load() || program_->unknown_error.load() == 0) return false;
+    ThrowUnknown(p);
+  }
+  it.size = it.arr->size.load(std::memory_order_acquire);
+  it.gen = program_->generation();
+  it.nkeys = static_cast<uint8_t>(n < kMaxIndexedArgs ? n : kMaxIndexedArgs);
+  int first_bound = -1;
+  for (uint8_t k = 0; k < it.nkeys; ++k) {
+    it.keys[k] = KeyOf(heap_, args_[k]);
+    if (first_bound < 0 && it.keys[k].tag != 0) first_bound = k;
+  }
+  if (it.size > 8 && first_bound >= 0) {
+    const ArgIndex* idx = program_->GetIndex(it.arr, first_bound);
+    auto found = idx->by_key.find(it.keys[first_bound]);
+    it.list = found != idx->by_key.end() ? &found->second : &idx->var_only;
+    it.tail_start = idx->covered < it.size ? idx->covered : it.size;
+  }
+  Clause* c = NextCandidate(it);
+  if (c == nullptr) return false;
+  Clause* next = NextCandidate(it);
+  uint64_t cut_b = cps_.size();
+  if (next != nullptr) {
+    uint64_t block = SaveArgs(n);
+    ChoicePoint& cp = PushCp(CpKind::kClauses);
+    cp.args = block;
+    cp.nargs = n;
+    cp.pred = p;
+    cp.it = it;
+    cp.pending = next;
+  }
+  return TryClause(c, cut_b, n);
+}
+
+bool Machine::TryClause(Clause* c, uint64_t cut_b, uint32_t n) {
+  uint64_t env = kNone;
+  if (c->num_vars > 0) {
+    env = heap_.size();
+    heap_.push_back(Cell{0, c->num_vars + 1, kFrame});
+    heap_.resize(env + 1 + c->num_vars, Cell{0, 0, kUnset});
+  }
+  if (n > 0) {
+    const Cell* head_args = &c->cells[c->head.value + 1];
+    for (uint32_t i = 0; i < n; ++i) {
+      if (!UnifyHead(*c, head_args[i], args_[i], env)) return false;
+    }
+  }
+  if (!c->body.empty()) cont_ = PushFrame(kFrameBody, MakeRawCell(reinterpret_cast<uint64_t>(c)), 0, env, cont_, cut_b);
+  return true;
+}
+
+bool Machine::Step() {
+  uint64_t f = cont_;
+  const Cell hdr = heap_[f];
+  uint64_t next = heap_[f + 4].tag == kRef ? heap_[f + 4].value : kNone;
+  uint64_t cut_b = heap_[f + 5].value;
+  if (hdr.value == kFrameGoal) {
+    cont_ = next;
+    return SolveGoalTerm(heap_[f + 1], cut_b);
+  }
+  const Clause* c = reinterpret_cast<const Clause*>(heap_[f + 1].value);
+  uint64_t pc = heap_[f + 2].value;
+  uint64_t env = heap_[f + 3].tag == kRef ? heap_[f + 3].value : kNone;
+  const BodyGoal& g = c->body[pc];
+  if (pc + 1 == c->body.size()) {
+    cont_ = next;  // last call: the frame is no longer needed
+  } else if (f >= ProtectedTop()) {
+    heap_[f + 2].value = pc + 1;
+  } else {
+    cont_ = PushFrame(kFrameBody, heap_[f + 1], pc + 1, env, next, cut_b);
+  }
+  switch (g.kind) {
+    case GoalKind::kCut:
+      CutTo(cut_b);
+      return true;
+    case GoalKind::kTrue:
+      return true;
+    case GoalKind::kVar: {
+      Cell v = heap_[env + 1 + g.term.value];
+      if (v.tag == kUnset) {
+        heap_[env + 1 + g.term.value] = MakeRef(env + 1 + g.term.value);
+        v = MakeRef(env + 1 + g.term.value);
+      }
+      return SolveGoalTerm(v, cps_.size());
+    }
+    case GoalKind::kCall: {
+      uint32_t n = g.term.tag == kStr ? c->cells[g.term.value].aux : 0;
+      if (n > 0) LoadArgs(*c, g.term, env, n);
+      return CallPred(g.pred, n, cut_b);
+    }
+  }
+  return false;
+}
+
+bool Machine::SolveGoalTerm(Cell goal, uint64_t cut_b) {
+  const WellKnownAtoms& A = Atoms();
+  while (true) {
+    Cell g = Deref(goal);
+    if (g.tag == kRef) ThrowError(MakeAtomCell(A.instantiation_error), NewVar());
+    if (g.tag == kAtom) {
+      AtomId a = AtomOf(g);
+      if (a == A.cut) {
+        CutTo(cut_b);
+        return true;
+      }
+      if (a == A.true_) return true;
+      Predicate* p = program_->Find(a, 0);
+      if (p == nullptr) {
+        if (program_->unknown_error.load() == 0) return false;
+        p = program_->Lookup(a, 0);
+        ThrowUnknown(p);
+      }
+      return CallPred(p, 0, cut_b);
+    }
+    if (g.tag != kStr) {
+      ThrowError(NewCompound(A.type_error, {MakeAtomCell(A.callable), g}), NewVar());
+    }
+    const Cell f = heap_[g.value];
+    if (AtomOf(f) == A.comma && f.aux == 2) {
+      // Check the whole conjunction is callable first (ISO: type_error on the conjunction).
+      cont_ = PushFrame(kFrameGoal, heap_[g.value + 2], 0, kNone, cont_, cut_b);
+      goal = heap_[g.value + 1];
+      continue;
+    }
+    Predicate* p = program_->Find(AtomOf(f), f.aux);
+    if (p == nullptr) {
+      if (program_->unknown_error.load() == 0) return false;
+      p = program_->Lookup(AtomOf(f), f.aux);
+      ThrowUnknown(p);
+    }
+    uint32_t n = f.aux;
+    if (args_.size() < n) args_.resize(n);
+    for (uint32_t i = 0; i < n; ++i) args_[i] = heap_[g.value + 1 + i];
+    return CallPred(p, n, cut_b);
+  }
+}
+
+void Machine::PushGoal(Cell goal, uint64_t cut_barrier) {
+  cont_ = PushFrame(kFrameGoal, goal, 0, kNone, cont_, cut_barrier);
+}
+
+bool Machine::CallPred(Predicate* p, uint32_t n, uint64_t cut_b) {
+  if (++inferences_ >= next_check_) CheckLimits();
+  current_pred_ = p;
+  int ctl = p->control.load(std::memory_order_relaxed);
+  if (ctl != 0) return CallControl(ctl, n, cut_b);
+  if (p->foreign.load(std::memory_order_relaxed)) return CallForeign(p, n);
+  if (p->tabled.load(std::memory_order_relaxed)) return TabledCall(p, n);
+  return ResolveClauses(p, n);
+}
+
+bool Machine::CallForeign(Predicate* p, uint32_t n) {
+  if (p->det) {
+    CallContext ctx(this, n);
+    return p->det(ctx);
+  }
+  uint64_t block = SaveArgs(n);
+  ChoicePoint& cp = PushCp(CpKind::kForeign);
+  cp.args = block;
+  cp.nargs = n;
+  cp.pred = p;
+  cp.state = std::make_unique<std::any>();
+  size_t index = cps_.size() - 1;
+  CallContext ctx(this, n);
+  ctx.set_redo(true, cp.state.get());
+  Outcome o = p->nondet(ctx);
+  while (o == Outcome::kNext) {
+    UndoTrail(cps_[index].trail_top);
+    heap_.resize(cps_[index].heap_top);
+    RestoreArgs(block, n);
+    ctx.set_redo(false, cps_[index].state.get());
+    o = p->nondet(ctx);
+  }
+  if (o == Outcome::kRetry) return true;
+  // Pop our choicepoint (it is still the top: foreign code pushes none).
+  if (cps_.size() == index + 1) PopCp();
+  return o == Outcome::kTrue;
+}
+
+bool Machine::RetryForeign(ChoicePoint& cp) {
+  RestoreArgs(cp.args, cp.nargs);
+  current_pred_ = cp.pred;
+  size_t index = cps_.size() - 1;
+  CallContext ctx(this, cp.nargs);
+  ctx.set_redo(false, cp.state.get());
+  Predicate* p = cp.pred;
+  Outcome o = p->nondet(ctx);
+  while (o == Outcome::kNext) {
+    UndoTrail(cps_[index].trail_top);
+    heap_.resize(cps_[index].heap_top);
+    RestoreArgs(cps_[index].args, cps_[index].nargs);
+    o = p->nondet(ctx);
+  }
+  if (o == Outcome::kRetry) return true;
+  if (cps_.size() == index + 1) PopCp();
+  return o == Outcome::kTrue;
+}
+
+Cell Machine::CallGoalFromArgs(uint32_t n, uint32_t /*extra*/) {
+  // call(G, A1, ..., An-1): G with the extra arguments appended.
+  Cell g = Deref(args_[0]);
+  const WellKnownAtoms& A = Atoms();
+  if (g.tag == kRef) ThrowError(MakeAtomCell(A.instantiation_error), NewVar());
+  std::vector<Cell> all;
+  AtomId name;
+  if (g.tag == kAtom) {
+    name = AtomOf(g);
+  } else if (g.tag == kStr) {
+    name = AtomOf(heap_[g.value]);
+    for (uint32_t i = 0; i < heap_[g.value].aux; ++i) all.push_back(heap_[g.value + 1 + i]);
+  } else {
+    ThrowError(NewCompound(A.type_error, {MakeAtomCell(A.callable), g}), NewVar());
+  }
+  for (uint32_t i = 1; i < n; ++i) all.push_back(args_[i]);
+  if (all.empty()) return MakeAtomCell(name);
+  return NewCompound(name, all);
+}
+
+bool Machine::IfThenElse(Cell c, Cell t, Cell e, uint64_t cut_b, bool soft) {
+  uint64_t k = cps_.size();
+  ChoicePoint& cp = PushCp(CpKind::kGoal);
+  cp.goal = e;
+  cp.cut_b = cut_b;
+  cont_ = PushFrame(kFrameGoal, t, 0, kNone, cont_, cut_b);
+  Cell marker = NewCompound(Intern(soft ? "$softcut" : "$cut"), {MakeIntCell(static_cast<int64_t>(k))});
+  cont_ = PushFrame(kFrameGoal, marker, 0, kNone, cont_, 0);
+  return SolveGoalTerm(c, k + 1);
+}
+
+bool Machine::CallControl(int ctl, uint32_t n, uint64_t cut_b) {
+  const WellKnownAtoms& A = Atoms();
+  switch (ctl) {
+    case kCtlTrue:
+      return true;
+    case kCtlFail:
+      return false;
+    case kCtlCut:
+      CutTo(cut_b);
+      return true;
+    case kCtlUnify:
+      return Unify(args_[0], args_[1]);
+    case kCtlNotUnify: {
+      ChoicePoint& cp = PushCp(CpKind::kBarrier);
+      uint64_t mark = cp.trail_top;
+      uint64_t htop = cp.heap_top;
+      bool u = Unify(args_[0], args_[1]);
+      UndoTrail(mark);
+      heap_.resize(htop);
+      PopCp();
+      return !u;
+    }
+    case kCtlConj:
+      cont_ = PushFrame(kFrameGoal, args_[1], 0, kNone, cont_, cut_b);
+      return SolveGoalTerm(args_[0], cut_b);
+    case kCtlDisj: {
+      Cell a = Deref(args_[0]);
+      Cell b = args_[1];
+      if (a.tag == kStr && heap_[a.value].aux == 2) {
+        AtomId name = AtomOf(heap_[a.value]);
+        if (name == A.arrow) return IfThenElse(heap_[a.value + 1], heap_[a.value + 2], b, cut_b, false);
+        if (name == A.soft_arrow) return IfThenElse(heap_[a.value + 1], heap_[a.value + 2], b, cut_b, true);
+      }
+      ChoicePoint& cp = PushCp(CpKind::kGoal);
+      cp.goal = b;
+      cp.cut_b = cut_b;
+      return SolveGoalTerm(a, cut_b);
+    }
+    case kCtlIfThen:
+      return IfThenElse(args_[0], args_[1], MakeAtomCell(A.fail), cut_b, false);
+    case kCtlSoftIf:
+      return IfThenElse(args_[0], args_[1], MakeAtomCell(A.fail), cut_b, true);
+    case kCtlNot:
+      return IfThenElse(args_[0], MakeAtomCell(A.fail), MakeAtomCell(A.true_), cut_b, false);
+    case kCtlOnce:
+      return IfThenElse(args_[0], MakeAtomCell(A.true_), MakeAtomCell(A.fail), cut_b, false);
+    case kCtlIgnore:
+      return IfThenElse(args_[0], MakeAtomCell(A.true_), MakeAtomCell(A.true_), cut_b, false);
+    case kCtlCall: {
+      Cell goal = n == 1 ? args_[0] : CallGoalFromArgs(n, 0);
+      Cell g = Deref(goal);
+      if (g.tag == kInt || g.tag == kFloat || g.tag == kString) {
+        ThrowError(NewCompound(A.type_error, {MakeAtomCell(A.callable), g}), NewVar());
+      }
+      return SolveGoalTerm(goal, cps_.size());
+    }
+    case kCtlCutTo:
+      CutTo(static_cast<uint64_t>(IntOf(Deref(args_[0]))));
+      return true;
+    case kCtlSoftCut: {
+      uint64_t k = static_cast<uint64_t>(IntOf(Deref(args_[0])));
+      if (k < cps_.size()) {
+        if (k + 1 == cps_.size()) {
+          PopCp();
+        } else {
+          cps_[k].kind = CpKind::kDead;
+        }
+      }
+      return true;
+    }
+    case kCtlCatch: {
+      uint64_t block = SaveArgs(3);
+      uint64_t k = cps_.size();
+      ChoicePoint& cp = PushCp(CpKind::kCatch);
+      cp.args = block;
+      cp.nargs = 3;
+      cp.cut_b = cut_b;
+      Cell marker = NewCompound(Intern("$catch_exit"), {MakeIntCell(static_cast<int64_t>(k))});
+      cont_ = PushFrame(kFrameGoal, marker, 0, kNone, cont_, 0);
+      return SolveGoalTerm(heap_[block + 1], k + 1);
+    }
+    case kCtlCatchExit: {
+      uint64_t k = static_cast<uint64_t>(IntOf(Deref(args_[0])));
+      if (k + 1 == cps_.size()) {
+        PopCp();
+      } else if (k < cps_.size()) {
+        cps_[k].active = false;
+        ChoicePoint& r = PushCp(CpKind::kCatchReactivate);
+        r.aux = k;
+      }
+      return true;
+    }
+    case kCtlFindall:
+    case kCtlFindall4: {
+      size_t id = collectors_.size();
+      collectors_.emplace_back();
+      uint64_t block = SaveArgs(n);
+      ChoicePoint& cp = PushCp(CpKind::kFindall);
+      cp.args = block;
+      cp.nargs = n;
+      cp.aux = id;
+      Cell marker = NewCompound(Intern("$fa_collect"), {MakeIntCell(static_cast<int64_t>(id)), heap_[block + 1]});
+      cont_ = PushFrame(kFrameGoal, marker, 0, kNone, kNone, 0);
+      return SolveGoalTerm(heap_[block + 2], cps_.size());
+    }
+    case kCtlCollect: {
+      size_t id = static_cast<size_t>(IntOf(Deref(args_[0])));
+      Collector& col = collectors_[id];
+      col.roots.push_back(CopyTermInto(heap_, args_[1], col.store));
+      if (col.store.size() * sizeof(Cell) > options_.limits.max_memory_bytes) ThrowResource(A.memory);
+      return false;
+    }
+    case kCtlForall: {
+      Cell inner = NewCompound(A.neg, {args_[1]});
+      Cell conj = NewCompound(A.comma, {args_[0], inner});
+      return IfThenElse(conj, MakeAtomCell(A.fail), MakeAtomCell(A.true_), cps_.size(), false);
+    }
+    case kCtlTableAdd: {
+      size_t id = static_cast<size_t>(IntOf(Deref(args_[0])));
+      Table& t = *tables_[id];
+      std::string key;
+      VariantKey(heap_, args_[1], key);
+      if (t.seen.emplace(std::move(key), true).second) {
+        t.answers.push_back(CopyTermInto(heap_, args_[1], t.store));
+        ++table_answers_;
+      }
+      return false;
+    }
+    case kCtlTableRun:
+      return TableRun(args_[0]);
+    default:
+      break;
+  }
+  return false;
+}
+
+// --- tabling ------------------------------------------------------------------
+
+bool Machine::TableRun(Cell goal) {
+  Cell g = Deref(goal);
+  Predicate* p;
+  uint32_t n = 0;
+  if (g.tag == kAtom) {
+    p = program_->Lookup(AtomOf(g), 0);
+  } else {
+    n = heap_[g.value].aux;
+    p = program_->Lookup(AtomOf(heap_[g.value]), n);
+    for (uint32_t i = 0; i < n; ++i) args_[i] = heap_[g.value + 1 + i];
+  }
+  return ResolveClauses(p, n);
+}
+
+bool Machine::ConsumeTable(size_t id, uint64_t goal_block, uint32_t start) {
+  Table& t = *tables_[id];
+  if (start >= t.answers.size()) return false;
+  bool more = start + 1 < t.answers.size() || t.state != Table::kComplete;
+  if (more) {
+    ChoicePoint& cp = PushCp(CpKind::kTableAnswers);
+    cp.aux = id;
+    cp.args = goal_block;
+    cp.pos = start + 1;
+  }
+  Cell answer = CopyTermInto(t.store, t.answers[start], heap_);
+  return Unify(heap_[goal_block + 1], answer);
+}
+
+bool Machine::TabledCall(Predicate* p, uint32_t n) {
+  Cell goal = n == 0 ? MakeAtomCell(p->name) : [&] {
+    uint64_t base = heap_.size();
+    heap_.push_back(MakeFunctorCell(p->name, n));
+    for (uint32_t i = 0; i < n; ++i) heap_.push_back(args_[i]);
+    return MakeStrCell(base);
+  }();
+  std::string key;
+  VariantKey(heap_, goal, key);
+  uint64_t block = heap_.size();
+  heap_.push_back(Cell{0, 2, kFrame});
+  heap_.push_back(goal);
+  auto found = table_index_.find(key);
+  size_t id;
+  if (found != table_index_.end()) {
+    id = found->second;
+    Table& t = *tables_[id];
+    if (t.state == Table::kComplete) return ConsumeTable(id, block, 0);
+    if (t.state == Table::kEvaluating) {
+      // A recursive variant call: consume the answers found so far; every
+      // table evaluated above it now depends on it.
+      for (size_t i = table_stack_.size(); i-- > 0;) {
+        if (table_stack_[i] == id) break;
+        tables_[table_stack_[i]]->depends_on_older = true;
+      }
+      return ConsumeTable(id, block, 0);
+    }
+    // Incomplete: evaluate again, starting from its answers.
+  } else {
+    id = tables_.size();
+    tables_.push_back(std::make_unique<Table>());
+    table_index_.emplace(std::move(key), id);
+  }
+  Table& t = *tables_[id];
+  t.state = Table::kEvaluating;
+  t.depends_on_older = false;
+  table_stack_.push_back(id);
+  ChoicePoint& cp = PushCp(CpKind::kTableIter);
+  cp.aux = id;
+  cp.args = block;
+  cp.gen = table_answers_;
+  Cell marker = NewCompound(Intern("$tbl_add"), {MakeIntCell(static_cast<int64_t>(id)), goal});
+  cont_ = PushFrame(kFrameGoal, marker, 0, kNone, kNone, 0);
+  return TableRun(goal);
+}
+
+// --- backtracking and exceptions ------------------------------------------------
+
+bool Machine::Backtrack() {
+  while (true) {
+    if (cps_.empty()) return false;
+    ChoicePoint& cp = cps_.back();
+    UndoTrail(cp.trail_top);
+    heap_.resize(cp.heap_top);
+    cont_ = cp.cont;
+    switch (cp.kind) {
+      case CpKind::kClauses: {
+        Clause* c = cp.pending;
+        uint32_t n = cp.nargs;
+        RestoreArgs(cp.args, n);
+        uint64_t cut_b = cps_.size() - 1;
+        Clause* next = NextCandidate(cp.it);
+        if (next != nullptr) {
+          cp.pending = next;
+        } else {
+          cps_.pop_back();
+        }
+        if (++inferences_ >= next_check_) CheckLimits();
+        if (TryClause(c, cut_b, n)) return true;
+        continue;
+      }
+      case CpKind::kGoal: {
+        Cell g = cp.goal;
+        uint64_t cut_b = cp.cut_b;
+        cps_.pop_back();
+        if (SolveGoalTerm(g, cut_b)) return true;
+        continue;
+      }
+      case CpKind::kForeign:
+        if (RetryForeign(cp)) return true;
+        continue;
+      case CpKind::kCatch:
+      case CpKind::kDead:
+      case CpKind::kBarrier:
+        cps_.pop_back();
+        continue;
+      case CpKind::kCatchReactivate: {
+        uint64_t k = cp.aux;
+        cps_.pop_back();
+        if (k < cps_.size()) cps_[k].active = true;
+        continue;
+      }
+      case CpKind::kFindall: {
+        size_t id = cp.aux;
+        uint64_t block = cp.args;
+        uint32_t n = cp.nargs;
+        Collector col = std::move(collectors_[id]);
+        collectors_.pop_back();
+        cps_.pop_back();
+        std::vector<Cell> items;
+        items.reserve(col.roots.size());
+        for (const Cell& r : col.roots) items.push_back(CopyTermInto(col.store, r, heap_));
+        Cell tail = n == 4 ? heap_[block + 4] : MakeAtomCell(Atoms().nil);
+        Cell list = NewList(items, tail);
+        if (Unify(heap_[block + 3], list)) return true;
+        continue;
+      }
+      case CpKind::kTableIter: {
+        size_t id = cp.aux;
+        uint64_t block = cp.args;
+        Table& t = *tables_[id];
+        if (table_answers_ != cp.gen) {
+          cp.gen = table_answers_;
+          Cell goal = heap_[block + 1];
+          Cell marker = NewCompound(Intern("$tbl_add"), {MakeIntCell(static_cast<int64_t>(id)), goal});
+          cont_ = PushFrame(kFrameGoal, marker, 0, kNone, kNone, 0);
+          if (TableRun(goal)) return true;
+          continue;
+        }
+        // Fixpoint for this table.
+        cont_ = cp.cont;
+        cps_.pop_back();
+        if (!table_stack_.empty()) table_stack_.pop_back();
+        if (t.depends_on_older && !table_stack_.empty()) {
+          t.state = Table::kIncomplete;
+        } else {
+          t.state = Table::kComplete;
+          for (size_t j = id + 1; j < tables_.size(); ++j) {
+            if (tables_[j]->state == Table::kIncomplete) tables_[j]->state = Table::kComplete;
+          }
+        }
+        if (ConsumeTable(id, block, 0)) return true;
+        continue;
+      }
+      case CpKind::kTableAnswers: {
+        size_t id = cp.aux;
+        uint64_t block = cp.args;
+        uint32_t i = cp.pos;
+        Table& t = *tables_[id];
+        if (i >= t.answers.size()) {
+          cps_.pop_back();
+          continue;
+        }
+        if (i + 1 >= t.answers.size() && t.state == Table::kComplete) {
+          cps_.pop_back();
+        } else {
+          cp.pos = i + 1;
+        }
+        Cell answer = CopyTermInto(t.store, t.answers[i], heap_);
+        if (Unify(heap_[block + 1], answer)) return true;
+        continue;
+      }
+    }
+  }
+}
+
+bool Machine::HandleThrow() {
+  if (halted()) return false;
+  while (!cps_.empty()) {
+    ChoicePoint& cp = cps_.back();
+    if (cp.kind == CpKind::kCatch && cp.active) {
+      UndoTrail(cp.trail_top);
+      heap_.resize(cp.heap_top);
+      Cell ball = CopyTermInto(ball_store_, ball_root_, heap_);
+      uint64_t block = cp.args;
+      if (Unify(heap_[block + 2], ball)) {
+        cont_ = cp.cont;
+        cps_.pop_back();
+        cont_ = PushFrame(kFrameGoal, NewCompound(Atoms().call, {heap_[block + 3]}), 0, kNone, cont_, cps_.size());
+        return true;
+      }
+      UndoTrail(cp.trail_top);
+      heap_.resize(cp.heap_top);
+    }
+    PopCp();
+  }
+  return false;
+}
+
+void Machine::ThrowBall(Cell ball) {
+  ball_store_.clear();
+  ball_root_ = CopyTermInto(heap_, ball, ball_store_);
+  throw PrologThrow{};
+}
+
+Cell Machine::ContextTerm() {
+  if (current_pred_ == nullptr) return NewVar();
+  Cell pi = NewCompound(Atoms().slash, {MakeAtomCell(current_pred_->name), MakeIntCell(current_pred_->arity)});
+  return NewCompound(Atoms().context, {pi, NewVar()});
+}
+
+void Machine::ThrowError(Cell formal, Cell context) {
+  Cell ctx = Deref(context);
+  if (ctx.tag == kRef) ctx = ContextTerm();
+  ThrowBall(NewCompound(Atoms().error, {formal, ctx}));
+}
+
+void Machine::ThrowResource(AtomId what) {
+  // Grace so that a handler can run: a little more budget after each error.
+  if (what == Atoms().inferences) max_inferences_ = inferences_ + 100000;
+  if (what == Atoms().time) deadline_ = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
+  ThrowError(NewCompound(Atoms().resource_error, {MakeAtomCell(what)}), NewVar());
+}
+
+void Machine::CheckLimits() {
+  next_check_ = inferences_ + 4096;
+  const WellKnownAtoms& A = Atoms();
+  if (max_inferences_ != 0 && inferences_ > max_inferences_) ThrowResource(A.inferences);
+  if (options_.limits.cancel != nullptr && options_.limits.cancel->load(std::memory_order_relaxed)) {
+    ThrowResource(A.cancelled);
+  }
+  if (has_deadline_ && std::chrono::steady_clock::now() > deadline_) ThrowResource(A.time);
+  // Over the memory budget: collect (and maybe raise) at the next goal boundary.
+  size_t bytes = heap_.size() * sizeof(Cell) + trail_.size() * sizeof(TrailEntry) +
+                 cps_.size() * sizeof(ChoicePoint);
+  if (bytes > options_.limits.max_memory_bytes) gc_threshold_ = 0;
+}
+
+void Machine::CheckMemory() {
+  size_t bytes = heap_.size() * sizeof(Cell) + trail_.size() * sizeof(TrailEntry) +
+                 cps_.size() * sizeof(ChoicePoint);
+  if (bytes > options_.limits.max_memory_bytes) {
+    Collect();
+    bytes = heap_.size() * sizeof(Cell) + trail_.size() * sizeof(TrailEntry) +
+            cps_.size() * sizeof(ChoicePoint);
+    if (bytes > options_.limits.max_memory_bytes) ThrowResource(Atoms().memory);
+  }
+}
+
+Machine::RunResult Machine::Run() {
+  if (done_) return RunResult::kFalse;
+  bool backtrack = started_;
+  started_ = true;
+  while (true) {
+    try {
+      if (backtrack) {
+        backtrack = false;
+        if (!Backtrack()) {
+          done_ = true;
+          Flush();
+          return RunResult::kFalse;
+        }
+      }
+      while (true) {
+        if (cont_ == kNone) {
+          Flush();
+          return RunResult::kTrue;
+        }
+        if (heap_.size() > gc_threshold_) {
+          Collect();
+          CheckMemory();
+        }
+        if (!Step()) {
+          if (!Backtrack()) {
+            done_ = true;
+            Flush();
+            return RunResult::kFalse;
+          }
+        }
+      }
+    } catch (const PrologThrow&) {
+      if (!HandleThrow()) {
+        done_ = true;
+        Flush();
+        return RunResult::kError;
+      }
+    } catch (const std::bad_alloc&) {
+      // Out of memory in C++ containers: free the heap by unwinding and
+      // report resource_error(memory).
+      heap_.shrink_to_fit();
+      ball_store_.clear();
+      ball_store_.push_back(MakeFunctorCell(Atoms().resource_error, 1));
+      ball_store_.push_back(MakeAtomCell(Atoms().memory));
+      ball_store_.push_back(MakeFunctorCell(Atoms().error, 2));
+      ball_store_.push_back(MakeStrCell(0));
+      ball_store_.push_back(MakeRef(4));
+      ball_root_ = MakeStrCell(2);
+      if (!HandleThrow()) {
+        done_ = true;
+        return RunResult::kError;
+      }
+    }
+  }
+}
+
+// --- output -----------------------------------------------------------------------
+
+void Machine::Write(std::string_view text) {
+  if (!captures_.empty()) {
+    captures_.back().append(text);
+    return;
+  }
+  out_buf_.append(text);
+  if (out_buf_.size() > 8192) Flush();
+}
+
+void Machine::Flush() {
+  if (out_buf_.empty()) return;
+  std::ostream& os = options_.output ? *options_.output : std::cout;
+  os.write(out_buf_.data(), static_cast<std::streamsize>(out_buf_.size()));
+  os.flush();
+  out_buf_.clear();
+}
+
+std::string Machine::TermText(Cell t, const WriteOptions& o) const {
+  std::string out;
+  WriteTerm(out, heap_, t, o, program_->ops());
+  return out;
+}
+
+ReadOptions Machine::read_options() const {
+  ReadOptions r;
+  r.double_quotes = program_->double_quotes.load();
+  return r;
+}
+
+}  // namespace somkb::engine::internal

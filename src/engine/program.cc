@@ -1,0 +1,344 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "engine/program.h"
+
+#include <algorithm>
+#include <unordered_map>
+
+#include "engine/atom_table.h"
+#include "engine/writer.h"
+
+namespace somkb::engine::internal {
+namespace {
+
+uint64_t PredKey(AtomId name, uint32_t arity) { return (uint64_t{name} << 32) | arity; }
+
+ArgKey TemplateKey(const std::vector<Cell>& cells, Cell c) {
+  switch (c.tag) {
+    case kAtom: return ArgKey{kAtom, 0, c.value};
+    case kInt: return ArgKey{kInt, 0, c.value};
+    case kFloat: return ArgKey{kFloat, 0, c.value};
+    case kStr: return ArgKey{kFunctor, cells[c.value].aux, cells[c.value].value};
+    default: return ArgKey{};
+  }
+}
+
+std::string PredName(const Predicate* p) {
+  std::string s;
+  AppendAtom(s, Name(p->name), true);
+  return s + "/" + std::to_string(p->arity);
+}
+
+}  // namespace
+
+ArgKey KeyOf(const Store& s, Cell c) {
+  c = Deref(s, c);
+  switch (c.tag) {
+    case kAtom: return ArgKey{kAtom, 0, c.value};
+    case kInt: return ArgKey{kInt, 0, c.value};
+    case kFloat: return ArgKey{kFloat, 0, c.value};
+    case kStr: return ArgKey{kFunctor, s[c.value].aux, s[c.value].value};
+    default: return ArgKey{};
+  }
+}
+
+Program::Program() = default;
+
+Program::~Program() {
+  for (auto& [key, p] : preds_) {
+    ClauseArray* arr = p->clauses.load();
+    if (arr != nullptr) {
+      uint32_t n = arr->size.load();
+      for (uint32_t i = 0; i < n; ++i) delete arr->slots[i];
+      delete arr;
+    }
+  }
+  for (Retired& r : retired_) {
+    for (Clause* c : r.clauses) delete c;
+    delete r.arr;
+  }
+}
+
+Predicate* Program::Lookup(AtomId name, uint32_t arity) {
+  uint64_t key = PredKey(name, arity);
+  {
+    std::shared_lock lock(preds_mu_);
+    auto it = preds_.find(key);
+    if (it != preds_.end()) return it->second.get();
+  }
+  std::unique_lock lock(preds_mu_);
+  auto& slot = preds_[key];
+  if (!slot) {
+    slot = std::make_unique<Predicate>();
+    slot->name = name;
+    slot->arity = arity;
+  }
+  return slot.get();
+}
+
+Predicate* Program::Find(AtomId name, uint32_t arity) const {
+  std::shared_lock lock(preds_mu_);
+  auto it = preds_.find(PredKey(name, arity));
+  return it == preds_.end() ? nullptr : it->second.get();
+}
+
+std::vector<Predicate*> Program::AllPredicates() const {
+  std::shared_lock lock(preds_mu_);
+  std::vector<Predicate*> out;
+  for (const auto& [k, p] : preds_) out.push_back(p.get());
+  return out;
+}
+
+std::string Program::AddClause(const Store& s, Cell term, bool at_end, bool from_consult,
+                               ConsultState* consult) {
+  const WellKnownAtoms& A = Atoms();
+  term = Deref(s, term);
+  Cell head = term;
+  Cell body = MakeAtomCell(A.true_);
+  if (term.tag == kStr && AtomOf(s[term.value]) == Intern(":-") && s[term.value].aux == 2) {
+    head = Deref(s, s[term.value + 1]);
+    body = Deref(s, s[term.value + 2]);
+  }
+  if (head.tag == kRef) return "instantiation_error";
+  if (head.tag != kAtom && head.tag != kStr) return "type_error(callable)";
+  if (body.tag == kInt || body.tag == kFloat || body.tag == kString) return "type_error(callable)";
+
+  auto clause = std::make_unique<Clause>();
+  // Copy Head :- Body into the clause with variables numbered.
+  std::unordered_map<uint64_t, uint32_t> var_slots;
+  std::vector<Cell>& cells = clause->cells;
+  struct Item {
+    Cell c;
+    uint64_t slot;
+  };
+  std::vector<Item> stack;
+  auto copy_one = [&](Cell c) -> Cell {
+    c = Deref(s, c);
+    switch (c.tag) {
+      case kRef: {
+        auto [it, inserted] = var_slots.emplace(c.value, static_cast<uint32_t>(var_slots.size()));
+        return Cell{it->second, 0, kVarSlot};
+      }
+      case kStr: {
+        Cell f = s[c.value];
+        uint64_t base = cells.size();
+        cells.push_back(f);
+        cells.resize(base + 1 + f.aux);
+        for (uint32_t i = f.aux; i-- > 0;) stack.push_back({s[c.value + 1 + i], base + 1 + i});
+        return MakeStrCell(base);
+      }
+      case kString: {
+        Cell h = s[c.value];
+        uint64_t base = cells.size();
+        size_t n = StringBlockSize(h.aux);
+        for (size_t i = 0; i < n; ++i) cells.push_back(s[c.value + i]);
+        return Cell{base, 0, kString};
+      }
+      default:
+        return c;
+    }
+  };
+  auto copy = [&](Cell c) {
+    Cell root = copy_one(c);
+    while (!stack.empty()) {
+      Item it = stack.back();
+      stack.pop_back();
+      Cell v = copy_one(it.c);
+      cells[it.slot] = v;
+    }
+    return root;
+  };
+  clause->head = copy(head);
+  clause->body_term = copy(body);
+  clause->num_vars = static_cast<uint32_t>(var_slots.size());
+
+  AtomId name = head.tag == kAtom ? AtomOf(head) : AtomOf(s[head.value]);
+  uint32_t arity = head.tag == kAtom ? 0 : s[head.value].aux;
+  Predicate* p = Lookup(name, arity);
+  if (p->foreign.load() || p->control.load() != 0) {
+    return "permission_error(modify, static_procedure, " + PredName(p) + ")";
+  }
+  clause->pred = p;
+  for (int i = 0; i < kMaxIndexedArgs; ++i) {
+    clause->keys[i] = static_cast<uint32_t>(i) < arity ? TemplateKey(cells, cells[clause->head.value + 1 + i]) : ArgKey{};
+  }
+
+  // Flatten the body into goals.
+  std::vector<Cell> todo{clause->body_term};
+  while (!todo.empty()) {
+    Cell g = todo.back();
+    todo.pop_back();
+    if (g.tag == kStr && AtomOf(cells[g.value]) == A.comma && cells[g.value].aux == 2) {
+      todo.push_back(cells[g.value + 2]);
+      todo.push_back(cells[g.value + 1]);
+      continue;
+    }
+    BodyGoal bg;
+    bg.term = g;
+    if (g.tag == kVarSlot) {
+      bg.kind = GoalKind::kVar;
+    } else if (g.tag == kAtom && AtomOf(g) == A.cut) {
+      bg.kind = GoalKind::kCut;
+    } else if (g.tag == kAtom && AtomOf(g) == A.true_) {
+      continue;
+    } else if (g.tag == kAtom) {
+      bg.pred = Lookup(AtomOf(g), 0);
+    } else if (g.tag == kStr) {
+      bg.pred = Lookup(AtomOf(cells[g.value]), cells[g.value].aux);
+    } else {
+      return "type_error(callable)";
+    }
+    clause->body.push_back(bg);
+  }
+
+  std::lock_guard<std::mutex> lock(db_mutex_);
+  if (from_consult && consult != nullptr) {
+    if (p->library.load() && consult->file.rfind("library/", 0) != 0) {
+      // A user definition replaces the bundled library's.
+      EraseAll(p);
+      p->library.store(false);
+    }
+    if (consult->file.rfind("library/", 0) == 0) p->library.store(true);
+    if (!consult->seen.count(p)) {
+      consult->seen[p] = true;
+      file_preds[consult->file].push_back(p);
+    }
+    consult->last_pred = p;
+  }
+  p->defined.store(true);
+  Clause* c = clause.release();
+  ClauseArray* arr = p->clauses.load(std::memory_order_acquire);
+  uint32_t size = arr ? arr->size.load(std::memory_order_relaxed) : 0;
+  if (at_end && arr != nullptr && size < arr->capacity) {
+    arr->slots[size] = c;
+    arr->size.store(size + 1, std::memory_order_release);
+    arr->live++;
+    return "";
+  }
+  uint32_t live = arr ? arr->live : 0;
+  auto* fresh = new ClauseArray(std::max<uint32_t>(4, (live + 1) * 2));
+  uint32_t n = 0;
+  std::vector<Clause*> erased;
+  if (!at_end) fresh->slots[n++] = c;
+  for (uint32_t i = 0; i < size; ++i) {
+    Clause* old = arr->slots[i];
+    if (old->erased_at.load() == UINT64_MAX) {
+      fresh->slots[n++] = old;
+    } else {
+      erased.push_back(old);
+    }
+  }
+  if (at_end) fresh->slots[n++] = c;
+  fresh->live = n;
+  fresh->size.store(n, std::memory_order_release);
+  p->clauses.store(fresh, std::memory_order_release);
+  if (arr != nullptr) Retire(arr, std::move(erased));
+  return "";
+}
+
+void Program::Retire(ClauseArray* arr, std::vector<Clause*> clauses) {
+  uint64_t gen = generation_.fetch_add(1) + 1;
+  std::lock_guard<std::mutex> lock(retire_mu_);
+  retired_.push_back(Retired{gen, arr, std::move(clauses)});
+  ReclaimLocked();
+}
+
+void Program::ReclaimLocked() {
+  uint64_t min_active = active_queries_.empty() ? UINT64_MAX : *active_queries_.begin();
+  auto keep = std::partition(retired_.begin(), retired_.end(),
+                             [&](const Retired& r) { return r.gen > min_active; });
+  for (auto it = keep; it != retired_.end(); ++it) {
+    for (Clause* c : it->clauses) delete c;
+    delete it->arr;
+  }
+  retired_.erase(keep, retired_.end());
+}
+
+uint64_t Program::RegisterQuery() {
+  std::lock_guard<std::mutex> lock(retire_mu_);
+  uint64_t gen = generation_.load();
+  active_queries_.insert(gen);
+  return gen;
+}
+
+void Program::UnregisterQuery(uint64_t gen) {
+  std::lock_guard<std::mutex> lock(retire_mu_);
+  auto it = active_queries_.find(gen);
+  if (it != active_queries_.end()) active_queries_.erase(it);
+  if (!retired_.empty()) ReclaimLocked();
+}
+
+void Program::Erase(Clause* c) {
+  std::lock_guard<std::mutex> lock(db_mutex_);
+  if (c->erased_at.load() != UINT64_MAX) return;
+  c->erased_at.store(generation_.fetch_add(1) + 1, std::memory_order_release);
+  ClauseArray* arr = c->pred->clauses.load();
+  if (arr != nullptr) {
+    arr->live--;
+    uint32_t size = arr->size.load();
+    if (size > 16 && arr->live < size / 2) Compact(c->pred);
+  }
+}
+
+void Program::EraseAll(Predicate* p) {
+  // Caller may or may not hold db_mutex_: take it only via the public path.
+  ClauseArray* arr = p->clauses.load();
+  if (arr == nullptr) return;
+  uint32_t size = arr->size.load();
+  uint64_t gen = generation_.fetch_add(1) + 1;
+  for (uint32_t i = 0; i < size; ++i) {
+    uint64_t expected = UINT64_MAX;
+    arr->slots[i]->erased_at.compare_exchange_strong(expected, gen);
+  }
+  arr->live = 0;
+  Compact(p);
+}
+
+void Program::Compact(Predicate* p) {
+  ClauseArray* arr = p->clauses.load();
+  uint32_t size = arr->size.load();
+  auto* fresh = new ClauseArray(std::max<uint32_t>(4, arr->live * 2));
+  uint32_t n = 0;
+  std::vector<Clause*> erased;
+  for (uint32_t i = 0; i < size; ++i) {
+    Clause* c = arr->slots[i];
+    if (c->erased_at.load() == UINT64_MAX) {
+      fresh->slots[n++] = c;
+    } else {
+      erased.push_back(c);
+    }
+  }
+  fresh->live = n;
+  fresh->size.store(n, std::memory_order_release);
+  p->clauses.store(fresh, std::memory_order_release);
+  Retire(arr, std::move(erased));
+}
+
+const ArgIndex* Program::GetIndex(ClauseArray* arr, int arg) {
+  ArgIndex* idx = arr->index[arg].load(std::memory_order_acquire);
+  uint32_t size = arr->size.load(std::memory_order_acquire);
+  if (idx != nullptr && size - idx->covered <= idx->covered / 2 + 8) return idx;
+  std::lock_guard<std::mutex> lock(db_mutex_);
+  idx = arr->index[arg].load(std::memory_order_acquire);
+  size = arr->size.load(std::memory_order_acquire);
+  if (idx != nullptr && size - idx->covered <= idx->covered / 2 + 8) return idx;
+  auto* fresh = new ArgIndex();
+  fresh->covered = size;
+  std::vector<uint32_t> var_positions;
+  for (uint32_t i = 0; i < size; ++i) {
+    const ArgKey& k = arr->slots[i]->keys[arg];
+    if (k.tag == 0) {
+      // A variable key goes into every key's list, keeping clause order.
+      for (auto& [key, list] : fresh->by_key) list.push_back(i);
+      fresh->var_only.push_back(i);
+    } else {
+      auto [it, inserted] = fresh->by_key.try_emplace(k);
+      if (inserted) it->second = fresh->var_only;
+      it->second.push_back(i);
+    }
+  }
+  if (idx != nullptr) arr->old_indexes.push_back(idx);
+  arr->index[arg].store(fresh, std::memory_order_release);
+  return fresh;
+}
+
+}  // namespace somkb::engine::internal

@@ -1,0 +1,208 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// The program an Engine shares between its queries: predicates with their
+// compiled clauses and indexes, foreign predicates, operators, flags and
+// global variables.
+//
+// Thread safety
+// -------------
+// Readers (running queries) take no lock to select clauses: a predicate's
+// clauses live in an immutable-prefix ClauseArray published through an
+// atomic pointer; assertz appends into reserved capacity past every reader's
+// snapshot, other changes publish a new array. Writers (assert, retract,
+// consult, index building) hold Program::db_mutex_. Replaced arrays and
+// erased clauses are retired and freed only when no query that started
+// before the change is still alive (generation counting).
+//
+// Logical update view: a call snapshots the array and its size (additions
+// invisible) and the generation (clauses erased later stay visible to it).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <shared_mutex>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "engine/cells.h"
+#include "engine/ops.h"
+#include "engine/reader.h"
+#include "somkb/engine/builtin.h"
+#include "somkb/engine/engine.h"
+
+namespace somkb::engine::internal {
+
+struct Predicate;
+
+// Index key of one argument: what first-argument (or k-th) indexing compares.
+struct ArgKey {
+  uint8_t tag = 0;  // 0: variable / not indexable (matches anything); else kAtom/kInt/kFloat/kFunctor
+  uint32_t aux = 0;
+  uint64_t value = 0;
+  bool operator==(const ArgKey& o) const { return tag == o.tag && aux == o.aux && value == o.value; }
+};
+struct ArgKeyHash {
+  size_t operator()(const ArgKey& k) const {
+    return std::hash<uint64_t>()(k.value * 0x9E3779B97F4A7C15ull ^ (uint64_t{k.aux} << 8) ^ k.tag);
+  }
+};
+
+constexpr int kMaxIndexedArgs = 4;
+
+// What a compiled body goal does.
+enum class GoalKind : uint8_t {
+  kCall,  // call `pred` with the arguments of `term`
+  kCut,   // cut to the clause's barrier
+  kVar,   // the goal is a variable: call/1 of its value
+  kTrue,
+};
+
+struct BodyGoal {
+  GoalKind kind = GoalKind::kCall;
+  Predicate* pred = nullptr;
+  Cell term;  // the goal in Clause::cells (kAtom, kStr or kVarSlot)
+};
+
+// A compiled clause: the term with variables numbered 0..num_vars-1
+// (kVarSlot cells); kStr/kString values index into `cells`.
+struct Clause {
+  std::vector<Cell> cells;
+  Cell head;
+  std::vector<BodyGoal> body;
+  uint32_t num_vars = 0;
+  ArgKey keys[kMaxIndexedArgs];
+  Predicate* pred = nullptr;
+  std::atomic<uint64_t> erased_at{UINT64_MAX};  // generation of the retract; MAX: live
+  Cell body_term;  // the whole body (for clause/2, listing), in `cells`
+  bool visible(uint64_t gen) const { return erased_at.load(std::memory_order_acquire) > gen; }
+};
+
+// Candidate clause positions for one key of one argument.
+struct ArgIndex {
+  uint32_t covered = 0;  // positions [0, covered) of the array are indexed
+  std::unordered_map<ArgKey, std::vector<uint32_t>, ArgKeyHash> by_key;  // includes var-key clauses
+  std::vector<uint32_t> var_only;  // clauses whose key is a variable (for keys not in by_key)
+};
+
+// The clauses of a predicate, in order. Slots [0, size) are immutable.
+struct ClauseArray {
+  explicit ClauseArray(uint32_t cap) : capacity(cap), slots(new Clause*[cap]) {}
+  ~ClauseArray() {
+    for (auto& idx : index) delete idx.load();
+    for (ArgIndex* idx : old_indexes) delete idx;
+  }
+  uint32_t capacity;
+  std::unique_ptr<Clause*[]> slots;
+  std::atomic<uint32_t> size{0};
+  std::atomic<ArgIndex*> index[kMaxIndexedArgs] = {};
+  std::vector<ArgIndex*> old_indexes;  // replaced indexes, freed with the array
+  uint32_t live = 0;  // writer-side count of visible clauses
+};
+
+struct Predicate {
+  AtomId name = 0;
+  uint32_t arity = 0;
+  std::atomic<ClauseArray*> clauses{nullptr};
+  std::atomic<bool> dynamic{false};
+  std::atomic<bool> defined{false};   // has had clauses or a declaration
+  bool discontiguous = false;
+  bool multifile = false;
+  std::atomic<bool> tabled{false};
+  std::atomic<bool> library{false};   // defined by the bundled library (user may redefine)
+  std::atomic<int> control{0};        // ControlId for control constructs and core builtins
+  DetFn det;                          // foreign deterministic
+  NondetFn nondet;                    // foreign nondeterministic
+  std::atomic<bool> foreign{false};
+  std::string defining_file;          // consult that defined it (reconsult wipes)
+};
+
+// Kinds of trouble while consulting one text.
+struct ConsultState {
+  std::string file;
+  std::vector<Diagnostic>* diagnostics;
+  bool had_error = false;
+  std::vector<std::string> initialization_goals;  // text, run after load
+  std::vector<std::pair<int, int>> initialization_pos;
+  std::unordered_map<Predicate*, bool> seen;  // predicates defined in this text
+  Predicate* last_pred = nullptr;
+};
+
+class Program {
+ public:
+  Program();
+  ~Program();
+
+  // Finds or creates the predicate name/arity (stable pointer).
+  Predicate* Lookup(AtomId name, uint32_t arity);
+  // Finds without creating; nullptr if unknown.
+  Predicate* Find(AtomId name, uint32_t arity) const;
+  std::vector<Predicate*> AllPredicates() const;
+
+  // Compiles `term` (a clause Head or Head :- Body in `s`) and adds it.
+  // Returns an error message (empty on success).
+  std::string AddClause(const Store& s, Cell term, bool at_end, bool from_consult,
+                        ConsultState* consult = nullptr);
+  // Marks a clause erased (retract). Caller holds no lock.
+  void Erase(Clause* c);
+  // Erases all clauses of p (abolish, retractall(_), reconsult).
+  void EraseAll(Predicate* p);
+
+  // Returns the index of argument `arg` of the array, building it if absent
+  // or stale (caller decides it is worth it). Never null.
+  const ArgIndex* GetIndex(ClauseArray* arr, int arg);
+
+  uint64_t generation() const { return generation_.load(std::memory_order_acquire); }
+
+  // Queries register so that retired memory outlives them.
+  uint64_t RegisterQuery();
+  void UnregisterQuery(uint64_t gen);
+
+  OpTable& ops() { return ops_; }
+  const OpTable& ops() const { return ops_; }
+
+  // Flags.
+  std::atomic<DoubleQuotes> double_quotes{DoubleQuotes::kString};
+  std::atomic<bool> occurs_check{false};
+  std::atomic<int> unknown_error{1};  // 1: error, 0: fail
+  std::mutex flag_mu;
+  std::map<AtomId, OwnedTerm> user_flags;  // flags created by set_prolog_flag/create_prolog_flag
+
+  // Global variables (nb_setval): name -> copy.
+  std::mutex globals_mu;
+  std::unordered_map<AtomId, OwnedTerm> globals;
+
+  std::mutex& db_mutex() { return db_mutex_; }
+
+  // Source files consulted, for reconsult.
+  std::map<std::string, std::vector<Predicate*>> file_preds;
+
+ private:
+  void Retire(ClauseArray* arr, std::vector<Clause*> clauses);
+  void ReclaimLocked();
+  void Compact(Predicate* p);
+
+  mutable std::shared_mutex preds_mu_;
+  std::unordered_map<uint64_t, std::unique_ptr<Predicate>> preds_;
+  std::mutex db_mutex_;
+  std::atomic<uint64_t> generation_{1};
+  OpTable ops_;
+
+  struct Retired {
+    uint64_t gen;
+    ClauseArray* arr;
+    std::vector<Clause*> clauses;
+  };
+  std::mutex retire_mu_;
+  std::vector<Retired> retired_;
+  std::multiset<uint64_t> active_queries_;
+};
+
+// Computes the index key of a term (deref'd) in store s.
+ArgKey KeyOf(const Store& s, Cell c);
+
+}  // namespace somkb::engine::internal
