@@ -76,7 +76,10 @@ TermId Dictionary::DatatypeId(TermId id) const {
 
 std::optional<TermId> Dictionary::Lookup(const TermView& term) const {
   TermView t = Normalized(term);
-  std::size_t hash = HashTerm(t);
+  return LookupHashed(t, HashTerm(t));
+}
+
+std::optional<TermId> Dictionary::LookupHashed(const TermView& t, std::size_t hash) const {
   const Table* table = table_.load(std::memory_order_acquire);
   std::uint32_t i = static_cast<std::uint32_t>(hash) & table->mask;
   for (;;) {
@@ -169,10 +172,14 @@ TermId Dictionary::Append(TermKind kind, std::string_view value, TermId datatype
 
 TermId Dictionary::Intern(const TermView& term) {
   TermView t = Normalized(term);
-  if (auto id = Lookup(t)) return *id;
+  return Intern(t, HashTerm(t));
+}
+
+TermId Dictionary::Intern(const TermView& t, std::size_t hash) {
+  if (auto id = LookupHashed(t, hash)) return *id;
   TermId dt = 0;
   if (t.kind == TermKind::kLiteral) dt = Intern(TermView(TermKind::kIri, t.datatype));
-  return Append(t.kind, t.value, dt, t.language, HashTerm(t));
+  return Append(t.kind, t.value, dt, t.language, hash);
 }
 
 bool Dictionary::AppendLoaded(TermId id, TermKind kind, std::string_view value, TermId datatype,

@@ -46,6 +46,9 @@ class Dictionary {
   // literal, its datatype IRI first) when new. A literal with an empty
   // datatype is taken as xsd:string (rdf:langString with a language).
   TermId Intern(const TermView& term);
+  // The same, with HashTerm(term) already computed (term must be normalized:
+  // literal datatype set, non-literals with empty datatype/language).
+  TermId Intern(const TermView& term, std::size_t hash);
   // Appends a term read back from disk; its id must be size()+1 and its
   // datatype (if any) an existing IRI id. Returns false when it is not.
   bool AppendLoaded(TermId id, TermKind kind, std::string_view value, TermId datatype,
@@ -65,6 +68,7 @@ class Dictionary {
   static constexpr std::uint32_t kMaxChunks = (kMaxTerms >> kChunkBits) + 1;
 
   const char* Record(TermId id) const;
+  std::optional<TermId> LookupHashed(const TermView& term, std::size_t hash) const;
   TermId Append(TermKind kind, std::string_view value, TermId datatype, std::string_view lang,
                 std::size_t hash);
   void InsertSlot(Table* table, TermId id, std::size_t hash);

@@ -124,6 +124,8 @@ std::shared_ptr<const Segment> BuildSegment(std::vector<Key> adds_spo, std::vect
   auto seg = std::make_shared<Segment>();
   seg->add[kSpo] = std::move(adds_spo);
   seg->del[kSpo] = std::move(dels_spo);
+  seg->add[kSpo].shrink_to_fit();  // vectors grown by push_back may hold up to 2x
+  seg->del[kSpo].shrink_to_fit();
   SortOrders(seg.get());
   return seg;
 }

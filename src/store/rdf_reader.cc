@@ -3,7 +3,13 @@
 // RDF readers. N-Triples has its own parser here (raptor2's is about 3x
 // slower, and the bulk-load figure needs the speed); Turtle and RDF/XML go
 // through raptor2, which stays private to this file.
+#include <fcntl.h>
 #include <raptor2.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 
 #include <atomic>
 #include <cctype>
@@ -517,11 +523,11 @@ Result<LoadReport> ParseRdfString(std::string_view text, std::string_view source
     return ResourceExhaustedError(std::string(source_name) + ": out of memory while parsing; split the file");
   }
   // Only a file that parsed completely reaches the caller's batch.
-  if (batch->empty() && batch->local_terms().empty()) {
+  if (batch->empty() && batch->local_term_count() == 0) {
     *batch = std::move(local);
   } else {
-    std::vector<WriteBatch::Ref> map(local.local_terms().size());
-    for (std::size_t i = 0; i < map.size(); ++i) map[i] = batch->Intern(local.local_terms()[i]);
+    std::vector<WriteBatch::Ref> map(local.local_term_count());
+    for (std::size_t i = 0; i < map.size(); ++i) map[i] = batch->Intern(local.local_term(i));
     auto m = [&](WriteBatch::Ref r) {
       return (r & WriteBatch::kLocalBit) ? map[r & ~WriteBatch::kLocalBit] : r;
     };
@@ -539,17 +545,27 @@ Result<LoadReport> ParseRdfFile(const std::filesystem::path& file, const LoadOpt
   if (std::filesystem::is_directory(file, ec)) {
     return InvalidArgumentError(file.string() + " is a directory; give an RDF file");
   }
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return IOError(file.string() + ": cannot read the file; check its permissions");
-  std::string text;
-  try {
-    auto size = std::filesystem::file_size(file, ec);
-    if (!ec) text.resize(size);
-    in.read(text.data(), static_cast<std::streamsize>(text.size()));
-    text.resize(static_cast<std::size_t>(in.gcount()));
-  } catch (const std::bad_alloc&) {
-    return ResourceExhaustedError(file.string() + ": too large to read into memory; split it");
+  // Mapped, not copied: a 1M-triple file is ~150 MB.
+  int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return IOError(file.string() + ": cannot read the file (" + std::strerror(errno) + "); check its permissions");
+  struct stat sb {};
+  if (::fstat(fd, &sb) != 0) {
+    ::close(fd);
+    return IOError(file.string() + ": cannot read the file; check its permissions");
   }
+  std::size_t size = static_cast<std::size_t>(sb.st_size);
+  void* map = size > 0 ? ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0) : nullptr;
+  ::close(fd);
+  if (size > 0 && map == MAP_FAILED) return IOError(file.string() + ": cannot map the file into memory; check it is a regular file");
+  if (size > 0) ::madvise(map, size, MADV_SEQUENTIAL);
+  struct Unmap {
+    void* p;
+    std::size_t n;
+    ~Unmap() {
+      if (p != nullptr) ::munmap(p, n);
+    }
+  } unmap{size > 0 ? map : nullptr, size};
+  std::string_view text(size > 0 ? static_cast<const char*>(map) : "", size);
   LoadOptions o = options;
   if (o.format == RdfFormat::kAuto) o.format = FormatFromPath(file);
   if (o.base_iri.empty()) {

@@ -5,7 +5,9 @@
 
 #include <chrono>
 #include <ctime>
+#include <algorithm>
 #include <system_error>
+#include <thread>
 
 namespace somkb::store::internal {
 namespace {
@@ -142,7 +144,61 @@ Result<std::unique_ptr<SqliteBackend>> SqliteBackend::Open(const std::filesystem
 
 SqliteBackend::~SqliteBackend() { sqlite3_close_v2(db_); }
 
+Status SqliteBackend::ReadQuads(std::vector<std::pair<TermId, std::vector<Key>>>* graphs,
+                                TermId* max_seen, std::uint64_t* seq) {
+  (void)sqlite3_exec(db_, "BEGIN", nullptr, nullptr, nullptr);
+  Stmt meta;
+  int rc = meta.Prepare(db_, "SELECT value FROM meta WHERE key='somkb.commit_seq'");
+  if (rc != SQLITE_OK) return Error(rc, "cannot read");
+  if ((rc = sqlite3_step(meta.get())) != SQLITE_ROW) return Error(rc, "cannot read");
+  *seq = std::strtoull(reinterpret_cast<const char*>(sqlite3_column_text(meta.get(), 0)), nullptr, 10);
+  Stmt quads;
+  rc = quads.Prepare(db_, "SELECT g, s, p, o FROM quads ORDER BY g, s, p, o");
+  if (rc != SQLITE_OK) return Error(rc, "cannot read");
+  TermId cur_g = kAny, top = 0;
+  std::vector<Key>* keys = nullptr;
+  while ((rc = sqlite3_step(quads.get())) == SQLITE_ROW) {
+    sqlite3_stmt* s = quads.get();
+    auto g = static_cast<TermId>(sqlite3_column_int64(s, 0));
+    Key k{static_cast<TermId>(sqlite3_column_int64(s, 1)), static_cast<TermId>(sqlite3_column_int64(s, 2)),
+          static_cast<TermId>(sqlite3_column_int64(s, 3))};
+    if (g == 0 || k.a == 0 || k.b == 0 || k.c == 0) {
+      return CorruptionError(path_.string() + ": a quad refers to term 0; restore the file from a backup");
+    }
+    top = std::max({top, g, k.a, k.b, k.c});
+    if (keys == nullptr || g != cur_g) {
+      graphs->emplace_back(g, std::vector<Key>());
+      keys = &graphs->back().second;
+      cur_g = g;
+    }
+    keys->push_back(k);
+  }
+  if (rc != SQLITE_DONE) return Error(rc, "cannot read quads of");
+  (void)sqlite3_exec(db_, "COMMIT", nullptr, nullptr, nullptr);
+  *max_seen = top;
+  return Status::Ok();
+}
+
 Status SqliteBackend::Load(Dictionary* dict, LoadedData* out) {
+  // Quads are read on a second connection in parallel with the dictionary
+  // (two cores: about half the reopen time). Both run in one read
+  // transaction each; their commit_seq must agree.
+  sqlite3* qdb = nullptr;
+  int qrc = sqlite3_open_v2(path_.c_str(), &qdb, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr);
+  std::unique_ptr<SqliteBackend> reader(new SqliteBackend(qdb, path_));
+  if (qrc != SQLITE_OK) return reader->Error(qrc, "cannot open");
+  sqlite3_busy_timeout(qdb, 5000);
+  Status quads_status;
+  TermId max_seen = 0;
+  std::uint64_t quads_seq = 0;
+  std::thread quads_thread([&] { quads_status = reader->ReadQuads(&out->graphs, &max_seen, &quads_seq); });
+  struct Joiner {
+    std::thread* t;
+    ~Joiner() {
+      if (t->joinable()) t->join();
+    }
+  } joiner{&quads_thread};
+  (void)sqlite3_exec(db_, "BEGIN", nullptr, nullptr, nullptr);
   Stmt meta;
   int rc = meta.Prepare(db_, "SELECT key, value FROM meta");
   if (rc != SQLITE_OK) return Error(rc, "cannot read");
@@ -187,30 +243,16 @@ Status SqliteBackend::Load(Dictionary* dict, LoadedData* out) {
   }
   if (rc != SQLITE_DONE) return Error(rc, "cannot read terms of");
 
-  Stmt quads;
-  rc = quads.Prepare(db_, "SELECT g, s, p, o FROM quads ORDER BY g, s, p, o");
-  if (rc != SQLITE_OK) return Error(rc, "cannot read");
-  const TermId max_id = dict->size();
-  TermId cur_g = kAny;
-  std::vector<Key>* keys = nullptr;
-  while ((rc = sqlite3_step(quads.get())) == SQLITE_ROW) {
-    sqlite3_stmt* s = quads.get();
-    auto g = static_cast<TermId>(sqlite3_column_int64(s, 0));
-    Key k{static_cast<TermId>(sqlite3_column_int64(s, 1)), static_cast<TermId>(sqlite3_column_int64(s, 2)),
-          static_cast<TermId>(sqlite3_column_int64(s, 3))};
-    if (g == 0 || g > max_id || k.a == 0 || k.a > max_id || k.b == 0 || k.b > max_id || k.c == 0 ||
-        k.c > max_id) {
-      return CorruptionError(path_.string() + ": a quad refers to a missing term; restore the "
-                             "file from a backup");
-    }
-    if (keys == nullptr || g != cur_g) {
-      out->graphs.emplace_back(g, std::vector<Key>());
-      keys = &out->graphs.back().second;
-      cur_g = g;
-    }
-    keys->push_back(k);
+  quads_thread.join();
+  SOMKB_RETURN_IF_ERROR(quads_status);
+  if (quads_seq != out->version) {
+    return FailedPreconditionError(path_.string() + " was written by another process while it was "
+                                   "being opened; retry when that writer is done");
   }
-  if (rc != SQLITE_DONE) return Error(rc, "cannot read quads of");
+  if (max_seen > dict->size()) {
+    return CorruptionError(path_.string() + ": a quad refers to a missing term; restore the "
+                           "file from a backup");
+  }
 
   Stmt rules;
   if ((rc = rules.Prepare(db_, "SELECT name, text FROM rules")) != SQLITE_OK) return Error(rc, "cannot read");
@@ -221,6 +263,7 @@ Status SqliteBackend::Load(Dictionary* dict, LoadedData* out) {
     out->rules[name] = std::string(text ? text : "", static_cast<std::size_t>(len));
   }
   if (rc != SQLITE_DONE) return Error(rc, "cannot read rules of");
+  (void)sqlite3_exec(db_, "COMMIT", nullptr, nullptr, nullptr);
   return Status::Ok();
 }
 

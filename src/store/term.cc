@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 
 namespace somkb::store {
@@ -126,22 +127,33 @@ std::optional<double> TermView::AsDouble() const {
 }
 
 std::size_t HashTerm(const TermView& t) {
-  // FNV-1a over the fields with separators; fast and stable across runs.
-  std::uint64_t h = 1469598103934665603ull ^ static_cast<std::uint64_t>(t.kind);
+  // 8 bytes per step with a multiply-xorshift mix: several times faster than
+  // byte-wise FNV on 60-byte IRIs, and well spread for open addressing.
+  constexpr std::uint64_t kMul = 0x9E3779B97F4A7C15ull;
+  std::uint64_t h = 0x243F6A8885A308D3ull ^ static_cast<std::uint64_t>(t.kind);
   auto mix = [&h](std::string_view s) {
-    for (unsigned char c : s) {
-      h ^= c;
-      h *= 1099511628211ull;
+    const char* p = s.data();
+    std::size_t n = s.size();
+    while (n >= 8) {
+      std::uint64_t w;
+      std::memcpy(&w, p, 8);
+      h = (h ^ w) * kMul;
+      h ^= h >> 29;
+      p += 8;
+      n -= 8;
     }
-    h ^= 0xff;
-    h *= 1099511628211ull;
+    std::uint64_t w = 0;
+    if (n > 0) std::memcpy(&w, p, n);
+    h = (h ^ w ^ (static_cast<std::uint64_t>(s.size()) << 56)) * kMul;
+    h ^= h >> 31;
   };
   mix(t.value);
   if (t.kind == TermKind::kLiteral) {
     mix(t.datatype);
     mix(t.language);
   }
-  h ^= h >> 29;
+  h *= kMul;
+  h ^= h >> 32;
   return static_cast<std::size_t>(h);
 }
 

@@ -118,20 +118,15 @@ Status StoreImpl::Commit(const WriteBatch& batch) {
       return InvalidArgumentError("metadata key '" + k + "' is reserved (prefix 'somkb.'); use another key");
     }
   }
-  for (const auto& t : batch.local_terms()) {
-    if (t.kind == TermKind::kLiteral && t.language.size() >= (1u << 16)) {
-      return InvalidArgumentError("a literal's language tag is longer than 65535 bytes");
-    }
-  }
   std::lock_guard<std::mutex> lock(commit_mu_);
   std::shared_ptr<const SnapshotState> cur = Current();
 
   // Validate the shape of every quad before the dictionary grows.
-  const auto& terms = batch.local_terms();
+  const std::size_t n_terms = batch.local_term_count();
   auto kind_of = [&](WriteBatch::Ref r) {
     if (r & WriteBatch::kLocalBit) {
       std::size_t i = r & ~WriteBatch::kLocalBit;
-      return i < terms.size() ? terms[i].kind : TermKind::kIri;
+      return i < n_terms ? batch.local_term(i).kind : TermKind::kIri;
     }
     return (r != kAny && r <= dict_->size()) ? dict_->Get(r).kind : TermKind::kIri;
   };
@@ -150,15 +145,17 @@ Status StoreImpl::Commit(const WriteBatch& batch) {
                                   ": the graph must be an IRI");
     }
   }
-  if (dict_->size() + terms.size() * 2 > Dictionary::kMaxTerms) {
+  if (dict_->size() + n_terms > Dictionary::kMaxTerms) {
     return ResourceExhaustedError("the dictionary would exceed 2^31 terms; split the knowledge base");
   }
 
   // Map the batch's own terms onto dictionary ids (new terms are appended;
   // readers ignore ids above their snapshot's term_count).
-  dict_->Reserve(terms.size());
-  std::vector<TermId> local(terms.size());
-  for (std::size_t i = 0; i < terms.size(); ++i) local[i] = dict_->Intern(terms[i]);
+  dict_->Reserve(n_terms);
+  std::vector<TermId> local(n_terms);
+  for (std::size_t i = 0; i < n_terms; ++i) {
+    local[i] = dict_->Intern(batch.local_term(i), batch.local_term_hash(i));
+  }
 
   std::vector<Quad> quads(ops.size());
   bool adds_only = true;

@@ -12,7 +12,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "somkb/store/quad.h"
@@ -76,14 +75,26 @@ class WriteBatch {
     bool put;
   };
   const std::vector<Op>& ops() const { return ops_; }
-  const std::vector<Term>& local_terms() const { return local_terms_; }
+  // Terms the batch interned: local ref i | kLocalBit is local_term(i).
+  std::size_t local_term_count() const { return offsets_.size(); }
+  TermView local_term(std::size_t i) const;
+  std::size_t local_term_hash(std::size_t i) const { return hashes_[i]; }
   const std::vector<RuleOp>& rule_ops() const { return rules_; }
   const std::vector<std::pair<std::string, std::string>>& meta() const { return meta_; }
 
  private:
+  Ref Find(const TermView& term, std::size_t hash) const;
+  Ref Append(const TermView& term, std::size_t hash);
+  void Rehash(std::size_t capacity);
+
   std::vector<Op> ops_;
-  std::vector<Term> local_terms_;
-  std::unordered_map<Term, Ref, TermHash, TermEqual> local_index_;
+  // Interned terms, packed (no allocation per term): record i starts at
+  // offsets_[i] in bytes_ as [kind u8][lang_len u8][value_len u32][datatype
+  // local index u32][value][lang]; slots_ is an open-addressing index.
+  std::string bytes_;
+  std::vector<std::uint64_t> offsets_;
+  std::vector<std::size_t> hashes_;
+  std::vector<std::uint32_t> slots_;  // local index + 1; 0 = empty
   std::vector<RuleOp> rules_;
   std::vector<std::pair<std::string, std::string>> meta_;
 };
