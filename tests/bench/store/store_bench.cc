@@ -5,6 +5,8 @@
 //   `rapper -c -i ntriples` on the same file in the same run; (s,p,?) point
 //   lookup latency; (?,p,o) scan rate; reopen time; bytes per triple.
 // Usage: somkb_store_bench [--triples N] [--runs R] [--dir DIR]
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -32,6 +34,14 @@ double Seconds(Clock::time_point a, Clock::time_point b) {
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0 : v[v.size() / 2];
+}
+
+// CPU seconds (user + system) of this process (all threads) or of its
+// waited-for children. The machine is shared, so CPU time is quoted beside wall time.
+double CpuSeconds(int who) {
+  rusage ru{};
+  getrusage(who, &ru);
+  return ru.ru_utime.tv_sec + ru.ru_stime.tv_sec + (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) / 1e6;
 }
 
 long ResidentBytes() {
@@ -106,18 +116,21 @@ int main(int argc, char** argv) {
               std::filesystem::file_size(nt) / 1e6);
 
   // Peer: raptor2's own N-Triples parser, counting only.
-  std::vector<double> rapper;
+  std::vector<double> rapper, rapper_cpu;
   std::string cmd = "rapper -q -c -i ntriples '" + nt.string() + "' >/dev/null 2>&1";
   for (int r = 0; r < runs; ++r) {
+    double c0 = CpuSeconds(RUSAGE_CHILDREN);
     auto t0 = Clock::now();
     int rc = std::system(cmd.c_str());
     auto t1 = Clock::now();
     if (rc != 0) break;
     rapper.push_back(Seconds(t0, t1));
+    rapper_cpu.push_back(CpuSeconds(RUSAGE_CHILDREN) - c0);
   }
 
-  std::vector<double> loads;
+  std::vector<double> loads, loads_cpu;
   for (int r = 0; r < runs; ++r) {
+    double c0 = CpuSeconds(RUSAGE_SELF);
     std::filesystem::remove(db);
     std::filesystem::remove(db.string() + "-wal");
     std::filesystem::remove(db.string() + "-shm");
@@ -134,40 +147,63 @@ int main(int argc, char** argv) {
     }
     auto t1 = Clock::now();
     loads.push_back(Seconds(t0, t1));
+    loads_cpu.push_back(CpuSeconds(RUSAGE_SELF) - c0);
   }
-  double load_s = Median(loads);
-  std::printf("bulk load into SQLite (parse+intern+index+durable commit): median %.3f s = %.0f triples/s (goal >= 300000)\n",
-              load_s, triples / load_s);
+  double load_s = Median(loads), load_cpu = Median(loads_cpu);
+  std::printf("bulk load into SQLite (parse+intern+index+durable commit): median wall %.3f s = %.0f triples/s, "
+              "cpu %.3f s = %.0f triples/cpu-s (goal >= 300000/s)\n",
+              load_s, triples / load_s, load_cpu, triples / load_cpu);
   if (!rapper.empty()) {
-    double rap = Median(rapper);
-    std::printf("rapper -c -i ntriples (parse and count only):              median %.3f s = %.0f triples/s\n",
-                rap, triples / rap);
-    std::printf("ratio somkb end-to-end / rapper parse-only time: %.2f (below 1 = faster than rapper)\n",
-                load_s / rap);
+    double rap = Median(rapper), rap_cpu = Median(rapper_cpu);
+    std::printf("rapper -c -i ntriples (parse and count only):              median wall %.3f s = %.0f triples/s, "
+                "cpu %.3f s = %.0f triples/cpu-s\n",
+                rap, triples / rap, rap_cpu, triples / rap_cpu);
+    std::printf("ratio somkb end-to-end / rapper parse-only: wall %.2f, cpu %.2f (below 1 = faster than rapper)\n",
+                load_s / rap, load_cpu / rap_cpu);
   } else {
     std::printf("rapper not found: peer figure skipped\n");
   }
 
   // Reopen.
-  std::vector<double> reopens;
-  long rss_before = ResidentBytes();
-  long rss_after = 0;
+  // Resident growth of an open, measured in a fresh child process (this
+  // process's heap already holds the freed memory of the loads above).
+  long rss_growth = -1;
+  int fds[2];
+  if (pipe(fds) == 0) {
+    pid_t pid = fork();
+    if (pid == 0) {
+      long before = ResidentBytes();
+      auto k = TripleStore::Open(db);
+      long growth = k.ok() ? ResidentBytes() - before : -1;
+      if (write(fds[1], &growth, sizeof growth) != sizeof growth) _exit(1);
+      _exit(0);
+    }
+    if (pid > 0) {
+      if (read(fds[0], &rss_growth, sizeof rss_growth) != sizeof rss_growth) rss_growth = -1;
+      waitpid(pid, nullptr, 0);
+    }
+    close(fds[0]);
+    close(fds[1]);
+  }
+  std::vector<double> reopens, reopens_cpu;
   std::unique_ptr<TripleStore> kb;
   for (int r = 0; r < runs; ++r) {
     kb.reset();
+    double c0 = CpuSeconds(RUSAGE_SELF);
     auto t0 = Clock::now();
     auto k = TripleStore::Open(db);
     auto t1 = Clock::now();
     if (!k.ok()) return 2;
     kb = std::move(k).value();
     reopens.push_back(Seconds(t0, t1));
-    if (r == 0) rss_after = ResidentBytes();
+    reopens_cpu.push_back(CpuSeconds(RUSAGE_SELF) - c0);
   }
-  std::printf("reopen of the %ld-triple db: median %.3f s (goal < 1 s)\n", triples, Median(reopens));
+  std::printf("reopen of the %ld-triple db: median wall %.3f s, cpu %.3f s (goal < 1 s)\n", triples,
+              Median(reopens), Median(reopens_cpu));
   StoreStats st = kb->Stats();
-  std::printf("memory: %.1f bytes/triple by accounting (indexes + dictionary, %llu terms), %.1f by RSS growth at open (goal < 64); db file %.1f MB\n",
+  std::printf("memory: %.1f bytes/triple by accounting (indexes + dictionary, %llu terms), %.1f by RSS growth of an open in a fresh process (goal < 64); db file %.1f MB\n",
               static_cast<double>(st.memory_bytes) / st.quads, static_cast<unsigned long long>(st.terms),
-              static_cast<double>(rss_after - rss_before) / st.quads, st.file_bytes / 1e6);
+              static_cast<double>(rss_growth) / st.quads, st.file_bytes / 1e6);
 
   // Point lookups (s, p, ?) on ids, and with the term conversions a reasoner does.
   Snapshot snap = kb->GetSnapshot();
