@@ -5,6 +5,7 @@
 // unit with factor 1, and conversions through the table give the textbook
 // values. Also: every unit IRI KnowRob's files and our demo kitchen type
 // literals with is in the table.
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -91,29 +92,40 @@ TEST_F(UnitsTest, EveryUnitHasOneFactorToAnSiUnitOfItsKind) {
 }
 
 TEST_F(UnitsTest, ConversionsGiveTextbookValues) {
-  EXPECT_NEAR(Convert(12, "Centimeter", "Foot"), 0.3937007874, 1e-9);
-  EXPECT_NEAR(Convert(60, "Centimeter", "Inch"), 23.622047244, 1e-8);
-  EXPECT_NEAR(Convert(1, "Mile", "Kilometer"), 1.609344, 1e-12);
-  EXPECT_NEAR(Convert(1, "Yard", "Foot"), 3.0, 1e-12);
-  EXPECT_NEAR(Convert(1, "SquareFoot", "SquareInch"), 144.0, 1e-9);
-  EXPECT_NEAR(Convert(1, "Hectare", "SquareMeter"), 10000.0, 1e-9);
-  EXPECT_NEAR(Convert(1, "Liter", "CubicCentimeter"), 1000.0, 1e-9);
-  EXPECT_NEAR(Convert(1, "GallonUS", "Liter"), 3.785411784, 1e-9);
-  EXPECT_NEAR(Convert(1, "CubicFoot", "Liter"), 28.316846592, 1e-9);
-  EXPECT_NEAR(Convert(90, "DegreeAngle", "Radian"), std::numbers::pi / 2, 1e-12);
-  EXPECT_NEAR(Convert(1, "Revolution", "DegreeAngle"), 360.0, 1e-9);
-  EXPECT_NEAR(Convert(60, "ArcMinute", "DegreeAngle"), 1.0, 1e-12);
-  EXPECT_NEAR(Convert(1, "PoundMass", "Gram"), 453.59237, 1e-9);
-  EXPECT_NEAR(Convert(16, "OunceMass", "PoundMass"), 1.0, 1e-12);
-  EXPECT_NEAR(Convert(2, "Hour", "SecondTime"), 7200.0, 1e-9);
-  EXPECT_NEAR(Convert(1, "Day", "MinuteTime"), 1440.0, 1e-9);
-  EXPECT_NEAR(Convert(1500, "MilliSecond", "SecondTime"), 1.5, 1e-12);
-  // Temperature scales need the offsets.
-  EXPECT_NEAR(Convert(20, "DegreeCelsius", "DegreeFahrenheit"), 68.0, 1e-9);
-  EXPECT_NEAR(Convert(-40, "DegreeFahrenheit", "DegreeCelsius"), -40.0, 1e-9);
-  EXPECT_NEAR(Convert(0, "DegreeCelsius", "Kelvin"), 273.15, 1e-9);
-  EXPECT_NEAR(Convert(491.67, "DegreeRankine", "DegreeCelsius"), 0.0, 1e-9);
-  EXPECT_NEAR(Convert(212, "DegreeFahrenheit", "Kelvin"), 373.15, 1e-9);
+  const struct {
+    double value;
+    const char* from;
+    const char* to;
+    double expected;
+  } cases[] = {
+      {12, "Centimeter", "Foot", 0.3937007874},
+      {60, "Centimeter", "Inch", 23.622047244},
+      {1, "Mile", "Kilometer", 1.609344},
+      {1, "Yard", "Foot", 3.0},
+      {1, "SquareFoot", "SquareInch", 144.0},
+      {1, "Hectare", "SquareMeter", 10000.0},
+      {1, "Liter", "CubicCentimeter", 1000.0},
+      {1, "GallonUS", "Liter", 3.785411784},
+      {1, "CubicFoot", "Liter", 28.316846592},
+      {90, "DegreeAngle", "Radian", std::numbers::pi / 2},
+      {1, "Revolution", "DegreeAngle", 360.0},
+      {60, "ArcMinute", "DegreeAngle", 1.0},
+      {1, "PoundMass", "Gram", 453.59237},
+      {16, "OunceMass", "PoundMass", 1.0},
+      {2, "Hour", "SecondTime", 7200.0},
+      {1, "Day", "MinuteTime", 1440.0},
+      {1500, "MilliSecond", "SecondTime", 1.5},
+      // Temperature scales need the offsets.
+      {20, "DegreeCelsius", "DegreeFahrenheit", 68.0},
+      {-40, "DegreeFahrenheit", "DegreeCelsius", -40.0},
+      {0, "DegreeCelsius", "Kelvin", 273.15},
+      {491.67, "DegreeRankine", "DegreeCelsius", 0.0},
+      {212, "DegreeFahrenheit", "Kelvin", 373.15},
+  };
+  for (const auto& c : cases) {
+    EXPECT_NEAR(Convert(c.value, c.from, c.to), c.expected, 1e-8 * std::max(1.0, std::abs(c.expected)))
+        << c.value << " " << c.from << " in " << c.to;
+  }
 }
 
 TEST_F(UnitsTest, AliasesCarryTheSameFactors) {

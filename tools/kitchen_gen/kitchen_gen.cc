@@ -126,11 +126,32 @@ Object Movable(Object o) {
   return o;
 }
 
+// A hinged front of a body: the door, its handle and the hinge joint.
+struct HingedFront {
+  std::string door, door_label;
+  Vec3 door_center, door_dims;
+  std::string handle, handle_label;
+  Vec3 handle_center, handle_dims;
+  std::string hinge, hinge_label;
+  Vec3 hinge_pos, axis;
+  double max_angle = std::numbers::pi / 2;
+};
+
+// Appends door, handle and hinge (in that order) of `body`; returns the door.
+Object* AddHingedFront(std::vector<Object>* v, const std::string& body, const HingedFront& f) {
+  v->push_back(Box(f.door, "Door", f.door_label, body, f.door_center, f.door_dims));
+  v->back().hinged_to = body;
+  const size_t door = v->size() - 1;
+  v->push_back(Box(f.handle, "Handle", f.handle_label, f.door, f.handle_center, f.handle_dims));
+  v->push_back(JointObject(f.hinge, JointKind::kHinged, f.hinge_label, body, f.door, f.handle, body,
+                           f.hinge_pos, f.axis, 0.0, f.max_angle));
+  return &(*v)[door];
+}
+
 // The demo kitchen module (see README.md for the same table in prose). Order
 // matters: wholes before parts, handles before joints, Cup67 early, so a KB cut
 // after a few objects still answers the paper query.
 Module BuildModule() {
-  const double kRightAngle = std::numbers::pi / 2;
   const int64_t t0 = kDemoT0, t1 = kDemoT0 + kDemoStep, t2 = kDemoT0 + 2 * kDemoStep;
   Module m;
   auto& v = m.objects;
@@ -142,14 +163,13 @@ Module BuildModule() {
   // Cupboard1 with Cup67.
   v.push_back(Box("Cupboard1", "Cupboard", "cupboard left of the drawers", "", {0.30, 0.30, 0.43},
                   {0.60, 0.60, 0.86}));
-  v.push_back(Box("Door1", "Door", "door of cupboard 1", "Cupboard1", {0.61, 0.30, 0.43},
-                  {0.02, 0.60, 0.86}));
-  v.back().hinged_to = "Cupboard1";
-  v.push_back(Box("Handle1", "Handle", "handle of cupboard 1", "Door1", {0.64, 0.55, 0.70},
-                  {0.04, 0.02, 0.12}));
-  v.push_back(JointObject("Hinge1", JointKind::kHinged, "hinge of cupboard 1", "Cupboard1",
-                          "Door1", "Handle1", "Cupboard1", {0.60, 0.00, 0.43}, {0, 0, 1}, 0.0,
-                          kRightAngle));
+  AddHingedFront(&v, "Cupboard1",
+                 {.door = "Door1", .door_label = "door of cupboard 1",
+                  .door_center = {0.61, 0.30, 0.43}, .door_dims = {0.02, 0.60, 0.86},
+                  .handle = "Handle1", .handle_label = "handle of cupboard 1",
+                  .handle_center = {0.64, 0.55, 0.70}, .handle_dims = {0.04, 0.02, 0.12},
+                  .hinge = "Hinge1", .hinge_label = "hinge of cupboard 1",
+                  .hinge_pos = {0.60, 0.00, 0.43}, .axis = {0, 0, 1}});
   v.push_back(Movable(Box("Cup67", "Cup", "cup 67", "", {0.30, 0.20, 0.10}, {0.08, 0.08, 0.10})));
   v.back().demo_track = {{t0, {{0.30, 0.20, 0.95}, 0}}, {t1, {{0.30, 0.20, 0.10}, 0}}};
   v.push_back(Movable(
@@ -186,14 +206,13 @@ Module BuildModule() {
   // Dishwasher with a hinged door and a sliding rack, each with a handle.
   v.push_back(Box("Dishwasher1", "Dishwasher", "dishwasher", "", {0.30, 1.50, 0.43},
                   {0.60, 0.60, 0.86}));
-  v.push_back(Box("DishwasherDoor1", "Door", "dishwasher door", "Dishwasher1", {0.61, 1.50, 0.43},
-                  {0.02, 0.60, 0.86}));
-  v.back().hinged_to = "Dishwasher1";
-  v.push_back(Box("DishwasherHandle1", "Handle", "dishwasher door handle", "DishwasherDoor1",
-                  {0.64, 1.50, 0.80}, {0.04, 0.30, 0.02}));
-  v.push_back(JointObject("DishwasherHinge1", JointKind::kHinged, "dishwasher door hinge",
-                          "Dishwasher1", "DishwasherDoor1", "DishwasherHandle1", "Dishwasher1",
-                          {0.60, 1.50, 0.00}, {0, 1, 0}, 0.0, kRightAngle));
+  AddHingedFront(&v, "Dishwasher1",
+                 {.door = "DishwasherDoor1", .door_label = "dishwasher door",
+                  .door_center = {0.61, 1.50, 0.43}, .door_dims = {0.02, 0.60, 0.86},
+                  .handle = "DishwasherHandle1", .handle_label = "dishwasher door handle",
+                  .handle_center = {0.64, 1.50, 0.80}, .handle_dims = {0.04, 0.30, 0.02},
+                  .hinge = "DishwasherHinge1", .hinge_label = "dishwasher door hinge",
+                  .hinge_pos = {0.60, 1.50, 0.00}, .axis = {0, 1, 0}});
   v.push_back(Box("DishwasherRack1", "RackOfDishwasher", "dishwasher rack", "Dishwasher1",
                   {0.30, 1.50, 0.25}, {0.50, 0.50, 0.20}));
   v.back().prismatic_to = "Dishwasher1";
@@ -208,42 +227,41 @@ Module BuildModule() {
   // Sink base cupboard, sink.
   v.push_back(Box("Cupboard2", "Cupboard", "cupboard under the sink", "", {0.30, 2.10, 0.35},
                   {0.60, 0.60, 0.70}));
-  v.push_back(Box("Door2", "Door", "door of cupboard 2", "Cupboard2", {0.61, 2.10, 0.35},
-                  {0.02, 0.60, 0.70}));
-  v.back().hinged_to = "Cupboard2";
-  v.push_back(Box("Handle5", "Handle", "handle of cupboard 2", "Door2", {0.64, 1.85, 0.60},
-                  {0.04, 0.02, 0.12}));
-  v.push_back(JointObject("Hinge2", JointKind::kHinged, "hinge of cupboard 2", "Cupboard2",
-                          "Door2", "Handle5", "Cupboard2", {0.60, 2.40, 0.35}, {0, 0, 1}, 0.0,
-                          kRightAngle));
+  AddHingedFront(&v, "Cupboard2",
+                 {.door = "Door2", .door_label = "door of cupboard 2",
+                  .door_center = {0.61, 2.10, 0.35}, .door_dims = {0.02, 0.60, 0.70},
+                  .handle = "Handle5", .handle_label = "handle of cupboard 2",
+                  .handle_center = {0.64, 1.85, 0.60}, .handle_dims = {0.04, 0.02, 0.12},
+                  .hinge = "Hinge2", .hinge_label = "hinge of cupboard 2",
+                  .hinge_pos = {0.60, 2.40, 0.35}, .axis = {0, 0, 1}});
   v.push_back(Movable(Box("Sponge1", "Sponge-CleaningImplement", "sponge", "",
                           {0.30, 2.10, 0.05}, {0.10, 0.07, 0.03})));
   v.push_back(Box("Sink1", "Sink", "sink", "", {0.33, 2.10, 0.81}, {0.45, 0.50, 0.18}));
   // Oven, microwave.
   v.push_back(Box("Oven1", "Oven", "oven", "", {0.30, 2.70, 0.43}, {0.60, 0.60, 0.86}));
-  v.push_back(Box("OvenDoor1", "Door", "oven door", "Oven1", {0.61, 2.70, 0.43},
-                  {0.02, 0.60, 0.86}));
-  v.back().hinged_to = "Oven1";
-  v.push_back(Box("OvenHandle1", "Handle", "oven door handle", "OvenDoor1", {0.64, 2.70, 0.78},
-                  {0.04, 0.40, 0.02}));
-  v.push_back(JointObject("OvenHinge1", JointKind::kHinged, "oven door hinge", "Oven1",
-                          "OvenDoor1", "OvenHandle1", "Oven1", {0.60, 2.70, 0.00}, {0, 1, 0},
-                          0.0, kRightAngle));
+  AddHingedFront(&v, "Oven1",
+                 {.door = "OvenDoor1", .door_label = "oven door",
+                  .door_center = {0.61, 2.70, 0.43}, .door_dims = {0.02, 0.60, 0.86},
+                  .handle = "OvenHandle1", .handle_label = "oven door handle",
+                  .handle_center = {0.64, 2.70, 0.78}, .handle_dims = {0.04, 0.40, 0.02},
+                  .hinge = "OvenHinge1", .hinge_label = "oven door hinge",
+                  .hinge_pos = {0.60, 2.70, 0.00}, .axis = {0, 1, 0}});
   v.push_back(Box("MicrowaveOven1", "MicrowaveOven", "microwave", "", {0.30, 2.75, 1.05},
                   {0.40, 0.45, 0.30}));
   // Refrigerator with a unit-typed door.
   v.push_back(Box("Refrigerator1", "Refrigerator", "refrigerator", "", {0.35, 3.40, 0.90},
                   {0.70, 0.60, 1.80}));
-  v.push_back(Box("FridgeDoor1", "Door", "refrigerator door", "Refrigerator1",
-                  {0.72, 3.40, 0.90}, {0.04, 0.60, 1.78}));
-  v.back().hinged_to = "Refrigerator1";
-  v.back().width_lit = Literal{"60.0", std::string(kUnitNs) + "Centimeter"};
-  v.back().height_lit = Literal{"1780.0", std::string(kUnitNs) + "Millimeter"};
-  v.push_back(Box("FridgeHandle1", "Handle", "refrigerator handle", "FridgeDoor1",
-                  {0.76, 3.15, 1.10}, {0.04, 0.03, 0.30}));
-  v.push_back(JointObject("FridgeHinge1", JointKind::kHinged, "refrigerator door hinge",
-                          "Refrigerator1", "FridgeDoor1", "FridgeHandle1", "Refrigerator1",
-                          {0.70, 3.70, 0.90}, {0, 0, 1}, 0.0, 2 * std::numbers::pi / 3));
+  Object* fridge_door = AddHingedFront(
+      &v, "Refrigerator1",
+      {.door = "FridgeDoor1", .door_label = "refrigerator door",
+       .door_center = {0.72, 3.40, 0.90}, .door_dims = {0.04, 0.60, 1.78},
+       .handle = "FridgeHandle1", .handle_label = "refrigerator handle",
+       .handle_center = {0.76, 3.15, 1.10}, .handle_dims = {0.04, 0.03, 0.30},
+       .hinge = "FridgeHinge1", .hinge_label = "refrigerator door hinge",
+       .hinge_pos = {0.70, 3.70, 0.90}, .axis = {0, 0, 1}, .max_angle = 2 * std::numbers::pi / 3});
+  // The door's size in units other than metres, to exercise unit-aware reading.
+  fridge_door->width_lit = Literal{"60.0", std::string(kUnitNs) + "Centimeter"};
+  fridge_door->height_lit = Literal{"1780.0", std::string(kUnitNs) + "Millimeter"};
   v.push_back(Movable(Box("Bottle2", "DrinkingBottle", "water bottle", "", {0.35, 3.30, 1.20},
                           {0.07, 0.07, 0.25})));
   // The rotated table.
@@ -744,23 +762,28 @@ Result<KitchenStats> WriteGeneratedKitchen(const GeneratorOptions& options, std:
   return stats;
 }
 
-Result<KitchenStats> WriteGeneratedKitchenFile(const GeneratorOptions& options,
-                                               const std::filesystem::path& path) {
+namespace {
+
+// Runs `write` on a file stream at `path`, turning stream failures into IOError.
+template <typename WriteFn>
+Result<KitchenStats> WriteToFile(const std::filesystem::path& path, WriteFn&& write) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) return IOError("cannot write " + path.string() + ": check that its folder exists and is writable");
-  auto stats = WriteGeneratedKitchen(options, out);
+  Result<KitchenStats> stats = write(out);
   out.close();
   if (stats.ok() && !out) return IOError("writing " + path.string() + " failed: check free disk space");
   return stats;
 }
 
+}  // namespace
+
+Result<KitchenStats> WriteGeneratedKitchenFile(const GeneratorOptions& options,
+                                               const std::filesystem::path& path) {
+  return WriteToFile(path, [&](std::ostream& out) { return WriteGeneratedKitchen(options, out); });
+}
+
 Result<KitchenStats> WriteDemoKitchenFile(const std::filesystem::path& path, Format format) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) return IOError("cannot write " + path.string() + ": check that its folder exists and is writable");
-  auto stats = WriteDemoKitchen(out, format);
-  out.close();
-  if (stats.ok() && !out) return IOError("writing " + path.string() + " failed: check free disk space");
-  return stats;
+  return WriteToFile(path, [&](std::ostream& out) { return WriteDemoKitchen(out, format); });
 }
 
 }  // namespace somkb::kitchen_gen
