@@ -276,7 +276,8 @@ Num Eval2(Machine& m, AtomId name, const Num& x, const Num& y) {
   }
   if (s == "copysign") return F(m, std::copysign(x.AsDouble(), y.AsDouble()));
   if (s == "**") {
-    if (ints) return IntPow(m, x.i, y.i);
+    if (ints && y.i >= 0) return IntPow(m, x.i, y.i);
+    if (ints && (x.i == 1 || x.i == -1)) return IntPow(m, x.i, y.i);
     if (x.AsDouble() == 0 && y.AsDouble() < 0) EvalError(m, "zero_divisor");
     return F(m, std::pow(x.AsDouble(), y.AsDouble()));
   }

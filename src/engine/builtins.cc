@@ -541,6 +541,8 @@ bool Abolish(Ctx& c) {
   }
   std::lock_guard<std::mutex> lock(m.program()->db_mutex());
   m.program()->EraseAll(p);
+  p->dynamic.store(false);
+  p->defined.store(false);
   return true;
 }
 

@@ -72,11 +72,17 @@ TermRef Query::exception() const { return TermRef(&m_->ball_store(), m_->ball())
 std::string Query::BindingsText() const {
   std::string out;
   WriteOptions o;
+  std::unordered_map<uint64_t, std::string> names;
   for (size_t i = 0; i < names_.size(); ++i) {
     TermRef v = value(i);
-    if (v.IsVar() && v.cell().value == m_->query_vars()[i]) continue;
+    if (v.IsVar() && !names.count(v.cell().value)) names.emplace(v.cell().value, names_[i]);
+  }
+  for (size_t i = 0; i < names_.size(); ++i) {
+    TermRef v = value(i);
+    if (v.IsVar() && names[v.cell().value] == names_[i]) continue;
     if (!out.empty()) out += ", ";
-    out += names_[i] + " = " + v.ToString(o);
+    out += names_[i] + " = ";
+    internal::WriteTerm(out, m_->heap(), v.cell(), o, m_->program()->ops(), 699, &names);
   }
   return out.empty() ? "true" : out;
 }

@@ -506,6 +506,9 @@ bool Machine::ResolveClauses(Predicate* p, uint32_t n) {
     ThrowUnknown(p);
   }
   it.size = it.arr->size.load(std::memory_order_acquire);
+  if (it.size == 0 && !p->dynamic.load() && !p->defined.load() && program_->unknown_error.load() != 0) {
+    ThrowUnknown(p);
+  }
   it.gen = program_->generation();
   it.nkeys = static_cast<uint8_t>(n < kMaxIndexedArgs ? n : kMaxIndexedArgs);
   int first_bound = -1;

@@ -479,7 +479,7 @@ struct Reader::Impl {
     Advance();
     std::vector<Cell> args;
     while (true) {
-      args.push_back(Parse(999));
+      args.push_back(Parse(1200, true));
       const Token& t = Cur();
       if (IsPunct(t, ',')) {
         Advance();
@@ -494,7 +494,7 @@ struct Reader::Impl {
   }
 
   // Parses a primary term; *prec gets its priority.
-  Cell ParsePrimary(int max, int* prec) {
+  Cell ParsePrimary(int max, int* prec, bool arg) {
     *prec = 0;
     Token t = Cur();
     switch (t.kind) {
@@ -525,12 +525,12 @@ struct Reader::Impl {
           Advance();
           if (IsPunct(Cur(), ']')) {
             Advance();
-            return NameTail(Atoms().nil, max, prec, t);
+            return NameTail(Atoms().nil, max, prec, t, arg);
           }
           std::vector<Cell> items;
           Cell tail = MakeAtomCell(Atoms().nil);
           while (true) {
-            items.push_back(Parse(999));
+            items.push_back(Parse(1200, true));
             const Token& n = Cur();
             if (IsPunct(n, ',')) {
               Advance();
@@ -538,7 +538,7 @@ struct Reader::Impl {
             }
             if (IsPunct(n, '|')) {
               Advance();
-              tail = Parse(999);
+              tail = Parse(1200, true);
               if (!IsPunct(Cur(), ']')) Fail("expected ']' after the list tail", Cur());
               Advance();
               break;
@@ -556,7 +556,7 @@ struct Reader::Impl {
           Advance();
           if (IsPunct(Cur(), '}')) {
             Advance();
-            return NameTail(Atoms().curly, max, prec, t);
+            return NameTail(Atoms().curly, max, prec, t, arg);
           }
           Cell inner = Parse(1200);
           if (!IsPunct(Cur(), '}')) Fail("expected '}'", Cur());
@@ -580,7 +580,7 @@ struct Reader::Impl {
             return num.kind == Tok::kInt ? MakeIntCell(-num.ival) : MakeFloatCell(-num.fval);
           }
         }
-        return NameTail(name, max, prec, t);
+        return NameTail(name, max, prec, t, arg);
       }
       case Tok::kEnd:
         Fail("unexpected end of clause; a term was expected", t);
@@ -593,7 +593,7 @@ struct Reader::Impl {
   }
 
   // After a name token: functional notation, prefix operator, or plain atom.
-  Cell NameTail(AtomId name, int max, int* prec, const Token& name_tok) {
+  Cell NameTail(AtomId name, int max, int* prec, const Token& name_tok, bool arg) {
     const Token& n = Cur();
     if (IsPunct(n, '(') && !n.layout_before) {
       std::vector<Cell> args = ParseArgs();
@@ -622,9 +622,9 @@ struct Reader::Impl {
             p = 999;
             ap = 999;
           }
-          Cell arg = Parse(ap);
+          Cell operand_term = Parse(ap, arg);
           *prec = p;
-          return MakeCompound(name, {arg});
+          return MakeCompound(name, {operand_term});
         }
         *prec = std::max(d.prefix, d.infix) > max ? 0 : std::max(d.prefix, d.infix);
         if (*prec > max) *prec = 0;
@@ -638,18 +638,20 @@ struct Reader::Impl {
     return MakeAtomCell(name);
   }
 
-  Cell Parse(int max) {
+  // `arg`: an argument or list element, where ',' and '|' separate items
+  // but other operators up to 1200 are accepted (as SWI-Prolog does).
+  Cell Parse(int max, bool arg = false) {
     if (++depth > 5000) Fail("term too deeply nested (more than 5000 levels)", Cur());
     int left_prec = 0;
-    Cell left = ParsePrimary(max, &left_prec);
+    Cell left = ParsePrimary(max, &left_prec, arg);
     while (true) {
       const Token& t = Cur();
       AtomId name;
       if (t.kind == Tok::kName) {
         name = Intern(t.text);
-      } else if (IsPunct(t, ',')) {
+      } else if (IsPunct(t, ',') && !arg) {
         name = Atoms().comma;
-      } else if (IsPunct(t, '|')) {
+      } else if (IsPunct(t, '|') && !arg) {
         name = Atoms().bar;
       } else {
         break;
@@ -663,7 +665,7 @@ struct Reader::Impl {
           Token optok = t;
           Advance();
           // An infix operator followed by nothing that starts a term may be a postfix one.
-          Cell right = Parse(rp);
+          Cell right = Parse(rp, arg);
           if (name == Atoms().bar) name = Atoms().semicolon;
           left = MakeCompound(name, {left, right});
           left_prec = p;

@@ -27,10 +27,12 @@ bool IsAlnum(char c) {
 
 class Writer {
  public:
-  Writer(std::string& out, const Store& s, const WriteOptions& o, const OpTable& ops)
-      : out_(out), s_(s), o_(o), ops_(ops) {}
+  Writer(std::string& out, const Store& s, const WriteOptions& o, const OpTable& ops,
+         const std::unordered_map<uint64_t, std::string>* names)
+      : out_(out), s_(s), o_(o), ops_(ops), names_(names) {}
 
-  void Write(Cell t, int prio, int depth);
+  // `operand`: t is an operand of an operator (bare operator atoms get parentheses).
+  void Write(Cell t, int prio, int depth, bool operand);
 
  private:
   // Emits a token, inserting a space when it would glue to the previous one.
@@ -60,6 +62,7 @@ class Writer {
   const Store& s_;
   const WriteOptions& o_;
   const OpTable& ops_;
+  const std::unordered_map<uint64_t, std::string>* names_;
 };
 
 void Writer::WriteAtomic(Cell t) {
@@ -105,6 +108,13 @@ void Writer::WriteAtomic(Cell t) {
       return;
     }
     case kRef: {
+      if (names_ != nullptr) {
+        auto it = names_->find(t.value);
+        if (it != names_->end()) {
+          Token(it->second);
+          return;
+        }
+      }
       char buf[32];
       std::snprintf(buf, sizeof buf, "_G%llu", static_cast<unsigned long long>(t.value));
       Token(buf);
@@ -138,11 +148,12 @@ void Writer::WriteList(Cell t, int depth) {
   Raw("[");
   int count = 0;
   while (true) {
-    if (o_.max_depth && count >= o_.max_depth) {
+    if (o_.max_depth && count + 1 >= o_.max_depth) {
+      if (count > 0) out_.back() = '|';
       Raw("...");
       break;
     }
-    Write(s_[t.value + 1], 999, depth + 1);
+    Write(s_[t.value + 1], 999, depth + 1, false);
     Cell tail = Deref(s_, s_[t.value + 2]);
     ++count;
     if (tail.tag == kStr && AtomOf(s_[tail.value]) == Atoms().dot && s_[tail.value].aux == 2) {
@@ -152,17 +163,17 @@ void Writer::WriteList(Cell t, int depth) {
     }
     if (tail.tag == kAtom && AtomOf(tail) == Atoms().nil) break;
     Raw("|");
-    Write(tail, 999, depth + 1);
+    Write(tail, 999, depth + 1, false);
     break;
   }
   Raw("]");
 }
 
-void Writer::Write(Cell t, int prio, int depth) {
+void Writer::Write(Cell t, int prio, int depth, bool operand) {
   std::string closers;  // pending ")" of tail-written right operands
   while (true) {
     t = Deref(s_, t);
-    if (o_.max_depth && depth > o_.max_depth) {
+    if (o_.max_depth && depth >= o_.max_depth) {
       Token("...");
       break;
     }
@@ -171,7 +182,11 @@ void Writer::Write(Cell t, int prio, int depth) {
       break;
     }
     if (t.tag != kStr) {
-      if (t.tag == kAtom && prio < 1200) {
+      if (t.tag == kAtom && AtomOf(t) == Atoms().comma && !operand) {
+        Token("','");
+        break;
+      }
+      if (t.tag == kAtom && prio < 1200 && operand) {
         OpDef d = ops_.Lookup(AtomOf(t));
         if (d.any() && std::max({d.prefix, d.infix, d.postfix}) > prio && !o_.ignore_ops) {
           Raw("(");
@@ -195,7 +210,7 @@ void Writer::Write(Cell t, int prio, int depth) {
     if (!o_.ignore_ops) {
       if (name == A.curly && arity == 1 && o_.brace_terms) {
         Token("{");
-        Write(s_[t.value + 1], 1200, depth + 1);
+        Write(s_[t.value + 1], 1200, depth + 1, false);
         Raw("}");
         break;
       }
@@ -206,7 +221,7 @@ void Writer::Write(Cell t, int prio, int depth) {
         int rp = d.infix_type == OpType::kXfy ? p : p - 1;
         bool paren = p > prio;
         if (paren) Token("(");
-        Write(s_[t.value + 1], lp, depth + 1);
+        Write(s_[t.value + 1], lp, depth + 1, true);
         if (name == A.comma) {
           Raw(",");
         } else {
@@ -228,6 +243,7 @@ void Writer::Write(Cell t, int prio, int depth) {
         if (paren) closers.insert(closers.begin(), ')');
         t = s_[t.value + 2];
         prio = rp;
+        operand = true;
         ++depth;
         continue;
       }
@@ -254,6 +270,7 @@ void Writer::Write(Cell t, int prio, int depth) {
         if (paren) closers.insert(closers.begin(), ')');
         t = s_[t.value + 1];
         prio = ap;
+        operand = true;
         ++depth;
         continue;
       }
@@ -262,7 +279,7 @@ void Writer::Write(Cell t, int prio, int depth) {
         int ap = d.postfix_type == OpType::kYf ? p : p - 1;
         bool paren = p > prio;
         if (paren) Token("(");
-        Write(s_[t.value + 1], ap, depth + 1);
+        Write(s_[t.value + 1], ap, depth + 1, true);
         AtomTok(name);
         if (paren) Raw(")");
         break;
@@ -272,12 +289,13 @@ void Writer::Write(Cell t, int prio, int depth) {
     AtomTok(name);
     Raw("(");
     for (uint32_t i = 0; i + 1 < arity; ++i) {
-      Write(s_[t.value + 1 + i], 999, depth + 1);
+      Write(s_[t.value + 1 + i], 999, depth + 1, false);
       Raw(",");
     }
     closers.insert(closers.begin(), ')');
     t = s_[t.value + arity];
     prio = 999;
+    operand = false;
     ++depth;
   }
   Raw(closers);
@@ -361,8 +379,15 @@ std::string FormatFloat(double v) {
 
 void WriteTerm(std::string& out, const Store& s, Cell t, const WriteOptions& options,
                const OpTable& ops) {
-  Writer w(out, s, options, ops);
-  w.Write(t, 1200, 0);
+  Writer w(out, s, options, ops, nullptr);
+  w.Write(t, 1200, 0, false);
+}
+
+void WriteTerm(std::string& out, const Store& s, Cell t, const WriteOptions& options,
+               const OpTable& ops, int priority,
+               const std::unordered_map<uint64_t, std::string>* var_names) {
+  Writer w(out, s, options, ops, var_names);
+  w.Write(t, priority, 0, priority < 1200);
 }
 
 const OpTable& DefaultOps() {

@@ -7,6 +7,7 @@
 
 #include <string>
 #include <string_view>
+#include <unordered_map>
 
 #include "engine/cells.h"
 #include "engine/ops.h"
@@ -17,6 +18,11 @@ namespace somkb::engine::internal {
 // Appends the text of term `t` (cells in `s`) to `out`.
 void WriteTerm(std::string& out, const Store& s, Cell t, const WriteOptions& options,
                const OpTable& ops);
+// As above, as an operand of priority `priority` (699: the right side of
+// X = ...), with variables named by `var_names` (cell index -> name).
+void WriteTerm(std::string& out, const Store& s, Cell t, const WriteOptions& options,
+               const OpTable& ops, int priority,
+               const std::unordered_map<uint64_t, std::string>* var_names);
 
 // The shortest text that reads back as the same double, always with a dot
 // or an exponent (1.0, 1.0e22, 0.1), as SWI-Prolog writes floats.

@@ -2,6 +2,8 @@
 # files (relative to this folder) to SOMKB_ENGINE_TEST_SRCS in library.cmake.
 set(SOMKB_ENGINE_TEST_SRCS
   term_test.cc
+  reader_writer_test.cc
+  solver_test.cc
 )
 include(${CMAKE_CURRENT_SOURCE_DIR}/library.cmake OPTIONAL)
 somkb_add_test(somkb_engine_test SRCS ${SOMKB_ENGINE_TEST_SRCS} DEPS somkb::engine)

@@ -1,0 +1,356 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// The solver: unification, cut barriers, exceptions, indexing, deep
+// recursion, last-call optimisation, limits, tabling, the database,
+// concurrency and foreign predicates.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <thread>
+
+#include "engine/machine.h"
+#include "engine_test_util.h"
+
+namespace somkb::engine {
+namespace {
+
+using testing::EngineFixture;
+
+class SolverTest : public EngineFixture {};
+
+TEST_F(SolverTest, UnificationAndOccursCheck) {
+  EXPECT_EQ(Once("f(X, b) = f(a, Y)"), "X = a, Y = b");
+  EXPECT_EQ(Once("f(X, X) = f(a, b)"), "false");
+  EXPECT_EQ(Once("X = Y, Y = 3"), "X = 3, Y = 3");
+  EXPECT_EQ(Once("unify_with_occurs_check(X, f(X))"), "false");
+  EXPECT_EQ(Once("\\+ \\+ X = f(X)"), "true");  // without the flag, X = f(X) succeeds (no check)
+  EXPECT_EQ(Once("f(A, g(A)) \\= f(b, g(c))"), "true");
+  Load(":- set_prolog_flag(occurs_check, true).\n");
+  EXPECT_EQ(Once("X = f(X)"), "false");
+  EXPECT_EQ(Once("f(X, Y) = f(Y, g(X))"), "false");
+  EXPECT_EQ(Once("X = f(Y)"), "X = f(Y)");
+}
+
+TEST_F(SolverTest, CutBarriers) {
+  Load(R"(
+    t1(X) :- member(X, [1,2,3]), X > 1, !.
+    t2(X) :- call(!), member(X, [1,2]).          % call/1 is opaque to cut
+    t3(X) :- ( member(X, [1,2,3]), ! -> true ; X = none ).  % cut local to the condition
+    t4(X) :- ( member(X, [1,2,3]) -> true ; true ).
+    t5(X) :- member(X, [1,2,3]), ( X >= 2, ! ; fail ).      % cut inside ; cuts the clause
+    t6(X) :- \+ \+ X = 1, var(X).
+    t7(R) :- findall(X, (member(X, [1,2,3]), X > 1, !), R).
+    t8(X) :- ( member(X, [1,2,3]) *-> true ; X = none ).
+    t9(X) :- G = (member(X, [a,b]), !), G.
+  )");
+  EXPECT_EQ(All("t1(X)"), (std::vector<std::string>{"X = 2"}));
+  EXPECT_EQ(All("t2(X)"), (std::vector<std::string>{"X = 1", "X = 2"}));
+  EXPECT_EQ(All("t3(X)"), (std::vector<std::string>{"X = 1"}));
+  EXPECT_EQ(All("t4(X)"), (std::vector<std::string>{"X = 1"}));
+  EXPECT_EQ(All("t5(X)"), (std::vector<std::string>{"X = 2"}));
+  EXPECT_EQ(Once("t6(X)"), "true");
+  EXPECT_EQ(Once("t7(R)"), "R = [2]");
+  EXPECT_EQ(All("t8(X)"), (std::vector<std::string>{"X = 1", "X = 2", "X = 3"}));
+  EXPECT_EQ(All("t9(X)"), (std::vector<std::string>{"X = a"}));
+  EXPECT_EQ(All("member(X, [1,2,3]), !"), (std::vector<std::string>{"X = 1"}));
+  EXPECT_EQ(All("(X = 1 ; X = 2), \\+ X = 1"), (std::vector<std::string>{"X = 2"}));
+  EXPECT_EQ(All("once(member(X, [a,b]))"), (std::vector<std::string>{"X = a"}));
+  EXPECT_EQ(All("forall(member(X, [1,2]), X > 0)"), (std::vector<std::string>{"true"}));
+  EXPECT_EQ(Once("forall(member(X, [1,2]), X > 1)"), "false");
+}
+
+TEST_F(SolverTest, ExceptionsCarryIsoErrorTerms) {
+  EXPECT_EQ(Once("catch(X is foo + 1, error(E, _), true)"), "E = type_error(evaluable,foo/0)");
+  EXPECT_EQ(Once("catch(X is Y + 1, error(E, _), true)"), "E = instantiation_error");
+  EXPECT_EQ(Once("catch(X is 1 / 0, error(E, _), true)"), "E = evaluation_error(zero_divisor)");
+  EXPECT_EQ(Once("catch(X is 1 mod 2.0, error(E, _), true)"), "E = type_error(integer,2.0)");
+  EXPECT_EQ(Once("catch(X is 9223372036854775807 + 1, error(E, _), true)"), "E = evaluation_error(int_overflow)");
+  EXPECT_EQ(Once("catch(undefined_pred_xyz, error(E, _), true)"), "E = existence_error(procedure,undefined_pred_xyz/0)");
+  EXPECT_EQ(Once("catch(call(1), error(E, _), true)"), "E = type_error(callable,1)");
+  EXPECT_EQ(Once("catch(functor(F, foo, -1), error(E, _), true)"), "E = domain_error(not_less_than_zero,-1)");
+  EXPECT_EQ(Once("catch(arg(x, f(a), _), error(E, _), true)"), "E = type_error(integer,x)");
+  EXPECT_EQ(Once("catch(atom_length(X, Y), error(E, _), true)"), "E = instantiation_error");
+  EXPECT_EQ(Once("catch(throw(my_ball), B, true)"), "B = my_ball");
+  EXPECT_EQ(Once("catch(catch(throw(inner), outer, true), B, true)"), "B = inner");
+  EXPECT_EQ(Once("catch((X = 1, throw(f(X))), f(Y), true)"), "Y = 1");
+  EXPECT_EQ(Once("catch(throw(a), b, true)"), "error: a");
+  // A catch/3 whose goal has exited no longer catches.
+  EXPECT_EQ(Once("catch(member(X, [1,2]), _, true), throw(after)"), "error: after");
+  // Bindings are undone before the recovery runs.
+  EXPECT_EQ(Once("catch((X = 1, throw(e)), e, true)"), "true");
+  EXPECT_EQ(Once("catch(X is 1 + a, error(type_error(T, C), context(P, _)), true)"),
+            "T = evaluable, C = a/0, P = (is)/2");
+  auto q = engine_->StartQuery("throw(error(type_error(integer, abc), context(foo/2, _)))");
+  ASSERT_TRUE(q.ok());
+  Result<bool> r = q->Next();
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(Engine::DescribeError(q->exception()), "foo/2: Type error: `integer' expected, found `abc'");
+}
+
+TEST_F(SolverTest, ArithmeticFunctions) {
+  EXPECT_EQ(Once("X is 7 / 2"), "X = 3.5");
+  EXPECT_EQ(Once("X is 8 / 2"), "X = 4");
+  EXPECT_EQ(Once("X is -7 // 2"), "X = -3");
+  EXPECT_EQ(Once("X is -7 mod 2"), "X = 1");
+  EXPECT_EQ(Once("X is -7 rem 2"), "X = -1");
+  EXPECT_EQ(Once("X is -7 div 2"), "X = -4");
+  EXPECT_EQ(Once("X is 2 ** 10"), "X = 1024");
+  EXPECT_EQ(Once("catch(X is 2 ^ 100, error(E, _), true)"), "E = evaluation_error(int_overflow)");
+  EXPECT_EQ(Once("X is max(3, 4.0) + abs(-2) + sign(-5) + min(1, 2)"), "X = 6.0");
+  EXPECT_EQ(Once("X is truncate(3.7) + round(2.5) + ceiling(1.1) + floor(-1.1)"), "X = 6");
+  EXPECT_EQ(Once("X is 5 >> 1 + (1 << 3) + (6 /\\ 3) + (6 \\/ 1) + (5 xor 1) + \\ 0"), "X = 22");
+  EXPECT_EQ(Once("X is gcd(12, 18) + msb(1024)"), "X = 16");
+  EXPECT_EQ(Once("X is sqrt(16.0) + exp(0) + log(1) + sin(0) + cos(0) + atan2(0, 1)"), "X = 6.0");
+  EXPECT_EQ(Once("catch(X is sqrt(-1), error(E, _), true)"), "E = evaluation_error(undefined)");
+  EXPECT_EQ(Once("X is float_integer_part(2.5) + float_fractional_part(2.5) + float(1) + integer(2.6)"), "X = 6.5");
+  EXPECT_EQ(Once("X is cot(1.0) - 1 / tan(1.0)"), "X = 0.0");
+  EXPECT_EQ(Once("X is pi - 4 * atan(1)"), "X = 0.0");
+  EXPECT_EQ(Once("X is 7 / 7.0, Y is 2.0 ** 3, Z is 2 ** -1"), "X = 1.0, Y = 8.0, Z = 0.5");
+  EXPECT_EQ(Once("X = 3, X =:= 3.0, X =\\= 4, X < 4, X >= 3, 2 =< X"), "X = 3");
+  EXPECT_NE(Once("X is random(10), X >= 0, X < 10, Y is random_float, Y < 1.0, !").find("X = "), std::string::npos);
+}
+
+TEST_F(SolverTest, IndexingOnFirstAndOtherArguments) {
+  Load(R"(
+    color(red, 1). color(green, 2). color(X, 0) :- X = any. color(blue, 3).
+    color(f(1), 4). color(f(2), 5). color(1.5, 6). color(7, 7). color(red, 8).
+  )");
+  EXPECT_EQ(All("color(red, N)"), (std::vector<std::string>{"N = 1", "N = 8"}));
+  EXPECT_EQ(All("color(f(_), N)"), (std::vector<std::string>{"N = 4", "N = 5"}));
+  EXPECT_EQ(All("color(7, N)"), (std::vector<std::string>{"N = 7"}));
+  EXPECT_EQ(All("color(C, 3)"), (std::vector<std::string>{"C = blue"}));
+  EXPECT_EQ(All("color(1.5, N)"), (std::vector<std::string>{"N = 6"}));
+  EXPECT_EQ(All("color(any, N)"), (std::vector<std::string>{"N = 0"}));
+  EXPECT_EQ(All("color(C, 0)"), (std::vector<std::string>{"C = any"}));
+  // A large asserted table: lookups by the first and by the second argument.
+  EXPECT_EQ(Once("forall(between(1, 200000, I), (J is I mod 1000, assertz(edge(I, J))))"), "true");
+  EXPECT_EQ(Once("edge(123456, J)"), "J = 456");
+  EXPECT_EQ(Once("aggregate_all(count, edge(_, 999), N)"), "N = 200");
+  EXPECT_EQ(Once("aggregate_all(count, edge(_, 5), N)"), "N = 200");
+  // Lookup by first argument leaves no choicepoint.
+  auto q = engine_->StartQuery("edge(777, J)");
+  ASSERT_TRUE(q.ok());
+  ASSERT_TRUE(q->Next().value());
+  EXPECT_EQ(q->machine()->TEST_ChoicePoints(), 0u);
+  // Assert after the index was built: new clauses are found.
+  EXPECT_EQ(Once("assertz(edge(300000, 999)), aggregate_all(count, edge(_, 999), N)"), "N = 201");
+  EXPECT_EQ(Once("retract(edge(300000, 999)), aggregate_all(count, edge(_, 999), N)"), "N = 200");
+}
+
+TEST_F(SolverTest, MillionDeepRecursionCompletes) {
+  Load("len([], 0).\nlen([_|T], N) :- len(T, N0), N is N0 + 1.\n"
+       "mk(0, []) :- !.\nmk(N, [N|T]) :- N1 is N - 1, mk(N1, T).\n");
+  EXPECT_EQ(Once("\\+ \\+ (mk(1000000, L), len(L, N), N == 1000000)"), "true");
+  EXPECT_EQ(Once("numlist(1, 1000000, L), length(L, N), last(L, X), msort(L, S), length(S, M)").find("error"),
+            std::string::npos);
+}
+
+TEST_F(SolverTest, TailRecursiveLoopRunsInConstantMemory) {
+  Load("loop(0) :- !.\nloop(N) :- N1 is N - 1, loop(N1).\n"
+       "count(N, N) :- !.\ncount(I, N) :- I1 is I + 1, count(I1, N).\n");
+  auto q = engine_->StartQuery("loop(10000000)");
+  ASSERT_TRUE(q.ok());
+  ASSERT_TRUE(q->Next().value());
+  internal::Machine* m = q->machine();
+  EXPECT_GT(m->TEST_GcRuns(), 0u);
+  EXPECT_LT(m->TEST_HeapSize() * sizeof(internal::Cell), size_t{64} << 20);
+  QueryOptions small;
+  small.limits.max_memory_bytes = size_t{48} << 20;  // far less than 10M iterations would need without LCO/GC
+  EXPECT_EQ(Once("count(0, 10000000)", std::move(small)), "true");
+}
+
+TEST_F(SolverTest, LimitsRaiseResourceErrorsAndTheEngineStaysUsable) {
+  Load("spin :- spin.\ngrow(X) :- grow(Y), X is Y + 1.\n"
+       "loop(0) :- !.\nloop(N) :- N1 is N - 1, loop(N1).\n");
+  QueryOptions inf;
+  inf.limits.max_inferences = 100000;
+  auto q = engine_->StartQuery("spin", std::move(inf));
+  ASSERT_TRUE(q.ok());
+  Result<bool> r = q->Next();
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_NE(q->exception().ToString().find("resource_error(inferences)"), std::string::npos);
+
+  QueryOptions time;
+  time.limits.timeout = std::chrono::milliseconds(100);
+  auto t = engine_->StartQuery("spin", std::move(time));
+  ASSERT_TRUE(t.ok());
+  r = t->Next();
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kDeadlineExceeded);
+
+  QueryOptions mem;
+  mem.limits.max_memory_bytes = size_t{32} << 20;
+  auto g = engine_->StartQuery("grow(X)", std::move(mem));
+  ASSERT_TRUE(g.ok());
+  r = g->Next();
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_NE(g->exception().ToString().find("resource_error(memory)"), std::string::npos);
+
+  std::atomic<bool> cancel{false};
+  QueryOptions cq;
+  cq.limits.cancel = &cancel;
+  auto c = engine_->StartQuery("spin", std::move(cq));
+  ASSERT_TRUE(c.ok());
+  std::thread canceller([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    cancel = true;
+  });
+  r = c->Next();
+  canceller.join();
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kCancelled);
+
+  // Catchable inside the goal.
+  QueryOptions inf2;
+  inf2.limits.max_inferences = 50000;
+  EXPECT_EQ(Once("catch(spin, error(resource_error(R), _), true)", std::move(inf2)), "R = inferences");
+  // And the engine is fine afterwards.
+  EXPECT_EQ(Once("loop(100000), X = done"), "X = done");
+}
+
+TEST_F(SolverTest, TablingTerminatesOnCyclicGraphs) {
+  Load(R"(
+    :- table path/2.
+    edge(a, b). edge(b, c). edge(c, a). edge(c, d).
+    path(X, Y) :- path(X, Z), edge(Z, Y).
+    path(X, Y) :- edge(X, Y).
+    :- table rpath/2.
+    rpath(X, Y) :- edge(X, Y).
+    rpath(X, Y) :- edge(X, Z), rpath(Z, Y).
+    :- table sg/2.
+    par(c1, p1). par(c2, p1). par(p1, g). par(p2, g).
+    sg(X, X) :- par(X, _).
+    sg(X, Y) :- par(X, XP), sg(XP, YP), par(Y, YP).
+  )");
+  auto sorted = [&](const std::string& goal) { return Once("findall(Y, " + goal + ", L), msort(L, S), length(L, N)"); };
+  EXPECT_NE(sorted("path(a, Y)").find("S = [a,b,c,d], N = 4"), std::string::npos) << sorted("path(a, Y)");
+  EXPECT_NE(sorted("rpath(a, Y)").find("S = [a,b,c,d], N = 4"), std::string::npos) << sorted("rpath(a, Y)");
+  EXPECT_NE(sorted("path(d, Y)").find("S = [], N = 0"), std::string::npos);
+  EXPECT_NE(Once("findall(X-Y, path(X, Y), L), length(L, N)").find("N = 12"), std::string::npos);
+  EXPECT_NE(sorted("sg(c1, Y)").find("S = [c1,c2], N = 2"), std::string::npos) << sorted("sg(c1, Y)");
+}
+
+TEST_F(SolverTest, DatabaseLogicalUpdateView) {
+  Load(":- dynamic counter/1, item/1.\ncounter(0).\nitem(1). item(2).\nstatic_fact(1).\n");
+  EXPECT_EQ(Once("forall(item(X), (Y is X + 10, assertz(item(Y)))), findall(X, item(X), L)"),
+            "L = [1,2,11,12]");
+  EXPECT_EQ(Once("retract(counter(C)), C1 is C + 1, assertz(counter(C1)), counter(V)"), "C = 0, C1 = 1, V = 1");
+  EXPECT_EQ(All("retract(item(X))"), (std::vector<std::string>{"X = 1", "X = 2", "X = 11", "X = 12"}));
+  EXPECT_EQ(Once("item(_)"), "false");
+  EXPECT_EQ(Once("asserta(item(b)), asserta(item(a)), findall(X, item(X), L)"), "L = [a,b]");
+  EXPECT_EQ(Once("retractall(item(_)), findall(X, item(X), L)"), "L = []");
+  EXPECT_EQ(Once("catch(assertz(static_fact(2)), error(E, _), true)"),
+            "E = permission_error(modify,static_procedure,static_fact/1)");
+  EXPECT_EQ(Once("catch(assertz((foo :- 1)), error(E, _), true)"), "E = type_error(callable,1)");
+  EXPECT_EQ(Once("assertz((r(X) :- X > 1, !)), clause(r(A), B)"), "B = (A>1,!)");
+  EXPECT_EQ(Once("abolish(r/1), catch(r(1), error(E, _), true)"), "E = existence_error(procedure,r/1)");
+  // A running call does not see clauses retracted after it started.
+  Load(":- dynamic q/1.\nq(1). q(2). q(3).\n");
+  EXPECT_EQ(Once("findall(X, (q(X), retractall(q(_))), L)"), "L = [1,2,3]");
+}
+
+TEST_F(SolverTest, TermInspectionAndGlobals) {
+  EXPECT_EQ(Once("functor(f(a, b), N, A)"), "N = f, A = 2");
+  EXPECT_EQ(Once("functor(T, g, 2), T = g(x, y)"), "T = g(x,y)");
+  EXPECT_EQ(All("arg(N, f(a, b), X)"), (std::vector<std::string>{"N = 1, X = a", "N = 2, X = b"}));
+  EXPECT_EQ(Once("f(a, b) =.. L"), "L = [f,a,b]");
+  EXPECT_EQ(Once("T =.. [g, 1]"), "T = g(1)");
+  EXPECT_EQ(Once("copy_term(f(X, Y, X), f(a, B, C))"), "C = a");
+  EXPECT_NE(Once("copy_term(f(X, Y, X), Z), Z = f(P, Q, R), (P == R, P \\== X -> W = yes ; W = no)").find("W = yes"),
+            std::string::npos);
+  EXPECT_NE(Once("term_variables(f(X, g(Y, X)), L), (L == [X, Y] -> R = yes ; R = no), length(L, N)").find("R = yes, N = 2"),
+            std::string::npos);
+  EXPECT_EQ(Once("T = f(a), (setarg(1, T, b), fail ; true)"), "T = f(a)");
+  EXPECT_EQ(Once("T = f(a), setarg(1, T, b)"), "T = f(b)");
+  EXPECT_EQ(Once("nb_setval(k, f(1)), nb_getval(k, V)"), "V = f(1)");
+  EXPECT_EQ(Once("nb_getval(k, V)"), "V = f(1)");
+  EXPECT_EQ(Once("b_setval(v, 1), b_getval(v, X)"), "X = 1");
+  EXPECT_EQ(Once("compare(O, 1, a)"), "O = (<)");
+  EXPECT_EQ(Once("compare(O, f(b), f(a))"), "O = (>)");
+  EXPECT_EQ(Once("X = 1.0, Y = 1, compare(O, X, Y)"), "X = 1.0, Y = 1, O = (<)");
+  EXPECT_EQ(Once("succ(X, 4), plus(2, Y, 7)"), "X = 3, Y = 5");
+  EXPECT_EQ(All("between(1, 3, X)"), (std::vector<std::string>{"X = 1", "X = 2", "X = 3"}));
+  EXPECT_EQ(Once("length(L, 2), L = [a, b]"), "L = [a,b]");
+  EXPECT_NE(Once("length(L, N), N >= 2, !").find("N = 2"), std::string::npos);
+  EXPECT_EQ(Once("length([a, b, c], N)"), "N = 3");
+  EXPECT_EQ(Once("findall(X-Y, member(X-Y, [1-a, 2-b]), L, [end])"), "L = [1-a,2-b,end]");
+  EXPECT_EQ(Once("statistics(inferences, I), integer(I)").substr(0, 4), "I = ");
+}
+
+TEST_F(SolverTest, ForeignPredicatesDetAndNondet) {
+  engine_->RegisterDet("twice", 2, [](CallContext& c) {
+    TermRef a = c.Arg(0);
+    if (a.IsVar()) c.ThrowInstantiationError();
+    if (!a.IsInt()) c.ThrowTypeError("integer", a);
+    return c.UnifyArg(1, c.MakeInt(a.IntValue() * 2));
+  });
+  engine_->RegisterNondet("upto", 2, [](CallContext& c) {
+    int64_t hi = c.Arg(0).IntValue();
+    if (c.first_call()) c.redo_state() = int64_t{1};
+    int64_t i = std::any_cast<int64_t>(c.redo_state());
+    c.redo_state() = i + 1;
+    if (i > hi) return Outcome::kFail;
+    if (!c.UnifyArg(1, c.MakeInt(i))) return i == hi ? Outcome::kFail : Outcome::kNext;
+    return i == hi ? Outcome::kTrue : Outcome::kRetry;
+  });
+  engine_->RegisterDet("ctx", 1, [](CallContext& c) {
+    const int* v = std::any_cast<const int*>(c.user_context());
+    TermRef items[] = {c.MakeAtom("v"), c.MakeInt(*v), c.MakeString("s")};
+    return c.UnifyArg(0, c.MakeCompound("k", items));
+  });
+  EXPECT_EQ(Once("twice(21, X)"), "X = 42");
+  EXPECT_NE(Once("catch(twice(a, _), error(E, C), true)").find("C = context(twice/2,"), std::string::npos);
+  EXPECT_EQ(All("upto(3, X)"), (std::vector<std::string>{"X = 1", "X = 2", "X = 3"}));
+  EXPECT_EQ(All("upto(5, 4)"), (std::vector<std::string>{"true"}));
+  EXPECT_EQ(Once("upto(3, X), X > 1, !"), "X = 2");
+  int value = 7;
+  QueryOptions o;
+  o.user_context = static_cast<const int*>(&value);
+  EXPECT_EQ(Once("ctx(K)", std::move(o)), "K = k(v,7,\"s\")");
+  // A goal given as a term, and pre-bound variables.
+  auto q = engine_->StartQuery(OwnedTerm::Compound("twice", {OwnedTerm::Int(5), OwnedTerm::Var()}));
+  ASSERT_TRUE(q.ok());
+  ASSERT_TRUE(q->Next().value());
+  EXPECT_EQ(q->value(0).IntValue(), 10);
+  QueryOptions b;
+  b.bindings = {{"T", OwnedTerm::Float(1.5)}};
+  EXPECT_EQ(Once("X is T * 2", std::move(b)), "X = 3.0, T = 1.5");
+}
+
+TEST_F(SolverTest, ConcurrentQueriesShareOneProgram) {
+  Load(R"(
+    :- dynamic fact/2.
+    app([], L, L).
+    app([H|T], L, [H|R]) :- app(T, L, R).
+    nrev([], []).
+    nrev([H|T], R) :- nrev(T, RT), app(RT, [H], R).
+    work(Id, N, Len) :- numlist(1, 30, L), nrev_loop(N, L), assertz(fact(Id, N)),
+        findall(X, fact(Id, X), Xs), length(Xs, Len).
+    nrev_loop(0, _) :- !.
+    nrev_loop(N, L) :- nrev(L, _), N1 is N - 1, nrev_loop(N1, L).
+  )");
+  std::vector<std::thread> threads;
+  std::atomic<int> ok{0};
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&, t] {
+      for (int i = 1; i <= 20; ++i) {
+        QueryOptions o;
+        std::ostringstream sink;
+        o.output = &sink;
+        auto q = engine_->StartQuery("work(" + std::to_string(t) + ", " + std::to_string(i) + ", Len)", std::move(o));
+        if (!q.ok()) return;
+        Result<bool> r = q->Next();
+        if (r.ok() && *r && q->value("Len").IntValue() == i) ok++;
+      }
+    });
+  }
+  for (auto& th : threads) th.join();
+  EXPECT_EQ(ok.load(), 80);
+  EXPECT_EQ(Once("aggregate_all(count, fact(_, _), N)"), "N = 80");
+}
+
+}  // namespace
+}  // namespace somkb::engine
