@@ -177,5 +177,21 @@ TEST_F(KnowrobAgreementTest, KitchenMapClassesAreAllDefined) {
   for (const auto& c : used) EXPECT_TRUE(mine.count(c)) << "ias_semantic_map.owl uses " << c;
 }
 
+TEST_F(KnowrobAgreementTest, EveryComputableTargetIsDeclared) {
+  const auto comp = SharedKnowrob("comp_spatial.owl");
+  if (!std::filesystem::exists(comp)) GTEST_SKIP() << comp << " is absent";
+  graphs_.Load(comp, "urn:test:comp_spatial");
+  const auto props = Properties(graphs_, kMine);
+  int targets = 0;
+  graphs_.snapshot().Scan({.p = *graphs_.snapshot().LookupIri("http://knowrob.org/kb/computable.owl#target")},
+                          [&](const store::Quad& q) {
+                            ++targets;
+                            const std::string t(graphs_.snapshot().Get(q.o).value);
+                            EXPECT_TRUE(props.count(t)) << "comp_spatial.owl computes undeclared " << t;
+                            return true;
+                          });
+  EXPECT_GE(targets, 9);
+}
+
 }  // namespace
 }  // namespace somkb::ontology_test
