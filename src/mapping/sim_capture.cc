@@ -16,6 +16,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <system_error>
+#include <thread>
 #include <vector>
 
 #include "mapping/sim_random.h"
@@ -187,13 +188,31 @@ Status EncodeFrame(const RenderedFrame& f, int compression, std::string* rgb_png
     }
     const std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, compression, cv::IMWRITE_PNG_STRATEGY,
                                      cv::IMWRITE_PNG_STRATEGY_DEFAULT};
-    std::vector<uint8_t> buf;
-    if (!cv::imencode(".png", bgr, buf, params)) return InternalError("PNG encoding of a colour frame failed");
-    rgb_png->assign(buf.begin(), buf.end());
-    if (!cv::imencode(".png", depth, buf, params)) return InternalError("PNG encoding of a depth frame failed");
-    depth_png->assign(buf.begin(), buf.end());
-  } catch (const cv::Exception& e) {
-    return InternalError(std::string("OpenCV PNG encoder: ") + e.what());
+    // The two images are encoded side by side (zlib is the slow part).
+    std::vector<uint8_t> rgb_buf, depth_buf;
+    bool depth_ok = false;
+    std::string depth_error;
+    std::thread depth_thread([&]() {
+      try {
+        depth_ok = cv::imencode(".png", depth, depth_buf, params);
+      } catch (const cv::Exception& e) {
+        depth_error = e.what();
+      }
+    });
+    bool rgb_ok = false;
+    std::string rgb_error;
+    try {
+      rgb_ok = cv::imencode(".png", bgr, rgb_buf, params);
+    } catch (const cv::Exception& e) {
+      rgb_error = e.what();
+    }
+    depth_thread.join();
+    if (!rgb_ok) return InternalError("PNG encoding of a colour frame failed " + rgb_error);
+    if (!depth_ok) return InternalError("PNG encoding of a depth frame failed " + depth_error);
+    rgb_png->assign(rgb_buf.begin(), rgb_buf.end());
+    depth_png->assign(depth_buf.begin(), depth_buf.end());
+  } catch (const std::exception& e) {  // cv::Exception, std::system_error from std::thread
+    return InternalError(std::string("PNG encoder: ") + e.what());
   }
   return Status::Ok();
 }

@@ -160,26 +160,40 @@ struct SceneRenderer::Impl {
     return index;
   }
 
+  // Slab test of a node's box; the entry distance goes to *entry.
+  static bool HitsNode(const Node& n, const Vector3f& o, const Vector3f& inv, float t_max, float* entry) {
+    float tmin = 0.0f, tmax = t_max;
+    for (int k = 0; k < 3; ++k) {
+      float t1 = (n.lo[k] - o[k]) * inv[k];
+      float t2 = (n.hi[k] - o[k]) * inv[k];
+      if (t1 > t2) std::swap(t1, t2);
+      // NaN (0 * inf) compares false and leaves the interval unchanged.
+      if (t1 > tmin) tmin = t1;
+      if (t2 < tmax) tmax = t2;
+      if (tmin > tmax) return false;
+    }
+    *entry = tmin;
+    return true;
+  }
+
+  // Nearest hit, visiting the nearer child first so that far subtrees are
+  // culled by the best distance found so far.
   LocalHit Intersect(const Vector3f& o, const Vector3f& d) const {
     LocalHit best;
     const Vector3f inv(1.0f / d.x(), 1.0f / d.y(), 1.0f / d.z());
-    int stack[64];
+    struct Entry {
+      int node;
+      float t;
+    };
+    Entry stack[64];
     int top = 0;
-    stack[top++] = 0;
+    float t_root;
+    if (!HitsNode(nodes[0], o, inv, best.t, &t_root)) return best;
+    stack[top++] = {0, t_root};
     while (top > 0) {
-      const Node& n = nodes[stack[--top]];
-      float tmin = 0.0f, tmax = best.t;
-      bool miss = false;
-      for (int k = 0; k < 3 && !miss; ++k) {
-        float t1 = (n.lo[k] - o[k]) * inv[k];
-        float t2 = (n.hi[k] - o[k]) * inv[k];
-        if (t1 > t2) std::swap(t1, t2);
-        // NaN (0 * inf) compares false and leaves the interval unchanged.
-        if (t1 > tmin) tmin = t1;
-        if (t2 < tmax) tmax = t2;
-        miss = tmin > tmax;
-      }
-      if (miss) continue;
+      const Entry e = stack[--top];
+      if (e.t > best.t) continue;
+      const Node& n = nodes[e.node];
       if (n.count > 0) {
         for (int i = n.first; i < n.first + n.count; ++i) {
           const int pi = order[i];
@@ -197,9 +211,24 @@ struct SceneRenderer::Impl {
             best.local_normal = normal;
           }
         }
-      } else if (top + 2 <= 64) {
-        stack[top++] = n.second;
-        stack[top++] = n.first;
+        continue;
+      }
+      float tl, tr;
+      const bool hl = HitsNode(nodes[n.first], o, inv, best.t, &tl);
+      const bool hr = HitsNode(nodes[n.second], o, inv, best.t, &tr);
+      if (top + 2 > 64) continue;  // depth is ~2 log2(n): never reached
+      if (hl && hr) {
+        if (tl <= tr) {
+          stack[top++] = {n.second, tr};
+          stack[top++] = {n.first, tl};
+        } else {
+          stack[top++] = {n.first, tl};
+          stack[top++] = {n.second, tr};
+        }
+      } else if (hl) {
+        stack[top++] = {n.first, tl};
+      } else if (hr) {
+        stack[top++] = {n.second, tr};
       }
     }
     return best;

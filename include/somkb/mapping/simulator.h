@@ -9,9 +9,23 @@
 //   groundtruth.txt              TUM trajectory "t tx ty tz qx qy qz qw", camera in world
 //   odometry.txt                 the robot's pose guess, same format, with drift and noise
 //   camera.json                  {"fx","fy","cx","cy","width","height","depth_scale":5000}
-//   truth.json                   objects, joints and handles (see tools docs in README)
+//   truth.json                   objects, joints and handles (below)
 //   interactions/<id>/           opening episodes: closed and opened frames from one
-//                                viewpoint, the handle's trajectory at 10 Hz, episode.json
+//                                viewpoint (same TUM layout), handle_trajectory.txt (TUM,
+//                                10 Hz, noisy), handle_trajectory_truth.txt, episode.json
+//
+// truth.json: {"namespace": KnowRob's IRI prefix, "seed", "room": {"size"},
+// "objects": [{"id", "class" (KnowRob local name: Cupboard, Drawer, Door,
+// Handle, Refrigerator, Oven, Dishwasher, Sink, CounterTop, KitchenTable, Cup,
+// DinnerPlate, Bottle, WallOfAConstruction, ...), "pose": {"position",
+// "orientation": [qx,qy,qz,qw]} (centre of its box), "dimensions" (full
+// extents), "parent", "parts", "joint"}], "joints": [{"id", "class"
+// (HingedJoint, PrismaticJoint, FixedJoint), "type" (revolute, prismatic,
+// fixed), "parent", "child", "axis", "origin", "limits": {"lower","upper"}}],
+// "handles": [{"id", "kind" (bar, knob), "orientation", "attached_to",
+// "pose", "size", "specular"}]}. World frame, metres; every joint is closed
+// (q = 0) in the main sequence. Camera poses are the optical frame (x right,
+// y down, z forward) in the world (z up).
 //
 // The same options give identical bytes: no clock, fixed PNG settings, and
 // all randomness drawn from the seed.
