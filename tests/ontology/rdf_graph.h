@@ -114,12 +114,12 @@ class RdfGraphs {
   // Named (IRI) ancestors of `cls` by rdfs:subClassOf within graph g.
   std::set<std::string> Ancestors(const std::string& cls, const std::string& g) const {
     std::set<std::string> seen;
-    std::vector<std::string> todo{cls};
-    while (!todo.empty()) {
-      const std::string c = todo.back();
-      todo.pop_back();
+    std::vector<std::string> frontier{cls};
+    while (!frontier.empty()) {
+      const std::string c = frontier.back();
+      frontier.pop_back();
       for (const auto& p : ObjectIris(c, kSubClassOf, g)) {
-        if (seen.insert(p).second) todo.push_back(p);
+        if (seen.insert(p).second) frontier.push_back(p);
       }
     }
     return seen;
