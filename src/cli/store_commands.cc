@@ -3,6 +3,7 @@
 // somkb load / export / stats: the store's command-line face.
 #include <fmt/core.h>
 
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -21,6 +22,11 @@ using store::TripleStore;
 Result<std::unique_ptr<TripleStore>> OpenKb(const CliContext& ctx, bool read_only = false) {
   if (ctx.kb_path.empty()) {
     return InvalidArgumentError("no knowledge base given; pass --kb FILE.db before the command");
+  }
+  std::error_code ec;
+  if (read_only && !std::filesystem::exists(ctx.kb_path, ec)) {
+    return NotFoundError(ctx.kb_path + ": no such knowledge base; create it with 'somkb --kb " +
+                         ctx.kb_path + " load FILE...'");
   }
   store::StoreOptions options;
   options.read_only = read_only;

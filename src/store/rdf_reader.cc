@@ -579,6 +579,7 @@ Result<LoadReport> LoadRdfFile(TripleStore* store, const std::filesystem::path& 
                                const LoadOptions& options) {
   WriteBatch batch;
   SOMKB_ASSIGN_OR_RETURN(LoadReport report, ParseRdfFile(file, options, &batch));
+  for (const auto& [name, ns] : report.prefixes) batch.PutMeta("prefix." + name, ns);
   std::uint64_t before = store->GetSnapshot().size();
   SOMKB_RETURN_IF_ERROR(store->Commit(batch).WithContext("loading " + file.string()));
   std::uint64_t after = store->GetSnapshot().size();

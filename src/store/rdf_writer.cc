@@ -38,6 +38,10 @@ class Writer {
           {"rdf", std::string(vocab::kRdf)},   {"rdfs", std::string(vocab::kRdfs)},
           {"owl", std::string(vocab::kOwl)},   {"xsd", std::string(vocab::kXsd)},
           {"knowrob", std::string(vocab::kKnowrob)}};
+      for (const auto& [k, v] : snap.MetaWithPrefix("prefix.")) {
+        std::string name = k.substr(7);
+        if ((name.empty() || IsLocalName(name)) && !v.empty()) all[name] = v;
+      }
       for (const auto& [k, v] : options.prefixes) all[k] = v;
       for (const auto& [k, v] : all) prefixes_.push_back({k, v});
       // Longest namespace first, so the most specific prefix wins.

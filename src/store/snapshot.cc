@@ -177,6 +177,16 @@ std::optional<std::string> Snapshot::Meta(const std::string& key) const {
   return it->second;
 }
 
+std::map<std::string, std::string> Snapshot::MetaWithPrefix(const std::string& prefix) const {
+  std::map<std::string, std::string> out;
+  if (!state_ || !state_->meta) return out;
+  for (auto it = state_->meta->lower_bound(prefix);
+       it != state_->meta->end() && it->first.compare(0, prefix.size(), prefix) == 0; ++it) {
+    out.insert(*it);
+  }
+  return out;
+}
+
 std::uint64_t Snapshot::version() const { return state_ ? state_->version : 0; }
 
 }  // namespace somkb::store

@@ -114,11 +114,12 @@ TEST(RdfIoTest, TurtleRoundTripIsIsomorphic) {
     std::ostringstream out;
     WriteOptions wo;
     wo.format = fmt;
-    wo.prefixes["map"] = "http://knowrob.org/kb/ias_semantic_map.owl#";
+    // "map:" and "unit:" come from the prefixes the load recorded.
     ASSERT_TRUE(WriteRdf(sa, wo, &out).ok());
     if (fmt == RdfFormat::kTurtle) {
       EXPECT_NE(out.str().find("@prefix knowrob: <http://knowrob.org/kb/knowrob.owl#>"), std::string::npos);
       EXPECT_NE(out.str().find("map:Cupboard3"), std::string::npos);
+      EXPECT_NE(out.str().find("\"12.5\"^^unit:Liter"), std::string::npos);
     }
     auto back = Write(dir, fmt == RdfFormat::kTurtle ? "back.ttl" : "back.nt", out.str());
     auto b = TripleStore::OpenMemory();

@@ -58,14 +58,16 @@ Result<LoadReport> ParseRdfFile(const std::filesystem::path& file, const LoadOpt
 // Parses text held in memory; `source_name` names it in errors.
 Result<LoadReport> ParseRdfString(std::string_view text, std::string_view source_name,
                                   const LoadOptions& options, WriteBatch* batch);
-// Parses `file` and commits it as one transaction.
+// Parses `file` and commits it as one transaction. The file's namespace
+// prefixes are recorded as metadata "prefix.NAME" (WriteRdf offers them).
 Result<LoadReport> LoadRdfFile(TripleStore* store, const std::filesystem::path& file,
                                const LoadOptions& options = {});
 
 struct WriteOptions {
   RdfFormat format = RdfFormat::kTurtle;  // kTurtle or kNTriples
   TermId graph = kAny;                    // kAny: every graph, merged
-  // Extra prefixes for Turtle (rdf, rdfs, owl, xsd, knowrob are always offered).
+  // Extra prefixes for Turtle (rdf, rdfs, owl, xsd, knowrob are always offered,
+  // and so are those recorded by loads; these override both).
   std::map<std::string, std::string> prefixes;
 };
 

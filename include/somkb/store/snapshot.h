@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -78,6 +79,9 @@ class Snapshot {
   std::vector<std::string> RuleSourceNames() const;
   std::optional<std::string> RuleSource(const std::string& name) const;
   std::optional<std::string> Meta(const std::string& key) const;
+  // Every metadata entry whose key starts with `prefix` (e.g. "prefix." for
+  // the namespace prefixes recorded by loads).
+  std::map<std::string, std::string> MetaWithPrefix(const std::string& prefix) const;
 
   // Commit sequence number this snapshot shows (0 = empty store).
   std::uint64_t version() const;

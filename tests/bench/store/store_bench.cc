@@ -93,6 +93,12 @@ void Generate(const std::filesystem::path& file, long triples) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 3 && std::string(argv[1]) == "--rss-open") {
+    long before = ResidentBytes();
+    auto k = TripleStore::Open(argv[2]);
+    std::printf("%ld\n", k.ok() ? ResidentBytes() - before : -1L);
+    return k.ok() ? 0 : 2;
+  }
   long triples = 1000000;
   int runs = 3;
   std::filesystem::path dir;
@@ -165,25 +171,15 @@ int main(int argc, char** argv) {
   }
 
   // Reopen.
-  // Resident growth of an open, measured in a fresh child process (this
-  // process's heap already holds the freed memory of the loads above).
+  // Resident growth of an open, measured in a freshly exec'd copy of this
+  // program (this process's heap already holds the freed memory of the loads).
   long rss_growth = -1;
-  int fds[2];
-  if (pipe(fds) == 0) {
-    pid_t pid = fork();
-    if (pid == 0) {
-      long before = ResidentBytes();
-      auto k = TripleStore::Open(db);
-      long growth = k.ok() ? ResidentBytes() - before : -1;
-      if (write(fds[1], &growth, sizeof growth) != sizeof growth) _exit(1);
-      _exit(0);
+  {
+    std::string rss_cmd = std::string("'") + argv[0] + "' --rss-open '" + db.string() + "'";
+    if (std::FILE* p = popen(rss_cmd.c_str(), "r")) {
+      if (std::fscanf(p, "%ld", &rss_growth) != 1) rss_growth = -1;
+      pclose(p);
     }
-    if (pid > 0) {
-      if (read(fds[0], &rss_growth, sizeof rss_growth) != sizeof rss_growth) rss_growth = -1;
-      waitpid(pid, nullptr, 0);
-    }
-    close(fds[0]);
-    close(fds[1]);
   }
   std::vector<double> reopens, reopens_cpu;
   std::unique_ptr<TripleStore> kb;
@@ -201,7 +197,7 @@ int main(int argc, char** argv) {
   std::printf("reopen of the %ld-triple db: median wall %.3f s, cpu %.3f s (goal < 1 s)\n", triples,
               Median(reopens), Median(reopens_cpu));
   StoreStats st = kb->Stats();
-  std::printf("memory: %.1f bytes/triple by accounting (indexes + dictionary, %llu terms), %.1f by RSS growth of an open in a fresh process (goal < 64); db file %.1f MB\n",
+  std::printf("memory: %.1f bytes/triple by accounting (indexes + dictionary, %llu terms), %.1f by RSS growth of an open in a fresh process (incl. SQLite cache) (goal < 64); db file %.1f MB\n",
               static_cast<double>(st.memory_bytes) / st.quads, static_cast<unsigned long long>(st.terms),
               static_cast<double>(rss_growth) / st.quads, st.file_bytes / 1e6);
 
