@@ -169,3 +169,17 @@ partition(P, L, Ls, Es, Gs) :-
     P = A,
     '$yall_bind'(Ps, As, Rest).
 '$yall_bind'(_, [], []).
+
+% repeat/0: succeeds again on every backtracking.
+repeat.
+repeat :-
+    repeat.
+
+% subsumes_term(@General, @Specific) (ISO 8.2.4): Specific is an instance of
+% General, tested without binding either.
+subsumes_term(General, Specific) :-
+    \+ \+ ( term_variables(Specific, SV0),
+            unify_with_occurs_check(General, Specific),
+            term_variables(SV0, SV1),
+            SV1 == SV0
+          ).
