@@ -10,7 +10,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numeric>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -27,6 +26,7 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr float kEps = 1e-6f;
+constexpr float kLargeExtent = 2.0f;  // metres: walls, floor, ceiling, long counters
 
 struct Prepared {
   Eigen::Matrix3f world_to_local;  // R^T
@@ -123,7 +123,8 @@ float Fract(float x) { return x - std::floor(x); }
 struct SceneRenderer::Impl {
   std::vector<Primitive> primitives;
   std::vector<Prepared> prepared;
-  std::vector<int> order;
+  std::vector<int> order;   // BVH leaves index into this
+  std::vector<int> large;   // primitives over kLargeExtent, tested before the tree
   std::vector<Node> nodes;
   Vector3f light;
 
@@ -160,6 +161,22 @@ struct SceneRenderer::Impl {
     return index;
   }
 
+  void TestPrimitive(int pi, const Vector3f& o, const Vector3f& d, LocalHit* best) const {
+    const Prepared& p = prepared[pi];
+    const Vector3f lo = p.world_to_local * (o - p.centre);
+    const Vector3f ld = p.world_to_local * d;
+    float t;
+    Vector3f normal;
+    const bool hit = p.cylinder ? IntersectCylinder(p, lo, ld, best->t, &t, &normal)
+                                : IntersectBox(p, lo, ld, best->t, &t, &normal);
+    if (hit) {
+      best->t = t;
+      best->prim = pi;
+      best->local_point = lo + t * ld;
+      best->local_normal = normal;
+    }
+  }
+
   // Slab test of a node's box; the entry distance goes to *entry.
   static bool HitsNode(const Node& n, const Vector3f& o, const Vector3f& inv, float t_max, float* entry) {
     float tmin = 0.0f, tmax = t_max;
@@ -180,6 +197,10 @@ struct SceneRenderer::Impl {
   // culled by the best distance found so far.
   LocalHit Intersect(const Vector3f& o, const Vector3f& d) const {
     LocalHit best;
+    // Room-sized surfaces first: every ray inside the room meets one, and
+    // that bound culls most of the tree.
+    for (int pi : large) TestPrimitive(pi, o, d, &best);
+    if (nodes.empty()) return best;
     const Vector3f inv(1.0f / d.x(), 1.0f / d.y(), 1.0f / d.z());
     struct Entry {
       int node;
@@ -195,22 +216,7 @@ struct SceneRenderer::Impl {
       if (e.t > best.t) continue;
       const Node& n = nodes[e.node];
       if (n.count > 0) {
-        for (int i = n.first; i < n.first + n.count; ++i) {
-          const int pi = order[i];
-          const Prepared& p = prepared[pi];
-          const Vector3f lo = p.world_to_local * (o - p.centre);
-          const Vector3f ld = p.world_to_local * d;
-          float t;
-          Vector3f normal;
-          const bool hit = p.cylinder ? IntersectCylinder(p, lo, ld, best.t, &t, &normal)
-                                      : IntersectBox(p, lo, ld, best.t, &t, &normal);
-          if (hit) {
-            best.t = t;
-            best.prim = pi;
-            best.local_point = lo + t * ld;
-            best.local_normal = normal;
-          }
-        }
+        for (int i = n.first; i < n.first + n.count; ++i) TestPrimitive(order[i], o, d, &best);
         continue;
       }
       float tl, tr;
@@ -340,9 +346,10 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::Create(std::vector<Primiti
     Vector3f ext = q.local_to_world.cwiseAbs() * q.half;
     boxes[i] = Eigen::AlignedBox3f(q.centre - ext, q.centre + ext);
   }
-  impl->order.resize(n);
-  std::iota(impl->order.begin(), impl->order.end(), 0);
-  if (n > 0) impl->Build(0, n, boxes);
+  for (int i = 0; i < n; ++i) {
+    (boxes[i].sizes().maxCoeff() > kLargeExtent ? impl->large : impl->order).push_back(i);
+  }
+  if (!impl->order.empty()) impl->Build(0, static_cast<int>(impl->order.size()), boxes);
   impl->primitives = std::move(primitives);
   impl->light = light.cast<float>();
   return std::unique_ptr<SceneRenderer>(new SceneRenderer(std::move(impl)));
@@ -350,7 +357,6 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::Create(std::vector<Primiti
 
 RayHit SceneRenderer::Cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) const {
   RayHit out;
-  if (impl_->nodes.empty()) return out;
   LocalHit h = impl_->Intersect(origin.cast<float>(), direction.cast<float>());
   if (h.prim < 0) return out;
   out.t = h.t;
@@ -386,7 +392,6 @@ RenderedFrame SceneRenderer::Render(const Eigen::Isometry3d& camera_in_world, co
         const Vector3f dir_cam(static_cast<float>((u - in.cx) / in.fx), static_cast<float>((v - in.cy) / in.fy),
                                1.0f);
         const Vector3f dir = rot * dir_cam;
-        if (im.nodes.empty()) continue;
         const LocalHit h = im.Intersect(eye, dir);
         if (h.prim < 0) continue;
         const Prepared& p = im.prepared[h.prim];
