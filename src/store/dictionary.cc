@@ -8,7 +8,7 @@
 namespace somkb::store::internal {
 namespace {
 
-constexpr std::size_t kHeaderBytes = 12;
+constexpr std::size_t kHeaderBytes = 8;
 constexpr std::size_t kBlockBytes = 1 << 20;
 
 struct Header {
@@ -19,11 +19,14 @@ struct Header {
 };
 
 Header ReadHeader(const char* rec) {
+  std::uint32_t w0, w1;
+  std::memcpy(&w0, rec, 4);
+  std::memcpy(&w1, rec + 4, 4);
   Header h;
-  std::memcpy(&h.value_len, rec, 4);
-  std::memcpy(&h.datatype, rec + 4, 4);
-  h.kind = static_cast<std::uint8_t>(rec[8]);
-  std::memcpy(&h.lang_len, rec + 10, 2);
+  h.value_len = w0 & 0xFFFFFFu;
+  h.lang_len = static_cast<std::uint16_t>(w0 >> 24);
+  h.kind = static_cast<std::uint8_t>(w1 >> 30);
+  h.datatype = w1 & 0x3FFFFFFFu;
   return h;
 }
 
@@ -41,16 +44,26 @@ TermView Normalized(const TermView& t) {
 
 }  // namespace
 
-Dictionary::Dictionary() : chunks_(new std::atomic<std::atomic<const char*>*>[kMaxChunks]) {
+Dictionary::Dictionary()
+    : chunks_(new std::atomic<std::atomic<std::uint32_t>*>[kMaxChunks]),
+      block_ptrs_(new std::atomic<const char*>[kMaxBlocks]) {
   for (std::uint32_t i = 0; i < kMaxChunks; ++i) chunks_[i].store(nullptr, std::memory_order_relaxed);
+  for (std::uint32_t i = 0; i < kMaxBlocks; ++i) block_ptrs_[i].store(nullptr, std::memory_order_relaxed);
   Grow(1024);
 }
 
 Dictionary::~Dictionary() = default;
 
 const char* Dictionary::Record(TermId id) const {
-  std::atomic<const char*>* chunk = chunks_[id >> kChunkBits].load(std::memory_order_acquire);
-  return chunk[id & (kChunkSize - 1)].load(std::memory_order_acquire);
+  std::atomic<std::uint32_t>* chunk = chunks_[id >> kChunkBits].load(std::memory_order_acquire);
+  std::uint32_t ref = chunk[id & (kChunkSize - 1)].load(std::memory_order_acquire);
+  const char* block = block_ptrs_[ref >> kBlockBits].load(std::memory_order_acquire);
+  return block + (ref & ((1u << kBlockBits) - 1));
+}
+
+bool Dictionary::HasRoom(std::size_t bytes) const {
+  std::size_t blocks_needed = bytes / (kBlockBytes / 2) + 2;
+  return blocks_.size() + blocks_needed < kMaxBlocks;
 }
 
 TermView Dictionary::Get(TermId id) const {
@@ -119,16 +132,26 @@ void Dictionary::Reserve(std::size_t n) {
   }
 }
 
-char* Dictionary::Allocate(std::size_t bytes) {
-  bytes = (bytes + 3) & ~std::size_t{3};
+char* Dictionary::Allocate(std::size_t bytes, std::uint32_t* ref) {
   if (bytes > block_left_) {
-    std::size_t size = bytes > kBlockBytes / 4 ? bytes : kBlockBytes;
+    SOMKB_CHECK(blocks_.size() < kMaxBlocks);  // callers check HasRoom() first
+    // A big record gets a block of its own, so the current block keeps filling.
+    bool own = bytes > kBlockBytes / 4;
+    std::size_t size = own ? bytes : kBlockBytes;
     blocks_.emplace_back(new char[size]);
-    block_cursor_ = blocks_.back().get();
-    block_left_ = size;
+    auto index = static_cast<std::uint32_t>(blocks_.size() - 1);
+    block_ptrs_[index].store(blocks_.back().get(), std::memory_order_release);
     arena_bytes_ += size;
+    if (own) {
+      *ref = index << kBlockBits;
+      return blocks_.back().get();
+    }
+    block_cursor_ = blocks_.back().get();
+    block_index_ = index;
+    block_left_ = size;
   }
   char* p = block_cursor_;
+  *ref = block_index_ << kBlockBits | static_cast<std::uint32_t>(kBlockBytes - block_left_);
   block_cursor_ += bytes;
   block_left_ -= bytes;
   return p;
@@ -138,27 +161,25 @@ TermId Dictionary::Append(TermKind kind, std::string_view value, TermId datatype
                           std::string_view lang, std::size_t hash) {
   TermId id = size() + 1;
   SOMKB_CHECK(id <= kMaxTerms);
-  SOMKB_CHECK(value.size() < (1ull << 32) && lang.size() < (1u << 16));
-  char* rec = Allocate(kHeaderBytes + value.size() + lang.size());
-  std::uint32_t vlen = static_cast<std::uint32_t>(value.size());
-  std::uint16_t llen = static_cast<std::uint16_t>(lang.size());
-  std::memcpy(rec, &vlen, 4);
-  std::memcpy(rec + 4, &datatype, 4);
-  rec[8] = static_cast<char>(kind);
-  rec[9] = 0;
-  std::memcpy(rec + 10, &llen, 2);
+  SOMKB_CHECK(value.size() <= kMaxValueBytes && lang.size() <= kMaxLanguageBytes);
+  std::uint32_t ref = 0;
+  char* rec = Allocate(kHeaderBytes + value.size() + lang.size(), &ref);
+  std::uint32_t w0 = static_cast<std::uint32_t>(value.size()) | static_cast<std::uint32_t>(lang.size()) << 24;
+  std::uint32_t w1 = static_cast<std::uint32_t>(kind) << 30 | datatype;
+  std::memcpy(rec, &w0, 4);
+  std::memcpy(rec + 4, &w1, 4);
   if (!value.empty()) std::memcpy(rec + kHeaderBytes, value.data(), value.size());
   if (!lang.empty()) std::memcpy(rec + kHeaderBytes + value.size(), lang.data(), lang.size());
 
   std::uint32_t chunk = id >> kChunkBits;
-  std::atomic<const char*>* slots = chunks_[chunk].load(std::memory_order_relaxed);
+  std::atomic<std::uint32_t>* slots = chunks_[chunk].load(std::memory_order_relaxed);
   if (slots == nullptr) {
-    chunk_storage_.emplace_back(new std::atomic<const char*>[kChunkSize]);
+    chunk_storage_.emplace_back(new std::atomic<std::uint32_t>[kChunkSize]);
     slots = chunk_storage_.back().get();
-    for (std::uint32_t i = 0; i < kChunkSize; ++i) slots[i].store(nullptr, std::memory_order_relaxed);
+    for (std::uint32_t i = 0; i < kChunkSize; ++i) slots[i].store(0, std::memory_order_relaxed);
     chunks_[chunk].store(slots, std::memory_order_release);
   }
-  slots[id & (kChunkSize - 1)].store(rec, std::memory_order_release);
+  slots[id & (kChunkSize - 1)].store(ref, std::memory_order_release);
   size_.store(id, std::memory_order_release);
 
   Table* table = table_.load(std::memory_order_relaxed);
@@ -192,7 +213,8 @@ bool Dictionary::AppendLoaded(TermId id, TermKind kind, std::string_view value, 
   } else if (datatype != 0 || !language.empty()) {
     return false;
   }
-  if (language.size() >= (1u << 16)) return false;
+  if (language.size() > kMaxLanguageBytes || value.size() > kMaxValueBytes) return false;
+  if (!HasRoom(value.size() + language.size() + kHeaderBytes)) return false;
   TermView v(kind, value, {}, language);
   if (datatype != 0) {
     const char* dt = Record(datatype);
@@ -204,8 +226,8 @@ bool Dictionary::AppendLoaded(TermId id, TermKind kind, std::string_view value, 
 }
 
 std::size_t Dictionary::memory_bytes() const {
-  std::size_t bytes = arena_bytes_ + chunk_storage_.size() * kChunkSize * sizeof(void*) +
-                      kMaxChunks * sizeof(void*);
+  std::size_t bytes = arena_bytes_ + chunk_storage_.size() * kChunkSize * sizeof(std::uint32_t) +
+                      kMaxChunks * sizeof(void*) + kMaxBlocks * sizeof(void*);
   for (const auto& t : tables_) bytes += (static_cast<std::size_t>(t->mask) + 1) * 4;
   return bytes;
 }

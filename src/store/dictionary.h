@@ -9,11 +9,12 @@
 // seen; an old hash table stays alive (retired) until the dictionary dies, so
 // a reader probing it while the writer grows the table is safe.
 //
-// Memory layout: each term is one arena record
-//   [u32 value_len][u32 datatype_id][u8 kind][u8 pad][u16 lang_len][value][lang]
+// Memory layout (about 13 bytes per term plus its text): each term is one
+// unaligned arena record
+//   [u32: value_len (24 bits) | lang_len << 24][u32: kind << 30 | datatype id][value][lang]
 // (a literal's datatype is itself a dictionary IRI, so "xsd:double" is stored
-// once, not per literal), an 8-byte pointer in a chunked id table, and a
-// 4-byte slot in an open-addressing hash table.
+// once, not per literal), a 4-byte arena reference (block << 20 | offset) in a
+// chunked id table, and a 4-byte slot in an open-addressing hash table.
 #pragma once
 
 #include <atomic>
@@ -56,7 +57,11 @@ class Dictionary {
   // Reserves room for `n` more terms (avoids rehashing during bulk loads).
   void Reserve(std::size_t n);
 
-  static constexpr std::uint32_t kMaxTerms = 0x7fffffffu;
+  static constexpr std::uint32_t kMaxTerms = (1u << 30) - 1;
+  static constexpr std::size_t kMaxValueBytes = (1u << 24) - 1;  // 16 MiB per term
+  static constexpr std::size_t kMaxLanguageBytes = 255;
+  // False when the arena (4 GiB) cannot take `bytes` more of term text.
+  bool HasRoom(std::size_t bytes) const;
 
  private:
   struct Table {
@@ -73,15 +78,20 @@ class Dictionary {
                 std::size_t hash);
   void InsertSlot(Table* table, TermId id, std::size_t hash);
   void Grow(std::uint32_t min_capacity);
-  char* Allocate(std::size_t bytes);
+  char* Allocate(std::size_t bytes, std::uint32_t* ref);
 
   std::atomic<std::uint32_t> size_{0};
-  std::unique_ptr<std::atomic<std::atomic<const char*>*>[]> chunks_;  // kMaxChunks entries
-  std::vector<std::unique_ptr<std::atomic<const char*>[]>> chunk_storage_;
+  static constexpr int kBlockBits = 20;  // 1 MiB blocks; a larger record gets its own block
+  static constexpr std::uint32_t kMaxBlocks = 1u << (32 - kBlockBits);
+
+  std::unique_ptr<std::atomic<std::atomic<std::uint32_t>*>[]> chunks_;  // kMaxChunks entries
+  std::vector<std::unique_ptr<std::atomic<std::uint32_t>[]>> chunk_storage_;
+  std::unique_ptr<std::atomic<const char*>[]> block_ptrs_;  // kMaxBlocks entries
   std::atomic<Table*> table_{nullptr};
   std::vector<std::unique_ptr<Table>> tables_;  // current and retired tables
   std::vector<std::unique_ptr<char[]>> blocks_;
   char* block_cursor_ = nullptr;
+  std::uint32_t block_index_ = 0;
   std::size_t block_left_ = 0;
   std::size_t arena_bytes_ = 0;
 };

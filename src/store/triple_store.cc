@@ -145,8 +145,21 @@ Status StoreImpl::Commit(const WriteBatch& batch) {
                                   ": the graph must be an IRI");
     }
   }
+  std::size_t text_bytes = 0;
+  for (std::size_t i = 0; i < n_terms; ++i) {
+    TermView t = batch.local_term(i);
+    if (t.value.size() > Dictionary::kMaxValueBytes) {
+      return InvalidArgumentError("a term of " + std::to_string(t.value.size()) +
+                                  " bytes is larger than the 16 MiB a term may hold; store large "
+                                  "text as a rule source or refer to a file");
+    }
+    text_bytes += t.value.size() + t.language.size() + 8;
+  }
+  if (!dict_->HasRoom(text_bytes)) {
+    return ResourceExhaustedError("the term dictionary is full (4 GiB of term text); split the knowledge base");
+  }
   if (dict_->size() + n_terms > Dictionary::kMaxTerms) {
-    return ResourceExhaustedError("the dictionary would exceed 2^31 terms; split the knowledge base");
+    return ResourceExhaustedError("the dictionary would exceed 2^30 terms; split the knowledge base");
   }
 
   // Map the batch's own terms onto dictionary ids (new terms are appended;

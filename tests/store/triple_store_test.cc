@@ -110,6 +110,11 @@ TYPED_TEST(TripleStoreTest, RejectsBadQuadsAndLeavesStoreUnchanged) {
   WriteBatch bad_id;
   bad_id.Add(Quad{1, 2, 999999, 1});
   EXPECT_EQ(kb->Commit(bad_id).code(), StatusCode::kInvalidArgument);
+  WriteBatch huge;
+  huge.Add(Iri("e"), Iri("p"), Term::Literal(std::string((16u << 20) + 1, 'x')), kA);
+  Status too_big = kb->Commit(huge);
+  EXPECT_EQ(too_big.code(), StatusCode::kInvalidArgument) << too_big;
+  EXPECT_NE(too_big.message().find("16 MiB"), std::string::npos) << too_big;
   WriteBatch reserved;
   reserved.PutMeta("somkb.commit_seq", "7");
   EXPECT_EQ(kb->Commit(reserved).code(), StatusCode::kInvalidArgument);
