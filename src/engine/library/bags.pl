@@ -131,31 +131,65 @@ setof(Templ, Goal0, Set) :-
 
 % aggregate_all(+Spec, :Goal, -Result): count, count(T), sum(E), max(E),
 % min(E), max(E, W), min(E, W), bag(T), set(T) over all solutions of Goal.
-% max/min fail when Goal has no solution; sum and count give 0.
+% max/min fail when Goal has no solution; sum and count give 0. The values
+% of sum/max/min are evaluated (sum(X*2) is allowed), as in SWI-Prolog.
 aggregate_all(Spec, _, _) :-
     var(Spec),
     !,
     throw(error(instantiation_error, context(aggregate_all/3, _))).
+% count, sum, max and min run in constant memory: the running value is kept
+% with nb_setarg/3 in a state term while Goal is backtracked into.
 aggregate_all(count, Goal, Count) :-
     !,
-    findall(x, Goal, L),
-    length(L, Count).
-aggregate_all(count(T), Goal, Count) :-
+    State = count(0),
+    (   call(Goal),
+        arg(1, State, C0),
+        C is C0 + 1,
+        nb_setarg(1, State, C),
+        fail
+    ;   arg(1, State, Count)
+    ).
+aggregate_all(count(_), Goal, Count) :-
     !,
-    findall(T, Goal, L),
-    length(L, Count).
+    aggregate_all(count, Goal, Count).
 aggregate_all(sum(E), Goal, Sum) :-
     !,
-    findall(E, Goal, L),
-    '$sum_list_'(L, 0, Sum).
+    State = sum(0),
+    (   call(Goal),
+        arg(1, State, S0),
+        S is S0 + E,
+        nb_setarg(1, State, S),
+        fail
+    ;   arg(1, State, Sum)
+    ).
 aggregate_all(max(E), Goal, Max) :-
     !,
-    findall(E, Goal, [H|T]),
-    '$max_list_'(T, H, Max).
+    State = max(none),
+    (   call(Goal),
+        arg(1, State, M0),
+        (   M0 == none
+        ->  M is E
+        ;   M is max(M0, E)
+        ),
+        nb_setarg(1, State, M),
+        fail
+    ;   arg(1, State, Max),
+        Max \== none
+    ).
 aggregate_all(min(E), Goal, Min) :-
     !,
-    findall(E, Goal, [H|T]),
-    '$min_list_'(T, H, Min).
+    State = min(none),
+    (   call(Goal),
+        arg(1, State, M0),
+        (   M0 == none
+        ->  M is E
+        ;   M is min(M0, E)
+        ),
+        nb_setarg(1, State, M),
+        fail
+    ;   arg(1, State, Min),
+        Min \== none
+    ).
 aggregate_all(max(E, W), Goal, max(Max, Witness)) :-
     !,
     findall(E-W, Goal, [H|T]),

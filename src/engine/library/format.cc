@@ -81,7 +81,6 @@ class Formatter {
 
   void NewLine() {
     line_start_ = out_.size();
-    segment_start_ = out_.size();
     last_stop_ = 0;
     fills_.clear();
   }
@@ -101,7 +100,6 @@ class Formatter {
     size_t nl = s.rfind('\n');
     if (nl != std::string::npos) {
       line_start_ = out_.size() - (s.size() - nl - 1);
-      segment_start_ = out_.size();
       last_stop_ = 0;
       fills_.clear();
     }
@@ -124,7 +122,6 @@ class Formatter {
       }
     }
     last_stop_ = target > col ? target : col;
-    segment_start_ = out_.size();
     fills_.clear();
   }
 
@@ -281,7 +278,6 @@ class Formatter {
   size_t next_ = 0;
   std::string out_;
   size_t line_start_ = 0;     // byte offset where the current line starts
-  size_t segment_start_ = 0;  // byte offset after the previous column stop
   int64_t last_stop_ = 0;     // column of the previous column stop
   std::vector<Fill> fills_;
 };
