@@ -1,8 +1,141 @@
 // SPDX-License-Identifier: BSD-3-Clause
+//
+// `somkb --kb FILE.db import CAPTURE [--out DIR]`: batch import of an RGB-D
+// capture (TUM folder, simulator folder, or folder of PCD files): merged
+// cloud (PLY, PCD) and trajectory (TUM) into --out, and the capture, its
+// parameters, each view's camera pose as a timed perception and the
+// registration quality into the KB.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <string>
+
 #include "cli/commands.h"
+#include "somkb/mapping/import.h"
+#include "somkb/mapping/import_kb.h"
+#include "somkb/store/triple_store.h"
 
 namespace somkb::cli {
+namespace {
 
-void RegisterImportCommand(CLI::App& /*app*/, CliContext& /*ctx*/) {}
+struct ImportArgs {
+  std::string capture;
+  std::string out;
+  std::string tum_camera = "fr1";
+  std::string name;
+  bool no_loops = false;
+  bool no_pose_guess = false;
+  mapping::ImportOptions options;
+};
+
+std::string FormatDuration(double s) {
+  char buf[32];
+  if (s < 60) std::snprintf(buf, sizeof(buf), "%.0fs", s);
+  else std::snprintf(buf, sizeof(buf), "%dm%02ds", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
+  return buf;
+}
+
+int RunImport(ImportArgs& a, const CliContext& ctx) {
+  auto camera = mapping::ParseTumCamera(a.tum_camera);
+  if (!camera.ok()) return Fail(camera.status().message());
+  mapping::ImportOptions opt = a.options;
+  opt.capture.tum_camera = *camera;
+  opt.out_dir = a.out;
+  opt.loop_closure = !a.no_loops;
+  opt.use_pose_guess = !a.no_pose_guess;
+  // Open the KB first: a bad --kb fails before minutes of work.
+  std::unique_ptr<store::TripleStore> kb;
+  if (!ctx.kb_path.empty()) {
+    auto opened = store::TripleStore::Open(ctx.kb_path);
+    if (!opened.ok()) return Fail(ctx.kb_path + ": " + opened.status().message());
+    kb = std::move(*opened);
+  }
+  const bool tty = isatty(fileno(stderr)) != 0;
+  std::string last_stage;
+  if (!ctx.quiet) {
+    opt.progress = [&](const mapping::ImportProgress& p) {
+      const double frac = p.total ? static_cast<double>(p.done) / static_cast<double>(p.total) : 1.0;
+      const double eta = frac > 0 ? p.elapsed_s * (1 - frac) / frac : 0;
+      if (tty) {
+        std::fprintf(stderr, "\r\033[K%-10s %zu/%zu  elapsed %s  stage ETA %s", p.stage.c_str(), p.done, p.total,
+                     FormatDuration(p.elapsed_s).c_str(), FormatDuration(eta).c_str());
+        if (p.done == p.total) std::fprintf(stderr, "\n");
+      } else if (p.done == p.total && p.stage != last_stage) {
+        std::fprintf(stderr, "%s %zu/%zu done, elapsed %s\n", p.stage.c_str(), p.done, p.total,
+                     FormatDuration(p.elapsed_s).c_str());
+      }
+      if (p.done == p.total) last_stage = p.stage;
+    };
+  }
+  auto report = mapping::ImportCapture(a.capture, opt);
+  if (!report.ok()) return Fail(report.status().message());
+  std::string kb_note = "no --kb given: nothing recorded in a knowledge base";
+  if (kb) {
+    auto rec = mapping::RecordImport(*kb, *report, opt, a.name);
+    if (!rec.ok()) return Fail("recording the import in " + ctx.kb_path + ": " + rec.status().message());
+    kb_note = "recorded " + rec->capture_iri + " with " + std::to_string(rec->perceptions.size()) +
+              " camera perceptions in " + ctx.kb_path;
+  }
+  if (!ctx.quiet) {
+    std::size_t accepted = 0;
+    for (const auto& p : report->pairs) accepted += p.accepted;
+    std::printf("imported %zu views (%s capture) in %.1f s: %zu/%zu pairs registered, %zu merged points\n",
+                report->poses.size(), mapping::CaptureKindName(report->kind), report->seconds, accepted,
+                report->pairs.size(), report->merged_points);
+    if (report->ate_rmse >= 0) {
+      std::printf("ATE RMSE against groundtruth.txt: %.1f mm", report->ate_rmse * 1000);
+      if (report->guess_ate_rmse >= 0) std::printf(" (pose guess: %.1f mm)", report->guess_ate_rmse * 1000);
+      std::printf("\n");
+    }
+    for (const auto& s : report->skipped) std::printf("skipped: %s\n", s.c_str());
+    for (const auto& f : report->written) std::printf("wrote %s\n", f.c_str());
+    std::printf("%s\n", kb_note.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+void RegisterImportCommand(CLI::App& app, CliContext& ctx) {
+  auto args = std::make_shared<ImportArgs>();
+  auto& o = args->options;
+  CLI::App* cmd = app.add_subcommand(
+      "import", "Import an RGB-D capture (TUM or simulator folder, or a folder of .pcd files) into a map");
+  cmd->add_option("capture", args->capture, "Capture folder")->required();
+  cmd->add_option("--out", args->out, "Folder for cloud.ply, cloud.pcd, trajectory.txt, import.json");
+  cmd->add_option("--name", args->name, "Name used in the KB IRIs (default: the folder's name)");
+  cmd->add_flag("--skip-bad", o.skip_bad, "Skip views whose files are missing or corrupt (and report them)");
+  cmd->add_option("--tum-camera", args->tum_camera, "Intrinsics when the folder has no camera file: fr1, fr2, fr3, ros")
+      ->capture_default_str();
+  cmd->add_option("--max-frames", o.capture.max_frames, "Import only the first N views (0 = all)")->capture_default_str();
+  cmd->add_option("--stride", o.capture.frame_stride, "Take every k-th view")->capture_default_str();
+  cmd->add_option("--min-depth", o.preprocess.min_depth, "Drop depth closer than this (m)")->capture_default_str();
+  cmd->add_option("--max-depth", o.preprocess.max_depth, "Drop depth farther than this (m)")->capture_default_str();
+  cmd->add_option("--voxel", o.preprocess.voxel_size, "Voxel size of each view's fine cloud (m)")->capture_default_str();
+  cmd->add_option("--merge-voxel", o.merge_voxel, "Voxel size of the merged cloud (m)")->capture_default_str();
+  cmd->add_option("--outlier-k", o.preprocess.outlier_neighbours, "Statistical outlier removal: neighbours (0 = off)")
+      ->capture_default_str();
+  cmd->add_option("--outlier-stddev", o.preprocess.outlier_stddev, "Statistical outlier removal: threshold (sigma)")
+      ->capture_default_str();
+  cmd->add_option("--normal-k", o.preprocess.normal_neighbours, "Neighbours for normals of unorganised clouds")
+      ->capture_default_str();
+  cmd->add_option("--mls-radius", o.preprocess.mls_radius, "Moving Least Squares radius (m, 0 = off)")
+      ->capture_default_str();
+  cmd->add_option("--icp-levels", o.preprocess.icp_levels, "ICP voxel sizes, coarse to fine (m)")->capture_default_str();
+  cmd->add_option("--icp-iterations", o.icp.max_iterations, "ICP iterations per level")->capture_default_str();
+  cmd->add_option("--min-fitness", o.min_pair_fitness, "Pairs with a lower inlier fraction are not trusted")
+      ->capture_default_str();
+  cmd->add_option("--max-rmse", o.max_pair_rmse, "Pairs with a larger inlier RMSE (m) are not trusted")
+      ->capture_default_str();
+  cmd->add_option("--loop-overlap", o.min_loop_overlap, "Frustum overlap to try a non-neighbouring pair")
+      ->capture_default_str();
+  cmd->add_option("--loops-per-view", o.max_loops_per_view, "Earlier views tried per view")->capture_default_str();
+  cmd->add_flag("--no-loops", args->no_loops, "Only chain consecutive views (no loop edges, no pose graph)");
+  cmd->add_flag("--no-pose-guess", args->no_pose_guess, "Ignore odometry/VIEWPOINT; use features and ICP only");
+  cmd->add_option("--threads", o.preprocess.threads, "Worker threads")->capture_default_str();
+  cmd->callback([args, &ctx]() { ctx.run = [args, &ctx]() { return RunImport(*args, ctx); }; });
+}
 
 }  // namespace somkb::cli

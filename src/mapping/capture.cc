@@ -109,7 +109,7 @@ Eigen::Isometry3d PoseFromTq(double tx, double ty, double tz, double qx, double 
   return pose;
 }
 
-Status ReadIntrinsicsJson(const fs::path& file, CameraIntrinsics& k) {
+Status ReadIntrinsicsJson(const fs::path& file, CameraIntrinsics& k, double& depth_scale) {
   std::ifstream in(file);
   if (!in) return NotFoundError(file.string() + ": cannot open");
   nlohmann::json j;
@@ -121,7 +121,7 @@ Status ReadIntrinsicsJson(const fs::path& file, CameraIntrinsics& k) {
     k.cy = j.at("cy").get<double>();
     if (j.contains("width")) k.width = j.at("width").get<int>();
     if (j.contains("height")) k.height = j.at("height").get<int>();
-    if (j.contains("depth_scale")) k.depth_scale = j.at("depth_scale").get<double>();
+    if (j.contains("depth_scale")) depth_scale = j.at("depth_scale").get<double>();
   } catch (const std::exception& e) {
     return CorruptionError(file.string() + ": not a camera file with fx, fy, cx, cy (" + e.what() +
                            "); fix it or remove it to use the defaults");
@@ -130,7 +130,7 @@ Status ReadIntrinsicsJson(const fs::path& file, CameraIntrinsics& k) {
 }
 
 // camera.yaml as TUM/ORB-SLAM style "key: value" lines.
-Status ReadIntrinsicsYaml(const fs::path& file, CameraIntrinsics& k) {
+Status ReadIntrinsicsYaml(const fs::path& file, CameraIntrinsics& k, double& depth_scale) {
   std::ifstream in(file);
   if (!in) return NotFoundError(file.string() + ": cannot open");
   std::string line;
@@ -157,7 +157,7 @@ Status ReadIntrinsicsYaml(const fs::path& file, CameraIntrinsics& k) {
     else if (key == "cy") { k.cy = v; ++found; }
     else if (key == "width") k.width = static_cast<int>(v);
     else if (key == "height") k.height = static_cast<int>(v);
-    else if (key == "depth_scale" || key == "DepthMapFactor") k.depth_scale = v;
+    else if (key == "depth_scale" || key == "DepthMapFactor") depth_scale = v;
   }
   if (found < 4) {
     return CorruptionError(file.string() + ": needs fx, fy, cx and cy (found " + std::to_string(found) +
@@ -283,10 +283,10 @@ Result<Capture> Capture::Open(const std::string& dir, const CaptureOptions& opti
     cap.intrinsics_ = TumDefaultIntrinsics(options.tum_camera);
     cap.intrinsics_source_ = "TUM default";
     if (fs::exists(root / "camera.json")) {
-      SOMKB_RETURN_IF_ERROR(ReadIntrinsicsJson(root / "camera.json", cap.intrinsics_));
+      SOMKB_RETURN_IF_ERROR(ReadIntrinsicsJson(root / "camera.json", cap.intrinsics_, cap.depth_scale_));
       cap.intrinsics_source_ = "camera.json";
     } else if (fs::exists(root / "camera.yaml")) {
-      SOMKB_RETURN_IF_ERROR(ReadIntrinsicsYaml(root / "camera.yaml", cap.intrinsics_));
+      SOMKB_RETURN_IF_ERROR(ReadIntrinsicsYaml(root / "camera.yaml", cap.intrinsics_, cap.depth_scale_));
       cap.intrinsics_source_ = "camera.yaml";
     }
     SOMKB_ASSIGN_OR_RETURN(auto rgb, ReadFileList(root / "rgb.txt"));
@@ -370,7 +370,8 @@ Result<Capture> Capture::Open(const std::string& dir, const CaptureOptions& opti
   return cap;
 }
 
-Result<View> LoadRgbdFrame(const FrameInfo& info, const CameraIntrinsics& k) {
+Result<View> LoadRgbdFrame(const FrameInfo& info, const CameraIntrinsics& k, double depth_scale) {
+  if (!(depth_scale > 0)) return InvalidArgumentError("depth scale must be > 0 (TUM: 5000 units per metre)");
   std::error_code ec;
   if (!fs::exists(info.depth_path, ec)) {
     return NotFoundError(info.depth_path + ": depth image missing; restore it or pass --skip-bad");
@@ -436,7 +437,7 @@ Result<View> LoadRgbdFrame(const FrameInfo& info, const CameraIntrinsics& k) {
         p = Eigen::Vector3f(nan, nan, nan);
         continue;
       }
-      const double z = row[c] / k.depth_scale;
+      const double z = row[c] / depth_scale;
       p = Eigen::Vector3f(static_cast<float>((c - cx) * z / fx), static_cast<float>((r - cy) * z / fy),
                           static_cast<float>(z));
     }
@@ -451,7 +452,7 @@ Result<View> Capture::LoadView(std::size_t i) const {
     v.info = frames_[i];
     return v;
   }
-  return LoadRgbdFrame(frames_[i], intrinsics_);
+  return LoadRgbdFrame(frames_[i], intrinsics_, depth_scale_);
 }
 
 }  // namespace somkb::mapping

@@ -15,19 +15,12 @@
 
 #include "somkb/base/result.h"
 #include "somkb/base/status.h"
+#include "somkb/mapping/sim_renderer.h"
 
 namespace somkb::mapping {
 
-// Pinhole model of a depth camera (depth registered to colour).
-struct CameraIntrinsics {
-  double fx = 525.0;
-  double fy = 525.0;
-  double cx = 319.5;
-  double cy = 239.5;
-  int width = 640;
-  int height = 480;
-  double depth_scale = 5000.0;  // raw depth units per metre (TUM: 5000)
-};
+// CameraIntrinsics (pinhole, depth registered to colour) is the module's one
+// camera model, shared with the simulator (sim_renderer.h).
 
 // TUM's published calibrations, used when a TUM folder has no camera file.
 enum class TumCamera { kFreiburg1, kFreiburg2, kFreiburg3, kRosDefault };
@@ -88,6 +81,8 @@ class Capture {
   CaptureKind kind() const { return kind_; }
   const std::string& dir() const { return dir_; }
   const CameraIntrinsics& intrinsics() const { return intrinsics_; }
+  // Raw depth-image units per metre (TUM and the simulator: 5000).
+  double depth_scale() const { return depth_scale_; }
   // Where the intrinsics came from ("camera.json", "tum fr1 default"...).
   const std::string& intrinsics_source() const { return intrinsics_source_; }
   const std::vector<FrameInfo>& frames() const { return frames_; }
@@ -103,13 +98,15 @@ class Capture {
   CaptureKind kind_ = CaptureKind::kTum;
   std::string dir_;
   CameraIntrinsics intrinsics_;
+  double depth_scale_ = 5000.0;
   std::string intrinsics_source_;
   std::vector<FrameInfo> frames_;
 };
 
 // Reads an RGB-D frame: 16-bit depth PNG (+ optional 8-bit colour PNG) back
 // projected with the intrinsics. Exposed for tools and tests.
-Result<View> LoadRgbdFrame(const FrameInfo& info, const CameraIntrinsics& intrinsics);
+Result<View> LoadRgbdFrame(const FrameInfo& info, const CameraIntrinsics& intrinsics,
+                           double depth_scale = 5000.0);
 
 // Reads one PCD file (ascii, binary or binary_compressed; x y z with optional
 // rgb/rgba); VIEWPOINT becomes info.pose_guess.

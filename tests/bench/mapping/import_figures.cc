@@ -6,11 +6,15 @@
 //   accuracy per pair against PCL's point-to-point IterativeClosestPoint in the
 //   same run; the pairwise chain's per-pair inlier RMSE; wall time and peak
 //   memory of a whole import. Figures are printed, never asserted.
-// Usage: import_figures [--shared DIR] [--sim CAPTURE] [--repeat N] [--smoke]
+// Usage: import_figures [--shared DIR] [--sim CAPTURE] [--make-sim DIR] [--repeat N] [--smoke]
+//   --make-sim DIR renders a 60-frame kitchen sweep there first (the simulator's
+//   defaults: 5 cm / 5 deg odometry drift) unless DIR already holds a capture.
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/icp.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -24,6 +28,7 @@
 #include "somkb/mapping/import.h"
 #include "somkb/mapping/preprocess.h"
 #include "somkb/mapping/registration.h"
+#include "somkb/mapping/simulator.h"
 
 namespace fs = std::filesystem;
 using namespace somkb::mapping;  // NOLINT: a driver program
@@ -150,21 +155,61 @@ void IcpVersusPcl(const char* name, const ProcessedView& src, const ProcessedVie
 
 int main(int argc, char** argv) {
   std::string shared = SOMKB_SHARED_DIR;
-  std::string sim;
+  std::string sim, make_sim;
   int repeat = 3;
   bool smoke = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--shared" && i + 1 < argc) shared = argv[++i];
     else if (a == "--sim" && i + 1 < argc) sim = argv[++i];
+    else if (a == "--make-sim" && i + 1 < argc) make_sim = argv[++i];
     else if (a == "--repeat" && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
     else if (a == "--smoke") smoke = true;
     else {
-      std::fprintf(stderr, "usage: import_figures [--shared DIR] [--sim CAPTURE] [--repeat N] [--smoke]\n");
+      std::fprintf(stderr, "usage: import_figures [--shared DIR] [--sim CAPTURE] [--make-sim DIR] [--repeat N] [--smoke]\n");
       return 2;
     }
   }
   if (smoke) repeat = 1;
+  if (!make_sim.empty()) {
+    if (!fs::exists(fs::path(make_sim) / "rgb.txt")) {
+      SimulatorOptions so;
+      so.out = make_sim;
+      so.interactions = 0;
+      if (smoke) {
+        so.frames = 4;
+        so.intrinsics.width = 160;
+        so.intrinsics.height = 120;
+        so.intrinsics.fx = so.intrinsics.fy = 131.25;
+        so.intrinsics.cx = 79.5;
+        so.intrinsics.cy = 59.5;
+      }
+      const auto t0 = Clock::now();
+      auto made = SimulateCapture(so);
+      if (!made.ok()) {
+        std::printf("sim: simulate failed: %s\n", made.status().ToString().c_str());
+        return 1;
+      }
+      std::printf("sim: rendered %d frames into %s in %.1f s\n", made->frames, make_sim.c_str(), Since(t0));
+    }
+    sim = make_sim;
+  }
+  if (!sim.empty()) {
+    // In a child process, so that its peak memory is the import's alone.
+    std::fflush(stdout);
+    const pid_t child = fork();
+    if (child == 0) {
+      ImportOptions opt;
+      ImportFigure("sim", sim, opt);
+      std::fflush(stdout);
+      _exit(0);
+    }
+    int status = 0;
+    rusage ru{};
+    if (child > 0 && wait4(child, &status, 0, &ru) == child) {
+      std::printf("sim: import process peak RSS %.0f MB (goal < 2048 MB)\n", static_cast<double>(ru.ru_maxrss) / 1024.0);
+    }
+  }
   const std::string data = shared + "/data";
   const std::string tum = data + "/tum_fr1_desk";
   const std::string pairwise = data + "/pcl_data/pairwise";
@@ -218,11 +263,6 @@ int main(int argc, char** argv) {
     }
   } else {
     std::printf("pairwise: skipped, %s not found\n", pairwise.c_str());
-  }
-  if (!sim.empty()) {
-    ImportOptions opt;
-    if (smoke) opt.capture.max_frames = 4;
-    ImportFigure("sim", sim, opt);
   }
   return 0;
 }

@@ -2,7 +2,8 @@
 # It links PCL itself only to time PCL's IterativeClosestPoint as the peer.
 somkb_add_tool(import_figures SRCS ${CMAKE_CURRENT_LIST_DIR}/import_figures.cc
   DEPS somkb::mapping pcl_common pcl_registration pcl_search pcl_kdtree)
-add_test(NAME bench.mapping.import_figures COMMAND import_figures --smoke)
+add_test(NAME bench.mapping.import_figures
+  COMMAND import_figures --smoke --make-sim ${CMAKE_CURRENT_BINARY_DIR}/import_figures_smoke_sim)
 set_tests_properties(bench.mapping.import_figures PROPERTIES LABELS bench TIMEOUT 60)
 # GCC 12 reports a false -Warray-bounds inside Eigen's umeyama as instantiated
 # by PCL's registration headers (PCL's own code, not ours).
