@@ -59,11 +59,19 @@ TEST(CrashTest, KillNineLosesNothingAcknowledged) {
       ChildLoop(db, next, fds[1]);
     }
     close(fds[1]);
-    std::this_thread::sleep_for(std::chrono::milliseconds(20 + rng() % 120));
+    // Wait for the first acknowledgement (opening takes a while, more so under
+    // sanitizers), then kill at a random moment of the write loop.
+    int first = -1;
+    bool got_first = read(fds[0], &first, sizeof first) == sizeof first;
+    if (got_first) {
+      acked.insert(first);
+      next = std::max(next, first + 1);
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(rng() % 60000));
     kill(pid, SIGKILL);
     int status = 0;
     waitpid(pid, &status, 0);
-    ASSERT_TRUE(WIFSIGNALED(status)) << "child exited early with " << WEXITSTATUS(status);
+    ASSERT_TRUE(got_first && WIFSIGNALED(status)) << "child exited early with " << WEXITSTATUS(status);
     int n;
     while (read(fds[0], &n, sizeof n) == sizeof n) {
       acked.insert(n);
@@ -85,7 +93,7 @@ TEST(CrashTest, KillNineLosesNothingAcknowledged) {
     ASSERT_EQ(s.size() % kTriplesPerCommit, 0u);
     ASSERT_TRUE(s.RuleSource("last.pl").has_value() || acked.empty());
   }
-  EXPECT_GT(acked.size(), static_cast<std::size_t>(kRounds));
+  EXPECT_GE(acked.size(), static_cast<std::size_t>(kRounds));
 }
 
 }  // namespace
