@@ -122,7 +122,8 @@ Result<std::unique_ptr<SqliteBackend>> SqliteBackend::Open(const std::filesystem
   }
   SOMKB_RETURN_IF_ERROR(b->Exec("PRAGMA journal_mode=WAL"));
   SOMKB_RETURN_IF_ERROR(b->Exec("PRAGMA synchronous=FULL"));
-  SOMKB_RETURN_IF_ERROR(b->Exec("PRAGMA cache_size=-65536"));
+  // Inserts arrive sorted (appends), so a small page cache is enough.
+  SOMKB_RETURN_IF_ERROR(b->Exec("PRAGMA cache_size=-8192"));
   if (app_id != kApplicationId) {
     SOMKB_RETURN_IF_ERROR(b->Exec("BEGIN IMMEDIATE"));
     Status st = b->Exec(kSchemaSql);
@@ -264,6 +265,7 @@ Status SqliteBackend::Load(Dictionary* dict, LoadedData* out) {
   }
   if (rc != SQLITE_DONE) return Error(rc, "cannot read rules of");
   (void)sqlite3_exec(db_, "COMMIT", nullptr, nullptr, nullptr);
+  sqlite3_db_release_memory(db_);  // everything now lives in the in-memory indexes
   return Status::Ok();
 }
 

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "somkb/store/triple_store.h"
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <mutex>
 #include <unordered_map>
@@ -304,6 +306,8 @@ Result<std::unique_ptr<TripleStore>> TripleStore::Open(const std::filesystem::pa
     SOMKB_ASSIGN_OR_RETURN(auto backend, internal::SqliteBackend::Open(path, options.read_only));
     auto impl = std::make_unique<internal::StoreImpl>(options, path);
     SOMKB_RETURN_IF_ERROR(impl->LoadFrom(std::move(backend)));
+    // Loading builds large temporaries; hand their pages back to the system.
+    malloc_trim(0);
     return std::unique_ptr<TripleStore>(new TripleStore(std::move(impl)));
   } catch (const std::bad_alloc&) {
     return ResourceExhaustedError("out of memory while opening " + path.string());
