@@ -30,17 +30,6 @@ Header ReadHeader(const char* rec) {
   return h;
 }
 
-TermView Normalized(const TermView& t) {
-  TermView v = t;
-  if (v.kind == TermKind::kLiteral && v.datatype.empty()) {
-    v.datatype = v.language.empty() ? vocab::kXsdString : vocab::kRdfLangString;
-  }
-  if (v.kind != TermKind::kLiteral) {
-    v.datatype = {};
-    v.language = {};
-  }
-  return v;
-}
 
 }  // namespace
 
@@ -88,7 +77,7 @@ TermId Dictionary::DatatypeId(TermId id) const {
 }
 
 std::optional<TermId> Dictionary::Lookup(const TermView& term) const {
-  TermView t = Normalized(term);
+  TermView t = Canonical(term);
   return LookupHashed(t, HashTerm(t));
 }
 
@@ -192,7 +181,7 @@ TermId Dictionary::Append(TermKind kind, std::string_view value, TermId datatype
 }
 
 TermId Dictionary::Intern(const TermView& term) {
-  TermView t = Normalized(term);
+  TermView t = Canonical(term);
   return Intern(t, HashTerm(t));
 }
 

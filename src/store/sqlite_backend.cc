@@ -316,30 +316,22 @@ Status SqliteBackend::CommitLocked(const CommitData& data) {
       sqlite3_reset(s);
     }
   }
-  if (!data.dels->empty()) {
-    Stmt del;
-    if ((rc = del.Prepare(db_, "DELETE FROM quads WHERE g=? AND s=? AND p=? AND o=?")) != SQLITE_OK)
-      return Error(rc, "cannot write");
-    for (const Quad& q : *data.dels) {
-      sqlite3_bind_int64(del.get(), 1, q.g);
-      sqlite3_bind_int64(del.get(), 2, q.s);
-      sqlite3_bind_int64(del.get(), 3, q.p);
-      sqlite3_bind_int64(del.get(), 4, q.o);
-      if ((rc = sqlite3_step(del.get())) != SQLITE_DONE) return Error(rc, "cannot write to");
-      sqlite3_reset(del.get());
-    }
-  }
-  if (!data.adds->empty()) {
-    Stmt ins;
-    if ((rc = ins.Prepare(db_, "INSERT OR IGNORE INTO quads VALUES(?,?,?,?)")) != SQLITE_OK)
-      return Error(rc, "cannot write");
-    for (const Quad& q : *data.adds) {
-      sqlite3_bind_int64(ins.get(), 1, q.g);
-      sqlite3_bind_int64(ins.get(), 2, q.s);
-      sqlite3_bind_int64(ins.get(), 3, q.p);
-      sqlite3_bind_int64(ins.get(), 4, q.o);
-      if ((rc = sqlite3_step(ins.get())) != SQLITE_DONE) return Error(rc, "cannot write to");
-      sqlite3_reset(ins.get());
+  // Removals first, then additions: one statement each, quads bound in (g, s, p, o) order.
+  const std::pair<const std::vector<Quad>*, const char*> quad_ops[] = {
+      {data.dels, "DELETE FROM quads WHERE g=? AND s=? AND p=? AND o=?"},
+      {data.adds, "INSERT OR IGNORE INTO quads VALUES(?,?,?,?)"}};
+  for (const auto& [quads, sql] : quad_ops) {
+    if (quads->empty()) continue;
+    Stmt stmt;
+    if ((rc = stmt.Prepare(db_, sql)) != SQLITE_OK) return Error(rc, "cannot write");
+    sqlite3_stmt* s = stmt.get();
+    for (const Quad& q : *quads) {
+      sqlite3_bind_int64(s, 1, q.g);
+      sqlite3_bind_int64(s, 2, q.s);
+      sqlite3_bind_int64(s, 3, q.p);
+      sqlite3_bind_int64(s, 4, q.o);
+      if ((rc = sqlite3_step(s)) != SQLITE_DONE) return Error(rc, "cannot write to");
+      sqlite3_reset(s);
     }
   }
   if (!data.rules->empty()) {

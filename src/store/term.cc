@@ -126,6 +126,18 @@ std::optional<double> TermView::AsDouble() const {
   return d;
 }
 
+TermView Canonical(const TermView& t) {
+  TermView v = t;
+  if (v.kind == TermKind::kLiteral && v.datatype.empty()) {
+    v.datatype = v.language.empty() ? vocab::kXsdString : vocab::kRdfLangString;
+  }
+  if (v.kind != TermKind::kLiteral) {
+    v.datatype = {};
+    v.language = {};
+  }
+  return v;
+}
+
 std::size_t HashTerm(const TermView& t) {
   // 8 bytes per step with a multiply-xorshift mix: several times faster than
   // byte-wise FNV on 60-byte IRIs, and well spread for open addressing.

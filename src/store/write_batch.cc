@@ -73,14 +73,7 @@ WriteBatch::Ref WriteBatch::Append(const TermView& term, std::size_t hash) {
 }
 
 WriteBatch::Ref WriteBatch::Intern(const TermView& term) {
-  TermView key = term;
-  if (key.kind == TermKind::kLiteral && key.datatype.empty()) {
-    key.datatype = key.language.empty() ? vocab::kXsdString : vocab::kRdfLangString;
-  }
-  if (key.kind != TermKind::kLiteral) {
-    key.datatype = {};
-    key.language = {};
-  }
+  TermView key = Canonical(term);
   std::size_t hash = HashTerm(key);
   if (Ref r = Find(key, hash)) return r;
   return Append(key, hash);

@@ -24,12 +24,12 @@ std::filesystem::path Write(const TempDir& dir, const std::string& name, const s
 // Triples of a snapshot as strings, blank nodes replaced by a colour from
 // iterated neighbourhood refinement (Weisfeiler-Lehman). When every blank node
 // gets a distinct colour, equal outputs mean the graphs are isomorphic.
-struct Canonical {
+struct CanonicalGraph {
   std::multiset<std::string> triples;
   bool colours_unique = true;
 };
 
-Canonical Canonicalize(const Snapshot& s) {
+CanonicalGraph Canonicalize(const Snapshot& s) {
   std::vector<Quad> quads;
   s.Scan(QuadPattern{}, [&](const Quad& q) {
     quads.push_back(q);
@@ -58,7 +58,7 @@ Canonical Canonicalize(const Snapshot& s) {
     }
     colour = next;
   }
-  Canonical out;
+  CanonicalGraph out;
   std::set<std::size_t> seen;
   for (auto& [id, c] : colour) out.colours_unique = out.colours_unique && seen.insert(c).second;
   for (const Quad& q : quads) out.triples.insert(name(q.s) + " " + name(q.p) + " " + name(q.o));
@@ -125,7 +125,7 @@ TEST(RdfIoTest, TurtleRoundTripIsIsomorphic) {
     auto b = TripleStore::OpenMemory();
     auto r2 = LoadRdfFile(b.get(), back);
     ASSERT_TRUE(r2.ok()) << r2.status() << "\n" << out.str();
-    Canonical ca = Canonicalize(sa), cb = Canonicalize(b->GetSnapshot());
+    CanonicalGraph ca = Canonicalize(sa), cb = Canonicalize(b->GetSnapshot());
     ASSERT_TRUE(ca.colours_unique);
     EXPECT_EQ(ca.triples, cb.triples) << out.str();
   }

@@ -103,6 +103,11 @@ struct TermView {
   }
 };
 
+// The form the store keys a term by: a literal with no datatype gets
+// xsd:string (rdf:langString with a language); an IRI or blank node drops any
+// datatype or language.
+TermView Canonical(const TermView& t);
+
 // Hash of a term's content, equal for a Term and a TermView of it.
 std::size_t HashTerm(const TermView& t);
 
