@@ -274,6 +274,8 @@ Outcome SubText(CallContext& c, bool make_string) {
     st.text = DecodeUtf8(text);
     const int64_t n = static_cast<int64_t>(st.text.size());
     if ((b && *b < 0) || (l && *l < 0) || (a && *a < 0)) return Outcome::kFail;
+    // Every one of B, L, A is at most the length (this also keeps sums below in range).
+    if ((b && *b > n) || (l && *l > n) || (a && *a > n)) return Outcome::kFail;
     if (!sub.IsVar()) {
       std::u32string s = DecodeUtf8(TextOrThrow(c, sub, make_string ? "string" : "atom"));
       const int64_t sl = static_cast<int64_t>(s.size());

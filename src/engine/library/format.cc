@@ -30,6 +30,10 @@ namespace {
   c.ThrowError(c.MakeCompound("format_argument_type", args));
 }
 
+// Column, repeat count and precision arguments are capped so that a typo such
+// as ~99999999999c gives an error instead of exhausting memory.
+constexpr int64_t kMaxNumericArgument = 1'000'000;
+
 class Formatter {
  public:
   Formatter(CallContext& c, std::vector<TermRef> args) : c_(c), args_(std::move(args)) {}
@@ -49,6 +53,7 @@ class Formatter {
       if (f[i] == '*') {
         TermRef n = Next();
         if (!n.IsInt() || n.IntValue() < 0) FormatError(c_, "no or negative integer for `*' argument");
+        if (n.IntValue() > kMaxNumericArgument) FormatError(c_, "numeric argument too large");
         num = n.IntValue();
         ++i;
       } else if (f[i] == '`') {
@@ -61,6 +66,7 @@ class Formatter {
         bool any = false;
         while (i < f.size() && f[i] >= '0' && f[i] <= '9') {
           v = v * 10 + (f[i] - '0');
+          if (v > kMaxNumericArgument) FormatError(c_, "numeric argument too large");
           any = true;
           ++i;
         }
@@ -258,6 +264,7 @@ class Formatter {
         ColumnStop(num ? *num : Column());
         break;
       case '+':
+        if (last_stop_ > kMaxNumericArgument) FormatError(c_, "column too large");
         ColumnStop(last_stop_ + num.value_or(8));
         break;
       default: {
