@@ -1,8 +1,249 @@
 // SPDX-License-Identifier: BSD-3-Clause
+//
+// somkb --kb FILE.db serve --socket PATH      the tell/ask server
+// somkb ask --socket PATH 'GOAL' [--format text|json] [--limit N] [--time T]
+// somkb tell --socket PATH [--triple S P O]... [--graph G] [--clauses TEXT]
+//            [--file RULES.pl] [--load FILE]
+// somkb --kb FILE.db repl | somkb repl --socket PATH   an interactive top level
+// Output and exit codes of ask are those of `somkb query` (0 solution,
+// 1 none, 2 error). The protocol is documented in somkb/server/protocol.h.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
 #include "cli/commands.h"
+#include "somkb/reason/knowledge_base.h"
+#include "somkb/server/client.h"
+#include "somkb/server/kb_backend.h"
+#include "somkb/server/repl.h"
+#include "somkb/server/server.h"
 
 namespace somkb::cli {
+namespace {
 
-void RegisterServerCommands(CLI::App& /*app*/, CliContext& /*ctx*/) {}
+using nlohmann::ordered_json;
+
+bool ParseSeconds(const std::string& text, double* out) {
+  std::string s = text;
+  if (auto pos = s.rfind("timepoint_"); pos != std::string::npos) s = s.substr(pos + 10);
+  char* end = nullptr;
+  *out = std::strtod(s.c_str(), &end);
+  return !s.empty() && end == s.c_str() + s.size() && std::isfinite(*out);
+}
+
+using server::SolutionText;
+
+Result<std::unique_ptr<reason::KnowledgeBase>> OpenKb(const CliContext& ctx) {
+  if (ctx.kb_path.empty()) return reason::KnowledgeBase::OpenMemory();
+  return reason::KnowledgeBase::Open(ctx.kb_path);
+}
+
+// ------------------------------------------------------------------ serve
+
+struct ServeArgs {
+  std::string socket;
+  bool allow_other_users = false;
+  size_t workers = 0;
+  size_t max_line_bytes = 16u << 20;
+  double timeout_s = 10;
+  double max_timeout_s = 600;
+};
+
+int RunServe(const CliContext& ctx, const ServeArgs& a) {
+  if (ctx.kb_path.empty() && !ctx.quiet)
+    std::fprintf(stderr, "somkb: no --kb given: serving a memory-only KB (tells are lost on exit)\n");
+  auto kb = OpenKb(ctx);
+  if (!kb.ok()) return Fail(kb.status().message());
+  server::KbBackend backend(kb->get());
+  server::ServerOptions o;
+  o.socket_path = a.socket;
+  o.allow_other_uids = a.allow_other_users;
+  o.workers = a.workers;
+  o.max_line_bytes = a.max_line_bytes;
+  o.default_timeout_ms = static_cast<uint32_t>(std::max(1.0, a.timeout_s * 1000));
+  o.max_timeout_ms = static_cast<uint32_t>(std::max(1.0, a.max_timeout_s * 1000));
+  auto server = server::Server::Start(&backend, o);
+  if (!server.ok()) return Fail(server.status().message());
+  server::Server::InstallSignalHandlers(server->get());
+  if (!ctx.quiet)
+    std::fprintf(stderr, "somkb: serving %s on %s; stop with Ctrl-C or SIGTERM\n",
+                 ctx.kb_path.empty() ? "a memory KB" : ctx.kb_path.c_str(), a.socket.c_str());
+  Status st = (*server)->Wait();
+  server::Server::InstallSignalHandlers(nullptr);
+  if (!st.ok()) return Fail(st.message());
+  if (!ctx.quiet) std::fprintf(stderr, "somkb: stopped; %s removed\n", a.socket.c_str());
+  return 0;
+}
+
+// ------------------------------------------------------------------ ask
+
+struct AskArgs {
+  std::string socket;
+  std::string goal;
+  std::string format = "text";
+  uint64_t limit = 0;
+  std::string time;
+  double timeout_s = 60;
+};
+
+int RunAsk(const AskArgs& a) {
+  auto client = server::Client::Connect(a.socket);
+  if (!client.ok()) return Fail(client.status().message());
+  server::AskRequest req;
+  req.query = a.goal;
+  req.limit = a.limit;
+  req.timeout_ms = static_cast<uint32_t>(std::clamp(a.timeout_s * 1000, 1.0, 4e9));
+  req.text_format = a.format == "text";
+  if (!a.time.empty()) {
+    double t = 0;
+    if (!ParseSeconds(a.time, &t))
+      return Fail("--time '" + a.time + "' is not a time; give seconds since the epoch or timepoint_<seconds>");
+    req.time = t;
+  }
+  Status st = (*client)->BeginAsk(req);
+  if (!st.ok()) return Fail(st.message());
+  ordered_json current, next;
+  auto first = (*client)->NextSolution(&current);
+  if (!first.ok()) return Fail(first.status().message());
+  if (!*first) {
+    if (req.text_format) std::cout << "false.\n";
+    return 1;
+  }
+  for (;;) {
+    auto more = (*client)->NextSolution(&next);
+    if (req.text_format) {
+      bool last = !more.ok() || !*more;
+      std::cout << SolutionText(current) << (last ? ".\n" : " ;\n");
+    } else {
+      std::cout << nlohmann::json(current).dump() << "\n";  // sorted keys, as `somkb query`
+    }
+    std::cout.flush();
+    if (!more.ok()) return Fail(more.status().message());
+    if (!*more) return 0;
+    std::swap(current, next);
+  }
+}
+
+// ------------------------------------------------------------------ tell
+
+struct TellArgs {
+  std::string socket;
+  std::vector<std::string> triples;  // flattened S P O S P O ...
+  std::string graph = "A";
+  std::string clauses;
+  std::string file;
+  std::string load;
+};
+
+// An object from the command line: "text" (quoted) or a number is a literal,
+// anything else an IRI.
+ordered_json ObjectArg(const std::string& o) {
+  if (o.size() >= 2 && o.front() == '"' && o.back() == '"') return {{"literal", o.substr(1, o.size() - 2)}};
+  char* end = nullptr;
+  errno = 0;
+  long long i = std::strtoll(o.c_str(), &end, 10);
+  if (!o.empty() && *end == '\0' && errno == 0) return i;
+  double d = std::strtod(o.c_str(), &end);
+  if (!o.empty() && *end == '\0' && std::isfinite(d)) return d;
+  return o;
+}
+
+int RunTell(const CliContext& ctx, const TellArgs& a) {
+  int given = !a.triples.empty() + !a.clauses.empty() + !a.file.empty() + !a.load.empty();
+  if (given != 1) return Fail("tell needs exactly one of --triple S P O, --clauses TEXT, --file RULES.pl, --load FILE");
+  if (a.triples.size() % 3 != 0) return Fail("--triple takes three values: subject predicate object");
+  auto client = server::Client::Connect(a.socket);
+  if (!client.ok()) return Fail(client.status().message());
+  nlohmann::json req;
+  if (!a.triples.empty()) {
+    nlohmann::json ts = nlohmann::json::array();
+    for (size_t i = 0; i < a.triples.size(); i += 3)
+      ts.push_back({a.triples[i], a.triples[i + 1], ObjectArg(a.triples[i + 2])});
+    req = {{"op", "tell"}, {"triples", ts}, {"graph", a.graph}};
+  } else if (!a.clauses.empty()) {
+    req = {{"op", "tell"}, {"clauses", a.clauses}};
+  } else if (!a.file.empty()) {
+    std::ifstream in(a.file, std::ios::binary);
+    if (!in) return Fail("cannot read " + a.file + "; check the path given to --file");
+    std::stringstream text;
+    text << in.rdbuf();
+    req = {{"op", "tell"}, {"clauses", text.str()},
+           {"name", std::filesystem::path(a.file).filename().string()}};
+  } else {
+    std::error_code ec;
+    auto abs = std::filesystem::absolute(a.load, ec);
+    req = {{"op", "load"}, {"path", ec ? a.load : abs.string()}, {"graph", a.graph}};
+  }
+  auto reply = (*client)->Call(req);
+  if (!reply.ok()) return Fail(reply.status().message());
+  if (!ctx.quiet) std::cout << "told: " << (*reply)["count"].dump() << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void RegisterServerCommands(CLI::App& app, CliContext& ctx) {
+  {
+    auto a = std::make_shared<ServeArgs>();
+    CLI::App* cmd = app.add_subcommand("serve", "Serve the KB (--kb) to tell/ask clients on a Unix socket");
+    cmd->add_option("--socket", a->socket, "Socket path (its directory must not be world-writable unless sticky)")
+        ->required();
+    cmd->add_flag("--allow-other-users", a->allow_other_users, "Accept clients running as other uids");
+    cmd->add_option("--workers", a->workers, "Ask worker threads (default: number of cores)");
+    cmd->add_option("--max-line-bytes", a->max_line_bytes, "Longest request line (default 16 MiB)");
+    cmd->add_option("--timeout", a->timeout_s, "Default ask time limit in seconds (default 10)");
+    cmd->add_option("--max-timeout", a->max_timeout_s, "Ceiling for an ask's timeout_ms, in seconds (default 600)");
+    cmd->callback([&ctx, a] { ctx.run = [&ctx, a] { return RunServe(ctx, *a); }; });
+  }
+  {
+    auto a = std::make_shared<AskArgs>();
+    CLI::App* cmd = app.add_subcommand("ask", "Ask a running server a goal (output as `somkb query`)");
+    cmd->add_option("--socket", a->socket, "The server's socket")->required();
+    cmd->add_option("goal", a->goal, "The goal, as Prolog text (final '.' optional)")->required();
+    cmd->add_option("--format", a->format, "Output format")->check(CLI::IsMember({"text", "json"}));
+    cmd->add_option("--limit", a->limit, "At most N solutions (0: all)");
+    cmd->add_option("--time", a->time, "Reference time (seconds or timepoint_<seconds>)");
+    cmd->add_option("--timeout", a->timeout_s, "Time limit in seconds (default 60; the server caps it)");
+    cmd->callback([&ctx, a] { ctx.run = [a] { return RunAsk(*a); }; });
+  }
+  {
+    auto a = std::make_shared<TellArgs>();
+    CLI::App* cmd = app.add_subcommand("tell", "Tell a running server triples, clauses or a file");
+    cmd->add_option("--socket", a->socket, "The server's socket")->required();
+    cmd->add_option("--triple", a->triples,
+                    "S P O (repeatable); IRIs may be prefixed (knowrob:Cup67); O as \"text\" or a number is a literal")
+        ->expected(3)
+        ->allow_extra_args(false);
+    cmd->add_option("--graph", a->graph, "Graph: A (default), T, S or an IRI");
+    cmd->add_option("--clauses", a->clauses, "Prolog clauses to add (persisted as rule source told.pl)");
+    cmd->add_option("--file", a->file, "A .pl rules file to send and persist");
+    cmd->add_option("--load", a->load, "An RDF/.pl file the server reads itself");
+    cmd->callback([&ctx, a] { ctx.run = [&ctx, a] { return RunTell(ctx, *a); }; });
+  }
+  {
+    auto socket = std::make_shared<std::string>();
+    CLI::App* cmd = app.add_subcommand("repl", "Interactive top level on the KB (--kb) or a server (--socket)");
+    cmd->add_option("--socket", *socket, "Talk to this server instead of opening --kb");
+    cmd->callback([&ctx, socket] {
+      ctx.run = [&ctx, socket] {
+        server::ReplOptions o;
+        o.quiet = ctx.quiet;
+        if (!socket->empty()) {
+          server::RemoteReplSession s(*socket);
+          return server::RunRepl(s, o);
+        }
+        auto kb = OpenKb(ctx);
+        if (!kb.ok()) return Fail(kb.status().message());
+        server::LocalReplSession s(kb->get());
+        return server::RunRepl(s, o);
+      };
+    });
+  }
+}
 
 }  // namespace somkb::cli

@@ -90,6 +90,15 @@ Result<json> Client::ReadReply() {
   }
 }
 
+Result<nlohmann::ordered_json> Client::ReadOrderedReply() {
+  SOMKB_ASSIGN_OR_RETURN(std::string line, ReadLine());
+  try {
+    return nlohmann::ordered_json::parse(line);
+  } catch (const std::exception& e) {
+    return InternalError(std::string("the server sent a line that is not JSON: ") + e.what());
+  }
+}
+
 Status Client::ErrorStatus(const json& reply) {
   const json& err = reply["error"];
   std::string code = err.is_object() && err.contains("code") && err["code"].is_string()
@@ -101,14 +110,29 @@ Status Client::ErrorStatus(const json& reply) {
   return StatusFromError(ErrorCodeFromName(code), msg);
 }
 
+Status Client::BeginAsk(const AskRequest& ask) { return SendRaw(EncodeAsk(next_id_++, ask)); }
+
+Result<bool> Client::NextSolution(nlohmann::ordered_json* solution) {
+  for (;;) {
+    SOMKB_ASSIGN_OR_RETURN(nlohmann::ordered_json reply, ReadOrderedReply());
+    if (!reply.is_object()) return InternalError("the server sent a reply that is not an object");
+    if (reply.contains("solution")) {
+      *solution = std::move(reply["solution"]);
+      return true;
+    }
+    if (reply.contains("error")) return ErrorStatus(reply);
+    if (reply.contains("done")) return false;
+  }
+}
+
 Result<uint64_t> Client::Ask(const AskRequest& ask,
-                             const std::function<bool(const json&)>& on_solution) {
+                             const std::function<bool(const nlohmann::ordered_json&)>& on_solution) {
   uint64_t id = next_id_++;
   SOMKB_RETURN_IF_ERROR(SendRaw(EncodeAsk(id, ask)));
   bool want = true;
   uint64_t seen = 0;
   for (;;) {
-    SOMKB_ASSIGN_OR_RETURN(json reply, ReadReply());
+    SOMKB_ASSIGN_OR_RETURN(nlohmann::ordered_json reply, ReadOrderedReply());
     if (!reply.is_object()) return InternalError("the server sent a reply that is not an object");
     if (reply.contains("solution")) {
       ++seen;

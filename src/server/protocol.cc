@@ -194,6 +194,11 @@ std::variant<Request, DecodeError> DecodeBody(const RequestId& id, const json& o
     if (c != nullptr) {
       if (!c->is_string()) return FieldError(id, "clauses", "Prolog clause text as a string", c);
       tell.clauses = c->get<std::string>();
+      if (const json* n = Find(obj, "name"); n != nullptr) {
+        if (!n->is_string() || n->get_ref<const std::string&>().empty())
+          return FieldError(id, "name", "a rule source name such as \"told.pl\"", n);
+        tell.name = n->get<std::string>();
+      }
     } else {
       if (t == nullptr)
         return DecodeError{id, ErrorCode::kBadField,
@@ -239,7 +244,12 @@ std::variant<Request, DecodeError> DecodeBody(const RequestId& id, const json& o
     const json* path = Find(obj, "path");
     if (path == nullptr || !path->is_string() || path->get_ref<const std::string&>().empty())
       return FieldError(id, "path", "a file path the server can read, as a string", path);
-    req.body = LoadRequest{path->get<std::string>()};
+    LoadRequest load{path->get<std::string>(), ""};
+    if (const json* g = Find(obj, "graph"); g != nullptr && !g->is_null()) {
+      if (!g->is_string()) return FieldError(id, "graph", "a graph name such as \"A\"", g);
+      load.graph = g->get<std::string>();
+    }
+    req.body = std::move(load);
     return req;
   }
   if (name == "stats") {
@@ -359,9 +369,19 @@ std::variant<Request, DecodeError> DecodeRequest(std::string_view line) {
 }
 
 void AppendSolution(const RequestId& id, const Bindings& bindings, std::string* out) {
-  json sol = json::object();
-  for (const auto& [name, value] : bindings) sol[name] = value;
-  AppendLine(json{{"id", id}, {"solution", std::move(sol)}}, out);
+  // Written by hand to keep the variables in goal order (json objects sort).
+  out->append("{\"id\":");
+  out->append(id.dump(-1, ' ', false, json::error_handler_t::replace));
+  out->append(",\"solution\":{");
+  bool first = true;
+  for (const auto& [name, value] : bindings) {
+    if (!first) out->push_back(',');
+    first = false;
+    out->append(json(name).dump(-1, ' ', false, json::error_handler_t::replace));
+    out->push_back(':');
+    out->append(value.dump(-1, ' ', false, json::error_handler_t::replace));
+  }
+  out->append("}}\n");
 }
 
 void AppendDone(const RequestId& id, uint64_t count, std::string* out) {
@@ -371,6 +391,12 @@ void AppendDone(const RequestId& id, uint64_t count, std::string* out) {
 void AppendDoneWith(const RequestId& id, std::string_view key, const json& value, std::string* out) {
   json j{{"id", id}, {"done", true}};
   j[std::string(key)] = value;
+  AppendLine(j, out);
+}
+
+void AppendDoneFields(const RequestId& id, const json& fields, std::string* out) {
+  json j{{"id", id}, {"done", true}};
+  for (auto it = fields.begin(); it != fields.end(); ++it) j[it.key()] = it.value();
   AppendLine(j, out);
 }
 
@@ -395,6 +421,7 @@ std::string EncodeTell(const RequestId& id, const TellRequest& tell) {
   json j{{"id", id}, {"op", "tell"}};
   if (tell.clauses) {
     j["clauses"] = *tell.clauses;
+    j["name"] = tell.name;
   } else {
     json arr = json::array();
     for (const auto& t : tell.triples) arr.push_back(EncodeTriple(t));

@@ -193,6 +193,7 @@ class Server::Impl {
   std::atomic<bool> stop_requested_{false};
   bool stopping_ = false;  // I/O thread
   Clock::time_point stop_deadline_;
+  Clock::time_point last_stall_check_;
 
   std::unordered_map<int, ConnPtr> conns_;  // I/O thread
   std::mutex check_mu_;
@@ -681,6 +682,8 @@ bool Server::Impl::MaybeClose(const ConnPtr& c) {
 
 void Server::Impl::CheckStalls() {
   auto now = Clock::now();
+  if (now - last_stall_check_ < std::chrono::milliseconds(100)) return;
+  last_stall_check_ = now;
   std::vector<ConnPtr> stalled;
   for (auto& [fd, c] : conns_) {
     std::unique_lock<std::mutex> lock(c->mu);
@@ -883,8 +886,8 @@ void Server::Impl::WriterLoop() {
 
 void Server::Impl::RunWrite(const ConnPtr& c, const Request& req) {
   // A write whose client left is still done: it was received whole.
-  Result<uint64_t> r = std::visit(
-      [&](const auto& body) -> Result<uint64_t> {
+  Result<WriteResult> r = std::visit(
+      [&](const auto& body) -> Result<WriteResult> {
         using T = std::decay_t<decltype(body)>;
         if constexpr (std::is_same_v<T, TellRequest>) return backend_->Tell(body);
         else if constexpr (std::is_same_v<T, ForgetRequest>) return backend_->Forget(body);
@@ -902,7 +905,13 @@ void Server::Impl::RunWrite(const ConnPtr& c, const Request& req) {
     return;
   }
   std::string out;
-  AppendDone(req.id, *r, &out);
+  if (r->extra.is_object() && !r->extra.empty()) {
+    nlohmann::json fields = r->extra;
+    fields["count"] = r->count;
+    AppendDoneFields(req.id, fields, &out);
+  } else {
+    AppendDone(req.id, r->count, &out);
+  }
   Send(c.get(), out);
 }
 

@@ -1,3 +1,3 @@
 somkb_add_test(somkb_server_test
-  SRCS protocol_test.cc server_test.cc
+  SRCS protocol_test.cc server_test.cc kb_server_test.cc
   DEPS somkb::server)

@@ -68,10 +68,10 @@ class FakeBackend : public Backend {
 
   Result<std::unique_ptr<AskCursor>> Ask(const AskSpec& spec) override;
 
-  Result<uint64_t> Tell(const TellRequest& r) override {
+  Result<WriteResult> Tell(const TellRequest& r) override {
     if (r.clauses) {
       if (r.clauses->find(":-") == 0) return InvalidArgumentError("syntax error at column 1: clause without head");
-      return uint64_t{1};
+      return WriteResult{1, nlohmann::json::object()};
     }
     std::string rec;
     for (const auto& t : r.triples) rec += t.subject.text + "\t" + t.predicate.text + "\t" + t.object.text + "\t$\n";
@@ -84,9 +84,9 @@ class FakeBackend : public Backend {
     auto next = std::make_shared<FakeSnapshot>(*snap_);
     for (const auto& t : r.triples) next->push_back({t.subject.text, t.predicate.text, t.object.text});
     snap_ = std::move(next);
-    return static_cast<uint64_t>(r.triples.size());
+    return WriteResult{r.triples.size(), nlohmann::json::object()};
   }
-  Result<uint64_t> Forget(const ForgetRequest& r) override {
+  Result<WriteResult> Forget(const ForgetRequest& r) override {
     std::lock_guard<std::mutex> lock(mu_);
     auto next = std::make_shared<FakeSnapshot>();
     uint64_t removed = 0;
@@ -101,16 +101,18 @@ class FakeBackend : public Backend {
       if (hit) ++removed; else next->push_back(t);
     }
     snap_ = std::move(next);
-    return removed;
+    return WriteResult{removed, nlohmann::json::object()};
   }
-  Result<uint64_t> Perceive(const PerceiveRequest& r) override {
+  Result<WriteResult> Perceive(const PerceiveRequest& r) override {
     TellRequest t;
     t.triples.push_back({{RdfNode::Kind::kIri, r.object, "", ""},
                          {RdfNode::Kind::kIri, "perceivedAt", "", ""},
                          {RdfNode::Kind::kLiteral, std::to_string(r.pose[3]), "", ""}});
-    return Tell(t);
+    SOMKB_ASSIGN_OR_RETURN(WriteResult w, Tell(t));
+    w.extra["perception"] = "perception_of_" + r.object;
+    return w;
   }
-  Result<uint64_t> Load(const LoadRequest& r) override {
+  Result<WriteResult> Load(const LoadRequest& r) override {
     return NotFoundError("cannot open '" + r.path + "': no such file");
   }
   Result<nlohmann::json> Stats() override {

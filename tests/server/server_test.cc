@@ -40,7 +40,7 @@ class ServerTest : public ::testing::Test {
   uint64_t CountAsk(Client& c, const std::string& q, Status* error = nullptr) {
     AskRequest a;
     a.query = q;
-    auto r = c.Ask(a, [](const json&) { return true; });
+    auto r = c.Ask(a, [](const nlohmann::ordered_json&) { return true; });
     if (error != nullptr) *error = r.ok() ? Status::Ok() : r.status();
     return r.ok() ? *r : 0;
   }
@@ -90,7 +90,7 @@ TEST_F(ServerTest, ParallelAsksFromManyClients) {
         AskRequest a;
         a.query = "count(" + std::to_string(n) + ")";
         uint64_t seen = 0;
-        auto r = (*c)->Ask(a, [&](const json& s) {
+        auto r = (*c)->Ask(a, [&](const nlohmann::ordered_json& s) {
           if (s["X"] != seen) ++bad;
           ++seen;
           return true;
@@ -127,6 +127,8 @@ TEST_F(ServerTest, TellIsVisibleToOtherClientsOnceAcknowledged) {
   auto perceive = writer->Call({{"op", "perceive"}, {"object", "knowrob:Cup1"},
                                 {"pose", {1, 0, 0, 0.5, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}}});
   ASSERT_TRUE(perceive.ok()) << perceive.status();
+  EXPECT_EQ((*perceive)["perception"], "perception_of_knowrob:Cup1");
+  EXPECT_EQ((*perceive)["count"], 1);
   auto load = writer->Call({{"op", "load"}, {"path", "/nonexistent.ttl"}});
   ASSERT_FALSE(load.ok());
   EXPECT_EQ(load.status().code(), StatusCode::kNotFound);
@@ -240,7 +242,7 @@ TEST_F(ServerTest, LoopingQueryTimesOutAndFreesItsWorker) {
       AskRequest a;
       a.query = "loop";
       a.timeout_ms = 200;
-      auto r = (*c)->Ask(a, [](const json&) { return true; });
+      auto r = (*c)->Ask(a, [](const nlohmann::ordered_json&) { return true; });
       if (!r.ok() && r.status().code() == StatusCode::kDeadlineExceeded &&
           r.status().message().rfind("timeout:", 0) == 0)
         ++timeouts;
@@ -273,7 +275,7 @@ TEST_F(ServerTest, TimeoutIsCappedByTheServer) {
   a.query = "loop";
   a.timeout_ms = 3'600'000;
   auto t0 = std::chrono::steady_clock::now();
-  auto r = c->Ask(a, [](const json&) { return true; });
+  auto r = c->Ask(a, [](const nlohmann::ordered_json&) { return true; });
   EXPECT_EQ(r.status().code(), StatusCode::kDeadlineExceeded);
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(3));
 }
@@ -481,7 +483,7 @@ TEST(ServerSocketFileTest, StaleSocketIsReplacedLiveOneIsNot) {
   ASSERT_TRUE(c.ok());
   AskRequest a;
   a.query = "count(2)";
-  EXPECT_EQ((*c)->Ask(a, [](const json&) { return true; }).value_or(0), 2u);
+  EXPECT_EQ((*c)->Ask(a, [](const nlohmann::ordered_json&) { return true; }).value_or(0), 2u);
   (*first)->RequestStop();
   EXPECT_TRUE((*first)->Wait().ok());
   EXPECT_FALSE(std::filesystem::exists(path));
@@ -568,7 +570,7 @@ TEST(ServerProcessTest, KillDuringTellStormLosesNoAcknowledgedTell) {
       std::set<std::string> seen;
       AskRequest a;
       a.query = "triples";
-      auto n = c->Ask(a, [&](const json& s) {
+      auto n = c->Ask(a, [&](const nlohmann::ordered_json& s) {
         seen.insert(s["S"].get<std::string>());
         return true;
       });
@@ -601,7 +603,7 @@ TEST(ServerProcessTest, KillDuringTellStormLosesNoAcknowledgedTell) {
   std::set<std::string> seen;
   AskRequest a;
   a.query = "triples";
-  ASSERT_TRUE(c->Ask(a, [&](const json& s) {
+  ASSERT_TRUE(c->Ask(a, [&](const nlohmann::ordered_json& s) {
                  seen.insert(s["S"].get<std::string>());
                  return true;
                }).ok());

@@ -48,6 +48,13 @@ class AskCursor {
   virtual Result<bool> Next(Bindings* out) = 0;
 };
 
+// What a write op did: `count` triples/clauses added or removed, and extra
+// reply fields (e.g. {"perception": IRI}) merged into the done line.
+struct WriteResult {
+  uint64_t count = 0;
+  nlohmann::json extra = nlohmann::json::object();
+};
+
 // The knowledge base behind a server.
 class Backend {
  public:
@@ -55,11 +62,11 @@ class Backend {
   // Parses the goal (InvalidArgument with the position on a syntax error) and
   // returns a cursor over a consistent snapshot of the knowledge base.
   virtual Result<std::unique_ptr<AskCursor>> Ask(const AskSpec& spec) = 0;
-  // The write ops return how many triples/clauses they added or removed.
-  virtual Result<uint64_t> Tell(const TellRequest& request) = 0;
-  virtual Result<uint64_t> Forget(const ForgetRequest& request) = 0;
-  virtual Result<uint64_t> Perceive(const PerceiveRequest& request) = 0;
-  virtual Result<uint64_t> Load(const LoadRequest& request) = 0;
+  // The write ops; each returns only once its change is durable.
+  virtual Result<WriteResult> Tell(const TellRequest& request) = 0;
+  virtual Result<WriteResult> Forget(const ForgetRequest& request) = 0;
+  virtual Result<WriteResult> Perceive(const PerceiveRequest& request) = 0;
+  virtual Result<WriteResult> Load(const LoadRequest& request) = 0;
   // Counts for {"op":"stats"} (triples per graph, terms, clauses...).
   virtual Result<nlohmann::json> Stats() = 0;
 };

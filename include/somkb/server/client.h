@@ -30,8 +30,15 @@ class Client {
   // as it arrives and returns false to stop reading (the rest is drained).
   // Returns the number of solutions, or the server's error as a Status
   // whose message starts with the wire code ("timeout: ...").
+  // Solutions keep the goal's variable order (ordered_json).
   Result<uint64_t> Ask(const AskRequest& ask,
-                       const std::function<bool(const nlohmann::json&)>& on_solution);
+                       const std::function<bool(const nlohmann::ordered_json&)>& on_solution);
+
+  // Pull style, for the REPL: BeginAsk, then NextSolution until it returns
+  // false (done) or an error. To abandon an ask, destroy the client (the
+  // server cancels it) and connect again.
+  Status BeginAsk(const AskRequest& ask);
+  Result<bool> NextSolution(nlohmann::ordered_json* solution);
 
   // Sends a request object (an "id" is added) and returns the terminal reply
   // ({"id":..,"done":true,...}), or its error as a Status.
@@ -40,9 +47,13 @@ class Client {
   // Low level: send raw bytes / read one reply line as JSON.
   Status SendRaw(std::string_view bytes);
   Result<nlohmann::json> ReadReply();
+  Result<nlohmann::ordered_json> ReadOrderedReply();
 
   // Turns an error reply into a Status (code name first in the message).
   static Status ErrorStatus(const nlohmann::json& reply);
+  static Status ErrorStatus(const nlohmann::ordered_json& reply) {
+    return ErrorStatus(nlohmann::json(reply));
+  }
 
   int fd() const { return fd_; }
 

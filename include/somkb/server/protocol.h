@@ -27,7 +27,7 @@
 //       binding every named variable of the goal (not those starting with
 //       '_'), then {"id":1,"done":true,"count":n}.
 //   {"id":2,"op":"tell","triples":[[S,P,O],...],"graph":"A"}
-//   {"id":3,"op":"tell","clauses":"fact(a). rule(X) :- fact(X)."}
+//   {"id":3,"op":"tell","clauses":"fact(a). rule(X) :- fact(X).","name":"told.pl"}
 //       Triples: S and P are IRIs; O is an IRI (a JSON string), a number
 //       (xsd:integer or xsd:double), a boolean (xsd:boolean) or a literal
 //       object {"literal":"text","type":IRI} / {"literal":"text","lang":"en"}.
@@ -40,8 +40,10 @@
 //   {"id":5,"op":"perceive","object":IRI,"pose":[16 numbers],"time":S}
 //       Records a reified, timed perception of the object (row-major 4x4
 //       pose in metres; time in seconds since the epoch, default now).
-//   {"id":6,"op":"load","path":"/abs/file.ttl"}   (a file the server can read:
-//       .ttl/.nt/.owl/.rdf as RDF, .pl as rules)
+//       Done line: {"id":5,"done":true,"count":1,"perception":IRI}.
+//   {"id":6,"op":"load","path":"/abs/file.ttl","graph":"A"}   (a file the server can read:
+//       .ttl/.nt/.owl/.rdf as RDF into "graph" (default "A"), .pl as rules).
+//       Done line: count = triples added (or clauses), plus "kind", "read", "skipped".
 //   {"id":7,"op":"stats"}  -> {"id":7,"done":true,"stats":{...}}
 //
 // Values in solutions ("format":"json"):
@@ -148,6 +150,7 @@ struct TellRequest {
   std::vector<RdfTriple> triples;
   std::string graph = "A";
   std::optional<std::string> clauses;
+  std::string name = "told.pl";         // rule source name for clauses
 };
 
 // {"op":"forget",...}
@@ -166,6 +169,7 @@ struct PerceiveRequest {
 // {"op":"load",...}
 struct LoadRequest {
   std::string path;
+  std::string graph;                    // empty: "A"
 };
 
 // {"op":"stats"}
@@ -201,6 +205,8 @@ void AppendSolution(const RequestId& id, const Bindings& bindings, std::string* 
 void AppendDone(const RequestId& id, uint64_t count, std::string* out);
 void AppendDoneWith(const RequestId& id, std::string_view key, const nlohmann::json& value,
                     std::string* out);
+// {"id":ID,"done":true, ...fields} (fields: a JSON object).
+void AppendDoneFields(const RequestId& id, const nlohmann::json& fields, std::string* out);
 void AppendError(const RequestId& id, ErrorCode code, std::string_view message, std::string* out);
 
 // Request lines (with '\n'), for clients.

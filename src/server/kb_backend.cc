@@ -1,0 +1,182 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "somkb/server/kb_backend.h"
+
+#include <chrono>
+#include <exception>
+#include <utility>
+
+namespace somkb::server {
+
+namespace {
+
+using nlohmann::json;
+
+class KbCursor : public AskCursor {
+ public:
+  KbCursor(std::unique_ptr<reason::Answers> answers, bool text)
+      : answers_(std::move(answers)), text_(text) {}
+
+  Result<bool> Next(Bindings* out) override {
+    reason::Solution sol;
+    SOMKB_ASSIGN_OR_RETURN(bool more, answers_->Next(&sol));
+    if (!more) return false;
+    out->reserve(sol.bindings.size());
+    for (auto& b : sol.bindings) {
+      if (text_) {
+        out->emplace_back(std::move(b.name), b.value.ToText());
+      } else {
+        out->emplace_back(std::move(b.name), ValueToJson(b.value));
+      }
+    }
+    return true;
+  }
+
+ private:
+  std::unique_ptr<reason::Answers> answers_;
+  bool text_;
+};
+
+Result<store::Term> ToTerm(const RdfNode& n) {
+  switch (n.kind) {
+    case RdfNode::Kind::kIri:
+      if (n.text.rfind("_:", 0) == 0) return store::Term::Blank(n.text.substr(2));
+      return store::Term::Iri(ExpandIri(n.text));
+    case RdfNode::Kind::kLiteral:
+      if (!n.lang.empty()) return store::Term::LangLiteral(n.text, n.lang);
+      return store::Term::Literal(n.text, n.datatype.empty() ? std::string() : ExpandIri(n.datatype));
+    case RdfNode::Kind::kAny: break;
+  }
+  return InvalidArgumentError("a wildcard (null) is only allowed in forget patterns");
+}
+
+double Now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+std::string ExpandIri(const std::string& text) {
+  static const std::pair<std::string_view, std::string_view> kPrefixes[] = {
+      {"rdf:", "http://www.w3.org/1999/02/22-rdf-syntax-ns#"},
+      {"rdfs:", "http://www.w3.org/2000/01/rdf-schema#"},
+      {"owl:", "http://www.w3.org/2002/07/owl#"},
+      {"xsd:", "http://www.w3.org/2001/XMLSchema#"},
+      {"knowrob:", "http://knowrob.org/kb/knowrob.owl#"},
+  };
+  for (const auto& [prefix, ns] : kPrefixes) {
+    if (text.size() > prefix.size() && text.compare(0, prefix.size(), prefix) == 0 &&
+        text.compare(prefix.size(), 2, "//") != 0)
+      return std::string(ns) + text.substr(prefix.size());
+  }
+  return text;
+}
+
+json ValueToJson(const reason::Value& v) {
+  using K = reason::Value::Kind;
+  switch (v.kind) {
+    case K::kAtom:
+    case K::kString: return v.text;
+    case K::kInteger: return v.integer;
+    case K::kFloat: return v.real;
+    case K::kVariable: return json{{"var", v.text}};
+    case K::kList: {
+      json a = json::array();
+      for (const auto& e : v.args) a.push_back(ValueToJson(e));
+      return a;
+    }
+    case K::kCompound: {
+      // literal(type(T, V)) and literal(V): the RDF literal forms of semweb.
+      if (v.text == "literal" && v.args.size() == 1) {
+        const reason::Value& a = v.args[0];
+        if (a.kind == K::kCompound && a.text == "type" && a.args.size() == 2)
+          return json{{"literal", ValueToJson(a.args[1])}, {"type", ValueToJson(a.args[0])}};
+        if (a.kind == K::kCompound && a.text == "lang" && a.args.size() == 2)
+          return json{{"literal", ValueToJson(a.args[1])}, {"lang", ValueToJson(a.args[0])}};
+        return json{{"literal", ValueToJson(a)}};
+      }
+      json args = json::array();
+      for (const auto& e : v.args) args.push_back(ValueToJson(e));
+      return json{{"functor", v.text}, {"args", std::move(args)}};
+    }
+  }
+  return nullptr;
+}
+
+Result<std::unique_ptr<AskCursor>> KbBackend::Ask(const AskSpec& spec) {
+  reason::AskOptions o;
+  auto left = std::chrono::duration_cast<std::chrono::milliseconds>(spec.deadline -
+                                                                    std::chrono::steady_clock::now());
+  o.timeout = std::max(left, std::chrono::milliseconds(1));
+  o.time = spec.time;
+  o.cancel = spec.cancel;
+  if (spec.max_inferences != 0) o.max_inferences = spec.max_inferences;
+  if (spec.max_memory_bytes != 0) o.max_memory_bytes = spec.max_memory_bytes;
+  SOMKB_ASSIGN_OR_RETURN(std::unique_ptr<reason::Answers> answers, kb_->Ask(spec.query, o));
+  return std::unique_ptr<AskCursor>(std::make_unique<KbCursor>(std::move(answers), spec.text_format));
+}
+
+Result<WriteResult> KbBackend::Tell(const TellRequest& r) {
+  if (r.clauses) {
+    SOMKB_RETURN_IF_ERROR(kb_->TellClauses(*r.clauses, r.name));
+    return WriteResult{1, json{{"source", r.name}}};
+  }
+  std::vector<reason::Triple> triples;
+  triples.reserve(r.triples.size());
+  for (size_t i = 0; i < r.triples.size(); ++i) {
+    const RdfTriple& t = r.triples[i];
+    auto s = ToTerm(t.subject), p = ToTerm(t.predicate), o = ToTerm(t.object);
+    for (auto* x : {&s, &p, &o})
+      if (!x->ok()) return x->status().WithContext("triples[" + std::to_string(i) + "]");
+    triples.push_back({std::move(s).value(), std::move(p).value(), std::move(o).value()});
+  }
+  SOMKB_RETURN_IF_ERROR(kb_->Tell(triples, r.graph));
+  return WriteResult{triples.size(), json::object()};
+}
+
+Result<WriteResult> KbBackend::Forget(const ForgetRequest& r) {
+  uint64_t removed = 0;
+  for (size_t i = 0; i < r.patterns.size(); ++i) {
+    const RdfTriple& t = r.patterns[i];
+    std::optional<store::Term> s, p, o;
+    auto fill = [&](const RdfNode& n, std::optional<store::Term>* out) -> Status {
+      if (n.kind == RdfNode::Kind::kAny) return Status::Ok();
+      SOMKB_ASSIGN_OR_RETURN(*out, ToTerm(n));
+      return Status::Ok();
+    };
+    SOMKB_RETURN_IF_ERROR(fill(t.subject, &s));
+    SOMKB_RETURN_IF_ERROR(fill(t.predicate, &p));
+    SOMKB_RETURN_IF_ERROR(fill(t.object, &o));
+    SOMKB_ASSIGN_OR_RETURN(uint64_t n, kb_->Forget(s, p, o, r.graph.value_or("")));
+    removed += n;
+  }
+  return WriteResult{removed, json::object()};
+}
+
+Result<WriteResult> KbBackend::Perceive(const PerceiveRequest& r) {
+  SOMKB_ASSIGN_OR_RETURN(std::string iri,
+                         kb_->Perceive(ExpandIri(r.object), r.pose, r.time.value_or(Now())));
+  return WriteResult{1, json{{"perception", iri}}};
+}
+
+Result<WriteResult> KbBackend::Load(const LoadRequest& r) {
+  SOMKB_ASSIGN_OR_RETURN(reason::LoadSummary s, kb_->Load(r.path, r.graph));
+  if (s.kind == "rules") return WriteResult{s.clauses, json{{"kind", "rules"}}};
+  return WriteResult{s.rdf.triples_added,
+                     json{{"kind", s.kind}, {"read", s.rdf.triples_read}, {"skipped", s.rdf.skipped.size()}}};
+}
+
+Result<json> KbBackend::Stats() {
+  reason::KbStats s = kb_->Stats();
+  json graphs = json::object();
+  for (const auto& [g, n] : s.store.per_graph) graphs[g] = n;
+  return json{{"quads", s.store.quads},
+              {"terms", s.store.terms},
+              {"graphs", graphs},
+              {"rule_sources", s.rule_sources},
+              {"perceptions", s.perceptions},
+              {"perceived_objects", s.perceived_objects},
+              {"file_bytes", s.store.file_bytes},
+              {"memory_bytes", s.store.memory_bytes}};
+}
+
+}  // namespace somkb::server
