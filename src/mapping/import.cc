@@ -32,14 +32,22 @@ double Seconds(Clock::time_point since) {
 
 double AngleDeg(const Eigen::Isometry3d& t) { return Eigen::AngleAxisd(t.linear()).angle() * 180.0 / M_PI; }
 
-// ICP information rescaled to ~1000 effective observations so edges of views
-// with different point counts weigh alike; a small isotropic part keeps
-// directions a planar scene cannot fix solvable.
-Mat6 EdgeInformation(const PairResult& r) {
-  Mat6 info = r.information;
-  const double tr = info.trace();
-  if (tr > 0) info *= 3000.0 / tr;
-  info += Mat6::Identity() * std::max(1.0, info.diagonal().maxCoeff() * 1e-3);
+// ICP information as if from ~100 independent points at the pair's RMSE (at
+// least 5 mm): well-constrained directions get ~1 mm sigma, directions a
+// planar scene cannot fix keep almost none, so odometry priors pin those.
+Mat6 EdgeInformation(const PairResult& r, std::size_t source_points) {
+  const double inliers = std::max(1.0, r.quality.fitness * static_cast<double>(source_points));
+  const double sigma = std::max(0.005, r.quality.inlier_rmse);
+  Mat6 info = r.information * (100.0 / inliers / (sigma * sigma));
+  info += Mat6::Identity() * 1.0;
+  return info;
+}
+
+// Odometry between consecutive views as a prior: 5 mm and 0.3 deg per step.
+Mat6 OdometryInformation() {
+  Mat6 info = Mat6::Zero();
+  const double rot = 0.3 * M_PI / 180.0;
+  info.diagonal() << 1 / (rot * rot), 1 / (rot * rot), 1 / (rot * rot), 1 / 2.5e-5, 1 / 2.5e-5, 1 / 2.5e-5;
   return info;
 }
 
@@ -214,10 +222,17 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
                                              options.preprocess.min_depth, options.preprocess.max_depth);
       pair.quality = best->quality;
     }
-    if (best && Trusted(best->quality, options)) {
+    // With a pose guess, ICP may only correct it by what odometry can drift per
+    // step: larger jumps are slides along repeated structure (cabinet fronts).
+    bool plausible = best.has_value();
+    if (best && guess) {
+      const Eigen::Isometry3d corr = inits.front().inverse() * best->target_from_source;
+      plausible = corr.translation().norm() < options.max_guess_correction && AngleDeg(corr) < options.max_guess_correction_deg;
+    }
+    if (best && plausible && Trusted(best->quality, options)) {
       pair.accepted = true;
       edge.i_from_j = best->target_from_source;
-      edge.information = EdgeInformation(*best);
+      edge.information = EdgeInformation(*best, views[i].levels.back().size());
     } else {
       // Keep the chain connected with the pose guess (or no motion), weakly.
       edge.i_from_j = inits.front();
@@ -226,6 +241,14 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
     report.pairs.push_back(pair);
     edges.push_back(edge);
     poses[i] = poses[i - 1] * edge.i_from_j;
+    if (guess && pair.accepted) {
+      PoseEdge prior;
+      prior.i = i - 1;
+      prior.j = i;
+      prior.i_from_j = inits.front();
+      prior.information = OdometryInformation();
+      edges.push_back(prior);
+    }
     report_progress("odometry", i, n - 1);
   }
 
@@ -282,13 +305,15 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
         pair.quality = results[k]->quality;
         const Eigen::Isometry3d init = poses[cands[k].tgt].inverse() * poses[cands[k].src];
         const Eigen::Isometry3d corr = init.inverse() * results[k]->target_from_source;
-        if (Trusted(pair.quality, options) && corr.translation().norm() < 0.3 && AngleDeg(corr) < 15) {
+        const double max_t = guess ? options.max_guess_correction * 2 : 0.3;
+        const double max_r = guess ? options.max_guess_correction_deg * 2 : 15.0;
+        if (Trusted(pair.quality, options) && corr.translation().norm() < max_t && AngleDeg(corr) < max_r) {
           pair.accepted = true;
           PoseEdge e;
           e.i = cands[k].tgt;
           e.j = cands[k].src;
           e.i_from_j = results[k]->target_from_source;
-          e.information = EdgeInformation(*results[k]);
+          e.information = EdgeInformation(*results[k], views[cands[k].src].levels.back().size());
           e.loop = true;
           edges.push_back(e);
           ++loops;
@@ -296,7 +321,7 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
       }
       report.pairs.push_back(pair);
     }
-    if (loops > 0) {
+    if (loops > 0 || guess) {
       report_progress("pose graph", 0, 1);
       SOMKB_ASSIGN_OR_RETURN(report.pose_graph, OptimisePoseGraph(poses, edges, options.pose_graph));
       // Mark pruned loops as not accepted in the report.

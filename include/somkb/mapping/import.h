@@ -40,6 +40,8 @@ struct ImportOptions {
   int max_loops_per_view = 3;        // best-overlapping earlier views tried per view
   double min_pair_fitness = 0.3;     // pairs below are not trusted
   double max_pair_rmse = 0.03;       // m; pairs above are not trusted
+  double max_guess_correction = 0.05;      // m; with a pose guess, ICP may move it this much per step
+  double max_guess_correction_deg = 3.0;   //   and this much rotation (loops: twice both)
   double merge_voxel = 0.01;         // m; voxel of the merged cloud
   std::string out_dir;               // where files go; empty = nothing written
   ProgressCallback progress;         // optional

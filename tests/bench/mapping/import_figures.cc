@@ -158,6 +158,7 @@ int main(int argc, char** argv) {
   std::string sim, make_sim;
   int repeat = 3;
   bool smoke = false;
+  bool sim_only = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--shared" && i + 1 < argc) shared = argv[++i];
@@ -165,8 +166,9 @@ int main(int argc, char** argv) {
     else if (a == "--make-sim" && i + 1 < argc) make_sim = argv[++i];
     else if (a == "--repeat" && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
     else if (a == "--smoke") smoke = true;
+    else if (a == "--sim-only") sim_only = true;
     else {
-      std::fprintf(stderr, "usage: import_figures [--shared DIR] [--sim CAPTURE] [--make-sim DIR] [--repeat N] [--smoke]\n");
+      std::fprintf(stderr, "usage: import_figures [--shared DIR] [--sim CAPTURE] [--make-sim DIR] [--repeat N] [--smoke] [--sim-only]\n");
       return 2;
     }
   }
@@ -207,9 +209,13 @@ int main(int argc, char** argv) {
     int status = 0;
     rusage ru{};
     if (child > 0 && wait4(child, &status, 0, &ru) == child) {
-      std::printf("sim: import process peak RSS %.0f MB (goal < 2048 MB)\n", static_cast<double>(ru.ru_maxrss) / 1024.0);
+      std::printf("sim: import process peak RSS %.0f MB (goal < 2048 MB), CPU %.1f s\n",
+                  static_cast<double>(ru.ru_maxrss) / 1024.0,
+                  static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                      1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec));
     }
   }
+  if (sim_only) return 0;
   const std::string data = shared + "/data";
   const std::string tum = data + "/tum_fr1_desk";
   const std::string pairwise = data + "/pcl_data/pairwise";
