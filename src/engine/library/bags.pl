@@ -164,32 +164,10 @@ aggregate_all(sum(E), Goal, Sum) :-
     ).
 aggregate_all(max(E), Goal, Max) :-
     !,
-    State = max(none),
-    (   call(Goal),
-        arg(1, State, M0),
-        (   M0 == none
-        ->  M is E
-        ;   M is max(M0, E)
-        ),
-        nb_setarg(1, State, M),
-        fail
-    ;   arg(1, State, Max),
-        Max \== none
-    ).
+    '$aggr_extreme'(max, E, Goal, Max).
 aggregate_all(min(E), Goal, Min) :-
     !,
-    State = min(none),
-    (   call(Goal),
-        arg(1, State, M0),
-        (   M0 == none
-        ->  M is E
-        ;   M is min(M0, E)
-        ),
-        nb_setarg(1, State, M),
-        fail
-    ;   arg(1, State, Min),
-        Min \== none
-    ).
+    '$aggr_extreme'(min, E, Goal, Min).
 aggregate_all(max(E, W), Goal, max(Max, Witness)) :-
     !,
     findall(E-W, Goal, [H|T]),
@@ -207,6 +185,23 @@ aggregate_all(set(T), Goal, Set) :-
     sort(Bag, Set).
 aggregate_all(Spec, _, _) :-
     throw(error(domain_error(aggregate_spec, Spec), context(aggregate_all/3, _))).
+
+% '$aggr_extreme'(+Op, +E, :Goal, -Result): Op (max or min) over the values
+% of E, failing when Goal has no solution.
+'$aggr_extreme'(Op, E, Goal, Result) :-
+    State = extreme(none),
+    (   call(Goal),
+        arg(1, State, M0),
+        (   M0 == none
+        ->  M is E
+        ;   F =.. [Op, M0, E],
+            M is F
+        ),
+        nb_setarg(1, State, M),
+        fail
+    ;   arg(1, State, Result),
+        Result \== none
+    ).
 
 '$aggr_max_pair'([], E-W, E-W) :-
     '$aggr_number'(E).

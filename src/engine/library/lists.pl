@@ -253,28 +253,25 @@ sumlist(Xs, Sum) :-
 max_list(Xs, Max) :-
     (   '$max_numbers'(Xs, Max0)
     ->  Max = Max0
-    ;   Xs = [H|T],
-        '$max_list_'(T, H, Max)
+    ;   '$extreme_list'(Xs, max, Max)
     ).
-
-'$max_list_'([], Max0, Max) :-
-    Max is Max0.
-'$max_list_'([H|T], Max0, Max) :-
-    Max1 is max(Max0, H),
-    '$max_list_'(T, Max1, Max).
 
 min_list(Xs, Min) :-
     (   '$min_numbers'(Xs, Min0)
     ->  Min = Min0
-    ;   Xs = [H|T],
-        '$min_list_'(T, H, Min)
+    ;   '$extreme_list'(Xs, min, Min)
     ).
 
-'$min_list_'([], Min0, Min) :-
-    Min is Min0.
-'$min_list_'([H|T], Min0, Min) :-
-    Min1 is min(Min0, H),
-    '$min_list_'(T, Min1, Min).
+% '$extreme_list'(+List, +Op, -Value): Op (max or min) of evaluated elements.
+'$extreme_list'([H|T], Op, Value) :-
+    V0 is H,
+    '$extreme_list_'(T, Op, V0, Value).
+
+'$extreme_list_'([], _, Value, Value).
+'$extreme_list_'([H|T], Op, V0, Value) :-
+    F =.. [Op, V0, H],
+    V1 is F,
+    '$extreme_list_'(T, Op, V1, Value).
 
 % max_member/2, min_member/2: largest/smallest element by the standard order.
 max_member(Max, [H|T]) :-
