@@ -350,6 +350,17 @@ Num EvalDepth(Machine& m, Cell t, int depth) {
         }
         Num x = EvalDepth(m, m.heap()[t.value + 1], depth + 1);
         Num y = EvalDepth(m, m.heap()[t.value + 2], depth + 1);
+        if (x.is_int && y.is_int) {  // fast paths for the common integer operations
+          const WellKnownAtoms& A = Atoms();
+          int64_t r;
+          if (name == A.plus) {
+            if (!__builtin_add_overflow(x.i, y.i, &r)) return I(r);
+          } else if (name == A.minus) {
+            if (!__builtin_sub_overflow(x.i, y.i, &r)) return I(r);
+          } else if (name == A.star) {
+            if (!__builtin_mul_overflow(x.i, y.i, &r)) return I(r);
+          }
+        }
         return Eval2(m, name, x, y);
       }
       NotEvaluable(m, name, f.aux);

@@ -571,7 +571,10 @@ Cell FlagValue(Machine& m, AtomId name) {
     }
   }
   if (n == "occurs_check") return AtomC(p.occurs_check.load() ? "true" : "false");
-  if (n == "unknown") return AtomC(p.unknown_error.load() ? "error" : "fail");
+  if (n == "unknown") {
+    int u = p.unknown_error.load();
+    return AtomC(u == 1 ? "error" : u == 2 ? "warning" : "fail");
+  }
   if (n == "debug") return AtomC("false");
   if (n == "max_arity") return AtomC("unbounded");
   if (n == "char_conversion") return AtomC("false");
@@ -638,7 +641,8 @@ bool SetFlag(Ctx& c) {
     if (v.tag != kAtom) bad_value();
     std::string_view s = Name(AtomOf(v));
     if (s == "error") p.unknown_error = 1;
-    else if (s == "fail" || s == "warning") p.unknown_error = 0;
+    else if (s == "warning") p.unknown_error = 2;
+    else if (s == "fail") p.unknown_error = 0;
     else bad_value();
     return true;
   }
@@ -926,6 +930,91 @@ bool IsList(const Machine& m, Cell l) {
   return ListToVector(m, l, items, &tail);
 }
 
+// with_output_to/2's sink: string(S), atom(A), codes(Cs), chars(Cs).
+bool CaptureResult(Ctx& c) {
+  Machine& m = M(c);
+  Cell sink = ArgCell(c, 0);
+  std::string text = StringText(m.heap(), ArgCell(c, 1));
+  if (sink.tag == kRef) InstErr(c);
+  if (sink.tag == kStr && m.heap()[sink.value].aux == 1) {
+    std::string_view kind = Name(AtomOf(m.heap()[sink.value]));
+    Cell out = m.heap()[sink.value + 1];
+    if (kind == "string") return m.Unify(out, PushString(m.heap(), text));
+    if (kind == "atom") return m.Unify(out, AtomC(text));
+    if (kind == "codes" || kind == "chars") {
+      std::vector<Cell> items;
+      for (size_t i = 0; i < text.size();) {
+        size_t start = i;
+        unsigned char ch = static_cast<unsigned char>(text[i]);
+        int len = ch < 0x80 ? 1 : ch >= 0xF0 ? 4 : ch >= 0xE0 ? 3 : 2;
+        uint32_t cp = len == 1 ? ch : ch & (0x3F >> (len - 1));
+        for (int k = 1; k < len && i + k < text.size(); ++k) cp = (cp << 6) | (static_cast<unsigned char>(text[i + k]) & 0x3F);
+        i += static_cast<size_t>(len);
+        items.push_back(kind == "codes" ? MakeIntCell(cp) : AtomC(text.substr(start, i - start)));
+      }
+      return m.Unify(out, m.NewList(items, MakeAtomCell(Atoms().nil)));
+    }
+  }
+  DomainErr(c, "output_sink", sink);
+}
+
+Outcome CurrentPredicate(Ctx& c) {
+  Machine& m = M(c);
+  Cell spec = ArgCell(c, 0);
+  if (spec.tag != kRef && !(spec.tag == kStr && AtomOf(m.heap()[spec.value]) == Atoms().slash &&
+                            m.heap()[spec.value].aux == 2)) {
+    TypeErr(c, "predicate_indicator", spec);
+  }
+  if (c.first_call()) {
+    std::vector<std::pair<AtomId, uint32_t>> found;
+    for (Predicate* p : m.program()->AllPredicates()) {
+      ClauseArray* arr = p->clauses.load();
+      if (p->foreign.load() || p->control.load() != 0 || p->library.load()) continue;
+      if ((arr != nullptr && arr->live > 0) || p->dynamic.load()) found.emplace_back(p->name, p->arity);
+    }
+    c.redo_state() = std::make_pair(found, size_t{0});
+  }
+  auto& st = std::any_cast<std::pair<std::vector<std::pair<AtomId, uint32_t>>, size_t>&>(c.redo_state());
+  if (st.second >= st.first.size()) return Outcome::kFail;
+  auto [name, arity] = st.first[st.second++];
+  bool last = st.second == st.first.size();
+  Cell pi = m.NewCompound(Atoms().slash, {MakeAtomCell(name), MakeIntCell(arity)});
+  if (UnifyArg(c, 0, pi)) return last ? Outcome::kTrue : Outcome::kRetry;
+  return last ? Outcome::kFail : Outcome::kNext;
+}
+
+Outcome PredicateProperty(Ctx& c) {
+  Machine& m = M(c);
+  Cell head = ArgCell(c, 0);
+  if (c.first_call()) {
+    if (head.tag == kRef) return Outcome::kFail;  // enumeration of all predicates is not offered
+    if (!IsCallableCell(head)) TypeErr(c, "callable", head);
+    Predicate* p = PredOf(m, head, false);
+    if (p == nullptr) return Outcome::kFail;
+    std::vector<OwnedTerm> props;
+    bool builtin = p->foreign.load() || p->control.load() != 0;
+    ClauseArray* arr = p->clauses.load();
+    uint32_t live = arr ? arr->live : 0;
+    if (!builtin && live == 0 && !p->dynamic.load() && !p->defined.load()) return Outcome::kFail;
+    props.push_back(OwnedTerm::Atom("defined"));
+    props.push_back(OwnedTerm::Atom("visible"));
+    if (builtin) props.push_back(OwnedTerm::Atom("built_in"));
+    if (builtin) props.push_back(OwnedTerm::Atom("static"));
+    if (!builtin) props.push_back(OwnedTerm::Atom(p->dynamic.load() ? "dynamic" : "static"));
+    if (!builtin) props.push_back(OwnedTerm::Compound("number_of_clauses", {OwnedTerm::Int(live)}));
+    if (p->tabled.load()) props.push_back(OwnedTerm::Atom("tabled"));
+    if (p->multifile) props.push_back(OwnedTerm::Atom("multifile"));
+    if (p->discontiguous) props.push_back(OwnedTerm::Atom("discontiguous"));
+    c.redo_state() = std::make_pair(props, size_t{0});
+  }
+  auto& st = std::any_cast<std::pair<std::vector<OwnedTerm>, size_t>&>(c.redo_state());
+  if (st.second >= st.first.size()) return Outcome::kFail;
+  const OwnedTerm& prop = st.first[st.second++];
+  bool last = st.second == st.first.size();
+  if (UnifyArg(c, 1, CopyTermInto(prop.cells(), prop.root(), m.heap()))) return last ? Outcome::kTrue : Outcome::kRetry;
+  return last ? Outcome::kFail : Outcome::kNext;
+}
+
 }  // namespace
 
 Cell FlagValueForApi(Machine& m, AtomId name) { return FlagValue(m, name); }
@@ -1181,6 +1270,9 @@ void RegisterCoreBuiltins(Program& prog) {
     std::string s = c.EndCapture();
     return UnifyArg(c, 0, PushString(M(c).heap(), s));
   });
+  det("$capture_result", 2, CaptureResult);
+  nondet("current_predicate", 1, CurrentPredicate);
+  nondet("predicate_property", 2, PredicateProperty);
   det("read_term", 2, [](Ctx& c) { return ReadTermFromStdin(c, M(c).args()[0], M(c).args()[1]); });
   det("read", 1, [](Ctx& c) { return ReadTermFromStdin(c, M(c).args()[0], MakeAtomCell(Atoms().nil)); });
 

@@ -162,6 +162,21 @@ Result<std::unique_ptr<Engine>> Engine::Create(const EngineOptions& options) {
   BuiltinRegistry lib;
   RegisterLibraryBuiltins(lib);
   engine->RegisterAll(lib);
+  // Core predicates written in Prolog (consulted as library text, so user
+  // files may redefine them).
+  static const char* const kBoot = R"prolog(
+with_output_to(Sink, Goal) :-
+    '$begin_capture',
+    (   catch(Goal, E, ('$end_capture'(_), throw(E)))
+    ->  '$end_capture'(S), '$capture_result'(Sink, S)
+    ;   '$end_capture'(_), fail
+    ).
+)prolog";
+  {
+    std::vector<Diagnostic> diags;
+    Status st = engine->ConsultText(kBoot, "library/boot.pl", &diags);
+    if (!st.ok()) return Status(StatusCode::kInternal, "engine boot text: " + st.message());
+  }
   if (options.load_library) {
     for (const internal::LibraryText& t : internal::LibraryTexts()) {
       std::vector<Diagnostic> diags;

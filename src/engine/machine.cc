@@ -177,7 +177,9 @@ bool Machine::Occurs(uint64_t var, Cell t) const {
 
 bool Machine::Unify(Cell a, Cell b) {
   bool occurs = program_->occurs_check.load(std::memory_order_relaxed);
-  std::vector<std::pair<Cell, Cell>> stack;
+  // A shared scratch stack: [base, end) belongs to this call.
+  std::vector<std::pair<Cell, Cell>>& stack = unify_stack_;
+  size_t base = stack.size();
   while (true) {
     a = Deref(a);
     b = Deref(b);
@@ -191,19 +193,29 @@ bool Machine::Unify(Cell a, Cell b) {
           }
         }
       } else {
-        if (occurs && b.tag == kStr && Occurs(a.value, b)) return false;
+        if (occurs && b.tag == kStr && Occurs(a.value, b)) {
+          stack.resize(base);
+          return false;
+        }
         Bind(a.value, b);
       }
     } else if (b.tag == kRef) {
-      if (occurs && a.tag == kStr && Occurs(b.value, a)) return false;
+      if (occurs && a.tag == kStr && Occurs(b.value, a)) {
+        stack.resize(base);
+        return false;
+      }
       Bind(b.value, a);
     } else if (a.tag != b.tag) {
+      stack.resize(base);
       return false;
     } else if (a.tag == kStr) {
       if (a.value != b.value) {
         const Cell& fa = heap_[a.value];
         const Cell& fb = heap_[b.value];
-        if (fa.value != fb.value || fa.aux != fb.aux) return false;
+        if (fa.value != fb.value || fa.aux != fb.aux) {
+          stack.resize(base);
+          return false;
+        }
         uint32_t n = fa.aux;
         for (uint32_t i = n; i-- > 1;) stack.emplace_back(heap_[a.value + 1 + i], heap_[b.value + 1 + i]);
         a = heap_[a.value + 1];
@@ -214,16 +226,19 @@ bool Machine::Unify(Cell a, Cell b) {
       if (a.value != b.value) {
         const Cell& ha = heap_[a.value];
         const Cell& hb = heap_[b.value];
-        if (ha.aux != hb.aux) return false;
+        bool same = ha.aux == hb.aux;
         size_t words = (ha.aux + 7) / 8;
-        for (size_t i = 1; i <= words; ++i) {
-          if (heap_[a.value + i].value != heap_[b.value + i].value) return false;
+        for (size_t i = 1; same && i <= words; ++i) same = heap_[a.value + i].value == heap_[b.value + i].value;
+        if (!same) {
+          stack.resize(base);
+          return false;
         }
       }
     } else if (a.value != b.value) {
+      stack.resize(base);
       return false;
     }
-    if (stack.empty()) return true;
+    if (stack.size() == base) return true;
     a = stack.back().first;
     b = stack.back().second;
     stack.pop_back();
@@ -297,11 +312,8 @@ int Machine::Compare(Cell a, Cell b) const {
 // --- clause templates -------------------------------------------------------
 
 Cell Machine::Build(const Clause& c, Cell t, uint64_t env) {
-  struct Item {
-    Cell t;
-    uint64_t slot;
-  };
-  std::vector<Item> stack;
+  std::vector<BuildItem>& stack = build_stack_;
+  size_t base0 = stack.size();
   auto one = [&](Cell x) -> Cell {
     switch (x.tag) {
       case kVarSlot: {
@@ -314,10 +326,10 @@ Cell Machine::Build(const Clause& c, Cell t, uint64_t env) {
         return s.tag == kRef ? s : s;
       }
       case kStr: {
-        const Cell& f = c.cells[x.value];
+        const Cell f = c.cells[x.value];
         uint64_t base = heap_.size();
         heap_.push_back(f);
-        heap_.resize(base + 1 + f.aux);
+        for (uint32_t k = 0; k < f.aux; ++k) heap_.push_back(Cell{});
         for (uint32_t i = f.aux; i-- > 0;) stack.push_back({c.cells[x.value + 1 + i], base + 1 + i});
         return MakeStrCell(base);
       }
@@ -332,8 +344,8 @@ Cell Machine::Build(const Clause& c, Cell t, uint64_t env) {
     }
   };
   Cell root = one(t);
-  while (!stack.empty()) {
-    Item it = stack.back();
+  while (stack.size() > base0) {
+    BuildItem it = stack.back();
     stack.pop_back();
     Cell v = one(it.t);
     heap_[it.slot] = v;
@@ -344,7 +356,9 @@ Cell Machine::Build(const Clause& c, Cell t, uint64_t env) {
 bool Machine::UnifyHead(const Clause& c, Cell t, Cell v, uint64_t env) {
   // Fast paths first; nested structure goes through an explicit stack.
   std::vector<std::pair<Cell, Cell>>* stack = nullptr;
-  std::vector<std::pair<Cell, Cell>> local;
+  std::vector<std::pair<Cell, Cell>>& local = head_stack_;
+  local.clear();  // UnifyHead is never re-entered
+  const size_t base = 0;
   while (true) {
     switch (t.tag) {
       case kVarSlot: {
@@ -405,7 +419,7 @@ bool Machine::UnifyHead(const Clause& c, Cell t, Cell v, uint64_t env) {
         break;
       }
     }
-    if (stack == nullptr || stack->empty()) return true;
+    if (stack == nullptr || stack->size() == base) return true;
     t = stack->back().first;
     v = stack->back().second;
     stack->pop_back();
@@ -498,17 +512,46 @@ Clause* Machine::NextCandidate(ClauseIter& it) {
   ThrowError(formal, NewVar());
 }
 
+bool Machine::Unknown(Predicate* p) {
+  int mode = program_->unknown_error.load();
+  if (mode == 1) ThrowUnknown(p);
+  if (mode == 2) {
+    Flush();
+    std::string pi;
+    AppendAtom(pi, Name(p->name), true);
+    std::cerr << "Warning: Unknown procedure: " << pi << "/" << p->arity << "\n";
+  }
+  return false;
+}
+
+void Machine::CheckBody(Cell goal) {
+  const WellKnownAtoms& A = Atoms();
+  std::vector<Cell> stack{goal};
+  while (!stack.empty()) {
+    Cell g = Deref(stack.back());
+    stack.pop_back();
+    if (g.tag == kInt || g.tag == kFloat || g.tag == kString) {
+      ThrowError(NewCompound(A.type_error, {MakeAtomCell(A.callable), Deref(goal)}), NewVar());
+    }
+    if (g.tag == kStr && heap_[g.value].aux == 2) {
+      AtomId n = AtomOf(heap_[g.value]);
+      if (n == A.comma || n == A.semicolon || n == A.arrow || n == A.soft_arrow) {
+        stack.push_back(heap_[g.value + 1]);
+        stack.push_back(heap_[g.value + 2]);
+      }
+    }
+  }
+}
+
 bool Machine::ResolveClauses(Predicate* p, uint32_t n) {
   ClauseIter it;
   it.arr = p->clauses.load(std::memory_order_acquire);
   if (it.arr == nullptr) {
-    if (p->dynamic.load() || p->defined.load() || program_->unknown_error.load() == 0) return false;
-    ThrowUnknown(p);
+    if (p->dynamic.load() || p->defined.load()) return false;
+    return Unknown(p);
   }
   it.size = it.arr->size.load(std::memory_order_acquire);
-  if (it.size == 0 && !p->dynamic.load() && !p->defined.load() && program_->unknown_error.load() != 0) {
-    ThrowUnknown(p);
-  }
+  if (it.size == 0 && !p->dynamic.load() && !p->defined.load()) return Unknown(p);
   it.gen = program_->generation();
   it.nkeys = static_cast<uint8_t>(n < kMaxIndexedArgs ? n : kMaxIndexedArgs);
   int first_bound = -1;
@@ -543,7 +586,7 @@ bool Machine::TryClause(Clause* c, uint64_t cut_b, uint32_t n) {
   if (c->num_vars > 0) {
     env = heap_.size();
     heap_.push_back(Cell{0, c->num_vars + 1, kFrame});
-    heap_.resize(env + 1 + c->num_vars, Cell{0, 0, kUnset});
+    for (uint32_t k = 0; k < c->num_vars; ++k) heap_.push_back(Cell{0, 0, kUnset});
   }
   if (n > 0) {
     const Cell* head_args = &c->cells[c->head.value + 1];
@@ -611,11 +654,7 @@ bool Machine::SolveGoalTerm(Cell goal, uint64_t cut_b) {
       }
       if (a == A.true_) return true;
       Predicate* p = program_->Find(a, 0);
-      if (p == nullptr) {
-        if (program_->unknown_error.load() == 0) return false;
-        p = program_->Lookup(a, 0);
-        ThrowUnknown(p);
-      }
+      if (p == nullptr) return Unknown(program_->Lookup(a, 0));
       return CallPred(p, 0, cut_b);
     }
     if (g.tag != kStr) {
@@ -629,11 +668,7 @@ bool Machine::SolveGoalTerm(Cell goal, uint64_t cut_b) {
       continue;
     }
     Predicate* p = program_->Find(AtomOf(f), f.aux);
-    if (p == nullptr) {
-      if (program_->unknown_error.load() == 0) return false;
-      p = program_->Lookup(AtomOf(f), f.aux);
-      ThrowUnknown(p);
-    }
+    if (p == nullptr) return Unknown(program_->Lookup(AtomOf(f), f.aux));
     uint32_t n = f.aux;
     if (args_.size() < n) args_.resize(n);
     for (uint32_t i = 0; i < n; ++i) args_[i] = heap_[g.value + 1 + i];
@@ -776,10 +811,13 @@ bool Machine::CallControl(int ctl, uint32_t n, uint64_t cut_b) {
     case kCtlSoftIf:
       return IfThenElse(args_[0], args_[1], MakeAtomCell(A.fail), cut_b, true);
     case kCtlNot:
+      CheckBody(args_[0]);
       return IfThenElse(args_[0], MakeAtomCell(A.fail), MakeAtomCell(A.true_), cut_b, false);
     case kCtlOnce:
+      CheckBody(args_[0]);
       return IfThenElse(args_[0], MakeAtomCell(A.true_), MakeAtomCell(A.fail), cut_b, false);
     case kCtlIgnore:
+      CheckBody(args_[0]);
       return IfThenElse(args_[0], MakeAtomCell(A.true_), MakeAtomCell(A.true_), cut_b, false);
     case kCtlCall: {
       Cell goal = n == 1 ? args_[0] : CallGoalFromArgs(n, 0);
@@ -787,6 +825,7 @@ bool Machine::CallControl(int ctl, uint32_t n, uint64_t cut_b) {
       if (g.tag == kInt || g.tag == kFloat || g.tag == kString) {
         ThrowError(NewCompound(A.type_error, {MakeAtomCell(A.callable), g}), NewVar());
       }
+      CheckBody(goal);
       return SolveGoalTerm(goal, cps_.size());
     }
     case kCtlCutTo:
@@ -804,6 +843,7 @@ bool Machine::CallControl(int ctl, uint32_t n, uint64_t cut_b) {
       return true;
     }
     case kCtlCatch: {
+      CheckBody(args_[0]);
       uint64_t block = SaveArgs(3);
       uint64_t k = cps_.size();
       ChoicePoint& cp = PushCp(CpKind::kCatch);
@@ -827,6 +867,7 @@ bool Machine::CallControl(int ctl, uint32_t n, uint64_t cut_b) {
     }
     case kCtlFindall:
     case kCtlFindall4: {
+      CheckBody(args_[1]);
       size_t id = collectors_.size();
       collectors_.emplace_back();
       uint64_t block = SaveArgs(n);
@@ -1166,22 +1207,28 @@ Machine::RunResult Machine::Run() {
         return RunResult::kError;
       }
     } catch (const std::bad_alloc&) {
-      // Out of memory in C++ containers: free the heap by unwinding and
+      // Out of memory in C++ containers: unwind (which frees the heap) and
       // report resource_error(memory).
-      heap_.shrink_to_fit();
-      ball_store_.clear();
-      ball_store_.push_back(MakeFunctorCell(Atoms().resource_error, 1));
-      ball_store_.push_back(MakeAtomCell(Atoms().memory));
-      ball_store_.push_back(MakeFunctorCell(Atoms().error, 2));
-      ball_store_.push_back(MakeStrCell(0));
-      ball_store_.push_back(MakeRef(4));
-      ball_root_ = MakeStrCell(2);
-      if (!HandleThrow()) {
-        done_ = true;
-        return RunResult::kError;
-      }
+      if (!RaiseInternal(Atoms().resource_error, Atoms().memory)) return RunResult::kError;
+    } catch (const std::exception& e) {
+      // A C++ exception from a foreign predicate becomes a Prolog error.
+      if (!RaiseInternal(Atoms().system_error, Intern(e.what()))) return RunResult::kError;
     }
   }
+}
+
+bool Machine::RaiseInternal(AtomId formal, AtomId what) {
+  ball_store_.clear();
+  ball_store_.push_back(MakeFunctorCell(formal, 1));
+  ball_store_.push_back(MakeAtomCell(what));
+  ball_store_.push_back(MakeFunctorCell(Atoms().error, 2));
+  ball_store_.push_back(MakeStrCell(0));
+  ball_store_.push_back(MakeRef(4));
+  ball_root_ = MakeStrCell(2);
+  if (HandleThrow()) return true;
+  done_ = true;
+  Flush();
+  return false;
 }
 
 // --- output -----------------------------------------------------------------------

@@ -247,6 +247,8 @@ class Machine {
   bool Step();
   bool Backtrack();
   bool HandleThrow();
+  // Raises error(Formal(What), _) from the solver loop; false if uncaught.
+  bool RaiseInternal(AtomId formal, AtomId what);
   bool SolveGoalTerm(Cell goal, uint64_t cut_b);
   bool CallPred(Predicate* p, uint32_t n, uint64_t cut_b);
   bool CallControl(int ctl, uint32_t n, uint64_t cut_b);
@@ -276,7 +278,21 @@ class Machine {
   bool ConsumeTable(size_t table_id, uint64_t goal_block, uint32_t start);
   Cell TextTermToHeap(std::string_view text);
   [[noreturn]] void ThrowUnknown(Predicate* p);
+  // An unknown procedure: raise, warn and fail, or fail (flag unknown).
+  bool Unknown(Predicate* p);
+  // ISO body check before call/1 & co: type_error(callable, G) if any
+  // conjunct/disjunct of G is a number or string.
+  void CheckBody(Cell goal);
   Cell CallGoalFromArgs(uint32_t n, uint32_t extra);
+
+  // Scratch stacks reused by Build/Unify/UnifyHead (no allocation per call).
+  struct BuildItem {
+    Cell t;
+    uint64_t slot;
+  };
+  std::vector<BuildItem> build_stack_;
+  std::vector<std::pair<Cell, Cell>> unify_stack_;
+  std::vector<std::pair<Cell, Cell>> head_stack_;
 
   Program* program_;
   Engine* engine_;

@@ -280,6 +280,23 @@ TEST_F(SolverTest, TermInspectionAndGlobals) {
   EXPECT_EQ(Once("statistics(inferences, I), integer(I)").substr(0, 4), "I = ");
 }
 
+TEST_F(SolverTest, ReflectionOutputCaptureAndUnknownFlag) {
+  Load(":- dynamic d/1.\nd(1).\nsp(a). sp(b).\n");
+  EXPECT_EQ(Once("with_output_to(string(S), (write(a), print(f('B'))))"), "S = \"af('B')\"");
+  EXPECT_EQ(Once("with_output_to(atom(A), forall(member(X, [1,2]), write(X)))"), "A = '12'");
+  EXPECT_EQ(Once("with_output_to(codes(C), write(hi))"), "C = [104,105]");
+  EXPECT_EQ(Once("catch(with_output_to(atom(_), throw(x)), x, true)"), "true");
+  EXPECT_EQ(Once("current_predicate(sp/N)"), "N = 1");
+  EXPECT_EQ(Once("current_predicate(nope/_)"), "false");
+  EXPECT_EQ(Once("predicate_property(d(_), dynamic), predicate_property(sp(_), number_of_clauses(N))"), "N = 2");
+  EXPECT_EQ(Once("predicate_property(atom(_), built_in)"), "true");
+  EXPECT_EQ(Once("catch(call((fail, 1)), error(E, _), true)"), "E = type_error(callable,(fail,1))");
+  EXPECT_EQ(Once("catch(\\+ 3, error(E, _), true)"), "E = type_error(callable,3)");
+  EXPECT_EQ(Once("catch(findall(X, (true ; 4), _), error(E, _), true)"), "E = type_error(callable,(true;4))");
+  EXPECT_EQ(Once("set_prolog_flag(unknown, fail), \\+ no_such_pred, set_prolog_flag(unknown, error)"), "true");
+  EXPECT_EQ(Once("current_prolog_flag(unknown, F)"), "F = error");
+}
+
 TEST_F(SolverTest, ForeignPredicatesDetAndNondet) {
   engine_->RegisterDet("twice", 2, [](CallContext& c) {
     TermRef a = c.Arg(0);
