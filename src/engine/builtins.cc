@@ -575,7 +575,7 @@ Cell FlagValue(Machine& m, AtomId name) {
     int u = p.unknown_error.load();
     return AtomC(u == 1 ? "error" : u == 2 ? "warning" : "fail");
   }
-  if (n == "debug") return AtomC("false");
+  if (n == "debug") return AtomC("off");
   if (n == "max_arity") return AtomC("unbounded");
   if (n == "char_conversion") return AtomC("false");
   if (n == "last_call_optimisation") return AtomC("true");
@@ -657,7 +657,9 @@ bool SetFlag(Ctx& c) {
     if (n == ro) PermErr(c, "modify", "flag", f);
   }
   std::lock_guard<std::mutex> lock(p.flag_mu);
-  p.user_flags.insert_or_assign(AtomOf(f), OwnedTerm::Copy(TermRef(&m.heap(), v)));
+  auto it = p.user_flags.find(AtomOf(f));
+  if (it == p.user_flags.end()) DomainErr(c, "prolog_flag", f);  // create_prolog_flag/3 makes new ones
+  it->second = OwnedTerm::Copy(TermRef(&m.heap(), v));
   return true;
 }
 
@@ -964,6 +966,11 @@ Outcome CurrentPredicate(Ctx& c) {
   if (spec.tag != kRef && !(spec.tag == kStr && AtomOf(m.heap()[spec.value]) == Atoms().slash &&
                             m.heap()[spec.value].aux == 2)) {
     TypeErr(c, "predicate_indicator", spec);
+  }
+  if (spec.tag == kStr) {
+    Cell n = m.Deref(m.heap()[spec.value + 1]);
+    Cell a = m.Deref(m.heap()[spec.value + 2]);
+    if ((n.tag != kRef && n.tag != kAtom) || (a.tag != kRef && a.tag != kInt)) TypeErr(c, "predicate_indicator", spec);
   }
   if (c.first_call()) {
     std::vector<std::pair<AtomId, uint32_t>> found;

@@ -149,6 +149,13 @@ std::string Program::AddClause(const Store& s, Cell term, bool at_end, bool from
   };
   clause->head = copy(head);
   clause->body_term = copy(body);
+  if (clause->body_term.tag == kVarSlot) {
+    // A variable body is stored as call(X) (ISO 7.6.2), so clause/2 returns call(X).
+    uint64_t base = cells.size();
+    cells.push_back(MakeFunctorCell(A.call, 1));
+    cells.push_back(clause->body_term);
+    clause->body_term = MakeStrCell(base);
+  }
   clause->num_vars = static_cast<uint32_t>(var_slots.size());
 
   AtomId name = head.tag == kAtom ? AtomOf(head) : AtomOf(s[head.value]);

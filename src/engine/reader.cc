@@ -362,7 +362,7 @@ struct Reader::Impl {
         if (c == '|' && Peek() == '|') {
           Get();
           t.kind = Tok::kName;
-          t.text = "||";
+          t.text.assign(2, '|');
           return;
         }
         t.kind = Tok::kPunct;
@@ -371,12 +371,12 @@ struct Reader::Impl {
       case '!':
         Get();
         t.kind = Tok::kName;
-        t.text = "!";
+        t.text.assign(1, '!');
         return;
       case ';':
         Get();
         t.kind = Tok::kName;
-        t.text = ";";
+        t.text.assign(1, ';');
         return;
       default:
         break;

@@ -247,6 +247,8 @@ TEST_F(SolverTest, DatabaseLogicalUpdateView) {
   EXPECT_EQ(Once("catch(assertz((foo :- 1)), error(E, _), true)"), "E = type_error(callable,1)");
   EXPECT_EQ(Once("assertz((r(X) :- X > 1, !)), clause(r(A), B)"), "B = (A>1,!)");
   EXPECT_EQ(Once("abolish(r/1), catch(r(1), error(E, _), true)"), "E = existence_error(procedure,r/1)");
+  EXPECT_EQ(Once("asserta((bar(X) :- X)), clause(bar(Y), B)"), "B = call(Y)");
+  EXPECT_EQ(Once("catch(set_prolog_flag(date, x), error(E, _), true)"), "E = domain_error(prolog_flag,date)");
   // A running call does not see clauses retracted after it started.
   Load(":- dynamic q/1.\nq(1). q(2). q(3).\n");
   EXPECT_EQ(Once("findall(X, (q(X), retractall(q(_))), L)"), "L = [1,2,3]");
