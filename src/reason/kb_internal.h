@@ -84,8 +84,22 @@ struct QueryState {
   void Refresh();
 };
 
-// The QueryState of a foreign predicate's query.
+// The QueryState of a foreign predicate's query (inside a ConsultScope, a
+// directive's state over the current store).
 QueryState& State(engine::CallContext& ctx);
+
+class KbImpl;
+// While alive, directives run by this thread's consults use `kb`.
+class ConsultScope {
+ public:
+  explicit ConsultScope(KbImpl* kb);
+  ~ConsultScope();
+  ConsultScope(const ConsultScope&) = delete;
+  ConsultScope& operator=(const ConsultScope&) = delete;
+
+ private:
+  KbImpl* previous_;
+};
 
 // Thread-safe prefix table (rdf_register_prefix/2).
 class Prefixes {

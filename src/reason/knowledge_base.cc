@@ -16,7 +16,7 @@ namespace {
 using internal::Derived;
 using internal::QueryState;
 
-constexpr std::string_view kMetaOntology = "somkb.reason.ontology_loaded";
+constexpr std::string_view kMetaOntology = "reason.ontology_loaded";
 
 // Forwards what a query writes to AskOptions::output (or drops it).
 class FunctionBuf : public std::streambuf {
@@ -100,7 +100,7 @@ Status MapQueryError(const Status& s) {
   // The engine reports uncaught Prolog errors as kInvalidArgument; the facade
   // keeps kInvalidArgument for syntax errors in the goal text.
   if (s.code() == StatusCode::kInvalidArgument) {
-    return Status(StatusCode::kFailedPrecondition, "goal raised: " + s.message());
+    return Status(StatusCode::kFailedPrecondition, s.message());
   }
   return s;
 }
@@ -159,7 +159,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     if (options.consult_rules) {
       for (const auto& file : internal::BundledRules()) {
         std::vector<engine::Diagnostic> diags;
-        Status st2 = engine_->ConsultText(file.text, file.name, &diags);
+        Status st2 = ConsultLocked(file.text, file.name, &diags);
         if (!st2.ok()) {
           return InternalError("bundled rules " + std::string(file.name) +
                                " do not load: " + st2.message() +
@@ -170,7 +170,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
       for (const std::string& name : snap.RuleSourceNames()) {
         std::optional<std::string> text = snap.RuleSource(name);
         if (!text) continue;
-        Status st2 = engine_->ConsultText(*text, name);
+        Status st2 = ConsultLocked(*text, name);
         if (!st2.ok()) {
           return InvalidArgumentError("rule source '" + name + "' stored in the KB does not load: " +
                                       st2.message() + "; fix it and load it again");
@@ -178,6 +178,13 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
       }
     }
     return Status::Ok();
+  }
+
+  // Consults into the engine with directives able to use the RDF predicates.
+  Status ConsultLocked(std::string_view text, std::string_view name,
+                       std::vector<engine::Diagnostic>* diags = nullptr) {
+    internal::ConsultScope scope(this);
+    return engine_->ConsultText(text, name, diags);
   }
 
   // --- KnowledgeBase -------------------------------------------------------
@@ -242,13 +249,13 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     store::WriteBatch batch;
     batch.PutRuleSource(std::string(name), std::string(text));
     SOMKB_RETURN_IF_ERROR(store_->Commit(batch));
-    return engine_->ConsultText(text, name);
+    return ConsultLocked(text, name);
   }
 
   Status Consult(std::string_view text, std::string_view name) override {
     std::lock_guard<std::mutex> lock(write_mu_);
     SOMKB_RETURN_IF_ERROR(CheckSyntax(text, name));
-    return engine_->ConsultText(text, name);
+    return ConsultLocked(text, name);
   }
 
   Result<std::uint64_t> Forget(const std::optional<store::Term>& s,
@@ -391,8 +398,9 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
         snap.Scan(store::QuadPattern{.p = *acted, .o = *obj_id}, [&](const store::Quad& q) {
           snap.Scan(store::QuadPattern{.s = q.s, .p = *start}, [&](const store::Quad& t) {
             store::TermView v = snap.Get(t.o);
-            std::optional<double> secs = v.is_literal() ? v.AsDouble() : internal::TimeFromIri(v.value);
-            if (secs) tl.Add(*obj_id, Detection{*secs, q.s, {}});
+            std::optional<double> start_s =
+                v.is_literal() ? v.AsDouble() : internal::TimeFromIri(v.value);
+            if (start_s) tl.Add(*obj_id, Detection{*start_s, q.s, {}});
             return false;
           });
           return true;

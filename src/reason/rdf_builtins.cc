@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <chrono>
 #include <deque>
 
 #include "reason/kb_internal.h"
@@ -513,8 +514,30 @@ Outcome Computable(CallContext& ctx) {
 
 }  // namespace
 
+namespace {
+thread_local KbImpl* t_consulting_kb = nullptr;
+}  // namespace
+
+ConsultScope::ConsultScope(KbImpl* kb) : previous_(t_consulting_kb) { t_consulting_kb = kb; }
+ConsultScope::~ConsultScope() { t_consulting_kb = previous_; }
+
 QueryState& State(CallContext& ctx) {
-  return *std::any_cast<const std::shared_ptr<QueryState>&>(ctx.user_context());
+  const std::any& any = ctx.user_context();
+  if (const auto* state = std::any_cast<std::shared_ptr<QueryState>>(&any)) return **state;
+  if (t_consulting_kb != nullptr) {
+    // A directive of a rule file being consulted: it sees the store as it is now.
+    thread_local std::shared_ptr<QueryState> directive_state;
+    if (!directive_state || directive_state->kb != t_consulting_kb) {
+      directive_state = std::make_shared<QueryState>();
+      directive_state->kb = t_consulting_kb;
+    }
+    directive_state->Refresh();
+    directive_state->now = std::chrono::duration<double>(
+                               std::chrono::system_clock::now().time_since_epoch())
+                               .count();
+    return *directive_state;
+  }
+  ctx.ThrowPermissionError("access", "knowledge_base", ctx.MakeAtom("no KB attached to this query"));
 }
 
 void QueryState::Refresh() {

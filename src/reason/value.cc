@@ -60,7 +60,7 @@ std::string FloatText(double x) {
   return s;
 }
 
-nlohmann::json ToJsonValue(const Value& v) {
+nlohmann::ordered_json ToJsonValue(const Value& v) {
   switch (v.kind) {
     case Value::Kind::kAtom:
     case Value::Kind::kString:
@@ -71,16 +71,16 @@ nlohmann::json ToJsonValue(const Value& v) {
       if (!std::isfinite(v.real)) return FloatText(v.real);
       return v.real;
     case Value::Kind::kVariable:
-      return nlohmann::json{{"var", v.text}};
+      return nlohmann::ordered_json{{"var", v.text}};
     case Value::Kind::kList: {
-      nlohmann::json arr = nlohmann::json::array();
+      nlohmann::ordered_json arr = nlohmann::ordered_json::array();
       for (const auto& a : v.args) arr.push_back(ToJsonValue(a));
       return arr;
     }
     case Value::Kind::kCompound: {
-      nlohmann::json args = nlohmann::json::array();
+      nlohmann::ordered_json args = nlohmann::ordered_json::array();
       for (const auto& a : v.args) args.push_back(ToJsonValue(a));
-      return nlohmann::json{{"functor", v.text}, {"args", args}};
+      return nlohmann::ordered_json{{"functor", v.text}, {"args", args}};
     }
   }
   return nullptr;
@@ -109,7 +109,7 @@ std::string Value::ToText() const {
     case Kind::kList: {
       std::string out = "[";
       for (size_t i = 0; i < args.size(); ++i) {
-        if (i > 0) out += ",";
+        if (i > 0) out += ", ";
         out += args[i].ToText();
       }
       return out + "]";
@@ -121,7 +121,7 @@ std::string Value::ToText() const {
       }
       std::string out = QuoteAtom(text) + "(";
       for (size_t i = 0; i < args.size(); ++i) {
-        if (i > 0) out += ",";
+        if (i > 0) out += ", ";
         out += args[i].ToText();
       }
       return out + ")";
@@ -133,17 +133,18 @@ std::string Value::ToText() const {
 std::string Value::ToJson() const { return ToJsonValue(*this).dump(); }
 
 std::string Solution::ToText() const {
-  if (bindings.empty()) return "true";
+  // As swipl's top level: variables left unbound are not shown.
   std::string out;
-  for (size_t i = 0; i < bindings.size(); ++i) {
-    if (i > 0) out += ",\n";
-    out += bindings[i].name + " = " + bindings[i].value.ToText();
+  for (const auto& b : bindings) {
+    if (b.value.kind == Value::Kind::kVariable) continue;
+    if (!out.empty()) out += ",\n";
+    out += b.name + " = " + b.value.ToText();
   }
-  return out;
+  return out.empty() ? "true" : out;
 }
 
 std::string Solution::ToJson() const {
-  nlohmann::json obj = nlohmann::json::object();
+  nlohmann::ordered_json obj = nlohmann::ordered_json::object();
   for (const auto& b : bindings) obj[b.name] = ToJsonValue(b.value);
   return obj.dump();
 }

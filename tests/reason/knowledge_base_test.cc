@@ -116,8 +116,13 @@ TEST_F(CompSpatialFixture, Negatives) {
             std::vector<std::string>{kSp + "cup3"});
   // Before the perceptions nothing is known.
   EXPECT_FALSE(True(*kb_, "holds(in_ContGeneric(test_sp:cup3, test_sp:cupboard1), 1000)"));
-  EXPECT_EQ(Values(*kb_, "holds(on_Physical(X, Y), 1377777000)", "X"),
-            (std::vector<std::string>{kSp + "cup1", kSp + "cup2"}));
+  // All pairs: KnowRob's loose rule also puts cup2 on cup3 (centre above, in its footprint).
+  auto pairs = kb_->AskAll("holds(on_Physical(X, Y), 1377777000), rdf_global_id(test_sp:A, X), "
+                           "rdf_global_id(test_sp:B, Y), P = A-B");
+  ASSERT_TRUE(pairs.ok()) << pairs.status();
+  std::set<std::string> got;
+  for (const auto& s : *pairs) got.insert(s.bindings.back().value.ToText());
+  EXPECT_EQ(got, (std::set<std::string>{"cup1-cupboard1", "cup2-cup3", "cup2-cupboard1"}));
 }
 
 TEST(KnowRobMapTest, DrawersAreContainersAndHandlesAreParts) {
@@ -183,7 +188,9 @@ TEST(PastTimeTest, ObjectMovedThreeTimes) {
   EXPECT_TRUE(True(*kb, front + "1.0e12)"));
   EXPECT_FALSE(True(*kb, on + "300)"));
   EXPECT_TRUE(True(*kb, "holds(comp_inFrontOf(knowrob:'CupA', knowrob:'Box1'))"));
-  EXPECT_TRUE(True(*kb, "holds(on_Physical(knowrob:'CupA', knowrob:'Box1'))", {.time = 250.0}));
+  AskOptions at250;
+  at250.time = 250.0;
+  EXPECT_TRUE(True(*kb, "holds(on_Physical(knowrob:'CupA', knowrob:'Box1'))", at250));
   // The detection valid at a time, and the chain of detections.
   auto d = Values(*kb, "object_detection(knowrob:'CupA', 250, D)", "D");
   ASSERT_EQ(d.size(), 1u);

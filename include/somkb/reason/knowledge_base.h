@@ -59,7 +59,7 @@ struct Value {
   double real = 0;            // kFloat
   std::vector<Value> args;    // kList: the elements; kCompound: the arguments
 
-  // writeq form, as swipl's top level prints it ('http://...#Cup67', [a,b], f(1)).
+  // writeq form, as swipl's top level prints it ('http://...#Cup67', [a, b], f(1, x)).
   std::string ToText() const;
   // JSON: atoms and strings as strings (IRIs as full IRI strings), numbers as
   // numbers, lists as arrays, variables as {"var":"_G1"}, other compound terms
