@@ -1,2 +1,2 @@
 % What is on the counter top now?
-findall(N, (holds(on_Physical(X, knowrob:'CounterTop1')), rdf_global_id(knowrob:N, X)), L), sort(L, OnCounter).
+findall(_N, (holds(on_Physical(X, knowrob:'CounterTop1')), rdf_global_id(knowrob:_N, X)), _L), sort(_L, OnCounter).

@@ -1,2 +1,2 @@
 % Which containers open by pulling (prismatic joints)?
-findall(N, (opens_by_pulling(X), rdf_global_id(knowrob:N, X)), L), sort(L, Containers).
+findall(_N, (opens_by_pulling(X), rdf_global_id(knowrob:_N, X)), _L), sort(_L, Containers).

@@ -93,7 +93,7 @@ TEST_P(GoldenQuery, AnswerMatchesExpected) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Queries, GoldenQuery, ::testing::ValuesIn(QueryNames()),
-                         [](const auto& info) { return info.param; });
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 
 
 }  // namespace
