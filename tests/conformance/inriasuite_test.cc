@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 //
 // The INRIA ISO conformance suite as a ctest: every vector that fails must be
-// listed in known_failures.txt with a reason, so the list can only shrink.
+// listed in known_failures.txt with a reason, and every listed vector must
+// still fail, so the list is exactly today's failures.
 #include <filesystem>
 #include <map>
 #include <string>
@@ -72,9 +73,10 @@ TEST(InriaSuiteTest, NoFailureOutsideKnownFailures) {
       }
     }
   }
+  // A listed vector that passes is a stale entry: the list must state exactly
+  // what fails today, or a regression could hide behind it later.
   for (const auto& [key, text] : fixed) {
-    std::cout << "note: " << key << " passes now; remove it from known_failures.txt (" << text
-              << ")\n";
+    ADD_FAILURE() << key << " passes now; remove it from known_failures.txt (" << text << ")";
   }
   std::cout << "inriasuite: " << passed << " passed, " << failed << " failed, " << skipped
             << " skipped\n";
