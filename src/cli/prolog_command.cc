@@ -4,7 +4,10 @@
 // `swipl -q` runs it. Files are consulted, goals run in order, output goes
 // to stdout, warnings and errors to stderr in SWI-Prolog's words.
 // Exit status as swipl's: the halt/1 code; 1 when a -g goal fails; 2 when a
-// -g goal raises; the toplevel's result otherwise.
+// -g goal raises; 1 when a file to consult does not exist (before any goal
+// runs); the toplevel's result otherwise. tests/engine/prolog_cli_test.sh
+// checks these against what swipl 9 does.
+#include <cctype>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -36,6 +39,19 @@ void PrintDiagnostics(const std::vector<engine::Diagnostic>& diags) {
     std::cerr << tag << ": " << d.location.file << ":" << d.location.line << ":\n"
               << tag << ":    " << d.message << "\n";
   }
+}
+
+// `f` as writeq/1 prints an atom: bare when it is a plain lower-case name.
+std::string QuotedAtom(const std::string& f) {
+  bool plain = !f.empty() && std::islower(static_cast<unsigned char>(f[0]));
+  for (char c : f) plain = plain && (std::isalnum(static_cast<unsigned char>(c)) || c == '_');
+  if (plain) return f;
+  std::string out = "'";
+  for (char c : f) {
+    if (c == '\'' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "'";
 }
 
 // Runs one goal: 0 success, 1 failure, 2 exception; sets *halt on halt/0,1.
@@ -97,7 +113,11 @@ int RunProlog(const PrologArgs& args) {
     Status st = engine.ConsultFile(f, &diags);
     PrintDiagnostics(diags);
     if (st.code() == StatusCode::kNotFound) {
-      std::cerr << "ERROR: source_sink `" << f << "' does not exist\n";
+      // swipl stops before running any goal and exits 1; the file name is
+      // printed as writeq prints the atom.
+      std::cerr << "ERROR: Prolog initialisation failed:\nERROR: source_sink `" << QuotedAtom(f)
+                << "' does not exist\n";
+      return 1;
     }
   }
   int halt = -1;

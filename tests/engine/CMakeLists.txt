@@ -7,3 +7,9 @@ set(SOMKB_ENGINE_TEST_SRCS
 )
 include(${CMAKE_CURRENT_SOURCE_DIR}/library.cmake OPTIONAL)
 somkb_add_test(somkb_engine_test SRCS ${SOMKB_ENGINE_TEST_SRCS} DEPS somkb::engine)
+
+# `somkb prolog` against swipl -q's output and exit codes (needs the CLI).
+if(TARGET somkb)
+  add_test(NAME somkb_prolog_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/prolog_cli_test.sh $<TARGET_FILE:somkb>)
+endif()
