@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 //
-// somkb load / export / stats: the store's command-line face.
+// somkb load / export / stats: the store's command-line face. RDF goes
+// straight into the store; .pl rule files go through the KnowledgeBase.
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -11,6 +13,7 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "somkb/reason/knowledge_base.h"
 #include "somkb/store/rdf_io.h"
 #include "somkb/store/triple_store.h"
 
@@ -33,48 +36,61 @@ Result<std::unique_ptr<TripleStore>> OpenKb(const CliContext& ctx, bool read_onl
   return TripleStore::Open(ctx.kb_path, options);
 }
 
-// Rule files are stored as text under their file name. The reasoner checks
-// their syntax; this is the one place where that check belongs.
-Status AddRuleSource(const std::string& file, store::WriteBatch* batch) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return NotFoundError(file + ": cannot read the file; check the path");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  batch->PutRuleSource(file, std::move(text));
-  return Status::Ok();
-}
-
 bool IsRuleFile(const std::string& file) {
   return file.size() > 3 && file.compare(file.size() - 3, 3, ".pl") == 0;
 }
 
-int RunLoad(const CliContext& ctx, const std::vector<std::string>& files, const std::string& graph) {
+std::string GraphIri(const std::string& graph) {
+  if (graph == "T") return std::string(store::kTerminologyGraph);
+  if (graph == "A") return std::string(store::kAssertionGraph);
+  if (graph == "S") return std::string(store::kSpatialGraph);
+  return graph;
+}
+
+void PrintRdfReport(const std::string& file, const store::LoadReport& report,
+                    const std::string& graph) {
+  fmt::print("{}: {} triples read, {} new, into <{}> ({})\n", file, report.triples_read,
+             report.triples_added, graph, store::FormatName(report.format));
+  for (const auto& s : report.skipped) fmt::print("  {}:{}: {}\n", file, s.line, s.reason);
+}
+
+// With rule files among the inputs the whole load goes through the
+// KnowledgeBase: it checks each rule file's syntax, consults it (so a failing
+// directive is caught now, not at the next open) and only then persists it
+// under its file name, so that every later query on this KB sees the rules.
+int RunLoadWithRules(const CliContext& ctx, const std::vector<std::string>& files,
+                     const std::string& graph) {
+  auto kb = reason::KnowledgeBase::Open(ctx.kb_path);
+  if (!kb.ok()) return Fail(ctx.kb_path + ": " + kb.status().message());
+  for (const std::string& file : files) {
+    auto summary = (*kb)->Load(file, IsRuleFile(file) ? std::string() : graph);
+    if (!summary.ok()) return Fail(summary.status().message() + " (nothing of " + file + " was stored)");
+    if (ctx.quiet) continue;
+    if (summary->kind == "rules") {
+      fmt::print("{}: rules stored as '{}', consulted by every query on this KB\n", file,
+                 std::filesystem::path(file).filename().string());
+    } else {
+      PrintRdfReport(file, summary->rdf,
+                     graph.empty() ? std::string(store::kAssertionGraph) : graph);
+    }
+  }
+  return 0;
+}
+
+int RunLoad(const CliContext& ctx, const std::vector<std::string>& files, const std::string& graph_arg) {
+  const std::string graph = GraphIri(graph_arg);
+  if (ctx.kb_path.empty()) {
+    return Fail("no knowledge base given; pass --kb FILE.db before the command");
+  }
+  if (std::any_of(files.begin(), files.end(), IsRuleFile)) return RunLoadWithRules(ctx, files, graph);
   auto kb = OpenKb(ctx);
   if (!kb.ok()) return Fail(kb.status().message());
   for (const std::string& file : files) {
-    store::WriteBatch batch;
-    if (IsRuleFile(file)) {
-      Status st = AddRuleSource(file, &batch);
-      if (st.ok()) st = (*kb)->Commit(batch);
-      if (!st.ok()) return Fail(st.message());
-      if (!ctx.quiet) fmt::print("{}: stored as rule source\n", file);
-      continue;
-    }
     store::LoadOptions options;
-    if (!graph.empty()) {
-      if (graph == "T") options.graph = std::string(store::kTerminologyGraph);
-      else if (graph == "A") options.graph = std::string(store::kAssertionGraph);
-      else if (graph == "S") options.graph = std::string(store::kSpatialGraph);
-      else options.graph = graph;
-    }
+    if (!graph.empty()) options.graph = graph;
     auto report = store::LoadRdfFile(kb->get(), file, options);
     if (!report.ok()) return Fail(report.status().message() + " (nothing of this file was stored)");
-    if (!ctx.quiet) {
-      fmt::print("{}: {} triples read, {} new, into <{}> ({})\n", file, report->triples_read,
-                 report->triples_added, options.graph, store::FormatName(report->format));
-      for (const auto& s : report->skipped) {
-        fmt::print("  {}:{}: {}\n", file, s.line, s.reason);
-      }
-    }
+    if (!ctx.quiet) PrintRdfReport(file, *report, options.graph);
   }
   return 0;
 }
@@ -91,10 +107,7 @@ int RunExport(const CliContext& ctx, const std::string& format_name, const std::
   store::WriteOptions options;
   options.format = *format;
   if (!graph.empty()) {
-    std::string iri = graph == "T" ? std::string(store::kTerminologyGraph)
-                      : graph == "A" ? std::string(store::kAssertionGraph)
-                      : graph == "S" ? std::string(store::kSpatialGraph)
-                                     : graph;
+    const std::string iri = GraphIri(graph);
     auto id = snap.LookupIri(iri);
     if (!id) return Fail("the knowledge base has no graph <" + iri + ">; run 'somkb stats' to list them");
     options.graph = *id;

@@ -246,10 +246,12 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
   Status TellClauses(std::string_view text, std::string_view name) override {
     std::lock_guard<std::mutex> lock(write_mu_);
     SOMKB_RETURN_IF_ERROR(CheckSyntax(text, name));
+    // Persist only what consulted cleanly: a stored source whose directive
+    // throws would make every later Open() of this KB fail.
+    SOMKB_RETURN_IF_ERROR(ConsultLocked(text, name));
     store::WriteBatch batch;
     batch.PutRuleSource(std::string(name), std::string(text));
-    SOMKB_RETURN_IF_ERROR(store_->Commit(batch));
-    return ConsultLocked(text, name);
+    return store_->Commit(batch);
   }
 
   Status Consult(std::string_view text, std::string_view name) override {

@@ -164,7 +164,8 @@ class KnowledgeBase {
   // Parses RDF text (Turtle or N-Triples) and adds it to `graph`.
   virtual Status TellRdf(std::string_view text, std::string_view graph = {}) = 0;
   // Consults Prolog clauses and persists them as the rule source `name`
-  // (replacing an earlier source of that name). Nothing changes on a syntax error.
+  // (replacing an earlier source of that name). Nothing changes on a syntax
+  // error; a directive that raises an error is reported and nothing is persisted.
   virtual Status TellClauses(std::string_view text, std::string_view name = "told.pl") = 0;
   // Consults Prolog clauses into this open KB only (not persisted), e.g.
   // `somkb query -c rules.pl`. Nothing changes on a syntax error.
