@@ -246,5 +246,163 @@ TEST(KnowledgeBaseTest, RulesPersistAndSyntaxErrorsNameTheLine) {
   fs::remove_all(dir);
 }
 
+
+// perceive/3 with a 16-number row-major pose writes what KnowRob writes: a
+// SemanticMapPerception, a RotationMatrix3D with m00..m33, a TimePoint named
+// timepoint_<seconds>; and the translation + quaternion form gives the same box.
+TEST(PerceiveTest, SixteenNumbersAndQuaternionFormsAreKnowRobPerceptions) {
+  auto kb = NewKb();
+  ASSERT_TRUE(kb->TellRdf("@prefix k: <" + kKo + "> .\n"
+                          "k:Box2 k:depthOfObject 1.0 ; k:widthOfObject 0.5 ; k:heightOfObject 1.0 .\n")
+                  .ok());
+  // 90 degrees about z, at (1, 2, 0.5).
+  ASSERT_TRUE(True(*kb, "perceive(knowrob:'Box2', [0,-1,0,1, 1,0,0,2, 0,0,1,0.5, 0,0,0,1], 1000)"));
+  const std::string d = "'" + kKo + "SemanticMapPerception_Box2_1000'";
+  EXPECT_TRUE(True(*kb, "rdfs_individual_of(" + d + ", knowrob:'SemanticMapPerception')"));
+  EXPECT_TRUE(True(*kb, "rdf_has(" + d + ", knowrob:objectActedOn, knowrob:'Box2')"));
+  EXPECT_EQ(Values(*kb, "rdf_has(" + d + ", knowrob:startTime, T)", "T"),
+            std::vector<std::string>{kKo + "timepoint_1000"});
+  EXPECT_TRUE(True(*kb, "rdf_has(" + d + ", knowrob:eventOccursAt, M), "
+                        "rdfs_individual_of(M, knowrob:'RotationMatrix3D')"));
+  // Every m_rc is written; m01 = -1, m03 = 1, m13 = 2, m23 = 0.5.
+  const char* names[] = {"m00", "m01", "m02", "m03", "m10", "m11", "m12", "m13",
+                         "m20", "m21", "m22", "m23", "m30", "m31", "m32", "m33"};
+  const double want[] = {0, -1, 0, 1, 1, 0, 0, 2, 0, 0, 1, 0.5, 0, 0, 0, 1};
+  for (int i = 0; i < 16; ++i) {
+    auto v = Values(*kb, "rdf_has(" + d + ", knowrob:eventOccursAt, M), rdf_has_value(M, knowrob:" +
+                             names[i] + ", V)", "V");
+    ASSERT_EQ(v.size(), 1u) << names[i];
+    EXPECT_NEAR(std::stod(v[0]), want[i], 1e-12) << names[i];
+  }
+  auto pose = Values(*kb, "object_pose_at_time(knowrob:'Box2', 1000, P), nth0(3, P, X)", "X");
+  ASSERT_EQ(pose.size(), 1u);
+  EXPECT_NEAR(std::stod(pose[0]), 1.0, 1e-12);
+  // The box is turned: a point 0.4 m along world y from its centre is inside
+  // (its 1.0 m depth now runs along y), 0.4 m along x is not (width 0.5).
+  ASSERT_TRUE(kb->TellRdf("@prefix k: <" + kKo + "> .\n"
+                          "k:Pea1 k:depthOfObject 0.02 ; k:widthOfObject 0.02 ; k:heightOfObject 0.02 .\n"
+                          "k:Pea2 k:depthOfObject 0.02 ; k:widthOfObject 0.02 ; k:heightOfObject 0.02 .\n")
+                  .ok());
+  ASSERT_TRUE(True(*kb, "perceive(knowrob:'Pea1', [1, 2.4, 0.5]-[0,0,0,1], 1000)"));
+  ASSERT_TRUE(True(*kb, "perceive(knowrob:'Pea2', [1.4, 2, 0.5]-[0,0,0,1], 1000)"));
+  EXPECT_TRUE(True(*kb, "holds(in_ContGeneric(knowrob:'Pea1', knowrob:'Box2'), 1000)"));
+  EXPECT_FALSE(True(*kb, "holds(in_ContGeneric(knowrob:'Pea2', knowrob:'Box2'), 1000)"));
+  // The same pose as translation + quaternion (z-rotation by 90 degrees).
+  ASSERT_TRUE(True(*kb, "perceive(knowrob:'Box2', [1,2,0.5]-[0,0,0.7071067811865476,0.7071067811865476], 2000)"));
+  auto m01 = Values(*kb, "object_pose_at_time(knowrob:'Box2', 2000, P), nth0(1, P, X)", "X");
+  ASSERT_EQ(m01.size(), 1u);
+  EXPECT_NEAR(std::stod(m01[0]), -1.0, 1e-12);
+  EXPECT_EQ(Values(*kb, "latest_detection_of_instance(knowrob:'Box2', D)", "D"),
+            std::vector<std::string>{kKo + "SemanticMapPerception_Box2_2000"});
+  // A pose of the wrong length is an error, not a silent identity.
+  auto bad = kb->AskAll("perceive(knowrob:'Box2', [1,2,3], 3000)");
+  EXPECT_FALSE(bad.ok() && !bad->empty());
+}
+
+// object_detection(Obj, T, D): D is valid from its start (inclusive) until the
+// start of Obj's next perception (exclusive), for every perception, not only
+// the newest one.
+TEST(PerceiveTest, ObjectDetectionIsStartInclusiveNextExclusive) {
+  auto kb = NewKb();
+  for (int t : {100, 200, 300}) {
+    ASSERT_TRUE(True(*kb, "perceive(knowrob:'CupB', [0,0," + std::to_string(t) + "]-[0,0,0,1], " +
+                              std::to_string(t) + ")"));
+  }
+  auto at = [&](const std::string& t) {
+    return Values(*kb, "object_detection(knowrob:'CupB', " + t + ", D)", "D");
+  };
+  const std::string p = kKo + "SemanticMapPerception_CupB_";
+  EXPECT_TRUE(at("99.999").empty());
+  EXPECT_EQ(at("100"), std::vector<std::string>{p + "100"});
+  EXPECT_EQ(at("199.999"), std::vector<std::string>{p + "100"});
+  EXPECT_EQ(at("200"), std::vector<std::string>{p + "200"});
+  EXPECT_EQ(at("299.5"), std::vector<std::string>{p + "200"});
+  EXPECT_EQ(at("300"), std::vector<std::string>{p + "300"});
+  EXPECT_EQ(at("1.0e9"), std::vector<std::string>{p + "300"});
+  // A TimePoint IRI works as the time too.
+  EXPECT_EQ(at("knowrob:timepoint_250"), std::vector<std::string>{p + "200"});
+}
+
+// A rotated cupboard: the default (oriented) semantics answers exactly, and
+// KnowRob's axis-aligned reading is only given when asked for by name.
+TEST(RotatedCupboardTest, DefaultAnswerIsExactAndAabbIsExplicit) {
+  auto kb = NewKb();
+  ASSERT_TRUE(kb->TellRdf("@prefix k: <" + kKo + "> .\n"
+                          "k:CupboardR k:depthOfObject 2.0 ; k:widthOfObject 0.4 ; k:heightOfObject 1.0 .\n"
+                          "k:CupIn k:depthOfObject 0.1 ; k:widthOfObject 0.1 ; k:heightOfObject 0.1 .\n"
+                          "k:CupOut k:depthOfObject 0.1 ; k:widthOfObject 0.1 ; k:heightOfObject 0.1 .\n")
+                  .ok());
+  // Yaw 45 degrees: quaternion (0, 0, sin(pi/8), cos(pi/8)).
+  ASSERT_TRUE(True(*kb, "perceive(knowrob:'CupboardR', [0,0,0.5]-[0,0,0.3826834323650898,0.9238795325112867], 10)"));
+  ASSERT_TRUE(True(*kb, "perceive(knowrob:'CupIn', [0.6,0.6,0.5]-[0,0,0.3826834323650898,0.9238795325112867], 10)"));
+  ASSERT_TRUE(True(*kb, "perceive(knowrob:'CupOut', [0.9,0,0.5]-[0,0,0,1], 10)"));
+  const std::string in = "in_ContGeneric(knowrob:'CupIn', knowrob:'CupboardR')";
+  const std::string out = "in_ContGeneric(knowrob:'CupOut', knowrob:'CupboardR')";
+  EXPECT_TRUE(True(*kb, "holds(" + in + ", 10)"));
+  EXPECT_FALSE(True(*kb, "holds(" + out + ", 10)"));
+  EXPECT_TRUE(True(*kb, "holds_oriented(" + in + ", 10)"));
+  EXPECT_FALSE(True(*kb, "holds_oriented(" + out + ", 10)"));
+  EXPECT_TRUE(True(*kb, "rdf_triple(knowrob:'in-ContGeneric', knowrob:'CupIn', knowrob:'CupboardR')",
+                   [] { AskOptions o; o.time = 10.0; return o; }()));
+  // KnowRob's axis-aligned reading differs, and is only used when named.
+  EXPECT_FALSE(True(*kb, "holds_aabb(" + in + ", 10)"));
+  EXPECT_TRUE(True(*kb, "holds_aabb(" + out + ", 10)"));
+  AskOptions aabb;
+  aabb.semantics = Semantics::kKnowRobAabb;
+  EXPECT_TRUE(True(*kb, "holds(" + out + ", 10)", aabb));
+  // Unbound: the oriented answer lists only the cup really inside.
+  EXPECT_EQ(Values(*kb, "holds(in_ContGeneric(X, knowrob:'CupboardR'), 10)", "X"),
+            std::vector<std::string>{kKo + "CupIn"});
+}
+
+// knowrob_map_tools' predicates on the demo kitchen (data/kitchen.ttl).
+TEST(MapToolsTest, RootsChildrenDimensionsTypesLabelsArticulation) {
+  auto kb = NewKb();
+  ASSERT_TRUE(kb->Load(fs::path(SOMKB_SOURCE_DIR) / "data" / "kitchen.ttl").ok());
+  auto roots = Values(*kb, "map_root_objects(knowrob:'DemoKitchenMap', Os), member(O, Os)", "O");
+  auto has = [](const std::vector<std::string>& v, const std::string& x) {
+    return std::find(v.begin(), v.end(), x) != v.end();
+  };
+  EXPECT_TRUE(has(roots, kKo + "Cupboard1"));
+  EXPECT_TRUE(has(roots, kKo + "Cabinet1"));
+  EXPECT_TRUE(has(roots, kKo + "Cup67"));
+  EXPECT_FALSE(has(roots, kKo + "Door1"));     // part of Cupboard1
+  EXPECT_FALSE(has(roots, kKo + "Handle1"));   // part of Door1
+  EXPECT_FALSE(has(roots, kKo + "Drawer3"));   // part of Cabinet1
+  auto children = kb->AskAll("map_child_objects(knowrob:'Door1', Cs)");
+  ASSERT_TRUE(children.ok() && children->size() == 1u);
+  EXPECT_EQ(children->at(0).bindings[0].value.ToText(),
+            "['" + kKo + "Handle1', '" + kKo + "Hinge1']");
+  auto cab = kb->AskAll("map_child_objects(knowrob:'Cabinet1', Cs)");
+  ASSERT_TRUE(cab.ok() && cab->size() == 1u);
+  EXPECT_EQ(cab->at(0).bindings[0].value.args.size(), 3u);  // Drawer1..3, not their handles
+  // Width (y), depth (x), height (z): Handle2 is 0.04 deep, 0.20 wide, 0.02 high.
+  auto dims = kb->AskAll("map_object_dimensions(knowrob:'Handle2', W, D, H)");
+  ASSERT_TRUE(dims.ok() && dims->size() == 1u) << dims.status();
+  EXPECT_NEAR(dims->at(0).bindings[0].value.real, 0.20, 1e-6);
+  EXPECT_NEAR(dims->at(0).bindings[1].value.real, 0.04, 1e-6);
+  EXPECT_NEAR(dims->at(0).bindings[2].value.real, 0.02, 1e-6);
+  auto od = kb->AskAll("object_dimensions(knowrob:'Handle2', D, W, H)");
+  ASSERT_TRUE(od.ok() && od->size() == 1u);
+  EXPECT_NEAR(od->at(0).bindings[0].value.real, 0.04, 1e-6);  // depth = x extent
+  EXPECT_NEAR(od->at(0).bindings[1].value.real, 0.20, 1e-6);  // width = y extent
+  EXPECT_EQ(Values(*kb, "map_object_type(knowrob:'Drawer1', C)", "C"),
+            std::vector<std::string>{kKo + "Drawer"});
+  EXPECT_EQ(Values(*kb, "map_object_label(knowrob:'Cupboard1', L)", "L"),
+            std::vector<std::string>{"cupboard left of the drawers"});
+  // Articulation as data.
+  EXPECT_TRUE(True(*kb, "rdf_has(knowrob:'Door1', knowrob:hingedTo, knowrob:'Cupboard1')"));
+  EXPECT_TRUE(True(*kb, "rdf_has(knowrob:'Drawer3', knowrob:prismaticallyConnectedTo, knowrob:'Cabinet1')"));
+  auto limits = kb->AskAll("joint_limits(knowrob:'Hinge1', Min, Max)");
+  ASSERT_TRUE(limits.ok() && limits->size() == 1u);
+  EXPECT_NEAR(limits->at(0).bindings[1].value.real, 1.5707963, 1e-6);
+  auto traj = kb->AskAll("opening_trajectory(knowrob:'Drawer3', Ps), length(Ps, N)");
+  ASSERT_TRUE(traj.ok() && traj->size() == 1u);
+  EXPECT_EQ(traj->at(0).bindings[1].value.integer, 4);
+  auto first = Values(*kb, "opening_trajectory(knowrob:'Cupboard1', [[X, _, _]|_])", "X");
+  ASSERT_EQ(first.size(), 1u);
+  EXPECT_NEAR(std::stod(first[0]), 0.64, 1e-6);
+}
+
 }  // namespace
 }  // namespace somkb::reason
