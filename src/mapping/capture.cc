@@ -281,7 +281,12 @@ Result<Capture> Capture::Open(const std::string& dir, const CaptureOptions& opti
   if (has_lists) {
     cap.kind_ = fs::exists(root / "odometry.txt") ? CaptureKind::kSimulator : CaptureKind::kTum;
     cap.intrinsics_ = TumDefaultIntrinsics(options.tum_camera);
-    cap.intrinsics_source_ = "TUM default";
+    {
+      // Say which default was taken: the wrong freiburg camera is a silent cm-level error.
+      static const char* const kNames[] = {"TUM freiburg1 default", "TUM freiburg2 default",
+                                           "TUM freiburg3 default", "Kinect default (525/525/319.5/239.5)"};
+      cap.intrinsics_source_ = kNames[static_cast<int>(options.tum_camera)];
+    }
     if (fs::exists(root / "camera.json")) {
       SOMKB_RETURN_IF_ERROR(ReadIntrinsicsJson(root / "camera.json", cap.intrinsics_, cap.depth_scale_));
       cap.intrinsics_source_ = "camera.json";

@@ -191,12 +191,22 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
   }
   const std::vector<double>& voxels = options.preprocess.icp_levels;
   const std::size_t n = views.size();
-  const bool guess = options.use_pose_guess &&
-                     std::all_of(views.begin(), views.end(), [](const ProcessedView& v) { return v.info.pose_guess.has_value(); });
+  // A pose guess that never moves is no guess: PCL's OpenNI grabber writes the
+  // same VIEWPOINT into every frame, and gating ICP by it would reject all motion.
+  const bool all_have_guess =
+      std::all_of(views.begin(), views.end(), [](const ProcessedView& v) { return v.info.pose_guess.has_value(); });
+  const bool guess_moves =
+      all_have_guess && std::any_of(views.begin(), views.end(), [&](const ProcessedView& v) {
+        return !v.info.pose_guess->isApprox(*views.front().info.pose_guess, 1e-9);
+      });
+  const bool guess = options.use_pose_guess && all_have_guess && (n < 2 || guess_moves);
+  // Without a usable guess the first view's VIEWPOINT still orients the map.
+  const std::optional<Eigen::Isometry3d> origin =
+      all_have_guess ? views.front().info.pose_guess : std::optional<Eigen::Isometry3d>{};
 
   // 2. Odometry chain: view i registered onto view i-1.
   std::vector<Eigen::Isometry3d> poses(n, Eigen::Isometry3d::Identity());
-  if (guess) poses[0] = *views[0].info.pose_guess;
+  if (guess || (options.use_pose_guess && origin)) poses[0] = *origin;
   std::vector<PoseEdge> edges;
   for (std::size_t i = 1; i < n; ++i) {
     std::vector<Eigen::Isometry3d> inits;

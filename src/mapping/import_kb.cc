@@ -177,6 +177,24 @@ Result<ImportRecord> RecordImport(store::TripleStore& kb, const ImportReport& re
     b.Add(pt, iri(so + "registrationOverlap"), Term::Double(p.quality.overlap), gs);
     b.Add(pt, iri(so + "registrationAccepted"), Term::Boolean(p.accepted), gs);
   }
+  // Every registered pair, loops included, as its own node: loop quality is
+  // what tells a later stage whether the map closed (one node per pair, since
+  // a view can be the source of several).
+  for (std::size_t k = 0; k < report.pairs.size(); ++k) {
+    const auto& p = report.pairs[k];
+    if (p.source >= rec.perceptions.size() || p.target >= rec.perceptions.size()) continue;
+    const Term node = iri(so + "RegistrationPair_" + rec.capture_iri.substr(so.size() + 12) + "_" +
+                          std::to_string(p.source) + "_" + std::to_string(p.target));
+    b.Add(node, type, iri(so + "RegistrationPair"), gs);
+    b.Add(node, iri(so + "partOfCapture"), cap, gs);
+    b.Add(node, iri(so + "sourceView"), iri(rec.perceptions[p.source]), gs);
+    b.Add(node, iri(so + "targetView"), iri(rec.perceptions[p.target]), gs);
+    b.Add(node, iri(so + "loopClosure"), Term::Boolean(p.loop), gs);
+    b.Add(node, iri(so + "registrationFitness"), Term::Double(p.quality.fitness), gs);
+    b.Add(node, iri(so + "registrationInlierRmse"), Term::Double(p.quality.inlier_rmse), gs);
+    b.Add(node, iri(so + "registrationOverlap"), Term::Double(p.quality.overlap), gs);
+    b.Add(node, iri(so + "registrationAccepted"), Term::Boolean(p.accepted), gs);
+  }
   SOMKB_RETURN_IF_ERROR(kb.Commit(b));
   return rec;
 }

@@ -5,7 +5,8 @@
 // perception in the shape perceive/3 writes (S graph: SemanticMapPerception,
 // objectActedOn, eventOccursAt RotationMatrix3D m00..m33, startTime
 // timepoint_<secs>, latest/previousDetectionOfObject), and the registration
-// quality, so later stages and queries can refer to it. One transaction.
+// quality (per view, and per pair incl. loops as somkb:RegistrationPair), so
+// later stages and queries can refer to it. One transaction.
 #pragma once
 
 #include <string>

@@ -1,0 +1,248 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// The `somkb simulate` and `somkb import` commands as a user runs them: the
+// real executable in a temporary folder, on a pipe and on a pseudo-terminal.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <pty.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "somkb/mapping/capture.h"
+#include "somkb/mapping/simulator.h"
+
+namespace somkb::mapping {
+namespace {
+namespace fs = std::filesystem;
+
+class TempDir {
+ public:
+  explicit TempDir(const std::string& name)
+      : path_(fs::temp_directory_path() / ("somkb_cli_" + name + "_" + std::to_string(::getpid()))) {
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+struct CmdResult {
+  int exit_code = -1;
+  std::string out;  // stdout and stderr, interleaved as written
+};
+
+void ReadAll(int fd, std::string& into) {
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n > 0) {
+      into.append(buf, static_cast<std::size_t>(n));
+    } else if (n < 0 && errno == EINTR) {
+      continue;
+    } else {
+      break;  // EOF, or EIO once the pty's child side is closed
+    }
+  }
+}
+
+[[noreturn]] void Exec(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  ::execv(argv[0], argv.data());
+  _exit(127);
+}
+
+// Runs somkb with `args`, stdout+stderr on a pipe (terminal = false) or on a
+// pseudo-terminal (terminal = true, as a user's shell would).
+CmdResult Somkb(const std::vector<std::string>& args, bool terminal = false) {
+  std::vector<std::string> all = {SOMKB_CLI_BINARY};
+  all.insert(all.end(), args.begin(), args.end());
+  CmdResult run;
+  pid_t pid = -1;
+  int fd = -1;
+  if (terminal) {
+    pid = ::forkpty(&fd, nullptr, nullptr, nullptr);
+    if (pid == 0) Exec(all);
+  } else {
+    int p[2];
+    if (::pipe(p) != 0) return run;
+    pid = ::fork();
+    if (pid == 0) {
+      ::dup2(p[1], 1);
+      ::dup2(p[1], 2);
+      ::close(p[0]);
+      ::close(p[1]);
+      Exec(all);
+    }
+    ::close(p[1]);
+    fd = p[0];
+  }
+  if (pid < 0) return run;
+  ReadAll(fd, run.out);
+  ::close(fd);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return run;
+}
+
+std::size_t Lines(const fs::path& file) {
+  std::ifstream in(file);
+  std::string line;
+  std::size_t n = 0;
+  while (std::getline(in, line)) n += !line.empty() && line[0] != '#';
+  return n;
+}
+
+std::size_t FilesIn(const fs::path& dir) {
+  std::size_t n = 0;
+  for (const auto& e : fs::directory_iterator(dir)) n += e.is_regular_file();
+  return n;
+}
+
+const std::vector<std::string> kSmallImage = {"--width", "160", "--height", "120", "--fx", "131.25",
+                                              "--fy",    "131.25", "--cx", "79.5", "--cy", "59.5"};
+
+TEST(SomkbCli, SimulateWritesTheTumLayoutWithTruthAndEpisodes) {
+  TempDir dir("simulate");
+  const fs::path out = dir.path() / "kitchen";
+  std::vector<std::string> args = {"simulate", "--seed", "11", "--frames", "3", "--cabinets", "3",
+                                   "--interactions", "1", "--out", out.string()};
+  args.insert(args.end(), kSmallImage.begin(), kSmallImage.end());
+  const CmdResult r = Somkb(args);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("wrote 3 frames"), std::string::npos) << r.out;
+  for (const char* f : {"rgb.txt", "depth.txt", "groundtruth.txt", "odometry.txt", "camera.json", "truth.json"})
+    EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
+  EXPECT_EQ(FilesIn(out / "rgb"), 3u);
+  EXPECT_EQ(FilesIn(out / "depth"), 3u);
+  EXPECT_EQ(Lines(out / "rgb.txt"), 3u);
+  EXPECT_EQ(Lines(out / "groundtruth.txt"), 3u);
+  EXPECT_EQ(Lines(out / "odometry.txt"), 3u);
+  ASSERT_TRUE(fs::is_directory(out / "interactions"));
+  std::size_t episodes = 0;
+  for (const auto& e : fs::directory_iterator(out / "interactions")) {
+    ASSERT_TRUE(e.is_directory());
+    ++episodes;
+    EXPECT_GT(std::distance(fs::recursive_directory_iterator(e.path()), fs::recursive_directory_iterator()), 2);
+  }
+  EXPECT_EQ(episodes, 1u);
+  // The printed episode names the folder that was written.
+  EXPECT_NE(r.out.find("episode interactions/"), std::string::npos) << r.out;
+  // And the pipeline's reader takes the folder as the simulator's.
+  auto cap = Capture::Open(out.string());
+  ASSERT_TRUE(cap.ok()) << cap.status();
+  EXPECT_EQ(cap->kind(), CaptureKind::kSimulator);
+  EXPECT_EQ(cap->size(), 3u);
+  EXPECT_EQ(cap->intrinsics().width, 160);
+}
+
+TEST(SomkbCli, SimulateRefusesBadKnobsBeforeWritingAnything) {
+  TempDir dir("badknobs");
+  const fs::path out = dir.path() / "never";
+  struct Case {
+    std::vector<std::string> knob;
+    std::string named;  // what the message must mention
+  };
+  const std::vector<Case> cases = {
+      {{"--cabinets", "0"}, "cabinets"},   {{"--room-width", "-3"}, "room_width"},
+      {{"--frames", "-2"}, "frames"},      {{"--width", "0"}, "image size"},
+      {{"--odom-drift", "-1"}, "odom"},    {{"--path", "spiral"}, "spiral"},
+      {{"--png-compression", "12"}, "png"},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> args = {"simulate", "--frames", "2", "--out", out.string()};
+    args.insert(args.end(), c.knob.begin(), c.knob.end());
+    const CmdResult r = Somkb(args);
+    EXPECT_NE(r.exit_code, 0) << c.knob[0] << ": " << r.out;
+    EXPECT_NE(r.out.find(c.named), std::string::npos) << c.knob[0] << ": " << r.out;
+    EXPECT_FALSE(fs::exists(out)) << c.knob[0] << ": the output folder was created";
+  }
+  // An output folder that cannot be made: the message says why, nothing is touched.
+  std::ofstream(dir.path() / "file") << "x";
+  const CmdResult r = Somkb({"simulate", "--frames", "1", "--out", (dir.path() / "file" / "cap").string()});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.out.find((dir.path() / "file").string()), std::string::npos) << r.out;
+  EXPECT_EQ(FilesIn(dir.path()), 1u);
+}
+
+// A 3-view simulated capture, made in-process (fast, small images).
+fs::path SmallCapture(const fs::path& where) {
+  SimulatorOptions o;
+  o.out = (where / "cap").string();
+  o.frames = 3;
+  o.kitchen.seed = 4;
+  o.kitchen.cabinets = 3;
+  o.intrinsics.width = 160;
+  o.intrinsics.height = 120;
+  o.intrinsics.fx = o.intrinsics.fy = 131.25;
+  o.intrinsics.cx = 79.5;
+  o.intrinsics.cy = 59.5;
+  o.interactions = 0;
+  auto s = SimulateCapture(o);
+  EXPECT_TRUE(s.ok()) << s.status();
+  return o.out;
+}
+
+TEST(SomkbCli, ImportShowsProgressOnATerminalAndRecordsInTheKb) {
+  TempDir dir("import_tty");
+  const fs::path cap = SmallCapture(dir.path());
+  const fs::path out = dir.path() / "out";
+  const fs::path kb = dir.path() / "kb.db";
+  const CmdResult r = Somkb({"--kb", kb.string(), "import", cap.string(), "--out", out.string()}, /*terminal=*/true);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  // Terminal progress: redrawn in place ("\r" + clear line), with the stage,
+  // frames done/total, elapsed time and an ETA.
+  EXPECT_NE(r.out.find("\r\033[K"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("preprocess"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("odometry"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("3/3"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("elapsed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("ETA"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("imported 3 views"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("3 camera perceptions"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("ATE RMSE"), std::string::npos) << r.out;
+  EXPECT_EQ(Lines(out / "trajectory.txt"), 3u);
+  EXPECT_TRUE(fs::is_regular_file(out / "cloud.ply"));
+  EXPECT_TRUE(fs::is_regular_file(out / "cloud.pcd"));
+  EXPECT_GT(fs::file_size(kb), 0u);
+}
+
+TEST(SomkbCli, ImportQuietPrintsNothingAndPipesGetPlainLines) {
+  TempDir dir("import_quiet");
+  const fs::path cap = SmallCapture(dir.path());
+  const CmdResult quiet = Somkb({"--quiet", "import", cap.string(), "--out", (dir.path() / "q").string()}, true);
+  ASSERT_EQ(quiet.exit_code, 0) << quiet.out;
+  EXPECT_EQ(quiet.out, "");
+  EXPECT_EQ(Lines(dir.path() / "q" / "trajectory.txt"), 3u);
+  // Not a terminal (a log file): one plain line per finished stage, no escapes.
+  const CmdResult piped = Somkb({"import", cap.string(), "--out", (dir.path() / "p").string()});
+  ASSERT_EQ(piped.exit_code, 0) << piped.out;
+  EXPECT_EQ(piped.out.find('\033'), std::string::npos) << piped.out;
+  EXPECT_EQ(piped.out.find('\r'), std::string::npos) << piped.out;
+  EXPECT_NE(piped.out.find("preprocess 3/3 done"), std::string::npos) << piped.out;
+  // A failing import says which file and leaves --out empty.
+  fs::resize_file(cap / "depth" / fs::directory_iterator(cap / "depth")->path().filename(), 100);
+  const CmdResult bad = Somkb({"--quiet", "import", cap.string(), "--out", (dir.path() / "b").string()});
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.out.find("depth/"), std::string::npos) << bad.out;
+  EXPECT_NE(bad.out.find("--skip-bad"), std::string::npos) << bad.out;
+  EXPECT_FALSE(fs::exists(dir.path() / "b" / "trajectory.txt"));
+}
+
+}  // namespace
+}  // namespace somkb::mapping
