@@ -8,6 +8,7 @@
 
 #include "engine/atom_table.h"
 #include "engine/machine.h"
+#include "engine/program.h"
 
 namespace somkb::engine::internal {
 namespace {
@@ -41,6 +42,11 @@ Num ToInteger(Machine& m, double v) {
   }
   return I(static_cast<int64_t>(v));
 }
+
+// Evaluation recurses in C++ once per nesting level (>100 bytes of stack
+// each); deeper expressions raise resource_error(memory) instead of
+// overflowing the stack of a thread with 2 MB or more.
+constexpr int kMaxEvalDepth = 10000;
 
 thread_local std::mt19937_64 rng{std::random_device{}()};
 
@@ -316,6 +322,57 @@ Num Eval2(Machine& m, AtomId name, const Num& x, const Num& y) {
   NotEvaluable(m, name, 2);
 }
 
+// Integer fast paths for the common binary operations, by atom id instead of
+// Eval2's name comparisons; false leaves the case (errors, overflow, rare
+// operators) to Eval2.
+struct FastOps {
+  AtomId mod = Intern("mod"), idiv = Intern("//"), shr = Intern(">>"), band = Intern("/\\"),
+         bor = Intern("\\/");
+};
+const FastOps& Fast() {
+  static const FastOps ops;
+  return ops;
+}
+
+bool FastInt2(AtomId name, int64_t a, int64_t b, int64_t* r) {
+  const WellKnownAtoms& A = Atoms();
+  if (name == A.plus) return !__builtin_add_overflow(a, b, r);
+  if (name == A.minus) return !__builtin_sub_overflow(a, b, r);
+  if (name == A.star) return !__builtin_mul_overflow(a, b, r);
+  const FastOps& ops = Fast();
+  if (name == ops.mod) {
+    if (b == 0 || b == -1) return false;
+    *r = a % b;
+    if (*r != 0 && ((*r < 0) != (b < 0))) *r += b;
+    return true;
+  }
+  if (name == ops.idiv) {
+    if (b == 0 || b == -1) return false;
+    *r = a / b;
+    return true;
+  }
+  if (name == ops.shr) {
+    if (b < 0 || b >= 64) return false;
+    *r = a >> b;
+    return true;
+  }
+  if (name == ops.band) {
+    *r = a & b;
+    return true;
+  }
+  if (name == ops.bor) {
+    *r = a | b;
+    return true;
+  }
+  return false;
+}
+
+Num Apply2(Machine& m, AtomId name, const Num& x, const Num& y) {
+  int64_t r;
+  if (x.is_int && y.is_int && FastInt2(name, x.i, y.i, &r)) return I(r);
+  return Eval2(m, name, x, y);
+}
+
 Num EvalDepth(Machine& m, Cell t, int depth) {
   const Store& h = m.heap();
   t = Deref(h, t);
@@ -332,7 +389,7 @@ Num EvalDepth(Machine& m, Cell t, int depth) {
       TypeErr(m, Atoms().evaluable, t);
     }
     case kStr: {
-      if (depth > 100000) m.ThrowResource(Atoms().memory);
+      if (depth > kMaxEvalDepth) m.ThrowResource(Atoms().memory);
       Cell f = h[t.value];
       AtomId name = AtomOf(f);
       if (f.aux == 1) {
@@ -350,18 +407,7 @@ Num EvalDepth(Machine& m, Cell t, int depth) {
         }
         Num x = EvalDepth(m, m.heap()[t.value + 1], depth + 1);
         Num y = EvalDepth(m, m.heap()[t.value + 2], depth + 1);
-        if (x.is_int && y.is_int) {  // fast paths for the common integer operations
-          const WellKnownAtoms& A = Atoms();
-          int64_t r;
-          if (name == A.plus) {
-            if (!__builtin_add_overflow(x.i, y.i, &r)) return I(r);
-          } else if (name == A.minus) {
-            if (!__builtin_sub_overflow(x.i, y.i, &r)) return I(r);
-          } else if (name == A.star) {
-            if (!__builtin_mul_overflow(x.i, y.i, &r)) return I(r);
-          }
-        }
-        return Eval2(m, name, x, y);
+        return Apply2(m, name, x, y);
       }
       NotEvaluable(m, name, f.aux);
     }
@@ -373,6 +419,44 @@ Num EvalDepth(Machine& m, Cell t, int depth) {
 }  // namespace
 
 Num Eval(Machine& m, Cell t) { return EvalDepth(m, t, 0); }
+
+namespace {
+
+// Evaluates a clause-body template in place: kVarSlot cells are read from the
+// clause's environment, so `X is (S * 7 + 1) mod M` builds no heap term. Any
+// case the template walk does not handle (strings, [X], unusual arities) is
+// built on the heap and handed to EvalDepth, so results and errors are those
+// of Eval on the built term.
+Num EvalTemplateDepth(Machine& m, const Clause& c, Cell t, uint64_t env, int depth) {
+  switch (t.tag) {
+    case kVarSlot: {
+      Cell s = m.heap()[env + 1 + t.value];
+      if (s.tag == kUnset) m.ThrowError(MakeAtomCell(Atoms().instantiation_error), m.NewVar());
+      return EvalDepth(m, s, depth);
+    }
+    case kInt: return I(IntOf(t));
+    case kFloat: return Num{false, 0, FloatOf(t)};
+    case kAtom: return Eval0(m, AtomOf(t));
+    case kStr: {
+      Cell f = c.cells[t.value];
+      AtomId name = AtomOf(f);
+      if (depth > kMaxEvalDepth || name == Atoms().dot || f.aux == 0 || f.aux > 2) break;
+      if (f.aux == 1) return Eval1(m, name, EvalTemplateDepth(m, c, c.cells[t.value + 1], env, depth + 1));
+      Num x = EvalTemplateDepth(m, c, c.cells[t.value + 1], env, depth + 1);
+      Num y = EvalTemplateDepth(m, c, c.cells[t.value + 2], env, depth + 1);
+      return Apply2(m, name, x, y);
+    }
+    default:
+      break;
+  }
+  return EvalDepth(m, m.BuildTemplate(c, t, env), depth);
+}
+
+}  // namespace
+
+Num EvalTemplate(Machine& m, const Clause& c, Cell t, uint64_t env) {
+  return EvalTemplateDepth(m, c, t, env, 0);
+}
 
 int CompareNum(const Num& a, const Num& b) {
   if (a.is_int && b.is_int) return a.i < b.i ? -1 : a.i > b.i ? 1 : 0;

@@ -11,6 +11,7 @@
 namespace somkb::engine::internal {
 
 class Machine;
+struct Clause;
 
 struct Num {
   bool is_int = true;
@@ -21,6 +22,10 @@ struct Num {
 
 // Evaluates the expression t; throws ISO errors through the machine.
 Num Eval(Machine& m, Cell t);
+// Evaluates the template t of clause c (variables in the environment at heap
+// index env) without building it: the fast path of is/2 and comparisons
+// written in clause bodies. Same results and errors as Eval on the built term.
+Num EvalTemplate(Machine& m, const Clause& c, Cell t, uint64_t env);
 // Compares two numbers: <0, 0, >0.
 int CompareNum(const Num& a, const Num& b);
 Cell NumCell(const Num& n);

@@ -1301,6 +1301,8 @@ void RegisterCoreBuiltins(Program& prog) {
     p->foreign.store(true);
     p->defined.store(true);
   }
+  const char* arith[] = {"is", "=:=", "=\\=", "<", ">", "=<", ">="};
+  for (uint8_t k = 0; k < 7; ++k) prog.Lookup(Intern(arith[k]), 2)->arith.store(k == 0 ? 1 : k + 1);
 }
 
 }  // namespace somkb::engine::internal

@@ -191,6 +191,7 @@ void Engine::RegisterDet(std::string_view name, uint32_t arity, DetFn fn) {
   internal::Predicate* p = program_->Lookup(internal::Intern(name), arity);
   p->nondet = nullptr;
   p->det = std::move(fn);
+  p->arith.store(0);  // the solver's inline is/2 and comparisons no longer apply
   p->foreign.store(true);
   p->defined.store(true);
 }
@@ -199,6 +200,7 @@ void Engine::RegisterNondet(std::string_view name, uint32_t arity, NondetFn fn) 
   internal::Predicate* p = program_->Lookup(internal::Intern(name), arity);
   p->det = nullptr;
   p->nondet = std::move(fn);
+  p->arith.store(0);
   p->foreign.store(true);
   p->defined.store(true);
 }

@@ -5,6 +5,7 @@
 #include <iostream>
 #include <new>
 
+#include "engine/arith.h"
 #include "engine/atom_table.h"
 #include "engine/term_copy.h"
 #include "engine/writer.h"
@@ -634,6 +635,10 @@ bool Machine::Step() {
     }
     case GoalKind::kCall: {
       uint32_t n = g.term.tag == kStr ? c->cells[g.term.value].aux : 0;
+      if (n == 2) {
+        int op = g.pred->arith.load(std::memory_order_relaxed);
+        if (op != 0) return CallArith(*c, g, env, op);
+      }
       if (n > 0) LoadArgs(*c, g.term, env, n);
       return CallPred(g.pred, n, cut_b);
     }
@@ -673,6 +678,47 @@ bool Machine::SolveGoalTerm(Cell goal, uint64_t cut_b) {
     if (args_.size() < n) args_.resize(n);
     for (uint32_t i = 0; i < n; ++i) args_[i] = heap_[g.value + 1 + i];
     return CallPred(p, n, cut_b);
+  }
+}
+
+bool Machine::CallArith(const Clause& c, const BodyGoal& g, uint64_t env, int op) {
+  // The bookkeeping of CallPred: an inference, limits, the error context.
+  if (++inferences_ >= next_check_) CheckLimits();
+  current_pred_ = g.pred;
+  Cell lhs = c.cells[g.term.value + 1];
+  Cell rhs = c.cells[g.term.value + 2];
+  if (op == 1) {
+    Num v = EvalTemplate(*this, c, rhs, env);
+    Cell result = NumCell(v);
+    switch (lhs.tag) {
+      case kVarSlot: {
+        uint64_t idx = env + 1 + lhs.value;
+        Cell s = heap_[idx];
+        if (s.tag == kUnset) {
+          // First occurrence: as LoadArgs, a fresh variable, then a (trailed if needed) binding.
+          heap_[idx] = MakeRef(idx);
+          s = MakeRef(idx);
+        }
+        return Unify(s, result);
+      }
+      case kInt:
+      case kFloat:
+      case kAtom:
+        return SameCell(lhs, result);
+      default:
+        return Unify(Build(c, lhs, env), result);
+    }
+  }
+  Num a = EvalTemplate(*this, c, lhs, env);
+  Num b = EvalTemplate(*this, c, rhs, env);
+  int r = CompareNum(a, b);
+  switch (op) {
+    case 2: return r == 0;
+    case 3: return r != 0;
+    case 4: return r < 0;
+    case 5: return r > 0;
+    case 6: return r <= 0;
+    default: return r >= 0;
   }
 }
 

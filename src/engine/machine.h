@@ -183,6 +183,8 @@ class Machine {
     return MakeStrCell(base);
   }
   Cell NewList(const std::vector<Cell>& items, Cell tail);
+  // Builds template t of clause c on the heap (variables in the environment at env).
+  Cell BuildTemplate(const Clause& c, Cell t, uint64_t env) { return Build(c, t, env); }
   Cell Deref(Cell c) const { return internal::Deref(heap_, c); }
 
   bool Unify(Cell a, Cell b);
@@ -251,6 +253,9 @@ class Machine {
   bool RaiseInternal(AtomId formal, AtomId what);
   bool SolveGoalTerm(Cell goal, uint64_t cut_b);
   bool CallPred(Predicate* p, uint32_t n, uint64_t cut_b);
+  // is/2 or an arithmetic comparison written in a clause body, evaluated
+  // from the template (no heap term for the expression).
+  bool CallArith(const Clause& c, const BodyGoal& g, uint64_t env, int op);
   bool CallControl(int ctl, uint32_t n, uint64_t cut_b);
   bool CallForeign(Predicate* p, uint32_t n);
   bool RetryForeign(ChoicePoint& cp);

@@ -118,6 +118,10 @@ struct Predicate {
   DetFn det;                          // foreign deterministic
   NondetFn nondet;                    // foreign nondeterministic
   std::atomic<bool> foreign{false};
+  // The core is/2 (1) or arithmetic comparison (2 + op: =:= =\= < > =< >=):
+  // the solver evaluates such body goals from the clause template. Set once
+  // when the core builtins are installed; 0 again if the embedder replaces it.
+  std::atomic<uint8_t> arith{0};
   std::string defining_file;          // consult that defined it (reconsult wipes)
 };
 

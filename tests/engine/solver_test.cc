@@ -111,6 +111,53 @@ TEST_F(SolverTest, ArithmeticFunctions) {
   EXPECT_NE(Once("X is random(10), X >= 0, X < 10, Y is random_float, Y < 1.0, !").find("X = "), std::string::npos);
 }
 
+// is/2 and comparisons in clause bodies are evaluated from the clause
+// template (no heap term); results and errors must match the built-term path
+// (expected values from swipl 9 on the same clauses).
+TEST_F(SolverTest, ArithmeticInClauseBodies) {
+  Load(R"(
+    ar(X, Y) :- Y is X * 2 + 1.
+    ar_err(E) :- catch(_ is foo + 1, error(E, _), true).
+    ar_inst(E) :- catch(_ is _ + 1, error(E, _), true).
+    ar_ctx(E) :- catch(_ is 1 / 0, error(E, context(_, _)), true).
+    ar_cmp_err(E) :- catch(a < 1, error(E, _), true).
+    ar_bt(Y) :- member(X, [1,2,3]), Y is X * 10, Y > 15.
+    cmp(X) :- X =:= 3.0, X =\= 4, X < 4, X > 2, X =< 3, X >= 3, \+ X > 3, \+ X < 3.
+    ar_ops(L) :- A is 7 mod -2, B is -7 // 2, C is 5 >> 1, D is 6 /\ 3, E is 6 \/ 1,
+                 F is -7 mod 2, G is 1.5 + 1, H is 2 ** 3, I is -8 >> 1, J is 7 // -1,
+                 K is 9 mod -1, L = [A,B,C,D,E,F,G,H,I,J,K].
+    ar_fixed :- 3 is 1 + 2, \+ 4 is 1 + 2, 3.0 is 1.5 * 2, \+ a is 1, \+ f(_) is 1.
+    ar_other(L) :- A is "a" + 0, B is [5] + 1, E = 1 + 2, C is E * 2,
+                   D is max(3, 4.0) - abs(-2), F is pi - pi, L = [A,B,C,D,F].
+    ar_over(E) :- catch(_ is 9223372036854775807 + 1, error(E, _), true).
+    ar_zero(E) :- catch(_ is 1 mod 0, error(E, _), true).
+    ar_type(E) :- catch(_ is 1 >> 1.0, error(E, _), true).
+    ar_unbound_cmp(E) :- catch(_ < 1, error(E, _), true).
+    ar_deep(K, N) :- mk(K, T), N is T.
+    mk(0, 0) :- !.
+    mk(K, T + 1) :- K1 is K - 1, mk(K1, T).
+  )");
+  EXPECT_EQ(Once("ar(5, Y)"), "Y = 11");
+  EXPECT_EQ(Once("ar_err(E)"), "E = type_error(evaluable,foo/0)");
+  EXPECT_EQ(Once("ar_inst(E)"), "E = instantiation_error");
+  EXPECT_EQ(Once("ar_ctx(E)"), "E = evaluation_error(zero_divisor)");
+  EXPECT_EQ(Once("ar_cmp_err(E)"), "E = type_error(evaluable,a/0)");
+  // Backtracking into member/2 re-runs `Y is X * 10` with Y unbound again.
+  EXPECT_EQ(All("ar_bt(Y)"), (std::vector<std::string>{"Y = 20", "Y = 30"}));
+  EXPECT_EQ(Once("cmp(3)"), "true");
+  EXPECT_EQ(Once("ar_ops(L)"), "L = [-1,-3,2,2,7,1,2.5,8,-4,-7,0]");
+  EXPECT_EQ(Once("ar_fixed"), "true");
+  EXPECT_EQ(Once("ar_other(L)"), "L = [97,6,6,2.0,0.0]");
+  EXPECT_EQ(Once("ar_over(E)"), "E = evaluation_error(int_overflow)");
+  EXPECT_EQ(Once("ar_zero(E)"), "E = evaluation_error(zero_divisor)");
+  EXPECT_EQ(Once("ar_type(E)"), "E = type_error(integer,1.0)");
+  EXPECT_EQ(Once("ar_unbound_cmp(E)"), "E = instantiation_error");
+  EXPECT_EQ(Once("ar_deep(5000, N)"), "N = 5000");
+  // A very deep expression is a resource error, not a C++ stack overflow.
+  EXPECT_EQ(Once("catch(ar_deep(200000, _), error(resource_error(R), _), true)"), "R = memory");
+  EXPECT_EQ(Once("ar(1, Y)"), "Y = 3");
+}
+
 TEST_F(SolverTest, IndexingOnFirstAndOtherArguments) {
   Load(R"(
     color(red, 1). color(green, 2). color(X, 0) :- X = any. color(blue, 3).
