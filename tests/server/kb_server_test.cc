@@ -41,7 +41,9 @@ class KbServerTest : public ::testing::Test {
     backend_ = std::make_unique<KbBackend>(kb_.get());
     ServerOptions o;
     o.socket_path = dir_.Sub("kb.sock");
-    o.max_memory_bytes = 64u << 20;
+    // Small, so that a goal allocating without end reaches the budget in a
+    // fraction of a second even on a loaded machine (see ErrorsGetStableCodes).
+    o.max_memory_bytes = 16u << 20;
     auto s = Server::Start(backend_.get(), o);
     ASSERT_TRUE(s.ok()) << s.status();
     server_ = std::move(s).value();
@@ -49,12 +51,13 @@ class KbServerTest : public ::testing::Test {
     ASSERT_TRUE(c.ok()) << c.status();
     client_ = std::move(c).value();
   }
-  std::vector<json> Ask(const std::string& goal, Status* err = nullptr, bool text = false) {
+  std::vector<json> Ask(const std::string& goal, Status* err = nullptr, bool text = false,
+                        uint32_t timeout_ms = 5000) {
     std::vector<json> out;
     AskRequest a;
     a.query = goal;
     a.text_format = text;
-    a.timeout_ms = 5000;
+    a.timeout_ms = timeout_ms;
     auto r = client_->Ask(a, [&](const ordered_json& s) {
       out.push_back(json(s));
       return true;
@@ -141,8 +144,12 @@ TEST_F(KbServerTest, ErrorsGetStableCodes) {
   loop.timeout_ms = 200;
   auto r = client_->Ask(loop, [](const ordered_json&) { return true; });
   EXPECT_EQ(r.status().message().rfind("timeout:", 0), 0u) << r.status();
-  Ask("numlist(1, 100000000, L)", &err);
+  // The memory budget (16 MiB) must trip, not the time limit: the limit is
+  // generous because the engine's collector slows down as the live data nears
+  // the budget, and other processes may share the cores.
+  Ask("numlist(1, 100000000, L)", &err, false, 120'000);
   EXPECT_EQ(err.message().rfind("resource:", 0), 0u) << err;
+  EXPECT_NE(err.message().find("memory"), std::string::npos) << err;
   auto bad = client_->Call({{"op", "tell"}, {"clauses", "p(:- ."}});
   EXPECT_EQ(bad.status().message().rfind("syntax_error:", 0), 0u) << bad.status();
   auto missing = client_->Call({{"op", "load"}, {"path", dir_.Sub("missing.ttl")}});
