@@ -54,6 +54,7 @@ void Machine::Collect() {
 
   heap_[0].tag == kAtom ? mark(0) : void();
   root_index(cont_);
+  if (pend_clause_ != nullptr) root_index(pend_env_);
   for (const ChoicePoint& cp : cps_) {
     root_index(cp.cont);
     root_index(cp.args);
@@ -118,6 +119,7 @@ void Machine::Collect() {
   }
   trail_.resize(kept);
   forward_index(cont_);
+  if (pend_clause_ != nullptr) forward_index(pend_env_);
   for (uint64_t& v : query_vars_) v = rank(v);
   for (auto& [name, idx] : bglobals_) idx = rank(idx);
 

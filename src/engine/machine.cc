@@ -81,6 +81,7 @@ Machine::~Machine() {
 }
 
 void Machine::SetGoal(Cell goal) {
+  pend_clause_ = nullptr;
   cont_ = PushFrame(kFrameGoal, goal, 0, kNone, kNone, 0);
   // A barrier at the bottom so that the goal's cut is local to it.
   started_ = false;
@@ -595,11 +596,24 @@ bool Machine::TryClause(Clause* c, uint64_t cut_b, uint32_t n) {
       if (!UnifyHead(*c, head_args[i], args_[i], env)) return false;
     }
   }
-  if (!c->body.empty()) cont_ = PushFrame(kFrameBody, MakeRawCell(reinterpret_cast<uint64_t>(c)), 0, env, cont_, cut_b);
+  if (c->body.size() == 1) {
+    // A one-goal body needs no frame: its goal is the next Step and a last
+    // call, so it is kept in registers (app/3, nrev/2-style clauses).
+    pend_clause_ = c;
+    pend_env_ = env;
+    pend_cut_b_ = cut_b;
+  } else if (!c->body.empty()) {
+    cont_ = PushFrame(kFrameBody, MakeRawCell(reinterpret_cast<uint64_t>(c)), 0, env, cont_, cut_b);
+  }
   return true;
 }
 
 bool Machine::Step() {
+  if (pend_clause_ != nullptr) {
+    const Clause* clause = pend_clause_;
+    pend_clause_ = nullptr;
+    return RunBodyGoal(clause, clause->body[0], pend_env_, pend_cut_b_);
+  }
   uint64_t f = cont_;
   const Cell hdr = heap_[f];
   uint64_t next = heap_[f + 4].tag == kRef ? heap_[f + 4].value : kNone;
@@ -619,6 +633,10 @@ bool Machine::Step() {
   } else {
     cont_ = PushFrame(kFrameBody, heap_[f + 1], pc + 1, env, next, cut_b);
   }
+  return RunBodyGoal(c, g, env, cut_b);
+}
+
+bool Machine::RunBodyGoal(const Clause* c, const BodyGoal& g, uint64_t env, uint64_t cut_b) {
   switch (g.kind) {
     case GoalKind::kCut:
       CutTo(cut_b);
@@ -1035,6 +1053,7 @@ bool Machine::TabledCall(Predicate* p, uint32_t n) {
 // --- backtracking and exceptions ------------------------------------------------
 
 bool Machine::Backtrack() {
+  pend_clause_ = nullptr;
   while (true) {
     if (cps_.empty()) return false;
     ChoicePoint& cp = cps_.back();
@@ -1143,6 +1162,7 @@ bool Machine::Backtrack() {
 }
 
 bool Machine::HandleThrow() {
+  pend_clause_ = nullptr;
   if (halted()) return false;
   while (!cps_.empty()) {
     ChoicePoint& cp = cps_.back();
@@ -1230,7 +1250,7 @@ Machine::RunResult Machine::Run() {
         }
       }
       while (true) {
-        if (cont_ == kNone) {
+        if (cont_ == kNone && pend_clause_ == nullptr) {
           Flush();
           return RunResult::kTrue;
         }

@@ -6,7 +6,8 @@
 //
 // Invariants
 // ----------
-// (1) The continuation `cont_` is a chain of 6-cell frame blocks in the heap;
+// (1) The continuation is `pend_clause_` (a one-goal body entered last, if
+//     any) followed by `cont_`, a chain of 6-cell frame blocks in the heap;
 //     a frame newer than the newest choicepoint (index >= its heap_top) is
 //     referenced by nobody else and may be updated in place (this is what
 //     makes last-call optimisation and GC give constant memory for loops).
@@ -247,6 +248,9 @@ class Machine {
  private:
   friend class CallContext;
   bool Step();
+  // Runs body goal g of clause c (environment env, cut barrier cut_b); the
+  // continuation is already set to what follows it.
+  bool RunBodyGoal(const Clause* c, const BodyGoal& g, uint64_t env, uint64_t cut_b);
   bool Backtrack();
   bool HandleThrow();
   // Raises error(Formal(What), _) from the solver loop; false if uncaught.
@@ -309,6 +313,12 @@ class Machine {
   std::vector<ChoicePoint> cps_;
   std::vector<Cell> args_;
   uint64_t cont_ = kNone;
+  // A clause with a one-goal body that TryClause has entered: its goal runs
+  // at the next Step, before cont_ (no frame on the heap). Its environment is
+  // a GC root. Cleared by Step, Backtrack, HandleThrow and SetGoal.
+  const Clause* pend_clause_ = nullptr;
+  uint64_t pend_env_ = kNone;
+  uint64_t pend_cut_b_ = 0;
   bool started_ = false;
   bool done_ = false;
 
