@@ -43,6 +43,18 @@ double Median(std::vector<double> v) {
   return v.empty() ? 0.0 : v[v.size() / 2];
 }
 
+// The machine's load (other processes share the cores): figures are read with it.
+std::string LoadAverage() {
+  std::FILE* f = std::fopen("/proc/loadavg", "r");
+  if (!f) return "n/a";
+  char buf[128] = {0};
+  const bool ok = std::fgets(buf, sizeof buf, f) != nullptr;
+  std::fclose(f);
+  std::string s = ok ? buf : "n/a";
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  return s;
+}
+
 double PeakRssMb() {
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
@@ -56,6 +68,13 @@ void PoseError(const Eigen::Isometry3d& est, const Eigen::Isometry3d& truth, dou
 }
 
 void ImportFigure(const char* name, const std::string& dir, ImportOptions opt) {
+  // When each stage finished (elapsed since the start), to see where the time goes.
+  std::vector<std::pair<std::string, double>> stages;
+  opt.progress = [&](const ImportProgress& p) {
+    if (p.done != p.total) return;
+    if (!stages.empty() && stages.back().first == p.stage) stages.back().second = p.elapsed_s;
+    else stages.emplace_back(p.stage, p.elapsed_s);
+  };
   const auto t0 = Clock::now();
   auto r = ImportCapture(dir, opt);
   const double wall = Since(t0);
@@ -74,6 +93,13 @@ void ImportFigure(const char* name, const std::string& dir, ImportOptions opt) {
               "%zu/%zu loop pairs kept, %d pruned\n",
               name, r->poses.size(), wall, PeakRssMb(), r->raw_points, r->merged_points, accepted_loops, loops,
               r->pose_graph.pruned_edges);
+  std::printf("%s: stage wall times:", name);
+  double before = 0;
+  for (const auto& [stage, at] : stages) {
+    std::printf(" %s %.1f s", stage.c_str(), at - before);
+    before = at;
+  }
+  std::printf("\n");
   if (r->ate_rmse >= 0) {
     std::printf("%s: ATE RMSE %.1f mm (import)   pose guess ATE %s\n", name, r->ate_rmse * 1000,
                 r->guess_ate_rmse >= 0 ? (std::to_string(r->guess_ate_rmse * 1000).substr(0, 6) + " mm").c_str()
@@ -173,6 +199,7 @@ int main(int argc, char** argv) {
     }
   }
   if (smoke) repeat = 1;
+  std::printf("load average at start: %s (%ld cores online)\n", LoadAverage().c_str(), sysconf(_SC_NPROCESSORS_ONLN));
   if (!make_sim.empty()) {
     if (!fs::exists(fs::path(make_sim) / "rgb.txt")) {
       SimulatorOptions so;
@@ -270,5 +297,26 @@ int main(int argc, char** argv) {
   } else {
     std::printf("pairwise: skipped, %s not found\n", pairwise.c_str());
   }
+  // ICP on a consecutive simulated pair from the odometry guess, both against the truth.
+  if (!sim.empty() && !smoke) {
+    auto cap = Capture::Open(sim);
+    if (cap.ok() && cap->size() > 21 && cap->has_pose_guess()) {
+      PreprocessOptions po;
+      po.icp_levels = {0.04, 0.02, 0.01};
+      auto a = cap->LoadView(20), b = cap->LoadView(21);
+      if (a.ok() && b.ok()) {
+        auto pa = Preprocess(*a, po), pb = Preprocess(*b, po);
+        if (pa.ok() && pb.ok()) {
+          const Eigen::Isometry3d truth = a->info.truth->inverse() * *b->info.truth;
+          const Eigen::Isometry3d guess = a->info.pose_guess->inverse() * *b->info.pose_guess;
+          double gmm = 0, gdeg = 0;
+          PoseError(guess, truth, gmm, gdeg);
+          std::printf("sim 22->21: odometry guess off by %.2f mm %.3f deg\n", gmm, gdeg);
+          IcpVersusPcl("sim 22->21", *pb, *pa, po.icp_levels, guess, &truth, repeat, 0.05);
+        }
+      }
+    }
+  }
+  std::printf("load average at end: %s\n", LoadAverage().c_str());
   return 0;
 }
