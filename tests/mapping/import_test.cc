@@ -257,6 +257,31 @@ TEST(ImportTest, RgbFloatColoursOfARealKinectPcd) {
   EXPECT_GT(coloured, 200000u);
 }
 
+// PCL's tutorial views all carry the OpenNI grabber's VIEWPOINT, which never
+// moves: it is no pose guess, so the chain registers by ICP alone (it used to be
+// gated by the "guess" and rejected). Real Kinect data, no truth: quality only.
+TEST(ImportTest, PairwiseKinectChainRegistersEveryStep) {
+  const std::string pairwise = kData + "/pcl_data/pairwise";
+  if (!fs::exists(pairwise)) GTEST_SKIP() << "needs " << pairwise;
+  ImportOptions opt;
+  auto r = ImportCapture(pairwise, opt);
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_EQ(r->poses.size(), 5u);
+  std::size_t sequential = 0;
+  for (const auto& p : r->pairs) {
+    if (p.loop) continue;
+    ++sequential;
+    EXPECT_TRUE(p.accepted) << p.source << "->" << p.target;
+    EXPECT_GT(p.quality.fitness, 0.7) << p.source << "->" << p.target;
+    EXPECT_LT(p.quality.inlier_rmse, 0.025) << p.source << "->" << p.target;
+  }
+  EXPECT_EQ(sequential, 4u);
+  // The first view keeps its VIEWPOINT (180 deg about x), so the map is upright as PCL shows it.
+  EXPECT_NEAR(r->poses[0].linear()(1, 1), -1.0, 1e-9);
+  // The views do move: the estimate is not the (constant) VIEWPOINT.
+  EXPECT_GT((r->poses[0].inverse() * r->poses[4]).translation().norm(), 0.05);
+}
+
 // Handheld mode: no pose guess, so each step starts from ORB matches (visual
 // features) and is refined by dense ICP; the trajectory must follow the truth.
 TEST(ImportTest, HandheldWithoutPoseGuessFollowsTheTruthAndIsRecordedInTheKb) {
