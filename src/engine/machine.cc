@@ -481,8 +481,8 @@ Clause* Machine::NextCandidate(ClauseIter& it) {
   while (true) {
     uint32_t pos;
     if (it.list != nullptr) {
-      if (it.pos < it.list->size()) {
-        pos = (*it.list)[it.pos++];
+      if (it.pos < it.list_size) {
+        pos = it.list[it.pos++];
         if (pos >= it.size) continue;
       } else {
         it.list = nullptr;
@@ -562,10 +562,23 @@ bool Machine::ResolveClauses(Predicate* p, uint32_t n) {
     if (first_bound < 0 && it.keys[k].tag != 0) first_bound = k;
   }
   if (it.size > 8 && first_bound >= 0) {
+    // The first bound argument's index; when its list is long, the shortest
+    // list among the other bound arguments (indexes are built on first use).
     const ArgIndex* idx = program_->GetIndex(it.arr, first_bound);
-    auto found = idx->by_key.find(it.keys[first_bound]);
-    it.list = found != idx->by_key.end() ? &found->second : &idx->var_only;
-    it.tail_start = idx->covered < it.size ? idx->covered : it.size;
+    it.list = idx->Find(it.keys[first_bound], &it.list_size);
+    uint32_t covered = idx->covered;
+    for (uint8_t k = static_cast<uint8_t>(first_bound + 1); k < it.nkeys && it.list_size > 16; ++k) {
+      if (it.keys[k].tag == 0) continue;
+      const ArgIndex* other = program_->GetIndex(it.arr, k);
+      uint32_t count = 0;
+      const uint32_t* list = other->Find(it.keys[k], &count);
+      if (count < it.list_size) {
+        it.list = list;
+        it.list_size = count;
+        covered = other->covered;
+      }
+    }
+    it.tail_start = covered < it.size ? covered : it.size;
   }
   Clause* c = NextCandidate(it);
   if (c == nullptr) return false;

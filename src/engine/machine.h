@@ -94,7 +94,8 @@ struct ClauseIter {
   ClauseArray* arr = nullptr;
   uint32_t size = 0;     // snapshot of arr->size at the call
   uint64_t gen = 0;      // generation at the call
-  const std::vector<uint32_t>* list = nullptr;  // index candidates, or nullptr
+  const uint32_t* list = nullptr;  // index candidates, or nullptr
+  uint32_t list_size = 0;
   uint32_t pos = 0;      // next position in list, or in the array
   uint32_t tail_start = 0;  // where the unindexed tail starts (after list)
   uint8_t nkeys = 0;

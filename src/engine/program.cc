@@ -320,6 +320,21 @@ void Program::Compact(Predicate* p) {
   Retire(arr, std::move(erased));
 }
 
+const uint32_t* ArgIndex::Find(const ArgKey& key, uint32_t* n) const {
+  const size_t mask = table.size() - 1;
+  for (size_t h = ArgKeyHash()(key) & mask;; h = (h + 1) & mask) {  // never full: terminates
+    const Slot& s = table[h];
+    if (s.key.tag == 0) {
+      *n = static_cast<uint32_t>(var_only.size());
+      return var_only.data();
+    }
+    if (s.key == key) {
+      *n = s.count;
+      return s.count == 1 ? &s.begin : positions.data() + s.begin;
+    }
+  }
+}
+
 const ArgIndex* Program::GetIndex(ClauseArray* arr, int arg) {
   ArgIndex* idx = arr->index[arg].load(std::memory_order_acquire);
   uint32_t size = arr->size.load(std::memory_order_acquire);
@@ -330,17 +345,61 @@ const ArgIndex* Program::GetIndex(ClauseArray* arr, int arg) {
   if (idx != nullptr && size - idx->covered <= idx->covered / 2 + 8) return idx;
   auto* fresh = new ArgIndex();
   fresh->covered = size;
-  std::vector<uint32_t> var_positions;
+  // Pass 1: count the clauses of each key (and the variable-key ones).
+  uint32_t nvar = 0;
+  for (uint32_t i = 0; i < size; ++i) nvar += arr->slots[i]->keys[arg].tag == 0 ? 1 : 0;
+  size_t cap = 16;
+  while (cap * 2 < (size - nvar) * size_t{3}) cap *= 2;  // <= 2/3 full even if every key is distinct
+  fresh->table.resize(cap);
+  const size_t mask = cap - 1;
+  ArgKeyHash hash;
+  std::vector<uint32_t> slot_of(size, UINT32_MAX);
+  std::vector<uint32_t> used;  // occupied slots, in first-seen order
   for (uint32_t i = 0; i < size; ++i) {
     const ArgKey& k = arr->slots[i]->keys[arg];
-    if (k.tag == 0) {
-      // A variable key goes into every key's list, keeping clause order.
-      for (auto& [key, list] : fresh->by_key) list.push_back(i);
-      fresh->var_only.push_back(i);
+    if (k.tag == 0) continue;
+    size_t h = hash(k) & mask;
+    while (fresh->table[h].key.tag != 0 && !(fresh->table[h].key == k)) h = (h + 1) & mask;
+    ArgIndex::Slot& s = fresh->table[h];
+    if (s.key.tag == 0) {
+      s.key = k;
+      used.push_back(static_cast<uint32_t>(h));
+    }
+    ++s.count;
+    slot_of[i] = static_cast<uint32_t>(h);
+  }
+  // Each key's list also holds the variable-key clauses. A list of exactly
+  // one candidate lives in the slot itself (count == 1 means inline).
+  constexpr uint32_t kInline = UINT32_MAX;
+  uint32_t offset = 0;
+  for (uint32_t h : used) {
+    ArgIndex::Slot& s = fresh->table[h];
+    s.count += nvar;
+    if (s.count == 1) {
+      s.begin = kInline;
     } else {
-      auto [it, inserted] = fresh->by_key.try_emplace(k);
-      if (inserted) it->second = fresh->var_only;
-      it->second.push_back(i);
+      s.begin = offset;
+      offset += s.count;
+    }
+    s.count = 0;  // refilled below
+  }
+  fresh->positions.resize(offset);
+  // Pass 2: fill in clause order. A variable key goes into every key's list.
+  for (uint32_t i = 0; i < size; ++i) {
+    if (slot_of[i] == UINT32_MAX) {
+      fresh->var_only.push_back(i);
+      for (uint32_t h : used) {
+        ArgIndex::Slot& s = fresh->table[h];
+        fresh->positions[s.begin + s.count++] = i;
+      }
+    } else {
+      ArgIndex::Slot& s = fresh->table[slot_of[i]];
+      if (s.begin == kInline) {
+        s.begin = i;
+        s.count = 1;
+      } else {
+        fresh->positions[s.begin + s.count++] = i;
+      }
     }
   }
   if (idx != nullptr) arr->old_indexes.push_back(idx);

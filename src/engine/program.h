@@ -48,7 +48,11 @@ struct ArgKey {
 };
 struct ArgKeyHash {
   size_t operator()(const ArgKey& k) const {
-    return std::hash<uint64_t>()(k.value * 0x9E3779B97F4A7C15ull ^ (uint64_t{k.aux} << 8) ^ k.tag);
+    // splitmix64 finaliser: consecutive integers spread over the whole table.
+    uint64_t x = k.value ^ (uint64_t{k.aux} << 40) ^ (uint64_t{k.tag} << 56);
+    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+    x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+    return static_cast<size_t>(x ^ (x >> 31));
   }
 };
 
@@ -82,11 +86,27 @@ struct Clause {
   bool visible(uint64_t gen) const { return erased_at.load(std::memory_order_acquire) > gen; }
 };
 
-// Candidate clause positions for one key of one argument.
+// Candidate clause positions for each key of one argument: a flat
+// open-addressing table (one probe, no per-key allocation, ~28 bytes per
+// key) over one array of positions. A key's list holds, in clause order, the
+// clauses with that key and those whose argument is a variable; a key with a
+// single candidate keeps it in its slot. Immutable once published.
 struct ArgIndex {
+  struct Slot {
+    ArgKey key;          // tag 0: empty slot
+    uint32_t begin = 0;  // offset in `positions`, or the position itself when count == 1
+    uint32_t count = 0;
+  };
   uint32_t covered = 0;  // positions [0, covered) of the array are indexed
-  std::unordered_map<ArgKey, std::vector<uint32_t>, ArgKeyHash> by_key;  // includes var-key clauses
-  std::vector<uint32_t> var_only;  // clauses whose key is a variable (for keys not in by_key)
+  std::vector<Slot> table;  // size is a power of two, at most 2/3 full
+  std::vector<uint32_t> positions;
+  std::vector<uint32_t> var_only;  // clauses whose key is a variable (for keys not in the table)
+  // The candidate positions for `key` (clause order); *n is their number.
+  const uint32_t* Find(const ArgKey& key, uint32_t* n) const;
+  // Memory held, for statistics.
+  size_t Bytes() const {
+    return table.capacity() * sizeof(Slot) + (positions.capacity() + var_only.capacity()) * sizeof(uint32_t);
+  }
 };
 
 // The clauses of a predicate, in order. Slots [0, size) are immutable.

@@ -185,6 +185,37 @@ TEST_F(SolverTest, IndexingOnFirstAndOtherArguments) {
   EXPECT_EQ(Once("retract(edge(300000, 999)), aggregate_all(count, edge(_, 999), N)"), "N = 200");
 }
 
+// Index lists keep clause order with variable-key clauses mixed in, keys not
+// in the table fall back to the variable-key clauses, and a call picks the
+// more selective bound argument when the first one matches many clauses.
+TEST_F(SolverTest, IndexesKeepClauseOrderAndPickTheSelectiveArgument) {
+  EXPECT_EQ(Once("forall(between(1, 50, I), (J is I mod 3, assertz(big(I, J)))), assertz(big(_, mid)), "
+                 "forall(between(51, 100, I), (J is I mod 3, assertz(big(I, J)))), assertz(big(_, last))"),
+            "true");
+  EXPECT_EQ(Once("findall(J, big(7, J), L)"), "L = [1,mid,last]");
+  EXPECT_EQ(Once("findall(J, big(70, J), L)"), "L = [mid,1,last]");
+  EXPECT_EQ(Once("findall(J, big(999, J), L)"), "L = [mid,last]");
+  EXPECT_NE(Once("findall(I, big(I, 2), L), length(L, N), L = [F|_], last(L, X)").find("N = 33, F = 2, X = 98"),
+            std::string::npos);
+  EXPECT_EQ(Once("\\+ \\+ (findall(I, big(I, last), L), L = [V], var(V))"), "true");
+  EXPECT_EQ(Once("forall(between(1, 1000, I), assertz(sel(a, I))), forall(between(1, 20, I), assertz(sel(b, I)))"),
+            "true");
+  EXPECT_EQ(Once("aggregate_all(count, sel(a, _), N)"), "N = 1000");
+  EXPECT_EQ(Once("findall(X, sel(X, 7), L)"), "L = [a,b]");
+  // sel(a, 500): the first argument matches 1000 clauses, the second one
+  // (the call takes the second argument's list); no choicepoint is left.
+  auto q = engine_->StartQuery("sel(a, 500)");
+  ASSERT_TRUE(q.ok());
+  ASSERT_TRUE(q->Next().value());
+  EXPECT_EQ(q->machine()->TEST_ChoicePoints(), 0u);
+  // Consulted (static) tables are indexed the same way.
+  std::string text;
+  for (int i = 1; i <= 3000; ++i) text += "st(" + std::to_string(i) + ", k" + std::to_string(i % 7) + ").\n";
+  Load(text);
+  EXPECT_EQ(Once("st(2999, K)"), "K = k3");
+  EXPECT_EQ(Once("aggregate_all(count, st(_, k3), N)"), "N = 429");
+}
+
 TEST_F(SolverTest, MillionDeepRecursionCompletes) {
   Load("len([], 0).\nlen([_|T], N) :- len(T, N0), N is N0 + 1.\n"
        "mk(0, []) :- !.\nmk(N, [N|T]) :- N1 is N - 1, mk(N1, T).\n");
