@@ -38,6 +38,35 @@ bool ParseSeconds(const std::string& text, double* out) {
 
 using server::SolutionText;
 
+// A wire value (protocol.h) in the JSON form of `somkb query --format json`:
+// the wire writes literal(type(T,V)) as {"literal":V,"type":T} (the form a
+// tell takes), `somkb query` as the plain compound; compounds keep
+// "functor" before "args".
+ordered_json QueryJson(const ordered_json& v) {
+  if (v.is_array()) {
+    ordered_json a = ordered_json::array();
+    for (const auto& e : v) a.push_back(QueryJson(e));
+    return a;
+  }
+  if (!v.is_object()) return v;
+  auto compound = [](std::string name, ordered_json args) {
+    ordered_json c = ordered_json::object();
+    c["functor"] = std::move(name);
+    c["args"] = std::move(args);
+    return c;
+  };
+  if (v.contains("literal")) {
+    ordered_json text = QueryJson(v["literal"]);
+    if (v.contains("type"))
+      return compound("literal", {compound("type", {QueryJson(v["type"]), std::move(text)})});
+    if (v.contains("lang"))
+      return compound("literal", {compound("lang", {QueryJson(v["lang"]), std::move(text)})});
+    return compound("literal", {std::move(text)});
+  }
+  if (v.contains("functor") && v.contains("args")) return compound(v["functor"], QueryJson(v["args"]));
+  return v;  // {"var":"_G1"}
+}
+
 Result<std::unique_ptr<reason::KnowledgeBase>> OpenKb(const CliContext& ctx) {
   if (ctx.kb_path.empty()) return reason::KnowledgeBase::OpenMemory();
   return reason::KnowledgeBase::Open(ctx.kb_path);
@@ -120,7 +149,10 @@ int RunAsk(const AskArgs& a) {
       bool last = !more.ok() || !*more;
       std::cout << SolutionText(current) << (last ? ".\n" : " ;\n");
     } else {
-      std::cout << nlohmann::json(current).dump() << "\n";  // sorted keys, as `somkb query`
+      // The object keeps the goal's variable order, as `somkb query`.
+      ordered_json sol = ordered_json::object();
+      for (auto it = current.begin(); it != current.end(); ++it) sol[it.key()] = QueryJson(it.value());
+      std::cout << sol.dump() << "\n";
     }
     std::cout.flush();
     if (!more.ok()) return Fail(more.status().message());

@@ -2,6 +2,7 @@
 #include "somkb/server/kb_backend.h"
 
 #include <chrono>
+#include <cmath>
 #include <exception>
 #include <utility>
 
@@ -23,6 +24,8 @@ class KbCursor : public AskCursor {
     out->reserve(sol.bindings.size());
     for (auto& b : sol.bindings) {
       if (text_) {
+        // As swipl's top level and `somkb query`: unbound variables are not shown.
+        if (b.value.kind == reason::Value::Kind::kVariable) continue;
         out->emplace_back(std::move(b.name), b.value.ToText());
       } else {
         out->emplace_back(std::move(b.name), ValueToJson(b.value));
@@ -77,7 +80,10 @@ json ValueToJson(const reason::Value& v) {
     case K::kAtom:
     case K::kString: return v.text;
     case K::kInteger: return v.integer;
-    case K::kFloat: return v.real;
+    case K::kFloat:
+      // JSON has no inf/nan: written as Prolog text ("inf"), as `somkb query` does.
+      if (!std::isfinite(v.real)) return v.ToText();
+      return v.real;
     case K::kVariable: return json{{"var", v.text}};
     case K::kList: {
       json a = json::array();

@@ -1,0 +1,182 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// `somkb serve`, `somkb ask` and `somkb tell` end to end: the real binary
+// (SOMKB_EXE) serves a file KB; `somkb ask` must print exactly what
+// `somkb query` prints on the same KB, with the same exit codes (0 solution,
+// 1 none, 2 error); tells are durable; SIGTERM removes the socket.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "server/test_util.h"
+
+namespace {
+
+using somkb::server::testing::TempDir;
+
+struct Outcome {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string ReadFile(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string ShellQuote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) {
+    if (c == '\'') q += "'\\''";
+    else q += c;
+  }
+  return q + "'";
+}
+
+class CliServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_FALSE(dir_.path().empty());
+    db_ = dir_.Sub("kb.db");
+    sock_ = dir_.Sub("kb.sock");
+    std::ofstream ttl(dir_.Sub("small.ttl"));
+    ttl << "@prefix knowrob: <http://knowrob.org/kb/knowrob.owl#> .\n"
+           "@prefix xsd: <http://www.w3.org/2001/XMLSchema#> .\n"
+           "knowrob:Cup1 a knowrob:Cup ; knowrob:widthOfObject \"0.08\"^^xsd:float .\n"
+           "knowrob:Cup2 a knowrob:Cup ; knowrob:nameOfObject \"Tasse\"@de .\n";
+    ttl.close();
+    Outcome load = Somkb({"--kb", db_, "-q", "load", dir_.Sub("small.ttl")});
+    ASSERT_EQ(load.code, 0) << load.err;
+  }
+  void TearDown() override {
+    if (server_ > 0) {
+      kill(server_, SIGKILL);
+      waitpid(server_, nullptr, 0);
+    }
+  }
+
+  Outcome Somkb(const std::vector<std::string>& args) const {
+    std::string cmd = ShellQuote(SOMKB_EXE);
+    for (const auto& a : args) cmd += " " + ShellQuote(a);
+    cmd += " >" + ShellQuote(dir_.Sub("out.txt")) + " 2>" + ShellQuote(dir_.Sub("err.txt"));
+    const int status = std::system(cmd.c_str());
+    Outcome r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = ReadFile(dir_.Sub("out.txt"));
+    r.err = ReadFile(dir_.Sub("err.txt"));
+    return r;
+  }
+
+  // Starts `somkb --kb kb.db serve` and waits until it answers.
+  void StartServer() {
+    server_ = fork();
+    if (server_ == 0) {
+      execl(SOMKB_EXE, SOMKB_EXE, "--kb", db_.c_str(), "-q", "serve", "--socket", sock_.c_str(),
+            static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    ASSERT_GT(server_, 0);
+    auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (std::chrono::steady_clock::now() < end) {
+      somkb::server::testing::RawConn c(sock_);
+      if (c.ok()) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    FAIL() << "somkb serve did not listen on " << sock_ << " within 30 s";
+  }
+
+  TempDir dir_;
+  std::string db_, sock_;
+  pid_t server_ = -1;
+};
+
+TEST_F(CliServerTest, AskPrintsWhatQueryPrints) {
+  const std::vector<std::vector<std::string>> cases = {
+      {"rdf_has(C, rdf:type, knowrob:'Cup')"},
+      {"rdf_has(knowrob:'Cup1', knowrob:widthOfObject, W)"},
+      {"rdf_has(knowrob:'Cup2', knowrob:nameOfObject, N)"},
+      {"member(X, [b, a, f(1, Y)]), Z = 2.5"},
+      {"Z = 1, A = 2.0, B = f(x, [1]), C = \"s\", D = 'a b', E = _"},
+      {"member(X, [1,2,3])", "--limit", "2"},
+      {"rdf_has(knowrob:'Cup1', rdf:type, knowrob:'Plate')"},
+      {"member(X, [1,2"},
+      {"X is 1/0"},
+  };
+  // `somkb query` first, while no server holds the file.
+  std::vector<Outcome> want;
+  for (const auto& c : cases) {
+    for (std::string format : {"text", "json"}) {
+      std::vector<std::string> args = {"--kb", db_, "-q", "query", c[0], "--format", format};
+      args.insert(args.end(), c.begin() + 1, c.end());
+      want.push_back(Somkb(args));
+    }
+  }
+  StartServer();
+  size_t i = 0;
+  for (const auto& c : cases) {
+    for (std::string format : {"text", "json"}) {
+      std::vector<std::string> args = {"ask", "--socket", sock_, c[0], "--format", format};
+      args.insert(args.end(), c.begin() + 1, c.end());
+      Outcome got = Somkb(args);
+      const Outcome& w = want[i++];
+      EXPECT_EQ(got.code, w.code) << c[0] << " " << format << ": " << got.err;
+      EXPECT_EQ(got.out, w.out) << c[0] << " " << format;
+      if (w.code == 2) {
+        EXPECT_NE(got.err, "") << c[0];
+      }
+    }
+  }
+  // The cases cover each exit code.
+  EXPECT_EQ(want[0].code, 0);
+  EXPECT_EQ(want[12].code, 1);
+  EXPECT_EQ(want[14].code, 2);
+  EXPECT_EQ(want[16].code, 2);
+  EXPECT_EQ(want[0].out, "C = 'http://knowrob.org/kb/knowrob.owl#Cup1' ;\n"
+                         "C = 'http://knowrob.org/kb/knowrob.owl#Cup2'.\n");
+}
+
+TEST_F(CliServerTest, TellIsDurableAndSigtermRemovesTheSocket) {
+  StartServer();
+  Outcome t = Somkb({"tell", "--socket", sock_, "--triple", "knowrob:Cup3", "rdf:type", "knowrob:Cup"});
+  EXPECT_EQ(t.code, 0) << t.err;
+  Outcome cl = Somkb({"tell", "--socket", sock_, "--clauses", "cli_told(1). cli_told(2)."});
+  EXPECT_EQ(cl.code, 0) << cl.err;
+  Outcome a = Somkb({"ask", "--socket", sock_, "cli_told(X)"});
+  EXPECT_EQ(a.code, 0) << a.err;
+  EXPECT_EQ(a.out, "X = 1 ;\nX = 2.\n");
+  Outcome bad = Somkb({"tell", "--socket", sock_, "--triple", "knowrob:Cup4", "rdf:type"});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--triple"), std::string::npos) << bad.err;
+
+  ASSERT_EQ(kill(server_, SIGTERM), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(server_, &status, 0), server_);
+  server_ = -1;
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_FALSE(std::filesystem::exists(sock_));
+  Outcome gone = Somkb({"ask", "--socket", sock_, "true"});
+  EXPECT_EQ(gone.code, 2);
+
+  // What was acknowledged is in the file.
+  Outcome q = Somkb({"--kb", db_, "-q", "query", "rdf_has(knowrob:'Cup3', rdf:type, T)"});
+  EXPECT_EQ(q.code, 0) << q.err;
+  EXPECT_EQ(q.out, "T = 'http://knowrob.org/kb/knowrob.owl#Cup'.\n");
+  Outcome r = Somkb({"--kb", db_, "-q", "query", "cli_told(X)"});
+  EXPECT_EQ(r.out, "X = 1 ;\nX = 2.\n") << r.err;
+}
+
+}  // namespace
