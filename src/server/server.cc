@@ -610,6 +610,10 @@ void Server::Impl::ReadInput(const ConnPtr& c) {
         too_large = true;
         break;
       }
+      // A short read drained the socket: epoll is level-triggered and reports
+      // the rest, so skip the recv that would only say EAGAIN (one syscall
+      // less per request).
+      if (static_cast<size_t>(n) < sizeof buf) break;
       continue;
     }
     if (n == 0) {
