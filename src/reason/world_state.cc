@@ -25,6 +25,7 @@ std::shared_ptr<const WorldState> WorldState::Build(std::vector<Entry> entries,
     centers.emplace_back(box.center(), box.center());
   }
   state->bounds_index_.Build(bounds);
+  state->bounds_ = std::move(bounds);
   state->center_index_.Build(centers);
   return state;
 }
@@ -42,8 +43,38 @@ bool WorldState::Holds(Relation relation, uint64_t a, uint64_t b) const {
          reason::Holds(relation, *ba, *bb, semantics_, tol_);
 }
 
+double WorldState::ContainmentGrow() const {
+  return tol_.containment_margin * 1.7320508075688772 + 1e-9;
+}
+
+bool WorldState::MayHold(Relation relation, uint32_t a, uint32_t b) const {
+  if (relation != Relation::kInContGeneric) return true;
+  // a inside b grown by the margin along b's own axes: b's grown box lies in
+  // b's bounds grown by at most margin * sqrt(3) per world axis, and a's
+  // bounds must fit in that.
+  const double grow = ContainmentGrow();
+  const Eigen::AlignedBox3d& inner = bounds_[a];
+  const Eigen::AlignedBox3d& outer = bounds_[b];
+  return (inner.min().array() >= outer.min().array() - grow).all() &&
+         (inner.max().array() <= outer.max().array() + grow).all();
+}
+
 void WorldState::Candidates(Relation relation, size_t known, bool known_is_first,
                             std::vector<uint32_t>* scratch) const {
+  if (relation == Relation::kInContGeneric) {
+    // Exactly the boxes passing MayHold: the outers whose bounds contain the
+    // inner's bounds shrunk by the grow, or the inners within the outer's
+    // grown bounds.
+    const double grow = ContainmentGrow();
+    const Eigen::AlignedBox3d& b = bounds_[known];
+    if (known_is_first) {
+      bounds_index_.QueryContaining(b.min().array() + grow, b.max().array() - grow, scratch);
+    } else {
+      bounds_index_.QueryWithin(Eigen::AlignedBox3d(b.min().array() - grow, b.max().array() + grow),
+                                scratch);
+    }
+    return;
+  }
   const CandidateRegion region =
       CandidatesFor(relation, entries_[known].box, known_is_first, semantics_, tol_);
   (region.by_center ? center_index_ : bounds_index_).Query(region.region, scratch);
@@ -59,6 +90,9 @@ void WorldState::Related(Relation relation, uint64_t known, bool known_is_first,
   const OrientedBox& kb = entries_[it->second].box;
   for (uint32_t c : candidates) {
     if (c == it->second) continue;
+    if (!(known_is_first ? MayHold(relation, it->second, c) : MayHold(relation, c, it->second))) {
+      continue;
+    }
     const OrientedBox& other = entries_[c].box;
     const bool holds = known_is_first ? reason::Holds(relation, kb, other, semantics_, tol_)
                                       : reason::Holds(relation, other, kb, semantics_, tol_);
@@ -74,7 +108,7 @@ void WorldState::AllPairs(Relation relation,
     Candidates(relation, a, /*known_is_first=*/true, &candidates);
     std::sort(candidates.begin(), candidates.end());
     for (uint32_t b : candidates) {
-      if (b == a) continue;
+      if (b == a || !MayHold(relation, a, b)) continue;
       if (reason::Holds(relation, entries_[a].box, entries_[b].box, semantics_, tol_)) {
         out->emplace_back(entries_[a].object, entries_[b].object);
       }

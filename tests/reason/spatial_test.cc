@@ -133,6 +133,28 @@ TEST(SpatialIndexTest, AgreesWithBruteForce) {
       if (items[i].intersects(region)) want.push_back(i);
     }
     ASSERT_EQ(got, want) << "query " << q;
+    // Containing a (possibly inverted, i.e. shrunk past its centre) box, and within a region.
+    const Eigen::Vector3d shrink = Eigen::Vector3d::Constant(q % 2 == 0 ? 0.05 : 0.4);
+    const Eigen::Vector3d clo = region.min() + shrink, chi = region.max() - shrink;
+    got.clear();
+    index.QueryContaining(clo, chi, &got);
+    std::sort(got.begin(), got.end());
+    want.clear();
+    for (uint32_t i = 0; i < items.size(); ++i) {
+      if ((items[i].min().array() <= clo.array()).all() && (items[i].max().array() >= chi.array()).all()) {
+        want.push_back(i);
+      }
+    }
+    ASSERT_EQ(got, want) << "containing " << q;
+    const Eigen::AlignedBox3d big(region.min(), region.max() + Eigen::Vector3d::Constant(2.0));
+    got.clear();
+    index.QueryWithin(big, &got);
+    std::sort(got.begin(), got.end());
+    want.clear();
+    for (uint32_t i = 0; i < items.size(); ++i) {
+      if (big.contains(items[i])) want.push_back(i);
+    }
+    ASSERT_EQ(got, want) << "within " << q;
   }
 }
 
@@ -161,6 +183,7 @@ TEST(WorldStateTest, IndexedRelationsAgreeWithBruteForce) {
       std::vector<std::pair<uint64_t, uint64_t>> got;
       state->AllPairs(rel, &got);
       ASSERT_EQ(got, want) << RelationName(rel);
+      ASSERT_FALSE(want.empty()) << RelationName(rel) << ": the scene tests nothing";
       ASSERT_FALSE(rel != Relation::kInFrontOf && want.size() > 20000) << RelationName(rel);
       for (const auto& e : state->entries()) {
         std::vector<uint64_t> firsts, seconds;

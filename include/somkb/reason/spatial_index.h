@@ -24,6 +24,15 @@ class SpatialIndex {
   // so touching counts). Order is unspecified.
   void Query(const Eigen::AlignedBox3d& region, std::vector<uint32_t>* out) const;
 
+  // Appends every item whose box contains the box [lo, hi] (lo may exceed hi
+  // on an axis: a box shrunk past its centre). Whole subtrees whose bounds do
+  // not contain it are skipped, so large query boxes are cheap.
+  void QueryContaining(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+                       std::vector<uint32_t>* out) const;
+
+  // Appends every item whose box lies inside `region`.
+  void QueryWithin(const Eigen::AlignedBox3d& region, std::vector<uint32_t>* out) const;
+
   size_t size() const { return items_.size(); }
 
  private:

@@ -53,7 +53,14 @@ class WorldState {
   void Candidates(Relation relation, size_t known, bool known_is_first,
                   std::vector<uint32_t>* scratch) const;
 
+  // Cheap necessary condition of relation(a, b) on the boxes' bounds, checked
+  // before the exact test (which transforms 8 corners).
+  bool MayHold(Relation relation, uint32_t a, uint32_t b) const;
+  // How far in_ContGeneric's margin can grow a box's bounds per world axis.
+  double ContainmentGrow() const;
+
   std::vector<Entry> entries_;
+  std::vector<Eigen::AlignedBox3d> bounds_;  // entries_[i].box.Bounds(semantics_)
   std::unordered_map<uint64_t, uint32_t> position_;
   SpatialIndex bounds_index_;
   SpatialIndex center_index_;

@@ -8,11 +8,12 @@
 //  - the same queries run by swipl on the same data with KnowRob-style rules
 //    (tools/bench_reason_swipl/bench_reason.pl), in the same run, ratio printed.
 // Usage: somkb_reason_bench [--sizes 100,1000,10000] [--perceptions 10]
-//        [--iters 2000] [--swipl swipl|none] [--swipl-pairs-max 1000] [--smoke]
+//        [--iters 2000] [--pairs-iters 5] [--swipl swipl|none] [--swipl-pairs-max 1000] [--smoke]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -33,6 +34,13 @@ const char* kPaper =
     "rdf_triple(knowrob:'in-ContGeneric', knowrob:'Cup67', B), rdf_has(B, "
     "knowrob:openingTrajectory, Traj), findall(P, rdf_has(Traj, knowrob:pointOnTrajectory, P), "
     "Points)";
+
+// CPU time of this (single-threaded) process, in milliseconds.
+double CpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
 
 double Percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
@@ -102,6 +110,7 @@ int main(int argc, char** argv) {
   int iters = 2000;
   std::string swipl = "swipl";
   long swipl_pairs_max = 1000;
+  int pairs_iters = 5;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto next = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
@@ -120,6 +129,8 @@ int main(int argc, char** argv) {
       iters = std::stoi(next());
     } else if (a == "--swipl") {
       swipl = next();
+    } else if (a == "--pairs-iters") {
+      pairs_iters = std::stoi(next());
     } else if (a == "--swipl-pairs-max") {
       swipl_pairs_max = std::stol(next());
     } else {
@@ -129,9 +140,9 @@ int main(int argc, char** argv) {
   }
   const auto tmp = std::filesystem::temp_directory_path() / ("somkb_reason_bench_" + std::to_string(::getpid()));
   std::filesystem::create_directories(tmp);
-  std::printf("%8s %6s | %10s %10s | %10s %10s %8s | %10s %10s %8s | %8s\n", "objects", "percs",
-              "paper p50", "p99 (us)", "pairs cold", "warm (ms)", "pairs", "swipl p50", "p99 (us)",
-              "ratio", "swipl ms");
+  std::printf("%8s %6s | %10s %10s | %10s %10s %9s %8s | %10s %10s %8s | %8s\n", "objects", "percs",
+              "paper p50", "p99 (us)", "pairs cold", "warm (ms)", "warm cpu", "pairs", "swipl p50",
+              "p99 (us)", "ratio", "swipl ms");
   for (long n : sizes) {
     somkb::kitchen_gen::GeneratorOptions opts;
     opts.num_objects = n;
@@ -168,11 +179,15 @@ int main(int argc, char** argv) {
     auto t0 = Clock::now();
     auto pr = (*kb)->AskAll(pairs_goal);
     const double cold_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-    std::vector<double> warm;
-    for (int i = 0; i < 5; ++i) {
+    // Wall time and this process's CPU time: on a shared, loaded machine the
+    // wall figure includes waiting for a core, the CPU figure does not.
+    std::vector<double> warm, warm_cpu;
+    for (int i = 0; i < pairs_iters; ++i) {
+      const double c1 = CpuMs();
       auto t1 = Clock::now();
       pr = (*kb)->AskAll(pairs_goal);
       warm.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t1).count());
+      warm_cpu.push_back(CpuMs() - c1);
     }
     long pairs = (pr.ok() && !pr->empty()) ? static_cast<long>(pr->at(0).bindings.back().value.integer) : -1;
     SwiplResult sw;
@@ -184,14 +199,15 @@ int main(int argc, char** argv) {
       }
     }
     const double p50 = Percentile(us, 0.5);
-    std::printf("%8ld %6d | %10.1f %10.1f | %10.2f %10.2f %8ld | %10.1f %10.1f %7.0fx | %8.1f\n", n,
-                perceptions, p50, Percentile(us, 0.99), cold_ms, Percentile(warm, 0.5), pairs,
+    std::printf("%8ld %6d | %10.1f %10.1f | %10.2f %10.2f %9.2f %8ld | %10.1f %10.1f %7.0fx | %8.1f\n",
+                n, perceptions, p50, Percentile(us, 0.99), cold_ms, Percentile(warm, 0.5),
+                Percentile(warm_cpu, 0.5), pairs,
                 sw.ok ? sw.p50_us : -1.0, sw.ok ? sw.p99_us : -1.0, sw.ok ? sw.p50_us / p50 : 0.0,
                 sw.pairs_ms);
     std::fflush(stdout);
   }
   std::printf("ratio = swipl paper p50 / somkb paper p50; swipl ms = its all-pairs time (-1: not run, "
-              "sizes above --swipl-pairs-max)\n");
+              "sizes above --swipl-pairs-max); warm/cpu = median wall/CPU ms of --pairs-iters runs\n");
   std::filesystem::remove_all(tmp);
   return 0;
 }
