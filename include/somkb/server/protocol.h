@@ -25,7 +25,12 @@
 //       by `somkb query`) are optional. One line per solution as found:
 //         {"id":1,"solution":{"B":"http://knowrob.org/kb/knowrob.owl#Drawer1","N":3}}
 //       binding every named variable of the goal (not those starting with
-//       '_'), then {"id":1,"done":true,"count":n}.
+//       '_'), keys in the order the variables first appear in the goal, then
+//       {"id":1,"done":true,"count":n}. With "format":"text" each value is
+//       its Prolog text (writeq, e.g. "'http://...#Cup67'") and unbound
+//       variables are left out, as swipl's top level shows them. Solutions
+//       are sent while the search goes on; an error after some solutions
+//       ends the ask with an error line instead of the done line.
 //   {"id":2,"op":"tell","triples":[[S,P,O],...],"graph":"A"}
 //   {"id":3,"op":"tell","clauses":"fact(a). rule(X) :- fact(X).","name":"told.pl"}
 //       Triples: S and P are IRIs; O is an IRI (a JSON string), a number
@@ -48,12 +53,31 @@
 //
 // Values in solutions ("format":"json"):
 //   IRIs and atoms            -> JSON strings (IRIs always in full)
-//   integers and floats       -> JSON numbers
+//   integers and floats       -> JSON numbers (inf/nan as the strings "inf"/"nan")
 //   Prolog strings            -> JSON strings
 //   proper lists              -> JSON arrays
 //   literal(type(T,V))        -> {"literal":V,"type":T};  literal(V) -> {"literal":V}
 //   unbound variables         -> {"var":"_G12"}
 //   other compound terms      -> {"functor":"f","args":[...]}
+// (`somkb ask --format json` prints literals as compounds, like `somkb query`.)
+//
+// Limits (server options, see server.h; `somkb serve` flags): a request line
+// is at most 16 MiB (--max-line-bytes); an ask's timeout_ms defaults to 10 s
+// (--timeout) and is capped at 600 s (--max-timeout); each ask has the KB's
+// memory and inference budgets; at most 256 unstarted requests are buffered
+// per connection (reading pauses beyond) and 1 MiB of unsent replies (the
+// ask pauses until the client reads; a client that reads nothing for 30 s
+// is disconnected). Tells, forgets, perceives and loads run one at a time;
+// asks run in parallel, each on a snapshot taken when it starts, so an ask
+// sees a tell completely or not at all.
+//
+// Security: the socket file is created mode 0600; the server refuses to
+// start in a world-writable directory unless it is sticky (/tmp), refuses
+// peers whose uid (SO_PEERCRED) differs from its own unless started with
+// --allow-other-users, and never listens on TCP. A stale socket file left by
+// a crashed server is replaced; a live server's socket or a non-socket file
+// at the path is not (start fails with what to do). SIGTERM/SIGINT finish
+// in-flight requests, then remove the socket file.
 //
 // Error codes (stable; clients may switch on them):
 //   bad_json        the line is not a JSON object: fix the request encoding
@@ -69,6 +93,7 @@
 //   permission_denied  the peer's uid is not allowed (connection closed)
 //   busy            the server is at its connection limit; retry later
 //   shutting_down   the server is stopping; reconnect after restart
+//   cancelled       the ask was cancelled (its client went away, or the server stopped)
 //   internal        a bug: please report it with the request
 #pragma once
 
