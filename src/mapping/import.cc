@@ -2,7 +2,7 @@
 //
 // The import pipeline: stream views through preprocessing (two workers, one
 // full-resolution view each), chain them by ICP from the pose guess (or from
-// ORB features when there is none), add ICP edges between non-neighbouring
+// ORB features when there is none; the steps in parallel), add ICP edges between non-neighbouring
 // views whose frusta overlap, optimise the pose graph, and write the merged
 // cloud and trajectory only when every stage succeeded.
 #include "somkb/mapping/import.h"
@@ -161,7 +161,7 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
         else errors[i] = pv.status();
       }
       const std::size_t d = done.fetch_add(1) + 1;
-      if (main_thread) report_progress("preprocess", d, n_all);
+      if (main_thread && d < n_all) report_progress("preprocess", d, n_all);
     }
   };
   {
@@ -208,21 +208,45 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
   std::vector<Eigen::Isometry3d> poses(n, Eigen::Isometry3d::Identity());
   if (guess || (options.use_pose_guess && origin)) poses[0] = *origin;
   std::vector<PoseEdge> edges;
+  // Each step's ICP starts from the pose guess or from features of the two
+  // views, never from the previous step's result, so the steps run on the
+  // workers in parallel; only chaining them below is sequential.
+  std::vector<std::vector<Eigen::Isometry3d>> step_inits(n);
+  std::vector<std::optional<PairResult>> step_best(n);
+  {
+    std::atomic<std::size_t> snext{1}, sdone{0};
+    auto step_work = [&](bool main_thread) {
+      for (;;) {
+        const std::size_t i = snext.fetch_add(1);
+        if (i >= n) break;
+        std::vector<Eigen::Isometry3d>& inits = step_inits[i];
+        if (guess) {
+          inits.push_back(views[i - 1].info.pose_guess->inverse() * *views[i].info.pose_guess);
+        } else {
+          auto f = FeatureGuess(views[i].features, views[i - 1].features);
+          if (f && f->translation().norm() < 0.5 && AngleDeg(*f) < 30) inits.push_back(*f);
+          inits.push_back(Eigen::Isometry3d::Identity());
+        }
+        std::optional<PairResult>& best = step_best[i];
+        for (const auto& init : inits) {
+          auto r = RegisterPointToPlane(views[i].levels, views[i - 1].levels, voxels, init, options.icp);
+          if (r.ok() && (!best || r->quality.fitness > best->quality.fitness)) best = *r;
+          if (best && Trusted(best->quality, options)) break;
+        }
+        const std::size_t d = sdone.fetch_add(1) + 1;
+        // The last step is reported once, after the join, whichever thread did it.
+        if (main_thread && d < n - 1) report_progress("odometry", d, n - 1);
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int w = 1; w < workers && static_cast<std::size_t>(w) + 1 < n; ++w) pool.emplace_back(step_work, false);
+    step_work(true);
+    for (auto& t : pool) t.join();
+    if (n > 1) report_progress("odometry", n - 1, n - 1);
+  }
   for (std::size_t i = 1; i < n; ++i) {
-    std::vector<Eigen::Isometry3d> inits;
-    if (guess) {
-      inits.push_back(views[i - 1].info.pose_guess->inverse() * *views[i].info.pose_guess);
-    } else {
-      auto f = FeatureGuess(views[i].features, views[i - 1].features);
-      if (f && f->translation().norm() < 0.5 && AngleDeg(*f) < 30) inits.push_back(*f);
-      inits.push_back(Eigen::Isometry3d::Identity());
-    }
-    std::optional<PairResult> best;
-    for (const auto& init : inits) {
-      auto r = RegisterPointToPlane(views[i].levels, views[i - 1].levels, voxels, init, options.icp);
-      if (r.ok() && (!best || r->quality.fitness > best->quality.fitness)) best = *r;
-      if (best && Trusted(best->quality, options)) break;
-    }
+    const std::vector<Eigen::Isometry3d>& inits = step_inits[i];
+    std::optional<PairResult>& best = step_best[i];
     ImportPair pair{i, i - 1, false, false, {}};
     PoseEdge edge;
     edge.i = i - 1;
@@ -259,7 +283,6 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
       prior.information = OdometryInformation();
       edges.push_back(prior);
     }
-    report_progress("odometry", i, n - 1);
   }
 
   // 3. Loop edges between overlapping non-neighbours, then the pose graph.
@@ -299,7 +322,7 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
           results[k] = *r;
         }
         const std::size_t d = cdone.fetch_add(1) + 1;
-        if (main_thread) report_progress("loops", d, cands.size());
+        if (main_thread && d < cands.size()) report_progress("loops", d, cands.size());
       }
     };
     {
@@ -307,6 +330,7 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
       for (int w = 1; w < workers; ++w) pool.emplace_back(loop_work, false);
       loop_work(true);
       for (auto& t : pool) t.join();
+      report_progress("loops", cands.size(), cands.size());
     }
     std::size_t loops = 0;
     for (std::size_t k = 0; k < cands.size(); ++k) {
