@@ -95,9 +95,19 @@ void Machine::Close() {
 }
 
 Cell Machine::NewList(const std::vector<Cell>& items, Cell tail) {
-  Cell list = tail;
-  for (size_t k = items.size(); k-- > 0;) list = NewCompound(Atoms().dot, {items[k], list});
-  return list;
+  if (items.empty()) return tail;
+  // One resize and a forward fill: findall/sort results are long lists.
+  const size_t n = items.size();
+  const uint64_t base = heap_.size();
+  heap_.resize(base + 3 * n);
+  const Cell dot = MakeFunctorCell(Atoms().dot, 2);
+  Cell* out = heap_.data() + base;
+  for (size_t k = 0; k < n; ++k) {
+    out[3 * k] = dot;
+    out[3 * k + 1] = items[k];
+    out[3 * k + 2] = k + 1 < n ? MakeStrCell(base + 3 * (k + 1)) : tail;
+  }
+  return MakeStrCell(base);
 }
 
 uint64_t Machine::PushFrame(uint64_t kind, Cell a, uint64_t pc, uint64_t env, uint64_t next,
@@ -258,7 +268,11 @@ int Machine::Compare(Cell a, Cell b) const {
       default: return 5;
     }
   };
-  std::vector<std::pair<Cell, Cell>> stack{{a, b}};
+  // A member scratch stack: Compare runs millions of times in sorts and is
+  // never re-entered, so it must not allocate per call.
+  std::vector<std::pair<Cell, Cell>>& stack = compare_stack_;
+  stack.clear();
+  stack.emplace_back(a, b);
   while (!stack.empty()) {
     Cell x = internal::Deref(heap_, stack.back().first);
     Cell y = internal::Deref(heap_, stack.back().second);

@@ -303,6 +303,7 @@ class Machine {
   std::vector<BuildItem> build_stack_;
   std::vector<std::pair<Cell, Cell>> unify_stack_;
   std::vector<std::pair<Cell, Cell>> head_stack_;
+  mutable std::vector<std::pair<Cell, Cell>> compare_stack_;
 
   Program* program_;
   Engine* engine_;
