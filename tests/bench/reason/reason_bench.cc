@@ -140,9 +140,9 @@ int main(int argc, char** argv) {
   }
   const auto tmp = std::filesystem::temp_directory_path() / ("somkb_reason_bench_" + std::to_string(::getpid()));
   std::filesystem::create_directories(tmp);
-  std::printf("%8s %6s | %10s %10s | %10s %10s %9s %8s | %10s %10s %8s | %8s\n", "objects", "percs",
-              "paper p50", "p99 (us)", "pairs cold", "warm (ms)", "warm cpu", "pairs", "swipl p50",
-              "p99 (us)", "ratio", "swipl ms");
+  std::printf("%8s %6s | %10s %10s | %10s %9s %10s %9s %8s | %10s %10s %8s | %8s\n", "objects",
+              "percs", "paper p50", "p99 (us)", "pairs cold", "cold cpu", "warm (ms)", "warm cpu",
+              "pairs", "swipl p50", "p99 (us)", "ratio", "swipl ms");
   for (long n : sizes) {
     somkb::kitchen_gen::GeneratorOptions opts;
     opts.num_objects = n;
@@ -176,9 +176,11 @@ int main(int argc, char** argv) {
     // All pairs at a past time (cold: a new world state) and again (warm).
     const std::string pairs_goal =
         "findall(X-Y, holds(in_ContGeneric(X, Y), 1700000300), L), length(L, N)";
+    const double c0 = CpuMs();
     auto t0 = Clock::now();
     auto pr = (*kb)->AskAll(pairs_goal);
     const double cold_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    const double cold_cpu = CpuMs() - c0;
     // Wall time and this process's CPU time: on a shared, loaded machine the
     // wall figure includes waiting for a core, the CPU figure does not.
     std::vector<double> warm, warm_cpu;
@@ -199,8 +201,8 @@ int main(int argc, char** argv) {
       }
     }
     const double p50 = Percentile(us, 0.5);
-    std::printf("%8ld %6d | %10.1f %10.1f | %10.2f %10.2f %9.2f %8ld | %10.1f %10.1f %7.0fx | %8.1f\n",
-                n, perceptions, p50, Percentile(us, 0.99), cold_ms, Percentile(warm, 0.5),
+    std::printf("%8ld %6d | %10.1f %10.1f | %10.2f %9.2f %10.2f %9.2f %8ld | %10.1f %10.1f %7.0fx | %8.1f\n",
+                n, perceptions, p50, Percentile(us, 0.99), cold_ms, cold_cpu, Percentile(warm, 0.5),
                 Percentile(warm_cpu, 0.5), pairs,
                 sw.ok ? sw.p50_us : -1.0, sw.ok ? sw.p99_us : -1.0, sw.ok ? sw.p50_us / p50 : 0.0,
                 sw.pairs_ms);
