@@ -160,7 +160,8 @@ TEST_F(KbServerTest, ErrorsGetStableCodes) {
 
 TEST_F(KbServerTest, ReplOverTheSocketAndLocally) {
   for (bool remote : {true, false}) {
-    std::istringstream in("member(X,\n  [1,2,3]).\n;\n.\nY = f(a).\nfail.\n");
+    // "W = _": an unbound variable is not shown (swipl), locally or remotely.
+    std::istringstream in("member(X,\n  [1,2,3]).\n;\n.\nY = f(a).\nW = _.\nfail.\n");
     std::ostringstream out;
     ReplOptions o;
     o.in = &in;
@@ -169,7 +170,7 @@ TEST_F(KbServerTest, ReplOverTheSocketAndLocally) {
     LocalReplSession ls(kb_.get());
     ReplSession& s = remote ? static_cast<ReplSession&>(rs) : ls;
     EXPECT_EQ(RunRepl(s, o), 0);
-    EXPECT_EQ(out.str(), "X = 1 ;\nX = 2 .\n\nY = f(a).\n\nfalse.\n\n") << (remote ? "remote" : "local");
+    EXPECT_EQ(out.str(), "X = 1 ;\nX = 2 .\n\nY = f(a).\n\ntrue.\n\nfalse.\n\n") << (remote ? "remote" : "local");
   }
 }
 
