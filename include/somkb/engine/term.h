@@ -52,6 +52,11 @@ struct Cell {
   uint64_t value = 0;
   uint32_t aux = 0;
   uint8_t tag = kRef;
+  // Explicit (zeroed) padding: with all 16 bytes being members the compiler
+  // copies a Cell as whole words; with 3 bytes of implicit padding it copied
+  // 13 bytes as two overlapping 8-byte moves, which stalled store forwarding
+  // in unification (40% of UnifyHead's time on naive reverse).
+  uint8_t pad0 = 0, pad1 = 0, pad2 = 0;
 };
 static_assert(sizeof(Cell) == 16);
 
