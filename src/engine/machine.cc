@@ -344,8 +344,8 @@ Cell Machine::Build(const Clause& c, Cell t, uint64_t env) {
       case kStr: {
         const Cell f = c.cells[x.value];
         uint64_t base = heap_.size();
-        heap_.push_back(f);
-        for (uint32_t k = 0; k < f.aux; ++k) heap_.push_back(Cell{});
+        heap_.resize(base + 1 + f.aux);
+        heap_[base] = f;
         for (uint32_t i = f.aux; i-- > 0;) stack.push_back({c.cells[x.value + 1 + i], base + 1 + i});
         return MakeStrCell(base);
       }
@@ -615,7 +615,7 @@ bool Machine::TryClause(Clause* c, uint64_t cut_b, uint32_t n) {
   if (c->num_vars > 0) {
     env = heap_.size();
     heap_.push_back(Cell{0, c->num_vars + 1, kFrame});
-    for (uint32_t k = 0; k < c->num_vars; ++k) heap_.push_back(Cell{0, 0, kUnset});
+    heap_.resize(env + 1 + c->num_vars, Cell{0, 0, kUnset});
   }
   if (n > 0) {
     const Cell* head_args = &c->cells[c->head.value + 1];
