@@ -81,6 +81,7 @@ struct ServeArgs {
   size_t max_line_bytes = 16u << 20;
   double timeout_s = 10;
   double max_timeout_s = 600;
+  uint64_t max_memory_mib = 0;  // 0: the KB's default budget per ask
 };
 
 int RunServe(const CliContext& ctx, const ServeArgs& a) {
@@ -96,6 +97,7 @@ int RunServe(const CliContext& ctx, const ServeArgs& a) {
   o.max_line_bytes = a.max_line_bytes;
   o.default_timeout_ms = static_cast<uint32_t>(std::max(1.0, a.timeout_s * 1000));
   o.max_timeout_ms = static_cast<uint32_t>(std::max(1.0, a.max_timeout_s * 1000));
+  o.max_memory_bytes = a.max_memory_mib << 20;
   auto server = server::Server::Start(&backend, o);
   if (!server.ok()) return Fail(server.status().message());
   server::Server::InstallSignalHandlers(server->get());
@@ -230,6 +232,9 @@ void RegisterServerCommands(CLI::App& app, CliContext& ctx) {
     cmd->add_option("--max-line-bytes", a->max_line_bytes, "Longest request line (default 16 MiB)");
     cmd->add_option("--timeout", a->timeout_s, "Default ask time limit in seconds (default 10)");
     cmd->add_option("--max-timeout", a->max_timeout_s, "Ceiling for an ask's timeout_ms, in seconds (default 600)");
+    cmd->add_option("--max-memory-mb", a->max_memory_mib,
+                    "Memory budget of one ask in MiB; past it the ask fails with code resource (default: the KB's, 512)")
+        ->check(CLI::Range(uint64_t{1}, uint64_t{1} << 20));
     cmd->callback([&ctx, a] { ctx.run = [&ctx, a] { return RunServe(ctx, *a); }; });
   }
   {

@@ -80,12 +80,16 @@ class CliServerTest : public ::testing::Test {
     return r;
   }
 
-  // Starts `somkb --kb kb.db serve` and waits until it answers.
-  void StartServer() {
+  // Starts `somkb --kb kb.db serve [EXTRA]` and waits until it answers.
+  void StartServer(const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> args = {SOMKB_EXE, "--kb", db_, "-q", "serve", "--socket", sock_};
+    args.insert(args.end(), extra.begin(), extra.end());
+    std::vector<char*> argv;
+    for (auto& s : args) argv.push_back(s.data());
+    argv.push_back(nullptr);
     server_ = fork();
     if (server_ == 0) {
-      execl(SOMKB_EXE, SOMKB_EXE, "--kb", db_.c_str(), "-q", "serve", "--socket", sock_.c_str(),
-            static_cast<char*>(nullptr));
+      execv(SOMKB_EXE, argv.data());
       _exit(127);
     }
     ASSERT_GT(server_, 0);
@@ -149,7 +153,12 @@ TEST_F(CliServerTest, AskPrintsWhatQueryPrints) {
 }
 
 TEST_F(CliServerTest, TellIsDurableAndSigtermRemovesTheSocket) {
-  StartServer();
+  StartServer({"--max-memory-mb", "16"});
+  // The per-ask memory budget from the command line: resource, exit code 2.
+  Outcome big = Somkb({"ask", "--socket", sock_, "numlist(1, 100000000, L)", "--timeout", "120"});
+  EXPECT_EQ(big.code, 2);
+  EXPECT_EQ(big.err.rfind("somkb: resource:", 0), 0u) << big.err;
+  EXPECT_EQ(big.out, "");
   Outcome t = Somkb({"tell", "--socket", sock_, "--triple", "knowrob:Cup3", "rdf:type", "knowrob:Cup"});
   EXPECT_EQ(t.code, 0) << t.err;
   Outcome cl = Somkb({"tell", "--socket", sock_, "--clauses", "cli_told(1). cli_told(2)."});
