@@ -84,6 +84,8 @@ int RunImport(ImportArgs& a, const CliContext& ctx) {
     std::printf("imported %zu views (%s capture) in %.1f s: %zu/%zu pairs registered, %zu merged points\n",
                 report->poses.size(), mapping::CaptureKindName(report->kind), report->seconds, accepted,
                 report->pairs.size(), report->merged_points);
+    std::printf("camera: fx %.2f fy %.2f cx %.2f cy %.2f from %s\n", report->intrinsics.fx, report->intrinsics.fy,
+                report->intrinsics.cx, report->intrinsics.cy, report->intrinsics_source.c_str());
     if (report->ate_rmse >= 0) {
       std::printf("ATE RMSE against groundtruth.txt: %.1f mm", report->ate_rmse * 1000);
       if (report->guess_ate_rmse >= 0) std::printf(" (pose guess: %.1f mm)", report->guess_ate_rmse * 1000);

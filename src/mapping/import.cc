@@ -139,6 +139,7 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
   report.capture_dir = capture.dir();
   report.kind = capture.kind();
   report.intrinsics = capture.intrinsics();
+  report.intrinsics_source = capture.intrinsics_source();
 
   // 1. Preprocess, streamed: each worker holds one full-resolution view.
   const std::size_t n_all = capture.size();

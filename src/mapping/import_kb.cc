@@ -95,6 +95,8 @@ Result<ImportRecord> RecordImport(store::TripleStore& kb, const ImportReport& re
   add(cam, so + "principalPointY", Term::Double(report.intrinsics.cy));
   add(cam, so + "imageWidth", Term::Integer(report.intrinsics.width));
   add(cam, so + "imageHeight", Term::Integer(report.intrinsics.height));
+  // Where the intrinsics came from: a TUM default picked by flag can be the wrong camera.
+  if (!report.intrinsics_source.empty()) add(cam, so + "intrinsicsSource", Term::Literal(report.intrinsics_source));
   add(iri(rec.map_iri), kRdfType, iri(ko + "SemanticEnvironmentMap"));
   // Parameters, so an import can be repeated and compared.
   add(cap, so + "voxelSize", Term::Double(options.preprocess.voxel_size));

@@ -214,6 +214,7 @@ TEST(SomkbCli, ImportShowsProgressOnATerminalAndRecordsInTheKb) {
   EXPECT_NE(r.out.find("elapsed"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("ETA"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("imported 3 views"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("cx 79.50 cy 59.50 from camera.json"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("3 camera perceptions"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("ATE RMSE"), std::string::npos) << r.out;
   EXPECT_EQ(Lines(out / "trajectory.txt"), 3u);

@@ -341,6 +341,16 @@ TEST(ImportTest, HandheldWithoutPoseGuessFollowsTheTruthAndIsRecordedInTheKb) {
   EXPECT_EQ(literal(rec->capture_iri, so_ns + "viewCount"), 8.0);
   EXPECT_NEAR(literal(rec->capture_iri, so_ns + "absoluteTrajectoryError").value_or(-1), r->ate_rmse, 1e-12);
   EXPECT_EQ(literal(rec->camera_iri, so_ns + "focalLengthX"), so.intrinsics.fx);
+  {
+    auto cam = snap.LookupIri(rec->camera_iri), src = snap.LookupIri(so_ns + "intrinsicsSource");
+    ASSERT_TRUE(cam && src);
+    std::string source;
+    snap.Scan(store::QuadPattern{.s = *cam, .p = *src}, [&](const store::Quad& q) {
+      source = std::string(snap.Get(q.o).value);
+      return false;
+    });
+    EXPECT_EQ(source, "camera.json");
+  }
   ASSERT_EQ(rec->perceptions.size(), 8u);
   // Each perception is timed (startTime timepoint_<rgb time>) and holds the view's pose.
   auto start = snap.LookupIri(kKo + "startTime");

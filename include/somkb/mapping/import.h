@@ -61,6 +61,7 @@ struct ImportReport {
   std::string capture_dir;
   CaptureKind kind = CaptureKind::kTum;
   CameraIntrinsics intrinsics;
+  std::string intrinsics_source;              // "camera.json", "TUM freiburg1 default"...
   std::vector<FrameInfo> frames;              // the views kept (skipped ones removed)
   std::vector<Eigen::Isometry3d> poses;       // estimated world_from_camera, one per kept frame
   std::vector<ImportPair> pairs;
