@@ -63,8 +63,9 @@
 //
 // Limits (server options, see server.h; `somkb serve` flags): a request line
 // is at most 16 MiB (--max-line-bytes); an ask's timeout_ms defaults to 10 s
-// (--timeout) and is capped at 600 s (--max-timeout); each ask has the KB's
-// memory and inference budgets; at most 256 unstarted requests are buffered
+// (--timeout) and is capped at 600 s (--max-timeout); each ask has a memory
+// budget (--max-memory-mb, default the KB's 512 MiB) and the KB's inference
+// budget, past which it fails with "resource"; at most 256 unstarted requests are buffered
 // per connection (reading pauses beyond) and 1 MiB of unsent replies (the
 // ask pauses until the client reads; a client that reads nothing for 30 s
 // is disconnected). Tells, forgets, perceives and loads run one at a time;
