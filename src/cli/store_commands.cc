@@ -54,6 +54,26 @@ void PrintRdfReport(const std::string& file, const store::LoadReport& report,
   for (const auto& s : report.skipped) fmt::print("  {}:{}: {}\n", file, s.line, s.reason);
 }
 
+int RepairRuleSource(const CliContext& ctx, const std::string& file, const std::string& why) {
+  const std::string name = std::filesystem::path(file).filename().string();
+  if (!IsRuleFile(file) || why.find("'" + name + "'") == std::string::npos) {
+    return Fail(ctx.kb_path + ": " + why);
+  }
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return Fail(file + ": cannot read the file; check the path");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  Status st = reason::CheckRuleSyntax(text, file);
+  if (!st.ok()) return Fail(st.message() + " (nothing of " + file + " was stored)");
+  auto store = OpenKb(ctx);
+  if (!store.ok()) return Fail(store.status().message());
+  store::WriteBatch batch;
+  batch.PutRuleSource(name, std::move(text));
+  st = (*store)->Commit(batch);
+  if (!st.ok()) return Fail(st.message());
+  if (!ctx.quiet) fmt::print("{}: replaced the stored rule source '{}' that did not load\n", file, name);
+  return 0;
+}
+
 // With rule files among the inputs the whole load goes through the
 // KnowledgeBase: it checks each rule file's syntax, consults it (so a failing
 // directive is caught now, not at the next open) and only then persists it
@@ -61,6 +81,11 @@ void PrintRdfReport(const std::string& file, const store::LoadReport& report,
 int RunLoadWithRules(const CliContext& ctx, const std::vector<std::string>& files,
                      const std::string& graph) {
   auto kb = reason::KnowledgeBase::Open(ctx.kb_path);
+  if (!kb.ok() && kb.status().code() == StatusCode::kInvalidArgument && files.size() == 1) {
+    // A stored rule source does not load (written by an older somkb): let a
+    // fixed file of that name replace it, checked for syntax only.
+    return RepairRuleSource(ctx, files[0], kb.status().message());
+  }
   if (!kb.ok()) return Fail(ctx.kb_path + ": " + kb.status().message());
   for (const std::string& file : files) {
     auto summary = (*kb)->Load(file, IsRuleFile(file) ? std::string() : graph);

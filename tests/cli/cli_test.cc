@@ -15,6 +15,9 @@
 #include <string>
 #include <vector>
 
+#include "somkb/store/triple_store.h"
+#include "somkb/store/write_batch.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -162,6 +165,28 @@ TEST_F(CliTest, LoadedRuleFilesPersistAcrossReopen) {
   EXPECT_EQ(after.code, 0) << after.err;
   EXPECT_EQ(after.out, "X = plates.\n");
   EXPECT_NE(Somkb({"--kb", db_, "stats"}).out.find("rule sources:   1"), std::string::npos);
+}
+
+// A rule source stored by an older somkb that no longer loads makes every
+// open fail; loading a fixed file of the same name repairs the KB.
+TEST_F(CliTest, BrokenStoredRuleSourceCanBeReplaced) {
+  LoadKitchen();
+  {
+    auto store = somkb::store::TripleStore::Open(db_);
+    ASSERT_TRUE(store.ok()) << store.status();
+    somkb::store::WriteBatch batch;
+    batch.PutRuleSource("robot.pl", ":- throw(broken).\n");
+    ASSERT_TRUE((*store)->Commit(batch).ok());
+  }
+  Outcome q = Query({"true"});
+  EXPECT_EQ(q.code, 2);
+  EXPECT_NE(q.err.find("'robot.pl'"), std::string::npos) << q.err;
+  WriteFile(dir_ / "robot.pl", "likes(robot, cups).\n");
+  Outcome fix = Somkb({"--kb", db_, "load", "robot.pl"});
+  EXPECT_EQ(fix.code, 0) << fix.err;
+  Outcome after = Query({"likes(robot, X)"});
+  EXPECT_EQ(after.code, 0) << after.err;
+  EXPECT_EQ(after.out, "X = cups.\n");
 }
 
 TEST_F(CliTest, ExportsTurtleAndNTriplesThatLoadBack) {
