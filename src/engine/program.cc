@@ -325,8 +325,11 @@ const uint32_t* ArgIndex::Find(const ArgKey& key, uint32_t* n) const {
   for (size_t h = ArgKeyHash()(key) & mask;; h = (h + 1) & mask) {  // never full: terminates
     const Slot& s = table[h];
     if (s.key.tag == 0) {
+      // Never nullptr (an empty vector's data() may be): the solver reads
+      // nullptr as "no index" and would scan every clause.
+      static const uint32_t kNoPositions = 0;
       *n = static_cast<uint32_t>(var_only.size());
-      return var_only.data();
+      return var_only.empty() ? &kNoPositions : var_only.data();
     }
     if (s.key == key) {
       *n = s.count;

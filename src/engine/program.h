@@ -101,7 +101,8 @@ struct ArgIndex {
   std::vector<Slot> table;  // size is a power of two, at most 2/3 full
   std::vector<uint32_t> positions;
   std::vector<uint32_t> var_only;  // clauses whose key is a variable (for keys not in the table)
-  // The candidate positions for `key` (clause order); *n is their number.
+  // The candidate positions for `key` (clause order; never nullptr, even when
+  // there are none); *n is their number.
   const uint32_t* Find(const ArgKey& key, uint32_t* n) const;
   // Memory held, for statistics.
   size_t Bytes() const {
