@@ -25,6 +25,10 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
 endif()
 
+# Debian's PCL and VTK configs name some 200 shared libraries; link only the
+# ones a binary really uses so that starting `somkb` does not map them all.
+add_link_options(LINKER:--as-needed)
+
 list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/tools/cmake")
 include(SomkbHelpers)
 
