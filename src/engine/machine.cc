@@ -1252,14 +1252,15 @@ void Machine::CheckLimits() {
 }
 
 void Machine::CheckMemory() {
-  size_t bytes = heap_.size() * sizeof(Cell) + trail_.size() * sizeof(TrailEntry) +
-                 cps_.size() * sizeof(ChoicePoint);
-  if (bytes > options_.limits.max_memory_bytes) {
-    Collect();
-    bytes = heap_.size() * sizeof(Cell) + trail_.size() * sizeof(TrailEntry) +
-            cps_.size() * sizeof(ChoicePoint);
-    if (bytes > options_.limits.max_memory_bytes) ThrowResource(Atoms().memory);
-  }
+  // Runs right after a collection. Live data may fill three quarters of the
+  // budget; the last quarter is the collector's headroom. Raising only when
+  // live data passes the whole budget would make a goal whose data grows
+  // towards it collect every few thousand inferences (each collection scans
+  // every live cell), so it would run into its time limit instead.
+  const size_t limit = options_.limits.max_memory_bytes;
+  const size_t bytes = heap_.size() * sizeof(Cell) + trail_.size() * sizeof(TrailEntry) +
+                       cps_.size() * sizeof(ChoicePoint);
+  if (bytes > limit - limit / 4) ThrowResource(Atoms().memory);
 }
 
 Machine::RunResult Machine::Run() {

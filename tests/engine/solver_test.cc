@@ -238,6 +238,24 @@ TEST_F(SolverTest, TailRecursiveLoopRunsInConstantMemory) {
   EXPECT_EQ(Once("count(0, 10000000)", std::move(small)), "true");
 }
 
+TEST_F(SolverTest, GrowingLiveDataHitsTheMemoryBudgetWithoutThrashingTheCollector) {
+  // Live data growing towards the budget must end in resource_error(memory)
+  // after a bounded number of collections, not one collection every few
+  // thousand inferences until the time limit (the collector keeps a quarter
+  // of the budget as headroom).
+  QueryOptions mem;
+  mem.limits.max_memory_bytes = size_t{64} << 20;
+  auto q = engine_->StartQuery("numlist(1, 100000000, L)", std::move(mem));
+  ASSERT_TRUE(q.ok());
+  Result<bool> r = q->Next();
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kResourceExhausted) << r.status();
+  EXPECT_NE(q->exception().ToString().find("resource_error(memory)"), std::string::npos);
+  // 10 collections with the headroom rule, 28 (and growing with the budget) without it.
+  EXPECT_LT(q->machine()->TEST_GcRuns(), 20u);
+  EXPECT_EQ(Once("X is 1 + 1"), "X = 2");
+}
+
 TEST_F(SolverTest, LimitsRaiseResourceErrorsAndTheEngineStaysUsable) {
   Load("spin :- spin.\ngrow(X) :- grow(Y), X is Y + 1.\n"
        "loop(0) :- !.\nloop(N) :- N1 is N - 1, loop(N1).\n");
