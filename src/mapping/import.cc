@@ -269,9 +269,12 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
       edge.i_from_j = best->target_from_source;
       edge.information = EdgeInformation(*best, views[i].levels.back().size());
     } else {
-      // Keep the chain connected with the pose guess (or no motion), weakly.
+      // Keep the chain connected with the pose guess (or no motion). A pose
+      // guess is odometry, as good here as on the steps ICP accepted, so it
+      // gets the same per-step weight: a near-nothing edge would leave the
+      // views after a rejected step (a sweep's base move) free to slide.
       edge.i_from_j = inits.front();
-      edge.information = Mat6::Identity() * (guess ? 10.0 : 1.0);
+      edge.information = guess ? OdometryInformation() : Mat6::Identity();
     }
     report.pairs.push_back(pair);
     edges.push_back(edge);
