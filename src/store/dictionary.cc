@@ -8,7 +8,14 @@
 namespace somkb::store::internal {
 namespace {
 
-constexpr std::size_t kHeaderBytes = 8;
+// Most terms are IRIs or blank nodes with neither datatype nor language, so
+// they get a 4-byte header; literals a 9-byte one (about 1 MB less per 300k
+// IRIs than one 8-byte header for all).
+//   short: [u32: value_len (24 bits) | kind << 24]                 (bit 31 clear)
+//   long:  [u32: value_len | 1 << 31][u32: kind << 30 | datatype id][u8: lang_len]
+constexpr std::size_t kShortHeaderBytes = 4;
+constexpr std::size_t kLongHeaderBytes = 9;
+constexpr std::uint32_t kLongBit = 1u << 31;
 constexpr std::size_t kBlockBytes = 1 << 20;
 
 struct Header {
@@ -16,17 +23,27 @@ struct Header {
   std::uint32_t datatype;
   std::uint8_t kind;
   std::uint16_t lang_len;
+  std::uint8_t bytes;  // header size: where the value starts
 };
 
 Header ReadHeader(const char* rec) {
-  std::uint32_t w0, w1;
+  std::uint32_t w0;
   std::memcpy(&w0, rec, 4);
-  std::memcpy(&w1, rec + 4, 4);
   Header h;
   h.value_len = w0 & 0xFFFFFFu;
-  h.lang_len = static_cast<std::uint16_t>(w0 >> 24);
+  if ((w0 & kLongBit) == 0) {
+    h.kind = static_cast<std::uint8_t>((w0 >> 24) & 3u);
+    h.datatype = 0;
+    h.lang_len = 0;
+    h.bytes = kShortHeaderBytes;
+    return h;
+  }
+  std::uint32_t w1;
+  std::memcpy(&w1, rec + 4, 4);
   h.kind = static_cast<std::uint8_t>(w1 >> 30);
   h.datatype = w1 & 0x3FFFFFFFu;
+  h.lang_len = static_cast<std::uint8_t>(rec[8]);
+  h.bytes = kLongHeaderBytes;
   return h;
 }
 
@@ -61,12 +78,12 @@ TermView Dictionary::Get(TermId id) const {
   Header h = ReadHeader(rec);
   TermView v;
   v.kind = static_cast<TermKind>(h.kind);
-  v.value = std::string_view(rec + kHeaderBytes, h.value_len);
-  if (h.lang_len != 0) v.language = std::string_view(rec + kHeaderBytes + h.value_len, h.lang_len);
+  v.value = std::string_view(rec + h.bytes, h.value_len);
+  if (h.lang_len != 0) v.language = std::string_view(rec + h.bytes + h.value_len, h.lang_len);
   if (h.datatype != 0) {
     const char* dt = Record(h.datatype);
     Header dh = ReadHeader(dt);
-    v.datatype = std::string_view(dt + kHeaderBytes, dh.value_len);
+    v.datatype = std::string_view(dt + dh.bytes, dh.value_len);
   }
   return v;
 }
@@ -152,13 +169,21 @@ TermId Dictionary::Append(TermKind kind, std::string_view value, TermId datatype
   SOMKB_CHECK(id <= kMaxTerms);
   SOMKB_CHECK(value.size() <= kMaxValueBytes && lang.size() <= kMaxLanguageBytes);
   std::uint32_t ref = 0;
-  char* rec = Allocate(kHeaderBytes + value.size() + lang.size(), &ref);
-  std::uint32_t w0 = static_cast<std::uint32_t>(value.size()) | static_cast<std::uint32_t>(lang.size()) << 24;
-  std::uint32_t w1 = static_cast<std::uint32_t>(kind) << 30 | datatype;
+  const bool long_form = datatype != 0 || !lang.empty();
+  const std::size_t header = long_form ? kLongHeaderBytes : kShortHeaderBytes;
+  char* rec = Allocate(header + value.size() + lang.size(), &ref);
+  std::uint32_t w0 = static_cast<std::uint32_t>(value.size());
+  if (long_form) {
+    w0 |= kLongBit;
+    std::uint32_t w1 = static_cast<std::uint32_t>(kind) << 30 | datatype;
+    std::memcpy(rec + 4, &w1, 4);
+    rec[8] = static_cast<char>(static_cast<std::uint8_t>(lang.size()));
+  } else {
+    w0 |= static_cast<std::uint32_t>(kind) << 24;
+  }
   std::memcpy(rec, &w0, 4);
-  std::memcpy(rec + 4, &w1, 4);
-  if (!value.empty()) std::memcpy(rec + kHeaderBytes, value.data(), value.size());
-  if (!lang.empty()) std::memcpy(rec + kHeaderBytes + value.size(), lang.data(), lang.size());
+  if (!value.empty()) std::memcpy(rec + header, value.data(), value.size());
+  if (!lang.empty()) std::memcpy(rec + header + value.size(), lang.data(), lang.size());
 
   std::uint32_t chunk = id >> kChunkBits;
   std::atomic<std::uint32_t>* slots = chunks_[chunk].load(std::memory_order_relaxed);
@@ -203,11 +228,12 @@ bool Dictionary::AppendLoaded(TermId id, TermKind kind, std::string_view value, 
     return false;
   }
   if (language.size() > kMaxLanguageBytes || value.size() > kMaxValueBytes) return false;
-  if (!HasRoom(value.size() + language.size() + kHeaderBytes)) return false;
+  if (!HasRoom(value.size() + language.size() + kLongHeaderBytes)) return false;
   TermView v(kind, value, {}, language);
   if (datatype != 0) {
     const char* dt = Record(datatype);
-    v.datatype = std::string_view(dt + kHeaderBytes, ReadHeader(dt).value_len);
+    Header dh = ReadHeader(dt);
+    v.datatype = std::string_view(dt + dh.bytes, dh.value_len);
   }
   if (Lookup(v)) return false;  // the same term twice: the file is damaged
   Append(kind, value, datatype, language, HashTerm(v));

@@ -9,12 +9,14 @@
 // seen; an old hash table stays alive (retired) until the dictionary dies, so
 // a reader probing it while the writer grows the table is safe.
 //
-// Memory layout (about 13 bytes per term plus its text): each term is one
-// unaligned arena record
-//   [u32: value_len (24 bits) | lang_len << 24][u32: kind << 30 | datatype id][value][lang]
-// (a literal's datatype is itself a dictionary IRI, so "xsd:double" is stored
-// once, not per literal), a 4-byte arena reference (block << 20 | offset) in a
-// chunked id table, and a 4-byte slot in an open-addressing hash table.
+// Memory layout (about 9 bytes per IRI/blank node, 14 per literal, plus its
+// text): each term is one unaligned arena record, a 4-byte header
+//   [u32: value_len (24 bits) | kind << 24][value]
+// for an IRI or blank node, a 9-byte one
+//   [u32: value_len | 1 << 31][u32: kind << 30 | datatype id][u8: lang_len][value][lang]
+// for a literal (its datatype is itself a dictionary IRI, so "xsd:double" is
+// stored once, not per literal); a 4-byte arena reference (block << 20 |
+// offset) in a chunked id table; and a 4-byte slot in an open-addressing hash table.
 #pragma once
 
 #include <atomic>

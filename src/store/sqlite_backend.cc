@@ -189,6 +189,10 @@ Status SqliteBackend::Load(Dictionary* dict, LoadedData* out) {
   std::unique_ptr<SqliteBackend> reader(new SqliteBackend(qdb, path_));
   if (qrc != SQLITE_OK) return reader->Error(qrc, "cannot open");
   sqlite3_busy_timeout(qdb, 5000);
+  // One sequential pass needs no page cache. The default 2 MB one would be
+  // freed into this thread's malloc arena, whose top malloc_trim() does not
+  // return: about 2 bytes per triple of resident memory after a reopen.
+  (void)sqlite3_exec(qdb, "PRAGMA cache_size=-64", nullptr, nullptr, nullptr);
   Status quads_status;
   TermId max_seen = 0;
   std::uint64_t quads_seq = 0;

@@ -155,7 +155,7 @@ Status StoreImpl::Commit(const WriteBatch& batch) {
                                   " bytes is larger than the 16 MiB a term may hold; store large "
                                   "text as a rule source or refer to a file");
     }
-    text_bytes += t.value.size() + t.language.size() + 8;
+    text_bytes += t.value.size() + t.language.size() + 9;  // 9: the longest record header
   }
   if (!dict_->HasRoom(text_bytes)) {
     return ResourceExhaustedError("the term dictionary is full (4 GiB of term text); split the knowledge base");

@@ -46,6 +46,43 @@ TYPED_TEST_SUITE(TripleStoreTest, StoreKinds);
 const Term kA = Term::Iri(std::string(kAssertionGraph));
 const Term kS = Term::Iri(std::string(kSpatialGraph));
 
+// Dictionary records have a 4-byte header for IRIs and blank nodes and a
+// 9-byte one for literals: every kind, empty and block-sized values, and a
+// language tag come back exactly, also after a reopen.
+TYPED_TEST(TripleStoreTest, EveryTermKindRoundTripsThroughTheDictionary) {
+  const std::vector<Term> objects = {
+      Iri("Cup67"), Term::Blank("b0"), Term::Literal(""), Term::Integer(-3), Term::Double(0.08),
+      Term::LangLiteral("Tasse", "de-ch"), Term::Literal(std::string(2 << 20, 'x')),
+      Term::Iri("http://example.org/" + std::string(3 << 20, 'y')), Term::Blank("b1")};
+  auto check = [&](TripleStore* kb) {
+    Snapshot s = kb->GetSnapshot();
+    ASSERT_EQ(s.size(), objects.size());
+    for (const Term& t : objects) {
+      auto id = s.Lookup(t);
+      ASSERT_TRUE(id.has_value()) << t.value.substr(0, 40);
+      TermView v = s.Get(*id);
+      EXPECT_EQ(v.kind, t.kind);
+      EXPECT_EQ(v.value, t.value);
+      EXPECT_EQ(v.datatype, t.datatype);
+      EXPECT_EQ(v.language, t.language);
+      EXPECT_EQ(s.Count(QuadPattern{kAny, kAny, *id, kAny}), 1u);
+    }
+  };
+  {
+    auto kb = this->Make();
+    ASSERT_TRUE(kb);
+    WriteBatch b;
+    for (const Term& t : objects) b.Add(Term::Blank("s"), Iri("p"), t, kA);
+    ASSERT_TRUE(kb->Commit(b).ok());
+    check(kb.get());
+  }
+  if (std::is_same_v<TypeParam, SqliteKind>) {
+    auto kb = this->Make();
+    ASSERT_TRUE(kb);
+    check(kb.get());
+  }
+}
+
 TYPED_TEST(TripleStoreTest, AddLookupAndScan) {
   auto kb = this->Make();
   ASSERT_TRUE(kb);
@@ -250,7 +287,9 @@ TYPED_TEST(TripleStoreTest, SnapshotStaysUnchangedUnderConcurrentWriter) {
   std::vector<std::thread> readers;
   for (int r = 0; r < 2; ++r) {
     readers.emplace_back([&] {
-      while (!done) {
+      // do-while: on a loaded machine the in-memory writer can finish before
+      // a reader is first scheduled; every reader still checks one snapshot.
+      do {
         Snapshot s = kb->GetSnapshot();
         // size = 10 per generation minus one removal per generation >= 2.
         std::uint64_t gens = s.version();
@@ -262,7 +301,7 @@ TYPED_TEST(TripleStoreTest, SnapshotStaysUnchangedUnderConcurrentWriter) {
         });
         if (s.size() != want || counted != want) ++torn;
         ++reads;
-      }
+      } while (!done);
     });
   }
   writer.join();
