@@ -4,6 +4,7 @@
 #include <cstring>
 #include <iostream>
 #include <new>
+#include <utility>
 
 #include "engine/arith.h"
 #include "engine/atom_table.h"
@@ -20,8 +21,11 @@ constexpr uint32_t kFrameSize = 6;
 
 // A canonical byte string of a term up to variable renaming (for tables).
 void VariantKey(const Store& s, Cell t, std::string& out) {
-  std::unordered_map<uint64_t, uint32_t> vars;
-  std::vector<Cell> stack{t};
+  std::unordered_map<uint64_t, uint32_t> vars;  // empty (no allocation) for ground terms
+  // Reused: $tbl_add computes a key for every answer found.
+  thread_local std::vector<Cell> stack;
+  stack.clear();
+  stack.push_back(t);
   while (!stack.empty()) {
     Cell c = Deref(s, stack.back());
     stack.pop_back();
@@ -56,12 +60,42 @@ void VariantKey(const Store& s, Cell t, std::string& out) {
   }
 }
 
+// Buffers kept between queries on one thread. A query's heap grows from
+// empty by doubling; with a fresh allocation each time, large queries pay
+// for the copies and, above malloc's mmap threshold, for a page fault on
+// every new page. Reusing the last query's (cleared) buffers avoids both.
+// Only buffers up to kMaxCachedBytes are kept, so an idle thread holds at
+// most that much per buffer.
+struct BufferCache {
+  Store heap;
+  std::vector<TrailEntry> trail;
+};
+thread_local BufferCache tls_buffers;
+constexpr size_t kMaxCachedBytes = size_t{256} << 20;
+
+template <typename V>
+void TakeCached(V& from, V& to) {
+  to = std::move(from);
+  from = V();
+  to.clear();
+}
+
+template <typename V>
+void GiveCached(V& from, V& to) {
+  if (from.capacity() * sizeof(typename V::value_type) > kMaxCachedBytes) return;
+  if (from.capacity() <= to.capacity()) return;
+  from.clear();
+  to = std::move(from);
+}
+
 }  // namespace
 
 Machine::Machine(Program* program, Engine* engine, QueryOptions options)
     : program_(program), engine_(engine), options_(std::move(options)) {
   query_gen_ = program_->RegisterQuery();
   args_.resize(256);
+  TakeCached(tls_buffers.heap, heap_);
+  TakeCached(tls_buffers.trail, trail_);
   heap_.reserve(1 << 12);
   start_ = std::chrono::steady_clock::now();
   max_inferences_ = options_.limits.max_inferences;
@@ -78,6 +112,8 @@ Machine::~Machine() {
   Flush();
   cps_.clear();
   program_->UnregisterQuery(query_gen_);
+  GiveCached(heap_, tls_buffers.heap);
+  GiveCached(trail_, tls_buffers.trail);
 }
 
 void Machine::SetGoal(Cell goal) {
@@ -960,7 +996,8 @@ bool Machine::CallControl(int ctl, uint32_t n, uint64_t cut_b) {
     case kCtlFindall4: {
       CheckBody(args_[1]);
       size_t id = collectors_.size();
-      collectors_.emplace_back();
+      collectors_.push_back(std::move(spare_collector_));
+      spare_collector_ = Collector();
       uint64_t block = SaveArgs(n);
       ChoicePoint& cp = PushCp(CpKind::kFindall);
       cp.args = block;
@@ -985,9 +1022,9 @@ bool Machine::CallControl(int ctl, uint32_t n, uint64_t cut_b) {
     case kCtlTableAdd: {
       size_t id = static_cast<size_t>(IntOf(Deref(args_[0])));
       Table& t = *tables_[id];
-      std::string key;
-      VariantKey(heap_, args_[1], key);
-      if (t.seen.emplace(std::move(key), true).second) {
+      variant_key_.clear();
+      VariantKey(heap_, args_[1], variant_key_);
+      if (t.seen.try_emplace(variant_key_, true).second) {
         t.answers.push_back(CopyTermInto(heap_, args_[1], t.store));
         ++table_answers_;
       }
@@ -1131,11 +1168,15 @@ bool Machine::Backtrack() {
         Collector col = std::move(collectors_[id]);
         collectors_.pop_back();
         cps_.pop_back();
-        std::vector<Cell> items;
+        std::vector<Cell>& items = findall_items_;
+        items.clear();
         items.reserve(col.roots.size());
         for (const Cell& r : col.roots) items.push_back(CopyTermInto(col.store, r, heap_));
         Cell tail = n == 4 ? heap_[block + 4] : MakeAtomCell(Atoms().nil);
         Cell list = NewList(items, tail);
+        col.store.clear();
+        col.roots.clear();
+        if (col.store.capacity() > spare_collector_.store.capacity()) spare_collector_ = std::move(col);
         if (Unify(heap_[block + 3], list)) return true;
         continue;
       }

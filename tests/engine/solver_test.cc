@@ -224,6 +224,23 @@ TEST_F(SolverTest, MillionDeepRecursionCompletes) {
             std::string::npos);
 }
 
+// Queries on one thread reuse the previous query's heap, trail and findall
+// buffers (machine.cc, BufferCache / spare_collector_): a reused buffer must
+// start empty, so later queries see none of the earlier query's data.
+TEST_F(SolverTest, ReusedBuffersStartEmptyInTheNextQuery) {
+  Load(":- table reach/2.\nreach(X, Y) :- reach(X, Z), e(Z, Y).\nreach(X, Y) :- e(X, Y).\n"
+       "e(1, 2). e(2, 3). e(3, 1). e(3, 4).\n");
+  for (int round = 0; round < 3; ++round) {
+    EXPECT_EQ(Once("findall(X-_, between(1, 200000, X), _L), length(_L, N), last(_L, Z-_)"), "N = 200000, Z = 200000") << round;
+    EXPECT_EQ(Once("findall(X, member(X, [a, b]), L)"), "L = [a,b]") << round;
+    EXPECT_EQ(Once("findall(Y, reach(1, Y), _L), msort(_L, S)"), "S = [1,2,3,4]") << round;
+    auto q = engine_->StartQuery("X = f(Y)");
+    ASSERT_TRUE(q.ok());
+    ASSERT_TRUE(q->Next().value());
+    EXPECT_LT(q->machine()->TEST_HeapSize(), 64u) << round;
+  }
+}
+
 TEST_F(SolverTest, TailRecursiveLoopRunsInConstantMemory) {
   Load("loop(0) :- !.\nloop(N) :- N1 is N - 1, loop(N1).\n"
        "count(N, N) :- !.\ncount(I, N) :- I1 is I + 1, count(I1, N).\n");
