@@ -328,11 +328,6 @@ class Machine {
   Cell ball_root_;
 
   std::vector<Collector> collectors_;
-  // Buffers of the last finished findall, reused by the next one (large
-  // findalls otherwise allocate and fault in their store every time).
-  Collector spare_collector_;
-  std::vector<Cell> findall_items_;
-  std::string variant_key_;  // scratch for $tbl_add (copied only for a new answer)
   std::vector<std::unique_ptr<Table>> tables_;
   std::unordered_map<std::string, size_t> table_index_;
   std::vector<size_t> table_stack_;  // tables being evaluated, oldest first
@@ -355,6 +350,13 @@ class Machine {
   int halt_code_ = -1;
   Predicate* pred_tbl_add_ = nullptr;
   Predicate* pred_tbl_run_ = nullptr;
+
+  // Last, after the hot fields, so that they keep their layout.
+  // Buffers of the last finished findall, reused by the next one (large
+  // findalls otherwise allocate and fault in their store every time).
+  Collector spare_collector_;
+  std::vector<Cell> findall_items_;
+  std::string variant_key_;  // scratch for $tbl_add (copied only for a new answer)
 };
 
 }  // namespace somkb::engine::internal
