@@ -9,6 +9,11 @@ if(SOMKB_SANITIZERS)
   string(REPLACE ";" "," _somkb_san "${SOMKB_SANITIZERS}")
   add_compile_options(-fsanitize=${_somkb_san} -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=${_somkb_san})
+  # Eigen trusts glibc's malloc alignment except under ASan, where it switches
+  # to its own offset-storing allocator; Debian's PCL is built without ASan, so
+  # a cloud allocated inside libpcl would be freed by our code with the other
+  # scheme. Keep the scheme PCL was built with.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 # somkb_add_library(NAME SRCS a.cc b.cc DEPS public... PRIVATE_DEPS private...)
