@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "mapping/test_util.h"
 #include "somkb/mapping/capture.h"
 #include "somkb/mapping/simulator.h"
 
@@ -22,22 +23,7 @@ namespace somkb::mapping {
 namespace {
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  explicit TempDir(const std::string& name)
-      : path_(fs::temp_directory_path() / ("somkb_cli_" + name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using somkb::mapping::test_support::TempDir;
 
 struct CmdResult {
   int exit_code = -1;

@@ -14,6 +14,7 @@
 #include <limits>
 #include <sstream>
 
+#include "mapping/test_util.h"
 #include "somkb/mapping/capture.h"
 #include "somkb/mapping/import.h"
 #include "somkb/mapping/import_kb.h"
@@ -29,22 +30,7 @@ namespace fs = std::filesystem;
 const std::string kData = std::string(SOMKB_SHARED_DIR) + "/data";
 const std::string kKo = "http://knowrob.org/kb/knowrob.owl#";
 
-class TempDir {
- public:
-  explicit TempDir(const std::string& name)
-      : path_(fs::temp_directory_path() / ("somkb_import_" + name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using somkb::mapping::test_support::TempDir;
 
 SimulatorOptions SmallSim(const fs::path& out, int width, int frames) {
   SimulatorOptions o;

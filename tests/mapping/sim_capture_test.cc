@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "mapping/test_util.h"
 #include "somkb/mapping/simulator.h"
 
 namespace somkb::mapping {
@@ -25,22 +26,7 @@ namespace fs = std::filesystem;
 using Eigen::Vector3d;
 using nlohmann::json;
 
-class TempDir {
- public:
-  explicit TempDir(const std::string& name)
-      : path_(fs::temp_directory_path() / ("somkb_sim_" + name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using somkb::mapping::test_support::TempDir;
 
 SimulatorOptions SmallOptions(const fs::path& out, int width = 160) {
   SimulatorOptions o;
