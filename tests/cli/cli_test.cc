@@ -15,39 +15,20 @@
 #include <string>
 #include <vector>
 
+#include "cli/run_somkb.h"
 #include "somkb/store/triple_store.h"
 #include "somkb/store/write_batch.h"
 
 namespace {
 
 namespace fs = std::filesystem;
-
-struct Outcome {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string ReadFile(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using somkb::cli_testing::Outcome;
+using somkb::cli_testing::ReadFile;
+using somkb::cli_testing::RunSomkb;
 
 void WriteFile(const fs::path& p, const std::string& text) {
   std::ofstream out(p, std::ios::binary);
   out << text;
-}
-
-// Single-quotes `s` for /bin/sh.
-std::string ShellQuote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) {
-    if (c == '\'') q += "'\\''";
-    else q += c;
-  }
-  return q + "'";
 }
 
 std::vector<std::string> Lines(const std::string& text) {
@@ -71,17 +52,7 @@ class CliTest : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
 
   // Runs `somkb ARGS...` in dir_; stdout and stderr go to files read back.
-  Outcome Somkb(const std::vector<std::string>& args) const {
-    std::string cmd = "cd " + ShellQuote(dir_.string()) + " && " + ShellQuote(SOMKB_EXE);
-    for (const auto& a : args) cmd += " " + ShellQuote(a);
-    cmd += " >out.txt 2>err.txt";
-    const int status = std::system(cmd.c_str());
-    Outcome r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = ReadFile(dir_ / "out.txt");
-    r.err = ReadFile(dir_ / "err.txt");
-    return r;
-  }
+  Outcome Somkb(const std::vector<std::string>& args) const { return RunSomkb(SOMKB_EXE, args, dir_); }
   Outcome Query(const std::vector<std::string>& extra) const {
     std::vector<std::string> args = {"--kb", db_, "query"};
     args.insert(args.end(), extra.begin(), extra.end());

@@ -18,33 +18,14 @@
 #include <thread>
 #include <vector>
 
+#include "cli/run_somkb.h"
 #include "server/test_util.h"
 
 namespace {
 
+using somkb::cli_testing::Outcome;
+using somkb::cli_testing::RunSomkb;
 using somkb::server::testing::TempDir;
-
-struct Outcome {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string ReadFile(const std::string& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::string ShellQuote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) {
-    if (c == '\'') q += "'\\''";
-    else q += c;
-  }
-  return q + "'";
-}
 
 class CliServerTest : public ::testing::Test {
  protected:
@@ -68,17 +49,7 @@ class CliServerTest : public ::testing::Test {
     }
   }
 
-  Outcome Somkb(const std::vector<std::string>& args) const {
-    std::string cmd = ShellQuote(SOMKB_EXE);
-    for (const auto& a : args) cmd += " " + ShellQuote(a);
-    cmd += " >" + ShellQuote(dir_.Sub("out.txt")) + " 2>" + ShellQuote(dir_.Sub("err.txt"));
-    const int status = std::system(cmd.c_str());
-    Outcome r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = ReadFile(dir_.Sub("out.txt"));
-    r.err = ReadFile(dir_.Sub("err.txt"));
-    return r;
-  }
+  Outcome Somkb(const std::vector<std::string>& args) const { return RunSomkb(SOMKB_EXE, args, dir_.path()); }
 
   // Starts `somkb --kb kb.db serve [EXTRA]` and waits until it answers.
   void StartServer(const std::vector<std::string>& extra = {}) {
