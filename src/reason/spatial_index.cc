@@ -53,64 +53,22 @@ uint32_t SpatialIndex::BuildRange(uint32_t begin, uint32_t end) {
 }
 
 void SpatialIndex::Query(const Eigen::AlignedBox3d& region, std::vector<uint32_t>* out) const {
-  if (nodes_.empty()) return;
-  uint32_t stack[128];
-  int top = 0;
-  stack[top++] = 0;
-  while (top > 0) {
-    const Node& node = nodes_[stack[--top]];
-    if (!Intersects(node.bounds, region)) continue;
-    if (node.count > 0) {
-      for (uint32_t i = node.first; i < node.first + node.count; ++i) {
-        if (Intersects(items_[order_[i]], region)) out->push_back(order_[i]);
-      }
-    } else {
-      stack[top++] = node.first;
-      stack[top++] = node.right;
-    }
-  }
+  auto overlaps = [&](const Eigen::AlignedBox3d& b) { return Intersects(b, region); };
+  Walk(overlaps, overlaps, out);
 }
 
 void SpatialIndex::QueryContaining(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
                                    std::vector<uint32_t>* out) const {
-  if (nodes_.empty()) return;
   auto contains = [&](const Eigen::AlignedBox3d& b) {
     return (b.min().array() <= lo.array()).all() && (b.max().array() >= hi.array()).all();
   };
-  uint32_t stack[128];
-  int top = 0;
-  stack[top++] = 0;
-  while (top > 0) {
-    const Node& node = nodes_[stack[--top]];
-    if (!contains(node.bounds)) continue;  // no item inside can contain it either
-    if (node.count > 0) {
-      for (uint32_t i = node.first; i < node.first + node.count; ++i) {
-        if (contains(items_[order_[i]])) out->push_back(order_[i]);
-      }
-    } else {
-      stack[top++] = node.first;
-      stack[top++] = node.right;
-    }
-  }
+  // A node whose bounds do not contain [lo, hi] holds no item that does.
+  Walk(contains, contains, out);
 }
 
 void SpatialIndex::QueryWithin(const Eigen::AlignedBox3d& region, std::vector<uint32_t>* out) const {
-  if (nodes_.empty()) return;
-  uint32_t stack[128];
-  int top = 0;
-  stack[top++] = 0;
-  while (top > 0) {
-    const Node& node = nodes_[stack[--top]];
-    if (!Intersects(node.bounds, region)) continue;
-    if (node.count > 0) {
-      for (uint32_t i = node.first; i < node.first + node.count; ++i) {
-        if (region.contains(items_[order_[i]])) out->push_back(order_[i]);
-      }
-    } else {
-      stack[top++] = node.first;
-      stack[top++] = node.right;
-    }
-  }
+  Walk([&](const Eigen::AlignedBox3d& b) { return Intersects(b, region); },
+       [&](const Eigen::AlignedBox3d& b) { return region.contains(b); }, out);
 }
 
 }  // namespace somkb::reason

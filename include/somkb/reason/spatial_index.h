@@ -43,6 +43,27 @@ class SpatialIndex {
     uint32_t right = 0;  // inner: right child
   };
   uint32_t BuildRange(uint32_t begin, uint32_t end);
+  // Depth-first walk: descends into the nodes whose bounds pass `node_ok`
+  // and appends the items whose boxes pass `item_ok`.
+  template <class NodeOk, class ItemOk>
+  void Walk(NodeOk node_ok, ItemOk item_ok, std::vector<uint32_t>* out) const {
+    if (nodes_.empty()) return;
+    uint32_t stack[128];  // the tree is balanced: its depth is far below 128
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+      const Node& node = nodes_[stack[--top]];
+      if (!node_ok(node.bounds)) continue;
+      if (node.count > 0) {
+        for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+          if (item_ok(items_[order_[i]])) out->push_back(order_[i]);
+        }
+      } else {
+        stack[top++] = node.first;
+        stack[top++] = node.right;
+      }
+    }
+  }
 
   std::vector<Eigen::AlignedBox3d> items_;
   std::vector<uint32_t> order_;
