@@ -33,18 +33,7 @@ const std::string kKo = "http://knowrob.org/kb/knowrob.owl#";
 using somkb::mapping::test_support::TempDir;
 
 SimulatorOptions SmallSim(const fs::path& out, int width, int frames) {
-  SimulatorOptions o;
-  o.out = out.string();
-  o.frames = frames;
-  o.kitchen.seed = 5;
-  o.kitchen.cabinets = 3;
-  o.intrinsics.width = width;
-  o.intrinsics.height = width * 3 / 4;
-  o.intrinsics.fx = o.intrinsics.fy = 525.0 * width / 640.0;
-  o.intrinsics.cx = (width - 1) / 2.0;
-  o.intrinsics.cy = (o.intrinsics.height - 1) / 2.0;
-  o.interactions = 0;
-  return o;
+  return test_support::SmallSimOptions(out, width, frames, 5, 0);
 }
 
 std::vector<StampedPose> MustRead(const fs::path& file) {

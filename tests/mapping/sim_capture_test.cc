@@ -29,18 +29,7 @@ using nlohmann::json;
 using somkb::mapping::test_support::TempDir;
 
 SimulatorOptions SmallOptions(const fs::path& out, int width = 160) {
-  SimulatorOptions o;
-  o.out = out.string();
-  o.frames = 4;
-  o.kitchen.seed = 3;
-  o.kitchen.cabinets = 3;
-  o.intrinsics.width = width;
-  o.intrinsics.height = width * 3 / 4;
-  o.intrinsics.fx = o.intrinsics.fy = 525.0 * width / 640.0;
-  o.intrinsics.cx = (width - 1) / 2.0;
-  o.intrinsics.cy = (o.intrinsics.height - 1) / 2.0;
-  o.interactions = 1;
-  return o;
+  return test_support::SmallSimOptions(out, width, 4, 3, 1);
 }
 
 std::string ReadText(const fs::path& file) {

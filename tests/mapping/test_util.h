@@ -5,9 +5,12 @@
 
 #include <unistd.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <system_error>
+
+#include "somkb/mapping/simulator.h"
 
 namespace somkb::mapping::test_support {
 
@@ -31,5 +34,23 @@ class TempDir {
  private:
   std::filesystem::path path_;
 };
+
+// A small, fast capture: a 3-cabinet kitchen rendered at `width` pixels wide
+// (Kinect intrinsics scaled), `frames` frames, `interactions` opening episodes.
+inline SimulatorOptions SmallSimOptions(const std::filesystem::path& out, int width, int frames, uint64_t seed,
+                                        int interactions) {
+  SimulatorOptions o;
+  o.out = out.string();
+  o.frames = frames;
+  o.kitchen.seed = seed;
+  o.kitchen.cabinets = 3;
+  o.intrinsics.width = width;
+  o.intrinsics.height = width * 3 / 4;
+  o.intrinsics.fx = o.intrinsics.fy = 525.0 * width / 640.0;
+  o.intrinsics.cx = (width - 1) / 2.0;
+  o.intrinsics.cy = (o.intrinsics.height - 1) / 2.0;
+  o.interactions = interactions;
+  return o;
+}
 
 }  // namespace somkb::mapping::test_support
