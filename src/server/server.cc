@@ -610,10 +610,9 @@ void Server::Impl::ReadInput(const ConnPtr& c) {
         too_large = true;
         break;
       }
-      // A short read drained the socket: epoll is level-triggered and reports
-      // the rest, so skip the recv that would only say EAGAIN (one syscall
-      // less per request).
-      if (static_cast<size_t>(n) < sizeof buf) break;
+      // Read on to EAGAIN even after a short read: stopping early missed a
+      // peer's close that follows its request (the disconnect test failed
+      // under ASan), and a missed close leaves its ask uncancelled.
       continue;
     }
     if (n == 0) {
