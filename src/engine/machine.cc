@@ -368,15 +368,8 @@ Cell Machine::Build(const Clause& c, Cell t, uint64_t env) {
   size_t base0 = stack.size();
   auto one = [&](Cell x) -> Cell {
     switch (x.tag) {
-      case kVarSlot: {
-        uint64_t idx = env + 1 + x.value;
-        Cell s = heap_[idx];
-        if (s.tag == kUnset) {
-          heap_[idx] = MakeRef(idx);
-          return MakeRef(idx);
-        }
-        return s.tag == kRef ? s : s;
-      }
+      case kVarSlot:
+        return SlotValue(env, x.value);
       case kStr: {
         const Cell f = c.cells[x.value];
         uint64_t base = heap_.size();
@@ -483,17 +476,9 @@ void Machine::LoadArgs(const Clause& c, Cell goal, uint64_t env, uint32_t n) {
   for (uint32_t i = 0; i < n; ++i) {
     Cell a = c.cells[goal.value + 1 + i];
     switch (a.tag) {
-      case kVarSlot: {
-        uint64_t idx = env + 1 + a.value;
-        Cell s = heap_[idx];
-        if (s.tag == kUnset) {
-          heap_[idx] = MakeRef(idx);
-          args_[i] = MakeRef(idx);
-        } else {
-          args_[i] = s;
-        }
+      case kVarSlot:
+        args_[i] = SlotValue(env, a.value);
         break;
-      }
       case kStr:
       case kString:
         args_[i] = Build(c, a, env);
@@ -772,16 +757,8 @@ bool Machine::CallArith(const Clause& c, const BodyGoal& g, uint64_t env, int op
     Num v = EvalTemplate(*this, c, rhs, env);
     Cell result = NumCell(v);
     switch (lhs.tag) {
-      case kVarSlot: {
-        uint64_t idx = env + 1 + lhs.value;
-        Cell s = heap_[idx];
-        if (s.tag == kUnset) {
-          // First occurrence: as LoadArgs, a fresh variable, then a (trailed if needed) binding.
-          heap_[idx] = MakeRef(idx);
-          s = MakeRef(idx);
-        }
-        return Unify(s, result);
-      }
+      case kVarSlot:
+        return Unify(SlotValue(env, lhs.value), result);
       case kInt:
       case kFloat:
       case kAtom:

@@ -268,6 +268,13 @@ class Machine {
   bool TryClause(Clause* c, uint64_t cut_b, uint32_t n);
   bool UnifyHead(const Clause& c, Cell t, Cell v, uint64_t env);
   Cell Build(const Clause& c, Cell t, uint64_t env);
+  // The value of clause variable `slot` in frame `env`; its first use makes
+  // the slot a fresh variable.
+  Cell SlotValue(uint64_t env, uint64_t slot) {
+    const uint64_t idx = env + 1 + slot;
+    if (heap_[idx].tag == kUnset) heap_[idx] = MakeRef(idx);
+    return heap_[idx];
+  }
   Clause* NextCandidate(ClauseIter& it);
   void LoadArgs(const Clause& c, Cell goal_term, uint64_t env, uint32_t n);
   uint64_t PushFrame(uint64_t kind, Cell a, uint64_t pc, uint64_t env, uint64_t next, uint64_t cut_b);
