@@ -43,11 +43,24 @@ Mat6 EdgeInformation(const PairResult& r, std::size_t source_points) {
   return info;
 }
 
-// Odometry between consecutive views as a prior: 5 mm and 0.3 deg per step.
-Mat6 OdometryInformation() {
+// Information of the pose guess between consecutive views as an edge, in the
+// frame of view j (where the pose graph measures an edge's error): yaw and
+// horizontal translation about the guess's world z, their sigmas growing with
+// the step's travel; height and tilt with their own sigmas when set.
+Mat6 OdometryInformation(const Eigen::Isometry3d& guess_i, const Eigen::Isometry3d& guess_j, const ImportOptions& o) {
+  const double travel = (guess_j.translation() - guess_i.translation()).norm();
+  const double deg = M_PI / 180.0;
+  const double st = std::hypot(o.odom_sigma, o.odom_drift_per_m * travel);
+  const double syaw = std::hypot(o.odom_sigma_deg, o.odom_drift_deg_per_m * travel) * deg;
+  const double sz = o.odom_vertical_sigma > 0 ? o.odom_vertical_sigma : st;
+  const double stilt = o.odom_tilt_sigma_deg > 0 ? o.odom_tilt_sigma_deg * deg : syaw;
+  // World axes seen from view j.
+  const Eigen::Matrix3d rt = guess_j.linear().transpose();
+  const Eigen::Vector3d up = rt.col(2);
+  const Eigen::Matrix3d horizontal = Eigen::Matrix3d::Identity() - up * up.transpose();
   Mat6 info = Mat6::Zero();
-  const double rot = 0.3 * M_PI / 180.0;
-  info.diagonal() << 1 / (rot * rot), 1 / (rot * rot), 1 / (rot * rot), 1 / 2.5e-5, 1 / 2.5e-5, 1 / 2.5e-5;
+  info.topLeftCorner<3, 3>() = up * up.transpose() / (syaw * syaw) + horizontal / (stilt * stilt);
+  info.bottomRightCorner<3, 3>() = up * up.transpose() / (sz * sz) + horizontal / (st * st);
   return info;
 }
 
@@ -55,7 +68,228 @@ bool Trusted(const PairQuality& q, const ImportOptions& o) {
   return q.fitness >= o.min_pair_fitness && q.inlier_rmse <= o.max_pair_rmse;
 }
 
+// Stages 2-4 of ImportCapture on preprocessed views (see import.h).
+Status RegisterViewsImpl(const std::vector<ProcessedView>& views, const CameraIntrinsics& intrinsics,
+                         const ImportOptions& options, ImportReport& report, Clock::time_point start) {
+  auto report_progress = [&](const char* stage, std::size_t done, std::size_t total) {
+    if (options.progress) options.progress({stage, done, total, Seconds(start)});
+  };
+  if (views.empty()) return InvalidArgumentError("import: no views to register");
+  report.frames.clear();
+  report.pairs.clear();
+  report.pose_graph = {};
+  report.ate_rmse = report.guess_ate_rmse = -1.0;
+  for (const auto& v : views) report.frames.push_back(v.info);
+  const int workers = std::max(1, options.preprocess.threads);
+  const std::vector<double>& voxels = options.preprocess.icp_levels;
+  const std::size_t n = views.size();
+  // A pose guess that never moves is no guess: PCL's OpenNI grabber writes the
+  // same VIEWPOINT into every frame, and gating ICP by it would reject all motion.
+  const bool all_have_guess =
+      std::all_of(views.begin(), views.end(), [](const ProcessedView& v) { return v.info.pose_guess.has_value(); });
+  const bool guess_moves =
+      all_have_guess && std::any_of(views.begin(), views.end(), [&](const ProcessedView& v) {
+        return !v.info.pose_guess->isApprox(*views.front().info.pose_guess, 1e-9);
+      });
+  const bool guess = options.use_pose_guess && all_have_guess && (n < 2 || guess_moves);
+  // Without a usable guess the first view's VIEWPOINT still orients the map.
+  // (A plain pose and a flag: GCC 12 misreads an optional here as maybe-uninitialised.)
+  const Eigen::Isometry3d origin = all_have_guess ? *views.front().info.pose_guess : Eigen::Isometry3d::Identity();
+
+  // 2. Odometry chain: view i registered onto view i-1.
+  std::vector<Eigen::Isometry3d> poses(n, Eigen::Isometry3d::Identity());
+  if (options.use_pose_guess && all_have_guess) poses[0] = origin;
+  std::vector<PoseEdge> edges;
+  // Each step's ICP starts from the pose guess or from features of the two
+  // views, never from the previous step's result, so the steps run on the
+  // workers in parallel; only chaining them below is sequential.
+  std::vector<std::vector<Eigen::Isometry3d>> step_inits(n);
+  std::vector<std::optional<PairResult>> step_best(n);
+  {
+    std::atomic<std::size_t> snext{1}, sdone{0};
+    auto step_work = [&](bool main_thread) {
+      for (;;) {
+        const std::size_t i = snext.fetch_add(1);
+        if (i >= n) break;
+        std::vector<Eigen::Isometry3d>& inits = step_inits[i];
+        if (guess) {
+          inits.push_back(views[i - 1].info.pose_guess->inverse() * *views[i].info.pose_guess);
+        } else {
+          auto f = FeatureGuess(views[i].features, views[i - 1].features);
+          if (f && f->translation().norm() < 0.5 && AngleDeg(*f) < 30) inits.push_back(*f);
+          inits.push_back(Eigen::Isometry3d::Identity());
+        }
+        std::optional<PairResult>& best = step_best[i];
+        for (const auto& init : inits) {
+          auto r = RegisterPointToPlane(views[i].levels, views[i - 1].levels, voxels, init, options.icp);
+          if (r.ok() && (!best || r->quality.fitness > best->quality.fitness)) best = *r;
+          if (best && Trusted(best->quality, options)) break;
+        }
+        const std::size_t d = sdone.fetch_add(1) + 1;
+        // The last step is reported once, after the join, whichever thread did it.
+        if (main_thread && d < n - 1) report_progress("odometry", d, n - 1);
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int w = 1; w < workers && static_cast<std::size_t>(w) + 1 < n; ++w) pool.emplace_back(step_work, false);
+    step_work(true);
+    for (auto& t : pool) t.join();
+    if (n > 1) report_progress("odometry", n - 1, n - 1);
+  }
+  for (std::size_t i = 1; i < n; ++i) {
+    const std::vector<Eigen::Isometry3d>& inits = step_inits[i];
+    std::optional<PairResult>& best = step_best[i];
+    ImportPair pair{i, i - 1, false, false, {}};
+    PoseEdge edge;
+    edge.i = i - 1;
+    edge.j = i;
+    if (best) {
+      best->quality.overlap = FrustumOverlap(views[i].levels.front(), best->target_from_source, intrinsics,
+                                             options.preprocess.min_depth, options.preprocess.max_depth);
+      pair.quality = best->quality;
+    }
+    // With a pose guess, ICP may only correct it by what odometry can drift per
+    // step: larger jumps are slides along repeated structure (cabinet fronts).
+    bool plausible = best.has_value();
+    if (best && guess) {
+      const Eigen::Isometry3d corr = inits.front().inverse() * best->target_from_source;
+      plausible = corr.translation().norm() < options.max_guess_correction && AngleDeg(corr) < options.max_guess_correction_deg;
+    }
+    if (best && plausible && Trusted(best->quality, options)) {
+      pair.accepted = true;
+      edge.i_from_j = best->target_from_source;
+      edge.information = EdgeInformation(*best, views[i].levels.back().size());
+    } else {
+      // Keep the chain connected with the pose guess (or no motion). A pose
+      // guess is odometry, as good here as on the steps ICP accepted, so it
+      // gets the same per-step weight: a near-nothing edge would leave the
+      // views after a rejected step (a sweep's base move) free to slide.
+      edge.i_from_j = inits.front();
+      edge.information = guess ? OdometryInformation(*views[i - 1].info.pose_guess, *views[i].info.pose_guess, options)
+                               : Mat6::Identity();
+    }
+    report.pairs.push_back(pair);
+    edges.push_back(edge);
+    poses[i] = poses[i - 1] * edge.i_from_j;
+    if (guess && pair.accepted) {
+      PoseEdge prior;
+      prior.i = i - 1;
+      prior.j = i;
+      prior.i_from_j = inits.front();
+      prior.information = OdometryInformation(*views[i - 1].info.pose_guess, *views[i].info.pose_guess, options);
+      edges.push_back(prior);
+    }
+  }
+
+  // 3. Loop edges between overlapping non-neighbours, then the pose graph.
+  if (options.loop_closure && n > 2) {
+    struct Cand { std::size_t src, tgt; double overlap; };
+    std::vector<Cand> cands;
+    for (std::size_t i = 2; i < n; ++i) {
+      std::vector<Cand> mine;
+      for (std::size_t j = 0; j + 1 < i; ++j) {
+        const double ov = FrustumOverlap(views[i].levels.front(), poses[j].inverse() * poses[i], intrinsics,
+                                         options.preprocess.min_depth, options.preprocess.max_depth);
+        if (ov >= options.min_loop_overlap) mine.push_back({i, j, ov});
+      }
+      std::sort(mine.begin(), mine.end(), [](const Cand& a, const Cand& b) { return a.overlap > b.overlap; });
+      // Spread the picks over time: a pick must be 5 views from the others.
+      std::vector<std::size_t> picked;
+      for (const auto& c : mine) {
+        if (static_cast<int>(picked.size()) >= options.max_loops_per_view) break;
+        bool near = c.tgt + 1 >= i;
+        for (std::size_t p : picked) near = near || (c.tgt > p ? c.tgt - p : p - c.tgt) < 5;
+        if (near) continue;
+        picked.push_back(c.tgt);
+        cands.push_back(c);
+      }
+    }
+    std::vector<std::optional<PairResult>> results(cands.size());
+    std::atomic<std::size_t> cnext{0}, cdone{0};
+    auto loop_work = [&](bool main_thread) {
+      for (;;) {
+        const std::size_t k = cnext.fetch_add(1);
+        if (k >= cands.size()) break;
+        const auto& c = cands[k];
+        const Eigen::Isometry3d init = poses[c.tgt].inverse() * poses[c.src];
+        auto r = RegisterPointToPlane(views[c.src].levels, views[c.tgt].levels, voxels, init, options.icp);
+        if (r.ok()) {
+          r->quality.overlap = c.overlap;
+          results[k] = *r;
+        }
+        const std::size_t d = cdone.fetch_add(1) + 1;
+        if (main_thread && d < cands.size()) report_progress("loops", d, cands.size());
+      }
+    };
+    {
+      std::vector<std::thread> pool;
+      for (int w = 1; w < workers; ++w) pool.emplace_back(loop_work, false);
+      loop_work(true);
+      for (auto& t : pool) t.join();
+      report_progress("loops", cands.size(), cands.size());
+    }
+    std::size_t loops = 0;
+    for (std::size_t k = 0; k < cands.size(); ++k) {
+      ImportPair pair{cands[k].src, cands[k].tgt, true, false, {}};
+      if (results[k]) {
+        pair.quality = results[k]->quality;
+        const Eigen::Isometry3d init = poses[cands[k].tgt].inverse() * poses[cands[k].src];
+        const Eigen::Isometry3d corr = init.inverse() * results[k]->target_from_source;
+        const double max_t = guess ? options.max_guess_correction * 2 : 0.3;
+        const double max_r = guess ? options.max_guess_correction_deg * 2 : 15.0;
+        if (Trusted(pair.quality, options) && corr.translation().norm() < max_t && AngleDeg(corr) < max_r) {
+          pair.accepted = true;
+          PoseEdge e;
+          e.i = cands[k].tgt;
+          e.j = cands[k].src;
+          e.i_from_j = results[k]->target_from_source;
+          e.information = EdgeInformation(*results[k], views[cands[k].src].levels.back().size());
+          e.loop = true;
+          edges.push_back(e);
+          ++loops;
+        }
+      }
+      report.pairs.push_back(pair);
+    }
+    if (loops > 0 || guess) {
+      report_progress("pose graph", 0, 1);
+      SOMKB_ASSIGN_OR_RETURN(report.pose_graph, OptimisePoseGraph(poses, edges, options.pose_graph));
+      // Mark pruned loops as not accepted in the report.
+      for (auto& p : report.pairs) {
+        if (!p.loop || !p.accepted) continue;
+        const bool kept = std::any_of(edges.begin(), edges.end(), [&](const PoseEdge& e) {
+          return e.loop && e.i == p.target && e.j == p.source;
+        });
+        p.accepted = kept;
+      }
+      report_progress("pose graph", 1, 1);
+    }
+  }
+  report.poses = poses;
+
+  // 4. Figures against the truth, when there is one.
+  if (std::all_of(report.frames.begin(), report.frames.end(), [](const FrameInfo& f) { return f.truth.has_value(); }) &&
+      n >= 3) {
+    std::vector<Eigen::Isometry3d> truth;
+    for (const auto& f : report.frames) truth.push_back(*f.truth);
+    auto ate = AbsoluteTrajectoryError(poses, truth);
+    if (ate.ok()) report.ate_rmse = ate->rmse;
+    if (std::all_of(report.frames.begin(), report.frames.end(), [](const FrameInfo& f) { return f.pose_guess.has_value(); })) {
+      std::vector<Eigen::Isometry3d> g;
+      for (const auto& f : report.frames) g.push_back(*f.pose_guess);
+      auto gate = AbsoluteTrajectoryError(g, truth);
+      if (gate.ok()) report.guess_ate_rmse = gate->rmse;
+    }
+  }
+  return Status::Ok();
+}
+
 }  // namespace
+
+Status RegisterViews(const std::vector<ProcessedView>& views, const CameraIntrinsics& intrinsics,
+                     const ImportOptions& options, ImportReport& report) {
+  return RegisterViewsImpl(views, intrinsics, options, report, Clock::now());
+}
 
 Status WritePly(const std::string& path, const PointSet& cloud) {
   std::ofstream out(path, std::ios::binary);
@@ -186,209 +420,10 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
   }
   processed.clear();
   if (views.empty()) return FailedPreconditionError(capture_dir + ": no view could be read; nothing was written");
-  for (const auto& v : views) {
-    report.frames.push_back(v.info);
-    report.raw_points += v.raw_points;
-  }
-  const std::vector<double>& voxels = options.preprocess.icp_levels;
+  for (const auto& v : views) report.raw_points += v.raw_points;
+  SOMKB_RETURN_IF_ERROR(RegisterViewsImpl(views, capture.intrinsics(), options, report, start));
   const std::size_t n = views.size();
-  // A pose guess that never moves is no guess: PCL's OpenNI grabber writes the
-  // same VIEWPOINT into every frame, and gating ICP by it would reject all motion.
-  const bool all_have_guess =
-      std::all_of(views.begin(), views.end(), [](const ProcessedView& v) { return v.info.pose_guess.has_value(); });
-  const bool guess_moves =
-      all_have_guess && std::any_of(views.begin(), views.end(), [&](const ProcessedView& v) {
-        return !v.info.pose_guess->isApprox(*views.front().info.pose_guess, 1e-9);
-      });
-  const bool guess = options.use_pose_guess && all_have_guess && (n < 2 || guess_moves);
-  // Without a usable guess the first view's VIEWPOINT still orients the map.
-  const std::optional<Eigen::Isometry3d> origin =
-      all_have_guess ? views.front().info.pose_guess : std::optional<Eigen::Isometry3d>{};
-
-  // 2. Odometry chain: view i registered onto view i-1.
-  std::vector<Eigen::Isometry3d> poses(n, Eigen::Isometry3d::Identity());
-  if (guess || (options.use_pose_guess && origin)) poses[0] = *origin;
-  std::vector<PoseEdge> edges;
-  // Each step's ICP starts from the pose guess or from features of the two
-  // views, never from the previous step's result, so the steps run on the
-  // workers in parallel; only chaining them below is sequential.
-  std::vector<std::vector<Eigen::Isometry3d>> step_inits(n);
-  std::vector<std::optional<PairResult>> step_best(n);
-  {
-    std::atomic<std::size_t> snext{1}, sdone{0};
-    auto step_work = [&](bool main_thread) {
-      for (;;) {
-        const std::size_t i = snext.fetch_add(1);
-        if (i >= n) break;
-        std::vector<Eigen::Isometry3d>& inits = step_inits[i];
-        if (guess) {
-          inits.push_back(views[i - 1].info.pose_guess->inverse() * *views[i].info.pose_guess);
-        } else {
-          auto f = FeatureGuess(views[i].features, views[i - 1].features);
-          if (f && f->translation().norm() < 0.5 && AngleDeg(*f) < 30) inits.push_back(*f);
-          inits.push_back(Eigen::Isometry3d::Identity());
-        }
-        std::optional<PairResult>& best = step_best[i];
-        for (const auto& init : inits) {
-          auto r = RegisterPointToPlane(views[i].levels, views[i - 1].levels, voxels, init, options.icp);
-          if (r.ok() && (!best || r->quality.fitness > best->quality.fitness)) best = *r;
-          if (best && Trusted(best->quality, options)) break;
-        }
-        const std::size_t d = sdone.fetch_add(1) + 1;
-        // The last step is reported once, after the join, whichever thread did it.
-        if (main_thread && d < n - 1) report_progress("odometry", d, n - 1);
-      }
-    };
-    std::vector<std::thread> pool;
-    for (int w = 1; w < workers && static_cast<std::size_t>(w) + 1 < n; ++w) pool.emplace_back(step_work, false);
-    step_work(true);
-    for (auto& t : pool) t.join();
-    if (n > 1) report_progress("odometry", n - 1, n - 1);
-  }
-  for (std::size_t i = 1; i < n; ++i) {
-    const std::vector<Eigen::Isometry3d>& inits = step_inits[i];
-    std::optional<PairResult>& best = step_best[i];
-    ImportPair pair{i, i - 1, false, false, {}};
-    PoseEdge edge;
-    edge.i = i - 1;
-    edge.j = i;
-    if (best) {
-      best->quality.overlap = FrustumOverlap(views[i].levels.front(), best->target_from_source, capture.intrinsics(),
-                                             options.preprocess.min_depth, options.preprocess.max_depth);
-      pair.quality = best->quality;
-    }
-    // With a pose guess, ICP may only correct it by what odometry can drift per
-    // step: larger jumps are slides along repeated structure (cabinet fronts).
-    bool plausible = best.has_value();
-    if (best && guess) {
-      const Eigen::Isometry3d corr = inits.front().inverse() * best->target_from_source;
-      plausible = corr.translation().norm() < options.max_guess_correction && AngleDeg(corr) < options.max_guess_correction_deg;
-    }
-    if (best && plausible && Trusted(best->quality, options)) {
-      pair.accepted = true;
-      edge.i_from_j = best->target_from_source;
-      edge.information = EdgeInformation(*best, views[i].levels.back().size());
-    } else {
-      // Keep the chain connected with the pose guess (or no motion). A pose
-      // guess is odometry, as good here as on the steps ICP accepted, so it
-      // gets the same per-step weight: a near-nothing edge would leave the
-      // views after a rejected step (a sweep's base move) free to slide.
-      edge.i_from_j = inits.front();
-      edge.information = guess ? OdometryInformation() : Mat6::Identity();
-    }
-    report.pairs.push_back(pair);
-    edges.push_back(edge);
-    poses[i] = poses[i - 1] * edge.i_from_j;
-    if (guess && pair.accepted) {
-      PoseEdge prior;
-      prior.i = i - 1;
-      prior.j = i;
-      prior.i_from_j = inits.front();
-      prior.information = OdometryInformation();
-      edges.push_back(prior);
-    }
-  }
-
-  // 3. Loop edges between overlapping non-neighbours, then the pose graph.
-  if (options.loop_closure && n > 2) {
-    struct Cand { std::size_t src, tgt; double overlap; };
-    std::vector<Cand> cands;
-    for (std::size_t i = 2; i < n; ++i) {
-      std::vector<Cand> mine;
-      for (std::size_t j = 0; j + 1 < i; ++j) {
-        const double ov = FrustumOverlap(views[i].levels.front(), poses[j].inverse() * poses[i], capture.intrinsics(),
-                                         options.preprocess.min_depth, options.preprocess.max_depth);
-        if (ov >= options.min_loop_overlap) mine.push_back({i, j, ov});
-      }
-      std::sort(mine.begin(), mine.end(), [](const Cand& a, const Cand& b) { return a.overlap > b.overlap; });
-      // Spread the picks over time: a pick must be 5 views from the others.
-      std::vector<std::size_t> picked;
-      for (const auto& c : mine) {
-        if (static_cast<int>(picked.size()) >= options.max_loops_per_view) break;
-        bool near = c.tgt + 1 >= i;
-        for (std::size_t p : picked) near = near || (c.tgt > p ? c.tgt - p : p - c.tgt) < 5;
-        if (near) continue;
-        picked.push_back(c.tgt);
-        cands.push_back(c);
-      }
-    }
-    std::vector<std::optional<PairResult>> results(cands.size());
-    std::atomic<std::size_t> cnext{0}, cdone{0};
-    auto loop_work = [&](bool main_thread) {
-      for (;;) {
-        const std::size_t k = cnext.fetch_add(1);
-        if (k >= cands.size()) break;
-        const auto& c = cands[k];
-        const Eigen::Isometry3d init = poses[c.tgt].inverse() * poses[c.src];
-        auto r = RegisterPointToPlane(views[c.src].levels, views[c.tgt].levels, voxels, init, options.icp);
-        if (r.ok()) {
-          r->quality.overlap = c.overlap;
-          results[k] = *r;
-        }
-        const std::size_t d = cdone.fetch_add(1) + 1;
-        if (main_thread && d < cands.size()) report_progress("loops", d, cands.size());
-      }
-    };
-    {
-      std::vector<std::thread> pool;
-      for (int w = 1; w < workers; ++w) pool.emplace_back(loop_work, false);
-      loop_work(true);
-      for (auto& t : pool) t.join();
-      report_progress("loops", cands.size(), cands.size());
-    }
-    std::size_t loops = 0;
-    for (std::size_t k = 0; k < cands.size(); ++k) {
-      ImportPair pair{cands[k].src, cands[k].tgt, true, false, {}};
-      if (results[k]) {
-        pair.quality = results[k]->quality;
-        const Eigen::Isometry3d init = poses[cands[k].tgt].inverse() * poses[cands[k].src];
-        const Eigen::Isometry3d corr = init.inverse() * results[k]->target_from_source;
-        const double max_t = guess ? options.max_guess_correction * 2 : 0.3;
-        const double max_r = guess ? options.max_guess_correction_deg * 2 : 15.0;
-        if (Trusted(pair.quality, options) && corr.translation().norm() < max_t && AngleDeg(corr) < max_r) {
-          pair.accepted = true;
-          PoseEdge e;
-          e.i = cands[k].tgt;
-          e.j = cands[k].src;
-          e.i_from_j = results[k]->target_from_source;
-          e.information = EdgeInformation(*results[k], views[cands[k].src].levels.back().size());
-          e.loop = true;
-          edges.push_back(e);
-          ++loops;
-        }
-      }
-      report.pairs.push_back(pair);
-    }
-    if (loops > 0 || guess) {
-      report_progress("pose graph", 0, 1);
-      SOMKB_ASSIGN_OR_RETURN(report.pose_graph, OptimisePoseGraph(poses, edges, options.pose_graph));
-      // Mark pruned loops as not accepted in the report.
-      for (auto& p : report.pairs) {
-        if (!p.loop || !p.accepted) continue;
-        const bool kept = std::any_of(edges.begin(), edges.end(), [&](const PoseEdge& e) {
-          return e.loop && e.i == p.target && e.j == p.source;
-        });
-        p.accepted = kept;
-      }
-      report_progress("pose graph", 1, 1);
-    }
-  }
-  report.poses = poses;
-
-  // 4. Figures against the truth, when there is one.
-  if (std::all_of(report.frames.begin(), report.frames.end(), [](const FrameInfo& f) { return f.truth.has_value(); }) &&
-      n >= 3) {
-    std::vector<Eigen::Isometry3d> truth;
-    for (const auto& f : report.frames) truth.push_back(*f.truth);
-    auto ate = AbsoluteTrajectoryError(poses, truth);
-    if (ate.ok()) report.ate_rmse = ate->rmse;
-    if (std::all_of(report.frames.begin(), report.frames.end(), [](const FrameInfo& f) { return f.pose_guess.has_value(); })) {
-      std::vector<Eigen::Isometry3d> g;
-      for (const auto& f : report.frames) g.push_back(*f.pose_guess);
-      auto gate = AbsoluteTrajectoryError(g, truth);
-      if (gate.ok()) report.guess_ate_rmse = gate->rmse;
-    }
-  }
+  const std::vector<Eigen::Isometry3d>& poses = report.poses;
 
   // 5. Merge: views moved into the world, voxelised in chunks so memory stays bounded.
   PointSet merged;

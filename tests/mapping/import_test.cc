@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -255,6 +256,48 @@ TEST(ImportTest, PairwiseKinectChainRegistersEveryStep) {
   EXPECT_NEAR(r->poses[0].linear()(1, 1), -1.0, 1e-9);
   // The views do move: the estimate is not the (constant) VIEWPOINT.
   EXPECT_GT((r->poses[0].inverse() * r->poses[4]).translation().norm(), 0.05);
+}
+
+// The odometry model weighs the pose-guess edges: a ground robot's odometry
+// does not drift in height or tilt (the simulator's is exact there), so with
+// the planar sigmas the estimate keeps the guess's height and tilt, and a
+// base move between sweeps is loose enough that ICP, not the drifted guess,
+// places the next sweep. Against the old isotropic 5 mm / 0.3 deg prior.
+TEST(ImportTest, PlanarOdometryModelKeepsHeightAndTiltAndLowersAte) {
+  TempDir dir("odommodel");
+  const fs::path cap_dir = dir.path() / "cap";
+  SimulatorOptions so = SmallSim(cap_dir, 160, 24);  // 3 base poses, 2 rows of 4 views each
+  ASSERT_TRUE(SimulateCapture(so).ok());
+  auto run = [&](const ImportOptions& opt, double& max_dz, double& max_tilt_deg) {
+    auto r = ImportCapture(cap_dir.string(), opt);
+    EXPECT_TRUE(r.ok()) << r.status();
+    max_dz = max_tilt_deg = 0;
+    if (!r.ok()) return -1.0;
+    for (std::size_t i = 0; i < r->poses.size(); ++i) {
+      const Eigen::Isometry3d& t = *r->frames[i].truth;
+      max_dz = std::max(max_dz, std::abs(r->poses[i].translation().z() - t.translation().z()));
+      // Tilt: the angle between the estimated and true world-up seen from the camera.
+      const Eigen::Vector3d up_est = r->poses[i].linear().transpose().col(2);
+      const Eigen::Vector3d up_true = t.linear().transpose().col(2);
+      max_tilt_deg = std::max(max_tilt_deg, std::acos(std::min(1.0, up_est.dot(up_true))) * 180 / M_PI);
+    }
+    return r->ate_rmse;
+  };
+  ImportOptions planar;
+  ImportOptions isotropic;
+  isotropic.odom_sigma = 0.005;
+  isotropic.odom_sigma_deg = 0.3;
+  isotropic.odom_drift_per_m = isotropic.odom_drift_deg_per_m = 0;
+  isotropic.odom_vertical_sigma = isotropic.odom_tilt_sigma_deg = 0;
+  double dz_p, tilt_p, dz_i, tilt_i;
+  const double ate_p = run(planar, dz_p, tilt_p);
+  const double ate_i = run(isotropic, dz_i, tilt_i);
+  // (At 160 px, seed 5: ATE 7.2 vs 11.5 mm, height 10 vs 45 mm, tilt 0.5 vs 1.7 deg.)
+  ASSERT_GE(ate_p, 0.0);
+  EXPECT_LT(ate_p, 0.01);
+  EXPECT_LT(ate_p, 0.8 * ate_i);
+  EXPECT_LT(dz_p, 0.5 * dz_i);
+  EXPECT_LT(tilt_p, 0.5 * tilt_i);
 }
 
 // Handheld mode: no pose guess, so each step starts from ORB matches (visual

@@ -42,6 +42,22 @@ struct ImportOptions {
   double max_pair_rmse = 0.03;       // m; pairs above are not trusted
   double max_guess_correction = 0.05;      // m; with a pose guess, ICP may move it this much per step
   double max_guess_correction_deg = 3.0;   //   and this much rotation (loops: twice both)
+  // How far the pose guess (odometry) between consecutive views can be off,
+  // which weighs its edges in the pose graph: a per-step noise plus a drift
+  // that grows with the step's travel, so a base move between sweeps (1-2 m,
+  // centimetres of drift) is loose while a head turn stays tight. Yaw and
+  // horizontal translation are about the guess's world z axis. The defaults
+  // fit a PR2-like base (and the simulator's 2 mm / 0.1 deg per-frame noise,
+  // 5 cm / 5 deg over a run).
+  double odom_sigma = 0.003;               // m per step, horizontal
+  double odom_sigma_deg = 0.15;            // deg per step, yaw
+  double odom_drift_per_m = 0.04;          // m of extra sigma per m travelled
+  double odom_drift_deg_per_m = 1.0;       // deg of extra yaw sigma per m travelled
+  // A ground robot's odometry in a z-up world does not drift in height, roll
+  // or pitch: those get these tight sigmas. <= 0 = the horizontal/yaw ones
+  // (odometry that is not planar, e.g. a handheld tracker).
+  double odom_vertical_sigma = 0.001;      // m
+  double odom_tilt_sigma_deg = 0.05;       // deg
   double merge_voxel = 0.01;         // m; voxel of the merged cloud
   std::string out_dir;               // where files go; empty = nothing written
   ProgressCallback progress;         // optional
@@ -78,6 +94,14 @@ struct ImportReport {
 
 // Runs the whole import. Nothing is written unless every stage succeeded.
 Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportOptions& options);
+
+// The registration stages of ImportCapture alone (odometry chain, loop pairs,
+// pose graph, ATE when there is a truth) on views preprocessed with
+// options.preprocess: fills report.frames, pairs, poses, pose_graph and the
+// ATE fields. For drivers that compare registration settings on one capture
+// without preprocessing it again.
+Status RegisterViews(const std::vector<ProcessedView>& views, const CameraIntrinsics& intrinsics,
+                     const ImportOptions& options, ImportReport& report);
 
 // Writes a point set as binary little-endian PLY / binary PCD (x y z, normals, rgb).
 Status WritePly(const std::string& path, const PointSet& cloud);

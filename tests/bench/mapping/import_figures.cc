@@ -6,7 +6,8 @@
 //   accuracy per pair against PCL's point-to-point IterativeClosestPoint in the
 //   same run; the pairwise chain's per-pair inlier RMSE; wall time and peak
 //   memory of a whole import. Figures are printed, never asserted.
-// Usage: import_figures [--shared DIR] [--sim CAPTURE] [--make-sim DIR] [--repeat N] [--smoke]
+// Usage: import_figures [--shared DIR] [--sim CAPTURE] [--make-sim DIR] [--repeat N] [--smoke] [--sim-only]
+//   --variants CAPTURE [--verbose] preprocesses CAPTURE once and prints the ATE of registration variants.
 //   --make-sim DIR renders a 60-frame kitchen sweep there first (the simulator's
 //   defaults: 5 cm / 5 deg odometry drift) unless DIR already holds a capture.
 #include <pcl/point_cloud.h>
@@ -17,11 +18,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "somkb/mapping/capture.h"
@@ -32,6 +36,8 @@
 
 namespace fs = std::filesystem;
 using namespace somkb::mapping;  // NOLINT: a driver program
+using somkb::Result;
+using somkb::Status;
 using Clock = std::chrono::steady_clock;
 
 namespace {
@@ -177,6 +183,111 @@ void IcpVersusPcl(const char* name, const ProcessedView& src, const ProcessedVie
   }
 }
 
+
+// Preprocesses every view of a capture once (two workers, as the import does).
+Result<std::vector<ProcessedView>> PreprocessAll(const std::string& dir, const ImportOptions& opt, CameraIntrinsics* k) {
+  SOMKB_ASSIGN_OR_RETURN(Capture cap, Capture::Open(dir, opt.capture));
+  *k = cap.intrinsics();
+  std::vector<std::optional<ProcessedView>> out(cap.size());
+  std::vector<Status> errors(cap.size());
+  std::atomic<std::size_t> next{0};
+  PreprocessOptions pre = opt.preprocess;
+  pre.threads = 1;
+  auto work = [&]() {
+    for (std::size_t i; (i = next.fetch_add(1)) < cap.size();) {
+      auto v = cap.LoadView(i);
+      if (!v.ok()) { errors[i] = v.status(); continue; }
+      auto p = Preprocess(*v, pre);
+      if (p.ok()) out[i] = std::move(*p);
+      else errors[i] = p.status();
+    }
+  };
+  std::thread other(work);
+  work();
+  other.join();
+  std::vector<ProcessedView> views;
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    if (!errors[i].ok()) return errors[i];
+    views.push_back(std::move(*out[i]));
+  }
+  return views;
+}
+
+// Registration variants on one preprocessed capture: ATE, loops kept and the
+// rejected steps of each, so a change to the registration can be read beside
+// the defaults without preprocessing again. Figures only.
+void RegistrationVariants(const std::string& dir, bool verbose) {
+  ImportOptions base;
+  CameraIntrinsics k;
+  const auto t0 = Clock::now();
+  auto views = PreprocessAll(dir, base, &k);
+  if (!views.ok()) {
+    std::printf("variants: %s\n", views.status().ToString().c_str());
+    return;
+  }
+  std::printf("variants: %zu views preprocessed in %.1f s\n", views->size(), Since(t0));
+  std::vector<std::pair<std::string, ImportOptions>> variants;
+  variants.emplace_back("defaults", base);
+  auto add = [&](const std::string& name, auto&& change) {
+    ImportOptions o = base;
+    change(o);
+    variants.emplace_back(name, o);
+  };
+  // The odometry model's parts, and the fixed prior it replaced.
+  add("odometry not planar", [](ImportOptions& o) { o.odom_vertical_sigma = o.odom_tilt_sigma_deg = 0; });
+  add("odometry without drift", [](ImportOptions& o) { o.odom_drift_per_m = o.odom_drift_deg_per_m = 0; });
+  add("odometry 5 mm / 0.3 deg fixed", [](ImportOptions& o) {
+    o.odom_sigma = 0.005;
+    o.odom_sigma_deg = 0.3;
+    o.odom_drift_per_m = o.odom_drift_deg_per_m = o.odom_vertical_sigma = o.odom_tilt_sigma_deg = 0;
+  });
+  for (const auto& [name, opt] : variants) {
+    ImportReport r;
+    const auto t1 = Clock::now();
+    const Status st = RegisterViews(*views, k, opt, r);
+    const double secs = Since(t1);
+    if (!st.ok()) {
+      std::printf("variants: %s: %s\n", name.c_str(), st.ToString().c_str());
+      continue;
+    }
+    std::size_t loops = 0, kept = 0;
+    std::string rejected;
+    for (const auto& p : r.pairs) {
+      if (p.loop) {
+        ++loops;
+        kept += p.accepted;
+      } else if (!p.accepted) {
+        rejected += " " + std::to_string(p.source) + "->" + std::to_string(p.target);
+      }
+    }
+    std::printf("variants: %-28s ATE %.2f mm, %zu/%zu loops kept, %d pruned, %.1f s; rejected steps:%s\n", name.c_str(),
+                r.ate_rmse * 1000, kept, loops, r.pose_graph.pruned_edges, secs, rejected.c_str());
+    if (!verbose || name != "defaults") continue;
+    for (const auto& p : r.pairs) {
+      if (!p.loop) continue;
+      std::printf("variants:   loop %2zu->%2zu fitness %.3f rmse %.2f mm overlap %.2f it %d %s\n", p.source, p.target,
+                  p.quality.fitness, p.quality.inlier_rmse * 1000, p.quality.overlap, p.quality.iterations,
+                  p.accepted ? "kept" : "rejected");
+    }
+    std::vector<Eigen::Isometry3d> truth;
+    for (const auto& f : r.frames) truth.push_back(*f.truth);
+    // Per-view error after aligning the estimate onto the truth as ATE does.
+    Eigen::Matrix3Xd a(3, r.poses.size()), b(3, r.poses.size());
+    for (std::size_t i = 0; i < r.poses.size(); ++i) {
+      a.col(static_cast<Eigen::Index>(i)) = r.poses[i].translation();
+      b.col(static_cast<Eigen::Index>(i)) = truth[i].translation();
+    }
+    const Eigen::Matrix4d al = Eigen::umeyama(a, b, false);
+    std::printf("variants:   per-view error (mm):");
+    for (std::size_t i = 0; i < r.poses.size(); ++i) {
+      const Eigen::Vector3d e = al.topLeftCorner<3, 3>() * a.col(static_cast<Eigen::Index>(i)) + al.topRightCorner<3, 1>() -
+                                b.col(static_cast<Eigen::Index>(i));
+      std::printf("%s%.0f", i % 10 == 0 ? " |" : " ", e.norm() * 1000);
+    }
+    std::printf("\n");
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -185,6 +296,8 @@ int main(int argc, char** argv) {
   int repeat = 3;
   bool smoke = false;
   bool sim_only = false;
+  std::string variants;
+  bool verbose = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--shared" && i + 1 < argc) shared = argv[++i];
@@ -193,13 +306,20 @@ int main(int argc, char** argv) {
     else if (a == "--repeat" && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
     else if (a == "--smoke") smoke = true;
     else if (a == "--sim-only") sim_only = true;
+    else if (a == "--variants" && i + 1 < argc) variants = argv[++i];
+    else if (a == "--verbose") verbose = true;
     else {
-      std::fprintf(stderr, "usage: import_figures [--shared DIR] [--sim CAPTURE] [--make-sim DIR] [--repeat N] [--smoke] [--sim-only]\n");
+      std::fprintf(stderr, "usage: import_figures [--shared DIR] [--sim CAPTURE] [--make-sim DIR] [--repeat N] [--smoke] [--sim-only] [--variants CAPTURE [--verbose]]\n");
       return 2;
     }
   }
   if (smoke) repeat = 1;
   std::printf("load average at start: %s (%ld cores online)\n", LoadAverage().c_str(), sysconf(_SC_NPROCESSORS_ONLN));
+  if (!variants.empty()) {
+    RegistrationVariants(variants, verbose);
+    std::printf("load average at end: %s\n", LoadAverage().c_str());
+    return 0;
+  }
   if (!make_sim.empty()) {
     if (!fs::exists(fs::path(make_sim) / "rgb.txt")) {
       SimulatorOptions so;
