@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 //
 // Helpers over Cell arrays shared by the reader, writer, solver and builtins.
-// A Store is a std::vector<Cell>; terms refer to cells by index.
+// A Store is a CellVec (term.h); terms refer to cells by index.
 #pragma once
 
 #include <bit>
@@ -16,7 +16,7 @@
 
 namespace somkb::engine::internal {
 
-using Store = std::vector<Cell>;
+using Store = CellVec;
 
 inline Cell MakeRef(uint64_t index) { return Cell{index, 0, kRef}; }
 inline Cell MakeAtomCell(AtomId a) { return Cell{a, 0, kAtom}; }

@@ -123,12 +123,17 @@ void Machine::Collect() {
   for (uint64_t& v : query_vars_) v = rank(v);
   for (auto& [name, idx] : bglobals_) idx = rank(idx);
 
-  // Slide.
-  for (uint64_t i = 0; i < n; ++i) {
-    if (!marked(i)) continue;
-    Cell c = heap_[i];
-    forward(c);
-    heap_[rank(i)] = c;
+  // Slide. Most of a collected heap is garbage: visit only the set bits, a
+  // word at a time; a live cell's new index is the count of live cells below.
+  uint64_t dst = 0;
+  for (size_t w = 0; w < bits.size(); ++w) {
+    for (uint64_t b = bits[w]; b != 0; b &= b - 1) {
+      const uint64_t i = (uint64_t{w} << 6) + static_cast<uint64_t>(std::countr_zero(b));
+      if (i >= n) break;
+      Cell c = heap_[i];
+      forward(c);
+      heap_[dst++] = c;
+    }
   }
   heap_.resize(acc);
   ++gc_runs_;

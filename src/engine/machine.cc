@@ -304,6 +304,15 @@ int Machine::Compare(Cell a, Cell b) const {
       default: return 5;
     }
   };
+  // Two integers or two atoms (most comparisons in sorts) need no stack.
+  a = internal::Deref(heap_, a);
+  b = internal::Deref(heap_, b);
+  if (a.tag == kInt && b.tag == kInt) return IntOf(a) < IntOf(b) ? -1 : IntOf(a) > IntOf(b) ? 1 : 0;
+  if (a.tag == kAtom && b.tag == kAtom) {
+    if (a.value == b.value) return 0;
+    const int c = Name(AtomOf(a)).compare(Name(AtomOf(b)));
+    return c < 0 ? -1 : c > 0 ? 1 : 0;
+  }
   // A member scratch stack: Compare runs millions of times in sorts and is
   // never re-entered, so it must not allocate per call.
   std::vector<std::pair<Cell, Cell>>& stack = compare_stack_;
@@ -580,15 +589,75 @@ void Machine::CheckBody(Cell goal) {
   }
 }
 
+bool Machine::ResolveFew(Predicate* p, ClauseArray* arr, uint32_t size, uint32_t n) {
+  // A few clauses, no index: scan them on the first argument's key, and
+  // compute the other arguments' keys only when the first leaves more than
+  // one candidate (they may still tell the candidates apart).
+  const uint64_t gen = program_->generation();
+  const uint8_t nkeys = static_cast<uint8_t>(n < kMaxIndexedArgs ? n : kMaxIndexedArgs);
+  Clause* const* slots = arr->slots.get();
+  ArgKey keys[kMaxIndexedArgs];
+  uint8_t used = nkeys == 0 ? 0 : 1;
+  if (used != 0) keys[0] = KeyOf(heap_, args_[0]);
+  auto fits = [&](const Clause* c) {
+    if (!c->visible(gen)) return false;
+    for (uint8_t k = 0; k < used; ++k) {
+      const ArgKey& b = c->keys[k];
+      if (b.tag != 0 && keys[k].tag != 0 && !(keys[k] == b)) return false;
+    }
+    return true;
+  };
+  uint32_t i = 0;
+  while (i < size && !fits(slots[i])) ++i;
+  if (i == size) return false;
+  uint32_t j = i + 1;
+  while (j < size && !fits(slots[j])) ++j;
+  if (j < size && used < nkeys) {
+    for (uint8_t k = used; k < nkeys; ++k) keys[k] = KeyOf(heap_, args_[k]);
+    used = nkeys;
+    if (!fits(slots[i])) {
+      i = j;
+      while (i < size && !fits(slots[i])) ++i;
+      if (i == size) return false;
+      j = i + 1;
+    }
+    while (j < size && !fits(slots[j])) ++j;
+  }
+  const uint64_t cut_b = cps_.size();
+  if (j < size) {
+    for (uint8_t k = used; k < nkeys; ++k) keys[k] = KeyOf(heap_, args_[k]);
+    uint64_t block = SaveArgs(n);
+    ChoicePoint& cp = PushCp(CpKind::kClauses);
+    cp.args = block;
+    cp.nargs = n;
+    cp.pred = p;
+    ClauseIter& it = cp.it;
+    it.arr = arr;
+    it.size = size;
+    it.gen = gen;
+    it.list = nullptr;
+    it.list_size = 0;
+    it.pos = j + 1;
+    it.tail_start = 0;
+    it.nkeys = nkeys;
+    for (uint8_t k = 0; k < nkeys; ++k) it.keys[k] = keys[k];
+    cp.pending = slots[j];
+  }
+  return TryClause(slots[i], cut_b, n);
+}
+
 bool Machine::ResolveClauses(Predicate* p, uint32_t n) {
-  ClauseIter it;
-  it.arr = p->clauses.load(std::memory_order_acquire);
-  if (it.arr == nullptr) {
+  ClauseArray* arr = p->clauses.load(std::memory_order_acquire);
+  if (arr == nullptr) {
     if (p->dynamic.load() || p->defined.load()) return false;
     return Unknown(p);
   }
-  it.size = it.arr->size.load(std::memory_order_acquire);
-  if (it.size == 0 && !p->dynamic.load() && !p->defined.load()) return Unknown(p);
+  const uint32_t size = arr->size.load(std::memory_order_acquire);
+  if (size == 0 && !p->dynamic.load() && !p->defined.load()) return Unknown(p);
+  if (size <= 8) return ResolveFew(p, arr, size, n);
+  ClauseIter it;
+  it.arr = arr;
+  it.size = size;
   it.gen = program_->generation();
   it.nkeys = static_cast<uint8_t>(n < kMaxIndexedArgs ? n : kMaxIndexedArgs);
   int first_bound = -1;
@@ -631,17 +700,152 @@ bool Machine::ResolveClauses(Predicate* p, uint32_t n) {
   return TryClause(c, cut_b, n);
 }
 
+bool Machine::UnifySlot(uint64_t env, uint32_t slot, Cell v) {
+  const uint64_t idx = env + 1 + slot;
+  if (heap_[idx].tag == kUnset) {
+    heap_[idx] = Deref(v);
+    return true;
+  }
+  return Unify(MakeRef(idx), v);
+}
+
+bool Machine::RunHeadOps(const Clause& c, uint64_t env) {
+  const HeadOp* op = c.head_ops.get();
+  const HeadOp* const end = op + c.num_head_ops;
+  const Cell* cells = c.cells.data();
+  uint32_t ai = 0;
+  auto atomic = [&](Cell t, Cell v) {
+    const Cell d = Deref(v);
+    if (d.tag == kRef) {
+      Bind(d.value, t);
+      return true;
+    }
+    return d.tag == t.tag && d.value == t.value;
+  };
+  while (op < end) {
+    switch (op->kind) {
+      case kHInit:
+        heap_[env + 1 + op->x] = Cell{0, 0, kUnset};
+        ++op;
+        break;
+      case kHFirst:
+        heap_[env + 1 + op->x] = Deref(args_[ai++]);
+        ++op;
+        break;
+      case kHSlot:
+        if (!UnifySlot(env, op->x, args_[ai++])) return false;
+        ++op;
+        break;
+      case kHAtomic:
+        if (!atomic(cells[op->x], args_[ai++])) return false;
+        ++op;
+        break;
+      case kHTmpl:
+        if (!UnifyHead(c, cells[op->x], args_[ai++], env)) return false;
+        ++op;
+        break;
+      case kHStr: {
+        const Cell f = cells[op->x];
+        const uint32_t arity = f.aux;
+        const HeadOp* sub = op + 1;
+        op = sub + arity;
+        const Cell d = Deref(args_[ai++]);
+        if (d.tag == kStr) {
+          const uint64_t s = d.value;
+          if (heap_[s].value != f.value || heap_[s].aux != arity) return false;
+          for (uint32_t j = 0; j < arity; ++j) {
+            const Cell a = heap_[s + 1 + j];
+            switch (sub[j].kind) {
+              case kUFirst:
+                heap_[env + 1 + sub[j].x] = Deref(a);
+                break;
+              case kUSlot:
+                if (!UnifySlot(env, sub[j].x, a)) return false;
+                break;
+              case kUAtomic:
+                if (!atomic(cells[sub[j].x], a)) return false;
+                break;
+              default:
+                if (!UnifyHead(c, cells[sub[j].x], a, env)) return false;
+                break;
+            }
+          }
+        } else if (d.tag == kRef) {
+          // Write mode: build the term; a first occurrence becomes a fresh
+          // variable inside it.
+          const uint64_t base = heap_.Grow(1 + arity);
+          heap_[base] = f;
+          for (uint32_t j = 0; j < arity; ++j) {
+            const uint64_t at = base + 1 + j;
+            switch (sub[j].kind) {
+              case kUFirst:
+                heap_[at] = MakeRef(at);
+                heap_[env + 1 + sub[j].x] = MakeRef(at);
+                break;
+              case kUSlot:
+                heap_[at] = SlotValue(env, sub[j].x);
+                break;
+              case kUAtomic:
+                heap_[at] = cells[sub[j].x];
+                break;
+              default: {
+                const Cell built = Build(c, cells[sub[j].x], env);
+                heap_[at] = built;
+                break;
+              }
+            }
+          }
+          Bind(d.value, MakeStrCell(base));
+        } else {
+          return false;
+        }
+        break;
+      }
+      default:
+        return false;  // kU* never at the top level
+    }
+  }
+  return true;
+}
+
 bool Machine::TryClause(Clause* c, uint64_t cut_b, uint32_t n) {
   uint64_t env = kNone;
+  // The occurs check needs the generic unifier (it checks every binding).
+  const HeadMode mode =
+      program_->occurs_check.load(std::memory_order_relaxed) ? HeadMode::kGeneric : c->head_mode;
   if (c->num_vars > 0) {
-    env = heap_.size();
-    heap_.push_back(Cell{0, c->num_vars + 1, kFrame});
-    heap_.resize(env + 1 + c->num_vars, Cell{0, 0, kUnset});
+    env = heap_.Grow(1 + c->num_vars);
+    Cell* e = heap_.data() + env;
+    e[0] = Cell{0, c->num_vars + 1, kFrame};
+    // Head slots are set by the first occurrence's op (or kHInit); only the
+    // body's own variables start unset.
+    const uint32_t from = mode == HeadMode::kGeneric ? 0 : c->head_vars;
+    for (uint32_t i = from; i < c->num_vars; ++i) e[1 + i] = Cell{0, 0, kUnset};
   }
   if (n > 0) {
     const Cell* head_args = &c->cells[c->head.value + 1];
-    for (uint32_t i = 0; i < n; ++i) {
-      if (!UnifyHead(*c, head_args[i], args_[i], env)) return false;
+    switch (mode) {
+      case HeadMode::kSimple:
+        for (uint32_t i = 0; i < n; ++i) {
+          const Cell t = head_args[i];
+          const Cell d = Deref(args_[i]);
+          if (t.tag == kVarSlot) {
+            heap_[env + 1 + t.value] = d;
+          } else if (d.tag == kRef) {
+            Bind(d.value, t);
+          } else if (d.tag != t.tag || d.value != t.value) {
+            return false;
+          }
+        }
+        break;
+      case HeadMode::kOps:
+        if (!RunHeadOps(*c, env)) return false;
+        break;
+      case HeadMode::kGeneric:
+        for (uint32_t i = 0; i < n; ++i) {
+          if (!UnifyHead(*c, head_args[i], args_[i], env)) return false;
+        }
+        break;
     }
   }
   if (c->body.size() == 1) {
@@ -712,6 +916,16 @@ bool Machine::RunBodyGoal(const Clause* c, const BodyGoal& g, uint64_t env, uint
   return false;
 }
 
+Predicate* Machine::FindPred(AtomId name, uint32_t arity) {
+  // Predicates are never removed from the program, so a found one stays valid.
+  const uint64_t key = (uint64_t{name} << 32 | arity) + 1;  // 0 marks an empty entry
+  PredCacheEntry& e = pred_cache_[(name * 31u + arity) % kPredCacheSize];
+  if (e.key == key) return e.pred;
+  Predicate* p = program_->Find(name, arity);
+  if (p != nullptr) e = {key, p};
+  return p;
+}
+
 bool Machine::SolveGoalTerm(Cell goal, uint64_t cut_b) {
   const WellKnownAtoms& A = Atoms();
   while (true) {
@@ -724,7 +938,7 @@ bool Machine::SolveGoalTerm(Cell goal, uint64_t cut_b) {
         return true;
       }
       if (a == A.true_) return true;
-      Predicate* p = program_->Find(a, 0);
+      Predicate* p = FindPred(a, 0);
       if (p == nullptr) return Unknown(program_->Lookup(a, 0));
       return CallPred(p, 0, cut_b);
     }
@@ -738,7 +952,7 @@ bool Machine::SolveGoalTerm(Cell goal, uint64_t cut_b) {
       goal = heap_[g.value + 1];
       continue;
     }
-    Predicate* p = program_->Find(AtomOf(f), f.aux);
+    Predicate* p = FindPred(AtomOf(f), f.aux);
     if (p == nullptr) return Unknown(program_->Lookup(AtomOf(f), f.aux));
     uint32_t n = f.aux;
     if (args_.size() < n) args_.resize(n);

@@ -257,6 +257,9 @@ class Machine {
   // Raises error(Formal(What), _) from the solver loop; false if uncaught.
   bool RaiseInternal(AtomId formal, AtomId what);
   bool SolveGoalTerm(Cell goal, uint64_t cut_b);
+  // program_->Find through a small cache: a goal called as a term (call/N,
+  // the library's meta-predicates) would take the program's lock every time.
+  Predicate* FindPred(AtomId name, uint32_t arity);
   bool CallPred(Predicate* p, uint32_t n, uint64_t cut_b);
   // is/2 or an arithmetic comparison written in a clause body, evaluated
   // from the template (no heap term for the expression).
@@ -265,8 +268,14 @@ class Machine {
   bool CallForeign(Predicate* p, uint32_t n);
   bool RetryForeign(ChoicePoint& cp);
   bool ResolveClauses(Predicate* p, uint32_t n);
+  // ResolveClauses for a predicate of at most 8 clauses (no index).
+  bool ResolveFew(Predicate* p, ClauseArray* arr, uint32_t size, uint32_t n);
   bool TryClause(Clause* c, uint64_t cut_b, uint32_t n);
   bool UnifyHead(const Clause& c, Cell t, Cell v, uint64_t env);
+  // Runs c.head_ops against args_ (see HeadOpKind).
+  bool RunHeadOps(const Clause& c, uint64_t env);
+  // Unifies clause variable `slot` with v; an unset slot just takes v.
+  bool UnifySlot(uint64_t env, uint32_t slot, Cell v);
   Cell Build(const Clause& c, Cell t, uint64_t env);
   // The value of clause variable `slot` in frame `env`; its first use makes
   // the slot a fresh variable.
@@ -364,6 +373,12 @@ class Machine {
   Collector spare_collector_;
   std::vector<Cell> findall_items_;
   std::string variant_key_;  // scratch for $tbl_add (copied only for a new answer)
+  struct PredCacheEntry {
+    uint64_t key = 0;
+    Predicate* pred = nullptr;
+  };
+  static constexpr size_t kPredCacheSize = 64;
+  PredCacheEntry pred_cache_[kPredCacheSize];
 };
 
 }  // namespace somkb::engine::internal

@@ -30,17 +30,6 @@ std::string PredName(const Predicate* p) {
 
 }  // namespace
 
-ArgKey KeyOf(const Store& s, Cell c) {
-  c = Deref(s, c);
-  switch (c.tag) {
-    case kAtom: return ArgKey{kAtom, 0, c.value};
-    case kInt: return ArgKey{kInt, 0, c.value};
-    case kFloat: return ArgKey{kFloat, 0, c.value};
-    case kStr: return ArgKey{kFunctor, s[c.value].aux, s[c.value].value};
-    default: return ArgKey{};
-  }
-}
-
 Program::Program() = default;
 
 Program::~Program() {
@@ -87,6 +76,84 @@ std::vector<Predicate*> Program::AllPredicates() const {
   for (const auto& [k, p] : preds_) out.push_back(p.get());
   return out;
 }
+
+namespace {
+
+// Compiles the head into Clause::head_ops, in the order TryClause runs
+// them, noting which slots' first occurrence is inside a nested term.
+void CompileHead(Clause& c) {
+  c.head_mode = HeadMode::kSimple;
+  if (c.head.tag != kStr) return;
+  const std::vector<Cell>& cells = c.cells;
+  std::vector<bool> seen(c.head_vars, false);
+  std::vector<HeadOp> init;
+  std::vector<HeadOp> ops;
+  auto atomic = [](const Cell& x) { return x.tag == kAtom || x.tag == kInt || x.tag == kFloat; };
+  // A nested term's variables seen for the first time start unset.
+  auto nested = [&](uint64_t at) {
+    std::vector<uint64_t> todo{at};
+    while (!todo.empty()) {
+      const Cell x = cells[todo.back()];
+      todo.pop_back();
+      if (x.tag == kVarSlot) {
+        if (!seen[x.value]) {
+          seen[x.value] = true;
+          init.push_back({kHInit, static_cast<uint32_t>(x.value)});
+        }
+      } else if (x.tag == kStr) {
+        const uint32_t n = cells[x.value].aux;
+        for (uint32_t i = n; i-- > 0;) todo.push_back(x.value + 1 + i);
+      }
+    }
+  };
+  auto var = [&](const Cell& x, HeadOpKind first, HeadOpKind later) {
+    const uint32_t slot = static_cast<uint32_t>(x.value);
+    if (seen[slot]) return HeadOp{later, slot};
+    seen[slot] = true;
+    return HeadOp{first, slot};
+  };
+  const uint32_t arity = cells[c.head.value].aux;
+  bool simple = true;
+  for (uint32_t i = 0; i < arity; ++i) {
+    const uint64_t at = c.head.value + 1 + i;
+    const Cell a = cells[at];
+    const uint32_t x = static_cast<uint32_t>(at);
+    if (a.tag == kVarSlot) {
+      ops.push_back(var(a, kHFirst, kHSlot));
+      simple = simple && ops.back().kind == kHFirst;
+    } else if (atomic(a)) {
+      ops.push_back({kHAtomic, x});
+    } else if (a.tag == kStr) {
+      simple = false;
+      ops.push_back({kHStr, static_cast<uint32_t>(a.value)});
+      const uint32_t n = cells[a.value].aux;
+      for (uint32_t j = 0; j < n; ++j) {
+        const uint64_t sub_at = a.value + 1 + j;
+        const Cell sub = cells[sub_at];
+        if (sub.tag == kVarSlot) {
+          ops.push_back(var(sub, kUFirst, kUSlot));
+        } else if (atomic(sub)) {
+          ops.push_back({kUAtomic, static_cast<uint32_t>(sub_at)});
+        } else {
+          nested(sub_at);
+          ops.push_back({kUTmpl, static_cast<uint32_t>(sub_at)});
+        }
+      }
+    } else {
+      simple = false;
+      nested(at);
+      ops.push_back({kHTmpl, x});
+    }
+  }
+  if (simple) return;
+  c.head_mode = HeadMode::kOps;
+  c.num_head_ops = static_cast<uint32_t>(init.size() + ops.size());
+  c.head_ops = std::make_unique<HeadOp[]>(c.num_head_ops);
+  std::copy(init.begin(), init.end(), c.head_ops.get());
+  std::copy(ops.begin(), ops.end(), c.head_ops.get() + init.size());
+}
+
+}  // namespace
 
 std::string Program::AddClause(const Store& s, Cell term, bool at_end, bool from_consult,
                                ConsultState* consult) {
@@ -148,6 +215,7 @@ std::string Program::AddClause(const Store& s, Cell term, bool at_end, bool from
     return root;
   };
   clause->head = copy(head);
+  clause->head_vars = static_cast<uint32_t>(var_slots.size());
   clause->body_term = copy(body);
   if (clause->body_term.tag == kVarSlot) {
     // A variable body is stored as call(X) (ISO 7.6.2), so clause/2 returns call(X).
@@ -157,6 +225,7 @@ std::string Program::AddClause(const Store& s, Cell term, bool at_end, bool from
     clause->body_term = MakeStrCell(base);
   }
   clause->num_vars = static_cast<uint32_t>(var_slots.size());
+  CompileHead(*clause);
 
   AtomId name = head.tag == kAtom ? AtomOf(head) : AtomOf(s[head.value]);
   uint32_t arity = head.tag == kAtom ? 0 : s[head.value].aux;

@@ -72,13 +72,50 @@ struct BodyGoal {
   Cell term;  // the goal in Clause::cells (kAtom, kStr or kVarSlot)
 };
 
+// One step of a compiled clause head (Clause::head_ops), run by
+// Machine::TryClause against the call's arguments in order. kH* ops take the
+// next argument; kHStr(f) is followed by one kU* op per argument of f, which
+// take the arguments of the caller's term (read mode) or fill the new term
+// (write mode, the caller's argument being unbound). First occurrences store
+// without looking at the slot, so their slots need no initialisation; kHInit
+// marks a slot whose first occurrence is inside a nested term, which the
+// generic UnifyHead/Build handle (they expect an unset slot).
+enum HeadOpKind : uint8_t {
+  kHInit,    // x: slot to set to kUnset before the others run
+  kHFirst,   // x: slot; first occurrence
+  kHSlot,    // x: slot; later occurrence
+  kHAtomic,  // x: index in cells of an atomic cell
+  kHTmpl,    // x: index in cells of a string or nested term (generic unification)
+  kHStr,     // x: index in cells of a functor cell; its arguments' kU* ops follow
+  kUFirst,
+  kUSlot,
+  kUAtomic,
+  kUTmpl,
+};
+struct HeadOp {
+  HeadOpKind kind;
+  uint32_t x;
+};
+
+// How TryClause unifies a clause head.
+enum class HeadMode : uint8_t {
+  kGeneric,  // UnifyHead per argument (every slot starts unset)
+  kSimple,   // each argument is atomic or a variable's first occurrence
+  kOps,      // head_ops
+};
+
 // A compiled clause: the term with variables numbered 0..num_vars-1
-// (kVarSlot cells); kStr/kString values index into `cells`.
+// (kVarSlot cells); kStr/kString values index into `cells`. The head's
+// variables are numbered first: slots [0, head_vars).
 struct Clause {
   std::vector<Cell> cells;
   Cell head;
   std::vector<BodyGoal> body;
+  std::unique_ptr<HeadOp[]> head_ops;  // kOps only (a bare array: facts are most clauses)
   uint32_t num_vars = 0;
+  uint32_t head_vars = 0;
+  uint32_t num_head_ops = 0;
+  HeadMode head_mode = HeadMode::kGeneric;
   ArgKey keys[kMaxIndexedArgs];
   Predicate* pred = nullptr;
   std::atomic<uint64_t> erased_at{UINT64_MAX};  // generation of the retract; MAX: live
@@ -227,7 +264,17 @@ class Program {
   std::multiset<uint64_t> active_queries_;
 };
 
-// Computes the index key of a term (deref'd) in store s.
-ArgKey KeyOf(const Store& s, Cell c);
+// Computes the index key of a term (deref'd) in store s. Inline: every call
+// of a predicate computes one or more.
+inline ArgKey KeyOf(const Store& s, Cell c) {
+  c = Deref(s, c);
+  switch (c.tag) {
+    case kAtom: return ArgKey{kAtom, 0, c.value};
+    case kInt: return ArgKey{kInt, 0, c.value};
+    case kFloat: return ArgKey{kFloat, 0, c.value};
+    case kStr: return ArgKey{kFunctor, s[c.value].aux, s[c.value].value};
+    default: return ArgKey{};
+  }
+}
 
 }  // namespace somkb::engine::internal

@@ -13,7 +13,7 @@ namespace somkb::engine {
 using internal::Cell;
 using internal::Deref;
 
-TermRef::TermRef(const std::vector<Cell>* store, Cell cell) : store_(store), cell_(cell) {
+TermRef::TermRef(const internal::CellVec* store, Cell cell) : store_(store), cell_(cell) {
   if (store_ != nullptr) cell_ = Deref(*store_, cell);
 }
 
@@ -51,7 +51,7 @@ TermRef TermRef::Arg(uint32_t i) const {
 std::string TermRef::ToString() const { return ToString(WriteOptions{}); }
 std::string TermRef::ToString(const WriteOptions& options) const {
   std::string out;
-  static const std::vector<Cell> kEmpty;
+  static const internal::CellVec kEmpty;
   internal::WriteTerm(out, store_ ? *store_ : kEmpty, cell_, options, internal::DefaultOps());
   return out;
 }
@@ -59,7 +59,7 @@ std::string TermRef::ToString(const WriteOptions& options) const {
 OwnedTerm::OwnedTerm() : root_(internal::MakeAtomCell(internal::Atoms().nil)) {}
 
 OwnedTerm OwnedTerm::Copy(TermRef term) {
-  std::vector<Cell> cells;
+  internal::CellVec cells;
   Cell root = term.cell();
   if (term.store() != nullptr) root = internal::CopyTermInto(*term.store(), term.cell(), cells);
   return OwnedTerm(std::move(cells), root);
@@ -70,17 +70,17 @@ OwnedTerm OwnedTerm::Atom(std::string_view name) {
 OwnedTerm OwnedTerm::Int(int64_t value) { return OwnedTerm({}, internal::MakeIntCell(value)); }
 OwnedTerm OwnedTerm::Float(double value) { return OwnedTerm({}, internal::MakeFloatCell(value)); }
 OwnedTerm OwnedTerm::String(std::string_view text) {
-  std::vector<Cell> cells;
+  internal::CellVec cells;
   Cell root = internal::PushString(cells, text);
   return OwnedTerm(std::move(cells), root);
 }
 OwnedTerm OwnedTerm::Var() {
-  std::vector<Cell> cells{internal::MakeRef(0)};
+  internal::CellVec cells{internal::MakeRef(0)};
   return OwnedTerm(std::move(cells), internal::MakeRef(0));
 }
 OwnedTerm OwnedTerm::Compound(std::string_view name, const std::vector<OwnedTerm>& args) {
   if (args.empty()) return Atom(name);
-  std::vector<Cell> cells;
+  internal::CellVec cells;
   cells.push_back(internal::MakeFunctorCell(internal::Intern(name), static_cast<uint32_t>(args.size())));
   cells.resize(1 + args.size());
   for (size_t i = 0; i < args.size(); ++i) {

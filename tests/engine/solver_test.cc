@@ -31,6 +31,79 @@ TEST_F(SolverTest, UnificationAndOccursCheck) {
   EXPECT_EQ(Once("X = f(Y)"), "X = f(Y)");
 }
 
+// Clause heads are compiled (Clause::head_ops): arguments read a caller's
+// term or build one when the caller's argument is unbound, first occurrences
+// need no initialised slot, and a variable first seen inside a nested term is
+// handled by the generic unifier. Every shape in both directions, with the
+// occurs check off (compiled) and on (generic), must give the same answers.
+TEST_F(SolverTest, CompiledHeadsReadAndWriteEveryArgumentShape) {
+  Load(R"(
+    app([], L, L).
+    app([H|T], L, [H|R]) :- app(T, L, R).
+    nrev([], []).
+    nrev([H|T], R) :- nrev(T, RT), app(RT, [H], R).
+    same(f(X, X), X).
+    nested(f(g(X), [Y|Z]), X, Y, Z).
+    late(f(h(X)), X, X).
+    mixed(p(1, a, 2.5, "s", X), X).
+    body_only(X, Y) :- Z = X, Y = Z.
+    pair(K-V, K, V).
+  )");
+  for (bool occurs : {false, true}) {
+    SCOPED_TRACE(occurs ? "occurs_check true" : "occurs_check false");
+    Load(occurs ? ":- set_prolog_flag(occurs_check, true).\n" : ":- set_prolog_flag(occurs_check, false).\n");
+    EXPECT_EQ(Once("app([1,2], [3], L)"), "L = [1,2,3]");
+    EXPECT_EQ(All("app(X, Y, [1,2])"),
+              (std::vector<std::string>{"X = [], Y = [1,2]", "X = [1], Y = [2]", "X = [1,2], Y = []"}));
+    EXPECT_EQ(Once("nrev([1,2,3,4], R)"), "R = [4,3,2,1]");
+    EXPECT_EQ(Once("app([A|B], C, [x,y])"), "A = x, B = [], C = [y]");
+    EXPECT_EQ(Once("same(f(a, a), X)"), "X = a");
+    EXPECT_EQ(Once("same(f(a, b), _)"), "false");
+    EXPECT_EQ(Once("same(T, b)"), "T = f(b,b)");
+    EXPECT_EQ(Once("same(f(Q, b), a)"), "false");
+    EXPECT_EQ(Once("nested(f(g(1), [2,3]), X, Y, Z)"), "X = 1, Y = 2, Z = [3]");
+    EXPECT_EQ(Once("nested(T, a, b, [])"), "T = f(g(a),[b])");
+    EXPECT_EQ(Once("nested(f(h(1), [2]), _, _, _)"), "false");
+    EXPECT_EQ(Once("late(f(h(1)), X, Y)"), "X = 1, Y = 1");
+    EXPECT_EQ(Once("late(T, 2, Y)"), "T = f(h(2)), Y = 2");
+    EXPECT_EQ(Once("late(f(h(1)), 2, _)"), "false");
+    EXPECT_EQ(Once("mixed(p(1, a, 2.5, \"s\", z), X)"), "X = z");
+    EXPECT_EQ(Once("mixed(p(1, a, 2.5, \"t\", z), _)"), "false");
+    EXPECT_EQ(Once("mixed(P, q)"), "P = p(1,a,2.5,\"s\",q)");
+    EXPECT_EQ(Once("body_only(5, Y)"), "Y = 5");
+    EXPECT_EQ(Once("pair(P, k, V), V = v"), "P = k-v, V = v");
+    EXPECT_EQ(Once("pair(k-v, K, V)"), "K = k, V = v");
+  }
+  // Only the occurs check rejects a cyclic binding made by a head.
+  EXPECT_EQ(Once("same(f(X, g(X)), _)"), "false");
+}
+
+// A predicate of a few clauses picks its candidates on the first argument
+// and, when that leaves several, on the others too: no choicepoint is left
+// when one clause fits.
+TEST_F(SolverTest, FewClausesLeaveNoChoicepointWhenOneFits) {
+  Load(R"(
+    k(a, 1, x).
+    k(a, 2, y).
+    k(b, 1, z).
+    k(X, 3, X).
+  )");
+  auto det = [&](std::string_view goal) {
+    auto q = engine_->StartQuery(goal);
+    EXPECT_TRUE(q.ok());
+    Result<bool> r = q->Next();
+    EXPECT_TRUE(r.ok() && *r) << goal;
+    return q->machine()->TEST_ChoicePoints() == 0;
+  };
+  EXPECT_TRUE(det("k(b, 1, Z)"));   // the first argument leaves two, the second one
+  EXPECT_TRUE(det("k(a, 2, Z)"));   // the first leaves three
+  EXPECT_FALSE(det("k(b, _, Z)"));
+  EXPECT_FALSE(det("k(a, _, Z)"));
+  EXPECT_EQ(All("k(a, N, Z)"), (std::vector<std::string>{"N = 1, Z = x", "N = 2, Z = y", "N = 3, Z = a"}));
+  EXPECT_EQ(All("k(X, 3, Y)"), (std::vector<std::string>{"Y = X"}));
+  EXPECT_EQ(All("k(c, N, Z)"), (std::vector<std::string>{"N = 3, Z = c"}));
+}
+
 TEST_F(SolverTest, CutBarriers) {
   Load(R"(
     t1(X) :- member(X, [1,2,3]), X > 1, !.

@@ -13,6 +13,9 @@
 #pragma once
 
 #include <cstdint>
+#include <cstring>
+#include <new>
+#include <utility>
 #include <initializer_list>
 #include <string>
 #include <string_view>
@@ -51,14 +54,125 @@ enum Tag : uint8_t {
 struct Cell {
   uint64_t value = 0;
   uint32_t aux = 0;
-  uint8_t tag = kRef;
-  // Explicit (zeroed) padding: with all 16 bytes being members the compiler
-  // copies a Cell as whole words; with 3 bytes of implicit padding it copied
-  // 13 bytes as two overlapping 8-byte moves, which stalled store forwarding
-  // in unification (40% of UnifyHead's time on naive reverse).
-  uint8_t pad0 = 0, pad1 = 0, pad2 = 0;
+  // A Tag, held in 32 bits: with all 16 bytes being members the compiler
+  // copies a Cell as whole words (with implicit padding it copied 13 bytes as
+  // two overlapping moves, which stalled store forwarding), and unlike a
+  // byte-sized member, a store to it cannot alias other memory (a char-typed
+  // store may alias anything, so every heap write made the compiler reload
+  // the heap's base pointer).
+  uint32_t tag = kRef;
 };
 static_assert(sizeof(Cell) == 16);
+
+// The cell array every term store uses (a query's heap, an OwnedTerm, a
+// clause). A std::vector<Cell> in all but speed: pushes and growth are
+// inlined with the reallocation kept out of line, and Grow(n) extends it by n
+// cells without initialising them, for callers that write them at once
+// (frames, compound terms). std::vector's resize and emplace_back were
+// out-of-line calls on the solver's hottest paths.
+class CellVec {
+ public:
+  using value_type = Cell;
+  CellVec() = default;
+  CellVec(size_t n, const Cell& v) { resize(n, v); }
+  CellVec(std::initializer_list<Cell> cells) {
+    reserve(cells.size());
+    for (const Cell& c : cells) push_back(c);
+  }
+  CellVec(const CellVec& o) { *this = o; }
+  CellVec(CellVec&& o) noexcept
+      : data_(o.data_), size_(o.size_), cap_(o.cap_) {
+    o.data_ = nullptr;
+    o.size_ = o.cap_ = 0;
+  }
+  CellVec& operator=(const CellVec& o) {
+    if (this != &o) {
+      clear();
+      reserve(o.size_);
+      if (o.size_ != 0) std::memcpy(static_cast<void*>(data_), o.data_, o.size_ * sizeof(Cell));
+      size_ = o.size_;
+    }
+    return *this;
+  }
+  CellVec& operator=(CellVec&& o) noexcept {
+    if (this != &o) {
+      ::operator delete(data_);
+      data_ = o.data_;
+      size_ = o.size_;
+      cap_ = o.cap_;
+      o.data_ = nullptr;
+      o.size_ = o.cap_ = 0;
+    }
+    return *this;
+  }
+  ~CellVec() { ::operator delete(data_); }
+
+  size_t size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  size_t capacity() const { return cap_; }
+  Cell* data() { return data_; }
+  const Cell* data() const { return data_; }
+  Cell& operator[](size_t i) { return data_[i]; }
+  const Cell& operator[](size_t i) const { return data_[i]; }
+  Cell& back() { return data_[size_ - 1]; }
+  const Cell& back() const { return data_[size_ - 1]; }
+  Cell* begin() { return data_; }
+  Cell* end() { return data_ + size_; }
+  const Cell* begin() const { return data_; }
+  const Cell* end() const { return data_ + size_; }
+
+  void push_back(const Cell& c) {
+    if (size_ == cap_) [[unlikely]] Realloc(size_ + 1);
+    data_[size_++] = c;
+  }
+  void emplace_back(const Cell& c) { push_back(c); }
+  void pop_back() { --size_; }
+  void clear() { size_ = 0; }
+  // Extends by n cells left uninitialised; returns the index of the first.
+  size_t Grow(size_t n) {
+    if (cap_ - size_ < n) [[unlikely]] Realloc(size_ + n);
+    size_t at = size_;
+    size_ += n;
+    return at;
+  }
+  void resize(size_t n) { resize(n, Cell{}); }
+  void resize(size_t n, const Cell& v) {
+    if (n > size_) {
+      size_t at = Grow(n - size_);
+      for (size_t i = at; i < n; ++i) data_[i] = v;
+    }
+    size_ = n;
+  }
+  void reserve(size_t n) {
+    if (n > cap_) Resize(n);
+  }
+  void shrink_to_fit() {
+    if (cap_ > size_) Resize(size_);
+  }
+  void swap(CellVec& o) noexcept {
+    std::swap(data_, o.data_);
+    std::swap(size_, o.size_);
+    std::swap(cap_, o.cap_);
+  }
+
+ private:
+  // Grows the capacity geometrically to at least `need`.
+  [[gnu::noinline]] void Realloc(size_t need) {
+    size_t cap = cap_ < 16 ? 16 : cap_ * 2;
+    Resize(cap < need ? need : cap);
+  }
+  void Resize(size_t cap) {
+    Cell* fresh = cap == 0 ? nullptr : static_cast<Cell*>(::operator new(cap * sizeof(Cell)));
+    if (size_ != 0) std::memcpy(static_cast<void*>(fresh), data_, size_ * sizeof(Cell));
+    ::operator delete(data_);
+    data_ = fresh;
+    cap_ = cap;
+  }
+
+  Cell* data_ = nullptr;
+  size_t size_ = 0;
+  size_t cap_ = 0;
+};
 
 }  // namespace internal
 
@@ -78,7 +192,7 @@ struct WriteOptions {
 class TermRef {
  public:
   TermRef() = default;
-  TermRef(const std::vector<internal::Cell>* store, internal::Cell cell);
+  TermRef(const internal::CellVec* store, internal::Cell cell);
 
   TermKind kind() const;
   bool IsVar() const { return kind() == TermKind::kVariable; }
@@ -110,10 +224,10 @@ class TermRef {
 
   // Engine internals.
   const internal::Cell& cell() const { return cell_; }
-  const std::vector<internal::Cell>* store() const { return store_; }
+  const internal::CellVec* store() const { return store_; }
 
  private:
-  const std::vector<internal::Cell>* store_ = nullptr;
+  const internal::CellVec* store_ = nullptr;
   internal::Cell cell_;
 };
 
@@ -136,13 +250,13 @@ class OwnedTerm {
   std::string ToString() const { return ref().ToString(); }
 
   // Engine internals.
-  const std::vector<internal::Cell>& cells() const { return cells_; }
+  const internal::CellVec& cells() const { return cells_; }
   internal::Cell root() const { return root_; }
-  OwnedTerm(std::vector<internal::Cell> cells, internal::Cell root)
+  OwnedTerm(internal::CellVec cells, internal::Cell root)
       : cells_(std::move(cells)), root_(root) {}
 
  private:
-  std::vector<internal::Cell> cells_;
+  internal::CellVec cells_;
   internal::Cell root_;
 };
 

@@ -18,19 +18,55 @@ void CheckOutputList(CallContext& c, TermRef out) {
   if (WalkList(out, nullptr) == ListShape::kNotList) c.ThrowTypeError("list", out);
 }
 
+// The stable order of `keys` in the standard order (reversed when
+// descending; equal keys keep their input order either way). Lists of only
+// integers, the common case in knowledge-base queries, sort on their values
+// without the general comparison.
+std::vector<size_t> SortedOrder(CallContext& c, const std::vector<TermRef>& keys, bool descending) {
+  std::vector<size_t> idx(keys.size());
+  for (size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+  const bool ints = std::all_of(keys.begin(), keys.end(), [](const TermRef& k) { return k.IsInt(); });
+  if (ints) {
+    std::vector<int64_t> v(keys.size());
+    for (size_t i = 0; i < v.size(); ++i) v[i] = keys[i].IntValue();
+    std::stable_sort(idx.begin(), idx.end(), [&](size_t a, size_t b) {
+      return descending ? v[a] > v[b] : v[a] < v[b];
+    });
+  } else {
+    std::stable_sort(idx.begin(), idx.end(), [&](size_t a, size_t b) {
+      const int r = c.Compare(keys[a], keys[b]);
+      return descending ? r > 0 : r < 0;
+    });
+  }
+  return idx;
+}
+
+// `items` in the order of their keys; with `dedupe`, of a run of equal keys
+// only the first in input order is kept.
+std::vector<TermRef> SortByKeys(CallContext& c, const std::vector<TermRef>& items,
+                                const std::vector<TermRef>& keys, bool descending, bool dedupe) {
+  const std::vector<size_t> idx = SortedOrder(c, keys, descending);
+  std::vector<TermRef> out;
+  out.reserve(idx.size());
+  if (!dedupe) {
+    for (size_t i : idx) out.push_back(items[i]);
+  } else if (!idx.empty()) {
+    out.push_back(items[idx[0]]);
+    size_t last = idx[0];
+    for (size_t k = 1; k < idx.size(); ++k) {
+      if (c.Compare(keys[last], keys[idx[k]]) != 0) {
+        out.push_back(items[idx[k]]);
+        last = idx[k];
+      }
+    }
+  }
+  return out;
+}
+
 bool SortImpl(CallContext& c, bool dedupe) {
   std::vector<TermRef> items = ProperList(c, c.Arg(0));
   CheckOutputList(c, c.Arg(1));
-  std::stable_sort(items.begin(), items.end(),
-                   [&c](TermRef a, TermRef b) { return c.Compare(a, b) < 0; });
-  if (dedupe && !items.empty()) {
-    size_t w = 1;
-    for (size_t r = 1; r < items.size(); ++r) {
-      if (c.Compare(items[w - 1], items[r]) != 0) items[w++] = items[r];
-    }
-    items.resize(w);
-  }
-  return c.UnifyArg(1, c.MakeList(items));
+  return c.UnifyArg(1, c.MakeList(SortByKeys(c, items, items, false, dedupe)));
 }
 
 bool MSort(CallContext& c) { return SortImpl(c, false); }
@@ -39,14 +75,14 @@ bool Sort2(CallContext& c) { return SortImpl(c, true); }
 bool KeySort(CallContext& c) {
   std::vector<TermRef> items = ProperList(c, c.Arg(0));
   CheckOutputList(c, c.Arg(1));
+  std::vector<TermRef> keys;
+  keys.reserve(items.size());
   for (TermRef e : items) {
     if (e.IsVar()) c.ThrowInstantiationError();
     if (!e.IsCompound() || e.Arity() != 2 || e.Name() != "-") c.ThrowTypeError("pair", e);
+    keys.push_back(e.Arg(0));
   }
-  std::stable_sort(items.begin(), items.end(), [&c](TermRef a, TermRef b) {
-    return c.Compare(a.Arg(0), b.Arg(0)) < 0;
-  });
-  return c.UnifyArg(1, c.MakeList(items));
+  return c.UnifyArg(1, c.MakeList(SortByKeys(c, items, keys, false, false)));
 }
 
 // sort(+Key, +Order, +List, -Sorted)
@@ -85,27 +121,7 @@ bool Sort4(CallContext& c) {
     if (e.Arity() < key) c.ThrowTypeError("compound", e);
     keys.push_back(e.Arg(key - 1));
   }
-  std::vector<size_t> idx(items.size());
-  for (size_t i = 0; i < idx.size(); ++i) idx[i] = i;
-  std::stable_sort(idx.begin(), idx.end(), [&](size_t a, size_t b) {
-    int r = c.Compare(keys[a], keys[b]);
-    return descending ? r > 0 : r < 0;
-  });
-  std::vector<TermRef> out;
-  out.reserve(idx.size());
-  if (!dedupe) {
-    for (size_t i : idx) out.push_back(items[i]);
-  } else if (!idx.empty()) {
-    // Of a run of equal keys the first in input order is kept.
-    out.push_back(items[idx[0]]);
-    size_t last = idx[0];
-    for (size_t k = 1; k < idx.size(); ++k) {
-      if (c.Compare(keys[last], keys[idx[k]]) != 0) {
-        out.push_back(items[idx[k]]);
-        last = idx[k];
-      }
-    }
-  }
+  std::vector<TermRef> out = SortByKeys(c, items, keys, descending, dedupe);
   return c.UnifyArg(3, c.MakeList(out));
 }
 
