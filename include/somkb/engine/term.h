@@ -158,7 +158,7 @@ class CellVec {
  private:
   // Grows the capacity geometrically to at least `need`.
   [[gnu::noinline]] void Realloc(size_t need) {
-    size_t cap = cap_ < 16 ? 16 : cap_ * 2;
+    size_t cap = cap_ < 4 ? 4 : cap_ * 2;
     Resize(cap < need ? need : cap);
   }
   void Resize(size_t cap) {
