@@ -249,10 +249,21 @@ struct SubState {
   int64_t fixed_b = -1, fixed_l = -1, fixed_a = -1;
 };
 
-std::optional<int64_t> OptionalIndex(CallContext& c, TermRef t) {
-  if (t.IsVar()) return std::nullopt;
+// An optional integer argument. Not std::optional: its empty payload is
+// uninitialised, and the optimiser's branch-free tests of `b && *b < 0` read
+// it, which memory checkers report on every call.
+struct OptIndex {
+  bool has = false;
+  int64_t v = 0;
+  explicit operator bool() const { return has; }
+  int64_t operator*() const { return v; }
+  int64_t value_or(int64_t d) const { return has ? v : d; }
+};
+
+OptIndex OptionalIndex(CallContext& c, TermRef t) {
+  if (t.IsVar()) return {};
   if (!t.IsInt()) c.ThrowTypeError("integer", t);
-  return t.IntValue();
+  return {true, t.IntValue()};
 }
 
 Outcome SubText(CallContext& c, bool make_string) {
@@ -263,9 +274,9 @@ Outcome SubText(CallContext& c, bool make_string) {
     if (whole.IsCompound()) c.ThrowTypeError(make_string ? "string" : "atom", whole);
     std::string text = TextOrThrow(c, whole, make_string ? "string" : "atom");
     SubState st;
-    std::optional<int64_t> b = OptionalIndex(c, c.Arg(1));
-    std::optional<int64_t> l = OptionalIndex(c, c.Arg(2));
-    std::optional<int64_t> a = OptionalIndex(c, c.Arg(3));
+    const OptIndex b = OptionalIndex(c, c.Arg(1));
+    const OptIndex l = OptionalIndex(c, c.Arg(2));
+    const OptIndex a = OptionalIndex(c, c.Arg(3));
     TermRef sub = c.Arg(4);
     if (!sub.IsVar()) {
       if (!make_string && !sub.IsAtom()) c.ThrowTypeError("atom", sub);
@@ -273,13 +284,13 @@ Outcome SubText(CallContext& c, bool make_string) {
     }
     st.text = DecodeUtf8(text);
     const int64_t n = static_cast<int64_t>(st.text.size());
-    if ((b && *b < 0) || (l && *l < 0) || (a && *a < 0)) return Outcome::kFail;
+    if (b.value_or(0) < 0 || l.value_or(0) < 0 || a.value_or(0) < 0) return Outcome::kFail;
     // Every one of B, L, A is at most the length (this also keeps sums below in range).
-    if ((b && *b > n) || (l && *l > n) || (a && *a > n)) return Outcome::kFail;
+    if (b.value_or(0) > n || l.value_or(0) > n || a.value_or(0) > n) return Outcome::kFail;
     if (!sub.IsVar()) {
       std::u32string s = DecodeUtf8(TextOrThrow(c, sub, make_string ? "string" : "atom"));
       const int64_t sl = static_cast<int64_t>(s.size());
-      if (l && *l != sl) return Outcome::kFail;
+      if (l.value_or(sl) != sl) return Outcome::kFail;
       if (b || a) {
         int64_t start = b ? *b : n - sl - *a;
         if (start < 0 || start + sl > n || (a && n - start - sl != *a)) return Outcome::kFail;
