@@ -59,6 +59,7 @@ class FakeBackend : public Backend {
 
   std::atomic<int> cancels_seen{0};
   std::atomic<int> asks_started{0};
+  std::atomic<int> waits_started{0};  // wait_cancel cursors blocked in Next()
   std::atomic<int> tell_delay_ms{0};
 
   std::shared_ptr<const FakeSnapshot> snapshot() const {
@@ -179,6 +180,7 @@ class FakeCursor : public AskCursor {
         }
       }
       case Mode::kWaitCancel:
+        b_->waits_started.fetch_add(1);
         for (;;) {
           if (spec_.cancel && spec_.cancel->load()) {
             b_->cancels_seen.fetch_add(1);

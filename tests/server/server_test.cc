@@ -287,7 +287,10 @@ TEST_F(ServerTest, DisconnectMidAnswerCancelsTheQuery) {
   {
     RawConn c(server_->socket_path());
     ASSERT_TRUE(c.Send(R"J({"id":1,"op":"ask","query":"wait_cancel","timeout_ms":60000})J" "\n"));
-    while (backend_.asks_started.load() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    // Close only once the cursor is blocked in Next(): a close between the
+    // ask's start and its first Next() is cancelled by the server without
+    // the backend seeing it (right, but not what this test observes).
+    while (backend_.waits_started.load() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }  // closed mid-answer
   auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
   while (backend_.cancels_seen.load() == 0 && std::chrono::steady_clock::now() < end)
