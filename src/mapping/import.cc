@@ -100,6 +100,9 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views, const CameraIn
   std::vector<Eigen::Isometry3d> poses(n, Eigen::Isometry3d::Identity());
   if (options.use_pose_guess && all_have_guess) poses[0] = origin;
   std::vector<PoseEdge> edges;
+  // Odometry variance accumulated along the chain (m^2, deg^2): a loop may
+  // correct its chained guess by a few of these sigmas (loop_gate_sigmas).
+  std::vector<double> chain_var_t(n, 0.0), chain_var_deg(n, 0.0);
   // Each step's ICP starts from the pose guess or from features of the two
   // views, never from the previous step's result, so the steps run on the
   // workers in parallel; only chaining them below is sequential.
@@ -171,6 +174,13 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views, const CameraIn
     report.pairs.push_back(pair);
     edges.push_back(edge);
     poses[i] = poses[i - 1] * edge.i_from_j;
+    if (guess) {
+      const double travel = (views[i].info.pose_guess->translation() - views[i - 1].info.pose_guess->translation()).norm();
+      const double st = std::hypot(options.odom_sigma, options.odom_drift_per_m * travel);
+      const double sd = std::hypot(options.odom_sigma_deg, options.odom_drift_deg_per_m * travel);
+      chain_var_t[i] = chain_var_t[i - 1] + st * st;
+      chain_var_deg[i] = chain_var_deg[i - 1] + sd * sd;
+    }
     if (guess && pair.accepted) {
       PoseEdge prior;
       prior.i = i - 1;
@@ -235,8 +245,13 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views, const CameraIn
         pair.quality = results[k]->quality;
         const Eigen::Isometry3d init = poses[cands[k].tgt].inverse() * poses[cands[k].src];
         const Eigen::Isometry3d corr = init.inverse() * results[k]->target_from_source;
-        const double max_t = guess ? options.max_guess_correction * 2 : 0.3;
-        const double max_r = guess ? options.max_guess_correction_deg * 2 : 15.0;
+        double max_t = guess ? options.max_guess_correction * 2 : 0.3;
+        double max_r = guess ? options.max_guess_correction_deg * 2 : 15.0;
+        if (guess && options.loop_gate_sigmas > 0) {
+          const std::size_t a = cands[k].tgt, b = cands[k].src;
+          max_t = std::max(max_t, options.loop_gate_sigmas * std::sqrt(chain_var_t[b] - chain_var_t[a]));
+          max_r = std::max(max_r, options.loop_gate_sigmas * std::sqrt(chain_var_deg[b] - chain_var_deg[a]));
+        }
         if (Trusted(pair.quality, options) && corr.translation().norm() < max_t && AngleDeg(corr) < max_r) {
           pair.accepted = true;
           PoseEdge e;

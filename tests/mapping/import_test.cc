@@ -289,6 +289,7 @@ TEST(ImportTest, PlanarOdometryModelKeepsHeightAndTiltAndLowersAte) {
   isotropic.odom_sigma_deg = 0.3;
   isotropic.odom_drift_per_m = isotropic.odom_drift_deg_per_m = 0;
   isotropic.odom_vertical_sigma = isotropic.odom_tilt_sigma_deg = 0;
+  isotropic.loop_gate_sigmas = 0;
   double dz_p, tilt_p, dz_i, tilt_i;
   const double ate_p = run(planar, dz_p, tilt_p);
   const double ate_i = run(isotropic, dz_i, tilt_i);
@@ -298,6 +299,41 @@ TEST(ImportTest, PlanarOdometryModelKeepsHeightAndTiltAndLowersAte) {
   EXPECT_LT(ate_p, 0.8 * ate_i);
   EXPECT_LT(dz_p, 0.5 * dz_i);
   EXPECT_LT(tilt_p, 0.5 * tilt_i);
+}
+
+// After a base move the chained guess can be off by more than the fixed loop
+// gate (2 x max_guess_correction); loop_gate_sigmas widens the gate to that
+// many odometry sigmas accumulated between the two views, so loops across the
+// move are tried against a gate that matches the drift. It is off by default:
+// the wider gate also admits loops ICP slid along the cabinet fronts (here the
+// ATE rises, 31 -> 39 mm; on the 60-frame sweep of seed 2 it falls, 27 -> 10 mm).
+TEST(ImportTest, LoopGateWidensWithTheOdometryDriftAcrossABaseMove) {
+  TempDir dir("loopgate");
+  const fs::path cap_dir = dir.path() / "cap";
+  SimulatorOptions so = SmallSim(cap_dir, 160, 24);  // 3 base poses of 8 views
+  so.odom_drift = 0.15;  // a base move's guess is then off by several cm
+  ASSERT_TRUE(SimulateCapture(so).ok());
+  auto run = [&](double sigmas, std::size_t& kept, std::size_t& across) {
+    ImportOptions opt;
+    opt.loop_gate_sigmas = sigmas;
+    opt.odom_drift_per_m = 0.15;  // the importer is told the drift
+    opt.odom_drift_deg_per_m = 3.75;
+    auto r = ImportCapture(cap_dir.string(), opt);
+    EXPECT_TRUE(r.ok()) << r.status();
+    kept = across = 0;
+    if (!r.ok()) return;
+    for (const auto& p : r->pairs) {
+      if (!p.loop || !p.accepted) continue;
+      ++kept;
+      across += p.source / 8 != p.target / 8;
+    }
+  };
+  std::size_t kept_fixed, across_fixed, kept_wide, across_wide;
+  run(0.0, kept_fixed, across_fixed);
+  run(2.0, kept_wide, across_wide);
+  // (3 loops kept with the fixed gate, all across a move; 11 with the wide one.)
+  EXPECT_GT(across_wide, across_fixed + 3);
+  EXPECT_GE(kept_wide - across_wide, kept_fixed - across_fixed);  // loops within a base pose are unaffected
 }
 
 // Handheld mode: no pose guess, so each step starts from ORB matches (visual

@@ -43,21 +43,28 @@ struct ImportOptions {
   double max_guess_correction = 0.05;      // m; with a pose guess, ICP may move it this much per step
   double max_guess_correction_deg = 3.0;   //   and this much rotation (loops: twice both)
   // How far the pose guess (odometry) between consecutive views can be off,
-  // which weighs its edges in the pose graph: a per-step noise plus a drift
-  // that grows with the step's travel, so a base move between sweeps (1-2 m,
-  // centimetres of drift) is loose while a head turn stays tight. Yaw and
-  // horizontal translation are about the guess's world z axis. The defaults
-  // fit a PR2-like base (and the simulator's 2 mm / 0.1 deg per-frame noise,
-  // 5 cm / 5 deg over a run).
+  // which weighs its edges in the pose graph (and loop_gate_sigmas): a per-step
+  // noise plus a drift that grows with the step's travel, so a base move
+  // between sweeps (1-2 m, centimetres of drift) gets a loose edge and a head
+  // turn a tight one. Yaw and horizontal translation are about the guess's
+  // world z axis. The defaults fit a PR2-like base and the simulator's
+  // odometry (2 mm / 0.1 deg per frame, 5 cm / 5 deg over a run).
   double odom_sigma = 0.003;               // m per step, horizontal
   double odom_sigma_deg = 0.15;            // deg per step, yaw
   double odom_drift_per_m = 0.04;          // m of extra sigma per m travelled
   double odom_drift_deg_per_m = 1.0;       // deg of extra yaw sigma per m travelled
   // A ground robot's odometry in a z-up world does not drift in height, roll
-  // or pitch: those get these tight sigmas. <= 0 = the horizontal/yaw ones
-  // (odometry that is not planar, e.g. a handheld tracker).
+  // or pitch (the simulator's is exact there): those get these tight sigmas.
+  // <= 0 = the horizontal/yaw ones (odometry that is not planar, e.g. a
+  // handheld tracker).
   double odom_vertical_sigma = 0.001;      // m
   double odom_tilt_sigma_deg = 0.05;       // deg
+  // When > 0, a loop may also correct its chained guess by this many sigmas
+  // of the odometry accumulated between its views (after a base move the
+  // guess can be off by more than the fixed gate of 2 x max_guess_correction).
+  // Off by default: it also admits loops ICP slid along repeated fronts (sim60 seed 1
+  // ATE 6.1 -> 9.4 mm, seed 2 27.3 -> 9.6 mm).
+  double loop_gate_sigmas = 0.0;
   double merge_voxel = 0.01;         // m; voxel of the merged cloud
   std::string out_dir;               // where files go; empty = nothing written
   ProgressCallback progress;         // optional

@@ -236,6 +236,7 @@ void RegistrationVariants(const std::string& dir, bool verbose) {
   // The odometry model's parts, and the fixed prior it replaced.
   add("odometry not planar", [](ImportOptions& o) { o.odom_vertical_sigma = o.odom_tilt_sigma_deg = 0; });
   add("odometry without drift", [](ImportOptions& o) { o.odom_drift_per_m = o.odom_drift_deg_per_m = 0; });
+  add("loop gate 2 chain sigmas", [](ImportOptions& o) { o.loop_gate_sigmas = 2.0; });
   add("odometry 5 mm / 0.3 deg fixed", [](ImportOptions& o) {
     o.odom_sigma = 0.005;
     o.odom_sigma_deg = 0.3;
@@ -260,7 +261,7 @@ void RegistrationVariants(const std::string& dir, bool verbose) {
         rejected += " " + std::to_string(p.source) + "->" + std::to_string(p.target);
       }
     }
-    std::printf("variants: %-28s ATE %.2f mm, %zu/%zu loops kept, %d pruned, %.1f s; rejected steps:%s\n", name.c_str(),
+    std::printf("variants: %-32s ATE %.2f mm, %zu/%zu loops kept, %d pruned, %.1f s; rejected steps:%s\n", name.c_str(),
                 r.ate_rmse * 1000, kept, loops, r.pose_graph.pruned_edges, secs, rejected.c_str());
     if (!verbose || name != "defaults") continue;
     for (const auto& p : r.pairs) {
