@@ -540,6 +540,7 @@ Clause* Machine::NextCandidate(ClauseIter& it) {
     Clause* c = it.arr->slots[pos];
     if (!c->visible(it.gen)) continue;
     bool ok = true;
+    // nkeys is 0 when no argument of the call is bound (a full scan).
     for (uint8_t k = 0; k < it.nkeys; ++k) {
       const ArgKey& a = it.keys[k];
       const ArgKey& b = c->keys[k];
@@ -661,10 +662,16 @@ bool Machine::ResolveClauses(Predicate* p, uint32_t n) {
   it.gen = program_->generation();
   it.nkeys = static_cast<uint8_t>(n < kMaxIndexedArgs ? n : kMaxIndexedArgs);
   int first_bound = -1;
+  int last_bound = -1;
   for (uint8_t k = 0; k < it.nkeys; ++k) {
     it.keys[k] = KeyOf(heap_, args_[k]);
-    if (first_bound < 0 && it.keys[k].tag != 0) first_bound = k;
+    if (it.keys[k].tag != 0) {
+      if (first_bound < 0) first_bound = k;
+      last_bound = k;
+    }
   }
+  // Keys after the last bound one never reject a clause.
+  it.nkeys = static_cast<uint8_t>(last_bound + 1);
   if (it.size > 8 && first_bound >= 0) {
     // The first bound argument's index; when its list is long, the shortest
     // list among the other bound arguments (indexes are built on first use).

@@ -27,11 +27,18 @@ std::vector<size_t> SortedOrder(CallContext& c, const std::vector<TermRef>& keys
   for (size_t i = 0; i < idx.size(); ++i) idx[i] = i;
   const bool ints = std::all_of(keys.begin(), keys.end(), [](const TermRef& k) { return k.IsInt(); });
   if (ints) {
-    std::vector<int64_t> v(keys.size());
-    for (size_t i = 0; i < v.size(); ++i) v[i] = keys[i].IntValue();
-    std::stable_sort(idx.begin(), idx.end(), [&](size_t a, size_t b) {
-      return descending ? v[a] > v[b] : v[a] < v[b];
-    });
+    // (value, position) pairs in lexicographic order are the stable order;
+    // sorting them in place beats a stable sort through an index.
+    std::vector<std::pair<int64_t, size_t>> v(keys.size());
+    for (size_t i = 0; i < v.size(); ++i) v[i] = {keys[i].IntValue(), i};
+    if (descending) {
+      std::sort(v.begin(), v.end(), [](const auto& a, const auto& b) {
+        return a.first != b.first ? a.first > b.first : a.second < b.second;
+      });
+    } else {
+      std::sort(v.begin(), v.end());
+    }
+    for (size_t i = 0; i < v.size(); ++i) idx[i] = v[i].second;
   } else {
     std::stable_sort(idx.begin(), idx.end(), [&](size_t a, size_t b) {
       const int r = c.Compare(keys[a], keys[b]);
