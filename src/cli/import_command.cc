@@ -134,6 +134,21 @@ void RegisterImportCommand(CLI::App& app, CliContext& ctx) {
   cmd->add_option("--loop-overlap", o.min_loop_overlap, "Frustum overlap to try a non-neighbouring pair")
       ->capture_default_str();
   cmd->add_option("--loops-per-view", o.max_loops_per_view, "Earlier views tried per view")->capture_default_str();
+  cmd->add_option("--odom-sigma", o.odom_sigma, "Pose-guess noise per step, horizontal (m)")->capture_default_str();
+  cmd->add_option("--odom-sigma-deg", o.odom_sigma_deg, "Pose-guess noise per step, yaw (degrees)")->capture_default_str();
+  cmd->add_option("--odom-drift-per-m", o.odom_drift_per_m, "Pose-guess drift per metre travelled (m)")
+      ->capture_default_str();
+  cmd->add_option("--odom-drift-deg-per-m", o.odom_drift_deg_per_m, "Pose-guess yaw drift per metre travelled (degrees)")
+      ->capture_default_str();
+  cmd->add_option("--odom-vertical-sigma", o.odom_vertical_sigma,
+                  "Pose-guess height noise (m); 0 = as horizontal (odometry that is not planar, e.g. handheld)")
+      ->capture_default_str();
+  cmd->add_option("--odom-tilt-sigma-deg", o.odom_tilt_sigma_deg,
+                  "Pose-guess roll/pitch noise (degrees); 0 = as yaw (odometry that is not planar)")
+      ->capture_default_str();
+  cmd->add_option("--loop-gate-sigmas", o.loop_gate_sigmas,
+                  "Let a loop correct its chained guess by this many odometry sigmas (0 = off)")
+      ->capture_default_str();
   cmd->add_flag("--no-loops", args->no_loops, "Only chain consecutive views (no loop edges, no pose graph)");
   cmd->add_flag("--no-pose-guess", args->no_pose_guess, "Ignore odometry/VIEWPOINT; use features and ICP only");
   cmd->add_option("--threads", o.preprocess.threads, "Worker threads")->capture_default_str();

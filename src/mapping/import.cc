@@ -64,6 +64,22 @@ Mat6 OdometryInformation(const Eigen::Isometry3d& guess_i, const Eigen::Isometry
   return info;
 }
 
+// The odometry model's sigmas weigh pose-graph edges: a zero per-step sigma
+// would be an infinitely stiff edge.
+Status ValidateOdometryModel(const ImportOptions& o) {
+  auto bad = [](const char* what, const char* flag, double v, const char* need) {
+    return InvalidArgumentError(std::string("import: ") + what + " is " + std::to_string(v) + ", it must be " + need +
+                                " (" + flag + ")");
+  };
+  if (!(o.odom_sigma > 0)) return bad("odom_sigma", "--odom-sigma, metres per step", o.odom_sigma, "> 0");
+  if (!(o.odom_sigma_deg > 0)) return bad("odom_sigma_deg", "--odom-sigma-deg, degrees per step", o.odom_sigma_deg, "> 0");
+  if (!(o.odom_drift_per_m >= 0)) return bad("odom_drift_per_m", "--odom-drift-per-m", o.odom_drift_per_m, ">= 0");
+  if (!(o.odom_drift_deg_per_m >= 0))
+    return bad("odom_drift_deg_per_m", "--odom-drift-deg-per-m", o.odom_drift_deg_per_m, ">= 0");
+  if (!(o.loop_gate_sigmas >= 0)) return bad("loop_gate_sigmas", "--loop-gate-sigmas, 0 = off", o.loop_gate_sigmas, ">= 0");
+  return Status::Ok();
+}
+
 bool Trusted(const PairQuality& q, const ImportOptions& o) {
   return q.fitness >= o.min_pair_fitness && q.inlier_rmse <= o.max_pair_rmse;
 }
@@ -303,6 +319,7 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views, const CameraIn
 
 Status RegisterViews(const std::vector<ProcessedView>& views, const CameraIntrinsics& intrinsics,
                      const ImportOptions& options, ImportReport& report) {
+  SOMKB_RETURN_IF_ERROR(ValidateOdometryModel(options));
   return RegisterViewsImpl(views, intrinsics, options, report, Clock::now());
 }
 
@@ -371,6 +388,7 @@ Status WritePcd(const std::string& path, const PointSet& cloud) {
 Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportOptions& options) {
   const auto start = Clock::now();
   SOMKB_RETURN_IF_ERROR(options.preprocess.Validate());
+  SOMKB_RETURN_IF_ERROR(ValidateOdometryModel(options));
   if (!(options.merge_voxel > 0)) return InvalidArgumentError("import: merge_voxel must be > 0 m");
   SOMKB_ASSIGN_OR_RETURN(Capture capture, Capture::Open(capture_dir, options.capture));
   if (!options.out_dir.empty()) {

@@ -231,5 +231,21 @@ TEST(SomkbCli, ImportQuietPrintsNothingAndPipesGetPlainLines) {
   EXPECT_FALSE(fs::exists(dir.path() / "b" / "trajectory.txt"));
 }
 
+TEST(SomkbCli, ImportTakesTheOdometryModelAndRejectsAStiffOne) {
+  TempDir dir("import_odom");
+  const fs::path cap = SmallCapture(dir.path());
+  // Not planar (as a handheld tracker's pose guess): height and tilt as horizontal and yaw.
+  const CmdResult free = Somkb({"--quiet", "import", cap.string(), "--out", (dir.path() / "f").string(),
+                                "--odom-vertical-sigma", "0", "--odom-tilt-sigma-deg", "0", "--odom-drift-per-m", "0.1"});
+  ASSERT_EQ(free.exit_code, 0) << free.out;
+  EXPECT_EQ(Lines(dir.path() / "f" / "trajectory.txt"), 3u);
+  // A zero per-step sigma would make an infinitely stiff edge: refused, naming the flag, nothing written.
+  const CmdResult stiff = Somkb({"--quiet", "import", cap.string(), "--out", (dir.path() / "s").string(),
+                                 "--odom-sigma", "0"});
+  EXPECT_EQ(stiff.exit_code, 2) << stiff.out;
+  EXPECT_NE(stiff.out.find("--odom-sigma"), std::string::npos) << stiff.out;
+  EXPECT_FALSE(fs::exists(dir.path() / "s" / "trajectory.txt"));
+}
+
 }  // namespace
 }  // namespace somkb::mapping
