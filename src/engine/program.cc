@@ -12,15 +12,7 @@ namespace {
 
 uint64_t PredKey(AtomId name, uint32_t arity) { return (uint64_t{name} << 32) | arity; }
 
-ArgKey TemplateKey(const std::vector<Cell>& cells, Cell c) {
-  switch (c.tag) {
-    case kAtom: return ArgKey{kAtom, 0, c.value};
-    case kInt: return ArgKey{kInt, 0, c.value};
-    case kFloat: return ArgKey{kFloat, 0, c.value};
-    case kStr: return ArgKey{kFunctor, cells[c.value].aux, cells[c.value].value};
-    default: return ArgKey{};
-  }
-}
+ArgKey TemplateKey(const std::vector<Cell>& cells, Cell c) { return KeyOfCell(cells, c); }
 
 std::string PredName(const Predicate* p) {
   std::string s;
@@ -91,10 +83,10 @@ void CompileHead(Clause& c) {
   auto atomic = [](const Cell& x) { return x.tag == kAtom || x.tag == kInt || x.tag == kFloat; };
   // A nested term's variables seen for the first time start unset.
   auto nested = [&](uint64_t at) {
-    std::vector<uint64_t> todo{at};
-    while (!todo.empty()) {
-      const Cell x = cells[todo.back()];
-      todo.pop_back();
+    std::vector<uint64_t> stack{at};
+    while (!stack.empty()) {
+      const Cell x = cells[stack.back()];
+      stack.pop_back();
       if (x.tag == kVarSlot) {
         if (!seen[x.value]) {
           seen[x.value] = true;
@@ -102,7 +94,7 @@ void CompileHead(Clause& c) {
         }
       } else if (x.tag == kStr) {
         const uint32_t n = cells[x.value].aux;
-        for (uint32_t i = n; i-- > 0;) todo.push_back(x.value + 1 + i);
+        for (uint32_t i = n; i-- > 0;) stack.push_back(x.value + 1 + i);
       }
     }
   };

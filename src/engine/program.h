@@ -264,17 +264,21 @@ class Program {
   std::multiset<uint64_t> active_queries_;
 };
 
-// Computes the index key of a term (deref'd) in store s. Inline: every call
-// of a predicate computes one or more.
-inline ArgKey KeyOf(const Store& s, Cell c) {
-  c = Deref(s, c);
+// The index key of cell c (already dereferenced) whose compound terms point
+// into `cells` (a query's heap or a clause's cells).
+template <typename Cells>
+ArgKey KeyOfCell(const Cells& cells, Cell c) {
   switch (c.tag) {
     case kAtom: return ArgKey{kAtom, 0, c.value};
     case kInt: return ArgKey{kInt, 0, c.value};
     case kFloat: return ArgKey{kFloat, 0, c.value};
-    case kStr: return ArgKey{kFunctor, s[c.value].aux, s[c.value].value};
+    case kStr: return ArgKey{kFunctor, cells[c.value].aux, cells[c.value].value};
     default: return ArgKey{};
   }
 }
+
+// Computes the index key of a term (deref'd) in store s. Inline: every call
+// of a predicate computes one or more.
+inline ArgKey KeyOf(const Store& s, Cell c) { return KeyOfCell(s, Deref(s, c)); }
 
 }  // namespace somkb::engine::internal
