@@ -323,6 +323,20 @@ Status RegisterViews(const std::vector<ProcessedView>& views, const CameraIntrin
   return RegisterViewsImpl(views, intrinsics, options, report, Clock::now());
 }
 
+namespace {
+
+// Point i's x y z (and nx ny nz) as little-endian floats, as PLY and PCD store them.
+void AppendXyzNormal(const PointSet& cloud, std::size_t i, bool normals, std::vector<char>& buf) {
+  const char* p = reinterpret_cast<const char*>(cloud.points[i].data());
+  buf.insert(buf.end(), p, p + 12);
+  if (normals) {
+    const char* n = reinterpret_cast<const char*>(cloud.normals[i].data());
+    buf.insert(buf.end(), n, n + 12);
+  }
+}
+
+}  // namespace
+
 Status WritePly(const std::string& path, const PointSet& cloud) {
   std::ofstream out(path, std::ios::binary);
   if (!out) return IOError(path + ": cannot write; check the folder is writable");
@@ -335,12 +349,7 @@ Status WritePly(const std::string& path, const PointSet& cloud) {
   std::vector<char> buf;
   buf.reserve(cloud.size() * 27);
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const char* p = reinterpret_cast<const char*>(cloud.points[i].data());
-    buf.insert(buf.end(), p, p + 12);
-    if (normals) {
-      const char* n = reinterpret_cast<const char*>(cloud.normals[i].data());
-      buf.insert(buf.end(), n, n + 12);
-    }
+    AppendXyzNormal(cloud, i, normals, buf);
     if (colors) buf.insert(buf.end(), cloud.colors[i].begin(), cloud.colors[i].end());
   }
   out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
@@ -366,12 +375,7 @@ Status WritePcd(const std::string& path, const PointSet& cloud) {
   std::vector<char> buf;
   buf.reserve(cloud.size() * static_cast<std::size_t>(fields) * 4);
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const char* p = reinterpret_cast<const char*>(cloud.points[i].data());
-    buf.insert(buf.end(), p, p + 12);
-    if (normals) {
-      const char* n = reinterpret_cast<const char*>(cloud.normals[i].data());
-      buf.insert(buf.end(), n, n + 12);
-    }
+    AppendXyzNormal(cloud, i, normals, buf);
     if (colors) {
       const std::uint32_t rgb = (static_cast<std::uint32_t>(cloud.colors[i][0]) << 16) |
                                 (static_cast<std::uint32_t>(cloud.colors[i][1]) << 8) | cloud.colors[i][2];
