@@ -16,19 +16,19 @@
 namespace somkb::cli {
 
 struct CliContext {
-  std::string kb_path;        // --kb FILE.db; empty when not given
-  bool quiet = false;         // --quiet: no progress output
-  std::function<int()> run;   // the chosen command's body
+  std::string kb_path;       // --kb FILE.db; empty when not given
+  bool quiet = false;        // --quiet: no progress output
+  std::function<int()> run;  // the chosen command's body
 };
 
 // Prints "somkb: <message>" on stderr and returns exit code 2.
 int Fail(const std::string& message);
 
-void RegisterStoreCommands(CLI::App& app, CliContext& ctx);     // load, export, stats
-void RegisterPrologCommand(CLI::App& app, CliContext& ctx);     // prolog
-void RegisterQueryCommand(CLI::App& app, CliContext& ctx);      // query
-void RegisterServerCommands(CLI::App& app, CliContext& ctx);    // serve, ask, tell, repl
-void RegisterSimulateCommand(CLI::App& app, CliContext& ctx);   // simulate (mapping builds only)
-void RegisterImportCommand(CLI::App& app, CliContext& ctx);     // import (mapping builds only)
+void RegisterStoreCommands(CLI::App& app, CliContext& ctx);    // load, export, stats
+void RegisterPrologCommand(CLI::App& app, CliContext& ctx);    // prolog
+void RegisterQueryCommand(CLI::App& app, CliContext& ctx);     // query
+void RegisterServerCommands(CLI::App& app, CliContext& ctx);   // serve, ask, tell, repl
+void RegisterSimulateCommand(CLI::App& app, CliContext& ctx);  // simulate (mapping builds only)
+void RegisterImportCommand(CLI::App& app, CliContext& ctx);    // import (mapping builds only)
 
 }  // namespace somkb::cli

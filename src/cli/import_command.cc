@@ -32,8 +32,10 @@ struct ImportArgs {
 
 std::string FormatDuration(double s) {
   char buf[32];
-  if (s < 60) std::snprintf(buf, sizeof(buf), "%.0fs", s);
-  else std::snprintf(buf, sizeof(buf), "%dm%02ds", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
+  if (s < 60)
+    std::snprintf(buf, sizeof(buf), "%.0fs", s);
+  else
+    std::snprintf(buf, sizeof(buf), "%dm%02ds", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
   return buf;
 }
 
@@ -56,11 +58,13 @@ int RunImport(ImportArgs& a, const CliContext& ctx) {
   std::string last_stage;
   if (!ctx.quiet) {
     opt.progress = [&](const mapping::ImportProgress& p) {
-      const double frac = p.total ? static_cast<double>(p.done) / static_cast<double>(p.total) : 1.0;
+      const double frac =
+          p.total ? static_cast<double>(p.done) / static_cast<double>(p.total) : 1.0;
       const double eta = frac > 0 ? p.elapsed_s * (1 - frac) / frac : 0;
       if (tty) {
-        std::fprintf(stderr, "\r\033[K%-10s %zu/%zu  elapsed %s  stage ETA %s", p.stage.c_str(), p.done, p.total,
-                     FormatDuration(p.elapsed_s).c_str(), FormatDuration(eta).c_str());
+        std::fprintf(stderr, "\r\033[K%-10s %zu/%zu  elapsed %s  stage ETA %s", p.stage.c_str(),
+                     p.done, p.total, FormatDuration(p.elapsed_s).c_str(),
+                     FormatDuration(eta).c_str());
         if (p.done == p.total) std::fprintf(stderr, "\n");
       } else if (p.done == p.total && p.stage != last_stage) {
         std::fprintf(stderr, "%s %zu/%zu done, elapsed %s\n", p.stage.c_str(), p.done, p.total,
@@ -74,21 +78,25 @@ int RunImport(ImportArgs& a, const CliContext& ctx) {
   std::string kb_note = "no --kb given: nothing recorded in a knowledge base";
   if (kb) {
     auto rec = mapping::RecordImport(*kb, *report, opt, a.name);
-    if (!rec.ok()) return Fail("recording the import in " + ctx.kb_path + ": " + rec.status().message());
+    if (!rec.ok())
+      return Fail("recording the import in " + ctx.kb_path + ": " + rec.status().message());
     kb_note = "recorded " + rec->capture_iri + " with " + std::to_string(rec->perceptions.size()) +
               " camera perceptions in " + ctx.kb_path;
   }
   if (!ctx.quiet) {
     std::size_t accepted = 0;
     for (const auto& p : report->pairs) accepted += p.accepted;
-    std::printf("imported %zu views (%s capture) in %.1f s: %zu/%zu pairs registered, %zu merged points\n",
-                report->poses.size(), mapping::CaptureKindName(report->kind), report->seconds, accepted,
-                report->pairs.size(), report->merged_points);
-    std::printf("camera: fx %.2f fy %.2f cx %.2f cy %.2f from %s\n", report->intrinsics.fx, report->intrinsics.fy,
-                report->intrinsics.cx, report->intrinsics.cy, report->intrinsics_source.c_str());
+    std::printf(
+        "imported %zu views (%s capture) in %.1f s: %zu/%zu pairs registered, %zu merged points\n",
+        report->poses.size(), mapping::CaptureKindName(report->kind), report->seconds, accepted,
+        report->pairs.size(), report->merged_points);
+    std::printf("camera: fx %.2f fy %.2f cx %.2f cy %.2f from %s\n", report->intrinsics.fx,
+                report->intrinsics.fy, report->intrinsics.cx, report->intrinsics.cy,
+                report->intrinsics_source.c_str());
     if (report->ate_rmse >= 0) {
       std::printf("ATE RMSE against groundtruth.txt: %.1f mm", report->ate_rmse * 1000);
-      if (report->guess_ate_rmse >= 0) std::printf(" (pose guess: %.1f mm)", report->guess_ate_rmse * 1000);
+      if (report->guess_ate_rmse >= 0)
+        std::printf(" (pose guess: %.1f mm)", report->guess_ate_rmse * 1000);
       std::printf("\n");
     }
     for (const auto& s : report->skipped) std::printf("skipped: %s\n", s.c_str());
@@ -104,44 +112,69 @@ void RegisterImportCommand(CLI::App& app, CliContext& ctx) {
   auto args = std::make_shared<ImportArgs>();
   auto& o = args->options;
   CLI::App* cmd = app.add_subcommand(
-      "import", "Import an RGB-D capture (TUM or simulator folder, or a folder of .pcd files) into a map");
+      "import",
+      "Import an RGB-D capture (TUM or simulator folder, or a folder of .pcd files) into a map");
   cmd->add_option("capture", args->capture, "Capture folder")->required();
-  cmd->add_option("--out", args->out, "Folder for cloud.ply, cloud.pcd, trajectory.txt, import.json");
+  cmd->add_option("--out", args->out,
+                  "Folder for cloud.ply, cloud.pcd, trajectory.txt, import.json");
   cmd->add_option("--name", args->name, "Name used in the KB IRIs (default: the folder's name)");
-  cmd->add_flag("--skip-bad", o.skip_bad, "Skip views whose files are missing or corrupt (and report them)");
-  cmd->add_option("--tum-camera", args->tum_camera, "Intrinsics when the folder has no camera file: fr1, fr2, fr3, ros")
+  cmd->add_flag("--skip-bad", o.skip_bad,
+                "Skip views whose files are missing or corrupt (and report them)");
+  cmd->add_option("--tum-camera", args->tum_camera,
+                  "Intrinsics when the folder has no camera file: fr1, fr2, fr3, ros")
       ->capture_default_str();
-  cmd->add_option("--max-frames", o.capture.max_frames, "Import only the first N views (0 = all)")->capture_default_str();
-  cmd->add_option("--stride", o.capture.frame_stride, "Take every k-th view")->capture_default_str();
-  cmd->add_option("--min-depth", o.preprocess.min_depth, "Drop depth closer than this (m)")->capture_default_str();
-  cmd->add_option("--max-depth", o.preprocess.max_depth, "Drop depth farther than this (m)")->capture_default_str();
-  cmd->add_option("--voxel", o.preprocess.voxel_size, "Voxel size of each view's fine cloud (m)")->capture_default_str();
-  cmd->add_option("--merge-voxel", o.merge_voxel, "Voxel size of the merged cloud (m)")->capture_default_str();
-  cmd->add_option("--outlier-k", o.preprocess.outlier_neighbours, "Statistical outlier removal: neighbours (0 = off)")
+  cmd->add_option("--max-frames", o.capture.max_frames, "Import only the first N views (0 = all)")
       ->capture_default_str();
-  cmd->add_option("--outlier-stddev", o.preprocess.outlier_stddev, "Statistical outlier removal: threshold (sigma)")
+  cmd->add_option("--stride", o.capture.frame_stride, "Take every k-th view")
       ->capture_default_str();
-  cmd->add_option("--normal-k", o.preprocess.normal_neighbours, "Neighbours for normals of unorganised clouds")
+  cmd->add_option("--min-depth", o.preprocess.min_depth, "Drop depth closer than this (m)")
       ->capture_default_str();
-  cmd->add_option("--mls-radius", o.preprocess.mls_radius, "Moving Least Squares radius (m, 0 = off)")
+  cmd->add_option("--max-depth", o.preprocess.max_depth, "Drop depth farther than this (m)")
       ->capture_default_str();
-  cmd->add_option("--icp-levels", o.preprocess.icp_levels, "ICP voxel sizes, coarse to fine (m)")->capture_default_str();
-  cmd->add_option("--icp-iterations", o.icp.max_iterations, "ICP iterations per level")->capture_default_str();
-  cmd->add_option("--min-fitness", o.min_pair_fitness, "Pairs with a lower inlier fraction are not trusted")
+  cmd->add_option("--voxel", o.preprocess.voxel_size, "Voxel size of each view's fine cloud (m)")
       ->capture_default_str();
-  cmd->add_option("--max-rmse", o.max_pair_rmse, "Pairs with a larger inlier RMSE (m) are not trusted")
+  cmd->add_option("--merge-voxel", o.merge_voxel, "Voxel size of the merged cloud (m)")
       ->capture_default_str();
-  cmd->add_option("--loop-overlap", o.min_loop_overlap, "Frustum overlap to try a non-neighbouring pair")
+  cmd->add_option("--outlier-k", o.preprocess.outlier_neighbours,
+                  "Statistical outlier removal: neighbours (0 = off)")
       ->capture_default_str();
-  cmd->add_option("--loops-per-view", o.max_loops_per_view, "Earlier views tried per view")->capture_default_str();
-  cmd->add_option("--odom-sigma", o.odom_sigma, "Pose-guess noise per step, horizontal (m)")->capture_default_str();
-  cmd->add_option("--odom-sigma-deg", o.odom_sigma_deg, "Pose-guess noise per step, yaw (degrees)")->capture_default_str();
-  cmd->add_option("--odom-drift-per-m", o.odom_drift_per_m, "Pose-guess drift per metre travelled (m)")
+  cmd->add_option("--outlier-stddev", o.preprocess.outlier_stddev,
+                  "Statistical outlier removal: threshold (sigma)")
       ->capture_default_str();
-  cmd->add_option("--odom-drift-deg-per-m", o.odom_drift_deg_per_m, "Pose-guess yaw drift per metre travelled (degrees)")
+  cmd->add_option("--normal-k", o.preprocess.normal_neighbours,
+                  "Neighbours for normals of unorganised clouds")
+      ->capture_default_str();
+  cmd->add_option("--mls-radius", o.preprocess.mls_radius,
+                  "Moving Least Squares radius (m, 0 = off)")
+      ->capture_default_str();
+  cmd->add_option("--icp-levels", o.preprocess.icp_levels, "ICP voxel sizes, coarse to fine (m)")
+      ->capture_default_str();
+  cmd->add_option("--icp-iterations", o.icp.max_iterations, "ICP iterations per level")
+      ->capture_default_str();
+  cmd->add_option("--min-fitness", o.min_pair_fitness,
+                  "Pairs with a lower inlier fraction are not trusted")
+      ->capture_default_str();
+  cmd->add_option("--max-rmse", o.max_pair_rmse,
+                  "Pairs with a larger inlier RMSE (m) are not trusted")
+      ->capture_default_str();
+  cmd->add_option("--loop-overlap", o.min_loop_overlap,
+                  "Frustum overlap to try a non-neighbouring pair")
+      ->capture_default_str();
+  cmd->add_option("--loops-per-view", o.max_loops_per_view, "Earlier views tried per view")
+      ->capture_default_str();
+  cmd->add_option("--odom-sigma", o.odom_sigma, "Pose-guess noise per step, horizontal (m)")
+      ->capture_default_str();
+  cmd->add_option("--odom-sigma-deg", o.odom_sigma_deg, "Pose-guess noise per step, yaw (degrees)")
+      ->capture_default_str();
+  cmd->add_option("--odom-drift-per-m", o.odom_drift_per_m,
+                  "Pose-guess drift per metre travelled (m)")
+      ->capture_default_str();
+  cmd->add_option("--odom-drift-deg-per-m", o.odom_drift_deg_per_m,
+                  "Pose-guess yaw drift per metre travelled (degrees)")
       ->capture_default_str();
   cmd->add_option("--odom-vertical-sigma", o.odom_vertical_sigma,
-                  "Pose-guess height noise (m); 0 = as horizontal (odometry that is not planar, e.g. handheld)")
+                  "Pose-guess height noise (m); 0 = as horizontal (odometry that is not planar, "
+                  "e.g. handheld)")
       ->capture_default_str();
   cmd->add_option("--odom-tilt-sigma-deg", o.odom_tilt_sigma_deg,
                   "Pose-guess roll/pitch noise (degrees); 0 = as yaw (odometry that is not planar)")
@@ -149,8 +182,10 @@ void RegisterImportCommand(CLI::App& app, CliContext& ctx) {
   cmd->add_option("--loop-gate-sigmas", o.loop_gate_sigmas,
                   "Let a loop correct its chained guess by this many odometry sigmas (0 = off)")
       ->capture_default_str();
-  cmd->add_flag("--no-loops", args->no_loops, "Only chain consecutive views (no loop edges, no pose graph)");
-  cmd->add_flag("--no-pose-guess", args->no_pose_guess, "Ignore odometry/VIEWPOINT; use features and ICP only");
+  cmd->add_flag("--no-loops", args->no_loops,
+                "Only chain consecutive views (no loop edges, no pose graph)");
+  cmd->add_flag("--no-pose-guess", args->no_pose_guess,
+                "Ignore odometry/VIEWPOINT; use features and ICP only");
   cmd->add_option("--threads", o.preprocess.threads, "Worker threads")->capture_default_str();
   cmd->callback([args, &ctx]() { ctx.run = [args, &ctx]() { return RunImport(*args, ctx); }; });
 }

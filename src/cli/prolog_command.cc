@@ -31,9 +31,10 @@ void PrintDiagnostics(const std::vector<engine::Diagnostic>& diags) {
     const char* tag = d.severity == engine::Diagnostic::Severity::kError ? "ERROR" : "Warning";
     if (d.message.rfind("syntax error: ", 0) == 0) {
       std::string msg = d.message.substr(14);
-      if (!msg.empty()) msg[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(msg[0])));
-      std::cerr << "ERROR: " << d.location.file << ":" << d.location.line << ":" << d.location.column
-                << ": Syntax error: " << msg << "\n";
+      if (!msg.empty())
+        msg[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(msg[0])));
+      std::cerr << "ERROR: " << d.location.file << ":" << d.location.line << ":"
+                << d.location.column << ": Syntax error: " << msg << "\n";
       continue;
     }
     std::cerr << tag << ": " << d.location.file << ":" << d.location.line << ":\n"
@@ -68,7 +69,8 @@ int RunGoal(engine::Engine& engine, const std::string& goal, const std::string& 
     return 0;
   }
   if (!r.ok()) {
-    std::cerr << "ERROR: " << label << goal << ": " << engine::Engine::DescribeError(q->exception()) << "\n";
+    std::cerr << "ERROR: " << label << goal << ": " << engine::Engine::DescribeError(q->exception())
+              << "\n";
     return 2;
   }
   return *r ? 0 : 1;
@@ -140,8 +142,10 @@ void RegisterPrologCommand(CLI::App& app, CliContext& ctx) {
   auto args = std::make_shared<PrologArgs>();
   CLI::App* cmd = app.add_subcommand("prolog", "Run the Prolog engine as `swipl -q` does");
   cmd->add_option("-c,--consult", args->consult, "Consult FILE first (repeatable)");
-  cmd->add_option("-g,--goal", args->goals, "Run GOAL after loading (repeatable); stop if it fails");
-  cmd->add_option("-t,--toplevel", args->toplevel, "Toplevel goal (e.g. halt) instead of the interactive loop");
+  cmd->add_option("-g,--goal", args->goals,
+                  "Run GOAL after loading (repeatable); stop if it fails");
+  cmd->add_option("-t,--toplevel", args->toplevel,
+                  "Toplevel goal (e.g. halt) instead of the interactive loop");
   cmd->add_option("files", args->files, "More files to consult");
   cmd->callback([args, &ctx] { ctx.run = [args] { return RunProlog(*args); }; });
 }

@@ -55,8 +55,9 @@ int RunQuery(const CliContext& ctx, const QueryArgs& args) {
   if (!args.time.empty()) {
     double t = 0;
     if (!ParseTime(args.time, &t)) {
-      return Fail("--time '" + args.time +
-                  "' is not a time; give seconds since the epoch (e.g. 1700000600) or timepoint_<seconds>");
+      return Fail(
+          "--time '" + args.time +
+          "' is not a time; give seconds since the epoch (e.g. 1700000600) or timepoint_<seconds>");
     }
     options.time = t;
   }
@@ -93,11 +94,14 @@ void RegisterQueryCommand(CLI::App& app, CliContext& ctx) {
   CLI::App* cmd = app.add_subcommand(
       "query", "Answer one Prolog goal on the KB (e.g. \"rdf_has(knowrob:'Cup67', rdf:type, C)\")");
   cmd->add_option("goal", args->goal, "The goal, as Prolog text (final '.' optional)")->required();
-  cmd->add_option("-c,--consult", args->consult, "Prolog rules to consult for this query (not stored)");
-  cmd->add_option("--format", args->format, "Output format")->check(CLI::IsMember({"text", "json"}));
+  cmd->add_option("-c,--consult", args->consult,
+                  "Prolog rules to consult for this query (not stored)");
+  cmd->add_option("--format", args->format, "Output format")
+      ->check(CLI::IsMember({"text", "json"}));
   cmd->add_option("--limit", args->limit, "At most N solutions (0: all)");
-  cmd->add_option("--time", args->time,
-                  "Reference time of holds/1 and computed relations (seconds or timepoint_<seconds>)");
+  cmd->add_option(
+      "--time", args->time,
+      "Reference time of holds/1 and computed relations (seconds or timepoint_<seconds>)");
   cmd->add_option("--timeout", args->timeout_s, "Wall-time limit in seconds (default 60)");
   cmd->callback([&ctx, args] { ctx.run = [&ctx, args] { return RunQuery(ctx, *args); }; });
 }

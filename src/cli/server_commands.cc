@@ -63,7 +63,8 @@ ordered_json QueryJson(const ordered_json& v) {
       return compound("literal", {compound("lang", {QueryJson(v["lang"]), std::move(text)})});
     return compound("literal", {std::move(text)});
   }
-  if (v.contains("functor") && v.contains("args")) return compound(v["functor"], QueryJson(v["args"]));
+  if (v.contains("functor") && v.contains("args"))
+    return compound(v["functor"], QueryJson(v["args"]));
   return v;  // {"var":"_G1"}
 }
 
@@ -86,7 +87,8 @@ struct ServeArgs {
 
 int RunServe(const CliContext& ctx, const ServeArgs& a) {
   if (ctx.kb_path.empty() && !ctx.quiet)
-    std::fprintf(stderr, "somkb: no --kb given: serving a memory-only KB (tells are lost on exit)\n");
+    std::fprintf(stderr,
+                 "somkb: no --kb given: serving a memory-only KB (tells are lost on exit)\n");
   auto kb = OpenKb(ctx);
   if (!kb.ok()) return Fail(kb.status().message());
   server::KbBackend backend(kb->get());
@@ -133,7 +135,8 @@ int RunAsk(const AskArgs& a) {
   if (!a.time.empty()) {
     double t = 0;
     if (!ParseSeconds(a.time, &t))
-      return Fail("--time '" + a.time + "' is not a time; give seconds since the epoch or timepoint_<seconds>");
+      return Fail("--time '" + a.time +
+                  "' is not a time; give seconds since the epoch or timepoint_<seconds>");
     req.time = t;
   }
   Status st = (*client)->BeginAsk(req);
@@ -153,7 +156,8 @@ int RunAsk(const AskArgs& a) {
     } else {
       // The object keeps the goal's variable order, as `somkb query`.
       ordered_json sol = ordered_json::object();
-      for (auto it = current.begin(); it != current.end(); ++it) sol[it.key()] = QueryJson(it.value());
+      for (auto it = current.begin(); it != current.end(); ++it)
+        sol[it.key()] = QueryJson(it.value());
       std::cout << sol.dump() << "\n";
     }
     std::cout.flush();
@@ -177,7 +181,8 @@ struct TellArgs {
 // An object from the command line: "text" (quoted) or a number is a literal,
 // anything else an IRI.
 ordered_json ObjectArg(const std::string& o) {
-  if (o.size() >= 2 && o.front() == '"' && o.back() == '"') return {{"literal", o.substr(1, o.size() - 2)}};
+  if (o.size() >= 2 && o.front() == '"' && o.back() == '"')
+    return {{"literal", o.substr(1, o.size() - 2)}};
   char* end = nullptr;
   errno = 0;
   long long i = std::strtoll(o.c_str(), &end, 10);
@@ -189,8 +194,11 @@ ordered_json ObjectArg(const std::string& o) {
 
 int RunTell(const CliContext& ctx, const TellArgs& a) {
   int given = !a.triples.empty() + !a.clauses.empty() + !a.file.empty() + !a.load.empty();
-  if (given != 1) return Fail("tell needs exactly one of --triple S P O, --clauses TEXT, --file RULES.pl, --load FILE");
-  if (a.triples.size() % 3 != 0) return Fail("--triple takes three values: subject predicate object");
+  if (given != 1)
+    return Fail(
+        "tell needs exactly one of --triple S P O, --clauses TEXT, --file RULES.pl, --load FILE");
+  if (a.triples.size() % 3 != 0)
+    return Fail("--triple takes three values: subject predicate object");
   auto client = server::Client::Connect(a.socket);
   if (!client.ok()) return Fail(client.status().message());
   nlohmann::json req;
@@ -206,7 +214,8 @@ int RunTell(const CliContext& ctx, const TellArgs& a) {
     if (!in) return Fail("cannot read " + a.file + "; check the path given to --file");
     std::stringstream text;
     text << in.rdbuf();
-    req = {{"op", "tell"}, {"clauses", text.str()},
+    req = {{"op", "tell"},
+           {"clauses", text.str()},
            {"name", std::filesystem::path(a.file).filename().string()}};
   } else {
     std::error_code ec;
@@ -224,28 +233,35 @@ int RunTell(const CliContext& ctx, const TellArgs& a) {
 void RegisterServerCommands(CLI::App& app, CliContext& ctx) {
   {
     auto a = std::make_shared<ServeArgs>();
-    CLI::App* cmd = app.add_subcommand("serve", "Serve the KB (--kb) to tell/ask clients on a Unix socket");
-    cmd->add_option("--socket", a->socket, "Socket path (its directory must not be world-writable unless sticky)")
+    CLI::App* cmd =
+        app.add_subcommand("serve", "Serve the KB (--kb) to tell/ask clients on a Unix socket");
+    cmd->add_option("--socket", a->socket,
+                    "Socket path (its directory must not be world-writable unless sticky)")
         ->required();
-    cmd->add_flag("--allow-other-users", a->allow_other_users, "Accept clients running as other uids");
+    cmd->add_flag("--allow-other-users", a->allow_other_users,
+                  "Accept clients running as other uids");
     cmd->add_option("--workers", a->workers, "Ask worker threads (default: number of cores)");
     cmd->add_option("--max-line-bytes", a->max_line_bytes, "Longest request line (default 16 MiB)");
     cmd->add_option("--timeout", a->timeout_s, "Default ask time limit in seconds (default 10)");
-    cmd->add_option("--max-timeout", a->max_timeout_s, "Ceiling for an ask's timeout_ms, in seconds (default 600)");
+    cmd->add_option("--max-timeout", a->max_timeout_s,
+                    "Ceiling for an ask's timeout_ms, in seconds (default 600)");
     cmd->add_option("--max-memory-mb", a->max_memory_mib,
-                    "Memory budget of one ask in MiB; past it the ask fails with code resource (default: the KB's, 512)")
+                    "Memory budget of one ask in MiB; past it the ask fails with code resource "
+                    "(default: the KB's, 512)")
         ->check(CLI::Range(uint64_t{1}, uint64_t{1} << 20));
     cmd->callback([&ctx, a] { ctx.run = [&ctx, a] { return RunServe(ctx, *a); }; });
   }
   {
     auto a = std::make_shared<AskArgs>();
-    CLI::App* cmd = app.add_subcommand("ask", "Ask a running server a goal (output as `somkb query`)");
+    CLI::App* cmd =
+        app.add_subcommand("ask", "Ask a running server a goal (output as `somkb query`)");
     cmd->add_option("--socket", a->socket, "The server's socket")->required();
     cmd->add_option("goal", a->goal, "The goal, as Prolog text (final '.' optional)")->required();
     cmd->add_option("--format", a->format, "Output format")->check(CLI::IsMember({"text", "json"}));
     cmd->add_option("--limit", a->limit, "At most N solutions (0: all)");
     cmd->add_option("--time", a->time, "Reference time (seconds or timepoint_<seconds>)");
-    cmd->add_option("--timeout", a->timeout_s, "Time limit in seconds (default 60; the server caps it)");
+    cmd->add_option("--timeout", a->timeout_s,
+                    "Time limit in seconds (default 60; the server caps it)");
     cmd->callback([&ctx, a] { ctx.run = [a] { return RunAsk(*a); }; });
   }
   {
@@ -253,18 +269,21 @@ void RegisterServerCommands(CLI::App& app, CliContext& ctx) {
     CLI::App* cmd = app.add_subcommand("tell", "Tell a running server triples, clauses or a file");
     cmd->add_option("--socket", a->socket, "The server's socket")->required();
     cmd->add_option("--triple", a->triples,
-                    "S P O (repeatable); IRIs may be prefixed (knowrob:Cup67); O as \"text\" or a number is a literal")
+                    "S P O (repeatable); IRIs may be prefixed (knowrob:Cup67); O as \"text\" or a "
+                    "number is a literal")
         ->expected(3)
         ->allow_extra_args(false);
     cmd->add_option("--graph", a->graph, "Graph: A (default), T, S or an IRI");
-    cmd->add_option("--clauses", a->clauses, "Prolog clauses to add (persisted as rule source told.pl)");
+    cmd->add_option("--clauses", a->clauses,
+                    "Prolog clauses to add (persisted as rule source told.pl)");
     cmd->add_option("--file", a->file, "A .pl rules file to send and persist");
     cmd->add_option("--load", a->load, "An RDF/.pl file the server reads itself");
     cmd->callback([&ctx, a] { ctx.run = [&ctx, a] { return RunTell(ctx, *a); }; });
   }
   {
     auto socket = std::make_shared<std::string>();
-    CLI::App* cmd = app.add_subcommand("repl", "Interactive top level on the KB (--kb) or a server (--socket)");
+    CLI::App* cmd =
+        app.add_subcommand("repl", "Interactive top level on the KB (--kb) or a server (--socket)");
     cmd->add_option("--socket", *socket, "Talk to this server instead of opening --kb");
     cmd->callback([&ctx, socket] {
       ctx.run = [&ctx, socket] {

@@ -47,7 +47,8 @@ std::string GraphIri(const std::string& graph) {
   return graph;
 }
 
-void PrintRdfReport(const std::string& file, const store::LoadReport& report,
+void PrintRdfReport(const std::string& file,
+                    const store::LoadReport& report,
                     const std::string& graph) {
   fmt::print("{}: {} triples read, {} new, into <{}> ({})\n", file, report.triples_read,
              report.triples_added, graph, store::FormatName(report.format));
@@ -70,7 +71,8 @@ int RepairRuleSource(const CliContext& ctx, const std::string& file, const std::
   batch.PutRuleSource(name, std::move(text));
   st = (*store)->Commit(batch);
   if (!st.ok()) return Fail(st.message());
-  if (!ctx.quiet) fmt::print("{}: replaced the stored rule source '{}' that did not load\n", file, name);
+  if (!ctx.quiet)
+    fmt::print("{}: replaced the stored rule source '{}' that did not load\n", file, name);
   return 0;
 }
 
@@ -78,7 +80,8 @@ int RepairRuleSource(const CliContext& ctx, const std::string& file, const std::
 // KnowledgeBase: it checks each rule file's syntax, consults it (so a failing
 // directive is caught now, not at the next open) and only then persists it
 // under its file name, so that every later query on this KB sees the rules.
-int RunLoadWithRules(const CliContext& ctx, const std::vector<std::string>& files,
+int RunLoadWithRules(const CliContext& ctx,
+                     const std::vector<std::string>& files,
                      const std::string& graph) {
   auto kb = reason::KnowledgeBase::Open(ctx.kb_path);
   if (!kb.ok() && kb.status().code() == StatusCode::kInvalidArgument && files.size() == 1) {
@@ -89,7 +92,8 @@ int RunLoadWithRules(const CliContext& ctx, const std::vector<std::string>& file
   if (!kb.ok()) return Fail(ctx.kb_path + ": " + kb.status().message());
   for (const std::string& file : files) {
     auto summary = (*kb)->Load(file, IsRuleFile(file) ? std::string() : graph);
-    if (!summary.ok()) return Fail(summary.status().message() + " (nothing of " + file + " was stored)");
+    if (!summary.ok())
+      return Fail(summary.status().message() + " (nothing of " + file + " was stored)");
     if (ctx.quiet) continue;
     if (summary->kind == "rules") {
       fmt::print("{}: rules stored as '{}', consulted by every query on this KB\n", file,
@@ -102,12 +106,15 @@ int RunLoadWithRules(const CliContext& ctx, const std::vector<std::string>& file
   return 0;
 }
 
-int RunLoad(const CliContext& ctx, const std::vector<std::string>& files, const std::string& graph_arg) {
+int RunLoad(const CliContext& ctx,
+            const std::vector<std::string>& files,
+            const std::string& graph_arg) {
   const std::string graph = GraphIri(graph_arg);
   if (ctx.kb_path.empty()) {
     return Fail("no knowledge base given; pass --kb FILE.db before the command");
   }
-  if (std::any_of(files.begin(), files.end(), IsRuleFile)) return RunLoadWithRules(ctx, files, graph);
+  if (std::any_of(files.begin(), files.end(), IsRuleFile))
+    return RunLoadWithRules(ctx, files, graph);
   auto kb = OpenKb(ctx);
   if (!kb.ok()) return Fail(kb.status().message());
   for (const std::string& file : files) {
@@ -120,7 +127,9 @@ int RunLoad(const CliContext& ctx, const std::vector<std::string>& files, const 
   return 0;
 }
 
-int RunExport(const CliContext& ctx, const std::string& format_name, const std::string& out_path,
+int RunExport(const CliContext& ctx,
+              const std::string& format_name,
+              const std::string& out_path,
               const std::string& graph) {
   auto format = store::ParseFormatName(format_name);
   if (!format || (*format != store::RdfFormat::kTurtle && *format != store::RdfFormat::kNTriples)) {
@@ -134,7 +143,8 @@ int RunExport(const CliContext& ctx, const std::string& format_name, const std::
   if (!graph.empty()) {
     const std::string iri = GraphIri(graph);
     auto id = snap.LookupIri(iri);
-    if (!id) return Fail("the knowledge base has no graph <" + iri + ">; run 'somkb stats' to list them");
+    if (!id)
+      return Fail("the knowledge base has no graph <" + iri + ">; run 'somkb stats' to list them");
     options.graph = *id;
   }
   Status st;
@@ -142,7 +152,8 @@ int RunExport(const CliContext& ctx, const std::string& format_name, const std::
     st = store::WriteRdf(snap, options, &std::cout);
   } else {
     std::ofstream out(out_path, std::ios::binary);
-    if (!out) return Fail(out_path + ": cannot create the file; check the directory and permissions");
+    if (!out)
+      return Fail(out_path + ": cannot create the file; check the directory and permissions");
     st = store::WriteRdf(snap, options, &out);
   }
   if (!st.ok()) return Fail(st.message());
@@ -175,11 +186,13 @@ void RegisterStoreCommands(CLI::App& app, CliContext& ctx) {
   };
   auto args = std::make_shared<Args>();
 
-  CLI::App* load = app.add_subcommand("load", "Load RDF files (N-Triples, Turtle, RDF/XML) or .pl rule files");
+  CLI::App* load =
+      app.add_subcommand("load", "Load RDF files (N-Triples, Turtle, RDF/XML) or .pl rule files");
   load->add_option("files", args->files, "Files to load, each as one transaction")->required();
   load->add_option("--graph", args->graph,
                    "Graph IRI to load into, or T / A / S (default A: assertions)");
-  load->callback([&ctx, args] { ctx.run = [&ctx, args] { return RunLoad(ctx, args->files, args->graph); }; });
+  load->callback(
+      [&ctx, args] { ctx.run = [&ctx, args] { return RunLoad(ctx, args->files, args->graph); }; });
 
   CLI::App* exp = app.add_subcommand("export", "Write the knowledge base as Turtle or N-Triples");
   exp->add_option("--format", args->format, "turtle (default) or ntriples");

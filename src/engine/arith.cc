@@ -60,7 +60,8 @@ Num Eval0(Machine& m, AtomId name) {
   if (s == "max_tagged_integer") return I((int64_t{1} << 60) - 1);
   if (s == "min_tagged_integer") return I(-(int64_t{1} << 60));
   if (s == "random") return I(static_cast<int64_t>(rng() >> 1));
-  if (s == "random_float") return Num{false, 0, std::uniform_real_distribution<double>(0.0, 1.0)(rng)};
+  if (s == "random_float")
+    return Num{false, 0, std::uniform_real_distribution<double>(0.0, 1.0)(rng)};
   if (s == "cputime") {
     return Num{false, 0, static_cast<double>(std::clock()) / CLOCKS_PER_SEC};
   }
@@ -163,7 +164,8 @@ Num Eval1(Machine& m, AtomId name, const Num& x) {
     if (v <= 0) EvalError(m, "undefined");
     return I(static_cast<int64_t>(rng() % static_cast<uint64_t>(v)));
   }
-  if (s == "random_float") return Num{false, 0, std::uniform_real_distribution<double>(0.0, 1.0)(rng)};
+  if (s == "random_float")
+    return Num{false, 0, std::uniform_real_distribution<double>(0.0, 1.0)(rng)};
   if (s == "succ") {
     int64_t v = NeedInt(m, x);
     if (__builtin_add_overflow(v, 1, &v)) EvalError(m, "int_overflow");
@@ -377,8 +379,10 @@ Num EvalDepth(Machine& m, Cell t, int depth) {
   const Store& h = m.heap();
   t = Deref(h, t);
   switch (t.tag) {
-    case kInt: return I(IntOf(t));
-    case kFloat: return Num{false, 0, FloatOf(t)};
+    case kInt:
+      return I(IntOf(t));
+    case kFloat:
+      return Num{false, 0, FloatOf(t)};
     case kRef:
       m.ThrowError(MakeAtomCell(Atoms().instantiation_error), m.NewVar());
     case kAtom:
@@ -402,8 +406,10 @@ Num EvalDepth(Machine& m, Cell t, int depth) {
       if (f.aux == 2) {
         if (name == Atoms().dot) {
           Cell tail = Deref(m.heap(), m.heap()[t.value + 2]);
-          if (tail.tag == kAtom && AtomOf(tail) == Atoms().nil) return EvalDepth(m, m.heap()[t.value + 1], depth + 1);
-          TypeErr(m, Atoms().evaluable, m.NewCompound(Atoms().slash, {MakeAtomCell(name), MakeIntCell(2)}));
+          if (tail.tag == kAtom && AtomOf(tail) == Atoms().nil)
+            return EvalDepth(m, m.heap()[t.value + 1], depth + 1);
+          TypeErr(m, Atoms().evaluable,
+                  m.NewCompound(Atoms().slash, {MakeAtomCell(name), MakeIntCell(2)}));
         }
         Num x = EvalDepth(m, m.heap()[t.value + 1], depth + 1);
         Num y = EvalDepth(m, m.heap()[t.value + 2], depth + 1);
@@ -434,14 +440,18 @@ Num EvalTemplateDepth(Machine& m, const Clause& c, Cell t, uint64_t env, int dep
       if (s.tag == kUnset) m.ThrowError(MakeAtomCell(Atoms().instantiation_error), m.NewVar());
       return EvalDepth(m, s, depth);
     }
-    case kInt: return I(IntOf(t));
-    case kFloat: return Num{false, 0, FloatOf(t)};
-    case kAtom: return Eval0(m, AtomOf(t));
+    case kInt:
+      return I(IntOf(t));
+    case kFloat:
+      return Num{false, 0, FloatOf(t)};
+    case kAtom:
+      return Eval0(m, AtomOf(t));
     case kStr: {
       Cell f = c.cells[t.value];
       AtomId name = AtomOf(f);
       if (depth > kMaxEvalDepth || name == Atoms().dot || f.aux == 0 || f.aux > 2) break;
-      if (f.aux == 1) return Eval1(m, name, EvalTemplateDepth(m, c, c.cells[t.value + 1], env, depth + 1));
+      if (f.aux == 1)
+        return Eval1(m, name, EvalTemplateDepth(m, c, c.cells[t.value + 1], env, depth + 1));
       Num x = EvalTemplateDepth(m, c, c.cells[t.value + 1], env, depth + 1);
       Num y = EvalTemplateDepth(m, c, c.cells[t.value + 2], env, depth + 1);
       return Apply2(m, name, x, y);

@@ -28,7 +28,9 @@ Machine& M(Ctx& c) { return *c.machine(); }
 Cell ArgCell(Ctx& c, uint32_t i) { return M(c).Deref(M(c).args()[i]); }
 Cell AtomC(std::string_view s) { return MakeAtomCell(Intern(s)); }
 
-[[noreturn]] void InstErr(Ctx& c) { M(c).ThrowError(MakeAtomCell(Atoms().instantiation_error), M(c).NewVar()); }
+[[noreturn]] void InstErr(Ctx& c) {
+  M(c).ThrowError(MakeAtomCell(Atoms().instantiation_error), M(c).NewVar());
+}
 [[noreturn]] void TypeErr(Ctx& c, std::string_view type, Cell culprit) {
   M(c).ThrowError(M(c).NewCompound(Atoms().type_error, {AtomC(type), culprit}), M(c).NewVar());
 }
@@ -36,7 +38,8 @@ Cell AtomC(std::string_view s) { return MakeAtomCell(Intern(s)); }
   M(c).ThrowError(M(c).NewCompound(Atoms().domain_error, {AtomC(dom), culprit}), M(c).NewVar());
 }
 [[noreturn]] void PermErr(Ctx& c, std::string_view action, std::string_view type, Cell culprit) {
-  M(c).ThrowError(M(c).NewCompound(Atoms().permission_error, {AtomC(action), AtomC(type), culprit}), M(c).NewVar());
+  M(c).ThrowError(M(c).NewCompound(Atoms().permission_error, {AtomC(action), AtomC(type), culprit}),
+                  M(c).NewVar());
 }
 [[noreturn]] void ExistErr(Ctx& c, std::string_view kind, Cell culprit) {
   M(c).ThrowError(M(c).NewCompound(Atoms().existence_error, {AtomC(kind), culprit}), M(c).NewVar());
@@ -90,12 +93,18 @@ bool ArithCompare(Ctx& c, int op) {
   Num b = Eval(M(c), M(c).args()[1]);
   int r = CompareNum(a, b);
   switch (op) {
-    case 0: return r == 0;
-    case 1: return r != 0;
-    case 2: return r < 0;
-    case 3: return r > 0;
-    case 4: return r <= 0;
-    default: return r >= 0;
+    case 0:
+      return r == 0;
+    case 1:
+      return r != 0;
+    case 2:
+      return r < 0;
+    case 3:
+      return r > 0;
+    case 4:
+      return r <= 0;
+    default:
+      return r >= 0;
   }
 }
 
@@ -140,7 +149,8 @@ Outcome Arg(Ctx& c) {
   if (n.tag == kInt) {
     int64_t i = IntOf(n);
     if (i < 1 || i > arity) return Outcome::kFail;
-    return UnifyArg(c, 2, m.heap()[t.value + static_cast<uint64_t>(i)]) ? Outcome::kTrue : Outcome::kFail;
+    return UnifyArg(c, 2, m.heap()[t.value + static_cast<uint64_t>(i)]) ? Outcome::kTrue
+                                                                        : Outcome::kFail;
   }
   if (n.tag != kRef) TypeErr(c, "integer", n);
   if (c.first_call()) c.redo_state() = uint32_t{1};
@@ -316,7 +326,9 @@ Outcome Length(Ctx& c) {
     Cell n = ArgCell(c, 1);
     if (n.tag != kRef && n.tag != kInt) TypeErr(c, "integer", n);
     if (n.tag == kInt && IntOf(n) < 0) DomainErr(c, "not_less_than_zero", n);
-    if (proper) return m.Unify(n, MakeIntCell(static_cast<int64_t>(items.size()))) ? Outcome::kTrue : Outcome::kFail;
+    if (proper)
+      return m.Unify(n, MakeIntCell(static_cast<int64_t>(items.size()))) ? Outcome::kTrue
+                                                                         : Outcome::kFail;
     if (tail.tag != kRef) return Outcome::kFail;
     if (n.tag == kInt) {
       int64_t extra = IntOf(n) - static_cast<int64_t>(items.size());
@@ -326,7 +338,8 @@ Outcome Length(Ctx& c) {
       }
       std::vector<Cell> fresh;
       for (int64_t i = 0; i < extra; ++i) fresh.push_back(m.NewVar());
-      return m.Unify(tail, m.NewList(fresh, MakeAtomCell(Atoms().nil))) ? Outcome::kTrue : Outcome::kFail;
+      return m.Unify(tail, m.NewList(fresh, MakeAtomCell(Atoms().nil))) ? Outcome::kTrue
+                                                                        : Outcome::kFail;
     }
     c.redo_state() = static_cast<int64_t>(0);
   }
@@ -339,7 +352,8 @@ Outcome Length(Ctx& c) {
   std::vector<Cell> fresh;
   for (int64_t i = 0; i < k; ++i) fresh.push_back(m.NewVar());
   if (!m.Unify(tail, m.NewList(fresh, MakeAtomCell(Atoms().nil)))) return Outcome::kFail;
-  if (!m.Unify(m.args()[1], MakeIntCell(static_cast<int64_t>(items.size()) + k))) return Outcome::kFail;
+  if (!m.Unify(m.args()[1], MakeIntCell(static_cast<int64_t>(items.size()) + k)))
+    return Outcome::kFail;
   return Outcome::kRetry;
 }
 
@@ -427,9 +441,11 @@ Outcome ClauseStep(Ctx& c, bool retract) {
   if (c.first_call()) {
     if (p == nullptr) return Outcome::kFail;
     if (p->control.load() != 0 || p->foreign.load()) {
-      PermErr(c, retract ? "modify" : "access", retract ? "static_procedure" : "private_procedure", PI(m, p));
+      PermErr(c, retract ? "modify" : "access", retract ? "static_procedure" : "private_procedure",
+              PI(m, p));
     }
-    if (retract && !p->dynamic.load() && p->defined.load()) PermErr(c, "modify", "static_procedure", PI(m, p));
+    if (retract && !p->dynamic.load() && p->defined.load())
+      PermErr(c, "modify", "static_procedure", PI(m, p));
     ClauseCursor cur;
     cur.arr = p->clauses.load(std::memory_order_acquire);
     if (cur.arr == nullptr) return Outcome::kFail;
@@ -459,7 +475,8 @@ bool RetractAll(Ctx& c) {
   if (head.tag == kRef) InstErr(c);
   if (!IsCallableCell(head)) TypeErr(c, "callable", head);
   Predicate* p = PredOf(m, head, true);
-  if (p->control.load() != 0 || p->foreign.load()) PermErr(c, "modify", "static_procedure", PI(m, p));
+  if (p->control.load() != 0 || p->foreign.load())
+    PermErr(c, "modify", "static_procedure", PI(m, p));
   if (!p->defined.load()) {
     p->dynamic.store(true);
     p->defined.store(true);
@@ -548,10 +565,21 @@ bool Abolish(Ctx& c) {
 
 // --- flags -------------------------------------------------------------------------
 
-const char* const kFlagNames[] = {"bounded", "max_integer", "min_integer", "integer_rounding_function",
-                                  "double_quotes", "occurs_check", "unknown", "debug", "max_arity",
-                                  "char_conversion", "last_call_optimisation", "max_tagged_integer",
-                                  "min_tagged_integer", "version", "dialect"};
+const char* const kFlagNames[] = {"bounded",
+                                  "max_integer",
+                                  "min_integer",
+                                  "integer_rounding_function",
+                                  "double_quotes",
+                                  "occurs_check",
+                                  "unknown",
+                                  "debug",
+                                  "max_arity",
+                                  "char_conversion",
+                                  "last_call_optimisation",
+                                  "max_tagged_integer",
+                                  "min_tagged_integer",
+                                  "version",
+                                  "dialect"};
 
 Cell FlagValue(Machine& m, AtomId name) {
   Program& p = *m.program();
@@ -564,10 +592,14 @@ Cell FlagValue(Machine& m, AtomId name) {
   if (n == "integer_rounding_function") return AtomC("toward_zero");
   if (n == "double_quotes") {
     switch (p.double_quotes.load()) {
-      case DoubleQuotes::kCodes: return AtomC("codes");
-      case DoubleQuotes::kChars: return AtomC("chars");
-      case DoubleQuotes::kAtom: return AtomC("atom");
-      case DoubleQuotes::kString: return AtomC("string");
+      case DoubleQuotes::kCodes:
+        return AtomC("codes");
+      case DoubleQuotes::kChars:
+        return AtomC("chars");
+      case DoubleQuotes::kAtom:
+        return AtomC("atom");
+      case DoubleQuotes::kString:
+        return AtomC("string");
     }
   }
   if (n == "occurs_check") return AtomC(p.occurs_check.load() ? "true" : "false");
@@ -583,7 +615,8 @@ Cell FlagValue(Machine& m, AtomId name) {
   if (n == "dialect") return AtomC("somkb");
   std::lock_guard<std::mutex> lock(p.flag_mu);
   auto it = p.user_flags.find(name);
-  if (it != p.user_flags.end()) return CopyTermInto(it->second.cells(), it->second.root(), m.heap());
+  if (it != p.user_flags.end())
+    return CopyTermInto(it->second.cells(), it->second.root(), m.heap());
   return Cell{0, 0, kUnset};
 }
 
@@ -616,34 +649,44 @@ bool SetFlag(Ctx& c) {
   if (f.tag == kRef || v.tag == kRef) InstErr(c);
   if (f.tag != kAtom) TypeErr(c, "atom", f);
   std::string_view n = Name(AtomOf(f));
-  auto bad_value = [&] {
-    DomainErr(c, "flag_value", m.NewCompound(Atoms().plus, {f, v}));
-  };
+  auto bad_value = [&] { DomainErr(c, "flag_value", m.NewCompound(Atoms().plus, {f, v})); };
   if (n == "double_quotes") {
     if (v.tag != kAtom) bad_value();
     std::string_view s = Name(AtomOf(v));
-    if (s == "codes") p.double_quotes = DoubleQuotes::kCodes;
-    else if (s == "chars") p.double_quotes = DoubleQuotes::kChars;
-    else if (s == "atom") p.double_quotes = DoubleQuotes::kAtom;
-    else if (s == "string") p.double_quotes = DoubleQuotes::kString;
-    else bad_value();
+    if (s == "codes")
+      p.double_quotes = DoubleQuotes::kCodes;
+    else if (s == "chars")
+      p.double_quotes = DoubleQuotes::kChars;
+    else if (s == "atom")
+      p.double_quotes = DoubleQuotes::kAtom;
+    else if (s == "string")
+      p.double_quotes = DoubleQuotes::kString;
+    else
+      bad_value();
     return true;
   }
   if (n == "occurs_check") {
     if (v.tag != kAtom) bad_value();
     std::string_view s = Name(AtomOf(v));
-    if (s == "true" || s == "error") p.occurs_check = true;
-    else if (s == "false") p.occurs_check = false;
-    else bad_value();
+    if (s == "true" || s == "error")
+      p.occurs_check = true;
+    else if (s == "false")
+      p.occurs_check = false;
+    else
+      bad_value();
     return true;
   }
   if (n == "unknown") {
     if (v.tag != kAtom) bad_value();
     std::string_view s = Name(AtomOf(v));
-    if (s == "error") p.unknown_error = 1;
-    else if (s == "warning") p.unknown_error = 2;
-    else if (s == "fail") p.unknown_error = 0;
-    else bad_value();
+    if (s == "error")
+      p.unknown_error = 1;
+    else if (s == "warning")
+      p.unknown_error = 2;
+    else if (s == "fail")
+      p.unknown_error = 0;
+    else
+      bad_value();
     return true;
   }
   if (n == "debug" || n == "char_conversion") {
@@ -658,7 +701,8 @@ bool SetFlag(Ctx& c) {
   }
   std::lock_guard<std::mutex> lock(p.flag_mu);
   auto it = p.user_flags.find(AtomOf(f));
-  if (it == p.user_flags.end()) DomainErr(c, "prolog_flag", f);  // create_prolog_flag/3 makes new ones
+  if (it == p.user_flags.end())
+    DomainErr(c, "prolog_flag", f);  // create_prolog_flag/3 makes new ones
   it->second = OwnedTerm::Copy(TermRef(&m.heap(), v));
   return true;
 }
@@ -710,7 +754,8 @@ Outcome CurrentOp(Ctx& c) {
     Cell p = ArgCell(c, 0);
     Cell t = ArgCell(c, 1);
     Cell n = ArgCell(c, 2);
-    if (p.tag != kRef && (p.tag != kInt || IntOf(p) < 0 || IntOf(p) > 1200)) DomainErr(c, "operator_priority", p);
+    if (p.tag != kRef && (p.tag != kInt || IntOf(p) < 0 || IntOf(p) > 1200))
+      DomainErr(c, "operator_priority", p);
     if (t.tag != kRef && (t.tag != kAtom || OpTypeFromAtom(AtomOf(t)) == OpType::kNone)) {
       DomainErr(c, "operator_specifier", t);
     }
@@ -721,8 +766,8 @@ Outcome CurrentOp(Ctx& c) {
   while (st.second < st.first.size()) {
     const OpEntry e = st.first[st.second++];
     bool last = st.second == st.first.size();
-    if (UnifyArg(c, 0, MakeIntCell(e.priority)) && UnifyArg(c, 1, MakeAtomCell(OpTypeAtom(e.type))) &&
-        UnifyArg(c, 2, MakeAtomCell(e.name))) {
+    if (UnifyArg(c, 0, MakeIntCell(e.priority)) &&
+        UnifyArg(c, 1, MakeAtomCell(OpTypeAtom(e.type))) && UnifyArg(c, 2, MakeAtomCell(e.name))) {
       return last ? Outcome::kTrue : Outcome::kRetry;
     }
     return last ? Outcome::kFail : Outcome::kNext;
@@ -773,14 +818,20 @@ WriteOptions ParseWriteOptions(Ctx& c, Cell opts) {
     Cell v = m.Deref(m.heap()[e.value + 1]);
     if (v.tag == kRef) InstErr(c);
     auto flag = [&]() {
-      if (v.tag != kAtom || (Name(AtomOf(v)) != "true" && Name(AtomOf(v)) != "false")) DomainErr(c, "write_option", e);
+      if (v.tag != kAtom || (Name(AtomOf(v)) != "true" && Name(AtomOf(v)) != "false"))
+        DomainErr(c, "write_option", e);
       return Name(AtomOf(v)) == "true";
     };
-    if (n == "quoted") o.quoted = flag();
-    else if (n == "ignore_ops") o.ignore_ops = flag();
-    else if (n == "numbervars") o.number_vars = flag();
-    else if (n == "portray" || n == "portrayed") flag();
-    else if (n == "brace_terms") o.brace_terms = flag();
+    if (n == "quoted")
+      o.quoted = flag();
+    else if (n == "ignore_ops")
+      o.ignore_ops = flag();
+    else if (n == "numbervars")
+      o.number_vars = flag();
+    else if (n == "portray" || n == "portrayed")
+      flag();
+    else if (n == "brace_terms")
+      o.brace_terms = flag();
     else if (n == "max_depth") {
       if (v.tag != kInt) DomainErr(c, "write_option", e);
       o.max_depth = static_cast<int>(IntOf(v));
@@ -844,8 +895,10 @@ bool ReadTermFromStdin(Ctx& c, Cell term_arg, Cell opts) {
             o = m.Deref(o);
             if (o.tag != kStr || m.heap()[o.value].aux != 1) continue;
             std::string_view n = Name(AtomOf(m.heap()[o.value]));
-            if (n == "variable_names" && !m.Unify(m.heap()[o.value + 1], m.NewList(pairs, vn))) return false;
-            if (n == "variables" && !m.Unify(m.heap()[o.value + 1], m.NewList(vars, vn))) return false;
+            if (n == "variable_names" && !m.Unify(m.heap()[o.value + 1], m.NewList(pairs, vn)))
+              return false;
+            if (n == "variables" && !m.Unify(m.heap()[o.value + 1], m.NewList(vars, vn)))
+              return false;
           }
           return m.Unify(term_arg, rt.term);
         }
@@ -886,7 +939,8 @@ bool Statistics(Ctx& c) {
     return UnifyArg(c, 1, m.NewList({MakeIntCell(ms), MakeIntCell(0)}, MakeAtomCell(Atoms().nil)));
   }
   if (n == "walltime" || n == "real_time") {
-    return UnifyArg(c, 1, m.NewList({MakeIntCell(wall_ms), MakeIntCell(0)}, MakeAtomCell(Atoms().nil)));
+    return UnifyArg(c, 1,
+                    m.NewList({MakeIntCell(wall_ms), MakeIntCell(0)}, MakeAtomCell(Atoms().nil)));
   }
   if (n == "epoch") return UnifyArg(c, 1, MakeFloatCell(static_cast<double>(std::time(nullptr))));
   if (n == "heapused" || n == "globalused" || n == "memory" || n == "stack") {
@@ -901,7 +955,9 @@ bool Succ(Ctx& c) {
   if (x.tag == kInt) {
     if (IntOf(x) < 0) TypeErr(c, "not_less_than_zero", x);
     if (y.tag != kRef && y.tag != kInt) TypeErr(c, "integer", y);
-    if (IntOf(x) == INT64_MAX) M(c).ThrowError(M(c).NewCompound(Atoms().evaluation_error, {AtomC("int_overflow")}), M(c).NewVar());
+    if (IntOf(x) == INT64_MAX)
+      M(c).ThrowError(M(c).NewCompound(Atoms().evaluation_error, {AtomC("int_overflow")}),
+                      M(c).NewVar());
     return UnifyArg(c, 1, MakeIntCell(IntOf(x) + 1));
   }
   if (x.tag != kRef) TypeErr(c, "integer", x);
@@ -950,7 +1006,8 @@ bool CaptureResult(Ctx& c) {
         unsigned char ch = static_cast<unsigned char>(text[i]);
         int len = ch < 0x80 ? 1 : ch >= 0xF0 ? 4 : ch >= 0xE0 ? 3 : 2;
         uint32_t cp = len == 1 ? ch : ch & (0x3F >> (len - 1));
-        for (int k = 1; k < len && i + k < text.size(); ++k) cp = (cp << 6) | (static_cast<unsigned char>(text[i + k]) & 0x3F);
+        for (int k = 1; k < len && i + k < text.size(); ++k)
+          cp = (cp << 6) | (static_cast<unsigned char>(text[i + k]) & 0x3F);
         i += static_cast<size_t>(len);
         items.push_back(kind == "codes" ? MakeIntCell(cp) : AtomC(text.substr(start, i - start)));
       }
@@ -970,18 +1027,21 @@ Outcome CurrentPredicate(Ctx& c) {
   if (spec.tag == kStr) {
     Cell n = m.Deref(m.heap()[spec.value + 1]);
     Cell a = m.Deref(m.heap()[spec.value + 2]);
-    if ((n.tag != kRef && n.tag != kAtom) || (a.tag != kRef && a.tag != kInt)) TypeErr(c, "predicate_indicator", spec);
+    if ((n.tag != kRef && n.tag != kAtom) || (a.tag != kRef && a.tag != kInt))
+      TypeErr(c, "predicate_indicator", spec);
   }
   if (c.first_call()) {
     std::vector<std::pair<AtomId, uint32_t>> found;
     for (Predicate* p : m.program()->AllPredicates()) {
       ClauseArray* arr = p->clauses.load();
       if (p->foreign.load() || p->control.load() != 0 || p->library.load()) continue;
-      if ((arr != nullptr && arr->live > 0) || p->dynamic.load()) found.emplace_back(p->name, p->arity);
+      if ((arr != nullptr && arr->live > 0) || p->dynamic.load())
+        found.emplace_back(p->name, p->arity);
     }
     c.redo_state() = std::make_pair(found, size_t{0});
   }
-  auto& st = std::any_cast<std::pair<std::vector<std::pair<AtomId, uint32_t>>, size_t>&>(c.redo_state());
+  auto& st =
+      std::any_cast<std::pair<std::vector<std::pair<AtomId, uint32_t>>, size_t>&>(c.redo_state());
   if (st.second >= st.first.size()) return Outcome::kFail;
   auto [name, arity] = st.first[st.second++];
   bool last = st.second == st.first.size();
@@ -1018,7 +1078,8 @@ Outcome PredicateProperty(Ctx& c) {
   if (st.second >= st.first.size()) return Outcome::kFail;
   const OwnedTerm& prop = st.first[st.second++];
   bool last = st.second == st.first.size();
-  if (UnifyArg(c, 1, CopyTermInto(prop.cells(), prop.root(), m.heap()))) return last ? Outcome::kTrue : Outcome::kRetry;
+  if (UnifyArg(c, 1, CopyTermInto(prop.cells(), prop.root(), m.heap())))
+    return last ? Outcome::kTrue : Outcome::kRetry;
   return last ? Outcome::kFail : Outcome::kNext;
 }
 
@@ -1057,8 +1118,12 @@ void RegisterCoreBuiltins(Program& prog) {
   SetControl(prog, "ignore", 1, kCtlIgnore);
 
   BuiltinRegistry r;
-  auto det = [&](const char* name, uint32_t arity, DetFn fn) { r.AddDet(name, arity, std::move(fn)); };
-  auto nondet = [&](const char* name, uint32_t arity, NondetFn fn) { r.AddNondet(name, arity, std::move(fn)); };
+  auto det = [&](const char* name, uint32_t arity, DetFn fn) {
+    r.AddDet(name, arity, std::move(fn));
+  };
+  auto nondet = [&](const char* name, uint32_t arity, NondetFn fn) {
+    r.AddNondet(name, arity, std::move(fn));
+  };
 
   det("throw", 1, [](Ctx& c) -> bool {
     Cell b = ArgCell(c, 0);
@@ -1070,7 +1135,10 @@ void RegisterCoreBuiltins(Program& prog) {
   det("var", 1, [](Ctx& c) { return ArgCell(c, 0).tag == kRef; });
   det("nonvar", 1, [](Ctx& c) { return ArgCell(c, 0).tag != kRef; });
   det("atom", 1, [](Ctx& c) { return ArgCell(c, 0).tag == kAtom; });
-  det("number", 1, [](Ctx& c) { Cell a = ArgCell(c, 0); return a.tag == kInt || a.tag == kFloat; });
+  det("number", 1, [](Ctx& c) {
+    Cell a = ArgCell(c, 0);
+    return a.tag == kInt || a.tag == kFloat;
+  });
   det("integer", 1, [](Ctx& c) { return ArgCell(c, 0).tag == kInt; });
   det("float", 1, [](Ctx& c) { return ArgCell(c, 0).tag == kFloat; });
   det("atomic", 1, [](Ctx& c) {
@@ -1082,7 +1150,8 @@ void RegisterCoreBuiltins(Program& prog) {
   det("is_list", 1, [](Ctx& c) { return IsList(M(c), M(c).args()[0]); });
   det("string", 1, [](Ctx& c) { return ArgCell(c, 0).tag == kString; });
   det("is_dict", 1, [](Ctx&) { return false; });
-  det("is_assoc", 1, [](Ctx& c) { return ArgCell(c, 0).tag == kAtom && Name(AtomOf(ArgCell(c, 0))) == "t"; });
+  det("is_assoc", 1,
+      [](Ctx& c) { return ArgCell(c, 0).tag == kAtom && Name(AtomOf(ArgCell(c, 0))) == "t"; });
   det("ground", 1, [](Ctx& c) {
     std::vector<uint64_t> vars;
     TermVariables(M(c).heap(), M(c).args()[0], vars);
@@ -1161,7 +1230,8 @@ void RegisterCoreBuiltins(Program& prog) {
   det("abolish", 1, Abolish);
   det("dynamic", 1, [](Ctx& c) {
     ForEachPI(c, M(c).args()[0], [&](Predicate* p) {
-      if (p->control.load() != 0 || p->foreign.load()) PermErr(c, "modify", "static_procedure", PI(M(c), p));
+      if (p->control.load() != 0 || p->foreign.load())
+        PermErr(c, "modify", "static_procedure", PI(M(c), p));
       p->dynamic.store(true);
       p->defined.store(true);
     });
@@ -1281,7 +1351,8 @@ void RegisterCoreBuiltins(Program& prog) {
   nondet("current_predicate", 1, CurrentPredicate);
   nondet("predicate_property", 2, PredicateProperty);
   det("read_term", 2, [](Ctx& c) { return ReadTermFromStdin(c, M(c).args()[0], M(c).args()[1]); });
-  det("read", 1, [](Ctx& c) { return ReadTermFromStdin(c, M(c).args()[0], MakeAtomCell(Atoms().nil)); });
+  det("read", 1,
+      [](Ctx& c) { return ReadTermFromStdin(c, M(c).args()[0], MakeAtomCell(Atoms().nil)); });
 
   det("halt", 0, [](Ctx& c) -> bool {
     M(c).SetHalt(0);

@@ -24,10 +24,16 @@ TermRef CallContext::MakeVar() { return TermRef(&m_->heap(), m_->NewVar()); }
 TermRef CallContext::MakeAtom(std::string_view name) {
   return TermRef(&m_->heap(), internal::MakeAtomCell(internal::Intern(name)));
 }
-TermRef CallContext::MakeAtom(AtomId atom) { return TermRef(&m_->heap(), internal::MakeAtomCell(atom)); }
+TermRef CallContext::MakeAtom(AtomId atom) {
+  return TermRef(&m_->heap(), internal::MakeAtomCell(atom));
+}
 TermRef CallContext::MakeNil() { return MakeAtom(internal::Atoms().nil); }
-TermRef CallContext::MakeInt(int64_t value) { return TermRef(&m_->heap(), internal::MakeIntCell(value)); }
-TermRef CallContext::MakeFloat(double value) { return TermRef(&m_->heap(), internal::MakeFloatCell(value)); }
+TermRef CallContext::MakeInt(int64_t value) {
+  return TermRef(&m_->heap(), internal::MakeIntCell(value));
+}
+TermRef CallContext::MakeFloat(double value) {
+  return TermRef(&m_->heap(), internal::MakeFloatCell(value));
+}
 TermRef CallContext::MakeString(std::string_view text) {
   return TermRef(&m_->heap(), internal::PushString(m_->heap(), text));
 }
@@ -66,7 +72,8 @@ TermRef CallContext::Parse(std::string_view text,
   internal::SyntaxError err;
   if (!reader.ReadSingle(m_->heap(), &rt, &err)) ThrowSyntaxError(err.message);
   if (var_names != nullptr) {
-    for (const auto& [name, cell] : rt.var_names) var_names->emplace_back(name, TermRef(&m_->heap(), cell));
+    for (const auto& [name, cell] : rt.var_names)
+      var_names->emplace_back(name, TermRef(&m_->heap(), cell));
   }
   return TermRef(&m_->heap(), rt.term);
 }
@@ -87,17 +94,23 @@ void CallContext::ThrowInstantiationError() {
   m_->ThrowError(internal::MakeAtomCell(internal::Atoms().instantiation_error), m_->NewVar());
 }
 void CallContext::ThrowTypeError(std::string_view type, TermRef culprit) {
-  m_->ThrowError(m_->NewCompound(internal::Atoms().type_error, {A(type), culprit.cell()}), m_->NewVar());
+  m_->ThrowError(m_->NewCompound(internal::Atoms().type_error, {A(type), culprit.cell()}),
+                 m_->NewVar());
 }
 void CallContext::ThrowDomainError(std::string_view domain, TermRef culprit) {
-  m_->ThrowError(m_->NewCompound(internal::Atoms().domain_error, {A(domain), culprit.cell()}), m_->NewVar());
+  m_->ThrowError(m_->NewCompound(internal::Atoms().domain_error, {A(domain), culprit.cell()}),
+                 m_->NewVar());
 }
 void CallContext::ThrowExistenceError(std::string_view kind, TermRef culprit) {
-  m_->ThrowError(m_->NewCompound(internal::Atoms().existence_error, {A(kind), culprit.cell()}), m_->NewVar());
-}
-void CallContext::ThrowPermissionError(std::string_view action, std::string_view type, TermRef culprit) {
-  m_->ThrowError(m_->NewCompound(internal::Atoms().permission_error, {A(action), A(type), culprit.cell()}),
+  m_->ThrowError(m_->NewCompound(internal::Atoms().existence_error, {A(kind), culprit.cell()}),
                  m_->NewVar());
+}
+void CallContext::ThrowPermissionError(std::string_view action,
+                                       std::string_view type,
+                                       TermRef culprit) {
+  m_->ThrowError(
+      m_->NewCompound(internal::Atoms().permission_error, {A(action), A(type), culprit.cell()}),
+      m_->NewVar());
 }
 void CallContext::ThrowRepresentationError(std::string_view what) {
   m_->ThrowError(m_->NewCompound(internal::Atoms().representation_error, {A(what)}), m_->NewVar());
@@ -119,6 +132,5 @@ TermRef CallContext::Flag(std::string_view name) {
   if (v.tag == internal::kUnset) return MakeVar();
   return TermRef(&m_->heap(), v);
 }
-
 
 }  // namespace somkb::engine

@@ -20,8 +20,9 @@ using internal::Cell;
 using internal::Machine;
 
 std::string Diagnostic::ToString() const {
-  std::string s = location.file + ":" + std::to_string(location.line) + ":" + std::to_string(location.column) +
-                  ": " + (severity == Severity::kError ? "error" : "warning") + ": " + message;
+  std::string s = location.file + ":" + std::to_string(location.line) + ":" +
+                  std::to_string(location.column) + ": " +
+                  (severity == Severity::kError ? "error" : "warning") + ": " + message;
   return s;
 }
 
@@ -38,7 +39,8 @@ Result<bool> Query::Next() {
   if (r == Machine::RunResult::kTrue) return true;
   finished_ = true;
   if (r == Machine::RunResult::kFalse) return false;
-  if (m_->halted()) return Status(StatusCode::kCancelled, "halt(" + std::to_string(m_->halt_code()) + ") called");
+  if (m_->halted())
+    return Status(StatusCode::kCancelled, "halt(" + std::to_string(m_->halt_code()) + ") called");
   TermRef ball = exception();
   std::string text = ball.ToString();
   StatusCode code = StatusCode::kInvalidArgument;
@@ -46,7 +48,7 @@ Result<bool> Query::Next() {
     TermRef f = ball.Arg(0);
     if (f.IsCompound() && f.Name() == "resource_error" && f.Arity() == 1 && f.Arg(0).IsAtom()) {
       std::string_view what = f.Arg(0).AtomText();
-      code = what == "time" ? StatusCode::kDeadlineExceeded
+      code = what == "time"        ? StatusCode::kDeadlineExceeded
              : what == "cancelled" ? StatusCode::kCancelled
                                    : StatusCode::kResourceExhausted;
     }
@@ -132,8 +134,9 @@ void RegisterEngineBuiltins(Engine* engine) {
       std::vector<Diagnostic> diags;
       Status st = engine->ConsultFile(path, &diags);
       for (const Diagnostic& d : diags) {
-        std::cerr << (d.severity == Diagnostic::Severity::kError ? "ERROR: " : "Warning: ") << d.location.file
-                  << ":" << d.location.line << ":" << d.location.column << ": " << d.message << "\n";
+        std::cerr << (d.severity == Diagnostic::Severity::kError ? "ERROR: " : "Warning: ")
+                  << d.location.file << ":" << d.location.line << ":" << d.location.column << ": "
+                  << d.message << "\n";
       }
     }
     return true;
@@ -181,7 +184,9 @@ with_output_to(Sink, Goal) :-
     for (const internal::LibraryText& t : internal::LibraryTexts()) {
       std::vector<Diagnostic> diags;
       Status st = engine->ConsultText(t.text, t.file, &diags);
-      if (!st.ok()) return Status(StatusCode::kInternal, "bundled " + std::string(t.file) + ": " + st.message());
+      if (!st.ok())
+        return Status(StatusCode::kInternal,
+                      "bundled " + std::string(t.file) + ": " + st.message());
     }
   }
   return engine;
@@ -223,8 +228,8 @@ Result<Query> Engine::StartQuery(std::string_view goal, QueryOptions options) {
   internal::ReadTerm rt;
   internal::SyntaxError err;
   if (!reader.ReadSingle(m.heap(), &rt, &err)) {
-    return InvalidArgumentError("syntax error in goal at column " + std::to_string(err.column) + ": " +
-                                err.message + " (goal: " + std::string(goal) + ")");
+    return InvalidArgumentError("syntax error in goal at column " + std::to_string(err.column) +
+                                ": " + err.message + " (goal: " + std::string(goal) + ")");
   }
   for (const auto& [name, cell] : rt.var_names) {
     if (name[0] == '_') continue;
@@ -236,11 +241,13 @@ Result<Query> Engine::StartQuery(std::string_view goal, QueryOptions options) {
     for (const auto& [vname, cell] : rt.var_names) {
       if (vname == name) {
         Cell v = internal::CopyTermInto(value.cells(), value.root(), m.heap());
-        if (!m.Unify(cell, v)) return InvalidArgumentError("binding for " + name + " does not unify");
+        if (!m.Unify(cell, v))
+          return InvalidArgumentError("binding for " + name + " does not unify");
         found = true;
       }
     }
-    if (!found) return InvalidArgumentError("binding for " + name + ": no such variable in the goal");
+    if (!found)
+      return InvalidArgumentError("binding for " + name + ": no such variable in the goal");
   }
   m.SetGoal(rt.term);
   return q;
@@ -266,9 +273,11 @@ Result<bool> Engine::RunOnce(std::string_view goal, QueryOptions options) {
   return q.Next();
 }
 
-Status Engine::ConsultFile(const std::filesystem::path& path, std::vector<Diagnostic>* diagnostics) {
+Status Engine::ConsultFile(const std::filesystem::path& path,
+                           std::vector<Diagnostic>* diagnostics) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return NotFoundError("cannot read " + path.string() + "; check the path and permissions");
+  if (!in)
+    return NotFoundError("cannot read " + path.string() + "; check the path and permissions");
   std::stringstream ss;
   ss << in.rdbuf();
   std::string text = ss.str();
@@ -285,7 +294,9 @@ Status Engine::ConsultFile(const std::filesystem::path& path, std::vector<Diagno
   return ConsultText(text, file, diagnostics);
 }
 
-Status Engine::ConsultText(std::string_view text, std::string_view file, std::vector<Diagnostic>* diagnostics) {
+Status Engine::ConsultText(std::string_view text,
+                           std::string_view file,
+                           std::vector<Diagnostic>* diagnostics) {
   using internal::Atoms;
   std::vector<Diagnostic> local;
   std::vector<Diagnostic>& diags = diagnostics ? *diagnostics : local;
@@ -307,9 +318,11 @@ Status Engine::ConsultText(std::string_view text, std::string_view file, std::ve
     if (!r.ok()) {
       if (q->halt_code()) return;
       add(Diagnostic::Severity::kError, line, col, DescribeError(q->exception()));
-      add(Diagnostic::Severity::kWarning, line, col, "Goal (directive) failed: user:" + goal.ToString());
+      add(Diagnostic::Severity::kWarning, line, col,
+          "Goal (directive) failed: user:" + goal.ToString());
     } else if (!*r) {
-      add(Diagnostic::Severity::kWarning, line, col, "Goal (directive) failed: user:" + goal.ToString());
+      add(Diagnostic::Severity::kWarning, line, col,
+          "Goal (directive) failed: user:" + goal.ToString());
     }
   };
 
@@ -334,7 +347,8 @@ Status Engine::ConsultText(std::string_view text, std::string_view file, std::ve
     if (!rt.singletons.empty()) {
       std::string names;
       for (const std::string& s : rt.singletons) names += (names.empty() ? "" : ",") + s;
-      add(Diagnostic::Severity::kWarning, rt.line, rt.column, "Singleton variables: [" + names + "]");
+      add(Diagnostic::Severity::kWarning, rt.line, rt.column,
+          "Singleton variables: [" + names + "]");
     }
     Cell t = internal::Deref(store, rt.term);
     if (t.tag == internal::kStr && store[t.value].aux == 1 &&
@@ -357,7 +371,8 @@ Status Engine::ConsultText(std::string_view text, std::string_view file, std::ve
       std::string msg = e;
       if (e.rfind("permission_error", 0) == 0) {
         size_t p = e.rfind(", ");
-        msg = "No permission to modify static procedure `" + e.substr(p + 2, e.size() - p - 3) + "'";
+        msg =
+            "No permission to modify static procedure `" + e.substr(p + 2, e.size() - p - 3) + "'";
       } else if (e == "instantiation_error") {
         msg = "Arguments are not sufficiently instantiated (clause head is a variable)";
       } else {
@@ -371,7 +386,8 @@ Status Engine::ConsultText(std::string_view text, std::string_view file, std::ve
   std::string all;
   bool error = false;
   for (size_t i = first_diag; i < diags.size(); ++i) {
-    if (diags[i].severity == Diagnostic::Severity::kError || diags[i].message.rfind("Goal (directive) failed", 0) == 0) {
+    if (diags[i].severity == Diagnostic::Severity::kError ||
+        diags[i].message.rfind("Goal (directive) failed", 0) == 0) {
       error = true;
     }
     if (!all.empty()) all += "\n";
@@ -391,19 +407,24 @@ std::string Engine::DescribeError(TermRef ball) {
   if (ctx.IsCompound() && ctx.Name() == "context" && ctx.Arity() == 2 && !ctx.Arg(0).IsVar()) {
     where = PredIndicatorText(ctx.Arg(0)) + ": ";
   }
-  std::string name = f.IsCompound() ? std::string(f.Name()) : f.IsAtom() ? std::string(f.AtomText()) : "";
+  std::string name = f.IsCompound() ? std::string(f.Name())
+                     : f.IsAtom()   ? std::string(f.AtomText())
+                                    : "";
   if (name == "instantiation_error") return where + "Arguments are not sufficiently instantiated";
-  if (name == "existence_error" && f.Arity() == 2 && f.Arg(0).IsAtom() && f.Arg(0).AtomText() == "procedure") {
+  if (name == "existence_error" && f.Arity() == 2 && f.Arg(0).IsAtom() &&
+      f.Arg(0).AtomText() == "procedure") {
     return where + "Unknown procedure: " + f.Arg(1).ToString();
   }
   if (name == "evaluation_error" && f.Arity() == 1) {
     return where + "Arithmetic: evaluation error: `" + f.Arg(0).ToString() + "'";
   }
   if (name == "type_error" && f.Arity() == 2) {
-    return where + "Type error: `" + f.Arg(0).ToString() + "' expected, found `" + f.Arg(1).ToString() + "'";
+    return where + "Type error: `" + f.Arg(0).ToString() + "' expected, found `" +
+           f.Arg(1).ToString() + "'";
   }
   if (name == "domain_error" && f.Arity() == 2) {
-    return where + "Domain error: `" + f.Arg(0).ToString() + "' expected, found `" + f.Arg(1).ToString() + "'";
+    return where + "Domain error: `" + f.Arg(0).ToString() + "' expected, found `" +
+           f.Arg(1).ToString() + "'";
   }
   if (name == "permission_error" && f.Arity() == 3) {
     return where + "No permission to " + f.Arg(0).ToString() + " " + f.Arg(1).ToString() + " `" +
@@ -412,7 +433,8 @@ std::string Engine::DescribeError(TermRef ball) {
   if (name == "resource_error" && f.Arity() == 1) {
     return where + "Not enough resources: " + f.Arg(0).ToString();
   }
-  if (name == "syntax_error" && f.Arity() == 1) return where + "Syntax error: " + f.Arg(0).ToString();
+  if (name == "syntax_error" && f.Arity() == 1)
+    return where + "Syntax error: " + f.Arg(0).ToString();
   if (name == "existence_error" && f.Arity() == 2) {
     return where + f.Arg(0).ToString() + " `" + f.Arg(1).ToString() + "' does not exist";
   }

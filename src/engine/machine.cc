@@ -146,8 +146,8 @@ Cell Machine::NewList(const std::vector<Cell>& items, Cell tail) {
   return MakeStrCell(base);
 }
 
-uint64_t Machine::PushFrame(uint64_t kind, Cell a, uint64_t pc, uint64_t env, uint64_t next,
-                            uint64_t cut_b) {
+uint64_t Machine::PushFrame(
+    uint64_t kind, Cell a, uint64_t pc, uint64_t env, uint64_t next, uint64_t cut_b) {
   uint64_t f = heap_.size();
   heap_.push_back(Cell{kind, kFrameSize, kFrame});
   heap_.push_back(a);
@@ -265,7 +265,8 @@ bool Machine::Unify(Cell a, Cell b) {
           return false;
         }
         uint32_t n = fa.aux;
-        for (uint32_t i = n; i-- > 1;) stack.emplace_back(heap_[a.value + 1 + i], heap_[b.value + 1 + i]);
+        for (uint32_t i = n; i-- > 1;)
+          stack.emplace_back(heap_[a.value + 1 + i], heap_[b.value + 1 + i]);
         a = heap_[a.value + 1];
         b = heap_[b.value + 1];
         continue;
@@ -276,7 +277,8 @@ bool Machine::Unify(Cell a, Cell b) {
         const Cell& hb = heap_[b.value];
         bool same = ha.aux == hb.aux;
         size_t words = (ha.aux + 7) / 8;
-        for (size_t i = 1; same && i <= words; ++i) same = heap_[a.value + i].value == heap_[b.value + i].value;
+        for (size_t i = 1; same && i <= words; ++i)
+          same = heap_[a.value + i].value == heap_[b.value + i].value;
         if (!same) {
           stack.resize(base);
           return false;
@@ -297,11 +299,17 @@ bool Machine::Unify(Cell a, Cell b) {
 int Machine::Compare(Cell a, Cell b) const {
   auto rank = [](const Cell& c) {
     switch (c.tag) {
-      case kRef: return 0;
-      case kInt: case kFloat: return 1;
-      case kAtom: return 3;
-      case kString: return 4;
-      default: return 5;
+      case kRef:
+        return 0;
+      case kInt:
+      case kFloat:
+        return 1;
+      case kAtom:
+        return 3;
+      case kString:
+        return 4;
+      default:
+        return 5;
     }
   };
   // Two integers or two atoms (most comparisons in sorts) need no stack.
@@ -328,7 +336,8 @@ int Machine::Compare(Cell a, Cell b) const {
       case kRef:
         if (x.value != y.value) return x.value < y.value ? -1 : 1;
         break;
-      case kInt: case kFloat: {
+      case kInt:
+      case kFloat: {
         if (x.tag == kInt && y.tag == kInt) {
           if (IntOf(x) != IntOf(y)) return IntOf(x) < IntOf(y) ? -1 : 1;
           break;
@@ -360,7 +369,8 @@ int Machine::Compare(Cell a, Cell b) const {
           int c = Name(AtomOf(fx)).compare(Name(AtomOf(fy)));
           if (c != 0) return c < 0 ? -1 : 1;
         }
-        for (uint32_t i = fx.aux; i-- > 0;) stack.emplace_back(heap_[x.value + 1 + i], heap_[y.value + 1 + i]);
+        for (uint32_t i = fx.aux; i-- > 0;)
+          stack.emplace_back(heap_[x.value + 1 + i], heap_[y.value + 1 + i]);
         break;
       }
       default:
@@ -384,7 +394,8 @@ Cell Machine::Build(const Clause& c, Cell t, uint64_t env) {
         uint64_t base = heap_.size();
         heap_.resize(base + 1 + f.aux);
         heap_[base] = f;
-        for (uint32_t i = f.aux; i-- > 0;) stack.push_back({c.cells[x.value + 1 + i], base + 1 + i});
+        for (uint32_t i = f.aux; i-- > 0;)
+          stack.push_back({c.cells[x.value + 1 + i], base + 1 + i});
         return MakeStrCell(base);
       }
       case kString: {
@@ -430,7 +441,8 @@ bool Machine::UnifyHead(const Clause& c, Cell t, Cell v, uint64_t env) {
         Cell d = Deref(v);
         if (d.tag == kRef) {
           Cell built = Build(c, t, env);
-          if (program_->occurs_check.load(std::memory_order_relaxed) && Occurs(d.value, built)) return false;
+          if (program_->occurs_check.load(std::memory_order_relaxed) && Occurs(d.value, built))
+            return false;
           Bind(d.value, built);
         } else if (d.tag == kStr) {
           const Cell& f = heap_[d.value];
@@ -438,7 +450,8 @@ bool Machine::UnifyHead(const Clause& c, Cell t, Cell v, uint64_t env) {
           if (f.value != tf.value || f.aux != tf.aux) return false;
           if (stack == nullptr) stack = &local;
           uint32_t n = tf.aux;
-          for (uint32_t i = n; i-- > 1;) stack->emplace_back(c.cells[t.value + 1 + i], heap_[d.value + 1 + i]);
+          for (uint32_t i = n; i-- > 1;)
+            stack->emplace_back(c.cells[t.value + 1 + i], heap_[d.value + 1 + i]);
           t = c.cells[t.value + 1];
           v = heap_[d.value + 1];
           continue;
@@ -678,7 +691,8 @@ bool Machine::ResolveClauses(Predicate* p, uint32_t n) {
     const ArgIndex* idx = program_->GetIndex(it.arr, first_bound);
     it.list = idx->Find(it.keys[first_bound], &it.list_size);
     uint32_t covered = idx->covered;
-    for (uint8_t k = static_cast<uint8_t>(first_bound + 1); k < it.nkeys && it.list_size > 16; ++k) {
+    for (uint8_t k = static_cast<uint8_t>(first_bound + 1); k < it.nkeys && it.list_size > 16;
+         ++k) {
       if (it.keys[k].tag == 0) continue;
       const ArgIndex* other = program_->GetIndex(it.arr, k);
       uint32_t count = 0;
@@ -992,12 +1006,18 @@ bool Machine::CallArith(const Clause& c, const BodyGoal& g, uint64_t env, int op
   Num b = EvalTemplate(*this, c, rhs, env);
   int r = CompareNum(a, b);
   switch (op) {
-    case 2: return r == 0;
-    case 3: return r != 0;
-    case 4: return r < 0;
-    case 5: return r > 0;
-    case 6: return r <= 0;
-    default: return r >= 0;
+    case 2:
+      return r == 0;
+    case 3:
+      return r != 0;
+    case 4:
+      return r < 0;
+    case 5:
+      return r > 0;
+    case 6:
+      return r <= 0;
+    default:
+      return r >= 0;
   }
 }
 
@@ -1088,7 +1108,8 @@ bool Machine::IfThenElse(Cell c, Cell t, Cell e, uint64_t cut_b, bool soft) {
   cp.goal = e;
   cp.cut_b = cut_b;
   cont_ = PushFrame(kFrameGoal, t, 0, kNone, cont_, cut_b);
-  Cell marker = NewCompound(Intern(soft ? "$softcut" : "$cut"), {MakeIntCell(static_cast<int64_t>(k))});
+  Cell marker =
+      NewCompound(Intern(soft ? "$softcut" : "$cut"), {MakeIntCell(static_cast<int64_t>(k))});
   cont_ = PushFrame(kFrameGoal, marker, 0, kNone, cont_, 0);
   return SolveGoalTerm(c, k + 1);
 }
@@ -1123,8 +1144,10 @@ bool Machine::CallControl(int ctl, uint32_t n, uint64_t cut_b) {
       Cell b = args_[1];
       if (a.tag == kStr && heap_[a.value].aux == 2) {
         AtomId name = AtomOf(heap_[a.value]);
-        if (name == A.arrow) return IfThenElse(heap_[a.value + 1], heap_[a.value + 2], b, cut_b, false);
-        if (name == A.soft_arrow) return IfThenElse(heap_[a.value + 1], heap_[a.value + 2], b, cut_b, true);
+        if (name == A.arrow)
+          return IfThenElse(heap_[a.value + 1], heap_[a.value + 2], b, cut_b, false);
+        if (name == A.soft_arrow)
+          return IfThenElse(heap_[a.value + 1], heap_[a.value + 2], b, cut_b, true);
       }
       ChoicePoint& cp = PushCp(CpKind::kGoal);
       cp.goal = b;
@@ -1201,7 +1224,8 @@ bool Machine::CallControl(int ctl, uint32_t n, uint64_t cut_b) {
       cp.args = block;
       cp.nargs = n;
       cp.aux = id;
-      Cell marker = NewCompound(Intern("$fa_collect"), {MakeIntCell(static_cast<int64_t>(id)), heap_[block + 1]});
+      Cell marker = NewCompound(Intern("$fa_collect"),
+                                {MakeIntCell(static_cast<int64_t>(id)), heap_[block + 1]});
       cont_ = PushFrame(kFrameGoal, marker, 0, kNone, kNone, 0);
       return SolveGoalTerm(heap_[block + 2], cps_.size());
     }
@@ -1209,7 +1233,8 @@ bool Machine::CallControl(int ctl, uint32_t n, uint64_t cut_b) {
       size_t id = static_cast<size_t>(IntOf(Deref(args_[0])));
       Collector& col = collectors_[id];
       col.roots.push_back(CopyTermInto(heap_, args_[1], col.store));
-      if (col.store.size() * sizeof(Cell) > options_.limits.max_memory_bytes) ThrowResource(A.memory);
+      if (col.store.size() * sizeof(Cell) > options_.limits.max_memory_bytes)
+        ThrowResource(A.memory);
       return false;
     }
     case kCtlForall: {
@@ -1374,7 +1399,8 @@ bool Machine::Backtrack() {
         Cell list = NewList(items, tail);
         col.store.clear();
         col.roots.clear();
-        if (col.store.capacity() > spare_collector_.store.capacity()) spare_collector_ = std::move(col);
+        if (col.store.capacity() > spare_collector_.store.capacity())
+          spare_collector_ = std::move(col);
         if (Unify(heap_[block + 3], list)) return true;
         continue;
       }
@@ -1385,7 +1411,8 @@ bool Machine::Backtrack() {
         if (table_answers_ != cp.gen) {
           cp.gen = table_answers_;
           Cell goal = heap_[block + 1];
-          Cell marker = NewCompound(Intern("$tbl_add"), {MakeIntCell(static_cast<int64_t>(id)), goal});
+          Cell marker =
+              NewCompound(Intern("$tbl_add"), {MakeIntCell(static_cast<int64_t>(id)), goal});
           cont_ = PushFrame(kFrameGoal, marker, 0, kNone, kNone, 0);
           if (TableRun(goal)) return true;
           continue;
@@ -1440,7 +1467,8 @@ bool Machine::HandleThrow() {
       if (Unify(heap_[block + 2], ball)) {
         cont_ = cp.cont;
         cps_.pop_back();
-        cont_ = PushFrame(kFrameGoal, NewCompound(Atoms().call, {heap_[block + 3]}), 0, kNone, cont_, cps_.size());
+        cont_ = PushFrame(kFrameGoal, NewCompound(Atoms().call, {heap_[block + 3]}), 0, kNone,
+                          cont_, cps_.size());
         return true;
       }
       UndoTrail(cp.trail_top);
@@ -1459,7 +1487,8 @@ void Machine::ThrowBall(Cell ball) {
 
 Cell Machine::ContextTerm() {
   if (current_pred_ == nullptr) return NewVar();
-  Cell pi = NewCompound(Atoms().slash, {MakeAtomCell(current_pred_->name), MakeIntCell(current_pred_->arity)});
+  Cell pi = NewCompound(Atoms().slash,
+                        {MakeAtomCell(current_pred_->name), MakeIntCell(current_pred_->arity)});
   return NewCompound(Atoms().context, {pi, NewVar()});
 }
 
@@ -1472,7 +1501,8 @@ void Machine::ThrowError(Cell formal, Cell context) {
 void Machine::ThrowResource(AtomId what) {
   // Grace so that a handler can run: a little more budget after each error.
   if (what == Atoms().inferences) max_inferences_ = inferences_ + 100000;
-  if (what == Atoms().time) deadline_ = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
+  if (what == Atoms().time)
+    deadline_ = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
   ThrowError(NewCompound(Atoms().resource_error, {MakeAtomCell(what)}), NewVar());
 }
 
@@ -1480,7 +1510,8 @@ void Machine::CheckLimits() {
   next_check_ = inferences_ + 4096;
   const WellKnownAtoms& A = Atoms();
   if (max_inferences_ != 0 && inferences_ > max_inferences_) ThrowResource(A.inferences);
-  if (options_.limits.cancel != nullptr && options_.limits.cancel->load(std::memory_order_relaxed)) {
+  if (options_.limits.cancel != nullptr &&
+      options_.limits.cancel->load(std::memory_order_relaxed)) {
     ThrowResource(A.cancelled);
   }
   if (has_deadline_ && std::chrono::steady_clock::now() > deadline_) ThrowResource(A.time);

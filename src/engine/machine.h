@@ -46,24 +46,24 @@ enum Control : int {
   kCtlIfThen,
   kCtlSoftIf,
   kCtlNot,
-  kCtlCall,      // call/1..8
+  kCtlCall,  // call/1..8
   kCtlCatch,
   kCtlFindall,   // findall/3
   kCtlFindall4,  // findall/4
   kCtlForall,
-  kCtlCutTo,     // '$cut'(K)
-  kCtlSoftCut,   // '$softcut'(K)
-  kCtlCatchExit, // '$catch_exit'(K)
-  kCtlCollect,   // '$fa_collect'(Id, T)
-  kCtlTableAdd,  // '$tbl_add'(Id, Goal)
-  kCtlTableRun,  // '$tbl_run'(Goal): clauses of a tabled goal, bypassing the table
+  kCtlCutTo,      // '$cut'(K)
+  kCtlSoftCut,    // '$softcut'(K)
+  kCtlCatchExit,  // '$catch_exit'(K)
+  kCtlCollect,    // '$fa_collect'(Id, T)
+  kCtlTableAdd,   // '$tbl_add'(Id, Goal)
+  kCtlTableRun,   // '$tbl_run'(Goal): clauses of a tabled goal, bypassing the table
   kCtlTrue,
   kCtlFail,
   kCtlNotUnify,
   kCtlUnify,
-  kCtlCut,       // !/0 called through call/1 or as a term
+  kCtlCut,  // !/0 called through call/1 or as a term
   kCtlApply,
-  kCtlOutputPop, // '$output_pop'(Sink)
+  kCtlOutputPop,  // '$output_pop'(Sink)
   kCtlWithOutput,
   kCtlOnce,
   kCtlIgnore,
@@ -77,26 +77,26 @@ struct TrailEntry {
 };
 
 enum class CpKind : uint8_t {
-  kClauses,     // more clauses of a predicate
-  kGoal,        // an alternative goal (disjunction, if-then-else)
-  kForeign,     // a nondeterministic foreign predicate
-  kCatch,       // catch/3 frame
+  kClauses,  // more clauses of a predicate
+  kGoal,     // an alternative goal (disjunction, if-then-else)
+  kForeign,  // a nondeterministic foreign predicate
+  kCatch,    // catch/3 frame
   kCatchReactivate,
-  kFindall,     // end of a findall: build the list
-  kDead,        // removed by soft-cut; skipped
-  kTableIter,   // end of one fixpoint iteration of a tabled call
-  kTableAnswers,// returning answers of a completed table
-  kBarrier,     // bottom of a nested run (never retried)
+  kFindall,       // end of a findall: build the list
+  kDead,          // removed by soft-cut; skipped
+  kTableIter,     // end of one fixpoint iteration of a tabled call
+  kTableAnswers,  // returning answers of a completed table
+  kBarrier,       // bottom of a nested run (never retried)
 };
 
 // Iterates the candidate clauses of one call (logical update view).
 struct ClauseIter {
   ClauseArray* arr = nullptr;
-  uint32_t size = 0;     // snapshot of arr->size at the call
-  uint64_t gen = 0;      // generation at the call
+  uint32_t size = 0;               // snapshot of arr->size at the call
+  uint64_t gen = 0;                // generation at the call
   const uint32_t* list = nullptr;  // index candidates, or nullptr
   uint32_t list_size = 0;
-  uint32_t pos = 0;      // next position in list, or in the array
+  uint32_t pos = 0;         // next position in list, or in the array
   uint32_t tail_start = 0;  // where the unindexed tail starts (after list)
   uint8_t nkeys = 0;
   ArgKey keys[kMaxIndexedArgs];
@@ -104,13 +104,13 @@ struct ClauseIter {
 
 struct ChoicePoint {
   CpKind kind;
-  bool active = true;   // kCatch: false after its goal exited
+  bool active = true;  // kCatch: false after its goal exited
   uint64_t heap_top;
   uint64_t trail_top;
-  uint64_t cont;        // continuation to resume
-  uint64_t cut_b = 0;   // kGoal: cut barrier of the alternative
-  Cell goal;            // kGoal: the alternative
-  uint64_t args = kNone;// heap index of a saved-argument block (kFrame header)
+  uint64_t cont;          // continuation to resume
+  uint64_t cut_b = 0;     // kGoal: cut barrier of the alternative
+  Cell goal;              // kGoal: the alternative
+  uint64_t args = kNone;  // heap index of a saved-argument block (kFrame header)
   uint32_t nargs = 0;
   // kClauses
   Predicate* pred = nullptr;
@@ -286,7 +286,8 @@ class Machine {
   }
   Clause* NextCandidate(ClauseIter& it);
   void LoadArgs(const Clause& c, Cell goal_term, uint64_t env, uint32_t n);
-  uint64_t PushFrame(uint64_t kind, Cell a, uint64_t pc, uint64_t env, uint64_t next, uint64_t cut_b);
+  uint64_t PushFrame(
+      uint64_t kind, Cell a, uint64_t pc, uint64_t env, uint64_t next, uint64_t cut_b);
   uint64_t SaveArgs(uint32_t n);
   void RestoreArgs(uint64_t block, uint32_t n);
   void UndoTrail(uint64_t mark);

@@ -21,20 +21,32 @@ OpType OpTypeFromAtom(AtomId a) {
 
 AtomId OpTypeAtom(OpType t) {
   switch (t) {
-    case OpType::kXfx: return Intern("xfx");
-    case OpType::kXfy: return Intern("xfy");
-    case OpType::kYfx: return Intern("yfx");
-    case OpType::kFy: return Intern("fy");
-    case OpType::kFx: return Intern("fx");
-    case OpType::kXf: return Intern("xf");
-    case OpType::kYf: return Intern("yf");
-    case OpType::kNone: break;
+    case OpType::kXfx:
+      return Intern("xfx");
+    case OpType::kXfy:
+      return Intern("xfy");
+    case OpType::kYfx:
+      return Intern("yfx");
+    case OpType::kFy:
+      return Intern("fy");
+    case OpType::kFx:
+      return Intern("fx");
+    case OpType::kXf:
+      return Intern("xf");
+    case OpType::kYf:
+      return Intern("yf");
+    case OpType::kNone:
+      break;
   }
   return Intern("none");
 }
 
 OpTable::OpTable() {
-  struct Std { int p; OpType t; const char* names; };
+  struct Std {
+    int p;
+    OpType t;
+    const char* names;
+  };
   static const Std kStd[] = {
       {1200, OpType::kXfx, ":- -->"},
       {1200, OpType::kFx, ":- ?-"},
@@ -53,7 +65,8 @@ OpTable::OpTable() {
       {200, OpType::kFy, "- + \\"},
       {100, OpType::kYfx, "."},
       {1, OpType::kFx, "$"},
-      {1150, OpType::kFx, "dynamic discontiguous initialization multifile module_transparent meta_predicate table"},
+      {1150, OpType::kFx,
+       "dynamic discontiguous initialization multifile module_transparent meta_predicate table"},
   };
   for (const Std& s : kStd) {
     std::string_view names = s.names;

@@ -18,7 +18,7 @@ namespace somkb::engine::internal {
 enum class OpType : uint8_t { kNone, kXfx, kXfy, kYfx, kFy, kFx, kXf, kYf };
 
 struct OpDef {
-  int prefix = 0;   // priority, 0: not a prefix operator
+  int prefix = 0;  // priority, 0: not a prefix operator
   OpType prefix_type = OpType::kNone;
   int infix = 0;
   OpType infix_type = OpType::kNone;
@@ -52,6 +52,8 @@ OpType OpTypeFromAtom(AtomId a);  // kNone if not xfx/xfy/...
 AtomId OpTypeAtom(OpType t);
 inline bool IsPrefixType(OpType t) { return t == OpType::kFy || t == OpType::kFx; }
 inline bool IsPostfixType(OpType t) { return t == OpType::kXf || t == OpType::kYf; }
-inline bool IsInfixType(OpType t) { return t == OpType::kXfx || t == OpType::kXfy || t == OpType::kYfx; }
+inline bool IsInfixType(OpType t) {
+  return t == OpType::kXfx || t == OpType::kXfy || t == OpType::kYfx;
+}
 
 }  // namespace somkb::engine::internal

@@ -147,8 +147,8 @@ void CompileHead(Clause& c) {
 
 }  // namespace
 
-std::string Program::AddClause(const Store& s, Cell term, bool at_end, bool from_consult,
-                               ConsultState* consult) {
+std::string Program::AddClause(
+    const Store& s, Cell term, bool at_end, bool from_consult, ConsultState* consult) {
   const WellKnownAtoms& A = Atoms();
   term = Deref(s, term);
   Cell head = term;
@@ -227,7 +227,9 @@ std::string Program::AddClause(const Store& s, Cell term, bool at_end, bool from
   }
   clause->pred = p;
   for (int i = 0; i < kMaxIndexedArgs; ++i) {
-    clause->keys[i] = static_cast<uint32_t>(i) < arity ? TemplateKey(cells, cells[clause->head.value + 1 + i]) : ArgKey{};
+    clause->keys[i] = static_cast<uint32_t>(i) < arity
+                          ? TemplateKey(cells, cells[clause->head.value + 1 + i])
+                          : ArgKey{};
   }
 
   // Flatten the body into goals.
@@ -413,7 +415,8 @@ const ArgIndex* Program::GetIndex(ClauseArray* arr, int arg) {
   uint32_t nvar = 0;
   for (uint32_t i = 0; i < size; ++i) nvar += arr->slots[i]->keys[arg].tag == 0 ? 1 : 0;
   size_t cap = 16;
-  while (cap * 2 < (size - nvar) * size_t{3}) cap *= 2;  // <= 2/3 full even if every key is distinct
+  while (cap * 2 < (size - nvar) * size_t{3})
+    cap *= 2;  // <= 2/3 full even if every key is distinct
   fresh->table.resize(cap);
   const size_t mask = cap - 1;
   ArgKeyHash hash;

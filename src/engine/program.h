@@ -41,10 +41,13 @@ struct Predicate;
 
 // Index key of one argument: what first-argument (or k-th) indexing compares.
 struct ArgKey {
-  uint8_t tag = 0;  // 0: variable / not indexable (matches anything); else kAtom/kInt/kFloat/kFunctor
+  uint8_t tag =
+      0;  // 0: variable / not indexable (matches anything); else kAtom/kInt/kFloat/kFunctor
   uint32_t aux = 0;
   uint64_t value = 0;
-  bool operator==(const ArgKey& o) const { return tag == o.tag && aux == o.aux && value == o.value; }
+  bool operator==(const ArgKey& o) const {
+    return tag == o.tag && aux == o.aux && value == o.value;
+  }
 };
 struct ArgKeyHash {
   size_t operator()(const ArgKey& k) const {
@@ -134,7 +137,7 @@ struct ArgIndex {
     uint32_t begin = 0;  // offset in `positions`, or the position itself when count == 1
     uint32_t count = 0;
   };
-  uint32_t covered = 0;  // positions [0, covered) of the array are indexed
+  uint32_t covered = 0;     // positions [0, covered) of the array are indexed
   std::vector<Slot> table;  // size is a power of two, at most 2/3 full
   std::vector<uint32_t> positions;
   std::vector<uint32_t> var_only;  // clauses whose key is a variable (for keys not in the table)
@@ -143,7 +146,8 @@ struct ArgIndex {
   const uint32_t* Find(const ArgKey& key, uint32_t* n) const;
   // Memory held, for statistics.
   size_t Bytes() const {
-    return table.capacity() * sizeof(Slot) + (positions.capacity() + var_only.capacity()) * sizeof(uint32_t);
+    return table.capacity() * sizeof(Slot) +
+           (positions.capacity() + var_only.capacity()) * sizeof(uint32_t);
   }
 };
 
@@ -159,7 +163,7 @@ struct ClauseArray {
   std::atomic<uint32_t> size{0};
   std::atomic<ArgIndex*> index[kMaxIndexedArgs] = {};
   std::vector<ArgIndex*> old_indexes;  // replaced indexes, freed with the array
-  uint32_t live = 0;  // writer-side count of visible clauses
+  uint32_t live = 0;                   // writer-side count of visible clauses
 };
 
 struct Predicate {
@@ -167,20 +171,20 @@ struct Predicate {
   uint32_t arity = 0;
   std::atomic<ClauseArray*> clauses{nullptr};
   std::atomic<bool> dynamic{false};
-  std::atomic<bool> defined{false};   // has had clauses or a declaration
+  std::atomic<bool> defined{false};  // has had clauses or a declaration
   bool discontiguous = false;
   bool multifile = false;
   std::atomic<bool> tabled{false};
-  std::atomic<bool> library{false};   // defined by the bundled library (user may redefine)
-  std::atomic<int> control{0};        // ControlId for control constructs and core builtins
-  DetFn det;                          // foreign deterministic
-  NondetFn nondet;                    // foreign nondeterministic
+  std::atomic<bool> library{false};  // defined by the bundled library (user may redefine)
+  std::atomic<int> control{0};       // ControlId for control constructs and core builtins
+  DetFn det;                         // foreign deterministic
+  NondetFn nondet;                   // foreign nondeterministic
   std::atomic<bool> foreign{false};
   // The core is/2 (1) or arithmetic comparison (2 + op: =:= =\= < > =< >=):
   // the solver evaluates such body goals from the clause template. Set once
   // when the core builtins are installed; 0 again if the embedder replaces it.
   std::atomic<uint8_t> arith{0};
-  std::string defining_file;          // consult that defined it (reconsult wipes)
+  std::string defining_file;  // consult that defined it (reconsult wipes)
 };
 
 // Kinds of trouble while consulting one text.
@@ -207,8 +211,8 @@ class Program {
 
   // Compiles `term` (a clause Head or Head :- Body in `s`) and adds it.
   // Returns an error message (empty on success).
-  std::string AddClause(const Store& s, Cell term, bool at_end, bool from_consult,
-                        ConsultState* consult = nullptr);
+  std::string AddClause(
+      const Store& s, Cell term, bool at_end, bool from_consult, ConsultState* consult = nullptr);
   // Marks a clause erased (retract). Caller holds no lock.
   void Erase(Clause* c);
   // Erases all clauses of p (abolish, retractall(_), reconsult).
@@ -269,11 +273,16 @@ class Program {
 template <typename Cells>
 ArgKey KeyOfCell(const Cells& cells, Cell c) {
   switch (c.tag) {
-    case kAtom: return ArgKey{kAtom, 0, c.value};
-    case kInt: return ArgKey{kInt, 0, c.value};
-    case kFloat: return ArgKey{kFloat, 0, c.value};
-    case kStr: return ArgKey{kFunctor, cells[c.value].aux, cells[c.value].value};
-    default: return ArgKey{};
+    case kAtom:
+      return ArgKey{kAtom, 0, c.value};
+    case kInt:
+      return ArgKey{kInt, 0, c.value};
+    case kFloat:
+      return ArgKey{kFloat, 0, c.value};
+    case kStr:
+      return ArgKey{kFunctor, cells[c.value].aux, cells[c.value].value};
+    default:
+      return ArgKey{};
   }
 }
 

@@ -13,8 +13,8 @@ namespace somkb::engine::internal {
 namespace {
 
 enum class Tok {
-  kName,       // atom name (text)
-  kQName,      // quoted atom
+  kName,   // atom name (text)
+  kQName,  // quoted atom
   kVar,
   kInt,
   kFloat,
@@ -44,8 +44,23 @@ struct ParseError {
 
 bool IsSymbolCh(char c) {
   switch (c) {
-    case '+': case '-': case '*': case '/': case '\\': case '^': case '<': case '>': case '=':
-    case '~': case ':': case '.': case '?': case '@': case '#': case '&': case '$':
+    case '+':
+    case '-':
+    case '*':
+    case '/':
+    case '\\':
+    case '^':
+    case '<':
+    case '>':
+    case '=':
+    case '~':
+    case ':':
+    case '.':
+    case '?':
+    case '@':
+    case '#':
+    case '&':
+    case '$':
       return true;
     default:
       return false;
@@ -58,7 +73,9 @@ bool IsAlnumCh(char c) {
 bool IsLower(char c) { return c >= 'a' && c <= 'z'; }
 bool IsUpper(char c) { return (c >= 'A' && c <= 'Z') || c == '_'; }
 bool IsDigit(char c) { return c >= '0' && c <= '9'; }
-bool IsSpace(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v'; }
+bool IsSpace(char c) {
+  return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v';
+}
 
 void AppendUtf8(std::string& out, uint32_t cp) {
   if (cp < 0x80) {
@@ -84,7 +101,8 @@ uint32_t DecodeUtf8(std::string_view s, size_t& i) {
   if (c < 0x80) return c;
   int extra = c >= 0xF0 ? 3 : c >= 0xE0 ? 2 : c >= 0xC0 ? 1 : 0;
   uint32_t cp = c & (0x3F >> extra);
-  for (int k = 0; k < extra && i < s.size(); ++k) cp = (cp << 6) | (static_cast<unsigned char>(s[i++]) & 0x3F);
+  for (int k = 0; k < extra && i < s.size(); ++k)
+    cp = (cp << 6) | (static_cast<unsigned char>(s[i++]) & 0x3F);
   return cp;
 }
 
@@ -94,13 +112,15 @@ struct Reader::Impl {
   Reader& r;
   Store& store;
   ReadTerm* out;
-  Token tok;         // current token
+  Token tok;  // current token
   bool have = false;
   std::unordered_map<std::string, Cell> vars;
   std::unordered_map<std::string, int> var_count;
   int depth = 0;
 
-  [[noreturn]] void Fail(const std::string& msg, const Token& at) { throw ParseError{at.line, at.col, msg}; }
+  [[noreturn]] void Fail(const std::string& msg, const Token& at) {
+    throw ParseError{at.line, at.col, msg};
+  }
   [[noreturn]] void FailHere(const std::string& msg) { throw ParseError{r.line_, r.col_, msg}; }
 
   char Peek(size_t k = 0) const { return r.pos_ + k < r.text_.size() ? r.text_[r.pos_ + k] : '\0'; }
@@ -149,18 +169,44 @@ struct Reader::Impl {
     if (Eof()) FailHere("unterminated quoted item");
     char c = Get();
     switch (c) {
-      case 'n': buf.push_back('\n'); return true;
-      case 't': buf.push_back('\t'); return true;
-      case 'r': buf.push_back('\r'); return true;
-      case 'a': buf.push_back('\a'); return true;
-      case 'b': buf.push_back('\b'); return true;
-      case 'f': buf.push_back('\f'); return true;
-      case 'v': buf.push_back('\v'); return true;
-      case 'e': buf.push_back('\x1b'); return true;
-      case 's': buf.push_back(' '); return true;
-      case '0': case '1': case '2': case '3': case '4': case '5': case '6': case '7': {
+      case 'n':
+        buf.push_back('\n');
+        return true;
+      case 't':
+        buf.push_back('\t');
+        return true;
+      case 'r':
+        buf.push_back('\r');
+        return true;
+      case 'a':
+        buf.push_back('\a');
+        return true;
+      case 'b':
+        buf.push_back('\b');
+        return true;
+      case 'f':
+        buf.push_back('\f');
+        return true;
+      case 'v':
+        buf.push_back('\v');
+        return true;
+      case 'e':
+        buf.push_back('\x1b');
+        return true;
+      case 's':
+        buf.push_back(' ');
+        return true;
+      case '0':
+      case '1':
+      case '2':
+      case '3':
+      case '4':
+      case '5':
+      case '6':
+      case '7': {
         uint32_t v = static_cast<uint32_t>(c - '0');
-        while (!Eof() && Peek() >= '0' && Peek() <= '7') v = v * 8 + static_cast<uint32_t>(Get() - '0');
+        while (!Eof() && Peek() >= '0' && Peek() <= '7')
+          v = v * 8 + static_cast<uint32_t>(Get() - '0');
         if (!Eof() && Peek() == '\\') Get();
         AppendUtf8(buf, v);
         return true;
@@ -178,19 +224,27 @@ struct Reader::Impl {
         AppendUtf8(buf, v);
         return true;
       }
-      case 'u': case 'U': {
+      case 'u':
+      case 'U': {
         int n = c == 'u' ? 4 : 8;
         uint32_t v = 0;
         for (int k = 0; k < n; ++k) {
-          if (Eof() || !std::isxdigit(static_cast<unsigned char>(Peek()))) FailHere("bad \\u escape");
+          if (Eof() || !std::isxdigit(static_cast<unsigned char>(Peek())))
+            FailHere("bad \\u escape");
           char h = Get();
           v = v * 16 + static_cast<uint32_t>(IsDigit(h) ? h - '0' : (std::tolower(h) - 'a' + 10));
         }
         AppendUtf8(buf, v);
         return true;
       }
-      case '\n': return false;
-      case '\\': case '\'': case '"': case '`': buf.push_back(c); return true;
+      case '\n':
+        return false;
+      case '\\':
+      case '\'':
+      case '"':
+      case '`':
+        buf.push_back(c);
+        return true;
       default: {
         std::string msg = "undefined escape sequence \\";
         msg.push_back(c);
@@ -260,7 +314,9 @@ struct Reader::Impl {
       char b = Peek(1);
       int nb = b == 'x' ? 16 : b == 'o' ? 8 : 2;
       auto digit_ok = [&](char c) {
-        int v = IsDigit(c) ? c - '0' : std::isalpha(static_cast<unsigned char>(c)) ? std::tolower(c) - 'a' + 10 : 99;
+        int v = IsDigit(c)                                    ? c - '0'
+                : std::isalpha(static_cast<unsigned char>(c)) ? std::tolower(c) - 'a' + 10
+                                                              : 99;
         return v < nb;
       };
       if (digit_ok(Peek(2))) {
@@ -271,7 +327,9 @@ struct Reader::Impl {
         while (!Eof() && digit_ok(Peek())) {
           char c = Get();
           int d = IsDigit(c) ? c - '0' : std::tolower(c) - 'a' + 10;
-          if (v > (static_cast<uint64_t>(std::numeric_limits<int64_t>::max()) - static_cast<uint64_t>(d)) / static_cast<uint64_t>(base)) {
+          if (v > (static_cast<uint64_t>(std::numeric_limits<int64_t>::max()) -
+                   static_cast<uint64_t>(d)) /
+                      static_cast<uint64_t>(base)) {
             FailHere("integer too large (integers are 64-bit)");
           }
           v = v * static_cast<uint64_t>(base) + static_cast<uint64_t>(d);
@@ -357,7 +415,14 @@ struct Reader::Impl {
         t.text = ReadQuoted('`');
         t.kind = Tok::kBackQuote;
         return;
-      case '(': case ')': case '[': case ']': case '{': case '}': case ',': case '|':
+      case '(':
+      case ')':
+      case '[':
+      case ']':
+      case '{':
+      case '}':
+      case ',':
+      case '|':
         Get();
         if (c == '|' && Peek() == '|') {
           Get();
@@ -447,8 +512,9 @@ struct Reader::Impl {
         while (i < text.size()) {
           size_t s = i;
           uint32_t cp = DecodeUtf8(text, i);
-          items.push_back(mode == DoubleQuotes::kCodes ? MakeIntCell(cp)
-                                                       : MakeAtomCell(Intern(text.substr(s, i - s))));
+          items.push_back(mode == DoubleQuotes::kCodes
+                              ? MakeIntCell(cp)
+                              : MakeAtomCell(Intern(text.substr(s, i - s))));
         }
         Cell list = MakeAtomCell(Atoms().nil);
         for (size_t k = items.size(); k-- > 0;) list = MakeCompound(Atoms().dot, {items[k], list});
@@ -461,16 +527,22 @@ struct Reader::Impl {
   // True if the current token can start a term.
   bool StartsTerm(const Token& t) {
     switch (t.kind) {
-      case Tok::kEOF: case Tok::kEnd: return false;
-      case Tok::kPunct: return t.text == "(" || t.text == "[" || t.text == "{";
-      case Tok::kOpenCT: return true;
-      default: return true;
+      case Tok::kEOF:
+      case Tok::kEnd:
+        return false;
+      case Tok::kPunct:
+        return t.text == "(" || t.text == "[" || t.text == "{";
+      case Tok::kOpenCT:
+        return true;
+      default:
+        return true;
     }
   }
 
   bool IsTermEnd(const Token& t) {
     if (t.kind == Tok::kEnd || t.kind == Tok::kEOF) return true;
-    if (t.kind == Tok::kPunct) return t.text == ")" || t.text == "]" || t.text == "}" || t.text == "," || t.text == "|";
+    if (t.kind == Tok::kPunct)
+      return t.text == ")" || t.text == "]" || t.text == "}" || t.text == "," || t.text == "|";
     return false;
   }
 
@@ -549,7 +621,8 @@ struct Reader::Impl {
             }
             Fail("expected ',', '|' or ']' in a list", n);
           }
-          for (size_t k = items.size(); k-- > 0;) tail = MakeCompound(Atoms().dot, {items[k], tail});
+          for (size_t k = items.size(); k-- > 0;)
+            tail = MakeCompound(Atoms().dot, {items[k], tail});
           return tail;
         }
         if (t.text == "{") {

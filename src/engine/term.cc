@@ -19,12 +19,18 @@ TermRef::TermRef(const internal::CellVec* store, Cell cell) : store_(store), cel
 
 TermKind TermRef::kind() const {
   switch (cell_.tag) {
-    case internal::kAtom: return TermKind::kAtom;
-    case internal::kInt: return TermKind::kInteger;
-    case internal::kFloat: return TermKind::kFloat;
-    case internal::kString: return TermKind::kString;
-    case internal::kStr: return TermKind::kCompound;
-    default: return TermKind::kVariable;
+    case internal::kAtom:
+      return TermKind::kAtom;
+    case internal::kInt:
+      return TermKind::kInteger;
+    case internal::kFloat:
+      return TermKind::kFloat;
+    case internal::kString:
+      return TermKind::kString;
+    case internal::kStr:
+      return TermKind::kCompound;
+    default:
+      return TermKind::kVariable;
   }
 }
 
@@ -81,7 +87,8 @@ OwnedTerm OwnedTerm::Var() {
 OwnedTerm OwnedTerm::Compound(std::string_view name, const std::vector<OwnedTerm>& args) {
   if (args.empty()) return Atom(name);
   internal::CellVec cells;
-  cells.push_back(internal::MakeFunctorCell(internal::Intern(name), static_cast<uint32_t>(args.size())));
+  cells.push_back(
+      internal::MakeFunctorCell(internal::Intern(name), static_cast<uint32_t>(args.size())));
   cells.resize(1 + args.size());
   for (size_t i = 0; i < args.size(); ++i) {
     Cell c = internal::CopyTermInto(args[i].cells_, args[i].root_, cells);

@@ -25,7 +25,9 @@ constexpr size_t kFewVars = 16;
 
 }  // namespace
 
-Cell CopyTermInto(const Store& src, Cell t, Store& dst,
+Cell CopyTermInto(const Store& src,
+                  Cell t,
+                  Store& dst,
                   std::unordered_map<uint64_t, uint64_t>* var_map) {
   t = Deref(src, t);
   if (t.tag != kRef && t.tag != kStr && t.tag != kString) return t;

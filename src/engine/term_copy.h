@@ -16,7 +16,9 @@ namespace somkb::engine::internal {
 // (atomic roots take no cells). Unbound variables map to fresh variables of
 // `dst`; `var_map` (src index -> dst index) may be shared between calls to
 // keep sharing across several copied terms.
-Cell CopyTermInto(const Store& src, Cell t, Store& dst,
+Cell CopyTermInto(const Store& src,
+                  Cell t,
+                  Store& dst,
                   std::unordered_map<uint64_t, uint64_t>* var_map = nullptr);
 
 // Collects the unbound variables of t (depth-first, left to right, once each)

@@ -13,8 +13,23 @@ namespace {
 
 bool IsSymbolChar(char c) {
   switch (c) {
-    case '+': case '-': case '*': case '/': case '\\': case '^': case '<': case '>': case '=':
-    case '~': case ':': case '.': case '?': case '@': case '#': case '&': case '$':
+    case '+':
+    case '-':
+    case '*':
+    case '/':
+    case '\\':
+    case '^':
+    case '<':
+    case '>':
+    case '=':
+    case '~':
+    case ':':
+    case '.':
+    case '?':
+    case '@':
+    case '#':
+    case '&':
+    case '$':
       return true;
     default:
       return false;
@@ -27,7 +42,10 @@ bool IsAlnum(char c) {
 
 class Writer {
  public:
-  Writer(std::string& out, const Store& s, const WriteOptions& o, const OpTable& ops,
+  Writer(std::string& out,
+         const Store& s,
+         const WriteOptions& o,
+         const OpTable& ops,
          const std::unordered_map<uint64_t, std::string>* names)
       : out_(out), s_(s), o_(o), ops_(ops), names_(names) {}
 
@@ -96,11 +114,20 @@ void Writer::WriteAtomic(Cell t) {
       std::string q = "\"";
       for (char c : text) {
         switch (c) {
-          case '"': q += "\\\""; break;
-          case '\\': q += "\\\\"; break;
-          case '\n': q += "\\n"; break;
-          case '\t': q += "\\t"; break;
-          default: q.push_back(c);
+          case '"':
+            q += "\\\"";
+            break;
+          case '\\':
+            q += "\\\\";
+            break;
+          case '\n':
+            q += "\\n";
+            break;
+          case '\t':
+            q += "\\t";
+            break;
+          default:
+            q.push_back(c);
         }
       }
       q.push_back('"');
@@ -333,17 +360,38 @@ void AppendAtom(std::string& out, std::string_view name, bool quoted) {
   out.push_back('\'');
   for (char c : name) {
     switch (c) {
-      case '\'': out += "\\'"; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
-      case '\a': out += "\\a"; break;
-      case '\b': out += "\\b"; break;
-      case '\f': out += "\\f"; break;
-      case '\v': out += "\\v"; break;
-      case '\0': out += "\\0\\"; break;
-      default: out.push_back(c);
+      case '\'':
+        out += "\\'";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\a':
+        out += "\\a";
+        break;
+      case '\b':
+        out += "\\b";
+        break;
+      case '\f':
+        out += "\\f";
+        break;
+      case '\v':
+        out += "\\v";
+        break;
+      case '\0':
+        out += "\\0\\";
+        break;
+      default:
+        out.push_back(c);
     }
   }
   out.push_back('\'');
@@ -377,14 +425,18 @@ std::string FormatFloat(double v) {
   return s;
 }
 
-void WriteTerm(std::string& out, const Store& s, Cell t, const WriteOptions& options,
-               const OpTable& ops) {
+void WriteTerm(
+    std::string& out, const Store& s, Cell t, const WriteOptions& options, const OpTable& ops) {
   Writer w(out, s, options, ops, nullptr);
   w.Write(t, 1200, 0, false);
 }
 
-void WriteTerm(std::string& out, const Store& s, Cell t, const WriteOptions& options,
-               const OpTable& ops, int priority,
+void WriteTerm(std::string& out,
+               const Store& s,
+               Cell t,
+               const WriteOptions& options,
+               const OpTable& ops,
+               int priority,
                const std::unordered_map<uint64_t, std::string>* var_names) {
   Writer w(out, s, options, ops, var_names);
   w.Write(t, priority, 0, priority < 1200);

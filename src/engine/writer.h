@@ -16,12 +16,16 @@
 namespace somkb::engine::internal {
 
 // Appends the text of term `t` (cells in `s`) to `out`.
-void WriteTerm(std::string& out, const Store& s, Cell t, const WriteOptions& options,
-               const OpTable& ops);
+void WriteTerm(
+    std::string& out, const Store& s, Cell t, const WriteOptions& options, const OpTable& ops);
 // As above, as an operand of priority `priority` (699: the right side of
 // X = ...), with variables named by `var_names` (cell index -> name).
-void WriteTerm(std::string& out, const Store& s, Cell t, const WriteOptions& options,
-               const OpTable& ops, int priority,
+void WriteTerm(std::string& out,
+               const Store& s,
+               Cell t,
+               const WriteOptions& options,
+               const OpTable& ops,
+               int priority,
                const std::unordered_map<uint64_t, std::string>* var_names);
 
 // The shortest text that reads back as the same double, always with a dot

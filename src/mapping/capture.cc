@@ -24,13 +24,22 @@ CameraIntrinsics TumDefaultIntrinsics(TumCamera camera) {
   CameraIntrinsics k;
   switch (camera) {
     case TumCamera::kFreiburg1:
-      k.fx = 517.306408; k.fy = 516.469215; k.cx = 318.643040; k.cy = 255.313989;
+      k.fx = 517.306408;
+      k.fy = 516.469215;
+      k.cx = 318.643040;
+      k.cy = 255.313989;
       break;
     case TumCamera::kFreiburg2:
-      k.fx = 520.908620; k.fy = 521.007327; k.cx = 325.141442; k.cy = 249.701764;
+      k.fx = 520.908620;
+      k.fy = 521.007327;
+      k.cx = 325.141442;
+      k.cy = 249.701764;
       break;
     case TumCamera::kFreiburg3:
-      k.fx = 535.4; k.fy = 539.2; k.cx = 320.1; k.cy = 247.6;
+      k.fx = 535.4;
+      k.fy = 539.2;
+      k.cx = 320.1;
+      k.cy = 247.6;
       break;
     case TumCamera::kRosDefault:
       break;
@@ -49,9 +58,12 @@ Result<TumCamera> ParseTumCamera(const std::string& name) {
 
 const char* CaptureKindName(CaptureKind kind) {
   switch (kind) {
-    case CaptureKind::kTum: return "tum";
-    case CaptureKind::kSimulator: return "simulator";
-    case CaptureKind::kPcdFolder: return "pcd";
+    case CaptureKind::kTum:
+      return "tum";
+    case CaptureKind::kSimulator:
+      return "simulator";
+    case CaptureKind::kPcdFolder:
+      return "pcd";
   }
   return "unknown";
 }
@@ -62,8 +74,9 @@ bool Capture::has_truth() const {
 }
 
 bool Capture::has_pose_guess() const {
-  return !frames_.empty() && std::all_of(frames_.begin(), frames_.end(),
-                                         [](const FrameInfo& f) { return f.pose_guess.has_value(); });
+  return !frames_.empty() && std::all_of(frames_.begin(), frames_.end(), [](const FrameInfo& f) {
+    return f.pose_guess.has_value();
+  });
 }
 
 namespace {
@@ -76,7 +89,8 @@ struct ListEntry {
 // Reads "timestamp filename" lines (rgb.txt / depth.txt).
 Result<std::vector<ListEntry>> ReadFileList(const fs::path& file) {
   std::ifstream in(file);
-  if (!in) return NotFoundError(file.string() + ": cannot open; a TUM folder needs rgb.txt and depth.txt");
+  if (!in)
+    return NotFoundError(file.string() + ": cannot open; a TUM folder needs rgb.txt and depth.txt");
   std::vector<ListEntry> out;
   std::string line;
   int line_no = 0;
@@ -99,8 +113,8 @@ Result<std::vector<ListEntry>> ReadFileList(const fs::path& file) {
   return out;
 }
 
-Eigen::Isometry3d PoseFromTq(double tx, double ty, double tz, double qx, double qy, double qz,
-                             double qw) {
+Eigen::Isometry3d PoseFromTq(
+    double tx, double ty, double tz, double qx, double qy, double qz, double qw) {
   Eigen::Quaterniond q(qw, qx, qy, qz);
   q.normalize();
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
@@ -151,16 +165,28 @@ Status ReadIntrinsicsYaml(const fs::path& file, CameraIntrinsics& k, double& dep
     double v = 0;
     std::istringstream vs(value);
     if (!(vs >> v)) continue;
-    if (key == "fx") { k.fx = v; ++found; }
-    else if (key == "fy") { k.fy = v; ++found; }
-    else if (key == "cx") { k.cx = v; ++found; }
-    else if (key == "cy") { k.cy = v; ++found; }
-    else if (key == "width") k.width = static_cast<int>(v);
-    else if (key == "height") k.height = static_cast<int>(v);
-    else if (key == "depth_scale" || key == "DepthMapFactor") depth_scale = v;
+    if (key == "fx") {
+      k.fx = v;
+      ++found;
+    } else if (key == "fy") {
+      k.fy = v;
+      ++found;
+    } else if (key == "cx") {
+      k.cx = v;
+      ++found;
+    } else if (key == "cy") {
+      k.cy = v;
+      ++found;
+    } else if (key == "width")
+      k.width = static_cast<int>(v);
+    else if (key == "height")
+      k.height = static_cast<int>(v);
+    else if (key == "depth_scale" || key == "DepthMapFactor")
+      depth_scale = v;
   }
   if (found < 4) {
-    return CorruptionError(file.string() + ": needs fx, fy, cx and cy (found " + std::to_string(found) +
+    return CorruptionError(file.string() + ": needs fx, fy, cx and cy (found " +
+                           std::to_string(found) +
                            " of them); fix it or remove it to use the defaults");
   }
   return Status::Ok();
@@ -186,7 +212,8 @@ Result<std::optional<Eigen::Isometry3d>> ReadPcdViewpoint(const fs::path& file) 
       std::istringstream ls(line.substr(9));
       double tx, ty, tz, qw, qx, qy, qz;
       if (!(ls >> tx >> ty >> tz >> qw >> qx >> qy >> qz)) {
-        return CorruptionError(file.string() + ": VIEWPOINT needs 7 numbers (tx ty tz qw qx qy qz)");
+        return CorruptionError(file.string() +
+                               ": VIEWPOINT needs 7 numbers (tx ty tz qw qx qy qz)");
       }
       return std::optional<Eigen::Isometry3d>(PoseFromTq(tx, ty, tz, qx, qy, qz, qw));
     }
@@ -215,8 +242,9 @@ Result<std::vector<StampedPose>> ReadTumTrajectory(const std::string& path) {
     }
     out.push_back({t, PoseFromTq(tx, ty, tz, qx, qy, qz, qw)});
   }
-  std::stable_sort(out.begin(), out.end(),
-                   [](const StampedPose& a, const StampedPose& b) { return a.timestamp < b.timestamp; });
+  std::stable_sort(out.begin(), out.end(), [](const StampedPose& a, const StampedPose& b) {
+    return a.timestamp < b.timestamp;
+  });
   return out;
 }
 
@@ -238,7 +266,8 @@ Status WriteTumTrajectory(const std::string& path, const std::vector<StampedPose
   return Status::Ok();
 }
 
-std::optional<Eigen::Isometry3d> InterpolatePose(const std::vector<StampedPose>& traj, double t,
+std::optional<Eigen::Isometry3d> InterpolatePose(const std::vector<StampedPose>& traj,
+                                                 double t,
                                                  double max_gap) {
   if (traj.empty()) return std::nullopt;
   auto it = std::lower_bound(traj.begin(), traj.end(), t,
@@ -272,7 +301,8 @@ Result<Capture> Capture::Open(const std::string& dir, const CaptureOptions& opti
   std::error_code ec;
   fs::path root(dir);
   if (!fs::is_directory(root, ec)) {
-    return NotFoundError(dir + ": not a folder; give a TUM/simulator capture folder or a folder of .pcd files");
+    return NotFoundError(
+        dir + ": not a folder; give a TUM/simulator capture folder or a folder of .pcd files");
   }
   Capture cap;
   cap.dir_ = fs::absolute(root, ec).string();
@@ -284,14 +314,17 @@ Result<Capture> Capture::Open(const std::string& dir, const CaptureOptions& opti
     {
       // Say which default was taken: the wrong freiburg camera is a silent cm-level error.
       static const char* const kNames[] = {"TUM freiburg1 default", "TUM freiburg2 default",
-                                           "TUM freiburg3 default", "Kinect default (525/525/319.5/239.5)"};
+                                           "TUM freiburg3 default",
+                                           "Kinect default (525/525/319.5/239.5)"};
       cap.intrinsics_source_ = kNames[static_cast<int>(options.tum_camera)];
     }
     if (fs::exists(root / "camera.json")) {
-      SOMKB_RETURN_IF_ERROR(ReadIntrinsicsJson(root / "camera.json", cap.intrinsics_, cap.depth_scale_));
+      SOMKB_RETURN_IF_ERROR(
+          ReadIntrinsicsJson(root / "camera.json", cap.intrinsics_, cap.depth_scale_));
       cap.intrinsics_source_ = "camera.json";
     } else if (fs::exists(root / "camera.yaml")) {
-      SOMKB_RETURN_IF_ERROR(ReadIntrinsicsYaml(root / "camera.yaml", cap.intrinsics_, cap.depth_scale_));
+      SOMKB_RETURN_IF_ERROR(
+          ReadIntrinsicsYaml(root / "camera.yaml", cap.intrinsics_, cap.depth_scale_));
       cap.intrinsics_source_ = "camera.yaml";
     }
     SOMKB_ASSIGN_OR_RETURN(auto rgb, ReadFileList(root / "rgb.txt"));
@@ -301,7 +334,10 @@ Result<Capture> Capture::Open(const std::string& dir, const CaptureOptions& opti
                              ": lists no frames; the capture is empty");
     }
     // Greedy one-to-one association by smallest |dt| (as TUM's associate.py).
-    struct Cand { double dt; std::size_t r, d; };
+    struct Cand {
+      double dt;
+      std::size_t r, d;
+    };
     std::vector<Cand> cands;
     for (std::size_t r = 0; r < rgb.size(); ++r) {
       auto it = std::lower_bound(depth.begin(), depth.end(), rgb[r].timestamp,
@@ -332,9 +368,11 @@ Result<Capture> Capture::Open(const std::string& dir, const CaptureOptions& opti
     }
     if (frames.empty()) {
       char buf[160];
-      std::snprintf(buf, sizeof(buf), "no rgb frame has a depth frame within %.0f ms (rgb %.3f..%.3f s, depth %.3f..%.3f s)",
-                    options.max_association_dt * 1000, rgb.front().timestamp, rgb.back().timestamp,
-                    depth.front().timestamp, depth.back().timestamp);
+      std::snprintf(
+          buf, sizeof(buf),
+          "no rgb frame has a depth frame within %.0f ms (rgb %.3f..%.3f s, depth %.3f..%.3f s)",
+          options.max_association_dt * 1000, rgb.front().timestamp, rgb.back().timestamp,
+          depth.front().timestamp, depth.back().timestamp);
       return CorruptionError((root / "rgb.txt").string() + " and depth.txt: " + buf +
                              "; check that the lists belong to the same recording");
     }
@@ -344,7 +382,8 @@ Result<Capture> Capture::Open(const std::string& dir, const CaptureOptions& opti
     }
     if (fs::exists(root / "odometry.txt")) {
       SOMKB_ASSIGN_OR_RETURN(auto odo, ReadTumTrajectory((root / "odometry.txt").string()));
-      for (auto& f : frames) f.pose_guess = InterpolatePose(odo, f.timestamp, options.max_association_dt);
+      for (auto& f : frames)
+        f.pose_guess = InterpolatePose(odo, f.timestamp, options.max_association_dt);
     }
   } else {
     cap.kind_ = CaptureKind::kPcdFolder;
@@ -369,14 +408,17 @@ Result<Capture> Capture::Open(const std::string& dir, const CaptureOptions& opti
     }
   }
   for (std::size_t i = 0; i < frames.size(); i += static_cast<std::size_t>(options.frame_stride)) {
-    if (options.max_frames > 0 && cap.frames_.size() >= static_cast<std::size_t>(options.max_frames)) break;
+    if (options.max_frames > 0 &&
+        cap.frames_.size() >= static_cast<std::size_t>(options.max_frames))
+      break;
     cap.frames_.push_back(frames[i]);
   }
   return cap;
 }
 
 Result<View> LoadRgbdFrame(const FrameInfo& info, const CameraIntrinsics& k, double depth_scale) {
-  if (!(depth_scale > 0)) return InvalidArgumentError("depth scale must be > 0 (TUM: 5000 units per metre)");
+  if (!(depth_scale > 0))
+    return InvalidArgumentError("depth scale must be > 0 (TUM: 5000 units per metre)");
   std::error_code ec;
   if (!fs::exists(info.depth_path, ec)) {
     return NotFoundError(info.depth_path + ": depth image missing; restore it or pass --skip-bad");
@@ -388,11 +430,13 @@ Result<View> LoadRgbdFrame(const FrameInfo& info, const CameraIntrinsics& k, dou
     depth.release();
   }
   if (depth.empty()) {
-    return CorruptionError(info.depth_path + ": cannot decode the depth PNG (truncated or corrupt); "
+    return CorruptionError(info.depth_path +
+                           ": cannot decode the depth PNG (truncated or corrupt); "
                            "re-export the frame or pass --skip-bad");
   }
   if (depth.type() != CV_16UC1) {
-    return CorruptionError(info.depth_path + ": depth must be a 16-bit single-channel PNG (TUM format)");
+    return CorruptionError(info.depth_path +
+                           ": depth must be a 16-bit single-channel PNG (TUM format)");
   }
   View v;
   v.info = info;
@@ -409,13 +453,15 @@ Result<View> LoadRgbdFrame(const FrameInfo& info, const CameraIntrinsics& k, dou
       bgr.release();
     }
     if (bgr.empty()) {
-      return CorruptionError(info.rgb_path + ": cannot decode the colour PNG (truncated or corrupt); "
+      return CorruptionError(info.rgb_path +
+                             ": cannot decode the colour PNG (truncated or corrupt); "
                              "re-export the frame or pass --skip-bad");
     }
     if (bgr.cols != depth.cols || bgr.rows != depth.rows) {
       return CorruptionError(info.rgb_path + ": colour is " + std::to_string(bgr.cols) + "x" +
-                             std::to_string(bgr.rows) + " but depth is " + std::to_string(depth.cols) +
-                             "x" + std::to_string(depth.rows) + "; both must be registered at one size");
+                             std::to_string(bgr.rows) + " but depth is " +
+                             std::to_string(depth.cols) + "x" + std::to_string(depth.rows) +
+                             "; both must be registered at one size");
     }
     cv::Mat gray;
     cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
@@ -443,8 +489,8 @@ Result<View> LoadRgbdFrame(const FrameInfo& info, const CameraIntrinsics& k, dou
         continue;
       }
       const double z = row[c] / depth_scale;
-      p = Eigen::Vector3f(static_cast<float>((c - cx) * z / fx), static_cast<float>((r - cy) * z / fy),
-                          static_cast<float>(z));
+      p = Eigen::Vector3f(static_cast<float>((c - cx) * z / fx),
+                          static_cast<float>((r - cy) * z / fy), static_cast<float>(z));
     }
   }
   return v;

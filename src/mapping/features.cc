@@ -61,8 +61,12 @@ std::vector<int> BestMatches(const ViewFeatures& from, const ViewFeatures& to, d
     int d1 = 1 << 30, d2 = 1 << 30, j1 = -1;
     for (std::size_t j = 0; j < to.descriptors.size(); ++j) {
       const int d = Hamming(from.descriptors[i], to.descriptors[j]);
-      if (d < d1) { d2 = d1; d1 = d; j1 = static_cast<int>(j); }
-      else if (d < d2) d2 = d;
+      if (d < d1) {
+        d2 = d1;
+        d1 = d;
+        j1 = static_cast<int>(j);
+      } else if (d < d2)
+        d2 = d;
     }
     if (j1 >= 0 && d1 < 64 && d1 < ratio * d2) best[i] = j1;
   }
@@ -77,8 +81,10 @@ Eigen::Isometry3d Kabsch(const Eigen::Matrix3Xd& src, const Eigen::Matrix3Xd& ds
 
 }  // namespace
 
-std::optional<Eigen::Isometry3d> FeatureGuess(const ViewFeatures& source, const ViewFeatures& target,
-                                              int min_inliers, double inlier_distance) {
+std::optional<Eigen::Isometry3d> FeatureGuess(const ViewFeatures& source,
+                                              const ViewFeatures& target,
+                                              int min_inliers,
+                                              double inlier_distance) {
   if (source.points.size() < 3 || target.points.size() < 3) return std::nullopt;
   const auto fwd = BestMatches(source, target, 0.8);
   const auto bwd = BestMatches(target, source, 0.8);
@@ -92,8 +98,10 @@ std::optional<Eigen::Isometry3d> FeatureGuess(const ViewFeatures& source, const 
   const std::size_t m = matches.size();
   Eigen::Matrix3Xd src(3, m), dst(3, m);
   for (std::size_t k = 0; k < m; ++k) {
-    src.col(static_cast<Eigen::Index>(k)) = source.points[static_cast<std::size_t>(matches[k].first)].cast<double>();
-    dst.col(static_cast<Eigen::Index>(k)) = target.points[static_cast<std::size_t>(matches[k].second)].cast<double>();
+    src.col(static_cast<Eigen::Index>(k)) =
+        source.points[static_cast<std::size_t>(matches[k].first)].cast<double>();
+    dst.col(static_cast<Eigen::Index>(k)) =
+        target.points[static_cast<std::size_t>(matches[k].second)].cast<double>();
   }
   std::mt19937 rng(12345);  // fixed: imports are reproducible
   std::uniform_int_distribution<std::size_t> pick(0, m - 1);
@@ -103,14 +111,18 @@ std::optional<Eigen::Isometry3d> FeatureGuess(const ViewFeatures& source, const 
     std::size_t a = pick(rng), b = pick(rng), c = pick(rng);
     if (a == b || b == c || a == c) continue;
     Eigen::Matrix3d s, d;
-    s << src.col(static_cast<Eigen::Index>(a)), src.col(static_cast<Eigen::Index>(b)), src.col(static_cast<Eigen::Index>(c));
-    d << dst.col(static_cast<Eigen::Index>(a)), dst.col(static_cast<Eigen::Index>(b)), dst.col(static_cast<Eigen::Index>(c));
+    s << src.col(static_cast<Eigen::Index>(a)), src.col(static_cast<Eigen::Index>(b)),
+        src.col(static_cast<Eigen::Index>(c));
+    d << dst.col(static_cast<Eigen::Index>(a)), dst.col(static_cast<Eigen::Index>(b)),
+        dst.col(static_cast<Eigen::Index>(c));
     // Degenerate (nearly collinear) samples give no rotation.
     if ((s.col(1) - s.col(0)).cross(s.col(2) - s.col(0)).norm() < 1e-4) continue;
     const Eigen::Isometry3d t = Kabsch(s, d);
     std::vector<std::size_t> inliers;
     for (std::size_t k = 0; k < m; ++k) {
-      if ((t * src.col(static_cast<Eigen::Index>(k)) - dst.col(static_cast<Eigen::Index>(k))).squaredNorm() < d2) inliers.push_back(k);
+      if ((t * src.col(static_cast<Eigen::Index>(k)) - dst.col(static_cast<Eigen::Index>(k)))
+              .squaredNorm() < d2)
+        inliers.push_back(k);
     }
     if (inliers.size() > best_inliers.size()) best_inliers = std::move(inliers);
   }

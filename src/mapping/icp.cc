@@ -35,15 +35,18 @@ class NearestNeighbours {
     tree_.buildIndex();
   }
   // For each query: index of its nearest point and the squared distance.
-  void Query(const std::vector<Eigen::Vector3f>& queries, std::vector<std::size_t>& index,
-             std::vector<float>& dist2, int threads) const {
+  void Query(const std::vector<Eigen::Vector3f>& queries,
+             std::vector<std::size_t>& index,
+             std::vector<float>& dist2,
+             int threads) const {
     const std::size_t n = queries.size();
     index.assign(n, 0);
     dist2.assign(n, 0.f);
     if (n == 0) return;
     auto run = [&](std::size_t begin, std::size_t end) {
       if (begin >= end) return;
-      flann::Matrix<float> q(const_cast<float*>(queries[begin].data()), end - begin, 3, sizeof(Eigen::Vector3f));
+      flann::Matrix<float> q(const_cast<float*>(queries[begin].data()), end - begin, 3,
+                             sizeof(Eigen::Vector3f));
       flann::Matrix<std::size_t> idx(index.data() + begin, end - begin, 1);
       flann::Matrix<float> d(dist2.data() + begin, end - begin, 1);
       flann::SearchParams params(-1, 0.0f, false);
@@ -54,7 +57,8 @@ class NearestNeighbours {
       return;
     }
     std::vector<std::thread> pool;
-    const std::size_t chunk = (n + static_cast<std::size_t>(threads) - 1) / static_cast<std::size_t>(threads);
+    const std::size_t chunk =
+        (n + static_cast<std::size_t>(threads) - 1) / static_cast<std::size_t>(threads);
     for (int t = 1; t < threads; ++t) {
       pool.emplace_back(run, std::min(n, chunk * static_cast<std::size_t>(t)),
                         std::min(n, chunk * static_cast<std::size_t>(t + 1)));
@@ -99,8 +103,12 @@ double Cost(const std::vector<Correspondence>& c, const Eigen::Isometry3d& t, do
 }
 
 // Gauss-Newton system of the point-to-plane residuals at t (left update).
-void Linearise(const std::vector<Correspondence>& c, const Eigen::Isometry3d& t, double k, Mat6& h,
-               Vec6& g, bool weighted) {
+void Linearise(const std::vector<Correspondence>& c,
+               const Eigen::Isometry3d& t,
+               double k,
+               Mat6& h,
+               Vec6& g,
+               bool weighted) {
   h.setZero();
   g.setZero();
   for (const auto& e : c) {
@@ -124,14 +132,17 @@ Result<PairResult> RegisterPointToPlane(const std::vector<PointSet>& source_leve
                                         const IcpOptions& options) {
   if (source_levels.empty() || source_levels.size() != target_levels.size() ||
       level_voxels.size() != source_levels.size()) {
-    return InvalidArgumentError("ICP: source, target and voxel levels must have the same non-zero count");
+    return InvalidArgumentError(
+        "ICP: source, target and voxel levels must have the same non-zero count");
   }
   if (options.max_iterations < 1) return InvalidArgumentError("ICP: max_iterations must be >= 1");
   for (std::size_t l = 0; l < target_levels.size(); ++l) {
     if (target_levels[l].size() < 6 || source_levels[l].size() < 6) {
-      return FailedPreconditionError("ICP: a level has fewer than 6 points; the views are nearly empty");
+      return FailedPreconditionError(
+          "ICP: a level has fewer than 6 points; the views are nearly empty");
     }
-    if (!target_levels[l].has_normals()) return InvalidArgumentError("ICP: target levels need normals");
+    if (!target_levels[l].has_normals())
+      return InvalidArgumentError("ICP: target levels need normals");
   }
   PairResult result;
   Eigen::Isometry3d t = initial_guess;
@@ -163,10 +174,12 @@ Result<PairResult> RegisterPointToPlane(const std::vector<PointSet>& source_leve
         if (d2[i] > max_d2) continue;
         const Eigen::Vector3f& n = tgt.normals[nn[i]];
         if (src.has_normals() && (rf * src.normals[i]).dot(n) < cos_max) continue;
-        corr.push_back({src.points[i].cast<double>(), tgt.points[nn[i]].cast<double>(), n.cast<double>()});
+        corr.push_back(
+            {src.points[i].cast<double>(), tgt.points[nn[i]].cast<double>(), n.cast<double>()});
       }
       if (corr.size() < 6) {
-        return FailedPreconditionError("ICP: fewer than 6 correspondences within " + std::to_string(max_dist) +
+        return FailedPreconditionError("ICP: fewer than 6 correspondences within " +
+                                       std::to_string(max_dist) +
                                        " m; the views do not overlap from this initial guess");
       }
       // Levenberg-Marquardt on this correspondence set.
@@ -243,8 +256,11 @@ Result<PairResult> RegisterPointToPlane(const std::vector<PointSet>& source_leve
   return result;
 }
 
-double FrustumOverlap(const PointSet& source, const Eigen::Isometry3d& target_from_source,
-                      const CameraIntrinsics& k, double min_depth, double max_depth) {
+double FrustumOverlap(const PointSet& source,
+                      const Eigen::Isometry3d& target_from_source,
+                      const CameraIntrinsics& k,
+                      double min_depth,
+                      double max_depth) {
   if (source.size() == 0) return 0.0;
   const std::size_t step = std::max<std::size_t>(1, source.size() / 2000);
   std::size_t inside = 0, total = 0;

@@ -30,7 +30,9 @@ double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
 }
 
-double AngleDeg(const Eigen::Isometry3d& t) { return Eigen::AngleAxisd(t.linear()).angle() * 180.0 / M_PI; }
+double AngleDeg(const Eigen::Isometry3d& t) {
+  return Eigen::AngleAxisd(t.linear()).angle() * 180.0 / M_PI;
+}
 
 // ICP information as if from ~100 independent points at the pair's RMSE (at
 // least 5 mm): well-constrained directions get ~1 mm sigma, directions a
@@ -47,7 +49,9 @@ Mat6 EdgeInformation(const PairResult& r, std::size_t source_points) {
 // frame of view j (where the pose graph measures an edge's error): yaw and
 // horizontal translation about the guess's world z, their sigmas growing with
 // the step's travel; height and tilt with their own sigmas when set.
-Mat6 OdometryInformation(const Eigen::Isometry3d& guess_i, const Eigen::Isometry3d& guess_j, const ImportOptions& o) {
+Mat6 OdometryInformation(const Eigen::Isometry3d& guess_i,
+                         const Eigen::Isometry3d& guess_j,
+                         const ImportOptions& o) {
   const double travel = (guess_j.translation() - guess_i.translation()).norm();
   const double deg = M_PI / 180.0;
   const double st = std::hypot(o.odom_sigma, o.odom_drift_per_m * travel);
@@ -68,15 +72,19 @@ Mat6 OdometryInformation(const Eigen::Isometry3d& guess_i, const Eigen::Isometry
 // would be an infinitely stiff edge.
 Status ValidateOdometryModel(const ImportOptions& o) {
   auto bad = [](const char* what, const char* flag, double v, const char* need) {
-    return InvalidArgumentError(std::string("import: ") + what + " is " + std::to_string(v) + ", it must be " + need +
-                                " (" + flag + ")");
+    return InvalidArgumentError(std::string("import: ") + what + " is " + std::to_string(v) +
+                                ", it must be " + need + " (" + flag + ")");
   };
-  if (!(o.odom_sigma > 0)) return bad("odom_sigma", "--odom-sigma, metres per step", o.odom_sigma, "> 0");
-  if (!(o.odom_sigma_deg > 0)) return bad("odom_sigma_deg", "--odom-sigma-deg, degrees per step", o.odom_sigma_deg, "> 0");
-  if (!(o.odom_drift_per_m >= 0)) return bad("odom_drift_per_m", "--odom-drift-per-m", o.odom_drift_per_m, ">= 0");
+  if (!(o.odom_sigma > 0))
+    return bad("odom_sigma", "--odom-sigma, metres per step", o.odom_sigma, "> 0");
+  if (!(o.odom_sigma_deg > 0))
+    return bad("odom_sigma_deg", "--odom-sigma-deg, degrees per step", o.odom_sigma_deg, "> 0");
+  if (!(o.odom_drift_per_m >= 0))
+    return bad("odom_drift_per_m", "--odom-drift-per-m", o.odom_drift_per_m, ">= 0");
   if (!(o.odom_drift_deg_per_m >= 0))
     return bad("odom_drift_deg_per_m", "--odom-drift-deg-per-m", o.odom_drift_deg_per_m, ">= 0");
-  if (!(o.loop_gate_sigmas >= 0)) return bad("loop_gate_sigmas", "--loop-gate-sigmas, 0 = off", o.loop_gate_sigmas, ">= 0");
+  if (!(o.loop_gate_sigmas >= 0))
+    return bad("loop_gate_sigmas", "--loop-gate-sigmas, 0 = off", o.loop_gate_sigmas, ">= 0");
   return Status::Ok();
 }
 
@@ -85,8 +93,11 @@ bool Trusted(const PairQuality& q, const ImportOptions& o) {
 }
 
 // Stages 2-4 of ImportCapture on preprocessed views (see import.h).
-Status RegisterViewsImpl(const std::vector<ProcessedView>& views, const CameraIntrinsics& intrinsics,
-                         const ImportOptions& options, ImportReport& report, Clock::time_point start) {
+Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
+                         const CameraIntrinsics& intrinsics,
+                         const ImportOptions& options,
+                         ImportReport& report,
+                         Clock::time_point start) {
   auto report_progress = [&](const char* stage, std::size_t done, std::size_t total) {
     if (options.progress) options.progress({stage, done, total, Seconds(start)});
   };
@@ -101,8 +112,9 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views, const CameraIn
   const std::size_t n = views.size();
   // A pose guess that never moves is no guess: PCL's OpenNI grabber writes the
   // same VIEWPOINT into every frame, and gating ICP by it would reject all motion.
-  const bool all_have_guess =
-      std::all_of(views.begin(), views.end(), [](const ProcessedView& v) { return v.info.pose_guess.has_value(); });
+  const bool all_have_guess = std::all_of(views.begin(), views.end(), [](const ProcessedView& v) {
+    return v.info.pose_guess.has_value();
+  });
   const bool guess_moves =
       all_have_guess && std::any_of(views.begin(), views.end(), [&](const ProcessedView& v) {
         return !v.info.pose_guess->isApprox(*views.front().info.pose_guess, 1e-9);
@@ -110,7 +122,8 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views, const CameraIn
   const bool guess = options.use_pose_guess && all_have_guess && (n < 2 || guess_moves);
   // Without a usable guess the first view's VIEWPOINT still orients the map.
   // (A plain pose and a flag: GCC 12 misreads an optional here as maybe-uninitialised.)
-  const Eigen::Isometry3d origin = all_have_guess ? *views.front().info.pose_guess : Eigen::Isometry3d::Identity();
+  const Eigen::Isometry3d origin =
+      all_have_guess ? *views.front().info.pose_guess : Eigen::Isometry3d::Identity();
 
   // 2. Odometry chain: view i registered onto view i-1.
   std::vector<Eigen::Isometry3d> poses(n, Eigen::Isometry3d::Identity());
@@ -140,7 +153,8 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views, const CameraIn
         }
         std::optional<PairResult>& best = step_best[i];
         for (const auto& init : inits) {
-          auto r = RegisterPointToPlane(views[i].levels, views[i - 1].levels, voxels, init, options.icp);
+          auto r =
+              RegisterPointToPlane(views[i].levels, views[i - 1].levels, voxels, init, options.icp);
           if (r.ok() && (!best || r->quality.fitness > best->quality.fitness)) best = *r;
           if (best && Trusted(best->quality, options)) break;
         }
@@ -150,7 +164,8 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views, const CameraIn
       }
     };
     std::vector<std::thread> pool;
-    for (int w = 1; w < workers && static_cast<std::size_t>(w) + 1 < n; ++w) pool.emplace_back(step_work, false);
+    for (int w = 1; w < workers && static_cast<std::size_t>(w) + 1 < n; ++w)
+      pool.emplace_back(step_work, false);
     step_work(true);
     for (auto& t : pool) t.join();
     if (n > 1) report_progress("odometry", n - 1, n - 1);
@@ -163,8 +178,9 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views, const CameraIn
     edge.i = i - 1;
     edge.j = i;
     if (best) {
-      best->quality.overlap = FrustumOverlap(views[i].levels.front(), best->target_from_source, intrinsics,
-                                             options.preprocess.min_depth, options.preprocess.max_depth);
+      best->quality.overlap =
+          FrustumOverlap(views[i].levels.front(), best->target_from_source, intrinsics,
+                         options.preprocess.min_depth, options.preprocess.max_depth);
       pair.quality = best->quality;
     }
     // With a pose guess, ICP may only correct it by what odometry can drift per
@@ -172,7 +188,8 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views, const CameraIn
     bool plausible = best.has_value();
     if (best && guess) {
       const Eigen::Isometry3d corr = inits.front().inverse() * best->target_from_source;
-      plausible = corr.translation().norm() < options.max_guess_correction && AngleDeg(corr) < options.max_guess_correction_deg;
+      plausible = corr.translation().norm() < options.max_guess_correction &&
+                  AngleDeg(corr) < options.max_guess_correction_deg;
     }
     if (best && plausible && Trusted(best->quality, options)) {
       pair.accepted = true;
@@ -184,14 +201,17 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views, const CameraIn
       // gets the same per-step weight: a near-nothing edge would leave the
       // views after a rejected step (a sweep's base move) free to slide.
       edge.i_from_j = inits.front();
-      edge.information = guess ? OdometryInformation(*views[i - 1].info.pose_guess, *views[i].info.pose_guess, options)
+      edge.information = guess ? OdometryInformation(*views[i - 1].info.pose_guess,
+                                                     *views[i].info.pose_guess, options)
                                : Mat6::Identity();
     }
     report.pairs.push_back(pair);
     edges.push_back(edge);
     poses[i] = poses[i - 1] * edge.i_from_j;
     if (guess) {
-      const double travel = (views[i].info.pose_guess->translation() - views[i - 1].info.pose_guess->translation()).norm();
+      const double travel =
+          (views[i].info.pose_guess->translation() - views[i - 1].info.pose_guess->translation())
+              .norm();
       const double st = std::hypot(options.odom_sigma, options.odom_drift_per_m * travel);
       const double sd = std::hypot(options.odom_sigma_deg, options.odom_drift_deg_per_m * travel);
       chain_var_t[i] = chain_var_t[i - 1] + st * st;
@@ -202,23 +222,29 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views, const CameraIn
       prior.i = i - 1;
       prior.j = i;
       prior.i_from_j = inits.front();
-      prior.information = OdometryInformation(*views[i - 1].info.pose_guess, *views[i].info.pose_guess, options);
+      prior.information =
+          OdometryInformation(*views[i - 1].info.pose_guess, *views[i].info.pose_guess, options);
       edges.push_back(prior);
     }
   }
 
   // 3. Loop edges between overlapping non-neighbours, then the pose graph.
   if (options.loop_closure && n > 2) {
-    struct Cand { std::size_t src, tgt; double overlap; };
+    struct Cand {
+      std::size_t src, tgt;
+      double overlap;
+    };
     std::vector<Cand> cands;
     for (std::size_t i = 2; i < n; ++i) {
       std::vector<Cand> mine;
       for (std::size_t j = 0; j + 1 < i; ++j) {
-        const double ov = FrustumOverlap(views[i].levels.front(), poses[j].inverse() * poses[i], intrinsics,
-                                         options.preprocess.min_depth, options.preprocess.max_depth);
+        const double ov =
+            FrustumOverlap(views[i].levels.front(), poses[j].inverse() * poses[i], intrinsics,
+                           options.preprocess.min_depth, options.preprocess.max_depth);
         if (ov >= options.min_loop_overlap) mine.push_back({i, j, ov});
       }
-      std::sort(mine.begin(), mine.end(), [](const Cand& a, const Cand& b) { return a.overlap > b.overlap; });
+      std::sort(mine.begin(), mine.end(),
+                [](const Cand& a, const Cand& b) { return a.overlap > b.overlap; });
       // Spread the picks over time: a pick must be 5 views from the others.
       std::vector<std::size_t> picked;
       for (const auto& c : mine) {
@@ -238,7 +264,8 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views, const CameraIn
         if (k >= cands.size()) break;
         const auto& c = cands[k];
         const Eigen::Isometry3d init = poses[c.tgt].inverse() * poses[c.src];
-        auto r = RegisterPointToPlane(views[c.src].levels, views[c.tgt].levels, voxels, init, options.icp);
+        auto r = RegisterPointToPlane(views[c.src].levels, views[c.tgt].levels, voxels, init,
+                                      options.icp);
         if (r.ok()) {
           r->quality.overlap = c.overlap;
           results[k] = *r;
@@ -265,10 +292,13 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views, const CameraIn
         double max_r = guess ? options.max_guess_correction_deg * 2 : 15.0;
         if (guess && options.loop_gate_sigmas > 0) {
           const std::size_t a = cands[k].tgt, b = cands[k].src;
-          max_t = std::max(max_t, options.loop_gate_sigmas * std::sqrt(chain_var_t[b] - chain_var_t[a]));
-          max_r = std::max(max_r, options.loop_gate_sigmas * std::sqrt(chain_var_deg[b] - chain_var_deg[a]));
+          max_t = std::max(max_t,
+                           options.loop_gate_sigmas * std::sqrt(chain_var_t[b] - chain_var_t[a]));
+          max_r = std::max(
+              max_r, options.loop_gate_sigmas * std::sqrt(chain_var_deg[b] - chain_var_deg[a]));
         }
-        if (Trusted(pair.quality, options) && corr.translation().norm() < max_t && AngleDeg(corr) < max_r) {
+        if (Trusted(pair.quality, options) && corr.translation().norm() < max_t &&
+            AngleDeg(corr) < max_r) {
           pair.accepted = true;
           PoseEdge e;
           e.i = cands[k].tgt;
@@ -284,7 +314,8 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views, const CameraIn
     }
     if (loops > 0 || guess) {
       report_progress("pose graph", 0, 1);
-      SOMKB_ASSIGN_OR_RETURN(report.pose_graph, OptimisePoseGraph(poses, edges, options.pose_graph));
+      SOMKB_ASSIGN_OR_RETURN(report.pose_graph,
+                             OptimisePoseGraph(poses, edges, options.pose_graph));
       // Mark pruned loops as not accepted in the report.
       for (auto& p : report.pairs) {
         if (!p.loop || !p.accepted) continue;
@@ -299,13 +330,15 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views, const CameraIn
   report.poses = poses;
 
   // 4. Figures against the truth, when there is one.
-  if (std::all_of(report.frames.begin(), report.frames.end(), [](const FrameInfo& f) { return f.truth.has_value(); }) &&
+  if (std::all_of(report.frames.begin(), report.frames.end(),
+                  [](const FrameInfo& f) { return f.truth.has_value(); }) &&
       n >= 3) {
     std::vector<Eigen::Isometry3d> truth;
     for (const auto& f : report.frames) truth.push_back(*f.truth);
     auto ate = AbsoluteTrajectoryError(poses, truth);
     if (ate.ok()) report.ate_rmse = ate->rmse;
-    if (std::all_of(report.frames.begin(), report.frames.end(), [](const FrameInfo& f) { return f.pose_guess.has_value(); })) {
+    if (std::all_of(report.frames.begin(), report.frames.end(),
+                    [](const FrameInfo& f) { return f.pose_guess.has_value(); })) {
       std::vector<Eigen::Isometry3d> g;
       for (const auto& f : report.frames) g.push_back(*f.pose_guess);
       auto gate = AbsoluteTrajectoryError(g, truth);
@@ -317,8 +350,10 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views, const CameraIn
 
 }  // namespace
 
-Status RegisterViews(const std::vector<ProcessedView>& views, const CameraIntrinsics& intrinsics,
-                     const ImportOptions& options, ImportReport& report) {
+Status RegisterViews(const std::vector<ProcessedView>& views,
+                     const CameraIntrinsics& intrinsics,
+                     const ImportOptions& options,
+                     ImportReport& report) {
   SOMKB_RETURN_IF_ERROR(ValidateOdometryModel(options));
   return RegisterViewsImpl(views, intrinsics, options, report, Clock::now());
 }
@@ -341,8 +376,8 @@ Status WritePly(const std::string& path, const PointSet& cloud) {
   std::ofstream out(path, std::ios::binary);
   if (!out) return IOError(path + ": cannot write; check the folder is writable");
   const bool normals = cloud.has_normals(), colors = cloud.has_colors();
-  out << "ply\nformat binary_little_endian 1.0\ncomment somkb import\nelement vertex " << cloud.size()
-      << "\nproperty float x\nproperty float y\nproperty float z\n";
+  out << "ply\nformat binary_little_endian 1.0\ncomment somkb import\nelement vertex "
+      << cloud.size() << "\nproperty float x\nproperty float y\nproperty float z\n";
   if (normals) out << "property float nx\nproperty float ny\nproperty float nz\n";
   if (colors) out << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
   out << "end_header\n";
@@ -370,15 +405,16 @@ Status WritePcd(const std::string& path, const PointSet& cloud) {
   for (int i = 0; i < fields; ++i) out << " F";
   out << "\nCOUNT";
   for (int i = 0; i < fields; ++i) out << " 1";
-  out << "\nWIDTH " << cloud.size() << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << cloud.size()
-      << "\nDATA binary\n";
+  out << "\nWIDTH " << cloud.size() << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS "
+      << cloud.size() << "\nDATA binary\n";
   std::vector<char> buf;
   buf.reserve(cloud.size() * static_cast<std::size_t>(fields) * 4);
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     AppendXyzNormal(cloud, i, normals, buf);
     if (colors) {
       const std::uint32_t rgb = (static_cast<std::uint32_t>(cloud.colors[i][0]) << 16) |
-                                (static_cast<std::uint32_t>(cloud.colors[i][1]) << 8) | cloud.colors[i][2];
+                                (static_cast<std::uint32_t>(cloud.colors[i][1]) << 8) |
+                                cloud.colors[i][2];
       const char* c = reinterpret_cast<const char*>(&rgb);
       buf.insert(buf.end(), c, c + 4);
     }
@@ -429,8 +465,10 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
         errors[i] = view.status();
       } else {
         auto pv = Preprocess(*view, pre);
-        if (pv.ok()) processed[i] = std::move(*pv);
-        else errors[i] = pv.status();
+        if (pv.ok())
+          processed[i] = std::move(*pv);
+        else
+          errors[i] = pv.status();
       }
       const std::size_t d = done.fetch_add(1) + 1;
       if (main_thread && d < n_all) report_progress("preprocess", d, n_all);
@@ -450,13 +488,15 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
       continue;
     }
     if (!options.skip_bad) {
-      return Status(errors[i].code(), errors[i].message() + " (view " + std::to_string(i + 1) + " of " +
-                                          std::to_string(n_all) + "; nothing was written)");
+      return Status(errors[i].code(), errors[i].message() + " (view " + std::to_string(i + 1) +
+                                          " of " + std::to_string(n_all) +
+                                          "; nothing was written)");
     }
     report.skipped.push_back(errors[i].message());
   }
   processed.clear();
-  if (views.empty()) return FailedPreconditionError(capture_dir + ": no view could be read; nothing was written");
+  if (views.empty())
+    return FailedPreconditionError(capture_dir + ": no view could be read; nothing was written");
   for (const auto& v : views) report.raw_points += v.raw_points;
   SOMKB_RETURN_IF_ERROR(RegisterViewsImpl(views, capture.intrinsics(), options, report, start));
   const std::size_t n = views.size();
@@ -505,9 +545,14 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
     if (report.ate_rmse >= 0) j["ate_rmse_m"] = report.ate_rmse;
     if (report.guess_ate_rmse >= 0) j["pose_guess_ate_rmse_m"] = report.guess_ate_rmse;
     for (const auto& p : report.pairs) {
-      j["pairs"].push_back({{"source", p.source}, {"target", p.target}, {"loop", p.loop}, {"accepted", p.accepted},
-                            {"fitness", p.quality.fitness}, {"inlier_rmse_m", p.quality.inlier_rmse},
-                            {"overlap", p.quality.overlap}, {"iterations", p.quality.iterations}});
+      j["pairs"].push_back({{"source", p.source},
+                            {"target", p.target},
+                            {"loop", p.loop},
+                            {"accepted", p.accepted},
+                            {"fitness", p.quality.fitness},
+                            {"inlier_rmse_m", p.quality.inlier_rmse},
+                            {"overlap", p.quality.overlap},
+                            {"iterations", p.quality.iterations}});
     }
     std::ofstream js(files[3]);
     js << j.dump(1) << "\n";

@@ -27,7 +27,8 @@ constexpr const char* kRdfType = "http://www.w3.org/1999/02/22-rdf-syntax-ns#typ
 
 std::string Sanitise(const std::string& s) {
   std::string out;
-  for (char c : s) out += std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' ? c : '_';
+  for (char c : s)
+    out += std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' ? c : '_';
   return out.empty() ? std::string("capture") : out;
 }
 
@@ -50,14 +51,18 @@ std::string FormatSeconds(double seconds) {
 
 }  // namespace
 
-Result<ImportRecord> RecordImport(store::TripleStore& kb, const ImportReport& report, const ImportOptions& options,
+Result<ImportRecord> RecordImport(store::TripleStore& kb,
+                                  const ImportReport& report,
+                                  const ImportOptions& options,
                                   std::string name) {
   if (report.poses.size() != report.frames.size()) {
-    return InvalidArgumentError("record import: the report has " + std::to_string(report.poses.size()) +
-                                " poses for " + std::to_string(report.frames.size()) + " frames");
+    return InvalidArgumentError("record import: the report has " +
+                                std::to_string(report.poses.size()) + " poses for " +
+                                std::to_string(report.frames.size()) + " frames");
   }
   for (const auto& p : report.poses) {
-    if (!p.matrix().allFinite()) return InvalidArgumentError("record import: a view pose is not finite");
+    if (!p.matrix().allFinite())
+      return InvalidArgumentError("record import: a view pose is not finite");
   }
   if (name.empty()) name = std::filesystem::path(report.capture_dir).filename().string();
   name = Sanitise(name);
@@ -84,7 +89,8 @@ Result<ImportRecord> RecordImport(store::TripleStore& kb, const ImportReport& re
   add(cap, so + "captureFolder", Term::Literal(report.capture_dir));
   add(cap, so + "captureKind", Term::Literal(CaptureKindName(report.kind)));
   add(cap, so + "viewCount", Term::Integer(static_cast<std::int64_t>(report.frames.size())));
-  add(cap, so + "skippedViewCount", Term::Integer(static_cast<std::int64_t>(report.skipped.size())));
+  add(cap, so + "skippedViewCount",
+      Term::Integer(static_cast<std::int64_t>(report.skipped.size())));
   add(cap, so + "usedCamera", cam);
   add(cap, so + "producedMap", iri(rec.map_iri));
   add(cap, so + "importSeconds", Term::Double(report.seconds));
@@ -96,7 +102,8 @@ Result<ImportRecord> RecordImport(store::TripleStore& kb, const ImportReport& re
   add(cam, so + "imageWidth", Term::Integer(report.intrinsics.width));
   add(cam, so + "imageHeight", Term::Integer(report.intrinsics.height));
   // Where the intrinsics came from: a TUM default picked by flag can be the wrong camera.
-  if (!report.intrinsics_source.empty()) add(cam, so + "intrinsicsSource", Term::Literal(report.intrinsics_source));
+  if (!report.intrinsics_source.empty())
+    add(cam, so + "intrinsicsSource", Term::Literal(report.intrinsics_source));
   add(iri(rec.map_iri), kRdfType, iri(ko + "SemanticEnvironmentMap"));
   // Parameters, so an import can be repeated and compared.
   add(cap, so + "voxelSize", Term::Double(options.preprocess.voxel_size));
@@ -119,11 +126,13 @@ Result<ImportRecord> RecordImport(store::TripleStore& kb, const ImportReport& re
   }
   add(cap, so + "registeredPairCount", Term::Integer(static_cast<std::int64_t>(accepted)));
   add(cap, so + "loopPairCount", Term::Integer(static_cast<std::int64_t>(loops)));
-  if (accepted) add(cap, so + "meanInlierRmse", Term::Double(rmse_sum / static_cast<double>(accepted)));
+  if (accepted)
+    add(cap, so + "meanInlierRmse", Term::Double(rmse_sum / static_cast<double>(accepted)));
   if (report.ate_rmse >= 0) add(cap, so + "absoluteTrajectoryError", Term::Double(report.ate_rmse));
   for (const auto& f : report.written) {
     const std::string ext = std::filesystem::path(f).extension().string();
-    if (ext == ".ply" || ext == ".pcd") add(iri(rec.map_iri), ko + "linkToMapFile", Term::Literal(f));
+    if (ext == ".ply" || ext == ".pcd")
+      add(iri(rec.map_iri), ko + "linkToMapFile", Term::Literal(f));
     if (ext == ".txt") add(cap, so + "trajectoryFile", Term::Literal(f));
   }
 
@@ -133,7 +142,9 @@ Result<ImportRecord> RecordImport(store::TripleStore& kb, const ImportReport& re
   rec.perceptions.resize(report.frames.size());
   for (std::size_t i = 0; i < report.frames.size(); ++i) {
     const double time = report.frames[i].timestamp;
-    if (!std::isfinite(time)) return InvalidArgumentError("record import: view " + std::to_string(i) + " has no finite time");
+    if (!std::isfinite(time))
+      return InvalidArgumentError("record import: view " + std::to_string(i) +
+                                  " has no finite time");
     const std::string secs = FormatSeconds(time);
     std::string d = ko + "SemanticMapPerception_" + local + "_" + secs;
     for (int n = 2; used.count(d) || snap.LookupIri(d).has_value(); ++n) {
@@ -153,11 +164,12 @@ Result<ImportRecord> RecordImport(store::TripleStore& kb, const ImportReport& re
     const Eigen::Matrix4d pose = report.poses[i].matrix();
     for (int r = 0; r < 4; ++r)
       for (int c = 0; c < 4; ++c)
-        b.Add(iri(m), iri(ko + "m" + std::to_string(r) + std::to_string(c)), Term::Double(pose(r, c)), gs);
+        b.Add(iri(m), iri(ko + "m" + std::to_string(r) + std::to_string(c)),
+              Term::Double(pose(r, c)), gs);
     b.Add(pt, iri(so + "partOfCapture"), cap, gs);
     b.Add(pt, iri(so + "viewIndex"), Term::Integer(static_cast<std::int64_t>(i)), gs);
-    const std::string& file = report.frames[i].rgb_path.empty() ? report.frames[i].depth_path
-                                                                : report.frames[i].rgb_path;
+    const std::string& file =
+        report.frames[i].rgb_path.empty() ? report.frames[i].depth_path : report.frames[i].rgb_path;
     b.Add(pt, iri(so + "sourceFile"), Term::Literal(file), gs);
   }
   // Detection chain in time order: previous links and the latest detection.
@@ -167,9 +179,11 @@ Result<ImportRecord> RecordImport(store::TripleStore& kb, const ImportReport& re
     return report.frames[a].timestamp < report.frames[c].timestamp;
   });
   for (std::size_t k = 1; k < order.size(); ++k) {
-    b.Add(iri(rec.perceptions[order[k]]), iri(ko + "previousDetectionOfObject"), iri(rec.perceptions[order[k - 1]]), gs);
+    b.Add(iri(rec.perceptions[order[k]]), iri(ko + "previousDetectionOfObject"),
+          iri(rec.perceptions[order[k - 1]]), gs);
   }
-  if (!order.empty()) b.Add(cam, iri(ko + "latestDetectionOfObject"), iri(rec.perceptions[order.back()]), gs);
+  if (!order.empty())
+    b.Add(cam, iri(ko + "latestDetectionOfObject"), iri(rec.perceptions[order.back()]), gs);
   // Quality of each view's registration onto its predecessor.
   for (const auto& p : report.pairs) {
     if (p.loop || p.source >= rec.perceptions.size()) continue;

@@ -31,16 +31,21 @@ Result<View> LoadPcdView(const std::string& path) {
   try {
     rc = reader.read(path, blob, origin, orientation, version, 0);
   } catch (const std::exception& e) {
-    return CorruptionError(path + ": unreadable PCD (" + e.what() + "); re-export it or pass --skip-bad");
+    return CorruptionError(path + ": unreadable PCD (" + e.what() +
+                           "); re-export it or pass --skip-bad");
   }
   if (rc < 0) {
-    return CorruptionError(path + ": unreadable PCD (bad header, or fewer points than its header "
+    return CorruptionError(path +
+                           ": unreadable PCD (bad header, or fewer points than its header "
                            "declares: truncated?); re-export it or pass --skip-bad");
   }
   const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
   if (blob.data.size() < n * blob.point_step) {
-    return CorruptionError(path + ": holds " + std::to_string(blob.data.size() / std::max<std::uint32_t>(1, blob.point_step)) +
-                           " points but its header declares " + std::to_string(n) + "; re-export it or pass --skip-bad");
+    return CorruptionError(
+        path + ": holds " +
+        std::to_string(blob.data.size() / std::max<std::uint32_t>(1, blob.point_step)) +
+        " points but its header declares " + std::to_string(n) +
+        "; re-export it or pass --skip-bad");
   }
   int ox = -1, oy = -1, oz = -1, oc = -1;
   for (const auto& f : blob.fields) {

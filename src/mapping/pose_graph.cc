@@ -49,7 +49,9 @@ double TotalCost(const std::vector<Eigen::Isometry3d>& poses, const std::vector<
 }
 
 // Gauss-Newton to convergence; returns iterations used.
-int Solve(std::vector<Eigen::Isometry3d>& poses, const std::vector<PoseEdge>& edges, int max_iterations,
+int Solve(std::vector<Eigen::Isometry3d>& poses,
+          const std::vector<PoseEdge>& edges,
+          int max_iterations,
           double& cost) {
   const std::size_t n = poses.size();
   const Eigen::Index dim = static_cast<Eigen::Index>(6 * (n - 1));
@@ -65,8 +67,12 @@ int Solve(std::vector<Eigen::Isometry3d>& poses, const std::vector<PoseEdge>& ed
       for (int k = 0; k < 6; ++k) {
         Vec6 d = Vec6::Zero();
         d[k] = h;
-        j.col(k) = (EdgeError(e, poses[e.i] * Exp(d), poses[e.j]) - EdgeError(e, poses[e.i] * Exp(-d), poses[e.j])) / (2 * h);
-        j.col(6 + k) = (EdgeError(e, poses[e.i], poses[e.j] * Exp(d)) - EdgeError(e, poses[e.i], poses[e.j] * Exp(-d))) / (2 * h);
+        j.col(k) = (EdgeError(e, poses[e.i] * Exp(d), poses[e.j]) -
+                    EdgeError(e, poses[e.i] * Exp(-d), poses[e.j])) /
+                   (2 * h);
+        j.col(6 + k) = (EdgeError(e, poses[e.i], poses[e.j] * Exp(d)) -
+                        EdgeError(e, poses[e.i], poses[e.j] * Exp(-d))) /
+                       (2 * h);
       }
       const Eigen::Matrix<double, 12, 12> hh = j.transpose() * e.information * j;
       const Eigen::Matrix<double, 12, 1> g = j.transpose() * e.information * r;
@@ -83,7 +89,8 @@ int Solve(std::vector<Eigen::Isometry3d>& poses, const std::vector<PoseEdge>& ed
         }
       }
     }
-    for (Eigen::Index d = 0; d < dim; ++d) trip.emplace_back(d, d, 1e-6);  // keeps unconstrained nodes solvable
+    for (Eigen::Index d = 0; d < dim; ++d)
+      trip.emplace_back(d, d, 1e-6);  // keeps unconstrained nodes solvable
     Eigen::SparseMatrix<double> hm(dim, dim);
     hm.setFromTriplets(trip.begin(), trip.end());
     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(hm);
@@ -91,7 +98,8 @@ int Solve(std::vector<Eigen::Isometry3d>& poses, const std::vector<PoseEdge>& ed
     const Eigen::VectorXd dx = ldlt.solve(b);
     if (!dx.allFinite()) break;
     std::vector<Eigen::Isometry3d> next = poses;
-    for (std::size_t k = 1; k < n; ++k) next[k] = poses[k] * Exp(dx.segment<6>(static_cast<Eigen::Index>(6 * (k - 1))));
+    for (std::size_t k = 1; k < n; ++k)
+      next[k] = poses[k] * Exp(dx.segment<6>(static_cast<Eigen::Index>(6 * (k - 1))));
     const double c = TotalCost(next, edges);
     if (!(c <= cost)) break;
     poses = std::move(next);
@@ -107,14 +115,16 @@ int Solve(std::vector<Eigen::Isometry3d>& poses, const std::vector<PoseEdge>& ed
 
 }  // namespace
 
-Result<PoseGraphSummary> OptimisePoseGraph(std::vector<Eigen::Isometry3d>& poses, std::vector<PoseEdge>& edges,
+Result<PoseGraphSummary> OptimisePoseGraph(std::vector<Eigen::Isometry3d>& poses,
+                                           std::vector<PoseEdge>& edges,
                                            const PoseGraphOptions& options) {
   for (const auto& e : edges) {
     if (e.i >= poses.size() || e.j >= poses.size() || e.i == e.j) {
-      return InvalidArgumentError("pose graph: edge " + std::to_string(e.i) + "-" + std::to_string(e.j) +
-                                  " names a missing view");
+      return InvalidArgumentError("pose graph: edge " + std::to_string(e.i) + "-" +
+                                  std::to_string(e.j) + " names a missing view");
     }
-    if (!e.information.allFinite()) return InvalidArgumentError("pose graph: an edge has a non-finite information matrix");
+    if (!e.information.allFinite())
+      return InvalidArgumentError("pose graph: an edge has a non-finite information matrix");
   }
   PoseGraphSummary s;
   if (poses.size() < 2 || edges.empty()) return s;
@@ -148,8 +158,8 @@ Result<PoseGraphSummary> OptimisePoseGraph(std::vector<Eigen::Isometry3d>& poses
 Result<TrajectoryError> AbsoluteTrajectoryError(const std::vector<Eigen::Isometry3d>& estimate,
                                                 const std::vector<Eigen::Isometry3d>& truth) {
   if (estimate.size() != truth.size()) {
-    return InvalidArgumentError("ATE: estimate has " + std::to_string(estimate.size()) + " poses, truth " +
-                                std::to_string(truth.size()));
+    return InvalidArgumentError("ATE: estimate has " + std::to_string(estimate.size()) +
+                                " poses, truth " + std::to_string(truth.size()));
   }
   if (estimate.size() < 3) return InvalidArgumentError("ATE: needs at least 3 poses");
   const Eigen::Index n = static_cast<Eigen::Index>(estimate.size());

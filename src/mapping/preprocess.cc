@@ -29,15 +29,21 @@ PclCloud::Ptr ToPcl(const PointSet& in) {
   out->resize(in.size());
   for (std::size_t i = 0; i < in.size(); ++i) {
     PclPoint& p = (*out)[i];
-    p.x = in.points[i].x(); p.y = in.points[i].y(); p.z = in.points[i].z();
+    p.x = in.points[i].x();
+    p.y = in.points[i].y();
+    p.z = in.points[i].z();
     if (in.has_normals()) {
-      p.normal_x = in.normals[i].x(); p.normal_y = in.normals[i].y(); p.normal_z = in.normals[i].z();
+      p.normal_x = in.normals[i].x();
+      p.normal_y = in.normals[i].y();
+      p.normal_z = in.normals[i].z();
     } else {
       p.normal_x = p.normal_y = p.normal_z = 0.f;
     }
     p.curvature = 0.f;
     if (in.has_colors()) {
-      p.r = in.colors[i][0]; p.g = in.colors[i][1]; p.b = in.colors[i][2];
+      p.r = in.colors[i][0];
+      p.g = in.colors[i][1];
+      p.b = in.colors[i][2];
     } else {
       p.r = p.g = p.b = 0;
     }
@@ -59,7 +65,8 @@ PointSet FromPcl(const PclCloud& in, bool normals, bool colors) {
     Eigen::Vector3f n(p.normal_x, p.normal_y, p.normal_z);
     if (normals) {
       const float len = n.norm();
-      if (!(len > 1e-6f) || !std::isfinite(len)) continue;  // a point without a normal is useless to ICP
+      if (!(len > 1e-6f) || !std::isfinite(len))
+        continue;  // a point without a normal is useless to ICP
       out.normals.push_back(n / len);
     }
     out.points.emplace_back(p.x, p.y, p.z);
@@ -82,11 +89,15 @@ Status PreprocessOptions::Validate() const {
   }
   if (!(voxel_size > 0)) return InvalidArgumentError("preprocess: voxel_size must be > 0 m");
   if (outlier_neighbours < 0 || (outlier_neighbours > 0 && !(outlier_stddev > 0))) {
-    return InvalidArgumentError("preprocess: outlier_neighbours must be >= 0 and outlier_stddev > 0");
+    return InvalidArgumentError(
+        "preprocess: outlier_neighbours must be >= 0 and outlier_stddev > 0");
   }
-  if (normal_neighbours < 3) return InvalidArgumentError("preprocess: normal_neighbours must be >= 3");
-  if (mls_radius < 0) return InvalidArgumentError("preprocess: mls_radius must be >= 0 m (0 = off)");
-  if (icp_levels.empty()) return InvalidArgumentError("preprocess: icp_levels needs at least one voxel size");
+  if (normal_neighbours < 3)
+    return InvalidArgumentError("preprocess: normal_neighbours must be >= 3");
+  if (mls_radius < 0)
+    return InvalidArgumentError("preprocess: mls_radius must be >= 0 m (0 = off)");
+  if (icp_levels.empty())
+    return InvalidArgumentError("preprocess: icp_levels needs at least one voxel size");
   for (double v : icp_levels) {
     if (!(v > 0)) return InvalidArgumentError("preprocess: every icp_levels voxel must be > 0 m");
   }
@@ -180,8 +191,10 @@ Result<ProcessedView> Preprocess(const View& view, const PreprocessOptions& opti
     const float nan = std::numeric_limits<float>::quiet_NaN();
     for (std::size_t i = 0; i < view.points.size(); ++i) {
       const auto& p = view.points[i];
-      if (in_range(p)) (*grid)[i] = pcl::PointXYZ(p.x(), p.y(), p.z());
-      else (*grid)[i] = pcl::PointXYZ(nan, nan, nan);
+      if (in_range(p))
+        (*grid)[i] = pcl::PointXYZ(p.x(), p.y(), p.z());
+      else
+        (*grid)[i] = pcl::PointXYZ(nan, nan, nan);
     }
     pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
     ne.setNormalEstimationMethod(ne.AVERAGE_3D_GRADIENT);
@@ -213,14 +226,16 @@ Result<ProcessedView> Preprocess(const View& view, const PreprocessOptions& opti
     out.raw_points = raw.size();
   }
   if (out.raw_points == 0) {
-    const std::string& name = view.info.depth_path.empty() ? view.info.rgb_path : view.info.depth_path;
-    return FailedPreconditionError(name + ": no valid depth between " + std::to_string(options.min_depth) +
-                                   " and " + std::to_string(options.max_depth) +
-                                   " m; check the depth scale or the depth range options");
+    const std::string& name =
+        view.info.depth_path.empty() ? view.info.rgb_path : view.info.depth_path;
+    return FailedPreconditionError(
+        name + ": no valid depth between " + std::to_string(options.min_depth) + " and " +
+        std::to_string(options.max_depth) + " m; check the depth scale or the depth range options");
   }
   out.fine = VoxelDownsample(raw, options.voxel_size);
   raw = PointSet();
-  out.fine = RemoveStatisticalOutliers(out.fine, options.outlier_neighbours, options.outlier_stddev);
+  out.fine =
+      RemoveStatisticalOutliers(out.fine, options.outlier_neighbours, options.outlier_stddev);
   if (options.mls_radius > 0) {
     out.fine = SmoothMls(out.fine, options.mls_radius, options.threads);
     OrientToward(out.fine, Eigen::Vector3f::Zero());

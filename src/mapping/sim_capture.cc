@@ -62,14 +62,16 @@ ordered_json PoseJson(const Eigen::Isometry3d& pose) {
 // Turns about world z through `centre`.
 Eigen::Isometry3d YawAbout(const Vector3d& centre, double yaw) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t = Eigen::Translation3d(centre) * Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) * Eigen::Translation3d(-centre);
+  t = Eigen::Translation3d(centre) * Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) *
+      Eigen::Translation3d(-centre);
   return t;
 }
 
 // The camera (optical frame) of a head at `head` turned by yaw and pitched
 // down by `tilt`; the Kinect sits `offset` metres in front of the tilt axis.
 Eigen::Isometry3d HeadCamera(const Vector3d& head, double yaw, double tilt, double offset) {
-  const Vector3d forward(std::cos(yaw) * std::cos(tilt), std::sin(yaw) * std::cos(tilt), -std::sin(tilt));
+  const Vector3d forward(std::cos(yaw) * std::cos(tilt), std::sin(yaw) * std::cos(tilt),
+                         -std::sin(tilt));
   const Vector3d eye = head + offset * forward;
   return LookAt(eye, eye + forward);
 }
@@ -81,7 +83,8 @@ std::vector<CapturePose> SweepPath(const Kitchen& k, const SimulatorOptions& o, 
   double stamp = kStartStamp;
   for (int b = 0; b < bases; ++b) {
     const int n = frames / bases + (b < frames % bases ? 1 : 0);
-    const double x = k.run_begin_x + (k.run_end_x - k.run_begin_x) * (b + 0.5) / bases + rng.Uniform(-0.05, 0.05);
+    const double x = k.run_begin_x + (k.run_end_x - k.run_begin_x) * (b + 0.5) / bases +
+                     rng.Uniform(-0.05, 0.05);
     const double y = std::min(k.front_y + 1.05 + rng.Uniform(-0.05, 0.05), k.room_size.y() - 0.4);
     const Vector3d head(x, y, 1.40);
     const double base_yaw = -0.5 * kPi + rng.Uniform(-0.05, 0.05);
@@ -113,7 +116,8 @@ std::vector<CapturePose> HandheldPath(const Kitchen& k, const SimulatorOptions& 
   for (int i = 0; i < o.frames; ++i) {
     const double s = o.frames > 1 ? static_cast<double>(i) / (o.frames - 1) : 0.5;
     const double x = a + (b - a) * s;
-    const double y = std::min(k.front_y + 1.0 + 0.12 * std::sin(2 * kPi * s + phase[0]), k.room_size.y() - 0.4);
+    const double y =
+        std::min(k.front_y + 1.0 + 0.12 * std::sin(2 * kPi * s + phase[0]), k.room_size.y() - 0.4);
     const double z = 1.50 + 0.04 * std::sin(6 * kPi * s + phase[1]);
     const Vector3d target(x + 0.25 * std::sin(1.4 * kPi * s + phase[2]), 0.25,
                           0.95 + 0.45 * std::sin(kPi * s + phase[3]));
@@ -153,24 +157,30 @@ void AddOdometry(const SimulatorOptions& o, sim::Rng& rng, std::vector<CapturePo
       walk_yaw += o.odom_noise_deg * kDeg * rng.Gauss();
     }
     const double s = travelled[i] / total;
-    const Eigen::Isometry3d error = Eigen::Translation3d(o.odom_drift * s * drift_dir + walk) *
-                                    YawAbout(centre, yaw_sign * o.odom_drift_deg * kDeg * s + walk_yaw);
+    const Eigen::Isometry3d error =
+        Eigen::Translation3d(o.odom_drift * s * drift_dir + walk) *
+        YawAbout(centre, yaw_sign * o.odom_drift_deg * kDeg * s + walk_yaw);
     (*path)[i].odometry = error * (*path)[i].camera_in_world;
   }
 }
 
 Status WriteFile(const fs::path& file, const std::string& bytes, uint64_t* total) {
   std::ofstream out(file, std::ios::binary | std::ios::trunc);
-  if (!out) return IOError("cannot create " + file.string() + "; check that the folder is writable");
+  if (!out)
+    return IOError("cannot create " + file.string() + "; check that the folder is writable");
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   out.close();
-  if (!out) return IOError("writing " + file.string() + " failed (disk full?); free space and run again");
+  if (!out)
+    return IOError("writing " + file.string() + " failed (disk full?); free space and run again");
   *total += bytes.size();
   return Status::Ok();
 }
 
 // Encodes a frame's colour and depth PNGs.
-Status EncodeFrame(const RenderedFrame& f, int compression, std::string* rgb_png, std::string* depth_png) {
+Status EncodeFrame(const RenderedFrame& f,
+                   int compression,
+                   std::string* rgb_png,
+                   std::string* depth_png) {
   try {
     cv::Mat bgr(f.height, f.width, CV_8UC3);
     cv::Mat depth(f.height, f.width, CV_16UC1);
@@ -186,8 +196,8 @@ Status EncodeFrame(const RenderedFrame& f, int compression, std::string* rgb_png
         drow[u] = static_cast<uint16_t>(std::clamp(d, 0.0, 65535.0));
       }
     }
-    const std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, compression, cv::IMWRITE_PNG_STRATEGY,
-                                     cv::IMWRITE_PNG_STRATEGY_DEFAULT};
+    const std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, compression,
+                                     cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_DEFAULT};
     // The two images are encoded side by side (zlib is the slow part).
     std::vector<uint8_t> rgb_buf, depth_buf;
     bool depth_ok = false;
@@ -219,7 +229,8 @@ Status EncodeFrame(const RenderedFrame& f, int compression, std::string* rgb_png
 
 std::string TumHeader(const std::string& what, const SimulatorOptions& o) {
   return "# " + what + "\n# generated by somkb simulate --seed " + std::to_string(o.kitchen.seed) +
-         "\n# timestamp " + (what.find("trajectory") != std::string::npos ? "tx ty tz qx qy qz qw" : "filename") +
+         "\n# timestamp " +
+         (what.find("trajectory") != std::string::npos ? "tx ty tz qx qy qz qw" : "filename") +
          "\n";
 }
 
@@ -267,7 +278,7 @@ struct SequenceWriter {
 };
 
 std::string CameraJson(const CameraIntrinsics& in) {
-  ordered_json j{{"fx", in.fx}, {"fy", in.fy}, {"cx", in.cx}, {"cy", in.cy},
+  ordered_json j{{"fx", in.fx},       {"fy", in.fy},         {"cx", in.cx},        {"cy", in.cy},
                  {"width", in.width}, {"height", in.height}, {"depth_scale", 5000}};
   return j.dump(2) + "\n";
 }
@@ -278,11 +289,13 @@ std::vector<int> ChooseEpisodes(const Kitchen& k, int count, sim::Rng& rng) {
   std::vector<int> joints;
   for (size_t j = 0; j < k.joints.size(); ++j)
     if (k.joints[j].type != JointType::kFixed) joints.push_back(static_cast<int>(j));
-  for (int i = static_cast<int>(joints.size()) - 1; i > 0; --i) std::swap(joints[i], joints[rng.Index(i + 1)]);
+  for (int i = static_cast<int>(joints.size()) - 1; i > 0; --i)
+    std::swap(joints[i], joints[rng.Index(i + 1)]);
   // Bring the first drawer to the front, then the first door after it.
   size_t next = 0;
   for (JointType type : {JointType::kPrismatic, JointType::kRevolute}) {
-    auto it = std::find_if(joints.begin() + next, joints.end(), [&](int x) { return k.joints[x].type == type; });
+    auto it = std::find_if(joints.begin() + next, joints.end(),
+                           [&](int x) { return k.joints[x].type == type; });
     if (it == joints.end()) continue;
     std::rotate(joints.begin() + next, it, it + 1);
     ++next;
@@ -291,8 +304,14 @@ std::vector<int> ChooseEpisodes(const Kitchen& k, int count, sim::Rng& rng) {
   return joints;
 }
 
-Status WriteEpisode(const Kitchen& k, int joint_index, const SimulatorOptions& o, int episode, sim::Rng& rng,
-                    const fs::path& root, CaptureSummary* summary, uint64_t* rays) {
+Status WriteEpisode(const Kitchen& k,
+                    int joint_index,
+                    const SimulatorOptions& o,
+                    int episode,
+                    sim::Rng& rng,
+                    const fs::path& root,
+                    CaptureSummary* summary,
+                    uint64_t* rays) {
   const Joint& joint = k.joints[joint_index];
   const KitchenObject& part = k.objects[joint.child];
   int handle = -1;
@@ -323,8 +342,9 @@ Status WriteEpisode(const Kitchen& k, int joint_index, const SimulatorOptions& o
     std::vector<double> q(k.joints.size(), 0.0);
     if (state == 1) q[joint_index] = q_open;
     SOMKB_ASSIGN_OR_RETURN(auto renderer, SceneRenderer::Create(k.Posed(q), k.light));
-    RenderedFrame f = renderer->Render(camera, o.intrinsics, o.noise, sim::Hash(o.kitchen.seed, 0xE915, episode, state),
-                                       o.threads);
+    RenderedFrame f =
+        renderer->Render(camera, o.intrinsics, o.noise,
+                         sim::Hash(o.kitchen.seed, 0xE915, episode, state), o.threads);
     *rays += f.rays;
     CapturePose p;
     p.stamp = state == 0 ? t0 : t0 + duration + 2.0;
@@ -355,30 +375,31 @@ Status WriteEpisode(const Kitchen& k, int joint_index, const SimulatorOptions& o
   SOMKB_RETURN_IF_ERROR(WriteFile(w.dir / "handle_trajectory.txt", noisy, &w.bytes));
   SOMKB_RETURN_IF_ERROR(WriteFile(w.dir / "handle_trajectory_truth.txt", exact, &w.bytes));
 
-  ordered_json e{{"object", part.id},
-                 {"class", part.klass},
-                 {"joint", joint.id},
-                 {"type", JointTypeName(joint.type)},
-                 {"axis", Vec(joint.axis)},
-                 {"origin", Vec(joint.origin)},
-                 {"limits", {{"lower", joint.lower}, {"upper", joint.upper}}},
-                 {"handle", handle >= 0 ? ordered_json(k.objects[handle].id) : ordered_json(nullptr)},
-                 {"q_closed", 0.0},
-                 {"q_opened", q_open},
-                 {"closed_stamp", Stamp(t0)},
-                 {"opened_stamp", Stamp(t0 + duration + 2.0)},
-                 {"trajectory_rate_hz", 10},
-                 {"trajectory_noise_m", o.trajectory_noise},
-                 {"camera", PoseJson(camera)}};
+  ordered_json e{
+      {"object", part.id},
+      {"class", part.klass},
+      {"joint", joint.id},
+      {"type", JointTypeName(joint.type)},
+      {"axis", Vec(joint.axis)},
+      {"origin", Vec(joint.origin)},
+      {"limits", {{"lower", joint.lower}, {"upper", joint.upper}}},
+      {"handle", handle >= 0 ? ordered_json(k.objects[handle].id) : ordered_json(nullptr)},
+      {"q_closed", 0.0},
+      {"q_opened", q_open},
+      {"closed_stamp", Stamp(t0)},
+      {"opened_stamp", Stamp(t0 + duration + 2.0)},
+      {"trajectory_rate_hz", 10},
+      {"trajectory_noise_m", o.trajectory_noise},
+      {"camera", PoseJson(camera)}};
   SOMKB_RETURN_IF_ERROR(WriteFile(w.dir / "episode.json", e.dump(2) + "\n", &w.bytes));
   summary->bytes += w.bytes;
   summary->interaction_ids.push_back(part.id);
   return Status::Ok();
 }
 
-const char* const kCaptureEntries[] = {"rgb",          "depth",      "interactions", "rgb.txt",
-                                       "depth.txt",    "groundtruth.txt", "odometry.txt", "camera.json",
-                                       "truth.json"};
+const char* const kCaptureEntries[] = {"rgb",          "depth",       "interactions",
+                                       "rgb.txt",      "depth.txt",   "groundtruth.txt",
+                                       "odometry.txt", "camera.json", "truth.json"};
 
 }  // namespace
 
@@ -386,8 +407,8 @@ std::string TumLine(double stamp, const Eigen::Isometry3d& pose) {
   const Eigen::Quaterniond q = Quat(pose);
   const Vector3d t = pose.translation();
   char buf[256];
-  std::snprintf(buf, sizeof(buf), "%.6f %.6f %.6f %.6f %.6f %.6f %.6f %.6f", stamp, t.x(), t.y(), t.z(), q.x(),
-                q.y(), q.z(), q.w());
+  std::snprintf(buf, sizeof(buf), "%.6f %.6f %.6f %.6f %.6f %.6f %.6f %.6f", stamp, t.x(), t.y(),
+                t.z(), q.x(), q.y(), q.z(), q.w());
   return buf;
 }
 
@@ -397,13 +418,14 @@ std::string TruthJson(const Kitchen& k) {
   for (const KitchenObject& o : k.objects) {
     ordered_json parts = ordered_json::array();
     for (int p : o.parts) parts.push_back(k.objects[p].id);
-    objects.push_back({{"id", o.id},
-                       {"class", o.klass},
-                       {"pose", PoseJson(o.pose)},
-                       {"dimensions", Vec(o.dimensions)},
-                       {"parent", name(o.parent)},
-                       {"parts", parts},
-                       {"joint", o.joint >= 0 ? ordered_json(k.joints[o.joint].id) : ordered_json(nullptr)}});
+    objects.push_back(
+        {{"id", o.id},
+         {"class", o.klass},
+         {"pose", PoseJson(o.pose)},
+         {"dimensions", Vec(o.dimensions)},
+         {"parent", name(o.parent)},
+         {"parts", parts},
+         {"joint", o.joint >= 0 ? ordered_json(k.joints[o.joint].id) : ordered_json(nullptr)}});
   }
   ordered_json joints = ordered_json::array();
   for (const Joint& j : k.joints) {
@@ -431,14 +453,15 @@ std::string TruthJson(const Kitchen& k) {
                        {"size", Vec(o.dimensions)},
                        {"specular", h.specular}});
   }
-  ordered_json doc{{"format", "somkb-sim-truth/1"},
-                   {"namespace", "http://knowrob.org/kb/knowrob.owl#"},
-                   {"frame", "world: x along the back wall, y into the room, z up; metres, quaternions x y z w"},
-                   {"seed", k.options.seed},
-                   {"room", {{"size", Vec(k.room_size)}, {"light", Vec(k.light)}}},
-                   {"objects", objects},
-                   {"joints", joints},
-                   {"handles", handles}};
+  ordered_json doc{
+      {"format", "somkb-sim-truth/1"},
+      {"namespace", "http://knowrob.org/kb/knowrob.owl#"},
+      {"frame", "world: x along the back wall, y into the room, z up; metres, quaternions x y z w"},
+      {"seed", k.options.seed},
+      {"room", {{"size", Vec(k.room_size)}, {"light", Vec(k.light)}}},
+      {"objects", objects},
+      {"joints", joints},
+      {"handles", handles}};
   return doc.dump(2) + "\n";
 }
 
@@ -449,23 +472,27 @@ Status SimulatorOptions::Validate() const {
   if (frames < 1 || frames > 100000) {
     return InvalidArgumentError("frames = " + std::to_string(frames) + ": pass --frames 1..100000");
   }
-  if (!(odom_drift >= 0) || !(odom_drift_deg >= 0) || !(odom_noise >= 0) || !(odom_noise_deg >= 0) ||
+  if (!(odom_drift >= 0) || !(odom_drift_deg >= 0) || !(odom_noise >= 0) ||
+      !(odom_noise_deg >= 0) ||
       !std::isfinite(odom_drift + odom_drift_deg + odom_noise + odom_noise_deg)) {
     return InvalidArgumentError(
-        "odometry drift and noise must be >= 0; pass --odom-drift/--odom-drift-deg/--odom-noise/--odom-noise-deg >= 0");
+        "odometry drift and noise must be >= 0; pass "
+        "--odom-drift/--odom-drift-deg/--odom-noise/--odom-noise-deg >= 0");
   }
   if (interactions < 0) {
     return InvalidArgumentError("interactions = " + std::to_string(interactions) +
                                 " is negative; pass --interactions 0..");
   }
   if (!(trajectory_noise >= 0)) {
-    return InvalidArgumentError("trajectory_noise must be >= 0 metres; pass --trajectory-noise >= 0");
+    return InvalidArgumentError(
+        "trajectory_noise must be >= 0 metres; pass --trajectory-noise >= 0");
   }
   if (threads < 1 || threads > 64) {
     return InvalidArgumentError("threads = " + std::to_string(threads) + ": pass --threads 1..64");
   }
   if (png_compression < 0 || png_compression > 9) {
-    return InvalidArgumentError("png_compression = " + std::to_string(png_compression) + ": pass 0..9");
+    return InvalidArgumentError("png_compression = " + std::to_string(png_compression) +
+                                ": pass 0..9");
   }
   return Status::Ok();
 }
@@ -476,14 +503,17 @@ Status CheckOutputFolder(const std::string& out, bool overwrite) {
   const fs::path dir(out);
   if (fs::exists(dir, ec)) {
     if (!fs::is_directory(dir, ec)) {
-      return InvalidArgumentError("output " + out + " exists and is not a folder; pass --out a new or empty folder");
+      return InvalidArgumentError("output " + out +
+                                  " exists and is not a folder; pass --out a new or empty folder");
     }
     if (::access(dir.c_str(), W_OK | X_OK) != 0) {
-      return PermissionDeniedError("output folder " + out + " is not writable; choose another --out");
+      return PermissionDeniedError("output folder " + out +
+                                   " is not writable; choose another --out");
     }
     if (!fs::is_empty(dir, ec) && !overwrite) {
-      return AlreadyExistsError("output folder " + out +
-                                " is not empty; choose a new folder or pass --overwrite to replace its capture");
+      return AlreadyExistsError(
+          "output folder " + out +
+          " is not empty; choose a new folder or pass --overwrite to replace its capture");
     }
     return Status::Ok();
   }
@@ -506,8 +536,9 @@ Status CheckOutputFolder(const std::string& out, bool overwrite) {
 
 std::vector<CapturePose> MakeCameraPath(const Kitchen& kitchen, const SimulatorOptions& options) {
   sim::Rng rng(sim::Hash(options.kitchen.seed, 0x9A7E));
-  std::vector<CapturePose> path =
-      options.path == CameraPathKind::kSweep ? SweepPath(kitchen, options, rng) : HandheldPath(kitchen, options, rng);
+  std::vector<CapturePose> path = options.path == CameraPathKind::kSweep
+                                      ? SweepPath(kitchen, options, rng)
+                                      : HandheldPath(kitchen, options, rng);
   AddOdometry(options, rng, &path);
   return path;
 }
@@ -527,7 +558,9 @@ Result<CaptureSummary> SimulateCapture(const SimulatorOptions& options) {
   if (options.overwrite) {
     for (const char* entry : kCaptureEntries) {
       fs::remove_all(root / entry, ec);
-      if (ec) return IOError("cannot remove " + (root / entry).string() + " of the old capture: " + ec.message());
+      if (ec)
+        return IOError("cannot remove " + (root / entry).string() +
+                       " of the old capture: " + ec.message());
     }
   }
 
@@ -538,8 +571,9 @@ Result<CaptureSummary> SimulateCapture(const SimulatorOptions& options) {
   SOMKB_RETURN_IF_ERROR(w.Begin());
   for (size_t i = 0; i < path.size(); ++i) {
     auto t = std::chrono::steady_clock::now();
-    RenderedFrame f = renderer->Render(path[i].camera_in_world, options.intrinsics, options.noise,
-                                       sim::Hash(options.kitchen.seed, 0xF4A3E, i), options.threads);
+    RenderedFrame f =
+        renderer->Render(path[i].camera_in_world, options.intrinsics, options.noise,
+                         sim::Hash(options.kitchen.seed, 0xF4A3E, i), options.threads);
     summary.render_seconds += Seconds(t);
     summary.rays += f.rays;
     t = std::chrono::steady_clock::now();
@@ -558,8 +592,8 @@ Result<CaptureSummary> SimulateCapture(const SimulatorOptions& options) {
   uint64_t episode_rays = 0;  // not in the sequence's rays-per-second figure
   for (size_t e = 0; e < episodes.size(); ++e) {
     auto t = std::chrono::steady_clock::now();
-    SOMKB_RETURN_IF_ERROR(WriteEpisode(kitchen, episodes[e], options, static_cast<int>(e), rng, root, &summary,
-                                       &episode_rays));
+    SOMKB_RETURN_IF_ERROR(WriteEpisode(kitchen, episodes[e], options, static_cast<int>(e), rng,
+                                       root, &summary, &episode_rays));
     summary.write_seconds += Seconds(t);
   }
   summary.interactions = static_cast<int>(episodes.size());

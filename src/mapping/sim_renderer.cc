@@ -7,6 +7,8 @@
 // tree is built in well under a millisecond (opening episodes rebuild it
 // per joint state), and the traversal is a tight float loop. The figure
 // driver (tests/bench/mapping) reports the rays per second it reaches.
+#include "somkb/mapping/sim_renderer.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -15,7 +17,6 @@
 #include <vector>
 
 #include "mapping/sim_random.h"
-#include "somkb/mapping/sim_renderer.h"
 
 namespace somkb::mapping {
 
@@ -39,9 +40,10 @@ struct Prepared {
 struct Node {
   float lo[3];
   float hi[3];
-  int first = 0;  // leaf: first index into order; inner: left child (right = first + 1 is not assumed)
-  int second = 0; // inner: right child
-  int count = 0;  // > 0 for leaves
+  int first =
+      0;  // leaf: first index into order; inner: left child (right = first + 1 is not assumed)
+  int second = 0;  // inner: right child
+  int count = 0;   // > 0 for leaves
 };
 
 struct LocalHit {
@@ -51,7 +53,11 @@ struct LocalHit {
   Vector3f local_normal;
 };
 
-bool IntersectBox(const Prepared& p, const Vector3f& o, const Vector3f& d, float t_max, float* t_out,
+bool IntersectBox(const Prepared& p,
+                  const Vector3f& o,
+                  const Vector3f& d,
+                  float t_max,
+                  float* t_out,
                   Vector3f* normal) {
   float tn = -kInf, tf = kInf;
   int axis = -1;
@@ -78,7 +84,11 @@ bool IntersectBox(const Prepared& p, const Vector3f& o, const Vector3f& d, float
   return true;
 }
 
-bool IntersectCylinder(const Prepared& p, const Vector3f& o, const Vector3f& d, float t_max, float* t_out,
+bool IntersectCylinder(const Prepared& p,
+                       const Vector3f& o,
+                       const Vector3f& d,
+                       float t_max,
+                       float* t_out,
                        Vector3f* normal) {
   const float r = p.half.x(), h = p.half.z();
   float best = t_max;
@@ -123,8 +133,8 @@ float Fract(float x) { return x - std::floor(x); }
 struct SceneRenderer::Impl {
   std::vector<Primitive> primitives;
   std::vector<Prepared> prepared;
-  std::vector<int> order;   // BVH leaves index into this
-  std::vector<int> large;   // primitives over kLargeExtent, tested before the tree
+  std::vector<int> order;  // BVH leaves index into this
+  std::vector<int> large;  // primitives over kLargeExtent, tested before the tree
   std::vector<Node> nodes;
   Vector3f light;
 
@@ -149,10 +159,11 @@ struct SceneRenderer::Impl {
     int axis = 0;
     centroids.sizes().maxCoeff(&axis);
     const int mid = (begin + end) / 2;
-    std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end, [&](int a, int b) {
-      const float ca = boxes[a].center()[axis], cb = boxes[b].center()[axis];
-      return ca < cb || (ca == cb && a < b);
-    });
+    std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end,
+                     [&](int a, int b) {
+                       const float ca = boxes[a].center()[axis], cb = boxes[b].center()[axis];
+                       return ca < cb || (ca == cb && a < b);
+                     });
     const int left = Build(begin, mid, boxes);
     const int right = Build(mid, end, boxes);
     nodes[index].first = left;
@@ -178,7 +189,8 @@ struct SceneRenderer::Impl {
   }
 
   // Slab test of a node's box; the entry distance goes to *entry.
-  static bool HitsNode(const Node& n, const Vector3f& o, const Vector3f& inv, float t_max, float* entry) {
+  static bool HitsNode(
+      const Node& n, const Vector3f& o, const Vector3f& inv, float t_max, float* entry) {
     float tmin = 0.0f, tmax = t_max;
     for (int k = 0; k < 3; ++k) {
       float t1 = (n.lo[k] - o[k]) * inv[k];
@@ -268,22 +280,27 @@ struct SceneRenderer::Impl {
       case SurfacePattern::kWoodGrain: {
         const float along = lu >= lv ? u : v;
         const float across = lu >= lv ? v : u;
-        const float w = 0.5f + 0.5f * std::sin(6.2831853f * (across / s + 0.35f * std::sin(1.7f * along + 9.0f * across)));
+        const float w =
+            0.5f + 0.5f * std::sin(6.2831853f *
+                                   (across / s + 0.35f * std::sin(1.7f * along + 9.0f * across)));
         return a * (0.80f + 0.20f * w);
       }
       case SurfacePattern::kTiles: {
         const float fu = u / s, fv = v / s;
         const float grout = 0.004f / s;
         if (Fract(fu) < grout || Fract(fv) < grout) return a * 0.6f;
-        const uint64_t tile = sim::Hash(static_cast<uint64_t>(static_cast<int64_t>(std::floor(fu))),
-                                        static_cast<uint64_t>(static_cast<int64_t>(std::floor(fv))), h.prim);
+        const uint64_t tile =
+            sim::Hash(static_cast<uint64_t>(static_cast<int64_t>(std::floor(fu))),
+                      static_cast<uint64_t>(static_cast<int64_t>(std::floor(fv))), h.prim);
         return a * static_cast<float>(0.94 + 0.12 * sim::HashUnit(tile));
       }
       case SurfacePattern::kBrushedMetal: {
-        const uint64_t streak = sim::Hash(static_cast<uint64_t>(static_cast<int64_t>(std::floor(v / 0.0015f))), h.prim);
+        const uint64_t streak =
+            sim::Hash(static_cast<uint64_t>(static_cast<int64_t>(std::floor(v / 0.0015f))), h.prim);
         return a * static_cast<float>(0.92 + 0.08 * sim::HashUnit(streak));
       }
-      case SurfacePattern::kPlain: break;
+      case SurfacePattern::kPlain:
+        break;
     }
     return a;
   }
@@ -291,11 +308,13 @@ struct SceneRenderer::Impl {
 
 Status CameraIntrinsics::Validate() const {
   if (width < 8 || height < 8 || width > 8192 || height > 8192) {
-    return InvalidArgumentError("image size " + std::to_string(width) + "x" + std::to_string(height) +
+    return InvalidArgumentError("image size " + std::to_string(width) + "x" +
+                                std::to_string(height) +
                                 " is out of range; pass --width/--height between 8 and 8192");
   }
   if (!(fx > 0) || !(fy > 0) || !std::isfinite(fx) || !std::isfinite(fy)) {
-    return InvalidArgumentError("focal lengths fx/fy must be positive; pass --fx/--fy > 0 (Kinect: 525)");
+    return InvalidArgumentError(
+        "focal lengths fx/fy must be positive; pass --fx/--fy > 0 (Kinect: 525)");
   }
   if (!std::isfinite(cx) || !std::isfinite(cy)) {
     return InvalidArgumentError("principal point cx/cy must be finite (Kinect: 319.5, 239.5)");
@@ -306,15 +325,18 @@ Status CameraIntrinsics::Validate() const {
 Status DepthNoiseModel::Validate() const {
   if (!(sigma_z_coefficient >= 0) || !(baseline > 0) || !(ir_focal > 0) || subpixel < 1) {
     return InvalidArgumentError(
-        "depth noise: sigma_z_coefficient must be >= 0, baseline > 0 and subpixel >= 1 (Kinect: 1.4e-3, 0.075, 8)");
+        "depth noise: sigma_z_coefficient must be >= 0, baseline > 0 and subpixel >= 1 (Kinect: "
+        "1.4e-3, 0.075, 8)");
   }
   if (!(min_range >= 0) || !(max_range > min_range)) {
-    return InvalidArgumentError("depth range: need 0 <= min_range < max_range; pass --max-range > " +
-                                std::to_string(min_range) + " (Kinect: 4.5 m)");
+    return InvalidArgumentError(
+        "depth range: need 0 <= min_range < max_range; pass --max-range > " +
+        std::to_string(min_range) + " (Kinect: 4.5 m)");
   }
   if (!(max_incidence_deg > 0) || max_incidence_deg > 90 || !(edge_jump > 0) || !(rgb_sigma >= 0)) {
     return InvalidArgumentError(
-        "depth dropout: need 0 < max_incidence_deg <= 90, edge_jump > 0 and rgb_sigma >= 0 (defaults 78, 0.04, 1.5)");
+        "depth dropout: need 0 < max_incidence_deg <= 90, edge_jump > 0 and rgb_sigma >= 0 "
+        "(defaults 78, 0.04, 1.5)");
   }
   return Status::Ok();
 }
@@ -333,7 +355,8 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::Create(std::vector<Primiti
   for (int i = 0; i < n; ++i) {
     const Primitive& p = primitives[i];
     if (!(p.half_extents.minCoeff() > 0) || !p.half_extents.allFinite()) {
-      return InvalidArgumentError("primitive " + std::to_string(i) + " (object " + std::to_string(p.object) +
+      return InvalidArgumentError("primitive " + std::to_string(i) + " (object " +
+                                  std::to_string(p.object) +
                                   ") has a non-positive size; every half extent must be > 0");
     }
     Prepared& q = impl->prepared[i];
@@ -361,14 +384,18 @@ RayHit SceneRenderer::Cast(const Eigen::Vector3d& origin, const Eigen::Vector3d&
   if (h.prim < 0) return out;
   out.t = h.t;
   out.primitive = h.prim;
-  Vector3d n = (impl_->prepared[h.prim].local_to_world * h.local_normal).cast<double>().normalized();
+  Vector3d n =
+      (impl_->prepared[h.prim].local_to_world * h.local_normal).cast<double>().normalized();
   if (n.dot(direction) > 0) n = -n;
   out.normal = n;
   return out;
 }
 
-RenderedFrame SceneRenderer::Render(const Eigen::Isometry3d& camera_in_world, const CameraIntrinsics& in,
-                                    const DepthNoiseModel& noise, uint64_t seed, int threads) const {
+RenderedFrame SceneRenderer::Render(const Eigen::Isometry3d& camera_in_world,
+                                    const CameraIntrinsics& in,
+                                    const DepthNoiseModel& noise,
+                                    uint64_t seed,
+                                    int threads) const {
   RenderedFrame f;
   f.width = in.width;
   f.height = in.height;
@@ -382,15 +409,16 @@ RenderedFrame SceneRenderer::Render(const Eigen::Isometry3d& camera_in_world, co
 
   const Eigen::Matrix3f rot = camera_in_world.rotation().cast<float>();
   const Vector3f eye = camera_in_world.translation().cast<float>();
-  const float cos_max = static_cast<float>(std::cos(noise.max_incidence_deg * 3.14159265358979 / 180.0));
+  const float cos_max =
+      static_cast<float>(std::cos(noise.max_incidence_deg * 3.14159265358979 / 180.0));
   const Impl& im = *impl_;
 
   auto shade_rows = [&](int first_row) {
     for (int v = first_row; v < in.height; v += threads) {
       for (int u = 0; u < in.width; ++u) {
         const size_t idx = static_cast<size_t>(v) * in.width + u;
-        const Vector3f dir_cam(static_cast<float>((u - in.cx) / in.fx), static_cast<float>((v - in.cy) / in.fy),
-                               1.0f);
+        const Vector3f dir_cam(static_cast<float>((u - in.cx) / in.fx),
+                               static_cast<float>((v - in.cy) / in.fy), 1.0f);
         const Vector3f dir = rot * dir_cam;
         const LocalHit h = im.Intersect(eye, dir);
         if (h.prim < 0) continue;
@@ -417,7 +445,8 @@ RenderedFrame SceneRenderer::Render(const Eigen::Isometry3d& camera_in_world, co
         for (int c = 0; c < 3; ++c) {
           double value = std::sqrt(std::clamp(static_cast<double>(colour[c]), 0.0, 1.0)) * 255.0;
           if (noise.enabled && noise.rgb_sigma > 0) {
-            value += noise.rgb_sigma * sim::HashGauss(sim::Hash(seed, idx, 11 + c), sim::Hash(seed, idx, 21 + c));
+            value += noise.rgb_sigma *
+                     sim::HashGauss(sim::Hash(seed, idx, 11 + c), sim::Hash(seed, idx, 21 + c));
           }
           f.rgb[idx * 3 + c] = static_cast<uint8_t>(std::clamp(std::lround(value), 0L, 255L));
         }
@@ -442,10 +471,11 @@ RenderedFrame SceneRenderer::Render(const Eigen::Isometry3d& camera_in_world, co
   // Depth: edge dropout against the 4-neighbourhood, then disparity noise
   // and quantisation (see DepthNoiseModel).
   const double fb = noise.ir_focal * noise.baseline;
-  const double sigma_total = noise.sigma_z_coefficient * fb;     // disparity px
+  const double sigma_total = noise.sigma_z_coefficient * fb;  // disparity px
   const double sigma_quant = (1.0 / noise.subpixel) / std::sqrt(12.0);
-  const double sigma_d = sigma_total > sigma_quant ? std::sqrt(sigma_total * sigma_total - sigma_quant * sigma_quant)
-                                                   : 0.0;
+  const double sigma_d = sigma_total > sigma_quant
+                             ? std::sqrt(sigma_total * sigma_total - sigma_quant * sigma_quant)
+                             : 0.0;
   for (int v = 0; v < in.height; ++v) {
     for (int u = 0; u < in.width; ++u) {
       const size_t idx = static_cast<size_t>(v) * in.width + u;
@@ -461,7 +491,8 @@ RenderedFrame SceneRenderer::Render(const Eigen::Isometry3d& camera_in_world, co
           edge = zn <= 0 || std::fabs(zn - z) > noise.edge_jump * std::min(z, zn);
         }
         if (edge) continue;
-        double d = fb / z + sigma_d * sim::HashGauss(sim::Hash(seed, idx, 31), sim::Hash(seed, idx, 32));
+        double d =
+            fb / z + sigma_d * sim::HashGauss(sim::Hash(seed, idx, 31), sim::Hash(seed, idx, 32));
         d = std::round(d * noise.subpixel) / noise.subpixel;
         if (d <= 0) continue;
         const double zq = fb / d;

@@ -34,7 +34,9 @@ void ForEach(const store::Snapshot& snap, std::string_view ns, std::string_view 
 }
 
 void AddEdge(std::unordered_map<TermId, std::vector<TermId>>* down,
-             std::unordered_map<TermId, std::vector<TermId>>* up, TermId child, TermId parent) {
+             std::unordered_map<TermId, std::vector<TermId>>* up,
+             TermId child,
+             TermId parent) {
   (*down)[parent].push_back(child);
   (*up)[child].push_back(parent);
 }

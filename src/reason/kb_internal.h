@@ -146,7 +146,8 @@ class KbImpl {
   virtual std::shared_ptr<const Derived> DerivedFor(const store::Snapshot& snap) const = 0;
   // Perceive as KnowledgeBase::Perceive, serialized with the other writes.
   virtual Result<std::string> PerceiveImpl(std::string_view object,
-                                           const std::array<double, 16>& pose, double time) = 0;
+                                           const std::array<double, 16>& pose,
+                                           double time) = 0;
   virtual Status CommitBatch(const store::WriteBatch& batch) = 0;
 };
 

@@ -107,8 +107,11 @@ Status MapQueryError(const Status& s) {
 
 class AnswersImpl : public Answers {
  public:
-  AnswersImpl(engine::Query q, std::shared_ptr<QueryState> state,
-              std::unique_ptr<FunctionBuf> buf, std::unique_ptr<std::ostream> out, size_t limit)
+  AnswersImpl(engine::Query q,
+              std::shared_ptr<QueryState> state,
+              std::unique_ptr<FunctionBuf> buf,
+              std::unique_ptr<std::ostream> out,
+              size_t limit)
       : state_(std::move(state)),
         buf_(std::move(buf)),
         out_(std::move(out)),
@@ -161,9 +164,8 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
         std::vector<engine::Diagnostic> diags;
         Status st2 = ConsultLocked(file.text, file.name, &diags);
         if (!st2.ok()) {
-          return InternalError("bundled rules " + std::string(file.name) +
-                               " do not load: " + st2.message() +
-                               "; this is a bug, please report it");
+          return InternalError("bundled rules " + std::string(file.name) + " do not load: " +
+                               st2.message() + "; this is a bug, please report it");
         }
       }
       const store::Snapshot snap = store_->GetSnapshot();
@@ -172,8 +174,9 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
         if (!text) continue;
         Status st2 = ConsultLocked(*text, name);
         if (!st2.ok()) {
-          return InvalidArgumentError("rule source '" + name + "' stored in the KB does not load: " +
-                                      st2.message() + "; fix it and load it again");
+          return InvalidArgumentError("rule source '" + name +
+                                      "' stored in the KB does not load: " + st2.message() +
+                                      "; fix it and load it again");
         }
       }
     }
@@ -181,7 +184,8 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
   }
 
   // Consults into the engine with directives able to use the RDF predicates.
-  Status ConsultLocked(std::string_view text, std::string_view name,
+  Status ConsultLocked(std::string_view text,
+                       std::string_view name,
                        std::vector<engine::Diagnostic>* diags = nullptr) {
     internal::ConsultScope scope(this);
     return engine_->ConsultText(text, name, diags);
@@ -196,8 +200,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     state->snap = store_->GetSnapshot();
     state->derived = DerivedFor(state->snap);
     state->now = options.time.value_or(
-        std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
-            .count());
+        std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
     state->semantics = options.semantics;
     auto buf = std::make_unique<FunctionBuf>(options.output);
     auto out = std::make_unique<std::ostream>(buf.get());
@@ -291,7 +294,8 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     return n;
   }
 
-  Result<std::string> Perceive(std::string_view object, const std::array<double, 16>& pose,
+  Result<std::string> Perceive(std::string_view object,
+                               const std::array<double, 16>& pose,
                                double time) override {
     return PerceiveImpl(object, pose, time);
   }
@@ -349,7 +353,8 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     return store_->Commit(batch);
   }
 
-  Result<std::string> PerceiveImpl(std::string_view object, const std::array<double, 16>& pose,
+  Result<std::string> PerceiveImpl(std::string_view object,
+                                   const std::array<double, 16>& pose,
                                    double time) override {
     for (double v : pose) {
       if (!std::isfinite(v)) {
@@ -365,7 +370,8 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     const std::string ko(internal::kKnowrob);
     const std::string secs = internal::FormatSeconds(time);
     std::string local(object);
-    if (auto hash = local.find_last_of("#/"); hash != std::string::npos) local = local.substr(hash + 1);
+    if (auto hash = local.find_last_of("#/"); hash != std::string::npos)
+      local = local.substr(hash + 1);
     std::string d = ko + "SemanticMapPerception_" + local + "_" + secs;
     for (int n = 2; snap.LookupIri(d).has_value(); ++n) {
       d = ko + "SemanticMapPerception_" + local + "_" + secs + "_" + std::to_string(n);
@@ -460,9 +466,8 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     for (const auto& file : internal::BundledOntology()) {
       Result<store::LoadReport> r = store::ParseRdfString(file.text, file.name, lo, &batch);
       if (!r.ok()) {
-        return InternalError("bundled ontology " + std::string(file.name) +
-                             " does not parse: " + r.status().message() +
-                             "; this is a bug, please report it");
+        return InternalError("bundled ontology " + std::string(file.name) + " does not parse: " +
+                             r.status().message() + "; this is a bug, please report it");
       }
     }
     batch.PutMeta(std::string(kMetaOntology), "1");

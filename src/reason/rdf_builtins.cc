@@ -19,8 +19,8 @@
 // scan of the store (rdf_has: one per sub-/inverse property).
 #include <algorithm>
 #include <charconv>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <deque>
 
 #include "reason/kb_internal.h"
@@ -220,7 +220,10 @@ Outcome Rdf(CallContext& ctx, bool with_graph) {
 
 // Subject/object pairs of P (with its sub-properties, inverses and symmetry),
 // restricted to the bound ones. One range scan per property variant.
-void HasPairs(const QueryState& qs, TermId p, std::optional<TermId> s, std::optional<TermId> o,
+void HasPairs(const QueryState& qs,
+              TermId p,
+              std::optional<TermId> s,
+              std::optional<TermId> o,
               std::vector<std::pair<TermId, TermId>>* out) {
   const Derived& d = *qs.derived;
   for (TermId sub : d.Down(d.sub_props, p)) {
@@ -532,12 +535,12 @@ QueryState& State(CallContext& ctx) {
       directive_state->kb = t_consulting_kb;
     }
     directive_state->Refresh();
-    directive_state->now = std::chrono::duration<double>(
-                               std::chrono::system_clock::now().time_since_epoch())
-                               .count();
+    directive_state->now =
+        std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
     return *directive_state;
   }
-  ctx.ThrowPermissionError("access", "knowledge_base", ctx.MakeAtom("no KB attached to this query"));
+  ctx.ThrowPermissionError("access", "knowledge_base",
+                           ctx.MakeAtom("no KB attached to this query"));
 }
 
 void QueryState::Refresh() {

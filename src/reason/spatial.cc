@@ -89,7 +89,9 @@ double HighestZ(const OrientedBox& box, Semantics semantics) {
   return box.Bounds(semantics).max().z();
 }
 
-bool InContGeneric(const OrientedBox& inner, const OrientedBox& outer, Semantics semantics,
+bool InContGeneric(const OrientedBox& inner,
+                   const OrientedBox& outer,
+                   Semantics semantics,
                    double margin) {
   if (!inner.has_size || !outer.has_size) return false;
   if (semantics == Semantics::kKnowRobAabb) {
@@ -119,7 +121,9 @@ bool LeftOf(const OrientedBox& left, const OrientedBox& right, const SpatialTole
          l.y() > r.y();
 }
 
-bool AboveOf(const OrientedBox& top, const OrientedBox& bottom, Semantics semantics,
+bool AboveOf(const OrientedBox& top,
+             const OrientedBox& bottom,
+             Semantics semantics,
              const SpatialTolerances& tol) {
   const Eigen::Vector3d t = top.center();
   return InFootprint(bottom, Point2(t.x(), t.y()), semantics) &&
@@ -167,7 +171,8 @@ std::optional<Relation> RelationFromPropertyName(std::string_view local_name) {
   return std::nullopt;
 }
 
-OrientedBox OrientedBox::FromRowMajor(const std::array<double, 16>& m, const Eigen::Vector3d& size,
+OrientedBox OrientedBox::FromRowMajor(const std::array<double, 16>& m,
+                                      const Eigen::Vector3d& size,
                                       bool has_size) {
   OrientedBox box;
   Eigen::Matrix4d mat;
@@ -183,7 +188,8 @@ OrientedBox OrientedBox::FromRowMajor(const std::array<double, 16>& m, const Eig
 
 OrientedBox OrientedBox::FromTranslationQuaternion(const Eigen::Vector3d& t,
                                                    const Eigen::Quaterniond& q,
-                                                   const Eigen::Vector3d& size, bool has_size) {
+                                                   const Eigen::Vector3d& size,
+                                                   bool has_size) {
   OrientedBox box;
   box.pose = Eigen::Translation3d(t) * q.normalized();
   box.size = size;
@@ -212,7 +218,10 @@ Eigen::AlignedBox3d OrientedBox::Bounds(Semantics semantics) const {
   return Eigen::AlignedBox3d(c - half, c + half);
 }
 
-bool Holds(Relation relation, const OrientedBox& a, const OrientedBox& b, Semantics semantics,
+bool Holds(Relation relation,
+           const OrientedBox& a,
+           const OrientedBox& b,
+           Semantics semantics,
            const SpatialTolerances& tol) {
   switch (relation) {
     case Relation::kInContGeneric:
@@ -239,8 +248,11 @@ bool Holds(Relation relation, const OrientedBox& a, const OrientedBox& b, Semant
   return false;
 }
 
-CandidateRegion CandidatesFor(Relation relation, const OrientedBox& known, bool known_is_first,
-                              Semantics semantics, const SpatialTolerances& tol) {
+CandidateRegion CandidatesFor(Relation relation,
+                              const OrientedBox& known,
+                              bool known_is_first,
+                              Semantics semantics,
+                              const SpatialTolerances& tol) {
   const Eigen::Vector3d c = known.center();
   const Eigen::AlignedBox3d bounds = known.Bounds(semantics);
   // Mirror relations onto their base form with the roles swapped.
@@ -266,27 +278,29 @@ CandidateRegion CandidatesFor(Relation relation, const OrientedBox& known, bool 
       if (known_is_first) {
         return {Column(c.x(), c.y(), -kInf, LowestZ(known, semantics) + tol.above_margin), false};
       }
-      return {Eigen::AlignedBox3d(
-                  Eigen::Vector3d(bounds.min().x(), bounds.min().y(),
-                                  HighestZ(known, semantics) - tol.above_margin),
-                  Eigen::Vector3d(bounds.max().x(), bounds.max().y(), kInf)),
+      return {Eigen::AlignedBox3d(Eigen::Vector3d(bounds.min().x(), bounds.min().y(),
+                                                  HighestZ(known, semantics) - tol.above_margin),
+                                  Eigen::Vector3d(bounds.max().x(), bounds.max().y(), kInf)),
               true};
     case Relation::kToTheLeftOf: {
       const double ylo = known_is_first ? -kInf : c.y();
       const double yhi = known_is_first ? c.y() : kInf;
-      return {Eigen::AlignedBox3d(Eigen::Vector3d(c.x() - tol.side_max_dx, ylo, c.z() - tol.side_max_dz),
-                                  Eigen::Vector3d(c.x() + tol.side_max_dx, yhi, c.z() + tol.side_max_dz)),
+      return {Eigen::AlignedBox3d(
+                  Eigen::Vector3d(c.x() - tol.side_max_dx, ylo, c.z() - tol.side_max_dz),
+                  Eigen::Vector3d(c.x() + tol.side_max_dx, yhi, c.z() + tol.side_max_dz)),
               true};
     }
     case Relation::kToTheSideOf:
-      return {Eigen::AlignedBox3d(Eigen::Vector3d(c.x() - tol.side_max_dx, -kInf, c.z() - tol.side_max_dz),
-                                  Eigen::Vector3d(c.x() + tol.side_max_dx, kInf, c.z() + tol.side_max_dz)),
+      return {Eigen::AlignedBox3d(
+                  Eigen::Vector3d(c.x() - tol.side_max_dx, -kInf, c.z() - tol.side_max_dz),
+                  Eigen::Vector3d(c.x() + tol.side_max_dx, kInf, c.z() + tol.side_max_dz)),
               true};
     case Relation::kInFrontOf: {
       const double xlo = known_is_first ? -kInf : c.x();
       const double xhi = known_is_first ? c.x() : kInf;
-      return {Eigen::AlignedBox3d(Eigen::Vector3d(xlo, -kInf, -kInf), Eigen::Vector3d(xhi, kInf, kInf)),
-              true};
+      return {
+          Eigen::AlignedBox3d(Eigen::Vector3d(xlo, -kInf, -kInf), Eigen::Vector3d(xhi, kInf, kInf)),
+          true};
     }
     case Relation::kInCenterOf:
       return {Eigen::AlignedBox3d(c - Eigen::Vector3d::Constant(tol.center_max_offset),

@@ -35,12 +35,12 @@ struct Pairs {
 Outcome EmitPairs(CallContext& ctx, Pairs& r) {
   if (r.pos >= r.rows.size()) return Outcome::kFail;
   const auto& [a, b] = r.rows[r.pos++];
-  if (r.arg_a >= 0 && !ctx.UnifyArg(static_cast<uint32_t>(r.arg_a),
-                                    ToProlog(ctx, static_cast<TermId>(a)))) {
+  if (r.arg_a >= 0 &&
+      !ctx.UnifyArg(static_cast<uint32_t>(r.arg_a), ToProlog(ctx, static_cast<TermId>(a)))) {
     return Outcome::kFail;
   }
-  if (r.arg_b >= 0 && !ctx.UnifyArg(static_cast<uint32_t>(r.arg_b),
-                                    ToProlog(ctx, static_cast<TermId>(b)))) {
+  if (r.arg_b >= 0 &&
+      !ctx.UnifyArg(static_cast<uint32_t>(r.arg_b), ToProlog(ctx, static_cast<TermId>(b)))) {
     return Outcome::kFail;
   }
   return r.pos < r.rows.size() ? Outcome::kRetry : Outcome::kTrue;
@@ -208,8 +208,8 @@ bool ConvertToUnit(CallContext& ctx) {
   if (!target) ctx.ThrowInstantiationError();
   const UnitTable& units = qs.derived->units;
   if (units.Find(*target) == nullptr) ctx.ThrowExistenceError("unit", ctx.Arg(1));
-  Result<double> out = unit.empty() ? units.FromSi(value, *target)
-                                    : units.Convert(value, unit, *target);
+  Result<double> out =
+      unit.empty() ? units.FromSi(value, *target) : units.Convert(value, unit, *target);
   if (!out.ok()) {
     if (out.status().code() == StatusCode::kNotFound) {
       ctx.ThrowExistenceError("unit", ctx.MakeAtom(unit));

@@ -40,10 +40,9 @@ uint32_t SpatialIndex::BuildRange(uint32_t begin, uint32_t end) {
   int axis = 0;
   centers.sizes().maxCoeff(&axis);
   const uint32_t mid = begin + (end - begin) / 2;
-  std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
-                   [&](uint32_t a, uint32_t b) {
-                     return items_[a].center()[axis] < items_[b].center()[axis];
-                   });
+  std::nth_element(
+      order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
+      [&](uint32_t a, uint32_t b) { return items_[a].center()[axis] < items_[b].center()[axis]; });
   const uint32_t left = BuildRange(begin, mid);
   const uint32_t right = BuildRange(mid, end);
   nodes_[id].first = left;
@@ -57,7 +56,8 @@ void SpatialIndex::Query(const Eigen::AlignedBox3d& region, std::vector<uint32_t
   Walk(overlaps, overlaps, out);
 }
 
-void SpatialIndex::QueryContaining(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+void SpatialIndex::QueryContaining(const Eigen::Vector3d& lo,
+                                   const Eigen::Vector3d& hi,
                                    std::vector<uint32_t>* out) const {
   auto contains = [&](const Eigen::AlignedBox3d& b) {
     return (b.min().array() <= lo.array()).all() && (b.max().array() >= hi.array()).all();
@@ -66,7 +66,8 @@ void SpatialIndex::QueryContaining(const Eigen::Vector3d& lo, const Eigen::Vecto
   Walk(contains, contains, out);
 }
 
-void SpatialIndex::QueryWithin(const Eigen::AlignedBox3d& region, std::vector<uint32_t>* out) const {
+void SpatialIndex::QueryWithin(const Eigen::AlignedBox3d& region,
+                               std::vector<uint32_t>* out) const {
   Walk([&](const Eigen::AlignedBox3d& b) { return Intersects(b, region); },
        [&](const Eigen::AlignedBox3d& b) { return region.contains(b); }, out);
 }

@@ -23,8 +23,8 @@ Result<const UnitInfo*> UnitTable::Lookup(std::string_view iri) const {
                          std::string(kQudtUnitNs) + "Meter)");
   }
   if (unit->multiplier == 0.0) {
-    return InvalidArgumentError("unit <" + unit->iri +
-                                "> has conversionMultiplier 0; fix its entry in ontology/units.ttl");
+    return InvalidArgumentError(
+        "unit <" + unit->iri + "> has conversionMultiplier 0; fix its entry in ontology/units.ttl");
   }
   return unit;
 }
@@ -44,8 +44,8 @@ Result<double> UnitTable::Convert(double value, std::string_view from, std::stri
   SOMKB_ASSIGN_OR_RETURN(const UnitInfo* t, Lookup(to));
   if (!f->quantity_kind.empty() && !t->quantity_kind.empty() &&
       f->quantity_kind != t->quantity_kind) {
-    return InvalidArgumentError("cannot convert <" + f->iri + "> (" + f->quantity_kind +
-                                ") to <" + t->iri + "> (" + t->quantity_kind +
+    return InvalidArgumentError("cannot convert <" + f->iri + "> (" + f->quantity_kind + ") to <" +
+                                t->iri + "> (" + t->quantity_kind +
                                 "): they measure different quantities");
   }
   return ((value + f->offset) * f->multiplier) / t->multiplier - t->offset;

@@ -6,7 +6,8 @@
 namespace somkb::reason {
 
 std::shared_ptr<const WorldState> WorldState::Build(std::vector<Entry> entries,
-                                                    Semantics semantics, SpatialTolerances tol) {
+                                                    Semantics semantics,
+                                                    SpatialTolerances tol) {
   auto state = std::make_shared<WorldState>();
   std::sort(entries.begin(), entries.end(),
             [](const Entry& a, const Entry& b) { return a.object < b.object; });
@@ -39,8 +40,7 @@ bool WorldState::Holds(Relation relation, uint64_t a, uint64_t b) const {
   if (a == b) return false;
   const OrientedBox* ba = Find(a);
   const OrientedBox* bb = Find(b);
-  return ba != nullptr && bb != nullptr &&
-         reason::Holds(relation, *ba, *bb, semantics_, tol_);
+  return ba != nullptr && bb != nullptr && reason::Holds(relation, *ba, *bb, semantics_, tol_);
 }
 
 double WorldState::ContainmentGrow() const {
@@ -59,7 +59,9 @@ bool WorldState::MayHold(Relation relation, uint32_t a, uint32_t b) const {
          (inner.max().array() <= outer.max().array() + grow).all();
 }
 
-void WorldState::Candidates(Relation relation, size_t known, bool known_is_first,
+void WorldState::Candidates(Relation relation,
+                            size_t known,
+                            bool known_is_first,
                             std::vector<uint32_t>* scratch) const {
   if (relation == Relation::kInContGeneric) {
     // Exactly the boxes passing MayHold: the outers whose bounds contain the
@@ -80,7 +82,9 @@ void WorldState::Candidates(Relation relation, size_t known, bool known_is_first
   (region.by_center ? center_index_ : bounds_index_).Query(region.region, scratch);
 }
 
-void WorldState::Related(Relation relation, uint64_t known, bool known_is_first,
+void WorldState::Related(Relation relation,
+                         uint64_t known,
+                         bool known_is_first,
                          std::vector<uint64_t>* out) const {
   auto it = position_.find(known);
   if (it == position_.end()) return;

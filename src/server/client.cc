@@ -28,7 +28,8 @@ Result<std::unique_ptr<Client>> Client::Connect(const std::string& socket_path) 
     close(fd);
     if (e == ENOENT || e == ECONNREFUSED)
       return NotFoundError("no somkb server listens on '" + socket_path + "' (" + std::strerror(e) +
-                           "): start one with 'somkb --kb FILE.db serve --socket " + socket_path + "'");
+                           "): start one with 'somkb --kb FILE.db serve --socket " + socket_path +
+                           "'");
     if (e == EACCES)
       return PermissionDeniedError("no permission to connect to '" + socket_path +
                                    "': the server runs as another user");
@@ -46,7 +47,8 @@ Status Client::SendRaw(std::string_view bytes) {
     ssize_t n = send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL);
     if (n < 0) {
       if (errno == EINTR) continue;
-      return IOError(std::string("the server closed the connection (") + std::strerror(errno) + ")");
+      return IOError(std::string("the server closed the connection (") + std::strerror(errno) +
+                     ")");
     }
     bytes.remove_prefix(static_cast<size_t>(n));
   }
@@ -125,8 +127,8 @@ Result<bool> Client::NextSolution(nlohmann::ordered_json* solution) {
   }
 }
 
-Result<uint64_t> Client::Ask(const AskRequest& ask,
-                             const std::function<bool(const nlohmann::ordered_json&)>& on_solution) {
+Result<uint64_t> Client::Ask(
+    const AskRequest& ask, const std::function<bool(const nlohmann::ordered_json&)>& on_solution) {
   uint64_t id = next_id_++;
   SOMKB_RETURN_IF_ERROR(SendRaw(EncodeAsk(id, ask)));
   bool want = true;

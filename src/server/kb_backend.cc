@@ -46,8 +46,10 @@ Result<store::Term> ToTerm(const RdfNode& n) {
       return store::Term::Iri(ExpandIri(n.text));
     case RdfNode::Kind::kLiteral:
       if (!n.lang.empty()) return store::Term::LangLiteral(n.text, n.lang);
-      return store::Term::Literal(n.text, n.datatype.empty() ? std::string() : ExpandIri(n.datatype));
-    case RdfNode::Kind::kAny: break;
+      return store::Term::Literal(n.text,
+                                  n.datatype.empty() ? std::string() : ExpandIri(n.datatype));
+    case RdfNode::Kind::kAny:
+      break;
   }
   return InvalidArgumentError("a wildcard (null) is only allowed in forget patterns");
 }
@@ -78,13 +80,16 @@ json ValueToJson(const reason::Value& v) {
   using K = reason::Value::Kind;
   switch (v.kind) {
     case K::kAtom:
-    case K::kString: return v.text;
-    case K::kInteger: return v.integer;
+    case K::kString:
+      return v.text;
+    case K::kInteger:
+      return v.integer;
     case K::kFloat:
       // JSON has no inf/nan: written as Prolog text ("inf"), as `somkb query` does.
       if (!std::isfinite(v.real)) return v.ToText();
       return v.real;
-    case K::kVariable: return json{{"var", v.text}};
+    case K::kVariable:
+      return json{{"var", v.text}};
     case K::kList: {
       json a = json::array();
       for (const auto& e : v.args) a.push_back(ValueToJson(e));
@@ -110,15 +115,16 @@ json ValueToJson(const reason::Value& v) {
 
 Result<std::unique_ptr<AskCursor>> KbBackend::Ask(const AskSpec& spec) {
   reason::AskOptions o;
-  auto left = std::chrono::duration_cast<std::chrono::milliseconds>(spec.deadline -
-                                                                    std::chrono::steady_clock::now());
+  auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+      spec.deadline - std::chrono::steady_clock::now());
   o.timeout = std::max(left, std::chrono::milliseconds(1));
   o.time = spec.time;
   o.cancel = spec.cancel;
   if (spec.max_inferences != 0) o.max_inferences = spec.max_inferences;
   if (spec.max_memory_bytes != 0) o.max_memory_bytes = spec.max_memory_bytes;
   SOMKB_ASSIGN_OR_RETURN(std::unique_ptr<reason::Answers> answers, kb_->Ask(spec.query, o));
-  return std::unique_ptr<AskCursor>(std::make_unique<KbCursor>(std::move(answers), spec.text_format));
+  return std::unique_ptr<AskCursor>(
+      std::make_unique<KbCursor>(std::move(answers), spec.text_format));
 }
 
 Result<WriteResult> KbBackend::Tell(const TellRequest& r) {
@@ -167,8 +173,9 @@ Result<WriteResult> KbBackend::Perceive(const PerceiveRequest& r) {
 Result<WriteResult> KbBackend::Load(const LoadRequest& r) {
   SOMKB_ASSIGN_OR_RETURN(reason::LoadSummary s, kb_->Load(r.path, r.graph));
   if (s.kind == "rules") return WriteResult{s.clauses, json{{"kind", "rules"}}};
-  return WriteResult{s.rdf.triples_added,
-                     json{{"kind", s.kind}, {"read", s.rdf.triples_read}, {"skipped", s.rdf.skipped.size()}}};
+  return WriteResult{
+      s.rdf.triples_added,
+      json{{"kind", s.kind}, {"read", s.rdf.triples_read}, {"skipped", s.rdf.skipped.size()}}};
 }
 
 Result<json> KbBackend::Stats() {

@@ -12,26 +12,36 @@ namespace {
 using nlohmann::json;
 
 constexpr std::string_view kCodeNames[] = {
-    "bad_json",  "unknown_op", "bad_field", "too_large",         "syntax_error",
-    "exception", "timeout",    "resource",  "not_found",         "io_error",
-    "permission_denied", "busy", "shutting_down", "cancelled", "internal",
+    "bad_json",          "unknown_op", "bad_field",     "too_large", "syntax_error",
+    "exception",         "timeout",    "resource",      "not_found", "io_error",
+    "permission_denied", "busy",       "shutting_down", "cancelled", "internal",
 };
 
 std::string TypeName(const json& v) {
   switch (v.type()) {
-    case json::value_t::null: return "null";
-    case json::value_t::boolean: return "a boolean";
+    case json::value_t::null:
+      return "null";
+    case json::value_t::boolean:
+      return "a boolean";
     case json::value_t::number_integer:
-    case json::value_t::number_unsigned: return "an integer";
-    case json::value_t::number_float: return "a number";
-    case json::value_t::string: return "a string";
-    case json::value_t::array: return "an array";
-    case json::value_t::object: return "an object";
-    default: return "an unsupported value";
+    case json::value_t::number_unsigned:
+      return "an integer";
+    case json::value_t::number_float:
+      return "a number";
+    case json::value_t::string:
+      return "a string";
+    case json::value_t::array:
+      return "an array";
+    case json::value_t::object:
+      return "an object";
+    default:
+      return "an unsupported value";
   }
 }
 
-DecodeError FieldError(const RequestId& id, const std::string& field, const std::string& want,
+DecodeError FieldError(const RequestId& id,
+                       const std::string& field,
+                       const std::string& want,
                        const json* got) {
   std::string msg = "field \"" + field + "\" ";
   if (got == nullptr) {
@@ -53,7 +63,9 @@ bool IsNonNegativeInteger(const json& v) {
   return false;
 }
 
-Result<RdfNode> DecodeNode(const json& v, bool allow_literal, bool allow_any,
+Result<RdfNode> DecodeNode(const json& v,
+                           bool allow_literal,
+                           bool allow_any,
                            const std::string& where) {
   RdfNode node;
   if (v.is_null() && allow_any) {
@@ -62,7 +74,8 @@ Result<RdfNode> DecodeNode(const json& v, bool allow_literal, bool allow_any,
   }
   if (v.is_string()) {
     node.text = v.get<std::string>();
-    if (node.text.empty()) return InvalidArgumentError(where + " is an empty IRI: give a full or prefixed IRI");
+    if (node.text.empty())
+      return InvalidArgumentError(where + " is an empty IRI: give a full or prefixed IRI");
     return node;
   }
   if (allow_literal) {
@@ -87,14 +100,18 @@ Result<RdfNode> DecodeNode(const json& v, bool allow_literal, bool allow_any,
     if (v.is_object()) {
       const json* lit = Find(v, "literal");
       if (lit == nullptr || !lit->is_string())
-        return InvalidArgumentError(where + " must have \"literal\" as a string, e.g. {\"literal\":\"0.5\",\"type\":\"xsd:double\"}");
+        return InvalidArgumentError(where +
+                                    " must have \"literal\" as a string, e.g. "
+                                    "{\"literal\":\"0.5\",\"type\":\"xsd:double\"}");
       node.text = lit->get<std::string>();
       if (const json* t = Find(v, "type")) {
-        if (!t->is_string()) return InvalidArgumentError(where + ".type must be a datatype IRI string");
+        if (!t->is_string())
+          return InvalidArgumentError(where + ".type must be a datatype IRI string");
         node.datatype = t->get<std::string>();
       }
       if (const json* l = Find(v, "lang")) {
-        if (!l->is_string()) return InvalidArgumentError(where + ".lang must be a language tag string");
+        if (!l->is_string())
+          return InvalidArgumentError(where + ".lang must be a language tag string");
         node.lang = l->get<std::string>();
       }
       if (!node.datatype.empty() && !node.lang.empty())
@@ -102,16 +119,18 @@ Result<RdfNode> DecodeNode(const json& v, bool allow_literal, bool allow_any,
       return node;
     }
   }
-  return InvalidArgumentError(where + " must be " +
-                              (allow_literal ? "an IRI string, a number, a boolean or a literal object"
-                                             : "an IRI string") +
-                              (allow_any ? " (or null)" : "") + ", not " + TypeName(v));
+  return InvalidArgumentError(
+      where + " must be " +
+      (allow_literal ? "an IRI string, a number, a boolean or a literal object" : "an IRI string") +
+      (allow_any ? " (or null)" : "") + ", not " + TypeName(v));
 }
 
 json EncodeNode(const RdfNode& node) {
   switch (node.kind) {
-    case RdfNode::Kind::kAny: return nullptr;
-    case RdfNode::Kind::kIri: return node.text;
+    case RdfNode::Kind::kAny:
+      return nullptr;
+    case RdfNode::Kind::kIri:
+      return node.text;
     case RdfNode::Kind::kLiteral: {
       json o = {{"literal", node.text}};
       if (!node.datatype.empty()) o["type"] = node.datatype;
@@ -122,9 +141,10 @@ json EncodeNode(const RdfNode& node) {
   return nullptr;
 }
 
-std::variant<Request, DecodeError> DecodeTriples(const RequestId& id, const json& obj,
-                                                  bool allow_any,
-                                                  std::vector<RdfTriple>* triples) {
+std::variant<Request, DecodeError> DecodeTriples(const RequestId& id,
+                                                 const json& obj,
+                                                 bool allow_any,
+                                                 std::vector<RdfTriple>* triples) {
   const json* t = Find(obj, "triples");
   if (t == nullptr || !t->is_array())
     return FieldError(id, "triples", "an array of [subject, predicate, object] arrays", t);
@@ -137,7 +157,8 @@ std::variant<Request, DecodeError> DecodeTriples(const RequestId& id, const json
   return Request{};
 }
 
-std::optional<DecodeError> OptionalTime(const RequestId& id, const json& obj,
+std::optional<DecodeError> OptionalTime(const RequestId& id,
+                                        const json& obj,
                                         std::optional<double>* time) {
   const json* t = Find(obj, "time");
   if (t == nullptr || t->is_null()) return std::nullopt;
@@ -161,7 +182,8 @@ std::variant<Request, DecodeError> DecodeBody(const RequestId& id, const json& o
     if (q == nullptr || !q->is_string()) return FieldError(id, "query", "the goal as a string", q);
     ask.query = q->get<std::string>();
     if (const json* l = Find(obj, "limit"); l != nullptr && !l->is_null()) {
-      if (!IsNonNegativeInteger(*l)) return FieldError(id, "limit", "an integer >= 0 (0: no limit)", l);
+      if (!IsNonNegativeInteger(*l))
+        return FieldError(id, "limit", "an integer >= 0 (0: no limit)", l);
       ask.limit = l->get<uint64_t>();
     }
     if (const json* t = Find(obj, "timeout_ms"); t != nullptr && !t->is_null()) {
@@ -257,8 +279,7 @@ std::variant<Request, DecodeError> DecodeBody(const RequestId& id, const json& o
     return req;
   }
   return DecodeError{id, ErrorCode::kUnknownOp,
-                     "unknown op \"" + name +
-                         "\": use ask, tell, forget, perceive, load or stats"};
+                     "unknown op \"" + name + "\": use ask, tell, forget, perceive, load or stats"};
 }
 
 void AppendLine(const json& j, std::string* out) {
@@ -283,19 +304,29 @@ ErrorCode ErrorCodeFromName(std::string_view name) {
 
 ErrorCode ErrorCodeFromStatus(const Status& status, bool for_ask) {
   switch (status.code()) {
-    case StatusCode::kInvalidArgument: return for_ask ? ErrorCode::kSyntaxError : ErrorCode::kBadField;
-    case StatusCode::kDeadlineExceeded: return ErrorCode::kTimeout;
-    case StatusCode::kResourceExhausted: return ErrorCode::kResource;
-    case StatusCode::kNotFound: return ErrorCode::kNotFound;
+    case StatusCode::kInvalidArgument:
+      return for_ask ? ErrorCode::kSyntaxError : ErrorCode::kBadField;
+    case StatusCode::kDeadlineExceeded:
+      return ErrorCode::kTimeout;
+    case StatusCode::kResourceExhausted:
+      return ErrorCode::kResource;
+    case StatusCode::kNotFound:
+      return ErrorCode::kNotFound;
     case StatusCode::kIOError:
-    case StatusCode::kCorruption: return ErrorCode::kIoError;
-    case StatusCode::kPermissionDenied: return ErrorCode::kPermissionDenied;
-    case StatusCode::kCancelled: return ErrorCode::kCancelled;
+    case StatusCode::kCorruption:
+      return ErrorCode::kIoError;
+    case StatusCode::kPermissionDenied:
+      return ErrorCode::kPermissionDenied;
+    case StatusCode::kCancelled:
+      return ErrorCode::kCancelled;
     case StatusCode::kFailedPrecondition:
-    case StatusCode::kAlreadyExists: return for_ask ? ErrorCode::kException : ErrorCode::kBadField;
-    case StatusCode::kUnimplemented: return ErrorCode::kBadField;
+    case StatusCode::kAlreadyExists:
+      return for_ask ? ErrorCode::kException : ErrorCode::kBadField;
+    case StatusCode::kUnimplemented:
+      return ErrorCode::kBadField;
     case StatusCode::kOk:
-    case StatusCode::kInternal: return ErrorCode::kInternal;
+    case StatusCode::kInternal:
+      return ErrorCode::kInternal;
   }
   return ErrorCode::kInternal;
 }
@@ -306,18 +337,28 @@ Status StatusFromError(ErrorCode code, const std::string& message) {
     case ErrorCode::kBadJson:
     case ErrorCode::kUnknownOp:
     case ErrorCode::kBadField:
-    case ErrorCode::kSyntaxError: return InvalidArgumentError(m);
-    case ErrorCode::kException: return FailedPreconditionError(m);
+    case ErrorCode::kSyntaxError:
+      return InvalidArgumentError(m);
+    case ErrorCode::kException:
+      return FailedPreconditionError(m);
     case ErrorCode::kTooLarge:
     case ErrorCode::kResource:
-    case ErrorCode::kBusy: return ResourceExhaustedError(m);
-    case ErrorCode::kTimeout: return DeadlineExceededError(m);
-    case ErrorCode::kNotFound: return NotFoundError(m);
-    case ErrorCode::kIoError: return IOError(m);
-    case ErrorCode::kPermissionDenied: return PermissionDeniedError(m);
-    case ErrorCode::kShuttingDown: return FailedPreconditionError(m);
-    case ErrorCode::kCancelled: return CancelledError(m);
-    case ErrorCode::kInternal: return InternalError(m);
+    case ErrorCode::kBusy:
+      return ResourceExhaustedError(m);
+    case ErrorCode::kTimeout:
+      return DeadlineExceededError(m);
+    case ErrorCode::kNotFound:
+      return NotFoundError(m);
+    case ErrorCode::kIoError:
+      return IOError(m);
+    case ErrorCode::kPermissionDenied:
+      return PermissionDeniedError(m);
+    case ErrorCode::kShuttingDown:
+      return FailedPreconditionError(m);
+    case ErrorCode::kCancelled:
+      return CancelledError(m);
+    case ErrorCode::kInternal:
+      return InternalError(m);
   }
   return InternalError(m);
 }
@@ -329,18 +370,21 @@ bool Request::IsWrite() const {
 Result<RdfTriple> DecodeTriple(const json& value, bool allow_any, const std::string& where) {
   if (!value.is_array() || value.size() != 3)
     return InvalidArgumentError(where + " must be an array [subject, predicate, object], not " +
-                                (value.is_array() ? "an array of " + std::to_string(value.size()) +
-                                                        " items"
-                                                  : TypeName(value)));
+                                (value.is_array()
+                                     ? "an array of " + std::to_string(value.size()) + " items"
+                                     : TypeName(value)));
   RdfTriple t;
-  SOMKB_ASSIGN_OR_RETURN(t.subject, DecodeNode(value[0], false, allow_any, where + "[0] (subject)"));
-  SOMKB_ASSIGN_OR_RETURN(t.predicate, DecodeNode(value[1], false, allow_any, where + "[1] (predicate)"));
+  SOMKB_ASSIGN_OR_RETURN(t.subject,
+                         DecodeNode(value[0], false, allow_any, where + "[0] (subject)"));
+  SOMKB_ASSIGN_OR_RETURN(t.predicate,
+                         DecodeNode(value[1], false, allow_any, where + "[1] (predicate)"));
   SOMKB_ASSIGN_OR_RETURN(t.object, DecodeNode(value[2], true, allow_any, where + "[2] (object)"));
   return t;
 }
 
 json EncodeTriple(const RdfTriple& triple) {
-  return json::array({EncodeNode(triple.subject), EncodeNode(triple.predicate), EncodeNode(triple.object)});
+  return json::array(
+      {EncodeNode(triple.subject), EncodeNode(triple.predicate), EncodeNode(triple.object)});
 }
 
 std::variant<Request, DecodeError> DecodeRequest(std::string_view line) {
@@ -352,7 +396,8 @@ std::variant<Request, DecodeError> DecodeRequest(std::string_view line) {
                        std::string("the request is not valid JSON (") + e.what() +
                            "): send one JSON object per line"};
   } catch (const std::exception& e) {
-    return DecodeError{nullptr, ErrorCode::kBadJson, std::string("cannot read the request: ") + e.what()};
+    return DecodeError{nullptr, ErrorCode::kBadJson,
+                       std::string("cannot read the request: ") + e.what()};
   }
   if (!obj.is_object())
     return DecodeError{nullptr, ErrorCode::kBadJson,
@@ -364,7 +409,8 @@ std::variant<Request, DecodeError> DecodeRequest(std::string_view line) {
   try {
     return DecodeBody(*id, obj);
   } catch (const std::exception& e) {
-    return DecodeError{*id, ErrorCode::kBadField, std::string("cannot read the request: ") + e.what()};
+    return DecodeError{*id, ErrorCode::kBadField,
+                       std::string("cannot read the request: ") + e.what()};
   }
 }
 
@@ -388,7 +434,10 @@ void AppendDone(const RequestId& id, uint64_t count, std::string* out) {
   AppendLine(json{{"id", id}, {"done", true}, {"count", count}}, out);
 }
 
-void AppendDoneWith(const RequestId& id, std::string_view key, const json& value, std::string* out) {
+void AppendDoneWith(const RequestId& id,
+                    std::string_view key,
+                    const json& value,
+                    std::string* out) {
   json j{{"id", id}, {"done", true}};
   j[std::string(key)] = value;
   AppendLine(j, out);

@@ -25,7 +25,8 @@ std::string SolutionText(const ordered_json& sol) {
   std::string out;
   for (auto it = sol.begin(); it != sol.end(); ++it) {
     if (!out.empty()) out += ",\n";
-    out += it.key() + " = " + (it.value().is_string() ? it.value().get<std::string>() : it.value().dump());
+    out += it.key() + " = " +
+           (it.value().is_string() ? it.value().get<std::string>() : it.value().dump());
   }
   return out;
 }
@@ -114,9 +115,10 @@ bool ClauseComplete(const std::string& text) {
     }
     if (c == '.') {
       bool prev_sym = i > 0 && std::strchr("+-*/\\^<>=~:.?@#&$", text[i - 1]) != nullptr;
-      bool next_sym = i + 1 < text.size() && std::strchr("+-*/\\^<>=~:.?@#&$", text[i + 1]) != nullptr;
-      bool next_end = i + 1 == text.size() || std::isspace(static_cast<unsigned char>(text[i + 1])) ||
-                      text[i + 1] == '%';
+      bool next_sym =
+          i + 1 < text.size() && std::strchr("+-*/\\^<>=~:.?@#&$", text[i + 1]) != nullptr;
+      bool next_end = i + 1 == text.size() ||
+                      std::isspace(static_cast<unsigned char>(text[i + 1])) || text[i + 1] == '%';
       if (!prev_sym && !next_sym && next_end) ended = true;
     }
   }
@@ -189,7 +191,8 @@ int RunRepl(ReplSession& session, const ReplOptions& options) {
     }
     if (tty) add_history(goal.c_str());
     std::string trimmed = goal;
-    while (!trimmed.empty() && std::isspace(static_cast<unsigned char>(trimmed.back()))) trimmed.pop_back();
+    while (!trimmed.empty() && std::isspace(static_cast<unsigned char>(trimmed.back())))
+      trimmed.pop_back();
     if (trimmed == "halt.") {
       save();
       return 0;

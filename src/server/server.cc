@@ -163,7 +163,7 @@ class Server::Impl {
   void FinishStop();
 
   // --- shared ---
-  void Rearm(Connection* c);  // needs c->mu
+  void Rearm(Connection* c);        // needs c->mu
   bool FlushLocked(Connection* c);  // needs c->mu; false on a write error
   // Appends reply bytes; returns the unsent size after trying to write.
   size_t Send(Connection* c, std::string_view data);
@@ -242,18 +242,19 @@ Status Server::Impl::Bind() {
       close(lock_fd_);
       lock_fd_ = -1;
       if (e == EWOULDBLOCK)
-        return AlreadyExistsError("another somkb server is running on '" + path +
-                                  "' (it holds " + lock_path_ +
-                                  "): stop it first or choose another --socket");
+        return AlreadyExistsError("another somkb server is running on '" + path + "' (it holds " +
+                                  lock_path_ + "): stop it first or choose another --socket");
       return IOError("cannot lock '" + lock_path_ + "': " + std::strerror(e));
     }
-    struct stat a {}, b {};
+    struct stat a {
+    }, b{};
     if (fstat(lock_fd_, &a) == 0 && stat(lock_path_.c_str(), &b) == 0 && a.st_ino == b.st_ino &&
         a.st_dev == b.st_dev)
       break;
     close(lock_fd_);
     lock_fd_ = -1;
-    if (attempt > 10) return IOError("lock file '" + lock_path_ + "' keeps changing: is another server starting?");
+    if (attempt > 10)
+      return IOError("lock file '" + lock_path_ + "' keeps changing: is another server starting?");
   }
 
   sockaddr_un addr{};
@@ -263,7 +264,8 @@ Status Server::Impl::Bind() {
   struct stat ps {};
   if (lstat(path.c_str(), &ps) == 0) {
     if (!S_ISSOCK(ps.st_mode))
-      return AlreadyExistsError("'" + path + "' exists and is not a socket: remove it or choose another --socket");
+      return AlreadyExistsError(
+          "'" + path + "' exists and is not a socket: remove it or choose another --socket");
     // Holding the lock, a socket here is stale unless a server without our
     // lock (an old version) still answers on it.
     int probe = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
@@ -421,7 +423,8 @@ void Server::Impl::IoLoop() {
         if (idle || Clock::now() > stop_deadline_ + std::chrono::seconds(5)) break;
       }
     }
-    int n = epoll_wait(epoll_fd_, events.data(), static_cast<int>(events.size()), stopping_ ? 20 : 500);
+    int n =
+        epoll_wait(epoll_fd_, events.data(), static_cast<int>(events.size()), stopping_ ? 20 : 500);
     if (n < 0 && errno != EINTR) {
       fatal_ = IOError(Errno("epoll_wait"));
       break;
@@ -493,7 +496,8 @@ void Server::Impl::AcceptAll() {
     std::string refuse;
     if (getsockopt(fd, SOL_SOCKET, SO_PEERCRED, &cred, &len) != 0) {
       refuse.clear();
-      AppendError(nullptr, ErrorCode::kPermissionDenied, "cannot read the peer's credentials", &refuse);
+      AppendError(nullptr, ErrorCode::kPermissionDenied, "cannot read the peer's credentials",
+                  &refuse);
     } else if (cred.uid != geteuid() && !opt_.allow_other_uids) {
       AppendError(nullptr, ErrorCode::kPermissionDenied,
                   "uid " + std::to_string(cred.uid) + " may not use this server (it runs as uid " +
@@ -581,7 +585,8 @@ static bool ExtractLines(Connection* c, size_t max, std::vector<std::string>* li
   size_t start = 0;
   for (;;) {
     size_t from = std::max(start, c->scanned);
-    const void* hit = from < c->in.size() ? std::memchr(c->in.data() + from, '\n', c->in.size() - from) : nullptr;
+    const void* hit =
+        from < c->in.size() ? std::memchr(c->in.data() + from, '\n', c->in.size() - from) : nullptr;
     if (hit == nullptr) break;
     size_t nl = static_cast<size_t>(static_cast<const char*>(hit) - c->in.data());
     size_t len = nl - start;
@@ -672,7 +677,8 @@ bool Server::Impl::MaybeClose(const ConnPtr& c) {
   bool idle = !c->busy && c->lines.empty();
   bool close_now = false;
   if (c->dead && !c->busy) close_now = true;
-  if (idle && c->Pending() == 0 && (c->input_eof || c->close_after_flush || stopping_)) close_now = true;
+  if (idle && c->Pending() == 0 && (c->input_eof || c->close_after_flush || stopping_))
+    close_now = true;
   if (c->close_after_flush && !c->busy && c->Pending() == 0) close_now = true;
   if (!close_now) return false;
   int fd = c->fd;
@@ -715,7 +721,8 @@ void Server::Impl::WorkerLoop() {
     } catch (const std::exception& e) {
       // Backends must not throw; if one does, answer and go on.
       c->cursor.reset();
-      ReplyError(c.get(), c->ask_id, ErrorCode::kInternal, std::string("internal error: ") + e.what());
+      ReplyError(c.get(), c->ask_id, ErrorCode::kInternal,
+                 std::string("internal error: ") + e.what());
       std::lock_guard<std::mutex> lock(c->mu);
       c->busy = false;
       NotifyIo(c);
@@ -737,7 +744,8 @@ void Server::Impl::Pump(const ConnPtr& c) {
         }
         c->busy = false;
         c->lines.clear();
-        bool notify = c->dead || c->input_eof || c->close_after_flush || stopping_ || stop_requested_.load();
+        bool notify =
+            c->dead || c->input_eof || c->close_after_flush || stopping_ || stop_requested_.load();
         lock.unlock();
         if (notify) NotifyIo(c);
         return;
@@ -768,7 +776,8 @@ void Server::Impl::Pump(const ConnPtr& c) {
     if (std::holds_alternative<StatsRequest>(req.body)) {
       auto stats = backend_->Stats();
       if (!stats.ok()) {
-        ReplyError(c.get(), req.id, ErrorCodeFromStatus(stats.status(), false), stats.status().message());
+        ReplyError(c.get(), req.id, ErrorCodeFromStatus(stats.status(), false),
+                   stats.status().message());
         continue;
       }
       nlohmann::json s = std::move(stats).value();
@@ -837,10 +846,12 @@ bool Server::Impl::ContinueAsk(const ConnPtr& c) {
     if (c->ask_limit != 0 && c->ask_count >= c->ask_limit) return finish(std::nullopt);
     auto now = Clock::now();
     if (now > c->ask_deadline)
-      return finish(DeadlineExceededError("the query ran past its time limit: narrow the goal or "
-                                          "raise timeout_ms"));
+      return finish(
+          DeadlineExceededError("the query ran past its time limit: narrow the goal or "
+                                "raise timeout_ms"));
     // Stream: what was found is sent before a slow search goes on.
-    if (!buf.empty() && (buf.size() >= (1u << 15) || now - c->ask_last_flush > std::chrono::milliseconds(1))) {
+    if (!buf.empty() &&
+        (buf.size() >= (1u << 15) || now - c->ask_last_flush > std::chrono::milliseconds(1))) {
       size_t pending = Send(c.get(), buf);
       buf.clear();
       c->ask_last_flush = now;
@@ -881,7 +892,8 @@ void Server::Impl::WriterLoop() {
     try {
       RunWrite(job.first, job.second);
     } catch (const std::exception& e) {
-      ReplyError(job.first.get(), job.second.id, ErrorCode::kInternal, std::string("internal error: ") + e.what());
+      ReplyError(job.first.get(), job.second.id, ErrorCode::kInternal,
+                 std::string("internal error: ") + e.what());
     }
     SubmitWork(std::move(job.first));  // go on with the connection's next request
   }
@@ -892,19 +904,25 @@ void Server::Impl::RunWrite(const ConnPtr& c, const Request& req) {
   Result<WriteResult> r = std::visit(
       [&](const auto& body) -> Result<WriteResult> {
         using T = std::decay_t<decltype(body)>;
-        if constexpr (std::is_same_v<T, TellRequest>) return backend_->Tell(body);
-        else if constexpr (std::is_same_v<T, ForgetRequest>) return backend_->Forget(body);
-        else if constexpr (std::is_same_v<T, PerceiveRequest>) return backend_->Perceive(body);
-        else if constexpr (std::is_same_v<T, LoadRequest>) return backend_->Load(body);
-        else return InternalError("not a write op");
+        if constexpr (std::is_same_v<T, TellRequest>)
+          return backend_->Tell(body);
+        else if constexpr (std::is_same_v<T, ForgetRequest>)
+          return backend_->Forget(body);
+        else if constexpr (std::is_same_v<T, PerceiveRequest>)
+          return backend_->Perceive(body);
+        else if constexpr (std::is_same_v<T, LoadRequest>)
+          return backend_->Load(body);
+        else
+          return InternalError("not a write op");
       },
       req.body);
   if (!r.ok()) {
     bool clauses = std::holds_alternative<TellRequest>(req.body) &&
                    std::get<TellRequest>(req.body).clauses.has_value();
-    ReplyError(c.get(), req.id,
-               clauses ? ErrorCodeFromStatus(r.status(), true) : ErrorCodeFromStatus(r.status(), false),
-               r.status().message());
+    ReplyError(
+        c.get(), req.id,
+        clauses ? ErrorCodeFromStatus(r.status(), true) : ErrorCodeFromStatus(r.status(), false),
+        r.status().message());
     return;
   }
   std::string out;

@@ -47,14 +47,15 @@ Header ReadHeader(const char* rec) {
   return h;
 }
 
-
 }  // namespace
 
 Dictionary::Dictionary()
     : chunks_(new std::atomic<std::atomic<std::uint32_t>*>[kMaxChunks]),
       block_ptrs_(new std::atomic<const char*>[kMaxBlocks]) {
-  for (std::uint32_t i = 0; i < kMaxChunks; ++i) chunks_[i].store(nullptr, std::memory_order_relaxed);
-  for (std::uint32_t i = 0; i < kMaxBlocks; ++i) block_ptrs_[i].store(nullptr, std::memory_order_relaxed);
+  for (std::uint32_t i = 0; i < kMaxChunks; ++i)
+    chunks_[i].store(nullptr, std::memory_order_relaxed);
+  for (std::uint32_t i = 0; i < kMaxBlocks; ++i)
+    block_ptrs_[i].store(nullptr, std::memory_order_relaxed);
   Grow(1024);
 }
 
@@ -163,8 +164,11 @@ char* Dictionary::Allocate(std::size_t bytes, std::uint32_t* ref) {
   return p;
 }
 
-TermId Dictionary::Append(TermKind kind, std::string_view value, TermId datatype,
-                          std::string_view lang, std::size_t hash) {
+TermId Dictionary::Append(TermKind kind,
+                          std::string_view value,
+                          TermId datatype,
+                          std::string_view lang,
+                          std::size_t hash) {
   TermId id = size() + 1;
   SOMKB_CHECK(id <= kMaxTerms);
   SOMKB_CHECK(value.size() <= kMaxValueBytes && lang.size() <= kMaxLanguageBytes);
@@ -217,13 +221,15 @@ TermId Dictionary::Intern(const TermView& t, std::size_t hash) {
   return Append(t.kind, t.value, dt, t.language, hash);
 }
 
-bool Dictionary::AppendLoaded(TermId id, TermKind kind, std::string_view value, TermId datatype,
-                              std::string_view language) {
+bool Dictionary::AppendLoaded(
+    TermId id, TermKind kind, std::string_view value, TermId datatype, std::string_view language) {
   if (id != size() + 1) return false;
-  if (kind != TermKind::kIri && kind != TermKind::kBlank && kind != TermKind::kLiteral) return false;
+  if (kind != TermKind::kIri && kind != TermKind::kBlank && kind != TermKind::kLiteral)
+    return false;
   if (kind == TermKind::kLiteral) {
     if (datatype == 0 || datatype >= id) return false;
-    if (ReadHeader(Record(datatype)).kind != static_cast<std::uint8_t>(TermKind::kIri)) return false;
+    if (ReadHeader(Record(datatype)).kind != static_cast<std::uint8_t>(TermKind::kIri))
+      return false;
   } else if (datatype != 0 || !language.empty()) {
     return false;
   }

@@ -40,7 +40,7 @@ class Dictionary {
 
   // Reader side.
   std::optional<TermId> Lookup(const TermView& term) const;
-  TermView Get(TermId id) const;  // requires 1 <= id <= size()
+  TermView Get(TermId id) const;       // requires 1 <= id <= size()
   TermId DatatypeId(TermId id) const;  // the literal's datatype id; 0 otherwise
   std::uint32_t size() const { return size_.load(std::memory_order_acquire); }
   std::size_t memory_bytes() const;
@@ -54,8 +54,8 @@ class Dictionary {
   TermId Intern(const TermView& term, std::size_t hash);
   // Appends a term read back from disk; its id must be size()+1 and its
   // datatype (if any) an existing IRI id. Returns false when it is not.
-  bool AppendLoaded(TermId id, TermKind kind, std::string_view value, TermId datatype,
-                    std::string_view language);
+  bool AppendLoaded(
+      TermId id, TermKind kind, std::string_view value, TermId datatype, std::string_view language);
   // Reserves room for `n` more terms (avoids rehashing during bulk loads).
   void Reserve(std::size_t n);
 
@@ -76,7 +76,10 @@ class Dictionary {
 
   const char* Record(TermId id) const;
   std::optional<TermId> LookupHashed(const TermView& term, std::size_t hash) const;
-  TermId Append(TermKind kind, std::string_view value, TermId datatype, std::string_view lang,
+  TermId Append(TermKind kind,
+                std::string_view value,
+                TermId datatype,
+                std::string_view lang,
                 std::size_t hash);
   void InsertSlot(Table* table, TermId id, std::size_t hash);
   void Grow(std::uint32_t min_capacity);

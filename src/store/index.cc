@@ -34,7 +34,8 @@ void SortOrders(Segment* seg) {
 
 // The base's triples in one order with `dels` removed and `adds` merged in
 // (all three sorted in that order; adds and base are disjoint).
-std::vector<Key> MergeOrder(const std::vector<Key>& base, const std::vector<Key>& adds,
+std::vector<Key> MergeOrder(const std::vector<Key>& base,
+                            const std::vector<Key>& adds,
                             const std::vector<Key>& dels) {
   std::vector<Key> out;
   out.reserve(base.size() + adds.size() - std::min(base.size() + adds.size(), dels.size()));
@@ -62,12 +63,13 @@ void NetDelta(const GraphIndex& gi, std::vector<Key>* adds, std::vector<Key>* de
   };
   std::vector<Op> ops;
   for (std::size_t i = 1; i < gi.segments.size(); ++i) {
-    for (const Key& k : gi.segments[i]->add[kSpo]) ops.push_back({k, static_cast<std::uint32_t>(i), true});
-    for (const Key& k : gi.segments[i]->del[kSpo]) ops.push_back({k, static_cast<std::uint32_t>(i), false});
+    for (const Key& k : gi.segments[i]->add[kSpo])
+      ops.push_back({k, static_cast<std::uint32_t>(i), true});
+    for (const Key& k : gi.segments[i]->del[kSpo])
+      ops.push_back({k, static_cast<std::uint32_t>(i), false});
   }
-  std::sort(ops.begin(), ops.end(), [](const Op& x, const Op& y) {
-    return x.k < y.k || (x.k == y.k && x.seq < y.seq);
-  });
+  std::sort(ops.begin(), ops.end(),
+            [](const Op& x, const Op& y) { return x.k < y.k || (x.k == y.k && x.seq < y.seq); });
   const auto& base = gi.segments[0]->add[kSpo];
   for (std::size_t i = 0; i < ops.size(); ++i) {
     if (i + 1 < ops.size() && ops[i + 1].k == ops[i].k) continue;  // keep the last op
@@ -131,8 +133,10 @@ std::shared_ptr<const Segment> BuildSegment(std::vector<Key> adds_spo, std::vect
 }
 
 std::shared_ptr<const GraphIndex> ApplyToGraph(const std::shared_ptr<const GraphIndex>& old,
-                                               TermId graph, std::vector<Key> adds,
-                                               std::vector<Key> dels, int max_deltas) {
+                                               TermId graph,
+                                               std::vector<Key> adds,
+                                               std::vector<Key> dels,
+                                               int max_deltas) {
   std::uint64_t old_count = old ? old->count : 0;
   std::uint64_t count = old_count + adds.size() - dels.size();
   if (count == 0) return nullptr;

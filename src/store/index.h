@@ -39,17 +39,23 @@ enum Order : int { kSpo = 0, kPos = 1, kOsp = 2 };
 
 inline Key MakeKey(Order order, TermId s, TermId p, TermId o) {
   switch (order) {
-    case kSpo: return Key{s, p, o};
-    case kPos: return Key{p, o, s};
-    default: return Key{o, s, p};
+    case kSpo:
+      return Key{s, p, o};
+    case kPos:
+      return Key{p, o, s};
+    default:
+      return Key{o, s, p};
   }
 }
 inline Key Permute(Order to, const Key& spo) { return MakeKey(to, spo.a, spo.b, spo.c); }
 inline Key ToSpo(Order from, const Key& k) {
   switch (from) {
-    case kSpo: return k;
-    case kPos: return Key{k.c, k.a, k.b};
-    default: return Key{k.b, k.c, k.a};
+    case kSpo:
+      return k;
+    case kPos:
+      return Key{k.c, k.a, k.b};
+    default:
+      return Key{k.b, k.c, k.a};
   }
 }
 
@@ -137,7 +143,9 @@ std::shared_ptr<const Segment> BuildSegment(std::vector<Key> adds_spo, std::vect
 // before), both sorted SPO and unique. Merges deltas as needed; null when the
 // graph ends up empty.
 std::shared_ptr<const GraphIndex> ApplyToGraph(const std::shared_ptr<const GraphIndex>& old,
-                                               TermId graph, std::vector<Key> adds,
-                                               std::vector<Key> dels, int max_deltas);
+                                               TermId graph,
+                                               std::vector<Key> adds,
+                                               std::vector<Key> dels,
+                                               int max_deltas);
 
 }  // namespace somkb::store::internal

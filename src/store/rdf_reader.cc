@@ -9,10 +9,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <cerrno>
-
 #include <atomic>
 #include <cctype>
+#include <cerrno>
 #include <chrono>
 #include <cstring>
 #include <fstream>
@@ -34,10 +33,12 @@ class Sink {
       : batch_(batch), report_(report) {
     graph_ = batch_->Intern(Term::Iri(options.graph));
     static std::atomic<std::uint64_t> counter{0};
-    std::uint64_t seed = static_cast<std::uint64_t>(
-        std::chrono::steady_clock::now().time_since_epoch().count()) ^ (counter++ * 0x9E3779B97F4A7C15ull);
+    std::uint64_t seed =
+        static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count()) ^
+        (counter++ * 0x9E3779B97F4A7C15ull);
     char buf[24];
-    std::snprintf(buf, sizeof buf, "b%012llx_", static_cast<unsigned long long>(seed & 0xffffffffffffull));
+    std::snprintf(buf, sizeof buf, "b%012llx_",
+                  static_cast<unsigned long long>(seed & 0xffffffffffffull));
     blank_prefix_ = buf;
   }
 
@@ -107,8 +108,10 @@ class NTriplesParser {
       }
       if (p_ < end_) {
         if (*p_ == '\r') ++p_;
-        if (p_ < end_ && *p_ == '\n') ++p_;
-        else if (p_ < end_ && p_[-1] != '\r') return Error("expected the end of the line after '.'");
+        if (p_ < end_ && *p_ == '\n')
+          ++p_;
+        else if (p_ < end_ && p_[-1] != '\r')
+          return Error("expected the end of the line after '.'");
         ++line_;
       }
     }
@@ -161,12 +164,17 @@ class NTriplesParser {
     for (int i = 0; i < digits; ++i) {
       char c = *p_++;
       v <<= 4;
-      if (c >= '0' && c <= '9') v |= static_cast<std::uint32_t>(c - '0');
-      else if (c >= 'a' && c <= 'f') v |= static_cast<std::uint32_t>(c - 'a' + 10);
-      else if (c >= 'A' && c <= 'F') v |= static_cast<std::uint32_t>(c - 'A' + 10);
-      else return Error("bad hex digit in \\u escape");
+      if (c >= '0' && c <= '9')
+        v |= static_cast<std::uint32_t>(c - '0');
+      else if (c >= 'a' && c <= 'f')
+        v |= static_cast<std::uint32_t>(c - 'a' + 10);
+      else if (c >= 'A' && c <= 'F')
+        v |= static_cast<std::uint32_t>(c - 'A' + 10);
+      else
+        return Error("bad hex digit in \\u escape");
     }
-    if (v > 0x10FFFF || (v >= 0xD800 && v <= 0xDFFF)) return Error("\\u escape is not a Unicode code point");
+    if (v > 0x10FFFF || (v >= 0xD800 && v <= 0xDFFF))
+      return Error("\\u escape is not a Unicode code point");
     *cp = v;
     return Status::Ok();
   }
@@ -178,9 +186,11 @@ class NTriplesParser {
       unsigned char c = static_cast<unsigned char>(*p_);
       if (c <= 0x20 || c == '<' || c == '"' || c == '{' || c == '}' || c == '|' || c == '^' ||
           c == '`') {
-        if (c == '\n' || c == '\r') return Error("IRI not closed by '>' before the end of the line");
+        if (c == '\n' || c == '\r')
+          return Error("IRI not closed by '>' before the end of the line");
         return Error(std::string("bad IRI: character ") +
-                     (c == ' ' ? std::string("' ' (space)") : "'" + std::string(1, static_cast<char>(c)) + "'") +
+                     (c == ' ' ? std::string("' ' (space)")
+                               : "'" + std::string(1, static_cast<char>(c)) + "'") +
                      " is not allowed in an IRI");
       }
       if (c == '\\') escaped = true;
@@ -214,12 +224,15 @@ class NTriplesParser {
     // An absolute IRI starts with a scheme: ALPHA *( ALPHA / DIGIT / "+" / "-" / "." ) ":".
     std::size_t k = 0;
     auto alpha = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); };
-    if (iri.empty() || !alpha(iri[0])) return Error("bad IRI <" + std::string(iri) + ">: not an absolute IRI (no scheme such as http:)");
+    if (iri.empty() || !alpha(iri[0]))
+      return Error("bad IRI <" + std::string(iri) +
+                   ">: not an absolute IRI (no scheme such as http:)");
     while (k < iri.size() && (alpha(iri[k]) || (iri[k] >= '0' && iri[k] <= '9') || iri[k] == '+' ||
                               iri[k] == '-' || iri[k] == '.'))
       ++k;
     if (k >= iri.size() || iri[k] != ':') {
-      return Error("bad IRI <" + std::string(iri) + ">: not an absolute IRI (no scheme such as http:)");
+      return Error("bad IRI <" + std::string(iri) +
+                   ">: not an absolute IRI (no scheme such as http:)");
     }
     *out = TermView(TermKind::kIri, iri);
     return Status::Ok();
@@ -237,7 +250,8 @@ class NTriplesParser {
     }
     while (p_ > start && p_[-1] == '.') --p_;  // a label never ends with '.'
     if (p_ == start) return Error("empty blank-node label after '_:'");
-    *out = TermView(TermKind::kBlank, std::string_view(start, static_cast<std::size_t>(p_ - start)));
+    *out =
+        TermView(TermKind::kBlank, std::string_view(start, static_cast<std::size_t>(p_ - start)));
     return Status::Ok();
   }
 
@@ -245,7 +259,8 @@ class NTriplesParser {
     const char* start = ++p_;
     bool escaped = false;
     while (p_ < end_ && *p_ != '"') {
-      if (*p_ == '\n' || *p_ == '\r') return Error("string literal not closed by '\"' before the end of the line");
+      if (*p_ == '\n' || *p_ == '\r')
+        return Error("string literal not closed by '\"' before the end of the line");
       if (*p_ == '\\') {
         escaped = true;
         ++p_;
@@ -266,14 +281,30 @@ class NTriplesParser {
         }
         char e = lex[++i];
         switch (e) {
-          case 't': lit_buf_.push_back('\t'); break;
-          case 'b': lit_buf_.push_back('\b'); break;
-          case 'n': lit_buf_.push_back('\n'); break;
-          case 'r': lit_buf_.push_back('\r'); break;
-          case 'f': lit_buf_.push_back('\f'); break;
-          case '"': lit_buf_.push_back('"'); break;
-          case '\'': lit_buf_.push_back('\''); break;
-          case '\\': lit_buf_.push_back('\\'); break;
+          case 't':
+            lit_buf_.push_back('\t');
+            break;
+          case 'b':
+            lit_buf_.push_back('\b');
+            break;
+          case 'n':
+            lit_buf_.push_back('\n');
+            break;
+          case 'r':
+            lit_buf_.push_back('\r');
+            break;
+          case 'f':
+            lit_buf_.push_back('\f');
+            break;
+          case '"':
+            lit_buf_.push_back('"');
+            break;
+          case '\'':
+            lit_buf_.push_back('\'');
+            break;
+          case '\\':
+            lit_buf_.push_back('\\');
+            break;
           case 'u':
           case 'U': {
             int digits = e == 'u' ? 4 : 8;
@@ -299,7 +330,8 @@ class NTriplesParser {
     TermView lit(TermKind::kLiteral, lex, vocab::kXsdString);
     if (end_ - p_ >= 2 && p_[0] == '^' && p_[1] == '^') {
       p_ += 2;
-      if (p_ >= end_ || *p_ != '<') return Error("bad literal: expected a datatype <IRI> after '^^'");
+      if (p_ >= end_ || *p_ != '<')
+        return Error("bad literal: expected a datatype <IRI> after '^^'");
       TermView dt;
       SOMKB_RETURN_IF_ERROR(Iri(&dt_buf_, &dt));
       lit.datatype = dt.value;
@@ -374,7 +406,8 @@ TermView FromRaptor(raptor_term* t, std::string* buf, std::string* dt_buf) {
       buf->assign(reinterpret_cast<const char*>(lit.string), lit.string_len);
       TermView v(TermKind::kLiteral, *buf, vocab::kXsdString);
       if (lit.language != nullptr && lit.language_len > 0) {
-        v.language = std::string_view(reinterpret_cast<const char*>(lit.language), lit.language_len);
+        v.language =
+            std::string_view(reinterpret_cast<const char*>(lit.language), lit.language_len);
         v.datatype = vocab::kRdfLangString;
       } else if (lit.datatype != nullptr) {
         size_t len = 0;
@@ -408,8 +441,11 @@ void OnRaptorNamespace(void* user, raptor_namespace* ns) {
       reinterpret_cast<const char*>(raptor_uri_as_string(uri));
 }
 
-Status ParseWithRaptor(std::string_view text, std::string_view source, const char* syntax,
-                       const std::string& base, Sink* sink) {
+Status ParseWithRaptor(std::string_view text,
+                       std::string_view source,
+                       const char* syntax,
+                       const std::string& base,
+                       Sink* sink) {
   RaptorContext ctx;
   ctx.sink = sink;
   ctx.source = std::string(source);
@@ -428,7 +464,8 @@ Status ParseWithRaptor(std::string_view text, std::string_view source, const cha
   ctx.parser = parser;
   raptor_parser_set_statement_handler(parser, &ctx, OnRaptorStatement);
   raptor_parser_set_namespace_handler(parser, &ctx, OnRaptorNamespace);
-  raptor_uri* base_uri = raptor_new_uri(world, reinterpret_cast<const unsigned char*>(base.c_str()));
+  raptor_uri* base_uri =
+      raptor_new_uri(world, reinterpret_cast<const unsigned char*>(base.c_str()));
   int rc = raptor_parser_parse_start(parser, base_uri);
   const auto* data = reinterpret_cast<const unsigned char*>(text.data());
   std::size_t left = text.size();
@@ -455,13 +492,14 @@ Status ParseWithRaptor(std::string_view text, std::string_view source, const cha
 RdfFormat Sniff(std::string_view text) {
   std::string_view head = text.substr(0, 4096);
   std::size_t i = 0;
-  while (i < head.size() && (head[i] == ' ' || head[i] == '\n' || head[i] == '\r' || head[i] == '\t' ||
-                             static_cast<unsigned char>(head[i]) == 0xEF ||
+  while (i < head.size() && (head[i] == ' ' || head[i] == '\n' || head[i] == '\r' ||
+                             head[i] == '\t' || static_cast<unsigned char>(head[i]) == 0xEF ||
                              static_cast<unsigned char>(head[i]) == 0xBB ||
                              static_cast<unsigned char>(head[i]) == 0xBF))
     ++i;
   head = head.substr(i);
-  if (head.rfind("<?xml", 0) == 0 || head.rfind("<rdf:RDF", 0) == 0 || head.rfind("<!DOCTYPE", 0) == 0)
+  if (head.rfind("<?xml", 0) == 0 || head.rfind("<rdf:RDF", 0) == 0 ||
+      head.rfind("<!DOCTYPE", 0) == 0)
     return RdfFormat::kRdfXml;
   return RdfFormat::kTurtle;  // Turtle is a superset of N-Triples
 }
@@ -479,10 +517,14 @@ RdfFormat FormatFromPath(const std::filesystem::path& path) {
 
 std::string_view FormatName(RdfFormat format) {
   switch (format) {
-    case RdfFormat::kNTriples: return "ntriples";
-    case RdfFormat::kTurtle: return "turtle";
-    case RdfFormat::kRdfXml: return "rdfxml";
-    default: return "auto";
+    case RdfFormat::kNTriples:
+      return "ntriples";
+    case RdfFormat::kTurtle:
+      return "turtle";
+    case RdfFormat::kRdfXml:
+      return "rdfxml";
+    default:
+      return "auto";
   }
 }
 
@@ -494,17 +536,21 @@ std::optional<RdfFormat> ParseFormatName(std::string_view name) {
   return std::nullopt;
 }
 
-Result<LoadReport> ParseRdfString(std::string_view text, std::string_view source_name,
-                                  const LoadOptions& options, WriteBatch* batch) {
+Result<LoadReport> ParseRdfString(std::string_view text,
+                                  std::string_view source_name,
+                                  const LoadOptions& options,
+                                  WriteBatch* batch) {
   if (options.graph.empty() || options.graph.find(':') == std::string::npos) {
-    return InvalidArgumentError("graph '" + options.graph + "' is not an IRI; give a graph IRI such as " +
+    return InvalidArgumentError("graph '" + options.graph +
+                                "' is not an IRI; give a graph IRI such as " +
                                 std::string(kAssertionGraph));
   }
   std::string_view head = text.substr(0, 1 << 16);
   if (head.find('\0') != std::string_view::npos) {
-    return InvalidArgumentError(std::string(source_name) +
-                                ":1: this is a binary file, not RDF (N-Triples, Turtle or RDF/XML); "
-                                "give an RDF text file");
+    return InvalidArgumentError(
+        std::string(source_name) +
+        ":1: this is a binary file, not RDF (N-Triples, Turtle or RDF/XML); "
+        "give an RDF text file");
   }
   LoadReport report;
   report.format = options.format == RdfFormat::kAuto ? Sniff(text) : options.format;
@@ -515,12 +561,14 @@ Result<LoadReport> ParseRdfString(std::string_view text, std::string_view source
       NTriplesParser parser(text, source_name, &sink);
       SOMKB_RETURN_IF_ERROR(parser.Parse());
     } else {
-      std::string base = options.base_iri.empty() ? "file:///" + std::string(source_name) : options.base_iri;
+      std::string base =
+          options.base_iri.empty() ? "file:///" + std::string(source_name) : options.base_iri;
       const char* syntax = report.format == RdfFormat::kRdfXml ? "rdfxml" : "turtle";
       SOMKB_RETURN_IF_ERROR(ParseWithRaptor(text, source_name, syntax, base, &sink));
     }
   } catch (const std::bad_alloc&) {
-    return ResourceExhaustedError(std::string(source_name) + ": out of memory while parsing; split the file");
+    return ResourceExhaustedError(std::string(source_name) +
+                                  ": out of memory while parsing; split the file");
   }
   // Only a file that parsed completely reaches the caller's batch.
   if (batch->empty() && batch->local_term_count() == 0) {
@@ -536,7 +584,8 @@ Result<LoadReport> ParseRdfString(std::string_view text, std::string_view source
   return report;
 }
 
-Result<LoadReport> ParseRdfFile(const std::filesystem::path& file, const LoadOptions& options,
+Result<LoadReport> ParseRdfFile(const std::filesystem::path& file,
+                                const LoadOptions& options,
                                 WriteBatch* batch) {
   std::error_code ec;
   if (!std::filesystem::exists(file, ec)) {
@@ -547,7 +596,9 @@ Result<LoadReport> ParseRdfFile(const std::filesystem::path& file, const LoadOpt
   }
   // Mapped, not copied: a 1M-triple file is ~150 MB.
   int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return IOError(file.string() + ": cannot read the file (" + std::strerror(errno) + "); check its permissions");
+  if (fd < 0)
+    return IOError(file.string() + ": cannot read the file (" + std::strerror(errno) +
+                   "); check its permissions");
   struct stat sb {};
   if (::fstat(fd, &sb) != 0) {
     ::close(fd);
@@ -556,7 +607,8 @@ Result<LoadReport> ParseRdfFile(const std::filesystem::path& file, const LoadOpt
   std::size_t size = static_cast<std::size_t>(sb.st_size);
   void* map = size > 0 ? ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0) : nullptr;
   ::close(fd);
-  if (size > 0 && map == MAP_FAILED) return IOError(file.string() + ": cannot map the file into memory; check it is a regular file");
+  if (size > 0 && map == MAP_FAILED)
+    return IOError(file.string() + ": cannot map the file into memory; check it is a regular file");
   if (size > 0) ::madvise(map, size, MADV_SEQUENTIAL);
   struct Unmap {
     void* p;
@@ -575,7 +627,8 @@ Result<LoadReport> ParseRdfFile(const std::filesystem::path& file, const LoadOpt
   return ParseRdfString(text, file.string(), o, batch);
 }
 
-Result<LoadReport> LoadRdfFile(TripleStore* store, const std::filesystem::path& file,
+Result<LoadReport> LoadRdfFile(TripleStore* store,
+                               const std::filesystem::path& file,
                                const LoadOptions& options) {
   WriteBatch batch;
   SOMKB_ASSIGN_OR_RETURN(LoadReport report, ParseRdfFile(file, options, &batch));

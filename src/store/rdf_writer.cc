@@ -34,10 +34,11 @@ class Writer {
   Writer(const Snapshot& snap, const WriteOptions& options, std::ostream* out)
       : snap_(snap), options_(options), out_(out) {
     if (options.format == RdfFormat::kTurtle) {
-      std::map<std::string, std::string> all = {
-          {"rdf", std::string(vocab::kRdf)},   {"rdfs", std::string(vocab::kRdfs)},
-          {"owl", std::string(vocab::kOwl)},   {"xsd", std::string(vocab::kXsd)},
-          {"knowrob", std::string(vocab::kKnowrob)}};
+      std::map<std::string, std::string> all = {{"rdf", std::string(vocab::kRdf)},
+                                                {"rdfs", std::string(vocab::kRdfs)},
+                                                {"owl", std::string(vocab::kOwl)},
+                                                {"xsd", std::string(vocab::kXsd)},
+                                                {"knowrob", std::string(vocab::kKnowrob)}};
       for (const auto& [k, v] : snap.MetaWithPrefix("prefix.")) {
         std::string name = k.substr(7);
         if ((name.empty() || IsLocalName(name)) && !v.empty()) all[name] = v;
@@ -115,7 +116,8 @@ class Writer {
       }
     } else {
       std::vector<Prefix> by_name = prefixes_;
-      std::sort(by_name.begin(), by_name.end(), [](const Prefix& a, const Prefix& b) { return a.name < b.name; });
+      std::sort(by_name.begin(), by_name.end(),
+                [](const Prefix& a, const Prefix& b) { return a.name < b.name; });
       for (const auto& p : by_name) buf.append("@prefix " + p.name + ": <" + p.ns + "> .\n");
       buf.push_back('\n');
       for (std::size_t i = 0; i < triples.size();) {
@@ -127,8 +129,10 @@ class Writer {
           buf.append(first_pred ? "\n    " : " ;\n    ");
           first_pred = false;
           TermView pv = snap_.Get(p);
-          if (pv.value == vocab::kRdfType) buf.push_back('a');
-          else Node(p, &buf);
+          if (pv.value == vocab::kRdfType)
+            buf.push_back('a');
+          else
+            Node(p, &buf);
           bool first_obj = true;
           while (i < triples.size() && triples[i].a == s && triples[i].b == p) {
             buf.append(first_obj ? " " : ", ");
@@ -143,7 +147,8 @@ class Writer {
     }
     flush();
     out_->flush();
-    if (!*out_) return IOError("writing the RDF output failed (disk full or closed pipe?); check the output");
+    if (!*out_)
+      return IOError("writing the RDF output failed (disk full or closed pipe?); check the output");
     return Status::Ok();
   }
 

@@ -10,8 +10,8 @@ namespace internal {
 struct CursorState {
   std::shared_ptr<const SnapshotState> state;
   Plan plan{};
-  TermId graph = kAny;           // bound graph, or kAny for all
-  std::size_t graph_index = 0;   // next graph to open
+  TermId graph = kAny;          // bound graph, or kAny for all
+  std::size_t graph_index = 0;  // next graph to open
   const GraphIndex* gi = nullptr;
   std::size_t segment = 0;
   std::size_t last_del = 0;
@@ -126,7 +126,8 @@ std::uint64_t Snapshot::Count(const QuadPattern& pattern) const {
 }
 
 bool Snapshot::Contains(const Quad& q) const {
-  if (q.s == kAny || q.p == kAny || q.o == kAny || q.g == kAny) return Count(QuadPattern{q.s, q.p, q.o, q.g}) > 0;
+  if (q.s == kAny || q.p == kAny || q.o == kAny || q.g == kAny)
+    return Count(QuadPattern{q.s, q.p, q.o, q.g}) > 0;
   bool found = false;
   ForGraphs(state_.get(), q.g, [&](const GraphIndex& gi) {
     found = internal::GraphContains(gi, Key{q.s, q.p, q.o});

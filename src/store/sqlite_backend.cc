@@ -3,9 +3,9 @@
 
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
-#include <algorithm>
 #include <system_error>
 #include <thread>
 
@@ -31,7 +31,9 @@ class Stmt {
   ~Stmt() { sqlite3_finalize(stmt_); }
   Stmt(const Stmt&) = delete;
   Stmt& operator=(const Stmt&) = delete;
-  int Prepare(sqlite3* db, const char* sql) { return sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr); }
+  int Prepare(sqlite3* db, const char* sql) {
+    return sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr);
+  }
   sqlite3_stmt* get() const { return stmt_; }
 
  private:
@@ -56,20 +58,24 @@ Status SqliteBackend::Error(int rc, const std::string& what) const {
   switch (rc & 0xff) {
     case SQLITE_BUSY:
     case SQLITE_LOCKED:
-      return FailedPreconditionError(msg + "; another process is using the knowledge base: stop it "
-                                           "(e.g. 'somkb serve') or wait, then retry");
+      return FailedPreconditionError(msg +
+                                     "; another process is using the knowledge base: stop it "
+                                     "(e.g. 'somkb serve') or wait, then retry");
     case SQLITE_CORRUPT:
     case SQLITE_NOTADB:
-      return CorruptionError(msg + "; the file is not a somkb database or is damaged: restore it "
-                                   "from a backup or give another --kb file");
+      return CorruptionError(msg +
+                             "; the file is not a somkb database or is damaged: restore it "
+                             "from a backup or give another --kb file");
     case SQLITE_FULL:
-      return ResourceExhaustedError(msg + "; the disk is full: free space and retry (nothing of "
-                                          "this commit was stored)");
+      return ResourceExhaustedError(msg +
+                                    "; the disk is full: free space and retry (nothing of "
+                                    "this commit was stored)");
     case SQLITE_READONLY:
     case SQLITE_PERM:
     case SQLITE_AUTH:
-      return PermissionDeniedError(msg + "; the file or its directory is not writable: check "
-                                         "permissions");
+      return PermissionDeniedError(msg +
+                                   "; the file or its directory is not writable: check "
+                                   "permissions");
     case SQLITE_CANTOPEN:
       return IOError(msg + "; check that the directory exists and is writable");
     case SQLITE_NOMEM:
@@ -101,19 +107,21 @@ Result<std::unique_ptr<SqliteBackend>> SqliteBackend::Open(const std::filesystem
   // application_id tells a somkb file from any other SQLite file.
   int app_id = 0, tables = 0;
   {
-  Stmt app;
-  rc = app.Prepare(db, "PRAGMA application_id");
-  if (rc != SQLITE_OK) return b->Error(rc, "cannot read");
-  rc = sqlite3_step(app.get());
-  if (rc != SQLITE_ROW) return b->Error(rc, "cannot read");
-  app_id = sqlite3_column_int(app.get(), 0);
-  Stmt count;
-  rc = count.Prepare(db, "SELECT count(*) FROM sqlite_schema");
-  if (rc != SQLITE_OK || sqlite3_step(count.get()) != SQLITE_ROW) return b->Error(rc, "cannot read");
-  tables = sqlite3_column_int(count.get(), 0);
+    Stmt app;
+    rc = app.Prepare(db, "PRAGMA application_id");
+    if (rc != SQLITE_OK) return b->Error(rc, "cannot read");
+    rc = sqlite3_step(app.get());
+    if (rc != SQLITE_ROW) return b->Error(rc, "cannot read");
+    app_id = sqlite3_column_int(app.get(), 0);
+    Stmt count;
+    rc = count.Prepare(db, "SELECT count(*) FROM sqlite_schema");
+    if (rc != SQLITE_OK || sqlite3_step(count.get()) != SQLITE_ROW)
+      return b->Error(rc, "cannot read");
+    tables = sqlite3_column_int(count.get(), 0);
   }  // statements finalized: no read transaction stays open
   if (app_id != kApplicationId && (tables != 0 || app_id != 0)) {
-    return CorruptionError(path.string() + " is a SQLite database of another program, not a somkb "
+    return CorruptionError(path.string() +
+                           " is a SQLite database of another program, not a somkb "
                            "knowledge base; give another --kb file");
   }
   if (read_only) {
@@ -146,13 +154,15 @@ Result<std::unique_ptr<SqliteBackend>> SqliteBackend::Open(const std::filesystem
 SqliteBackend::~SqliteBackend() { sqlite3_close_v2(db_); }
 
 Status SqliteBackend::ReadQuads(std::vector<std::pair<TermId, std::vector<Key>>>* graphs,
-                                TermId* max_seen, std::uint64_t* seq) {
+                                TermId* max_seen,
+                                std::uint64_t* seq) {
   (void)sqlite3_exec(db_, "BEGIN", nullptr, nullptr, nullptr);
   Stmt meta;
   int rc = meta.Prepare(db_, "SELECT value FROM meta WHERE key='somkb.commit_seq'");
   if (rc != SQLITE_OK) return Error(rc, "cannot read");
   if ((rc = sqlite3_step(meta.get())) != SQLITE_ROW) return Error(rc, "cannot read");
-  *seq = std::strtoull(reinterpret_cast<const char*>(sqlite3_column_text(meta.get(), 0)), nullptr, 10);
+  *seq =
+      std::strtoull(reinterpret_cast<const char*>(sqlite3_column_text(meta.get(), 0)), nullptr, 10);
   Stmt quads;
   rc = quads.Prepare(db_, "SELECT g, s, p, o FROM quads ORDER BY g, s, p, o");
   if (rc != SQLITE_OK) return Error(rc, "cannot read");
@@ -161,10 +171,12 @@ Status SqliteBackend::ReadQuads(std::vector<std::pair<TermId, std::vector<Key>>>
   while ((rc = sqlite3_step(quads.get())) == SQLITE_ROW) {
     sqlite3_stmt* s = quads.get();
     auto g = static_cast<TermId>(sqlite3_column_int64(s, 0));
-    Key k{static_cast<TermId>(sqlite3_column_int64(s, 1)), static_cast<TermId>(sqlite3_column_int64(s, 2)),
+    Key k{static_cast<TermId>(sqlite3_column_int64(s, 1)),
+          static_cast<TermId>(sqlite3_column_int64(s, 2)),
           static_cast<TermId>(sqlite3_column_int64(s, 3))};
     if (g == 0 || k.a == 0 || k.b == 0 || k.c == 0) {
-      return CorruptionError(path_.string() + ": a quad refers to term 0; restore the file from a backup");
+      return CorruptionError(path_.string() +
+                             ": a quad refers to term 0; restore the file from a backup");
     }
     top = std::max({top, g, k.a, k.b, k.c});
     if (keys == nullptr || g != cur_g) {
@@ -185,7 +197,8 @@ Status SqliteBackend::Load(Dictionary* dict, LoadedData* out) {
   // (two cores: about half the reopen time). Both run in one read
   // transaction each; their commit_seq must agree.
   sqlite3* qdb = nullptr;
-  int qrc = sqlite3_open_v2(path_.c_str(), &qdb, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr);
+  int qrc =
+      sqlite3_open_v2(path_.c_str(), &qdb, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr);
   std::unique_ptr<SqliteBackend> reader(new SqliteBackend(qdb, path_));
   if (qrc != SQLITE_OK) return reader->Error(qrc, "cannot open");
   sqlite3_busy_timeout(qdb, 5000);
@@ -196,7 +209,8 @@ Status SqliteBackend::Load(Dictionary* dict, LoadedData* out) {
   Status quads_status;
   TermId max_seen = 0;
   std::uint64_t quads_seq = 0;
-  std::thread quads_thread([&] { quads_status = reader->ReadQuads(&out->graphs, &max_seen, &quads_seq); });
+  std::thread quads_thread(
+      [&] { quads_status = reader->ReadQuads(&out->graphs, &max_seen, &quads_seq); });
   struct Joiner {
     std::thread* t;
     ~Joiner() {
@@ -224,8 +238,10 @@ Status SqliteBackend::Load(Dictionary* dict, LoadedData* out) {
   out->meta.erase("somkb.commit_seq");
 
   Stmt n;
-  if ((rc = n.Prepare(db_, "SELECT count(*) FROM terms")) != SQLITE_OK) return Error(rc, "cannot read");
-  if (sqlite3_step(n.get()) == SQLITE_ROW) dict->Reserve(static_cast<std::size_t>(sqlite3_column_int64(n.get(), 0)));
+  if ((rc = n.Prepare(db_, "SELECT count(*) FROM terms")) != SQLITE_OK)
+    return Error(rc, "cannot read");
+  if (sqlite3_step(n.get()) == SQLITE_ROW)
+    dict->Reserve(static_cast<std::size_t>(sqlite3_column_int64(n.get(), 0)));
 
   Stmt terms;
   rc = terms.Prepare(db_, "SELECT id, kind, value, datatype, lang FROM terms ORDER BY id");
@@ -240,7 +256,8 @@ Status SqliteBackend::Load(Dictionary* dict, LoadedData* out) {
     const unsigned char* lang = sqlite3_column_text(s, 4);
     int llen = sqlite3_column_bytes(s, 4);
     std::string_view value(v ? static_cast<const char*>(v) : "", static_cast<std::size_t>(vlen));
-    std::string_view language(lang ? reinterpret_cast<const char*>(lang) : "", static_cast<std::size_t>(llen));
+    std::string_view language(lang ? reinterpret_cast<const char*>(lang) : "",
+                              static_cast<std::size_t>(llen));
     if (!dict->AppendLoaded(id, kind, value, dt, language)) {
       return CorruptionError(path_.string() + ": term " + std::to_string(id) +
                              " is damaged; restore the file from a backup");
@@ -251,16 +268,19 @@ Status SqliteBackend::Load(Dictionary* dict, LoadedData* out) {
   quads_thread.join();
   SOMKB_RETURN_IF_ERROR(quads_status);
   if (quads_seq != out->version) {
-    return FailedPreconditionError(path_.string() + " was written by another process while it was "
+    return FailedPreconditionError(path_.string() +
+                                   " was written by another process while it was "
                                    "being opened; retry when that writer is done");
   }
   if (max_seen > dict->size()) {
-    return CorruptionError(path_.string() + ": a quad refers to a missing term; restore the "
+    return CorruptionError(path_.string() +
+                           ": a quad refers to a missing term; restore the "
                            "file from a backup");
   }
 
   Stmt rules;
-  if ((rc = rules.Prepare(db_, "SELECT name, text FROM rules")) != SQLITE_OK) return Error(rc, "cannot read");
+  if ((rc = rules.Prepare(db_, "SELECT name, text FROM rules")) != SQLITE_OK)
+    return Error(rc, "cannot read");
   while ((rc = sqlite3_step(rules.get())) == SQLITE_ROW) {
     const auto* name = reinterpret_cast<const char*>(sqlite3_column_text(rules.get(), 0));
     const auto* text = static_cast<const char*>(sqlite3_column_blob(rules.get(), 1));
@@ -294,11 +314,13 @@ Status SqliteBackend::CommitLocked(const CommitData& data) {
       return Error(rc, "cannot read");
     rc = sqlite3_step(seq.get());
     if (rc != SQLITE_ROW) return Error(rc, "cannot read");
-    auto on_disk = std::strtoull(reinterpret_cast<const char*>(sqlite3_column_text(seq.get(), 0)), nullptr, 10);
+    auto on_disk = std::strtoull(reinterpret_cast<const char*>(sqlite3_column_text(seq.get(), 0)),
+                                 nullptr, 10);
     if (on_disk != data.expected_version) {
       return FailedPreconditionError(
-          path_.string() + " was changed by another process since it was opened; close the other "
-                           "writer and reopen the knowledge base");
+          path_.string() +
+          " was changed by another process since it was opened; close the other "
+          "writer and reopen the knowledge base");
     }
   }
   if (data.last_term >= data.first_new_term) {
@@ -311,8 +333,8 @@ Status SqliteBackend::CommitLocked(const CommitData& data) {
       sqlite3_bind_int64(s, 1, id);
       sqlite3_bind_int(s, 2, static_cast<int>(t.kind));
       // Never bind a null pointer: SQLite would store NULL instead of "".
-      sqlite3_bind_blob(s, 3, t.value.empty() ? "" : t.value.data(), static_cast<int>(t.value.size()),
-                        SQLITE_STATIC);
+      sqlite3_bind_blob(s, 3, t.value.empty() ? "" : t.value.data(),
+                        static_cast<int>(t.value.size()), SQLITE_STATIC);
       sqlite3_bind_int64(s, 4, data.dict->DatatypeId(id));
       sqlite3_bind_text(s, 5, t.language.empty() ? "" : t.language.data(),
                         static_cast<int>(t.language.size()), SQLITE_STATIC);
@@ -346,7 +368,8 @@ Status SqliteBackend::CommitLocked(const CommitData& data) {
     for (const auto& r : *data.rules) {
       sqlite3_stmt* s = r.put ? put.get() : del.get();
       sqlite3_bind_text(s, 1, r.name.data(), static_cast<int>(r.name.size()), SQLITE_STATIC);
-      if (r.put) sqlite3_bind_blob(s, 2, r.text.c_str(), static_cast<int>(r.text.size()), SQLITE_STATIC);
+      if (r.put)
+        sqlite3_bind_blob(s, 2, r.text.c_str(), static_cast<int>(r.text.size()), SQLITE_STATIC);
       if ((rc = sqlite3_step(s)) != SQLITE_DONE) return Error(rc, "cannot write rules to");
       sqlite3_reset(s);
     }

@@ -68,7 +68,8 @@ class SqliteBackend {
   Status Exec(const char* sql);
   Status Error(int rc, const std::string& what) const;
   Status CommitLocked(const CommitData& data);
-  Status ReadQuads(std::vector<std::pair<TermId, std::vector<Key>>>* graphs, TermId* max_seen,
+  Status ReadQuads(std::vector<std::pair<TermId, std::vector<Key>>>* graphs,
+                   TermId* max_seen,
                    std::uint64_t* seq);
 
   sqlite3* db_;

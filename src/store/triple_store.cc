@@ -17,7 +17,8 @@ namespace internal {
 struct QuadHash {
   std::size_t operator()(const Quad& q) const {
     std::uint64_t h = (static_cast<std::uint64_t>(q.s) << 32 | q.p) * 0x9E3779B97F4A7C15ull;
-    h ^= (static_cast<std::uint64_t>(q.o) << 32 | q.g) + 0x632BE59BD9B4E019ull + (h << 6) + (h >> 2);
+    h ^=
+        (static_cast<std::uint64_t>(q.o) << 32 | q.g) + 0x632BE59BD9B4E019ull + (h << 6) + (h >> 2);
     return static_cast<std::size_t>(h ^ (h >> 31));
   }
 };
@@ -77,8 +78,12 @@ class StoreImpl {
   std::unique_ptr<SqliteBackend> backend_;
 
  private:
-  Status Resolve(const WriteBatch& batch, const std::vector<TermId>& local,
-                 WriteBatch::Ref ref, const char* field, std::size_t op, TermId* out) const;
+  Status Resolve(const WriteBatch& batch,
+                 const std::vector<TermId>& local,
+                 WriteBatch::Ref ref,
+                 const char* field,
+                 std::size_t op,
+                 TermId* out) const;
 
   mutable std::mutex snap_mu_;  // guards current_ (held only for a pointer copy/swap)
   std::shared_ptr<const SnapshotState> current_;
@@ -86,8 +91,11 @@ class StoreImpl {
   TermId persisted_terms_ = 0;  // dictionary ids <= this are on disk
 };
 
-Status StoreImpl::Resolve(const WriteBatch& batch, const std::vector<TermId>& local,
-                          WriteBatch::Ref ref, const char* field, std::size_t op,
+Status StoreImpl::Resolve(const WriteBatch& batch,
+                          const std::vector<TermId>& local,
+                          WriteBatch::Ref ref,
+                          const char* field,
+                          std::size_t op,
                           TermId* out) const {
   if (ref & WriteBatch::kLocalBit) {
     std::size_t i = ref & ~WriteBatch::kLocalBit;
@@ -117,7 +125,8 @@ Status StoreImpl::Commit(const WriteBatch& batch) {
   }
   for (const auto& [k, v] : batch.meta()) {
     if (k.rfind("somkb.", 0) == 0) {
-      return InvalidArgumentError("metadata key '" + k + "' is reserved (prefix 'somkb.'); use another key");
+      return InvalidArgumentError("metadata key '" + k +
+                                  "' is reserved (prefix 'somkb.'); use another key");
     }
   }
   std::lock_guard<std::mutex> lock(commit_mu_);
@@ -158,10 +167,12 @@ Status StoreImpl::Commit(const WriteBatch& batch) {
     text_bytes += t.value.size() + t.language.size() + 9;  // 9: the longest record header
   }
   if (!dict_->HasRoom(text_bytes)) {
-    return ResourceExhaustedError("the term dictionary is full (4 GiB of term text); split the knowledge base");
+    return ResourceExhaustedError(
+        "the term dictionary is full (4 GiB of term text); split the knowledge base");
   }
   if (dict_->size() + n_terms > Dictionary::kMaxTerms) {
-    return ResourceExhaustedError("the dictionary would exceed 2^30 terms; split the knowledge base");
+    return ResourceExhaustedError(
+        "the dictionary would exceed 2^30 terms; split the knowledge base");
   }
 
   // Map the batch's own terms onto dictionary ids (new terms are appended;
@@ -207,8 +218,10 @@ Status StoreImpl::Commit(const WriteBatch& batch) {
   if (!batch.rule_ops().empty()) {
     auto m = std::make_shared<std::map<std::string, std::string>>(*cur->rules);
     for (const auto& r : batch.rule_ops()) {
-      if (r.put) (*m)[r.name] = r.text;
-      else m->erase(r.name);
+      if (r.put)
+        (*m)[r.name] = r.text;
+      else
+        m->erase(r.name);
     }
     rules = std::move(m);
   }
@@ -249,13 +262,17 @@ Status StoreImpl::Commit(const WriteBatch& batch) {
     TermId g = ai < adds.size() ? adds[ai].g : dels[di].g;
     if (di < dels.size()) g = std::min(g, dels[di].g);
     std::vector<Key> ga, gd;
-    for (; ai < adds.size() && adds[ai].g == g; ++ai) ga.push_back(Key{adds[ai].s, adds[ai].p, adds[ai].o});
-    for (; di < dels.size() && dels[di].g == g; ++di) gd.push_back(Key{dels[di].s, dels[di].p, dels[di].o});
+    for (; ai < adds.size() && adds[ai].g == g; ++ai)
+      ga.push_back(Key{adds[ai].s, adds[ai].p, adds[ai].o});
+    for (; di < dels.size() && dels[di].g == g; ++di)
+      gd.push_back(Key{dels[di].s, dels[di].p, dels[di].o});
     auto it = graphs.find(g);
     std::shared_ptr<const GraphIndex> old = it == graphs.end() ? nullptr : it->second;
     auto updated = ApplyToGraph(old, g, std::move(ga), std::move(gd), options_.max_deltas);
-    if (updated) graphs[g] = std::move(updated);
-    else graphs.erase(g);
+    if (updated)
+      graphs[g] = std::move(updated);
+    else
+      graphs.erase(g);
   }
   for (auto& [g, gi] : graphs) {
     next->size += gi->count;

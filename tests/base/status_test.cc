@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "somkb/base/result.h"
-
 #include <gtest/gtest.h>
+
+#include "somkb/base/result.h"
 
 namespace somkb {
 namespace {

@@ -52,7 +52,9 @@ class CliTest : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
 
   // Runs `somkb ARGS...` in dir_; stdout and stderr go to files read back.
-  Outcome Somkb(const std::vector<std::string>& args) const { return RunSomkb(SOMKB_EXE, args, dir_); }
+  Outcome Somkb(const std::vector<std::string>& args) const {
+    return RunSomkb(SOMKB_EXE, args, dir_);
+  }
   Outcome Query(const std::vector<std::string>& extra) const {
     std::vector<std::string> args = {"--kb", db_, "query"};
     args.insert(args.end(), extra.begin(), extra.end());
@@ -82,7 +84,8 @@ TEST_F(CliTest, LoadsTurtleAndOwlAndReportsStats) {
   if (fs::exists(kKnowRob + "test_comp_spatial.owl")) {
     Outcome owl = Somkb({"--kb", db_, "load", "--graph", "S", kKnowRob + "test_comp_spatial.owl"});
     ASSERT_EQ(owl.code, 0) << owl.err;
-    EXPECT_NE(owl.out.find("into <http://somkb.org/graph/S> (rdfxml)"), std::string::npos) << owl.out;
+    EXPECT_NE(owl.out.find("into <http://somkb.org/graph/S> (rdfxml)"), std::string::npos)
+        << owl.out;
   }
   Outcome stats = Somkb({"--kb", db_, "stats"});
   ASSERT_EQ(stats.code, 0) << stats.err;
@@ -173,7 +176,8 @@ TEST_F(CliTest, ExportsTurtleAndNTriplesThatLoadBack) {
                         "<http://www.w3.org/1999/02/22-rdf-syntax-ns#type> "
                         "<http://knowrob.org/kb/knowrob.owl#Cup> ."),
             std::string::npos);
-  Outcome ttl = Somkb({"--kb", db_, "export", "--format", "turtle", "--graph", "A", "kitchen_out.ttl"});
+  Outcome ttl =
+      Somkb({"--kb", db_, "export", "--format", "turtle", "--graph", "A", "kitchen_out.ttl"});
   ASSERT_EQ(ttl.code, 0) << ttl.err;
   const std::string text = ReadFile(dir_ / "kitchen_out.ttl");
   EXPECT_NE(text.find("@prefix"), std::string::npos);
@@ -183,7 +187,8 @@ TEST_F(CliTest, ExportsTurtleAndNTriplesThatLoadBack) {
     const std::string db2 = (dir_ / (std::string(file) + ".db")).string();
     Outcome back = Somkb({"--kb", db2, "load", file});
     ASSERT_EQ(back.code, 0) << back.err;
-    EXPECT_NE(back.out.find("2312 triples read, 2312 new"), std::string::npos) << file << ": " << back.out;
+    EXPECT_NE(back.out.find("2312 triples read, 2312 new"), std::string::npos)
+        << file << ": " << back.out;
   }
   Outcome bad = Somkb({"--kb", db_, "export", "--format", "rdfxml"});
   EXPECT_EQ(bad.code, 2);
@@ -210,7 +215,8 @@ TEST_F(CliTest, QueryTextAndJson) {
   // IRIs are full IRI strings in JSON, quoted atoms in text.
   Outcome iri = Query({"rdf_has(knowrob:'Cup67', rdf:type, C)", "--format", "json"});
   EXPECT_EQ(iri.code, 0) << iri.err;
-  EXPECT_NE(iri.out.find("{\"C\":\"http://knowrob.org/kb/knowrob.owl#Cup\"}"), std::string::npos) << iri.out;
+  EXPECT_NE(iri.out.find("{\"C\":\"http://knowrob.org/kb/knowrob.owl#Cup\"}"), std::string::npos)
+      << iri.out;
   Outcome yes = Query({"true"});
   EXPECT_EQ(yes.code, 0);
   EXPECT_EQ(yes.out, "true.\n");
@@ -232,7 +238,8 @@ TEST_F(CliTest, QueryLimitTimeAndRules) {
   EXPECT_EQ(limited.out, "X = 1 ;\nX = 2.\n");
   // --time sets the time of holds/1: what stood on the counter at t0 and now.
   const std::string goal =
-      "findall(N, (holds(on_Physical(X, knowrob:'CounterTop1')), rdf_global_id(knowrob:N, X)), _L), "
+      "findall(N, (holds(on_Physical(X, knowrob:'CounterTop1')), rdf_global_id(knowrob:N, X)), "
+      "_L), "
       "sort(_L, OnCounter)";
   Outcome t0 = Query({goal, "--time", "1700000000"});
   EXPECT_EQ(t0.code, 0) << t0.err;

@@ -34,15 +34,18 @@ inline std::string ReadFile(const std::filesystem::path& p) {
 inline std::string ShellQuote(const std::string& s) {
   std::string q = "'";
   for (char c : s) {
-    if (c == '\'') q += "'\\''";
-    else q += c;
+    if (c == '\'')
+      q += "'\\''";
+    else
+      q += c;
   }
   return q + "'";
 }
 
 // Runs `exe ARGS...` with the working directory `dir`; stdout and stderr go
 // to dir/out.txt and dir/err.txt, read back into the Outcome.
-inline Outcome RunSomkb(const std::string& exe, const std::vector<std::string>& args,
+inline Outcome RunSomkb(const std::string& exe,
+                        const std::vector<std::string>& args,
                         const std::filesystem::path& dir) {
   std::string cmd = "cd " + ShellQuote(dir.string()) + " && " + ShellQuote(exe);
   for (const auto& a : args) cmd += " " + ShellQuote(a);

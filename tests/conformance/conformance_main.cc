@@ -57,12 +57,19 @@ int main(int argc, char** argv) {
     int p = 0, f = 0, s = 0, k = 0;
     for (const VectorResult& r : *results) {
       switch (r.outcome) {
-        case VectorResult::Outcome::kPass: ++p; break;
-        case VectorResult::Outcome::kSkip: ++s; break;
+        case VectorResult::Outcome::kPass:
+          ++p;
+          break;
+        case VectorResult::Outcome::kSkip:
+          ++s;
+          break;
         case VectorResult::Outcome::kFail: {
           ++f;
           bool is_known = known.count(r.Key()) > 0;
-          if (is_known) ++k; else ++unexpected;
+          if (is_known)
+            ++k;
+          else
+            ++unexpected;
           if (verbose) {
             failures += r.Key() + (is_known ? " (known: " + known[r.Key()] + ")" : " (NEW)") +
                         "\n    " + r.text + "\n    got: " + r.detail + "\n";

@@ -39,8 +39,7 @@ Result<std::string> ReadFile(const std::filesystem::path& path) {
 }
 
 std::filesystem::path DriverPath() {
-  return std::filesystem::path(SOMKB_SOURCE_DIR) / "tests" / "conformance" /
-         "inriasuite_driver.pl";
+  return std::filesystem::path(SOMKB_SOURCE_DIR) / "tests" / "conformance" / "inriasuite_driver.pl";
 }
 
 }  // namespace
@@ -142,8 +141,8 @@ Result<std::vector<VectorResult>> RunSuiteFile(const std::filesystem::path& file
   auto skip = SkippedFiles().find(name);
   if (skip != SkippedFiles().end()) {
     for (size_t k = 0; k < clauses.size(); ++k) {
-      results.push_back({name, static_cast<int>(k + 1), clauses[k],
-                         VectorResult::Outcome::kSkip, skip->second});
+      results.push_back(
+          {name, static_cast<int>(k + 1), clauses[k], VectorResult::Outcome::kSkip, skip->second});
     }
     return results;
   }

@@ -21,9 +21,9 @@ namespace somkb::conformance {
 // The outcome of one vector.
 struct VectorResult {
   enum class Outcome { kPass, kFail, kSkip };
-  std::string file;    // suite file name, e.g. "atom_length"
-  int index = 0;       // 1-based position of the vector in its file
-  std::string text;    // the vector's source text
+  std::string file;  // suite file name, e.g. "atom_length"
+  int index = 0;     // 1-based position of the vector in its file
+  std::string text;  // the vector's source text
   Outcome outcome = Outcome::kFail;
   std::string detail;  // why it failed or was skipped
   // "atom_length:5", the key known_failures.txt uses.

@@ -3,11 +3,11 @@
 // The INRIA ISO conformance suite as a ctest: every vector that fails must be
 // listed in known_failures.txt with a reason, and every listed vector must
 // still fail, so the list is exactly today's failures.
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <map>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "conformance/inriasuite_runner.h"
 

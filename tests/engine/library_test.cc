@@ -5,13 +5,13 @@
 // strings, sorting, format). Each case below is a goal that must succeed;
 // it checks its own answer (==) or the error it expects (catch/3). The
 // expected answers were taken from SWI-Prolog 9.0.4 where it agrees with ISO.
+#include <gtest/gtest.h>
+
 #include <chrono>
 #include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "somkb/engine/engine.h"
 
@@ -376,14 +376,14 @@ TEST_F(LibraryTest, FormatWritesToTheQueryOutput) {
 
 TEST_F(LibraryTest, FormatErrorWritesNothing) {
   bool ok = false;
-  EXPECT_EQ(Output(*engine_, "catch(format(\"ab~w~w\", [x]), error(format(_), _), true)", &ok),
-            "");
+  EXPECT_EQ(Output(*engine_, "catch(format(\"ab~w~w\", [x]), error(format(_), _), true)", &ok), "");
   EXPECT_TRUE(ok);
 }
 
 TEST_F(LibraryTest, BagofEnumeratesWitnessesInStandardOrder) {
-  ASSERT_TRUE(engine_->ConsultText("age(peter, 7). age(ann, 11). age(pat, 8). age(tom, 5). "
-                                   "class(peter, a). class(ann, b). class(pat, a). class(tom, b).")
+  ASSERT_TRUE(engine_
+                  ->ConsultText("age(peter, 7). age(ann, 11). age(pat, 8). age(tom, 5). "
+                                "class(peter, a). class(ann, b). class(pat, a). class(tom, b).")
                   .ok());
   auto q = engine_->StartQuery("bagof(N-A, (class(N, C), age(N, A)), L)");
   ASSERT_TRUE(q.ok());

@@ -16,7 +16,8 @@ class WriterTest : public EngineFixture {};
 
 TEST_F(ReaderTest, ReportsEverySyntaxErrorWithPositionAndKeepsLoading) {
   std::vector<Diagnostic> diags;
-  Status st = engine_->ConsultText("p(1).\np(2 .\nq(X) :- .\np(3).\nr('unterminated).\n", "kb.pl", &diags);
+  Status st =
+      engine_->ConsultText("p(1).\np(2 .\nq(X) :- .\np(3).\nr('unterminated).\n", "kb.pl", &diags);
   EXPECT_FALSE(st.ok());
   std::vector<Diagnostic> errors;
   for (const Diagnostic& d : diags) {
@@ -59,7 +60,9 @@ TEST_F(ReaderTest, StandardSyntax) {
   EXPECT_EQ(Once("X = /* block */ a % line\n"), "X = a");
   EXPECT_EQ(Once("X = 9223372036854775807"), "X = 9223372036854775807");
   EXPECT_NE(Once("X = 9223372036854775808").find("syntax"), std::string::npos);
-  EXPECT_EQ(Once("X = f(a"), "syntax: syntax error in goal at column 8: expected ',' or ')' in the arguments (goal: X = f(a)");
+  EXPECT_EQ(Once("X = f(a"),
+            "syntax: syntax error in goal at column 8: expected ',' or ')' in the arguments (goal: "
+            "X = f(a)");
 }
 
 TEST_F(ReaderTest, OperatorsAndFlags) {
@@ -69,11 +72,15 @@ TEST_F(ReaderTest, OperatorsAndFlags) {
   EXPECT_EQ(Once("current_op(P, T, ===>)"), "P = 700, T = xfx");
   Load(":- set_prolog_flag(double_quotes, codes).\ncodes(\"ab\").\n");
   EXPECT_EQ(Once("codes(X)"), "X = [97,98]");
-  Load(":- set_prolog_flag(double_quotes, chars).\nchars(\"ab\").\n:- set_prolog_flag(double_quotes, string).\n");
+  Load(
+      ":- set_prolog_flag(double_quotes, chars).\nchars(\"ab\").\n:- "
+      "set_prolog_flag(double_quotes, string).\n");
   EXPECT_EQ(Once("chars(X)"), "X = [a,b]");
   EXPECT_EQ(Once("current_prolog_flag(double_quotes, F)"), "F = string");
-  EXPECT_NE(Once("op(1201, xfx, foo)").find("domain_error(operator_priority,1201)"), std::string::npos);
-  EXPECT_NE(Once("op(700, xfx, ',')").find("permission_error(modify,operator,',')"), std::string::npos);
+  EXPECT_NE(Once("op(1201, xfx, foo)").find("domain_error(operator_priority,1201)"),
+            std::string::npos);
+  EXPECT_NE(Once("op(700, xfx, ',')").find("permission_error(modify,operator,',')"),
+            std::string::npos);
 }
 
 TEST_F(ReaderTest, DirectivesWarnAndSingletonsAreReported) {
@@ -125,11 +132,13 @@ TEST_F(WriterTest, WriteqQuotesAndRoundTrips) {
       if (ch == '\'' || ch == '\\') atom.push_back('\\');
       atom.push_back(ch);
     }
-    std::string back = Once("X = (" + std::string(t) + "), term_to_atom(Y, '" + atom + "'), X == Y");
+    std::string back =
+        Once("X = (" + std::string(t) + "), term_to_atom(Y, '" + atom + "'), X == Y");
     EXPECT_NE(back, "false") << t << " printed as " << out;
     EXPECT_EQ(back.find("error"), std::string::npos) << t << " printed as " << out << ": " << back;
   }
-  EXPECT_EQ(Output("writeq(f('A', b, 'hello world', [], {}, 'don''t'))"), "f('A',b,'hello world',[],{},'don\\'t')");
+  EXPECT_EQ(Output("writeq(f('A', b, 'hello world', [], {}, 'don''t'))"),
+            "f('A',b,'hello world',[],{},'don\\'t')");
   EXPECT_EQ(Output("writeq(- (1))"), "- 1");
   EXPECT_EQ(Output("writeq(1 - -1)"), "1- -1");
   EXPECT_EQ(Output("writeq(- (- a))"), "- -a");

@@ -51,10 +51,12 @@ TEST_F(SolverTest, CompiledHeadsReadAndWriteEveryArgumentShape) {
   )");
   for (bool occurs : {false, true}) {
     SCOPED_TRACE(occurs ? "occurs_check true" : "occurs_check false");
-    Load(occurs ? ":- set_prolog_flag(occurs_check, true).\n" : ":- set_prolog_flag(occurs_check, false).\n");
+    Load(occurs ? ":- set_prolog_flag(occurs_check, true).\n"
+                : ":- set_prolog_flag(occurs_check, false).\n");
     EXPECT_EQ(Once("app([1,2], [3], L)"), "L = [1,2,3]");
-    EXPECT_EQ(All("app(X, Y, [1,2])"),
-              (std::vector<std::string>{"X = [], Y = [1,2]", "X = [1], Y = [2]", "X = [1,2], Y = []"}));
+    EXPECT_EQ(
+        All("app(X, Y, [1,2])"),
+        (std::vector<std::string>{"X = [], Y = [1,2]", "X = [1], Y = [2]", "X = [1,2], Y = []"}));
     EXPECT_EQ(Once("nrev([1,2,3,4], R)"), "R = [4,3,2,1]");
     EXPECT_EQ(Once("app([A|B], C, [x,y])"), "A = x, B = [], C = [y]");
     EXPECT_EQ(Once("same(f(a, a), X)"), "X = a");
@@ -95,11 +97,12 @@ TEST_F(SolverTest, FewClausesLeaveNoChoicepointWhenOneFits) {
     EXPECT_TRUE(r.ok() && *r) << goal;
     return q->machine()->TEST_ChoicePoints() == 0;
   };
-  EXPECT_TRUE(det("k(b, 1, Z)"));   // the first argument leaves two, the second one
-  EXPECT_TRUE(det("k(a, 2, Z)"));   // the first leaves three
+  EXPECT_TRUE(det("k(b, 1, Z)"));  // the first argument leaves two, the second one
+  EXPECT_TRUE(det("k(a, 2, Z)"));  // the first leaves three
   EXPECT_FALSE(det("k(b, _, Z)"));
   EXPECT_FALSE(det("k(a, _, Z)"));
-  EXPECT_EQ(All("k(a, N, Z)"), (std::vector<std::string>{"N = 1, Z = x", "N = 2, Z = y", "N = 3, Z = a"}));
+  EXPECT_EQ(All("k(a, N, Z)"),
+            (std::vector<std::string>{"N = 1, Z = x", "N = 2, Z = y", "N = 3, Z = a"}));
   EXPECT_EQ(All("k(X, 3, Y)"), (std::vector<std::string>{"Y = X"}));
   EXPECT_EQ(All("k(c, N, Z)"), (std::vector<std::string>{"N = 3, Z = c"}));
 }
@@ -137,10 +140,13 @@ TEST_F(SolverTest, ExceptionsCarryIsoErrorTerms) {
   EXPECT_EQ(Once("catch(X is Y + 1, error(E, _), true)"), "E = instantiation_error");
   EXPECT_EQ(Once("catch(X is 1 / 0, error(E, _), true)"), "E = evaluation_error(zero_divisor)");
   EXPECT_EQ(Once("catch(X is 1 mod 2.0, error(E, _), true)"), "E = type_error(integer,2.0)");
-  EXPECT_EQ(Once("catch(X is 9223372036854775807 + 1, error(E, _), true)"), "E = evaluation_error(int_overflow)");
-  EXPECT_EQ(Once("catch(undefined_pred_xyz, error(E, _), true)"), "E = existence_error(procedure,undefined_pred_xyz/0)");
+  EXPECT_EQ(Once("catch(X is 9223372036854775807 + 1, error(E, _), true)"),
+            "E = evaluation_error(int_overflow)");
+  EXPECT_EQ(Once("catch(undefined_pred_xyz, error(E, _), true)"),
+            "E = existence_error(procedure,undefined_pred_xyz/0)");
   EXPECT_EQ(Once("catch(call(1), error(E, _), true)"), "E = type_error(callable,1)");
-  EXPECT_EQ(Once("catch(functor(F, foo, -1), error(E, _), true)"), "E = domain_error(not_less_than_zero,-1)");
+  EXPECT_EQ(Once("catch(functor(F, foo, -1), error(E, _), true)"),
+            "E = domain_error(not_less_than_zero,-1)");
   EXPECT_EQ(Once("catch(arg(x, f(a), _), error(E, _), true)"), "E = type_error(integer,x)");
   EXPECT_EQ(Once("catch(atom_length(X, Y), error(E, _), true)"), "E = instantiation_error");
   EXPECT_EQ(Once("catch(throw(my_ball), B, true)"), "B = my_ball");
@@ -158,7 +164,8 @@ TEST_F(SolverTest, ExceptionsCarryIsoErrorTerms) {
   Result<bool> r = q->Next();
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(Engine::DescribeError(q->exception()), "foo/2: Type error: `integer' expected, found `abc'");
+  EXPECT_EQ(Engine::DescribeError(q->exception()),
+            "foo/2: Type error: `integer' expected, found `abc'");
 }
 
 TEST_F(SolverTest, ArithmeticFunctions) {
@@ -176,12 +183,15 @@ TEST_F(SolverTest, ArithmeticFunctions) {
   EXPECT_EQ(Once("X is gcd(12, 18) + msb(1024)"), "X = 16");
   EXPECT_EQ(Once("X is sqrt(16.0) + exp(0) + log(1) + sin(0) + cos(0) + atan2(0, 1)"), "X = 6.0");
   EXPECT_EQ(Once("catch(X is sqrt(-1), error(E, _), true)"), "E = evaluation_error(undefined)");
-  EXPECT_EQ(Once("X is float_integer_part(2.5) + float_fractional_part(2.5) + float(1) + integer(2.6)"), "X = 6.5");
+  EXPECT_EQ(
+      Once("X is float_integer_part(2.5) + float_fractional_part(2.5) + float(1) + integer(2.6)"),
+      "X = 6.5");
   EXPECT_EQ(Once("X is cot(1.0) - 1 / tan(1.0)"), "X = 0.0");
   EXPECT_EQ(Once("X is pi - 4 * atan(1)"), "X = 0.0");
   EXPECT_EQ(Once("X is 7 / 7.0, Y is 2.0 ** 3, Z is 2 ** -1"), "X = 1.0, Y = 8.0, Z = 0.5");
   EXPECT_EQ(Once("X = 3, X =:= 3.0, X =\\= 4, X < 4, X >= 3, 2 =< X"), "X = 3");
-  EXPECT_NE(Once("X is random(10), X >= 0, X < 10, Y is random_float, Y < 1.0, !").find("X = "), std::string::npos);
+  EXPECT_NE(Once("X is random(10), X >= 0, X < 10, Y is random_float, Y < 1.0, !").find("X = "),
+            std::string::npos);
 }
 
 // is/2 and comparisons in clause bodies are evaluated from the clause
@@ -262,16 +272,20 @@ TEST_F(SolverTest, IndexingOnFirstAndOtherArguments) {
 // in the table fall back to the variable-key clauses, and a call picks the
 // more selective bound argument when the first one matches many clauses.
 TEST_F(SolverTest, IndexesKeepClauseOrderAndPickTheSelectiveArgument) {
-  EXPECT_EQ(Once("forall(between(1, 50, I), (J is I mod 3, assertz(big(I, J)))), assertz(big(_, mid)), "
-                 "forall(between(51, 100, I), (J is I mod 3, assertz(big(I, J)))), assertz(big(_, last))"),
-            "true");
+  EXPECT_EQ(
+      Once(
+          "forall(between(1, 50, I), (J is I mod 3, assertz(big(I, J)))), assertz(big(_, mid)), "
+          "forall(between(51, 100, I), (J is I mod 3, assertz(big(I, J)))), assertz(big(_, last))"),
+      "true");
   EXPECT_EQ(Once("findall(J, big(7, J), L)"), "L = [1,mid,last]");
   EXPECT_EQ(Once("findall(J, big(70, J), L)"), "L = [mid,1,last]");
   EXPECT_EQ(Once("findall(J, big(999, J), L)"), "L = [mid,last]");
-  EXPECT_NE(Once("findall(I, big(I, 2), L), length(L, N), L = [F|_], last(L, X)").find("N = 33, F = 2, X = 98"),
+  EXPECT_NE(Once("findall(I, big(I, 2), L), length(L, N), L = [F|_], last(L, X)")
+                .find("N = 33, F = 2, X = 98"),
             std::string::npos);
   EXPECT_EQ(Once("\\+ \\+ (findall(I, big(I, last), L), L = [V], var(V))"), "true");
-  EXPECT_EQ(Once("forall(between(1, 1000, I), assertz(sel(a, I))), forall(between(1, 20, I), assertz(sel(b, I)))"),
+  EXPECT_EQ(Once("forall(between(1, 1000, I), assertz(sel(a, I))), forall(between(1, 20, I), "
+                 "assertz(sel(b, I)))"),
             "true");
   EXPECT_EQ(Once("aggregate_all(count, sel(a, _), N)"), "N = 1000");
   EXPECT_EQ(Once("findall(X, sel(X, 7), L)"), "L = [a,b]");
@@ -283,17 +297,20 @@ TEST_F(SolverTest, IndexesKeepClauseOrderAndPickTheSelectiveArgument) {
   EXPECT_EQ(q->machine()->TEST_ChoicePoints(), 0u);
   // Consulted (static) tables are indexed the same way.
   std::string text;
-  for (int i = 1; i <= 3000; ++i) text += "st(" + std::to_string(i) + ", k" + std::to_string(i % 7) + ").\n";
+  for (int i = 1; i <= 3000; ++i)
+    text += "st(" + std::to_string(i) + ", k" + std::to_string(i % 7) + ").\n";
   Load(text);
   EXPECT_EQ(Once("st(2999, K)"), "K = k3");
   EXPECT_EQ(Once("aggregate_all(count, st(_, k3), N)"), "N = 429");
 }
 
 TEST_F(SolverTest, MillionDeepRecursionCompletes) {
-  Load("len([], 0).\nlen([_|T], N) :- len(T, N0), N is N0 + 1.\n"
-       "mk(0, []) :- !.\nmk(N, [N|T]) :- N1 is N - 1, mk(N1, T).\n");
+  Load(
+      "len([], 0).\nlen([_|T], N) :- len(T, N0), N is N0 + 1.\n"
+      "mk(0, []) :- !.\nmk(N, [N|T]) :- N1 is N - 1, mk(N1, T).\n");
   EXPECT_EQ(Once("\\+ \\+ (mk(1000000, L), len(L, N), N == 1000000)"), "true");
-  EXPECT_EQ(Once("numlist(1, 1000000, L), length(L, N), last(L, X), msort(L, S), length(S, M)").find("error"),
+  EXPECT_EQ(Once("numlist(1, 1000000, L), length(L, N), last(L, X), msort(L, S), length(S, M)")
+                .find("error"),
             std::string::npos);
 }
 
@@ -301,10 +318,13 @@ TEST_F(SolverTest, MillionDeepRecursionCompletes) {
 // buffers (machine.cc, BufferCache / spare_collector_): a reused buffer must
 // start empty, so later queries see none of the earlier query's data.
 TEST_F(SolverTest, ReusedBuffersStartEmptyInTheNextQuery) {
-  Load(":- table reach/2.\nreach(X, Y) :- reach(X, Z), e(Z, Y).\nreach(X, Y) :- e(X, Y).\n"
-       "e(1, 2). e(2, 3). e(3, 1). e(3, 4).\n");
+  Load(
+      ":- table reach/2.\nreach(X, Y) :- reach(X, Z), e(Z, Y).\nreach(X, Y) :- e(X, Y).\n"
+      "e(1, 2). e(2, 3). e(3, 1). e(3, 4).\n");
   for (int round = 0; round < 3; ++round) {
-    EXPECT_EQ(Once("findall(X-_, between(1, 200000, X), _L), length(_L, N), last(_L, Z-_)"), "N = 200000, Z = 200000") << round;
+    EXPECT_EQ(Once("findall(X-_, between(1, 200000, X), _L), length(_L, N), last(_L, Z-_)"),
+              "N = 200000, Z = 200000")
+        << round;
     EXPECT_EQ(Once("findall(X, member(X, [a, b]), L)"), "L = [a,b]") << round;
     EXPECT_EQ(Once("findall(Y, reach(1, Y), _L), msort(_L, S)"), "S = [1,2,3,4]") << round;
     auto q = engine_->StartQuery("X = f(Y)");
@@ -315,8 +335,9 @@ TEST_F(SolverTest, ReusedBuffersStartEmptyInTheNextQuery) {
 }
 
 TEST_F(SolverTest, TailRecursiveLoopRunsInConstantMemory) {
-  Load("loop(0) :- !.\nloop(N) :- N1 is N - 1, loop(N1).\n"
-       "count(N, N) :- !.\ncount(I, N) :- I1 is I + 1, count(I1, N).\n");
+  Load(
+      "loop(0) :- !.\nloop(N) :- N1 is N - 1, loop(N1).\n"
+      "count(N, N) :- !.\ncount(I, N) :- I1 is I + 1, count(I1, N).\n");
   auto q = engine_->StartQuery("loop(10000000)");
   ASSERT_TRUE(q.ok());
   ASSERT_TRUE(q->Next().value());
@@ -324,7 +345,8 @@ TEST_F(SolverTest, TailRecursiveLoopRunsInConstantMemory) {
   EXPECT_GT(m->TEST_GcRuns(), 0u);
   EXPECT_LT(m->TEST_HeapSize() * sizeof(internal::Cell), size_t{64} << 20);
   QueryOptions small;
-  small.limits.max_memory_bytes = size_t{48} << 20;  // far less than 10M iterations would need without LCO/GC
+  small.limits.max_memory_bytes = size_t{48}
+                                  << 20;  // far less than 10M iterations would need without LCO/GC
   EXPECT_EQ(Once("count(0, 10000000)", std::move(small)), "true");
 }
 
@@ -347,8 +369,9 @@ TEST_F(SolverTest, GrowingLiveDataHitsTheMemoryBudgetWithoutThrashingTheCollecto
 }
 
 TEST_F(SolverTest, LimitsRaiseResourceErrorsAndTheEngineStaysUsable) {
-  Load("spin :- spin.\ngrow(X) :- grow(Y), X is Y + 1.\n"
-       "loop(0) :- !.\nloop(N) :- N1 is N - 1, loop(N1).\n");
+  Load(
+      "spin :- spin.\ngrow(X) :- grow(Y), X is Y + 1.\n"
+      "loop(0) :- !.\nloop(N) :- N1 is N - 1, loop(N1).\n");
   QueryOptions inf;
   inf.limits.max_inferences = 100000;
   auto q = engine_->StartQuery("spin", std::move(inf));
@@ -392,7 +415,8 @@ TEST_F(SolverTest, LimitsRaiseResourceErrorsAndTheEngineStaysUsable) {
   // Catchable inside the goal.
   QueryOptions inf2;
   inf2.limits.max_inferences = 50000;
-  EXPECT_EQ(Once("catch(spin, error(resource_error(R), _), true)", std::move(inf2)), "R = inferences");
+  EXPECT_EQ(Once("catch(spin, error(resource_error(R), _), true)", std::move(inf2)),
+            "R = inferences");
   // And the engine is fine afterwards.
   EXPECT_EQ(Once("loop(100000), X = done"), "X = done");
 }
@@ -411,20 +435,27 @@ TEST_F(SolverTest, TablingTerminatesOnCyclicGraphs) {
     sg(X, X) :- par(X, _).
     sg(X, Y) :- par(X, XP), sg(XP, YP), par(Y, YP).
   )");
-  auto sorted = [&](const std::string& goal) { return Once("findall(Y, " + goal + ", L), msort(L, S), length(L, N)"); };
-  EXPECT_NE(sorted("path(a, Y)").find("S = [a,b,c,d], N = 4"), std::string::npos) << sorted("path(a, Y)");
-  EXPECT_NE(sorted("rpath(a, Y)").find("S = [a,b,c,d], N = 4"), std::string::npos) << sorted("rpath(a, Y)");
+  auto sorted = [&](const std::string& goal) {
+    return Once("findall(Y, " + goal + ", L), msort(L, S), length(L, N)");
+  };
+  EXPECT_NE(sorted("path(a, Y)").find("S = [a,b,c,d], N = 4"), std::string::npos)
+      << sorted("path(a, Y)");
+  EXPECT_NE(sorted("rpath(a, Y)").find("S = [a,b,c,d], N = 4"), std::string::npos)
+      << sorted("rpath(a, Y)");
   EXPECT_NE(sorted("path(d, Y)").find("S = [], N = 0"), std::string::npos);
   EXPECT_NE(Once("findall(X-Y, path(X, Y), L), length(L, N)").find("N = 12"), std::string::npos);
-  EXPECT_NE(sorted("sg(c1, Y)").find("S = [c1,c2], N = 2"), std::string::npos) << sorted("sg(c1, Y)");
+  EXPECT_NE(sorted("sg(c1, Y)").find("S = [c1,c2], N = 2"), std::string::npos)
+      << sorted("sg(c1, Y)");
 }
 
 TEST_F(SolverTest, DatabaseLogicalUpdateView) {
   Load(":- dynamic counter/1, item/1.\ncounter(0).\nitem(1). item(2).\nstatic_fact(1).\n");
   EXPECT_EQ(Once("forall(item(X), (Y is X + 10, assertz(item(Y)))), findall(X, item(X), L)"),
             "L = [1,2,11,12]");
-  EXPECT_EQ(Once("retract(counter(C)), C1 is C + 1, assertz(counter(C1)), counter(V)"), "C = 0, C1 = 1, V = 1");
-  EXPECT_EQ(All("retract(item(X))"), (std::vector<std::string>{"X = 1", "X = 2", "X = 11", "X = 12"}));
+  EXPECT_EQ(Once("retract(counter(C)), C1 is C + 1, assertz(counter(C1)), counter(V)"),
+            "C = 0, C1 = 1, V = 1");
+  EXPECT_EQ(All("retract(item(X))"),
+            (std::vector<std::string>{"X = 1", "X = 2", "X = 11", "X = 12"}));
   EXPECT_EQ(Once("item(_)"), "false");
   EXPECT_EQ(Once("asserta(item(b)), asserta(item(a)), findall(X, item(X), L)"), "L = [a,b]");
   EXPECT_EQ(Once("retractall(item(_)), findall(X, item(X), L)"), "L = []");
@@ -432,9 +463,11 @@ TEST_F(SolverTest, DatabaseLogicalUpdateView) {
             "E = permission_error(modify,static_procedure,static_fact/1)");
   EXPECT_EQ(Once("catch(assertz((foo :- 1)), error(E, _), true)"), "E = type_error(callable,1)");
   EXPECT_EQ(Once("assertz((r(X) :- X > 1, !)), clause(r(A), B)"), "B = (A>1,!)");
-  EXPECT_EQ(Once("abolish(r/1), catch(r(1), error(E, _), true)"), "E = existence_error(procedure,r/1)");
+  EXPECT_EQ(Once("abolish(r/1), catch(r(1), error(E, _), true)"),
+            "E = existence_error(procedure,r/1)");
   EXPECT_EQ(Once("asserta((bar(X) :- X)), clause(bar(Y), B)"), "B = call(Y)");
-  EXPECT_EQ(Once("catch(set_prolog_flag(date, x), error(E, _), true)"), "E = domain_error(prolog_flag,date)");
+  EXPECT_EQ(Once("catch(set_prolog_flag(date, x), error(E, _), true)"),
+            "E = domain_error(prolog_flag,date)");
   // A running call does not see clauses retracted after it started.
   Load(":- dynamic q/1.\nq(1). q(2). q(3).\n");
   EXPECT_EQ(Once("findall(X, (q(X), retractall(q(_))), L)"), "L = [1,2,3]");
@@ -447,10 +480,13 @@ TEST_F(SolverTest, TermInspectionAndGlobals) {
   EXPECT_EQ(Once("f(a, b) =.. L"), "L = [f,a,b]");
   EXPECT_EQ(Once("T =.. [g, 1]"), "T = g(1)");
   EXPECT_EQ(Once("copy_term(f(X, Y, X), f(a, B, C))"), "C = a");
-  EXPECT_NE(Once("copy_term(f(X, Y, X), Z), Z = f(P, Q, R), (P == R, P \\== X -> W = yes ; W = no)").find("W = yes"),
+  EXPECT_NE(Once("copy_term(f(X, Y, X), Z), Z = f(P, Q, R), (P == R, P \\== X -> W = yes ; W = no)")
+                .find("W = yes"),
             std::string::npos);
-  EXPECT_NE(Once("term_variables(f(X, g(Y, X)), L), (L == [X, Y] -> R = yes ; R = no), length(L, N)").find("R = yes, N = 2"),
-            std::string::npos);
+  EXPECT_NE(
+      Once("term_variables(f(X, g(Y, X)), L), (L == [X, Y] -> R = yes ; R = no), length(L, N)")
+          .find("R = yes, N = 2"),
+      std::string::npos);
   EXPECT_EQ(Once("T = f(a), (setarg(1, T, b), fail ; true)"), "T = f(a)");
   EXPECT_EQ(Once("T = f(a), setarg(1, T, b)"), "T = f(b)");
   EXPECT_EQ(Once("nb_setval(k, f(1)), nb_getval(k, V)"), "V = f(1)");
@@ -476,12 +512,17 @@ TEST_F(SolverTest, ReflectionOutputCaptureAndUnknownFlag) {
   EXPECT_EQ(Once("catch(with_output_to(atom(_), throw(x)), x, true)"), "true");
   EXPECT_EQ(Once("current_predicate(sp/N)"), "N = 1");
   EXPECT_EQ(Once("current_predicate(nope/_)"), "false");
-  EXPECT_EQ(Once("predicate_property(d(_), dynamic), predicate_property(sp(_), number_of_clauses(N))"), "N = 2");
+  EXPECT_EQ(
+      Once("predicate_property(d(_), dynamic), predicate_property(sp(_), number_of_clauses(N))"),
+      "N = 2");
   EXPECT_EQ(Once("predicate_property(atom(_), built_in)"), "true");
   EXPECT_EQ(Once("catch(call((fail, 1)), error(E, _), true)"), "E = type_error(callable,(fail,1))");
   EXPECT_EQ(Once("catch(\\+ 3, error(E, _), true)"), "E = type_error(callable,3)");
-  EXPECT_EQ(Once("catch(findall(X, (true ; 4), _), error(E, _), true)"), "E = type_error(callable,(true;4))");
-  EXPECT_EQ(Once("set_prolog_flag(unknown, fail), \\+ no_such_pred, set_prolog_flag(unknown, error)"), "true");
+  EXPECT_EQ(Once("catch(findall(X, (true ; 4), _), error(E, _), true)"),
+            "E = type_error(callable,(true;4))");
+  EXPECT_EQ(
+      Once("set_prolog_flag(unknown, fail), \\+ no_such_pred, set_prolog_flag(unknown, error)"),
+      "true");
   EXPECT_EQ(Once("current_prolog_flag(unknown, F)"), "F = error");
 }
 
@@ -507,7 +548,8 @@ TEST_F(SolverTest, ForeignPredicatesDetAndNondet) {
     return c.UnifyArg(0, c.MakeCompound("k", items));
   });
   EXPECT_EQ(Once("twice(21, X)"), "X = 42");
-  EXPECT_NE(Once("catch(twice(a, _), error(E, C), true)").find("C = context(twice/2,"), std::string::npos);
+  EXPECT_NE(Once("catch(twice(a, _), error(E, C), true)").find("C = context(twice/2,"),
+            std::string::npos);
   EXPECT_EQ(All("upto(3, X)"), (std::vector<std::string>{"X = 1", "X = 2", "X = 3"}));
   EXPECT_EQ(All("upto(5, 4)"), (std::vector<std::string>{"true"}));
   EXPECT_EQ(Once("upto(3, X), X > 1, !"), "X = 2");
@@ -545,7 +587,8 @@ TEST_F(SolverTest, ConcurrentQueriesShareOneProgram) {
         QueryOptions o;
         std::ostringstream sink;
         o.output = &sink;
-        auto q = engine_->StartQuery("work(" + std::to_string(t) + ", " + std::to_string(i) + ", Len)", std::move(o));
+        auto q = engine_->StartQuery(
+            "work(" + std::to_string(t) + ", " + std::to_string(i) + ", Len)", std::move(o));
         if (!q.ok()) return;
         Result<bool> r = q->Next();
         if (r.ok() && *r && q->value("Len").IntValue() == i) ok++;

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include <gtest/gtest.h>
-
 #include "somkb/engine/term.h"
+
+#include <gtest/gtest.h>
 
 namespace somkb::engine {
 namespace {
@@ -14,8 +14,9 @@ TEST(TermTest, AtomsAreInternedOnce) {
 }
 
 TEST(TermTest, OwnedTermsPrintAsWriteq) {
-  OwnedTerm t = OwnedTerm::Compound("f", {OwnedTerm::Atom("A b"), OwnedTerm::Int(-3),
-                                          OwnedTerm::List({OwnedTerm::Float(1.0), OwnedTerm::String("s")})});
+  OwnedTerm t =
+      OwnedTerm::Compound("f", {OwnedTerm::Atom("A b"), OwnedTerm::Int(-3),
+                                OwnedTerm::List({OwnedTerm::Float(1.0), OwnedTerm::String("s")})});
   EXPECT_EQ(t.ToString(), "f('A b',-3,[1.0,\"s\"])");
   TermRef r = t.ref();
   ASSERT_TRUE(r.IsCompound());
@@ -25,7 +26,8 @@ TEST(TermTest, OwnedTermsPrintAsWriteq) {
   EXPECT_TRUE(r.Arg(2).IsListCell());
   EXPECT_EQ(r.Arg(2).Arg(1).Arg(0).StringValue(), "s");
   EXPECT_EQ(OwnedTerm::Compound("-", {OwnedTerm::Int(1)}).ToString(), "- 1");
-  EXPECT_EQ(OwnedTerm::Compound("-", {OwnedTerm::Atom("a"), OwnedTerm::Int(-1)}).ToString(), "a- -1");
+  EXPECT_EQ(OwnedTerm::Compound("-", {OwnedTerm::Atom("a"), OwnedTerm::Int(-1)}).ToString(),
+            "a- -1");
   EXPECT_EQ(OwnedTerm::Float(1e22).ToString(), "1.0e22");
   EXPECT_EQ(OwnedTerm::Float(0.1).ToString(), "0.1");
 }

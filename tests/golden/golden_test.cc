@@ -59,7 +59,8 @@ std::vector<std::string> QueryNames() {
   const fs::path dir = fs::path(SOMKB_SOURCE_DIR) / "queries";
   if (!fs::exists(dir)) return names;
   for (const auto& e : fs::directory_iterator(dir)) {
-    if (e.path().extension() == ".pl" && fs::exists(fs::path(e.path()).replace_extension(".expected"))) {
+    if (e.path().extension() == ".pl" &&
+        fs::exists(fs::path(e.path()).replace_extension(".expected"))) {
       names.push_back(e.path().stem().string());
     }
   }
@@ -92,9 +93,10 @@ TEST_P(GoldenQuery, AnswerMatchesExpected) {
   EXPECT_EQ(Answer(*kb_, goal), expected) << "query: " << goal;
 }
 
-INSTANTIATE_TEST_SUITE_P(Queries, GoldenQuery, ::testing::ValuesIn(QueryNames()),
+INSTANTIATE_TEST_SUITE_P(Queries,
+                         GoldenQuery,
+                         ::testing::ValuesIn(QueryNames()),
                          [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
-
 
 }  // namespace
 }  // namespace somkb::reason

@@ -16,7 +16,7 @@ namespace fs = std::filesystem;
 
 const std::string kData = std::string(SOMKB_SHARED_DIR) + "/data";
 
-#define REQUIRE_SHARED(path)                                                   \
+#define REQUIRE_SHARED(path) \
   if (!fs::exists(path)) GTEST_SKIP() << "needs " << (path) << " (../shared/data absent)"
 
 // A fresh temporary folder removed at the end of the test.
@@ -24,8 +24,8 @@ class TempDir {
  public:
   TempDir() {
     path_ = fs::temp_directory_path() /
-            ("somkb_capture_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
-             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+            ("somkb_capture_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+             "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(path_);
     fs::create_directories(path_);
   }
@@ -39,7 +39,8 @@ class TempDir {
 // Copies the TUM desk folder's lists and images (small: 9 frames).
 void CopyTum(const fs::path& to) {
   const fs::path from = kData + "/tum_fr1_desk";
-  for (const char* f : {"rgb.txt", "depth.txt", "groundtruth.txt", "camera.yaml"}) fs::copy_file(from / f, to / f);
+  for (const char* f : {"rgb.txt", "depth.txt", "groundtruth.txt", "camera.yaml"})
+    fs::copy_file(from / f, to / f);
   fs::copy(from / "rgb", to / "rgb");
   fs::copy(from / "depth", to / "depth");
 }
@@ -168,7 +169,8 @@ TEST(CaptureTest, PcdWhoseHeaderLiesAboutThePointCountIsNamed) {
   const fs::path ascii = dir.path() / "lying_ascii.pcd";
   {
     std::ofstream f(ascii);
-    f << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 10\nHEIGHT 1\n"
+    f << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH "
+         "10\nHEIGHT 1\n"
          "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 10\nDATA ascii\n";
     for (int i = 0; i < 4; ++i) f << i * 0.1 << " 0 1\n";
   }
@@ -207,7 +209,8 @@ TEST(CaptureTest, TrajectoryRoundTripAndInterpolation) {
   for (int i = 0; i < 5; ++i) {
     StampedPose p;
     p.timestamp = 10.0 + i;
-    p.pose = Eigen::Translation3d(0.1 * i, -0.2 * i, 1.0) * Eigen::AngleAxisd(0.1 * i, Eigen::Vector3d::UnitZ());
+    p.pose = Eigen::Translation3d(0.1 * i, -0.2 * i, 1.0) *
+             Eigen::AngleAxisd(0.1 * i, Eigen::Vector3d::UnitZ());
     poses.push_back(p);
   }
   const std::string path = (dir.path() / "t.txt").string();

@@ -100,19 +100,22 @@ std::size_t FilesIn(const fs::path& dir) {
   return n;
 }
 
-const std::vector<std::string> kSmallImage = {"--width", "160", "--height", "120", "--fx", "131.25",
-                                              "--fy",    "131.25", "--cx", "79.5", "--cy", "59.5"};
+const std::vector<std::string> kSmallImage = {"--width", "160",    "--height", "120",
+                                              "--fx",    "131.25", "--fy",     "131.25",
+                                              "--cx",    "79.5",   "--cy",     "59.5"};
 
 TEST(SomkbCli, SimulateWritesTheTumLayoutWithTruthAndEpisodes) {
   TempDir dir("simulate");
   const fs::path out = dir.path() / "kitchen";
-  std::vector<std::string> args = {"simulate", "--seed", "11", "--frames", "3", "--cabinets", "3",
-                                   "--interactions", "1", "--out", out.string()};
+  std::vector<std::string> args = {"simulate", "--seed",     "11",        "--frames",
+                                   "3",        "--cabinets", "3",         "--interactions",
+                                   "1",        "--out",      out.string()};
   args.insert(args.end(), kSmallImage.begin(), kSmallImage.end());
   const CmdResult r = Somkb(args);
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("wrote 3 frames"), std::string::npos) << r.out;
-  for (const char* f : {"rgb.txt", "depth.txt", "groundtruth.txt", "odometry.txt", "camera.json", "truth.json"})
+  for (const char* f :
+       {"rgb.txt", "depth.txt", "groundtruth.txt", "odometry.txt", "camera.json", "truth.json"})
     EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
   EXPECT_EQ(FilesIn(out / "rgb"), 3u);
   EXPECT_EQ(FilesIn(out / "depth"), 3u);
@@ -124,7 +127,9 @@ TEST(SomkbCli, SimulateWritesTheTumLayoutWithTruthAndEpisodes) {
   for (const auto& e : fs::directory_iterator(out / "interactions")) {
     ASSERT_TRUE(e.is_directory());
     ++episodes;
-    EXPECT_GT(std::distance(fs::recursive_directory_iterator(e.path()), fs::recursive_directory_iterator()), 2);
+    EXPECT_GT(std::distance(fs::recursive_directory_iterator(e.path()),
+                            fs::recursive_directory_iterator()),
+              2);
   }
   EXPECT_EQ(episodes, 1u);
   // The printed episode names the folder that was written.
@@ -145,9 +150,9 @@ TEST(SomkbCli, SimulateRefusesBadKnobsBeforeWritingAnything) {
     std::string named;  // what the message must mention
   };
   const std::vector<Case> cases = {
-      {{"--cabinets", "0"}, "cabinets"},   {{"--room-width", "-3"}, "room_width"},
-      {{"--frames", "-2"}, "frames"},      {{"--width", "0"}, "image size"},
-      {{"--odom-drift", "-1"}, "odom"},    {{"--path", "spiral"}, "spiral"},
+      {{"--cabinets", "0"}, "cabinets"},    {{"--room-width", "-3"}, "room_width"},
+      {{"--frames", "-2"}, "frames"},       {{"--width", "0"}, "image size"},
+      {{"--odom-drift", "-1"}, "odom"},     {{"--path", "spiral"}, "spiral"},
       {{"--png-compression", "12"}, "png"},
   };
   for (const Case& c : cases) {
@@ -160,7 +165,8 @@ TEST(SomkbCli, SimulateRefusesBadKnobsBeforeWritingAnything) {
   }
   // An output folder that cannot be made: the message says why, nothing is touched.
   std::ofstream(dir.path() / "file") << "x";
-  const CmdResult r = Somkb({"simulate", "--frames", "1", "--out", (dir.path() / "file" / "cap").string()});
+  const CmdResult r =
+      Somkb({"simulate", "--frames", "1", "--out", (dir.path() / "file" / "cap").string()});
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.out.find((dir.path() / "file").string()), std::string::npos) << r.out;
   EXPECT_EQ(FilesIn(dir.path()), 1u);
@@ -189,7 +195,8 @@ TEST(SomkbCli, ImportShowsProgressOnATerminalAndRecordsInTheKb) {
   const fs::path cap = SmallCapture(dir.path());
   const fs::path out = dir.path() / "out";
   const fs::path kb = dir.path() / "kb.db";
-  const CmdResult r = Somkb({"--kb", kb.string(), "import", cap.string(), "--out", out.string()}, /*terminal=*/true);
+  const CmdResult r = Somkb({"--kb", kb.string(), "import", cap.string(), "--out", out.string()},
+                            /*terminal=*/true);
   ASSERT_EQ(r.exit_code, 0) << r.out;
   // Terminal progress: redrawn in place ("\r" + clear line), with the stage,
   // frames done/total, elapsed time and an ETA.
@@ -212,7 +219,8 @@ TEST(SomkbCli, ImportShowsProgressOnATerminalAndRecordsInTheKb) {
 TEST(SomkbCli, ImportQuietPrintsNothingAndPipesGetPlainLines) {
   TempDir dir("import_quiet");
   const fs::path cap = SmallCapture(dir.path());
-  const CmdResult quiet = Somkb({"--quiet", "import", cap.string(), "--out", (dir.path() / "q").string()}, true);
+  const CmdResult quiet =
+      Somkb({"--quiet", "import", cap.string(), "--out", (dir.path() / "q").string()}, true);
   ASSERT_EQ(quiet.exit_code, 0) << quiet.out;
   EXPECT_EQ(quiet.out, "");
   EXPECT_EQ(Lines(dir.path() / "q" / "trajectory.txt"), 3u);
@@ -224,7 +232,8 @@ TEST(SomkbCli, ImportQuietPrintsNothingAndPipesGetPlainLines) {
   EXPECT_NE(piped.out.find("preprocess 3/3 done"), std::string::npos) << piped.out;
   // A failing import says which file and leaves --out empty.
   fs::resize_file(cap / "depth" / fs::directory_iterator(cap / "depth")->path().filename(), 100);
-  const CmdResult bad = Somkb({"--quiet", "import", cap.string(), "--out", (dir.path() / "b").string()});
+  const CmdResult bad =
+      Somkb({"--quiet", "import", cap.string(), "--out", (dir.path() / "b").string()});
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.out.find("depth/"), std::string::npos) << bad.out;
   EXPECT_NE(bad.out.find("--skip-bad"), std::string::npos) << bad.out;
@@ -235,13 +244,15 @@ TEST(SomkbCli, ImportTakesTheOdometryModelAndRejectsAStiffOne) {
   TempDir dir("import_odom");
   const fs::path cap = SmallCapture(dir.path());
   // Not planar (as a handheld tracker's pose guess): height and tilt as horizontal and yaw.
-  const CmdResult free = Somkb({"--quiet", "import", cap.string(), "--out", (dir.path() / "f").string(),
-                                "--odom-vertical-sigma", "0", "--odom-tilt-sigma-deg", "0", "--odom-drift-per-m", "0.1"});
+  const CmdResult free = Somkb({"--quiet", "import", cap.string(), "--out",
+                                (dir.path() / "f").string(), "--odom-vertical-sigma", "0",
+                                "--odom-tilt-sigma-deg", "0", "--odom-drift-per-m", "0.1"});
   ASSERT_EQ(free.exit_code, 0) << free.out;
   EXPECT_EQ(Lines(dir.path() / "f" / "trajectory.txt"), 3u);
-  // A zero per-step sigma would make an infinitely stiff edge: refused, naming the flag, nothing written.
-  const CmdResult stiff = Somkb({"--quiet", "import", cap.string(), "--out", (dir.path() / "s").string(),
-                                 "--odom-sigma", "0"});
+  // A zero per-step sigma would make an infinitely stiff edge: refused, naming the flag, nothing
+  // written.
+  const CmdResult stiff = Somkb({"--quiet", "import", cap.string(), "--out",
+                                 (dir.path() / "s").string(), "--odom-sigma", "0"});
   EXPECT_EQ(stiff.exit_code, 2) << stiff.out;
   EXPECT_NE(stiff.out.find("--odom-sigma"), std::string::npos) << stiff.out;
   EXPECT_FALSE(fs::exists(dir.path() / "s" / "trajectory.txt"));

@@ -4,6 +4,8 @@
 // odometry.txt as the pose guess), TUM association at the 20 ms boundary,
 // TUM's default intrinsics chosen by flag, binary PCDs (organised, rgb, VIEWPOINT),
 // handheld import without a pose guess, and what an import records in the KB.
+#include "somkb/mapping/import.h"
+
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -17,7 +19,6 @@
 
 #include "mapping/test_util.h"
 #include "somkb/mapping/capture.h"
-#include "somkb/mapping/import.h"
 #include "somkb/mapping/import_kb.h"
 #include "somkb/mapping/registration.h"
 #include "somkb/mapping/simulator.h"
@@ -70,7 +71,9 @@ TEST(ImportTest, SimulatorFolderIsReadWithCameraJsonOdometryAndTruth) {
     EXPECT_LT((f.truth->translation() - gt[i].pose.translation()).norm(), 1e-5);
   }
   // The odometry drifts: the last view's guess is not its truth.
-  EXPECT_GT((cap->frames()[2].pose_guess->translation() - cap->frames()[2].truth->translation()).norm(), 1e-4);
+  EXPECT_GT(
+      (cap->frames()[2].pose_guess->translation() - cap->frames()[2].truth->translation()).norm(),
+      1e-4);
   // Back-projection uses camera.json: a pixel's point projects back onto it.
   auto view = cap->LoadView(1);
   ASSERT_TRUE(view.ok()) << view.status();
@@ -79,7 +82,8 @@ TEST(ImportTest, SimulatorFolderIsReadWithCameraJsonOdometryAndTruth) {
   std::size_t checked = 0;
   for (int v = 0; v < view->height; v += 7) {
     for (int u = 0; u < view->width; u += 7) {
-      const Eigen::Vector3f& p = view->points[static_cast<std::size_t>(v) * 160 + static_cast<std::size_t>(u)];
+      const Eigen::Vector3f& p =
+          view->points[static_cast<std::size_t>(v) * 160 + static_cast<std::size_t>(u)];
       if (!p.allFinite()) continue;
       EXPECT_NEAR(o.intrinsics.fx * p.x() / p.z() + o.intrinsics.cx, u, 1e-3);
       EXPECT_NEAR(o.intrinsics.fy * p.y() / p.z() + o.intrinsics.cy, v, 1e-3);
@@ -93,8 +97,10 @@ TEST(ImportTest, TumAssociationTakesPairsWithin20MsOnly) {
   TempDir dir("assoc");
   // rgb 1 has depth 19 ms away (taken), rgb 2 has its nearest depth 21 ms away
   // (not taken), rgb 3 is exact; greedy one-to-one as TUM's associate.py.
-  std::ofstream(dir.path() / "rgb.txt") << "# color images\n100.000 rgb/1.png\n101.000 rgb/2.png\n102.000 rgb/3.png\n";
-  std::ofstream(dir.path() / "depth.txt") << "# depth maps\n100.019 depth/1.png\n101.021 depth/2.png\n102.000 depth/3.png\n";
+  std::ofstream(dir.path() / "rgb.txt")
+      << "# color images\n100.000 rgb/1.png\n101.000 rgb/2.png\n102.000 rgb/3.png\n";
+  std::ofstream(dir.path() / "depth.txt")
+      << "# depth maps\n100.019 depth/1.png\n101.021 depth/2.png\n102.000 depth/3.png\n";
   auto cap = Capture::Open(dir.path().string());
   ASSERT_TRUE(cap.ok()) << cap.status();
   ASSERT_EQ(cap->size(), 2u);
@@ -152,12 +158,18 @@ TEST(ImportTest, TumDefaultsByFlagAndCameraJsonWins) {
 }
 
 // Writes a PCD with DATA binary: x y z and a packed colour field.
-void WriteBinaryPcd(const fs::path& file, int width, int height, const std::vector<Eigen::Vector3f>& pts,
-                    const std::vector<std::uint32_t>& rgb, bool rgba_uint, const std::string& viewpoint) {
+void WriteBinaryPcd(const fs::path& file,
+                    int width,
+                    int height,
+                    const std::vector<Eigen::Vector3f>& pts,
+                    const std::vector<std::uint32_t>& rgb,
+                    bool rgba_uint,
+                    const std::string& viewpoint) {
   std::ofstream f(file, std::ios::binary);
-  f << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z " << (rgba_uint ? "rgba" : "rgb")
-    << "\nSIZE 4 4 4 4\nTYPE F F F " << (rgba_uint ? "U" : "F") << "\nCOUNT 1 1 1 1\nWIDTH " << width
-    << "\nHEIGHT " << height << "\nVIEWPOINT " << viewpoint << "\nPOINTS " << pts.size() << "\nDATA binary\n";
+  f << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z "
+    << (rgba_uint ? "rgba" : "rgb") << "\nSIZE 4 4 4 4\nTYPE F F F " << (rgba_uint ? "U" : "F")
+    << "\nCOUNT 1 1 1 1\nWIDTH " << width << "\nHEIGHT " << height << "\nVIEWPOINT " << viewpoint
+    << "\nPOINTS " << pts.size() << "\nDATA binary\n";
   for (std::size_t i = 0; i < pts.size(); ++i) {
     f.write(reinterpret_cast<const char*>(pts[i].data()), 12);
     f.write(reinterpret_cast<const char*>(&rgb[i]), 4);
@@ -168,7 +180,8 @@ TEST(ImportTest, ReadsBinaryPcdOrganisedAndNotWithColourAndViewpoint) {
   TempDir dir("pcd");
   const float nan = std::numeric_limits<float>::quiet_NaN();
   // Organised 2x2, one invalid point, rgb as float-packed 0x00RRGGBB.
-  const std::vector<Eigen::Vector3f> pts = {{0.1f, 0.2f, 1.0f}, {nan, nan, nan}, {-0.1f, 0.2f, 1.5f}, {0, 0, 2.0f}};
+  const std::vector<Eigen::Vector3f> pts = {
+      {0.1f, 0.2f, 1.0f}, {nan, nan, nan}, {-0.1f, 0.2f, 1.5f}, {0, 0, 2.0f}};
   const std::vector<std::uint32_t> rgb = {0xff0000u, 0u, 0x00ff00u, 0x102030u};
   // VIEWPOINT tx ty tz qw qx qy qz: 90 deg about z at (1, 2, 0.5).
   const double h = std::sqrt(0.5);
@@ -187,11 +200,13 @@ TEST(ImportTest, ReadsBinaryPcdOrganisedAndNotWithColourAndViewpoint) {
   EXPECT_EQ(a->colors[3], (std::array<std::uint8_t, 3>{0x10, 0x20, 0x30}));
   ASSERT_TRUE(a->info.pose_guess.has_value());
   EXPECT_LT((a->info.pose_guess->translation() - Eigen::Vector3d(1, 2, 0.5)).norm(), 1e-6);
-  EXPECT_LT((a->info.pose_guess->linear() * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()).norm(), 1e-6);
+  EXPECT_LT(
+      (a->info.pose_guess->linear() * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()).norm(),
+      1e-6);
 
   // Unorganised (HEIGHT 1), rgba as uint32.
-  WriteBinaryPcd(dir.path() / "b.pcd", 3, 1, {pts[0], pts[2], pts[3]}, {0x0000ffu, 0x00ff00u, 0xff0000u}, true,
-                 "0 0 0 1 0 0 0");
+  WriteBinaryPcd(dir.path() / "b.pcd", 3, 1, {pts[0], pts[2], pts[3]},
+                 {0x0000ffu, 0x00ff00u, 0xff0000u}, true, "0 0 0 1 0 0 0");
   auto b = LoadPcdView((dir.path() / "b.pcd").string());
   ASSERT_TRUE(b.ok()) << b.status();
   EXPECT_FALSE(b->organised());
@@ -279,7 +294,8 @@ TEST(ImportTest, PlanarOdometryModelKeepsHeightAndTiltAndLowersAte) {
       // Tilt: the angle between the estimated and true world-up seen from the camera.
       const Eigen::Vector3d up_est = r->poses[i].linear().transpose().col(2);
       const Eigen::Vector3d up_true = t.linear().transpose().col(2);
-      max_tilt_deg = std::max(max_tilt_deg, std::acos(std::min(1.0, up_est.dot(up_true))) * 180 / M_PI);
+      max_tilt_deg =
+          std::max(max_tilt_deg, std::acos(std::min(1.0, up_est.dot(up_true))) * 180 / M_PI);
     }
     return r->ate_rmse;
   };
@@ -333,7 +349,8 @@ TEST(ImportTest, LoopGateWidensWithTheOdometryDriftAcrossABaseMove) {
   run(2.0, kept_wide, across_wide);
   // (3 loops kept with the fixed gate, all across a move; 11 with the wide one.)
   EXPECT_GT(across_wide, across_fixed + 3);
-  EXPECT_GE(kept_wide - across_wide, kept_fixed - across_fixed);  // loops within a base pose are unaffected
+  EXPECT_GE(kept_wide - across_wide,
+            kept_fixed - across_fixed);  // loops within a base pose are unaffected
 }
 
 // Handheld mode: no pose guess, so each step starts from ORB matches (visual
@@ -393,7 +410,8 @@ TEST(ImportTest, HandheldWithoutPoseGuessFollowsTheTruthAndIsRecordedInTheKb) {
   EXPECT_EQ(literal(rec->capture_iri, so_ns + "mergeVoxelSize"), opt.merge_voxel);
   EXPECT_EQ(literal(rec->capture_iri, so_ns + "maxDepth"), opt.preprocess.max_depth);
   EXPECT_EQ(literal(rec->capture_iri, so_ns + "viewCount"), 8.0);
-  EXPECT_NEAR(literal(rec->capture_iri, so_ns + "absoluteTrajectoryError").value_or(-1), r->ate_rmse, 1e-12);
+  EXPECT_NEAR(literal(rec->capture_iri, so_ns + "absoluteTrajectoryError").value_or(-1),
+              r->ate_rmse, 1e-12);
   EXPECT_EQ(literal(rec->camera_iri, so_ns + "focalLengthX"), so.intrinsics.fx);
   {
     auto cam = snap.LookupIri(rec->camera_iri), src = snap.LookupIri(so_ns + "intrinsicsSource");
@@ -433,7 +451,8 @@ TEST(ImportTest, HandheldWithoutPoseGuessFollowsTheTruthAndIsRecordedInTheKb) {
   EXPECT_EQ(snap.Count(store::QuadPattern{.p = *rmse}), r->pairs.size() + sequential);
   EXPECT_EQ(snap.Count(store::QuadPattern{.p = *fitness}), r->pairs.size() + sequential);
   const std::string first = so_ns + "RegistrationPair_hand_1_0";
-  EXPECT_NEAR(literal(first, so_ns + "registrationInlierRmse").value_or(-1), r->pairs[0].quality.inlier_rmse, 1e-12);
+  EXPECT_NEAR(literal(first, so_ns + "registrationInlierRmse").value_or(-1),
+              r->pairs[0].quality.inlier_rmse, 1e-12);
   // Written files are linked from the map.
   auto link = snap.LookupIri(kKo + "linkToMapFile");
   ASSERT_TRUE(link);

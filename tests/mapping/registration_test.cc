@@ -22,7 +22,7 @@ namespace fs = std::filesystem;
 
 const std::string kData = std::string(SOMKB_SHARED_DIR) + "/data";
 
-#define REQUIRE_SHARED(path)                                                   \
+#define REQUIRE_SHARED(path) \
   if (!fs::exists(path)) GTEST_SKIP() << "needs " << (path) << " (../shared/data absent)"
 
 double TranslationErrorMm(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
@@ -59,7 +59,8 @@ TEST(RegistrationTest, RecoversKnownTransformOnBunny) {
   // source = T^-1 * target, so target_from_source = T.
   const Eigen::Isometry3d truth = Motion(0.012, -0.008, 0.005, 6.0, Eigen::Vector3d(0.3, 1, 0.2));
   const PointSet source = Transformed(target, truth.inverse());
-  auto r = RegisterPointToPlane({source, source}, {target, target}, {0.01, 0.004}, Eigen::Isometry3d::Identity());
+  auto r = RegisterPointToPlane({source, source}, {target, target}, {0.01, 0.004},
+                                Eigen::Isometry3d::Identity());
   ASSERT_TRUE(r.ok()) << r.status();
   EXPECT_LT(TranslationErrorMm(r->target_from_source, truth), 1.0);
   EXPECT_LT(RotationErrorDeg(r->target_from_source, truth), 0.1);
@@ -103,7 +104,8 @@ TEST(RegistrationTest, PreprocessingRemovesOutliersAndSmooths) {
   std::mt19937 rng(3);
   std::normal_distribution<float> noise(0.f, 0.002f);
   for (int i = 0; i < 40; ++i)
-    for (int j = 0; j < 40; ++j) noisy.points.emplace_back(0.005f * i, 0.005f * j, 1.0f + noise(rng));
+    for (int j = 0; j < 40; ++j)
+      noisy.points.emplace_back(0.005f * i, 0.005f * j, 1.0f + noise(rng));
   PointSet smooth = SmoothMls(noisy, 0.03, 1);
   ASSERT_GT(smooth.size(), 1000u);
   double before = 0, after = 0;
@@ -122,7 +124,8 @@ TEST(RegistrationTest, PoseGraphRemovesDriftAndPrunesAWrongLoop) {
   std::vector<Eigen::Isometry3d> truth(n);
   for (int i = 0; i < n; ++i) {
     const double a = 2 * M_PI * i / n;
-    truth[i] = Eigen::Translation3d(std::cos(a), std::sin(a), 0) * Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ());
+    truth[i] = Eigen::Translation3d(std::cos(a), std::sin(a), 0) *
+               Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ());
   }
   std::vector<PoseEdge> edges;
   const Eigen::Isometry3d bias = Motion(0.01, 0.0, 0.0, 1.0, Eigen::Vector3d::UnitZ());
@@ -197,8 +200,9 @@ TEST(RegistrationTest, FeatureGuessOnTumFramesIsNearTruth) {
 
 TEST(RegistrationTest, ImportOfTumDeskBeatsIdentityAndRecordsInKb) {
   REQUIRE_SHARED(kData + "/tum_fr1_desk");
-  const fs::path out = fs::temp_directory_path() /
-                       ("somkb_import_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+  const fs::path out =
+      fs::temp_directory_path() /
+      ("somkb_import_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
   fs::remove_all(out);
   ImportOptions opt;
   opt.out_dir = out.string();

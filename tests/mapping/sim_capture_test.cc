@@ -9,9 +9,9 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <set>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -214,12 +214,14 @@ TEST(SimCapture, TruthValidatesAgainstTheRenderedFrames) {
       const double u = in.fx * c.x() / c.z() + in.cx, v = in.fy * c.y() / c.z() + in.cy;
       if (u < 2 || v < 2 || u > in.width - 3 || v > in.height - 3) continue;
       const RayHit hit = (*renderer)->Cast(cam.translation(), centre - cam.translation());
-      if (hit.primitive < 0 || (*renderer)->primitives()[hit.primitive].object != index) continue;  // occluded
+      if (hit.primitive < 0 || (*renderer)->primitives()[hit.primitive].object != index)
+        continue;  // occluded
       ++visible_handles;
       bool seen = false, has_depth = false;
       for (int dv = -2; dv <= 2; ++dv)
         for (int du = -2; du <= 2; ++du) {
-          const int uu = static_cast<int>(std::lround(u)) + du, vv = static_cast<int>(std::lround(v)) + dv;
+          const int uu = static_cast<int>(std::lround(u)) + du,
+                    vv = static_cast<int>(std::lround(v)) + dv;
           const size_t i = static_cast<size_t>(vv) * in.width + uu;
           if (labels.object[i] != index) continue;
           seen = true;
@@ -372,10 +374,12 @@ TEST(SimCapture, OpeningEpisodeHasBothStatesAndTheHandleTrajectory) {
     json episode = json::parse(ReadText(e / "episode.json"));
     EXPECT_EQ(episode["object"], id);
     types.insert(episode["type"].get<std::string>());
-    auto rgb = TumRows(e / "rgb.txt"), depth = TumRows(e / "depth.txt"), cams = TumRows(e / "groundtruth.txt");
+    auto rgb = TumRows(e / "rgb.txt"), depth = TumRows(e / "depth.txt"),
+         cams = TumRows(e / "groundtruth.txt");
     ASSERT_EQ(rgb.size(), 2u);
     ASSERT_EQ(cams.size(), 2u);
-    EXPECT_TRUE(TumPose(cams[0]).isApprox(TumPose(cams[1]), 1e-9)) << "closed and opened views differ";
+    EXPECT_TRUE(TumPose(cams[0]).isApprox(TumPose(cams[1]), 1e-9))
+        << "closed and opened views differ";
     cv::Mat closed = cv::imread((e / depth[0][1]).string(), cv::IMREAD_UNCHANGED);
     cv::Mat opened = cv::imread((e / depth[1][1]).string(), cv::IMREAD_UNCHANGED);
     ASSERT_FALSE(closed.empty());
@@ -436,7 +440,8 @@ TEST(SimCapture, OdometryDriftsAsConfiguredAndPathsStayInTheRoom) {
       EXPECT_LT(p.z(), 1.8);
       if (i > 0) {
         EXPECT_GT(path[i].stamp, path[i - 1].stamp);
-        const Eigen::Isometry3d step = path[i - 1].camera_in_world.inverse() * path[i].camera_in_world;
+        const Eigen::Isometry3d step =
+            path[i - 1].camera_in_world.inverse() * path[i].camera_in_world;
         // Consecutive views overlap: small steps (base moves excepted).
         if (kind == CameraPathKind::kHandheld) {
           EXPECT_LT(step.translation().norm(), 0.2);

@@ -46,7 +46,9 @@ TEST(SimKitchen, HasTheFurnitureAppliancesAndItemsOfAKitchen) {
       const KitchenObject& o = k->objects[i];
       if (o.klass != "Door" && o.klass != "Drawer") continue;
       ASSERT_GE(o.joint, 0) << o.id;
-      EXPECT_EQ(k->joints[o.joint].type, o.klass == "Door" ? JointType::kRevolute : JointType::kPrismatic) << o.id;
+      EXPECT_EQ(k->joints[o.joint].type,
+                o.klass == "Door" ? JointType::kRevolute : JointType::kPrismatic)
+          << o.id;
       EXPECT_EQ(k->joints[o.joint].child, static_cast<int>(i));
       int handles = 0;
       for (const Handle& h : k->handles) handles += h.attached_to == static_cast<int>(i);
@@ -128,7 +130,8 @@ TEST(SimKitchen, OpeningADoorSwingsItsHandleAboutTheHinge) {
     if (o.parent < 0 || k->objects[o.parent].klass != "Drawer") continue;
     std::vector<double> q(k->joints.size(), 0.0);
     q[k->objects[o.parent].joint] = 0.2;
-    EXPECT_NEAR(k->ObjectPose(static_cast<int>(i), q).translation().y() - o.pose.translation().y(), 0.2, 1e-9);
+    EXPECT_NEAR(k->ObjectPose(static_cast<int>(i), q).translation().y() - o.pose.translation().y(),
+                0.2, 1e-9);
   }
 }
 

@@ -1,13 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 //
 // The ray caster and the Kinect depth model on scenes whose answer is known.
+#include "somkb/mapping/sim_renderer.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
 
 #include "somkb/mapping/kitchen_model.h"
-#include "somkb/mapping/sim_renderer.h"
 #include "somkb/mapping/simulator.h"
 
 namespace somkb::mapping {
@@ -26,7 +27,10 @@ CameraIntrinsics Small(int width = 160, int height = 120) {
   return in;
 }
 
-Primitive BoxAt(const Eigen::Isometry3d& pose, const Vector3d& half, int object, bool specular = false) {
+Primitive BoxAt(const Eigen::Isometry3d& pose,
+                const Vector3d& half,
+                int object,
+                bool specular = false) {
   Primitive p;
   p.shape = PrimitiveShape::kBox;
   p.pose = pose;
@@ -82,14 +86,16 @@ TEST(SimRenderer, PlaneDepthComesBackWithinTheKinectNoiseModel) {
   // Without noise the depth is exact.
   noise.enabled = false;
   RenderedFrame exact = (*renderer)->Render(cam, in, noise, 7, 1);
-  for (size_t i = 0; i < exact.depth.size(); ++i) ASSERT_NEAR(exact.depth[i], exact.true_depth[i], 1e-6);
+  for (size_t i = 0; i < exact.depth.size(); ++i)
+    ASSERT_NEAR(exact.depth[i], exact.true_depth[i], 1e-6);
 }
 
 TEST(SimRenderer, NoDepthBeyondRangeAndAtGrazingAngles) {
   // A floor seen from 1 m height: far parts are beyond 4.5 m, near-horizon
   // parts are at grazing incidence; both give no reading but keep colour.
   auto renderer = SceneRenderer::Create(
-      {BoxAt(Eigen::Isometry3d(Eigen::Translation3d(10, 0, -0.05)), Vector3d(20, 20, 0.05), 0)}, Vector3d(0, 0, 3));
+      {BoxAt(Eigen::Isometry3d(Eigen::Translation3d(10, 0, -0.05)), Vector3d(20, 20, 0.05), 0)},
+      Vector3d(0, 0, 3));
   ASSERT_TRUE(renderer.ok());
   const CameraIntrinsics in = Small();
   const Eigen::Isometry3d cam = LookAt(Vector3d(0, 0, 1.0), Vector3d(1, 0, 0.6));
@@ -116,7 +122,8 @@ TEST(SimRenderer, NoDepthBeyondRangeAndAtGrazingAngles) {
   Eigen::Isometry3d wall = Eigen::Isometry3d::Identity();
   wall.translate(Vector3d(2.0, 0.0, 1.0));
   wall.rotate(Eigen::AngleAxisd(80.0 * M_PI / 180.0, Vector3d::UnitZ()));
-  auto grazing = SceneRenderer::Create({BoxAt(wall, Vector3d(0.01, 1.5, 1.0), 0)}, Vector3d(0, 0, 3));
+  auto grazing =
+      SceneRenderer::Create({BoxAt(wall, Vector3d(0.01, 1.5, 1.0), 0)}, Vector3d(0, 0, 3));
   ASSERT_TRUE(grazing.ok());
   const Eigen::Isometry3d wall_cam = LookAt(Vector3d(0, 0, 1), Vector3d(1, 0, 1));
   RenderedFrame g = (*grazing)->Render(wall_cam, in, DepthNoiseModel(), 3, 1);
@@ -152,7 +159,8 @@ TEST(SimRenderer, BoxPixelsProjectBackToItsPose) {
   pose.rotate(Eigen::AngleAxisd(0.5, Vector3d(0.3, 0.2, 1.0).normalized()));
   const Vector3d half(0.15, 0.1, 0.2);
   auto renderer = SceneRenderer::Create(
-      {BoxAt(Eigen::Isometry3d(Eigen::Translation3d(3.0, 0, 1)), Vector3d(0.05, 3, 3), 0), BoxAt(pose, half, 1)},
+      {BoxAt(Eigen::Isometry3d(Eigen::Translation3d(3.0, 0, 1)), Vector3d(0.05, 3, 3), 0),
+       BoxAt(pose, half, 1)},
       Vector3d(0, 0, 3));
   ASSERT_TRUE(renderer.ok());
   const CameraIntrinsics in = Small(320, 240);
@@ -187,11 +195,12 @@ TEST(SimRenderer, BoxPixelsProjectBackToItsPose) {
 TEST(SimRenderer, SpecularSurfacesHaveColourButNoDepth) {
   auto renderer = SceneRenderer::Create(
       {BoxAt(Eigen::Isometry3d(Eigen::Translation3d(2.0, 0, 1)), Vector3d(0.02, 2, 2), 0),
-       BoxAt(Eigen::Isometry3d(Eigen::Translation3d(1.9, 0, 1)), Vector3d(0.01, 0.15, 0.05), 1, true)},
+       BoxAt(Eigen::Isometry3d(Eigen::Translation3d(1.9, 0, 1)), Vector3d(0.01, 0.15, 0.05), 1,
+             true)},
       Vector3d(0, 0, 3));
   ASSERT_TRUE(renderer.ok());
-  RenderedFrame f =
-      (*renderer)->Render(LookAt(Vector3d(0, 0, 1), Vector3d(1, 0, 1)), Small(), DepthNoiseModel(), 9, 2);
+  RenderedFrame f = (*renderer)->Render(LookAt(Vector3d(0, 0, 1), Vector3d(1, 0, 1)), Small(),
+                                        DepthNoiseModel(), 9, 2);
   int specular = 0;
   for (size_t i = 0; i < f.depth.size(); ++i) {
     if (f.object[i] != 1) continue;
@@ -230,8 +239,8 @@ TEST(SimRenderer, CylindersAndThreadsAgree) {
 }
 
 TEST(SimRenderer, RejectsDegeneratePrimitivesAndBadIntrinsics) {
-  auto bad = SceneRenderer::Create({BoxAt(Eigen::Isometry3d::Identity(), Vector3d(0.1, -0.1, 0.1), 4)},
-                                   Vector3d::Zero());
+  auto bad = SceneRenderer::Create(
+      {BoxAt(Eigen::Isometry3d::Identity(), Vector3d(0.1, -0.1, 0.1), 4)}, Vector3d::Zero());
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.status().message().find("object 4"), std::string::npos);
   CameraIntrinsics in;

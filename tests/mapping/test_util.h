@@ -37,8 +37,8 @@ class TempDir {
 
 // A small, fast capture: a 3-cabinet kitchen rendered at `width` pixels wide
 // (Kinect intrinsics scaled), `frames` frames, `interactions` opening episodes.
-inline SimulatorOptions SmallSimOptions(const std::filesystem::path& out, int width, int frames, uint64_t seed,
-                                        int interactions) {
+inline SimulatorOptions SmallSimOptions(
+    const std::filesystem::path& out, int width, int frames, uint64_t seed, int interactions) {
   SimulatorOptions o;
   o.out = out.string();
   o.frames = frames;

@@ -3,17 +3,18 @@
 // The kitchen generator: data/kitchen.ttl is exactly what --demo writes; the
 // demo has KnowRob's semantic-map structure and uses only T-box terms; generated
 // KBs are deterministic for a seed and have the counts their knobs ask for.
+#include "kitchen_gen/kitchen_gen.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
-#include <unistd.h>
 #include <string>
 
-#include <gtest/gtest.h>
-
-#include "kitchen_gen/kitchen_gen.h"
 #include "ontology/rdf_graph.h"
 
 namespace somkb::ontology_test {
@@ -71,7 +72,8 @@ TEST(KitchenGenTest, CommittedDemoIsWhatTheGeneratorWrites) {
 TEST(KitchenGenTest, TurtleAndNTriplesHoldTheSameTriples) {
   RdfGraphs g;
   const auto ttl = g.LoadText(Demo(kg::Format::kTurtle), "demo.ttl", "urn:ttl");
-  const auto nt = g.LoadText(Demo(kg::Format::kNTriples), "demo.nt", "urn:nt", store::RdfFormat::kNTriples);
+  const auto nt =
+      g.LoadText(Demo(kg::Format::kNTriples), "demo.nt", "urn:nt", store::RdfFormat::kNTriples);
   std::ostringstream sink;
   const auto stats = kg::WriteDemoKitchen(sink);
   ASSERT_TRUE(stats.ok());
@@ -95,7 +97,9 @@ class DemoKitchenTest : public ::testing::Test {
     g_.Load(SourcePath("ontology/knowrob_somkb.ttl"), kT);
     g_.Load(SourcePath("data/kitchen.ttl"), kA);
   }
-  std::set<std::string> Individuals(const std::string& cls) const { return g_.Subjects(kRdfType, Kr(cls), kA); }
+  std::set<std::string> Individuals(const std::string& cls) const {
+    return g_.Subjects(kRdfType, Kr(cls), kA);
+  }
   RdfGraphs g_;
 };
 
@@ -162,7 +166,9 @@ TEST_F(DemoKitchenTest, ArticulationFollowsKnowrobsJointModel) {
   }
   // Drawers open by pulling; doors swing.
   for (const auto& d : Individuals("Drawer")) {
-    EXPECT_EQ(g_.ObjectIris(d, Kr("prismaticallyConnectedTo")), std::set<std::string>{Kr("Cabinet1")}) << d;
+    EXPECT_EQ(g_.ObjectIris(d, Kr("prismaticallyConnectedTo")),
+              std::set<std::string>{Kr("Cabinet1")})
+        << d;
   }
   for (const auto& d : Individuals("Door")) {
     const auto body = g_.ObjectIris(d, Kr("hingedTo"));
@@ -217,7 +223,8 @@ TEST_F(DemoKitchenTest, PerceptionsAreReifiedAndChained) {
   for (const auto& [obj, n] : per_object) {
     const auto latest = g_.ObjectIris(obj, Kr("latestDetectionOfObject"));
     ASSERT_EQ(latest.size(), 1u) << obj;
-    EXPECT_TRUE(g_.ObjectIris(*latest.begin(), Kr("previousDetectionOfObject")).size() == (n > 1 ? 1u : 0u));
+    EXPECT_TRUE(g_.ObjectIris(*latest.begin(), Kr("previousDetectionOfObject")).size() ==
+                (n > 1 ? 1u : 0u));
     for (const auto& p : g_.Subjects(Kr("objectActedOn"), obj)) {
       EXPECT_LE(TimeOf(g_, p), TimeOf(g_, *latest.begin()));
     }
@@ -267,10 +274,13 @@ TEST(GeneratedKitchenTest, HasTheCountsItsKnobsAskFor) {
     const auto report = g.LoadText(text, "generated.nt", kA, store::RdfFormat::kNTriples);
     EXPECT_EQ(report.triples_read, static_cast<uint64_t>(stats.triples));
     EXPECT_EQ(stats.objects, c.objects);
-    EXPECT_EQ(g.Count(Kr("latestDetectionOfObject")), static_cast<uint64_t>(c.objects)) << c.objects;
-    EXPECT_EQ(g.Count(kRdfType, Kr("SemanticMapPerception")), static_cast<uint64_t>(c.objects * c.perceptions));
+    EXPECT_EQ(g.Count(Kr("latestDetectionOfObject")), static_cast<uint64_t>(c.objects))
+        << c.objects;
+    EXPECT_EQ(g.Count(kRdfType, Kr("SemanticMapPerception")),
+              static_cast<uint64_t>(c.objects * c.perceptions));
     EXPECT_EQ(g.Count(Kr("objectActedOn")), static_cast<uint64_t>(c.objects * c.perceptions));
-    EXPECT_EQ(g.Count(Kr("previousDetectionOfObject")), static_cast<uint64_t>(c.objects * (c.perceptions - 1)));
+    EXPECT_EQ(g.Count(Kr("previousDetectionOfObject")),
+              static_cast<uint64_t>(c.objects * (c.perceptions - 1)));
     EXPECT_EQ(g.Count(kRdfType, Kr("TimePoint")), static_cast<uint64_t>(c.perceptions));
     EXPECT_EQ(stats.modules, (c.objects + 54) / 55);
   }
@@ -304,8 +314,10 @@ TEST(GeneratedKitchenTest, LaterModulesAreRenamedAndMoved) {
   g.LoadText(Generate(o), "generated.ttl", kA);
   EXPECT_TRUE(g.Has(Kr("Door1_1"), Kr("hingedTo"), Kr("Cupboard1_1")));
   EXPECT_TRUE(g.Has(Kr("Door1_2"), Kr("hingedTo"), Kr("Cupboard1_2")));
-  const auto m0 = *g.ObjectIris(Kr("SemanticMapPerception_Cupboard1_0"), Kr("eventOccursAt")).begin();
-  const auto m1 = *g.ObjectIris(Kr("SemanticMapPerception_Cupboard1_1_0"), Kr("eventOccursAt")).begin();
+  const auto m0 =
+      *g.ObjectIris(Kr("SemanticMapPerception_Cupboard1_0"), Kr("eventOccursAt")).begin();
+  const auto m1 =
+      *g.ObjectIris(Kr("SemanticMapPerception_Cupboard1_1_0"), Kr("eventOccursAt")).begin();
   EXPECT_NEAR(Float(g, m1, "m03") - Float(g, m0, "m03"), 7.0, 1e-6);
   EXPECT_NEAR(Float(g, m1, "m13") - Float(g, m0, "m13"), 0.0, 1e-6);
   // The last module is cut: 120 = 2 * 55 + 10 objects.
@@ -338,7 +350,8 @@ TEST(GeneratedKitchenTest, UnwritablePathIsAnIoErrorNamingIt) {
 }
 
 TEST(GeneratedKitchenTest, WritesFiles) {
-  const auto dir = std::filesystem::temp_directory_path() / ("somkb-kitchen-" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("somkb-kitchen-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   kg::GeneratorOptions o;
   o.num_objects = 60;

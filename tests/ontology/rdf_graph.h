@@ -5,12 +5,12 @@
 // transitive rdfs:subClassOf closure, all through the store's index scans.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <set>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "somkb/store/rdf_io.h"
 #include "somkb/store/triple_store.h"
@@ -54,7 +54,9 @@ class RdfGraphs {
   }
 
   // Loads Turtle text held in memory.
-  store::LoadReport LoadText(const std::string& text, const std::string& name, const std::string& graph,
+  store::LoadReport LoadText(const std::string& text,
+                             const std::string& name,
+                             const std::string& graph,
                              store::RdfFormat format = store::RdfFormat::kTurtle) {
     store::WriteBatch batch;
     store::LoadOptions opts;
@@ -68,7 +70,8 @@ class RdfGraphs {
   }
 
   // IRIs/literals o with (s p o) in graph g ("" = all graphs); values as strings.
-  std::vector<store::TermView> Objects(const std::string& s, const std::string& p,
+  std::vector<store::TermView> Objects(const std::string& s,
+                                       const std::string& p,
                                        const std::string& g = "") const {
     std::vector<store::TermView> out;
     store::QuadPattern pat;
@@ -80,7 +83,9 @@ class RdfGraphs {
     return out;
   }
 
-  std::set<std::string> ObjectIris(const std::string& s, const std::string& p, const std::string& g = "") const {
+  std::set<std::string> ObjectIris(const std::string& s,
+                                   const std::string& p,
+                                   const std::string& g = "") const {
     std::set<std::string> out;
     for (const auto& t : Objects(s, p, g)) {
       if (t.is_iri()) out.insert(std::string(t.value));
@@ -88,7 +93,9 @@ class RdfGraphs {
     return out;
   }
 
-  std::set<std::string> Subjects(const std::string& p, const std::string& o, const std::string& g = "") const {
+  std::set<std::string> Subjects(const std::string& p,
+                                 const std::string& o,
+                                 const std::string& g = "") const {
     std::set<std::string> out;
     store::QuadPattern pat;
     if (!Bind(p, &pat.p) || !Bind(o, &pat.o) || !BindGraph(g, &pat.g)) return out;
@@ -107,7 +114,10 @@ class RdfGraphs {
     return snap_.Count(pat);
   }
 
-  bool Has(const std::string& s, const std::string& p, const std::string& o, const std::string& g = "") const {
+  bool Has(const std::string& s,
+           const std::string& p,
+           const std::string& o,
+           const std::string& g = "") const {
     return ObjectIris(s, p, g).count(o) > 0;
   }
 

@@ -4,10 +4,10 @@
 // semantic object map needs, and agrees with KnowRob's knowrob.owl on every term
 // both define: rdfs:subClassOf parents (among shared classes), rdfs:domain,
 // rdfs:range, rdfs:subPropertyOf and transitivity.
+#include <gtest/gtest.h>
+
 #include <set>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "ontology/rdf_graph.h"
 
@@ -17,7 +17,9 @@ namespace {
 constexpr const char* kMine = "http://somkb.org/graph/T";
 constexpr const char* kTheirs = "urn:test:knowrob.owl";
 
-std::set<std::string> TypedAs(const RdfGraphs& g, const std::string& type, const std::string& graph) {
+std::set<std::string> TypedAs(const RdfGraphs& g,
+                              const std::string& type,
+                              const std::string& graph) {
   return g.Subjects(kRdfType, type, graph);
 }
 
@@ -31,9 +33,7 @@ std::set<std::string> Properties(const RdfGraphs& g, const std::string& graph) {
 
 class TboxTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    report_ = graphs_.Load(SourcePath("ontology/knowrob_somkb.ttl"), kMine);
-  }
+  void SetUp() override { report_ = graphs_.Load(SourcePath("ontology/knowrob_somkb.ttl"), kMine); }
   RdfGraphs graphs_;
   store::LoadReport report_;
 };
@@ -46,24 +46,72 @@ TEST_F(TboxTest, LoadsWithoutSkippingAnything) {
 
 TEST_F(TboxTest, DefinesEveryTermASemanticMapNeeds) {
   const auto classes = TypedAs(graphs_, kOwlClass, kMine);
-  for (const char* c :
-       {"FurniturePiece", "Cupboard", "Drawer", "Door", "Handle", "Hinge", "Joint-Physical", "HingedJoint",
-        "PrismaticJoint", "FixedJoint", "CounterTop", "Table-PieceOfFurniture", "WallOfAConstruction",
-        "FloorInAConstruction", "CeilingInAConstruction", "Refrigerator", "Oven", "Dishwasher", "MicrowaveOven",
-        "Sink", "Container", "Cup", "DinnerPlate", "Bottle", "DrinkingBottle", "Kitchen", "Office", "Corridor",
-        "RoomInAConstruction", "SemanticMapPerception", "RotationMatrix3D", "TimePoint", "SemanticEnvironmentMap",
-        "Trajectory", "PointOnTrajectory", "Vector"}) {
+  for (const char* c : {"FurniturePiece",
+                        "Cupboard",
+                        "Drawer",
+                        "Door",
+                        "Handle",
+                        "Hinge",
+                        "Joint-Physical",
+                        "HingedJoint",
+                        "PrismaticJoint",
+                        "FixedJoint",
+                        "CounterTop",
+                        "Table-PieceOfFurniture",
+                        "WallOfAConstruction",
+                        "FloorInAConstruction",
+                        "CeilingInAConstruction",
+                        "Refrigerator",
+                        "Oven",
+                        "Dishwasher",
+                        "MicrowaveOven",
+                        "Sink",
+                        "Container",
+                        "Cup",
+                        "DinnerPlate",
+                        "Bottle",
+                        "DrinkingBottle",
+                        "Kitchen",
+                        "Office",
+                        "Corridor",
+                        "RoomInAConstruction",
+                        "SemanticMapPerception",
+                        "RotationMatrix3D",
+                        "TimePoint",
+                        "SemanticEnvironmentMap",
+                        "Trajectory",
+                        "PointOnTrajectory",
+                        "Vector"}) {
     EXPECT_TRUE(classes.count(Kr(c))) << "class " << c << " is not defined";
   }
   const auto props = Properties(graphs_, kMine);
-  for (const char* p :
-       {"properPhysicalParts", "hingedTo", "prismaticallyConnectedTo", "openingTrajectory", "pointOnTrajectory",
-        "widthOfObject", "depthOfObject", "heightOfObject", "eventOccursAt", "objectActedOn", "startTime",
-        "latestDetectionOfObject", "previousDetectionOfObject", "describedInMap", "minJointValue",
-        "maxJointValue", "connectedTo-Rigidly", "direction", "in-ContGeneric", "on-Physical", "m00", "m03", "m33"}) {
+  for (const char* p : {"properPhysicalParts",
+                        "hingedTo",
+                        "prismaticallyConnectedTo",
+                        "openingTrajectory",
+                        "pointOnTrajectory",
+                        "widthOfObject",
+                        "depthOfObject",
+                        "heightOfObject",
+                        "eventOccursAt",
+                        "objectActedOn",
+                        "startTime",
+                        "latestDetectionOfObject",
+                        "previousDetectionOfObject",
+                        "describedInMap",
+                        "minJointValue",
+                        "maxJointValue",
+                        "connectedTo-Rigidly",
+                        "direction",
+                        "in-ContGeneric",
+                        "on-Physical",
+                        "m00",
+                        "m03",
+                        "m33"}) {
     EXPECT_TRUE(props.count(Kr(p))) << "property " << p << " is not defined";
   }
-  EXPECT_TRUE(graphs_.Has(Kr("properPhysicalParts"), kRdfType, std::string(kOwl) + "TransitiveProperty"));
+  EXPECT_TRUE(
+      graphs_.Has(Kr("properPhysicalParts"), kRdfType, std::string(kOwl) + "TransitiveProperty"));
 }
 
 TEST_F(TboxTest, EveryTermHasALabelAndAComment) {
@@ -128,7 +176,8 @@ TEST_F(KnowrobAgreementTest, SharedClassesHaveTheSameParents) {
     // Every parent I state that knowrob.owl knows is an ancestor there ...
     for (const auto& p : graphs_.ObjectIris(c, kSubClassOf, kMine)) {
       if (theirs.count(p)) {
-        EXPECT_TRUE(their_ancestors.count(p)) << c << " subClassOf " << p << " is not in knowrob.owl";
+        EXPECT_TRUE(their_ancestors.count(p))
+            << c << " subClassOf " << p << " is not in knowrob.owl";
       }
     }
     // ... and every parent knowrob.owl states that I define is an ancestor here.
@@ -149,11 +198,15 @@ TEST_F(KnowrobAgreementTest, SharedPropertiesHaveTheSameDomainRangeAndParents) {
   for (const auto& p : mine) {
     if (!theirs.count(p)) continue;
     ++shared;
-    EXPECT_EQ(graphs_.ObjectIris(p, kDomain, kMine), graphs_.ObjectIris(p, kDomain, kTheirs)) << "domain of " << p;
-    EXPECT_EQ(graphs_.ObjectIris(p, kRange, kMine), graphs_.ObjectIris(p, kRange, kTheirs)) << "range of " << p;
-    EXPECT_EQ(graphs_.ObjectIris(p, kSubPropertyOf, kMine), graphs_.ObjectIris(p, kSubPropertyOf, kTheirs))
+    EXPECT_EQ(graphs_.ObjectIris(p, kDomain, kMine), graphs_.ObjectIris(p, kDomain, kTheirs))
+        << "domain of " << p;
+    EXPECT_EQ(graphs_.ObjectIris(p, kRange, kMine), graphs_.ObjectIris(p, kRange, kTheirs))
+        << "range of " << p;
+    EXPECT_EQ(graphs_.ObjectIris(p, kSubPropertyOf, kMine),
+              graphs_.ObjectIris(p, kSubPropertyOf, kTheirs))
         << "subPropertyOf of " << p;
-    EXPECT_EQ(graphs_.Has(p, kRdfType, transitive, kMine), graphs_.Has(p, kRdfType, transitive, kTheirs))
+    EXPECT_EQ(graphs_.Has(p, kRdfType, transitive, kMine),
+              graphs_.Has(p, kRdfType, transitive, kTheirs))
         << "transitivity of " << p;
   }
   EXPECT_GE(shared, 60);
@@ -183,13 +236,14 @@ TEST_F(KnowrobAgreementTest, EveryComputableTargetIsDeclared) {
   graphs_.Load(comp, "urn:test:comp_spatial");
   const auto props = Properties(graphs_, kMine);
   int targets = 0;
-  graphs_.snapshot().Scan({.p = *graphs_.snapshot().LookupIri("http://knowrob.org/kb/computable.owl#target")},
-                          [&](const store::Quad& q) {
-                            ++targets;
-                            const std::string t(graphs_.snapshot().Get(q.o).value);
-                            EXPECT_TRUE(props.count(t)) << "comp_spatial.owl computes undeclared " << t;
-                            return true;
-                          });
+  graphs_.snapshot().Scan(
+      {.p = *graphs_.snapshot().LookupIri("http://knowrob.org/kb/computable.owl#target")},
+      [&](const store::Quad& q) {
+        ++targets;
+        const std::string t(graphs_.snapshot().Get(q.o).value);
+        EXPECT_TRUE(props.count(t)) << "comp_spatial.owl computes undeclared " << t;
+        return true;
+      });
   EXPECT_GE(targets, 9);
 }
 

@@ -5,14 +5,14 @@
 // unit with factor 1, and conversions through the table give the textbook
 // values. Also: every unit IRI KnowRob's files and our demo kitchen type
 // literals with is in the table.
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
 #include <set>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "ontology/rdf_graph.h"
 
@@ -86,7 +86,8 @@ TEST_F(UnitsTest, EveryUnitHasOneFactorToAnSiUnitOfItsKind) {
     EXPECT_FALSE(graphs_.Objects(u, kLabel, kGraph).empty()) << u;
     EXPECT_EQ(graphs_.Objects(u, std::string(kQudt) + "symbol", kGraph).size(), 1u) << u;
   }
-  for (const char* kind : {"Length", "Area", "Volume", "PlaneAngle", "Mass", "Time", "ThermodynamicTemperature"}) {
+  for (const char* kind :
+       {"Length", "Area", "Volume", "PlaneAngle", "Mass", "Time", "ThermodynamicTemperature"}) {
     EXPECT_GE(per_kind[std::string(kQuantity) + kind], 4) << kind;
   }
 }
@@ -123,15 +124,16 @@ TEST_F(UnitsTest, ConversionsGiveTextbookValues) {
       {212, "DegreeFahrenheit", "Kelvin", 373.15},
   };
   for (const auto& c : cases) {
-    EXPECT_NEAR(Convert(c.value, c.from, c.to), c.expected, 1e-8 * std::max(1.0, std::abs(c.expected)))
+    EXPECT_NEAR(Convert(c.value, c.from, c.to), c.expected,
+                1e-8 * std::max(1.0, std::abs(c.expected)))
         << c.value << " " << c.from << " in " << c.to;
   }
 }
 
 TEST_F(UnitsTest, AliasesCarryTheSameFactors) {
-  const std::pair<const char*, const char*> aliases[] = {{"Degree", "DegreeAngle"}, {"Second", "SecondTime"},
-                                                         {"Minute", "MinuteTime"},  {"Pound", "PoundMass"},
-                                                         {"Ounce", "OunceMass"},    {"Milliliter", "MilliLiter"}};
+  const std::pair<const char*, const char*> aliases[] = {
+      {"Degree", "DegreeAngle"}, {"Second", "SecondTime"}, {"Minute", "MinuteTime"},
+      {"Pound", "PoundMass"},    {"Ounce", "OunceMass"},   {"Milliliter", "MilliLiter"}};
   for (const auto& [alias, unit] : aliases) {
     const UnitRow a = Row(alias), b = Row(unit);
     EXPECT_EQ(a.multiplier, b.multiplier) << alias;
@@ -141,7 +143,8 @@ TEST_F(UnitsTest, AliasesCarryTheSameFactors) {
 }
 
 TEST_F(UnitsTest, UnitsAreDatatypesAsKnowrobUnitsSays) {
-  EXPECT_TRUE(graphs_.Has(std::string(kQudt) + "Unit", kSubClassOf, "http://www.w3.org/2000/01/rdf-schema#Datatype"));
+  EXPECT_TRUE(graphs_.Has(std::string(kQudt) + "Unit", kSubClassOf,
+                          "http://www.w3.org/2000/01/rdf-schema#Datatype"));
 }
 
 // Collects the datatype IRIs in the unit namespace used by literals of a file.

@@ -29,15 +29,18 @@ std::unique_ptr<KnowledgeBase> NewKb(const KbOptions& options = {}) {
 }
 
 // The values of variable `var` over all solutions, as text.
-std::vector<std::string> Values(const KnowledgeBase& kb, const std::string& goal,
-                                const std::string& var, AskOptions options = {}) {
+std::vector<std::string> Values(const KnowledgeBase& kb,
+                                const std::string& goal,
+                                const std::string& var,
+                                AskOptions options = {}) {
   auto sols = kb.AskAll(goal, options);
   EXPECT_TRUE(sols.ok()) << goal << ": " << sols.status();
   std::vector<std::string> out;
   if (!sols.ok()) return out;
   for (const auto& s : *sols) {
     for (const auto& b : s.bindings) {
-      if (b.name == var) out.push_back(b.value.kind == Value::Kind::kAtom ? b.value.text : b.value.ToText());
+      if (b.name == var)
+        out.push_back(b.value.kind == Value::Kind::kAtom ? b.value.text : b.value.ToText());
     }
   }
   std::sort(out.begin(), out.end());
@@ -60,8 +63,11 @@ class CompSpatialFixture : public ::testing::Test {
     kb_ = NewKb();
     ASSERT_TRUE(kb_->Load(Shared("test_comp_spatial.owl")).ok());
     ASSERT_TRUE(kb_->Load(Shared("comp_spatial.owl"), "T").ok());
-    ASSERT_TRUE(kb_->TellClauses(":- rdf_register_prefix(test_sp, 'http://knowrob.org/kb/test_comp_spatial.owl#').",
-                                 "prefix.pl").ok());
+    ASSERT_TRUE(
+        kb_->TellClauses(
+               ":- rdf_register_prefix(test_sp, 'http://knowrob.org/kb/test_comp_spatial.owl#').",
+               "prefix.pl")
+            .ok());
   }
   std::unique_ptr<KnowledgeBase> kb_;
 };
@@ -117,8 +123,9 @@ TEST_F(CompSpatialFixture, Negatives) {
   // Before the perceptions nothing is known.
   EXPECT_FALSE(True(*kb_, "holds(in_ContGeneric(test_sp:cup3, test_sp:cupboard1), 1000)"));
   // All pairs: KnowRob's loose rule also puts cup2 on cup3 (centre above, in its footprint).
-  auto pairs = kb_->AskAll("holds(on_Physical(X, Y), 1377777000), rdf_global_id(test_sp:A, X), "
-                           "rdf_global_id(test_sp:B, Y), P = A-B");
+  auto pairs = kb_->AskAll(
+      "holds(on_Physical(X, Y), 1377777000), rdf_global_id(test_sp:A, X), "
+      "rdf_global_id(test_sp:B, Y), P = A-B");
   ASSERT_TRUE(pairs.ok()) << pairs.status();
   std::set<std::string> got;
   for (const auto& s : *pairs) got.insert(s.bindings.back().value.ToText());
@@ -133,25 +140,32 @@ TEST(KnowRobMapTest, DrawersAreContainersAndHandlesAreParts) {
   EXPECT_TRUE(True(*kb, "rdfs_subclass_of(knowrob:'Drawer', knowrob:'Container')"));
   auto drawers = Values(*kb, "rdfs_individual_of(D, knowrob:'Drawer')", "D");
   ASSERT_GT(drawers.size(), 5u);
-  EXPECT_EQ(Values(*kb, "rdfs_individual_of(D, knowrob:'Drawer'), rdfs_individual_of(D, knowrob:'Container')", "D"),
-            drawers);
+  EXPECT_EQ(
+      Values(*kb,
+             "rdfs_individual_of(D, knowrob:'Drawer'), rdfs_individual_of(D, knowrob:'Container')",
+             "D"),
+      drawers);
   // drawer1's handle sits on its front door: found through properPhysicalParts, transitively.
   auto handles = Values(*kb,
                         "owl_has('http://knowrob.org/kb/ias_semantic_map.owl#drawer1', "
                         "knowrob:properPhysicalParts, H), rdfs_individual_of(H, knowrob:'Handle')",
                         "H");
   EXPECT_EQ(handles.size(), 1u);
-  EXPECT_TRUE(Values(*kb, "rdf_has('http://knowrob.org/kb/ias_semantic_map.owl#drawer1', "
-                          "knowrob:properPhysicalParts, H), rdfs_individual_of(H, knowrob:'Handle')",
-                     "H").empty());
+  EXPECT_TRUE(Values(*kb,
+                     "rdf_has('http://knowrob.org/kb/ias_semantic_map.owl#drawer1', "
+                     "knowrob:properPhysicalParts, H), rdfs_individual_of(H, knowrob:'Handle')",
+                     "H")
+                  .empty());
   // Its pose reads back as written (m03 of its rotation matrix).
-  auto x = Values(*kb,
-                  "latest_detection_of_instance('http://knowrob.org/kb/ias_semantic_map.owl#drawer1', D), "
-                  "rdf_has(D, knowrob:eventOccursAt, M), rdf_has(M, knowrob:m03, literal(type(_, X)))",
-                  "X");
+  auto x = Values(
+      *kb,
+      "latest_detection_of_instance('http://knowrob.org/kb/ias_semantic_map.owl#drawer1', D), "
+      "rdf_has(D, knowrob:eventOccursAt, M), rdf_has(M, knowrob:m03, literal(type(_, X)))",
+      "X");
   ASSERT_EQ(x.size(), 1u);
   auto pose = kb->AskAll(
-      "current_object_pose('http://knowrob.org/kb/ias_semantic_map.owl#drawer1', P), nth0(3, P, X)");
+      "current_object_pose('http://knowrob.org/kb/ias_semantic_map.owl#drawer1', P), nth0(3, P, "
+      "X)");
   ASSERT_TRUE(pose.ok()) << pose.status();
   ASSERT_EQ(pose->size(), 1u);
   EXPECT_NEAR(pose->at(0).bindings[1].value.real, std::stod(x[0]), 1e-9);
@@ -163,10 +177,12 @@ TEST(PastTimeTest, ObjectMovedThreeTimes) {
   auto kb = NewKb();
   const std::string box = kKo + "Box1";
   const std::string cup = kKo + "CupA";
-  ASSERT_TRUE(kb->TellRdf("@prefix k: <" + kKo + "> .\n"
-                          "k:Box1 k:depthOfObject 1.0 ; k:widthOfObject 1.0 ; k:heightOfObject 1.0 .\n"
-                          "k:CupA k:depthOfObject 0.1 ; k:widthOfObject 0.1 ; k:heightOfObject 0.1 .\n")
-                  .ok());
+  ASSERT_TRUE(
+      kb->TellRdf("@prefix k: <" + kKo +
+                  "> .\n"
+                  "k:Box1 k:depthOfObject 1.0 ; k:widthOfObject 1.0 ; k:heightOfObject 1.0 .\n"
+                  "k:CupA k:depthOfObject 0.1 ; k:widthOfObject 0.1 ; k:heightOfObject 0.1 .\n")
+          .ok());
   auto at = [](double x, double y, double z) {
     return std::array<double, 16>{1, 0, 0, x, 0, 1, 0, y, 0, 0, 1, z, 0, 0, 0, 1};
   };
@@ -197,8 +213,12 @@ TEST(PastTimeTest, ObjectMovedThreeTimes) {
   EXPECT_EQ(d[0], kKo + "SemanticMapPerception_CupA_200");
   EXPECT_EQ(Values(*kb, "rdf_has(knowrob:'CupA', knowrob:latestDetectionOfObject, D)", "D"),
             std::vector<std::string>{kKo + "SemanticMapPerception_CupA_300"});
-  EXPECT_EQ(Values(*kb, "rdf_has(knowrob:'SemanticMapPerception_CupA_300', knowrob:previousDetectionOfObject, D)", "D"),
-            std::vector<std::string>{kKo + "SemanticMapPerception_CupA_200"});
+  EXPECT_EQ(
+      Values(
+          *kb,
+          "rdf_has(knowrob:'SemanticMapPerception_CupA_300', knowrob:previousDetectionOfObject, D)",
+          "D"),
+      std::vector<std::string>{kKo + "SemanticMapPerception_CupA_200"});
   // perceive/3 from Prolog, translation + quaternion form.
   ASSERT_TRUE(True(*kb, "perceive(knowrob:'CupA', [0,0,0.5]-[0,0,0,1], 400)"));
   EXPECT_TRUE(True(*kb, in + "400)"));
@@ -206,19 +226,24 @@ TEST(PastTimeTest, ObjectMovedThreeTimes) {
 
 TEST(UnitsKbTest, ConvertsUnitTypedLiterals) {
   auto kb = NewKb();
-  auto f = Values(*kb, "convert_to_unit(literal(type('http://qudt.org/vocab/unit#Centimeter', '12.0')), "
-                       "'http://qudt.org/vocab/unit#Foot', F)", "F");
+  auto f = Values(*kb,
+                  "convert_to_unit(literal(type('http://qudt.org/vocab/unit#Centimeter', '12.0')), "
+                  "'http://qudt.org/vocab/unit#Foot', F)",
+                  "F");
   ASSERT_EQ(f.size(), 1u);
   EXPECT_NEAR(std::stod(f[0]), 0.3937007874, 1e-9);
-  ASSERT_TRUE(kb->TellRdf("<" + kKo + "Door9> <" + kKo + "widthOfObject> \"60.0\"^^<http://qudt.org/vocab/unit#Centimeter> .").ok());
+  ASSERT_TRUE(kb->TellRdf("<" + kKo + "Door9> <" + kKo +
+                          "widthOfObject> \"60.0\"^^<http://qudt.org/vocab/unit#Centimeter> .")
+                  .ok());
   auto w = Values(*kb, "object_dimensions(knowrob:'Door9', _, W, _)", "W");
   // Door9 has only a width: no dimensions triple (all three are needed).
   EXPECT_TRUE(w.empty());
   auto si = Values(*kb, "rdf_has_value(knowrob:'Door9', knowrob:widthOfObject, W)", "W");
   ASSERT_EQ(si.size(), 1u);
   EXPECT_NEAR(std::stod(si[0]), 0.6, 1e-12);
-  auto bad = kb->AskAll("convert_to_unit(literal(type('http://qudt.org/vocab/unit#Centimeter', '1')), "
-                        "'http://qudt.org/vocab/unit#Kilogram', F)");
+  auto bad = kb->AskAll(
+      "convert_to_unit(literal(type('http://qudt.org/vocab/unit#Centimeter', '1')), "
+      "'http://qudt.org/vocab/unit#Kilogram', F)");
   EXPECT_FALSE(bad.ok());
 }
 
@@ -234,8 +259,11 @@ TEST(KnowledgeBaseTest, RulesPersistAndSyntaxErrorsNameTheLine) {
     EXPECT_EQ(bad.code(), StatusCode::kInvalidArgument);
     EXPECT_NE(bad.message().find("bad.pl:2"), std::string::npos) << bad.message();
     EXPECT_FALSE(True(**kb, "catch(ok(1), _, fail)"));
-    ASSERT_TRUE((*kb)->Tell({{store::Term::Iri(kKo + "Cup1"), store::Term::Iri("http://www.w3.org/1999/02/22-rdf-syntax-ns#type"),
-                              store::Term::Iri(kKo + "Cup")}}).ok());
+    ASSERT_TRUE((*kb)
+                    ->Tell({{store::Term::Iri(kKo + "Cup1"),
+                             store::Term::Iri("http://www.w3.org/1999/02/22-rdf-syntax-ns#type"),
+                             store::Term::Iri(kKo + "Cup")}})
+                    .ok());
   }
   auto kb = KnowledgeBase::Open(db);
   ASSERT_TRUE(kb.ok()) << kb.status();
@@ -246,15 +274,16 @@ TEST(KnowledgeBaseTest, RulesPersistAndSyntaxErrorsNameTheLine) {
   fs::remove_all(dir);
 }
 
-
 // perceive/3 with a 16-number row-major pose writes what KnowRob writes: a
 // SemanticMapPerception, a RotationMatrix3D with m00..m33, a TimePoint named
 // timepoint_<seconds>; and the translation + quaternion form gives the same box.
 TEST(PerceiveTest, SixteenNumbersAndQuaternionFormsAreKnowRobPerceptions) {
   auto kb = NewKb();
-  ASSERT_TRUE(kb->TellRdf("@prefix k: <" + kKo + "> .\n"
-                          "k:Box2 k:depthOfObject 1.0 ; k:widthOfObject 0.5 ; k:heightOfObject 1.0 .\n")
-                  .ok());
+  ASSERT_TRUE(
+      kb->TellRdf("@prefix k: <" + kKo +
+                  "> .\n"
+                  "k:Box2 k:depthOfObject 1.0 ; k:widthOfObject 0.5 ; k:heightOfObject 1.0 .\n")
+          .ok());
   // 90 degrees about z, at (1, 2, 0.5).
   ASSERT_TRUE(True(*kb, "perceive(knowrob:'Box2', [0,-1,0,1, 1,0,0,2, 0,0,1,0.5, 0,0,0,1], 1000)"));
   const std::string d = "'" + kKo + "SemanticMapPerception_Box2_1000'";
@@ -262,15 +291,18 @@ TEST(PerceiveTest, SixteenNumbersAndQuaternionFormsAreKnowRobPerceptions) {
   EXPECT_TRUE(True(*kb, "rdf_has(" + d + ", knowrob:objectActedOn, knowrob:'Box2')"));
   EXPECT_EQ(Values(*kb, "rdf_has(" + d + ", knowrob:startTime, T)", "T"),
             std::vector<std::string>{kKo + "timepoint_1000"});
-  EXPECT_TRUE(True(*kb, "rdf_has(" + d + ", knowrob:eventOccursAt, M), "
-                        "rdfs_individual_of(M, knowrob:'RotationMatrix3D')"));
+  EXPECT_TRUE(True(*kb, "rdf_has(" + d +
+                            ", knowrob:eventOccursAt, M), "
+                            "rdfs_individual_of(M, knowrob:'RotationMatrix3D')"));
   // Every m_rc is written; m01 = -1, m03 = 1, m13 = 2, m23 = 0.5.
   const char* names[] = {"m00", "m01", "m02", "m03", "m10", "m11", "m12", "m13",
                          "m20", "m21", "m22", "m23", "m30", "m31", "m32", "m33"};
   const double want[] = {0, -1, 0, 1, 1, 0, 0, 2, 0, 0, 1, 0.5, 0, 0, 0, 1};
   for (int i = 0; i < 16; ++i) {
-    auto v = Values(*kb, "rdf_has(" + d + ", knowrob:eventOccursAt, M), rdf_has_value(M, knowrob:" +
-                             names[i] + ", V)", "V");
+    auto v = Values(*kb,
+                    "rdf_has(" + d + ", knowrob:eventOccursAt, M), rdf_has_value(M, knowrob:" +
+                        names[i] + ", V)",
+                    "V");
     ASSERT_EQ(v.size(), 1u) << names[i];
     EXPECT_NEAR(std::stod(v[0]), want[i], 1e-12) << names[i];
   }
@@ -279,16 +311,20 @@ TEST(PerceiveTest, SixteenNumbersAndQuaternionFormsAreKnowRobPerceptions) {
   EXPECT_NEAR(std::stod(pose[0]), 1.0, 1e-12);
   // The box is turned: a point 0.4 m along world y from its centre is inside
   // (its 1.0 m depth now runs along y), 0.4 m along x is not (width 0.5).
-  ASSERT_TRUE(kb->TellRdf("@prefix k: <" + kKo + "> .\n"
-                          "k:Pea1 k:depthOfObject 0.02 ; k:widthOfObject 0.02 ; k:heightOfObject 0.02 .\n"
-                          "k:Pea2 k:depthOfObject 0.02 ; k:widthOfObject 0.02 ; k:heightOfObject 0.02 .\n")
-                  .ok());
+  ASSERT_TRUE(
+      kb->TellRdf("@prefix k: <" + kKo +
+                  "> .\n"
+                  "k:Pea1 k:depthOfObject 0.02 ; k:widthOfObject 0.02 ; k:heightOfObject 0.02 .\n"
+                  "k:Pea2 k:depthOfObject 0.02 ; k:widthOfObject 0.02 ; k:heightOfObject 0.02 .\n")
+          .ok());
   ASSERT_TRUE(True(*kb, "perceive(knowrob:'Pea1', [1, 2.4, 0.5]-[0,0,0,1], 1000)"));
   ASSERT_TRUE(True(*kb, "perceive(knowrob:'Pea2', [1.4, 2, 0.5]-[0,0,0,1], 1000)"));
   EXPECT_TRUE(True(*kb, "holds(in_ContGeneric(knowrob:'Pea1', knowrob:'Box2'), 1000)"));
   EXPECT_FALSE(True(*kb, "holds(in_ContGeneric(knowrob:'Pea2', knowrob:'Box2'), 1000)"));
   // The same pose as translation + quaternion (z-rotation by 90 degrees).
-  ASSERT_TRUE(True(*kb, "perceive(knowrob:'Box2', [1,2,0.5]-[0,0,0.7071067811865476,0.7071067811865476], 2000)"));
+  ASSERT_TRUE(True(
+      *kb,
+      "perceive(knowrob:'Box2', [1,2,0.5]-[0,0,0.7071067811865476,0.7071067811865476], 2000)"));
   auto m01 = Values(*kb, "object_pose_at_time(knowrob:'Box2', 2000, P), nth0(1, P, X)", "X");
   ASSERT_EQ(m01.size(), 1u);
   EXPECT_NEAR(std::stod(m01[0]), -1.0, 1e-12);
@@ -327,14 +363,20 @@ TEST(PerceiveTest, ObjectDetectionIsStartInclusiveNextExclusive) {
 // KnowRob's axis-aligned reading is only given when asked for by name.
 TEST(RotatedCupboardTest, DefaultAnswerIsExactAndAabbIsExplicit) {
   auto kb = NewKb();
-  ASSERT_TRUE(kb->TellRdf("@prefix k: <" + kKo + "> .\n"
-                          "k:CupboardR k:depthOfObject 2.0 ; k:widthOfObject 0.4 ; k:heightOfObject 1.0 .\n"
-                          "k:CupIn k:depthOfObject 0.1 ; k:widthOfObject 0.1 ; k:heightOfObject 0.1 .\n"
-                          "k:CupOut k:depthOfObject 0.1 ; k:widthOfObject 0.1 ; k:heightOfObject 0.1 .\n")
-                  .ok());
+  ASSERT_TRUE(
+      kb->TellRdf("@prefix k: <" + kKo +
+                  "> .\n"
+                  "k:CupboardR k:depthOfObject 2.0 ; k:widthOfObject 0.4 ; k:heightOfObject 1.0 .\n"
+                  "k:CupIn k:depthOfObject 0.1 ; k:widthOfObject 0.1 ; k:heightOfObject 0.1 .\n"
+                  "k:CupOut k:depthOfObject 0.1 ; k:widthOfObject 0.1 ; k:heightOfObject 0.1 .\n")
+          .ok());
   // Yaw 45 degrees: quaternion (0, 0, sin(pi/8), cos(pi/8)).
-  ASSERT_TRUE(True(*kb, "perceive(knowrob:'CupboardR', [0,0,0.5]-[0,0,0.3826834323650898,0.9238795325112867], 10)"));
-  ASSERT_TRUE(True(*kb, "perceive(knowrob:'CupIn', [0.6,0.6,0.5]-[0,0,0.3826834323650898,0.9238795325112867], 10)"));
+  ASSERT_TRUE(True(
+      *kb,
+      "perceive(knowrob:'CupboardR', [0,0,0.5]-[0,0,0.3826834323650898,0.9238795325112867], 10)"));
+  ASSERT_TRUE(True(
+      *kb,
+      "perceive(knowrob:'CupIn', [0.6,0.6,0.5]-[0,0,0.3826834323650898,0.9238795325112867], 10)"));
   ASSERT_TRUE(True(*kb, "perceive(knowrob:'CupOut', [0.9,0,0.5]-[0,0,0,1], 10)"));
   const std::string in = "in_ContGeneric(knowrob:'CupIn', knowrob:'CupboardR')";
   const std::string out = "in_ContGeneric(knowrob:'CupOut', knowrob:'CupboardR')";
@@ -342,8 +384,12 @@ TEST(RotatedCupboardTest, DefaultAnswerIsExactAndAabbIsExplicit) {
   EXPECT_FALSE(True(*kb, "holds(" + out + ", 10)"));
   EXPECT_TRUE(True(*kb, "holds_oriented(" + in + ", 10)"));
   EXPECT_FALSE(True(*kb, "holds_oriented(" + out + ", 10)"));
-  EXPECT_TRUE(True(*kb, "rdf_triple(knowrob:'in-ContGeneric', knowrob:'CupIn', knowrob:'CupboardR')",
-                   [] { AskOptions o; o.time = 10.0; return o; }()));
+  EXPECT_TRUE(
+      True(*kb, "rdf_triple(knowrob:'in-ContGeneric', knowrob:'CupIn', knowrob:'CupboardR')", [] {
+        AskOptions o;
+        o.time = 10.0;
+        return o;
+      }()));
   // KnowRob's axis-aligned reading differs, and is only used when named.
   EXPECT_FALSE(True(*kb, "holds_aabb(" + in + ", 10)"));
   EXPECT_TRUE(True(*kb, "holds_aabb(" + out + ", 10)"));
@@ -366,9 +412,9 @@ TEST(MapToolsTest, RootsChildrenDimensionsTypesLabelsArticulation) {
   EXPECT_TRUE(has(roots, kKo + "Cupboard1"));
   EXPECT_TRUE(has(roots, kKo + "Cabinet1"));
   EXPECT_TRUE(has(roots, kKo + "Cup67"));
-  EXPECT_FALSE(has(roots, kKo + "Door1"));     // part of Cupboard1
-  EXPECT_FALSE(has(roots, kKo + "Handle1"));   // part of Door1
-  EXPECT_FALSE(has(roots, kKo + "Drawer3"));   // part of Cabinet1
+  EXPECT_FALSE(has(roots, kKo + "Door1"));    // part of Cupboard1
+  EXPECT_FALSE(has(roots, kKo + "Handle1"));  // part of Door1
+  EXPECT_FALSE(has(roots, kKo + "Drawer3"));  // part of Cabinet1
   auto children = kb->AskAll("map_child_objects(knowrob:'Door1', Cs)");
   ASSERT_TRUE(children.ok() && children->size() == 1u);
   EXPECT_EQ(children->at(0).bindings[0].value.ToText(),
@@ -392,7 +438,8 @@ TEST(MapToolsTest, RootsChildrenDimensionsTypesLabelsArticulation) {
             std::vector<std::string>{"cupboard left of the drawers"});
   // Articulation as data.
   EXPECT_TRUE(True(*kb, "rdf_has(knowrob:'Door1', knowrob:hingedTo, knowrob:'Cupboard1')"));
-  EXPECT_TRUE(True(*kb, "rdf_has(knowrob:'Drawer3', knowrob:prismaticallyConnectedTo, knowrob:'Cabinet1')"));
+  EXPECT_TRUE(True(
+      *kb, "rdf_has(knowrob:'Drawer3', knowrob:prismaticallyConnectedTo, knowrob:'Cabinet1')"));
   auto limits = kb->AskAll("joint_limits(knowrob:'Hinge1', Min, Max)");
   ASSERT_TRUE(limits.ok() && limits->size() == 1u);
   EXPECT_NEAR(limits->at(0).bindings[1].value.real, 1.5707963, 1e-6);

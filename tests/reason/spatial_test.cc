@@ -15,7 +15,8 @@ namespace {
 
 OrientedBox At(double x, double y, double z, double d, double w, double h, double yaw = 0) {
   return OrientedBox::FromTranslationQuaternion(
-      Eigen::Vector3d(x, y, z), Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())),
+      Eigen::Vector3d(x, y, z),
+      Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())),
       Eigen::Vector3d(d, w, h));
 }
 
@@ -54,16 +55,17 @@ TEST_P(SpatialSemanticsTest, KnowRobFixtureRelations) {
   EXPECT_FALSE(Holds(Relation::kToTheSideOf, f.cup2, f.cupboard, s));  // 0.55 m apart in z
 }
 
-INSTANTIATE_TEST_SUITE_P(BothSemantics, SpatialSemanticsTest,
+INSTANTIATE_TEST_SUITE_P(BothSemantics,
+                         SpatialSemanticsTest,
                          ::testing::Values(Semantics::kOriented, Semantics::kKnowRobAabb));
 
 TEST(SpatialTest, ContainmentMarginIsFiveCentimetres) {
   const OrientedBox box = At(0, 0, 0, 1, 1, 1);
   // Inner 0.2 box: its +x face at 0.54 (inside the 0.55 limit), then at 0.56.
-  EXPECT_TRUE(Holds(Relation::kInContGeneric, At(0.44, 0, 0, 0.2, 0.2, 0.2), box,
-                    Semantics::kOriented));
-  EXPECT_FALSE(Holds(Relation::kInContGeneric, At(0.46, 0, 0, 0.2, 0.2, 0.2), box,
-                     Semantics::kOriented));
+  EXPECT_TRUE(
+      Holds(Relation::kInContGeneric, At(0.44, 0, 0, 0.2, 0.2, 0.2), box, Semantics::kOriented));
+  EXPECT_FALSE(
+      Holds(Relation::kInContGeneric, At(0.46, 0, 0, 0.2, 0.2, 0.2), box, Semantics::kOriented));
 }
 
 TEST(SpatialTest, RotatedCupboardGivesExactInsideOutside) {
@@ -141,7 +143,8 @@ TEST(SpatialIndexTest, AgreesWithBruteForce) {
     std::sort(got.begin(), got.end());
     want.clear();
     for (uint32_t i = 0; i < items.size(); ++i) {
-      if ((items[i].min().array() <= clo.array()).all() && (items[i].max().array() >= chi.array()).all()) {
+      if ((items[i].min().array() <= clo.array()).all() &&
+          (items[i].max().array() >= chi.array()).all()) {
         want.push_back(i);
       }
     }
@@ -177,7 +180,8 @@ TEST(WorldStateTest, IndexedRelationsAgreeWithBruteForce) {
       std::vector<std::pair<uint64_t, uint64_t>> want;
       for (const auto& a : state->entries()) {
         for (const auto& b : state->entries()) {
-          if (a.object != b.object && Holds(rel, a.box, b.box, s)) want.emplace_back(a.object, b.object);
+          if (a.object != b.object && Holds(rel, a.box, b.box, s))
+            want.emplace_back(a.object, b.object);
         }
       }
       std::vector<std::pair<uint64_t, uint64_t>> got;

@@ -49,7 +49,9 @@ class CliServerTest : public ::testing::Test {
     }
   }
 
-  Outcome Somkb(const std::vector<std::string>& args) const { return RunSomkb(SOMKB_EXE, args, dir_.path()); }
+  Outcome Somkb(const std::vector<std::string>& args) const {
+    return RunSomkb(SOMKB_EXE, args, dir_.path());
+  }
 
   // Starts `somkb --kb kb.db serve [EXTRA]` and waits until it answers.
   void StartServer(const std::vector<std::string>& extra = {}) {
@@ -119,8 +121,9 @@ TEST_F(CliServerTest, AskPrintsWhatQueryPrints) {
   EXPECT_EQ(want[12].code, 1);
   EXPECT_EQ(want[14].code, 2);
   EXPECT_EQ(want[16].code, 2);
-  EXPECT_EQ(want[0].out, "C = 'http://knowrob.org/kb/knowrob.owl#Cup1' ;\n"
-                         "C = 'http://knowrob.org/kb/knowrob.owl#Cup2'.\n");
+  EXPECT_EQ(want[0].out,
+            "C = 'http://knowrob.org/kb/knowrob.owl#Cup1' ;\n"
+            "C = 'http://knowrob.org/kb/knowrob.owl#Cup2'.\n");
 }
 
 TEST_F(CliServerTest, TellIsDurableAndSigtermRemovesTheSocket) {
@@ -130,7 +133,8 @@ TEST_F(CliServerTest, TellIsDurableAndSigtermRemovesTheSocket) {
   EXPECT_EQ(big.code, 2);
   EXPECT_EQ(big.err.rfind("somkb: resource:", 0), 0u) << big.err;
   EXPECT_EQ(big.out, "");
-  Outcome t = Somkb({"tell", "--socket", sock_, "--triple", "knowrob:Cup3", "rdf:type", "knowrob:Cup"});
+  Outcome t =
+      Somkb({"tell", "--socket", sock_, "--triple", "knowrob:Cup3", "rdf:type", "knowrob:Cup"});
   EXPECT_EQ(t.code, 0) << t.err;
   Outcome cl = Somkb({"tell", "--socket", sock_, "--clauses", "cli_told(1). cli_told(2)."});
   EXPECT_EQ(cl.code, 0) << cl.err;

@@ -47,7 +47,8 @@ class FakeBackend : public Backend {
         if (line.size() < 2 || line.back() != '$') continue;
         auto a = line.find('\t'), b = line.find('\t', a + 1), c = line.find('\t', b + 1);
         if (a == std::string::npos || b == std::string::npos || c == std::string::npos) continue;
-        snap->push_back({line.substr(0, a), line.substr(a + 1, b - a - 1), line.substr(b + 1, c - b - 1)});
+        snap->push_back(
+            {line.substr(0, a), line.substr(a + 1, b - a - 1), line.substr(b + 1, c - b - 1)});
       }
       fd_ = open(journal_.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0600);
     }
@@ -71,19 +72,24 @@ class FakeBackend : public Backend {
 
   Result<WriteResult> Tell(const TellRequest& r) override {
     if (r.clauses) {
-      if (r.clauses->find(":-") == 0) return InvalidArgumentError("syntax error at column 1: clause without head");
+      if (r.clauses->find(":-") == 0)
+        return InvalidArgumentError("syntax error at column 1: clause without head");
       return WriteResult{1, nlohmann::json::object()};
     }
     std::string rec;
-    for (const auto& t : r.triples) rec += t.subject.text + "\t" + t.predicate.text + "\t" + t.object.text + "\t$\n";
-    if (tell_delay_ms.load() > 0) std::this_thread::sleep_for(std::chrono::milliseconds(tell_delay_ms.load()));
+    for (const auto& t : r.triples)
+      rec += t.subject.text + "\t" + t.predicate.text + "\t" + t.object.text + "\t$\n";
+    if (tell_delay_ms.load() > 0)
+      std::this_thread::sleep_for(std::chrono::milliseconds(tell_delay_ms.load()));
     if (fd_ >= 0) {
-      if (write(fd_, rec.data(), rec.size()) != static_cast<ssize_t>(rec.size()) || fdatasync(fd_) != 0)
+      if (write(fd_, rec.data(), rec.size()) != static_cast<ssize_t>(rec.size()) ||
+          fdatasync(fd_) != 0)
         return IOError("journal write failed");
     }
     std::lock_guard<std::mutex> lock(mu_);
     auto next = std::make_shared<FakeSnapshot>(*snap_);
-    for (const auto& t : r.triples) next->push_back({t.subject.text, t.predicate.text, t.object.text});
+    for (const auto& t : r.triples)
+      next->push_back({t.subject.text, t.predicate.text, t.object.text});
     snap_ = std::move(next);
     return WriteResult{r.triples.size(), nlohmann::json::object()};
   }
@@ -99,7 +105,10 @@ class FakeBackend : public Backend {
         };
         if (m(p.subject, t.s) && m(p.predicate, t.p) && m(p.object, t.o)) hit = true;
       }
-      if (hit) ++removed; else next->push_back(t);
+      if (hit)
+        ++removed;
+      else
+        next->push_back(t);
     }
     snap_ = std::move(next);
     return WriteResult{removed, nlohmann::json::object()};
@@ -130,14 +139,24 @@ class FakeBackend : public Backend {
 class FakeCursor : public AskCursor {
  public:
   enum class Mode { kCount, kTriples, kSubject, kSlow, kLoop, kAlloc, kWaitCancel };
-  FakeCursor(FakeBackend* b, AskSpec spec, Mode mode, uint64_t n, std::string arg,
+  FakeCursor(FakeBackend* b,
+             AskSpec spec,
+             Mode mode,
+             uint64_t n,
+             std::string arg,
              std::shared_ptr<const FakeSnapshot> snap)
-      : b_(b), spec_(std::move(spec)), mode_(mode), n_(n), arg_(std::move(arg)), snap_(std::move(snap)) {}
+      : b_(b),
+        spec_(std::move(spec)),
+        mode_(mode),
+        n_(n),
+        arg_(std::move(arg)),
+        snap_(std::move(snap)) {}
 
   Result<bool> Next(Bindings* out) override {
     auto check = [&]() -> Status {
       if (spec_.cancel && spec_.cancel->load()) return CancelledError("cancelled");
-      if (std::chrono::steady_clock::now() > spec_.deadline) return DeadlineExceededError("time limit");
+      if (std::chrono::steady_clock::now() > spec_.deadline)
+        return DeadlineExceededError("time limit");
       return Status::Ok();
     };
     switch (mode_) {
@@ -174,7 +193,8 @@ class FakeCursor : public AskCursor {
       case Mode::kAlloc: {
         std::vector<std::string> hog;
         for (size_t total = 0;; total += 1 << 20) {
-          if (total >= (64u << 20)) return ResourceExhaustedError("memory limit of 64 MiB exceeded");
+          if (total >= (64u << 20))
+            return ResourceExhaustedError("memory limit of 64 MiB exceeded");
           hog.emplace_back(1 << 20, 'x');
           SOMKB_RETURN_IF_ERROR(check());
         }
@@ -186,7 +206,8 @@ class FakeCursor : public AskCursor {
             b_->cancels_seen.fetch_add(1);
             return CancelledError("cancelled");
           }
-          if (std::chrono::steady_clock::now() > spec_.deadline) return DeadlineExceededError("time limit");
+          if (std::chrono::steady_clock::now() > spec_.deadline)
+            return DeadlineExceededError("time limit");
           std::this_thread::sleep_for(std::chrono::milliseconds(1));
         }
     }
@@ -230,7 +251,8 @@ inline Result<std::unique_ptr<AskCursor>> FakeBackend::Ask(const AskSpec& spec) 
   if (q == "wait_cancel") return make(M::kWaitCancel, 0, "");
   if (q.rfind("subject(", 0) == 0 && q.back() == ')')
     return make(M::kSubject, 0, q.substr(8, q.size() - 9));
-  return InvalidArgumentError("syntax error: operator expected at column " + std::to_string(q.size() / 2 + 1));
+  return InvalidArgumentError("syntax error: operator expected at column " +
+                              std::to_string(q.size() / 2 + 1));
 }
 
 }  // namespace somkb::server::testing

@@ -27,7 +27,8 @@ using nlohmann::ordered_json;
 using testing::TempDir;
 
 constexpr const char* kPaperQuery =
-    "rdf_triple(knowrob:'in-ContGeneric', knowrob:'Cup67', B), rdf_has(B, knowrob:openingTrajectory, Traj), "
+    "rdf_triple(knowrob:'in-ContGeneric', knowrob:'Cup67', B), rdf_has(B, "
+    "knowrob:openingTrajectory, Traj), "
     "findall(P, rdf_has(Traj, knowrob:pointOnTrajectory, P), Points)";
 
 std::string KitchenPath() { return std::string(SOMKB_SOURCE_DIR) + "/data/kitchen.ttl"; }
@@ -51,7 +52,9 @@ class KbServerTest : public ::testing::Test {
     ASSERT_TRUE(c.ok()) << c.status();
     client_ = std::move(c).value();
   }
-  std::vector<json> Ask(const std::string& goal, Status* err = nullptr, bool text = false,
+  std::vector<json> Ask(const std::string& goal,
+                        Status* err = nullptr,
+                        bool text = false,
                         uint32_t timeout_ms = 5000) {
     std::vector<json> out;
     AskRequest a;
@@ -62,8 +65,10 @@ class KbServerTest : public ::testing::Test {
       out.push_back(json(s));
       return true;
     });
-    if (err != nullptr) *err = r.ok() ? Status::Ok() : r.status();
-    else EXPECT_TRUE(r.ok()) << goal << ": " << r.status();
+    if (err != nullptr)
+      *err = r.ok() ? Status::Ok() : r.status();
+    else
+      EXPECT_TRUE(r.ok()) << goal << ": " << r.status();
     return out;
   }
   TempDir dir_;
@@ -82,7 +87,8 @@ TEST_F(KbServerTest, PaperQueryOverTheSocketEqualsTheKbsAnswer) {
   auto want = kb_->AskAll(kPaperQuery);
   ASSERT_TRUE(want.ok()) << want.status();
   ASSERT_EQ(got.size(), want->size());
-  ASSERT_FALSE(got.empty()) << "the demo kitchen has Cup67 in a container with an opening trajectory";
+  ASSERT_FALSE(got.empty())
+      << "the demo kitchen has Cup67 in a container with an opening trajectory";
   for (size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i], json::parse((*want)[i].ToJson()));
   const json& s = got[0];
   EXPECT_EQ(s["B"].get<std::string>().rfind("http://knowrob.org/kb/knowrob.owl#", 0), 0u);
@@ -95,7 +101,8 @@ TEST_F(KbServerTest, PaperQueryOverTheSocketEqualsTheKbsAnswer) {
 }
 
 TEST_F(KbServerTest, ValuesAreEncodedAsDocumented) {
-  std::vector<json> r = Ask("X = 42, Y = 2.5, Z = [a, \"s\", f(1, g)], W = _, A = 'http://x.org/a#b'");
+  std::vector<json> r =
+      Ask("X = 42, Y = 2.5, Z = [a, \"s\", f(1, g)], W = _, A = 'http://x.org/a#b'");
   ASSERT_EQ(r.size(), 1u);
   EXPECT_EQ(r[0]["X"], 42);
   EXPECT_DOUBLE_EQ(r[0]["Y"].get<double>(), 2.5);
@@ -109,20 +116,24 @@ TEST_F(KbServerTest, ValuesAreEncodedAsDocumented) {
 
 TEST_F(KbServerTest, TellTriplesAndClausesThenAsk) {
   auto ack = client_->Call({{"op", "tell"},
-                            {"triples", {{"knowrob:Cup900", "rdf:type", "knowrob:Cup"},
-                                         {"knowrob:Cup900", "knowrob:widthOfObject", 0.08}}}});
+                            {"triples",
+                             {{"knowrob:Cup900", "rdf:type", "knowrob:Cup"},
+                              {"knowrob:Cup900", "knowrob:widthOfObject", 0.08}}}});
   ASSERT_TRUE(ack.ok()) << ack.status();
   EXPECT_EQ((*ack)["count"], 2);
   auto r = Ask("rdf(knowrob:'Cup900', rdf:type, C)");
   ASSERT_EQ(r.size(), 1u);
   EXPECT_EQ(r[0]["C"], "http://knowrob.org/kb/knowrob.owl#Cup");
-  ASSERT_TRUE(client_->Call({{"op", "tell"}, {"clauses", "somkb_test_fact(1). somkb_test_fact(2)."}}).ok());
+  ASSERT_TRUE(
+      client_->Call({{"op", "tell"}, {"clauses", "somkb_test_fact(1). somkb_test_fact(2)."}}).ok());
   EXPECT_EQ(Ask("somkb_test_fact(X)").size(), 2u);
-  auto forgot = client_->Call({{"op", "forget"}, {"triples", {{"knowrob:Cup900", nullptr, nullptr}}}});
+  auto forgot =
+      client_->Call({{"op", "forget"}, {"triples", {{"knowrob:Cup900", nullptr, nullptr}}}});
   ASSERT_TRUE(forgot.ok()) << forgot.status();
   EXPECT_EQ((*forgot)["count"], 2);
   EXPECT_TRUE(Ask("rdf(knowrob:'Cup900', _, _)").empty());
-  auto p = client_->Call({{"op", "perceive"}, {"object", "knowrob:Cup900"},
+  auto p = client_->Call({{"op", "perceive"},
+                          {"object", "knowrob:Cup900"},
                           {"pose", {1, 0, 0, 0.5, 0, 1, 0, 1.5, 0, 0, 1, 0.9, 0, 0, 0, 1}},
                           {"time", 1700000000}});
   ASSERT_TRUE(p.ok()) << p.status();
@@ -170,7 +181,8 @@ TEST_F(KbServerTest, ReplOverTheSocketAndLocally) {
     LocalReplSession ls(kb_.get());
     ReplSession& s = remote ? static_cast<ReplSession&>(rs) : ls;
     EXPECT_EQ(RunRepl(s, o), 0);
-    EXPECT_EQ(out.str(), "X = 1 ;\nX = 2 .\n\nY = f(a).\n\ntrue.\n\nfalse.\n\n") << (remote ? "remote" : "local");
+    EXPECT_EQ(out.str(), "X = 1 ;\nX = 2 .\n\nY = f(a).\n\ntrue.\n\nfalse.\n\n")
+        << (remote ? "remote" : "local");
   }
 }
 
@@ -240,7 +252,8 @@ TEST(KbServerProcessTest, KillDuringTellStormLosesNoAcknowledgedTell) {
       kill(pid, SIGKILL);
     });
     for (int i = 0;; ++i) {
-      std::string s = "http://knowrob.org/kb/knowrob.owl#Crash_" + std::to_string(round) + "_" + std::to_string(i);
+      std::string s = "http://knowrob.org/kb/knowrob.owl#Crash_" + std::to_string(round) + "_" +
+                      std::to_string(i);
       json triples = json::array();
       for (int k = 0; k < 10; ++k)
         triples.push_back({s, "knowrob:somkbCrashTest", {{"literal", std::to_string(k)}}});

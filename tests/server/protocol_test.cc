@@ -25,7 +25,8 @@ Request DecodeOk(std::string_view line) {
 }
 
 TEST(ProtocolTest, DecodesAskWithAllFields) {
-  Request r = DecodeOk(R"J({"id":7,"op":"ask","query":"p(X)","limit":3,"timeout_ms":250,"time":1377777000.5,"format":"text"})J");
+  Request r = DecodeOk(
+      R"J({"id":7,"op":"ask","query":"p(X)","limit":3,"timeout_ms":250,"time":1377777000.5,"format":"text"})J");
   EXPECT_EQ(r.id, 7);
   const auto& a = std::get<AskRequest>(r.body);
   EXPECT_EQ(a.query, "p(X)");
@@ -88,7 +89,8 @@ TEST(ProtocolTest, WrongFieldTypesNameTheField) {
       {R"J({"id":1,"op":"tell","clauses":7})J", "clauses"},
       {R"J({"id":1,"op":"tell","triples":[],"graph":5})J", "graph"},
       {R"J({"id":1,"op":"perceive","object":"o","pose":[1,2,3]})J", "pose"},
-      {R"J({"id":1,"op":"perceive","object":"o","pose":[1,0,0,0,0,1,0,0,0,0,1,0,0,0,"x",1]})J", "pose[14]"},
+      {R"J({"id":1,"op":"perceive","object":"o","pose":[1,0,0,0,0,1,0,0,0,0,1,0,0,0,"x",1]})J",
+       "pose[14]"},
       {R"J({"id":1,"op":"perceive","pose":[]})J", "object"},
       {R"J({"id":1,"op":"load"})J", "path"},
       {R"J({"id":1,"op":7})J", "op"},
@@ -129,7 +131,8 @@ TEST(ProtocolTest, DecodesTellTriplesWithLiterals) {
 
 TEST(ProtocolTest, TellNeedsExactlyOneOfTriplesAndClauses) {
   EXPECT_EQ(DecodeFails(R"J({"id":1,"op":"tell"})J").code, ErrorCode::kBadField);
-  EXPECT_EQ(DecodeFails(R"J({"id":1,"op":"tell","triples":[],"clauses":"a."})J").code, ErrorCode::kBadField);
+  EXPECT_EQ(DecodeFails(R"J({"id":1,"op":"tell","triples":[],"clauses":"a."})J").code,
+            ErrorCode::kBadField);
   Request r = DecodeOk(R"J({"id":1,"op":"tell","clauses":"p(1). q(X) :- p(X)."})J");
   EXPECT_EQ(std::get<TellRequest>(r.body).clauses.value(), "p(1). q(X) :- p(X).");
 }
@@ -141,17 +144,20 @@ TEST(ProtocolTest, ForgetAllowsWildcards) {
   EXPECT_EQ(f.patterns[0].predicate.kind, RdfNode::Kind::kAny);
   EXPECT_FALSE(f.graph.has_value());
   // Tell does not.
-  EXPECT_EQ(DecodeFails(R"J({"id":3,"op":"tell","triples":[["a",null,"c"]]})J").code, ErrorCode::kBadField);
+  EXPECT_EQ(DecodeFails(R"J({"id":3,"op":"tell","triples":[["a",null,"c"]]})J").code,
+            ErrorCode::kBadField);
 }
 
 TEST(ProtocolTest, DecodesPerceiveLoadStats) {
-  Request p = DecodeOk(R"J({"id":4,"op":"perceive","object":"knowrob:Cup67","pose":[1,0,0,0.5,0,1,0,1.5,0,0,1,0.8,0,0,0,1],"time":12.5})J");
+  Request p = DecodeOk(
+      R"J({"id":4,"op":"perceive","object":"knowrob:Cup67","pose":[1,0,0,0.5,0,1,0,1.5,0,0,1,0.8,0,0,0,1],"time":12.5})J");
   const auto& pr = std::get<PerceiveRequest>(p.body);
   EXPECT_EQ(pr.object, "knowrob:Cup67");
   EXPECT_DOUBLE_EQ(pr.pose[3], 0.5);
   EXPECT_DOUBLE_EQ(pr.pose[11], 0.8);
   EXPECT_DOUBLE_EQ(pr.time.value(), 12.5);
-  EXPECT_EQ(std::get<LoadRequest>(DecodeOk(R"J({"id":5,"op":"load","path":"/x.ttl"})J").body).path, "/x.ttl");
+  EXPECT_EQ(std::get<LoadRequest>(DecodeOk(R"J({"id":5,"op":"load","path":"/x.ttl"})J").body).path,
+            "/x.ttl");
   Request s = DecodeOk(R"J({"id":6,"op":"stats"})J");
   EXPECT_TRUE(std::holds_alternative<StatsRequest>(s.body));
   EXPECT_FALSE(s.IsWrite());

@@ -53,7 +53,8 @@ TEST_F(ServerTest, AnswersAStreamedAskWithDone) {
   StartServer();
   RawConn c(server_->socket_path());
   ASSERT_TRUE(c.ok());
-  ASSERT_TRUE(c.Send(R"J({"id":"a","op":"ask","query":"count(3)"})J" "\n"));
+  ASSERT_TRUE(c.Send(R"J({"id":"a","op":"ask","query":"count(3)"})J"
+                     "\n"));
   for (int i = 0; i < 3; ++i) {
     auto j = c.Json();
     ASSERT_TRUE(j);
@@ -64,7 +65,8 @@ TEST_F(ServerTest, AnswersAStreamedAskWithDone) {
   ASSERT_TRUE(done);
   EXPECT_EQ(*done, (json{{"id", "a"}, {"done", true}, {"count", 3}}));
   // limit stops early.
-  ASSERT_TRUE(c.Send(R"J({"id":2,"op":"ask","query":"count(100)","limit":2})J" "\n"));
+  ASSERT_TRUE(c.Send(R"J({"id":2,"op":"ask","query":"count(100)","limit":2})J"
+                     "\n"));
   EXPECT_TRUE(c.Json());
   EXPECT_TRUE(c.Json());
   auto d2 = c.Json();
@@ -110,7 +112,9 @@ TEST_F(ServerTest, TellIsVisibleToOtherClientsOnceAcknowledged) {
   auto reader = Connect();
   for (int i = 0; i < 20; ++i) {
     std::string s = "knowrob:Cup" + std::to_string(i);
-    auto ack = writer->Call({{"op", "tell"}, {"triples", {{s, "rdf:type", "knowrob:Cup"}, {s, "knowrob:in", "knowrob:Drawer1"}}}});
+    auto ack = writer->Call(
+        {{"op", "tell"},
+         {"triples", {{s, "rdf:type", "knowrob:Cup"}, {s, "knowrob:in", "knowrob:Drawer1"}}}});
     ASSERT_TRUE(ack.ok()) << ack.status();
     EXPECT_EQ((*ack)["count"], 2);
     EXPECT_EQ(CountAsk(*reader, "subject(" + s + ")"), 2u);
@@ -124,7 +128,8 @@ TEST_F(ServerTest, TellIsVisibleToOtherClientsOnceAcknowledged) {
   ASSERT_TRUE(stats.ok());
   EXPECT_EQ((*stats)["stats"]["triples"], 38);
   EXPECT_GE((*stats)["stats"]["server"]["requests"].get<int>(), 40);
-  auto perceive = writer->Call({{"op", "perceive"}, {"object", "knowrob:Cup1"},
+  auto perceive = writer->Call({{"op", "perceive"},
+                                {"object", "knowrob:Cup1"},
                                 {"pose", {1, 0, 0, 0.5, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}}});
   ASSERT_TRUE(perceive.ok()) << perceive.status();
   EXPECT_EQ((*perceive)["perception"], "perception_of_knowrob:Cup1");
@@ -149,7 +154,8 @@ TEST_F(ServerTest, AsksNeverSeeHalfATell) {
   auto w = Connect();
   for (int b = 0; b < 30; ++b) {
     json triples = json::array();
-    for (int i = 0; i < 10; ++i) triples.push_back({"batch", "p" + std::to_string(i), "o" + std::to_string(b)});
+    for (int i = 0; i < 10; ++i)
+      triples.push_back({"batch", "p" + std::to_string(i), "o" + std::to_string(b)});
     ASSERT_TRUE(w->Call({{"op", "tell"}, {"triples", triples}}).ok());
   }
   stop = true;
@@ -185,7 +191,8 @@ TEST_F(ServerTest, BadRequestsGetStableCodesAndOthersAreServed) {
     EXPECT_EQ(CountAsk(*good, "count(2)"), 2u);
   }
   // The same connection still works after all that.
-  ASSERT_TRUE(bad.Send(R"J({"id":9,"op":"ask","query":"count(1)"})J" "\n"));
+  ASSERT_TRUE(bad.Send(R"J({"id":9,"op":"ask","query":"count(1)"})J"
+                       "\n"));
   EXPECT_EQ((*bad.Json())["solution"]["X"], 0);
   EXPECT_EQ((*bad.Json())["done"], true);
 }
@@ -286,11 +293,13 @@ TEST_F(ServerTest, DisconnectMidAnswerCancelsTheQuery) {
   StartServer(o);
   {
     RawConn c(server_->socket_path());
-    ASSERT_TRUE(c.Send(R"J({"id":1,"op":"ask","query":"wait_cancel","timeout_ms":60000})J" "\n"));
+    ASSERT_TRUE(c.Send(R"J({"id":1,"op":"ask","query":"wait_cancel","timeout_ms":60000})J"
+                       "\n"));
     // Close only once the cursor is blocked in Next(): a close between the
     // ask's start and its first Next() is cancelled by the server without
     // the backend seeing it (right, but not what this test observes).
-    while (backend_.waits_started.load() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    while (backend_.waits_started.load() == 0)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }  // closed mid-answer
   auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
   while (backend_.cancels_seen.load() == 0 && std::chrono::steady_clock::now() < end)
@@ -302,7 +311,8 @@ TEST_F(ServerTest, DisconnectMidAnswerCancelsTheQuery) {
   // A huge answer abandoned half way is cancelled too.
   {
     RawConn r(server_->socket_path());
-    ASSERT_TRUE(r.Send(R"J({"id":2,"op":"ask","query":"count(100000000)"})J" "\n"));
+    ASSERT_TRUE(r.Send(R"J({"id":2,"op":"ask","query":"count(100000000)"})J"
+                       "\n"));
     ASSERT_TRUE(r.Line());
   }
   end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
@@ -318,7 +328,8 @@ TEST_F(ServerTest, SlowReaderDoesNotStallOthers) {
   o.max_output_bytes = 64 << 10;
   StartServer(o);
   RawConn slow(server_->socket_path());
-  ASSERT_TRUE(slow.Send(R"J({"id":1,"op":"ask","query":"count(300000)","timeout_ms":60000})J" "\n"));
+  ASSERT_TRUE(slow.Send(R"J({"id":1,"op":"ask","query":"count(300000)","timeout_ms":60000})J"
+                        "\n"));
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   auto c = Connect();
   auto t0 = std::chrono::steady_clock::now();
@@ -345,8 +356,10 @@ TEST_F(ServerTest, StuckReaderIsDroppedAfterStallTimeout) {
   o.write_stall_timeout = std::chrono::milliseconds(300);
   StartServer(o);
   RawConn stuck(server_->socket_path());
-  ASSERT_TRUE(stuck.Send(R"J({"id":1,"op":"ask","query":"count(100000000)"})J" "\n"));
-  while (backend_.asks_started.load() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  ASSERT_TRUE(stuck.Send(R"J({"id":1,"op":"ask","query":"count(100000000)"})J"
+                         "\n"));
+  while (backend_.asks_started.load() == 0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   EXPECT_EQ(server_->counters().open_connections, 1u);
   auto t0 = std::chrono::steady_clock::now();
   auto end = t0 + std::chrono::seconds(10);
@@ -362,7 +375,9 @@ TEST_F(ServerTest, PipelinedRequestsAreAnsweredInOrder) {
   RawConn c(server_->socket_path());
   std::string batch;
   for (int i = 0; i < 500; ++i)
-    batch += "{\"id\":" + std::to_string(i) + R"J(,"op":"ask","query":"count(1)"})J" "\n";
+    batch += "{\"id\":" + std::to_string(i) +
+             R"J(,"op":"ask","query":"count(1)"})J"
+             "\n";
   std::thread sender([&] { c.Send(batch); });
   for (int i = 0; i < 500; ++i) {
     auto s = c.Json();
@@ -379,7 +394,8 @@ TEST_F(ServerTest, PipelinedRequestsAreAnsweredInOrder) {
 TEST_F(ServerTest, HalfClosedClientStillGetsItsAnswers) {
   StartServer();
   RawConn c(server_->socket_path());
-  ASSERT_TRUE(c.Send(R"J({"id":1,"op":"ask","query":"slow(50)"})J" "\n"));
+  ASSERT_TRUE(c.Send(R"J({"id":1,"op":"ask","query":"slow(50)"})J"
+                     "\n"));
   shutdown(c.fd(), SHUT_WR);
   auto s = c.Json();
   ASSERT_TRUE(s);
@@ -541,7 +557,9 @@ TEST(ServerProcessTest, SigtermFinishesInFlightAndRemovesSocket) {
   pid_t pid = ForkServer(path, "");
   auto c = ConnectRetry(path);
   ASSERT_TRUE(c);
-  ASSERT_TRUE(c->SendRaw(R"J({"id":1,"op":"ask","query":"slow(300)"})J" "\n").ok());
+  ASSERT_TRUE(c->SendRaw(R"J({"id":1,"op":"ask","query":"slow(300)"})J"
+                         "\n")
+                  .ok());
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ASSERT_EQ(kill(pid, SIGTERM), 0);
   auto sol = c->ReadReply();
@@ -578,7 +596,8 @@ TEST(ServerProcessTest, KillDuringTellStormLosesNoAcknowledgedTell) {
         return true;
       });
       ASSERT_TRUE(n.ok()) << n.status();
-      for (const auto& s : acked) ASSERT_TRUE(seen.count(s)) << "lost acknowledged tell " << s << " in round " << round;
+      for (const auto& s : acked)
+        ASSERT_TRUE(seen.count(s)) << "lost acknowledged tell " << s << " in round " << round;
       // A storm of tells, killed at a random moment.
       std::atomic<bool> done{false};
       std::thread killer([&, delay = std::uniform_int_distribution<int>(5, 60)(rng)] {

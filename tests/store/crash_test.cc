@@ -4,11 +4,10 @@
 // acknowledged commit on a pipe; the parent kills it at a random moment,
 // reopens the file and checks that every acknowledged commit is there, whole.
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <gtest/gtest.h>
 
 #include <chrono>
 #include <random>
@@ -71,7 +70,8 @@ TEST(CrashTest, KillNineLosesNothingAcknowledged) {
     kill(pid, SIGKILL);
     int status = 0;
     waitpid(pid, &status, 0);
-    ASSERT_TRUE(got_first && WIFSIGNALED(status)) << "child exited early with " << WEXITSTATUS(status);
+    ASSERT_TRUE(got_first && WIFSIGNALED(status))
+        << "child exited early with " << WEXITSTATUS(status);
     int n;
     while (read(fds[0], &n, sizeof n) == sizeof n) {
       acked.insert(n);
@@ -86,7 +86,8 @@ TEST(CrashTest, KillNineLosesNothingAcknowledged) {
     for (int a : acked) {
       auto obj = s.Lookup(Iri("obj" + std::to_string(a)));
       ASSERT_TRUE(obj) << "round " << round << ": acknowledged commit " << a << " lost";
-      ASSERT_EQ(s.Count(QuadPattern{*obj, kAny, kAny, kAny}), static_cast<std::uint64_t>(kTriplesPerCommit))
+      ASSERT_EQ(s.Count(QuadPattern{*obj, kAny, kAny, kAny}),
+                static_cast<std::uint64_t>(kTriplesPerCommit))
           << "round " << round << ": commit " << a << " incomplete";
     }
     // No half commits of unacknowledged ones either.

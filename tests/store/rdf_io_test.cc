@@ -117,7 +117,8 @@ TEST(RdfIoTest, TurtleRoundTripIsIsomorphic) {
     // "map:" and "unit:" come from the prefixes the load recorded.
     ASSERT_TRUE(WriteRdf(sa, wo, &out).ok());
     if (fmt == RdfFormat::kTurtle) {
-      EXPECT_NE(out.str().find("@prefix knowrob: <http://knowrob.org/kb/knowrob.owl#>"), std::string::npos);
+      EXPECT_NE(out.str().find("@prefix knowrob: <http://knowrob.org/kb/knowrob.owl#>"),
+                std::string::npos);
       EXPECT_NE(out.str().find("map:Cupboard3"), std::string::npos);
       EXPECT_NE(out.str().find("\"12.5\"^^unit:Liter"), std::string::npos);
     }
@@ -133,13 +134,14 @@ TEST(RdfIoTest, TurtleRoundTripIsIsomorphic) {
 
 TEST(RdfIoTest, NTriplesReaderHandlesEscapesCommentsAndBlankScopes) {
   TempDir dir;
-  auto f = Write(dir, "x.nt",
-                 "# a comment\n"
-                 "<http://e/s> <http://e/p> \"caf\\u00E9 \\\"x\\\"\\t\" .\r\n"
-                 "\n"
-                 "_:b1 <http://e/p> \"1\"^^<http://www.w3.org/2001/XMLSchema#integer> . # trailing\n"
-                 "<http://e/s> <http://e/p> \"hi\"@en-GB .\n"
-                 "<http://e/s\\u0041> <http://e/p> _:b1 .");
+  auto f =
+      Write(dir, "x.nt",
+            "# a comment\n"
+            "<http://e/s> <http://e/p> \"caf\\u00E9 \\\"x\\\"\\t\" .\r\n"
+            "\n"
+            "_:b1 <http://e/p> \"1\"^^<http://www.w3.org/2001/XMLSchema#integer> . # trailing\n"
+            "<http://e/s> <http://e/p> \"hi\"@en-GB .\n"
+            "<http://e/s\\u0041> <http://e/p> _:b1 .");
   auto kb = TripleStore::OpenMemory();
   auto r = LoadRdfFile(kb.get(), f);
   ASSERT_TRUE(r.ok()) << r.status();
@@ -170,10 +172,13 @@ TEST(RdfIoTest, MalformedInputsNameFileAndLineAndLeaveStoreUnchanged) {
   std::string binary;
   for (int i = 0; i < 2000; ++i) binary.push_back(static_cast<char>((i * 37) & 0xff));
   const std::vector<BadInput> cases = {
-      {"truncated.nt", "<http://e/a> <http://e/p> <http://e/b> .\n<http://e/a> <http://e/p> \"unfinished", 2},
-      {"truncated2.nt", "<http://e/a> <http://e/p> <http://e/b> .\n<http://e/a> <http://e/p> <http://e/", 2},
+      {"truncated.nt",
+       "<http://e/a> <http://e/p> <http://e/b> .\n<http://e/a> <http://e/p> \"unfinished", 2},
+      {"truncated2.nt",
+       "<http://e/a> <http://e/p> <http://e/b> .\n<http://e/a> <http://e/p> <http://e/", 2},
       {"nodot.nt", "<http://e/a> <http://e/p> <http://e/b>\n", 1},
-      {"badiri.nt", "<http://e/a> <http://e/p> <http://e/b> .\n<http://e/a b> <http://e/p> <http://e/c> .\n", 2},
+      {"badiri.nt",
+       "<http://e/a> <http://e/p> <http://e/b> .\n<http://e/a b> <http://e/p> <http://e/c> .\n", 2},
       {"relative.nt", "\n\n<a> <http://e/p> <http://e/c> .\n", 3},
       {"badescape.nt", "<http://e/a> <http://e/p> \"x\\q\" .\n", 1},
       {"badlang.nt", "<http://e/a> <http://e/p> \"x\"@ .\n", 1},
@@ -183,8 +188,10 @@ TEST(RdfIoTest, MalformedInputsNameFileAndLineAndLeaveStoreUnchanged) {
       {"badiri.ttl", "@prefix e: <http://e/> .\n\ne:a e:p <http://e/x y> .\n", 3},
       {"badlit.ttl", "@prefix e: <http://e/> .\ne:a e:p \"never closed .\n", 2},
       {"truncated.owl",
-       "<?xml version=\"1.0\"?>\n<rdf:RDF xmlns:rdf=\"http://www.w3.org/1999/02/22-rdf-syntax-ns#\">\n"
-       "  <rdf:Description rdf:about=\"http://e/a\">\n    <rdf:type rdf:resource=\"http://e/C\"/>\n",
+       "<?xml version=\"1.0\"?>\n<rdf:RDF "
+       "xmlns:rdf=\"http://www.w3.org/1999/02/22-rdf-syntax-ns#\">\n"
+       "  <rdf:Description rdf:about=\"http://e/a\">\n    <rdf:type "
+       "rdf:resource=\"http://e/C\"/>\n",
        0},
       {"binary.ttl", binary, 1},
   };
@@ -217,7 +224,9 @@ TEST(RdfIoTest, MissingFileIsNotFound) {
   EXPECT_EQ(r.status().code(), StatusCode::kNotFound);
 }
 
-std::filesystem::path KnowrobDir() { return std::filesystem::path(SOMKB_SHARED_DIR) / "data" / "knowrob"; }
+std::filesystem::path KnowrobDir() {
+  return std::filesystem::path(SOMKB_SHARED_DIR) / "data" / "knowrob";
+}
 
 // Expected counts are what raptor2's own parser reports: `rapper -c -i rdfxml FILE`
 // (statements parsed; the store keeps distinct triples).
@@ -246,10 +255,12 @@ TEST(RdfIoTest, IasSemanticMapLoadsWithRaptorsCountAndRecordsImports) {
   ASSERT_TRUE(r.ok()) << r.status();
   EXPECT_EQ(r->triples_read, 2601u);           // rapper -c
   EXPECT_EQ(kb->GetSnapshot().size(), 2600u);  // one statement is stated twice
-  EXPECT_NE(std::find(r->imports.begin(), r->imports.end(), "package://knowrob_common/owl/knowrob.owl"),
-            r->imports.end());
+  EXPECT_NE(
+      std::find(r->imports.begin(), r->imports.end(), "package://knowrob_common/owl/knowrob.owl"),
+      r->imports.end());
   bool reported = false;
-  for (const auto& s : r->skipped) reported |= s.line > 0 && s.reason.find("package://") != std::string::npos;
+  for (const auto& s : r->skipped)
+    reported |= s.line > 0 && s.reason.find("package://") != std::string::npos;
   EXPECT_TRUE(reported);
   Snapshot s = kb->GetSnapshot();
   auto closet = s.LookupIri("http://knowrob.org/kb/ias_semantic_map.owl#closet0");
@@ -260,7 +271,8 @@ TEST(RdfIoTest, IasSemanticMapLoadsWithRaptorsCountAndRecordsImports) {
     widths.push_back(s.Get(q.o).ToNTriples());
     return true;
   });
-  EXPECT_EQ(widths, std::vector<std::string>{"\"1.04643\"^^<http://www.w3.org/2001/XMLSchema#float>"});
+  EXPECT_EQ(widths,
+            std::vector<std::string>{"\"1.04643\"^^<http://www.w3.org/2001/XMLSchema#float>"});
 }
 
 TEST(RdfIoTest, XmlBaseDifferentFromDefaultNamespaceResolvesAbouts) {
@@ -270,13 +282,16 @@ TEST(RdfIoTest, XmlBaseDifferentFromDefaultNamespaceResolvesAbouts) {
   auto r = LoadRdfFile(kb.get(), file);
   ASSERT_TRUE(r.ok()) << r.status();
   EXPECT_EQ(r->triples_read, 52u);  // rapper -c
-  EXPECT_TRUE(kb->GetSnapshot().LookupIri("http://knowrob.org/kb/comp_spatial.owl#computeInCenterOf"));
+  EXPECT_TRUE(
+      kb->GetSnapshot().LookupIri("http://knowrob.org/kb/comp_spatial.owl#computeInCenterOf"));
 }
 
 TEST(RdfIoTest, AllKnowrobFixturesLoad) {
   if (!std::filesystem::exists(KnowrobDir())) GTEST_SKIP() << "../shared/data/knowrob absent";
   const std::map<std::string, std::uint64_t> counts = {
-      {"comp_spatial.owl", 52}, {"ias_map_addons.owl", 74}, {"knowrob_units.owl", 16},
+      {"comp_spatial.owl", 52},
+      {"ias_map_addons.owl", 74},
+      {"knowrob_units.owl", 16},
       {"test_comp_spatial.owl", 116}};  // rapper -c
   for (const auto& [name, n] : counts) {
     auto kb = TripleStore::OpenMemory();

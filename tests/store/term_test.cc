@@ -35,9 +35,12 @@ TEST(TermTest, TypedFactoriesUseXsdTypes) {
 }
 
 TEST(TermTest, AsDoubleReadsNumericLiterals) {
-  EXPECT_DOUBLE_EQ(*TermView(Term::Literal("0.25", std::string(vocab::kXsdFloat))).AsDouble(), 0.25);
-  EXPECT_DOUBLE_EQ(*TermView(Term::Literal(" 3 ", std::string(vocab::kXsdInteger))).AsDouble(), 3.0);
-  EXPECT_DOUBLE_EQ(*TermView(Term::Literal("1e3")).AsDouble(), 1000.0);  // untyped, as KnowRob writes
+  EXPECT_DOUBLE_EQ(*TermView(Term::Literal("0.25", std::string(vocab::kXsdFloat))).AsDouble(),
+                   0.25);
+  EXPECT_DOUBLE_EQ(*TermView(Term::Literal(" 3 ", std::string(vocab::kXsdInteger))).AsDouble(),
+                   3.0);
+  EXPECT_DOUBLE_EQ(*TermView(Term::Literal("1e3")).AsDouble(),
+                   1000.0);  // untyped, as KnowRob writes
   EXPECT_FALSE(TermView(Term::Literal("abc", std::string(vocab::kXsdDouble))).AsDouble());
   EXPECT_FALSE(TermView(Term::Iri("http://x/1")).AsDouble());
   EXPECT_FALSE(TermView(Term::LangLiteral("1", "en")).AsDouble());

@@ -50,10 +50,15 @@ const Term kS = Term::Iri(std::string(kSpatialGraph));
 // 9-byte one for literals: every kind, empty and block-sized values, and a
 // language tag come back exactly, also after a reopen.
 TYPED_TEST(TripleStoreTest, EveryTermKindRoundTripsThroughTheDictionary) {
-  const std::vector<Term> objects = {
-      Iri("Cup67"), Term::Blank("b0"), Term::Literal(""), Term::Integer(-3), Term::Double(0.08),
-      Term::LangLiteral("Tasse", "de-ch"), Term::Literal(std::string(2 << 20, 'x')),
-      Term::Iri("http://example.org/" + std::string(3 << 20, 'y')), Term::Blank("b1")};
+  const std::vector<Term> objects = {Iri("Cup67"),
+                                     Term::Blank("b0"),
+                                     Term::Literal(""),
+                                     Term::Integer(-3),
+                                     Term::Double(0.08),
+                                     Term::LangLiteral("Tasse", "de-ch"),
+                                     Term::Literal(std::string(2 << 20, 'x')),
+                                     Term::Iri("http://example.org/" + std::string(3 << 20, 'y')),
+                                     Term::Blank("b1")};
   auto check = [&](TripleStore* kb) {
     Snapshot s = kb->GetSnapshot();
     ASSERT_EQ(s.size(), objects.size());
@@ -184,8 +189,11 @@ TYPED_TEST(TripleStoreTest, RuleSourcesAndMetaAreTransactional) {
 // A brute-force reference: every binding pattern must agree with it.
 using RefSet = std::set<std::tuple<TermId, TermId, TermId, TermId>>;
 
-void ExpectAgrees(const Snapshot& s, const RefSet& ref, const std::vector<TermId>& terms,
-                  const std::vector<TermId>& graphs, std::mt19937* rng) {
+void ExpectAgrees(const Snapshot& s,
+                  const RefSet& ref,
+                  const std::vector<TermId>& terms,
+                  const std::vector<TermId>& graphs,
+                  std::mt19937* rng) {
   ASSERT_EQ(s.size(), ref.size());
   for (int mask = 0; mask < 16; ++mask) {
     for (int trial = 0; trial < 6; ++trial) {
@@ -240,8 +248,10 @@ TYPED_TEST(TripleStoreTest, EveryBindingPatternAgreesWithBruteForce) {
             ob = static_cast<int>(rng() % 12), g = static_cast<int>(rng() % 3);
         bool add = rng() % 3 != 0;
         ops.emplace_back(s, p, ob, g, add);
-        if (add) b.Add(terms[s], terms[p], terms[ob], graphs[g]);
-        else b.Remove(terms[s], terms[p], terms[ob], graphs[g]);
+        if (add)
+          b.Add(terms[s], terms[p], terms[ob], graphs[g]);
+        else
+          b.Remove(terms[s], terms[p], terms[ob], graphs[g]);
       }
       ASSERT_TRUE(kb->Commit(b).ok());
       Snapshot snap = kb->GetSnapshot();
@@ -249,8 +259,10 @@ TYPED_TEST(TripleStoreTest, EveryBindingPatternAgreesWithBruteForce) {
       for (const auto& [s, p, ob, g, add] : ops) {
         if (id(terms[s]) == kAny) continue;  // only removals mentioned it so far
         auto key = std::make_tuple(id(graphs[g]), id(terms[s]), id(terms[p]), id(terms[ob]));
-        if (add) ref.insert(key);
-        else ref.erase(key);
+        if (add)
+          ref.insert(key);
+        else
+          ref.erase(key);
       }
       std::vector<TermId> tids, gids;
       for (const auto& t : terms)
@@ -272,7 +284,8 @@ TYPED_TEST(TripleStoreTest, SnapshotStaysUnchangedUnderConcurrentWriter) {
     WriteBatch b;
     for (int i = 0; i < 10; ++i)
       b.Add(Iri("gen" + std::to_string(gen)), Iri("p" + std::to_string(i)), Term::Integer(gen), kA);
-    if (gen >= 2) b.Remove(Iri("gen" + std::to_string(gen - 2)), Iri("p0"), Term::Integer(gen - 2), kA);
+    if (gen >= 2)
+      b.Remove(Iri("gen" + std::to_string(gen - 2)), Iri("p0"), Term::Integer(gen - 2), kA);
     return b;
   };
   ASSERT_TRUE(kb->Commit(batch_for(0)).ok());
@@ -332,7 +345,8 @@ TEST_F(SqliteStoreTest, ReopenKeepsEverything) {
     ASSERT_TRUE(kb.ok()) << kb.status();
     WriteBatch b;
     b.Add(Iri("Cup67"), Iri("label"), Term::LangLiteral("Tasse", "de"), kA);
-    b.Add(Iri("Cup67"), Iri("width"), Term::Literal("8", "http://qudt.org/vocab/unit#Centimeter"), kS);
+    b.Add(Iri("Cup67"), Iri("width"), Term::Literal("8", "http://qudt.org/vocab/unit#Centimeter"),
+          kS);
     b.Add(Term::Blank("n1"), Iri("nul"), Term::Literal(std::string("a\0b", 3)), kA);
     b.PutRuleSource("r.pl", "a.");
     b.PutMeta("k", "v");
@@ -351,8 +365,9 @@ TEST_F(SqliteStoreTest, ReopenKeepsEverything) {
   ASSERT_TRUE(w);
   EXPECT_EQ(s.Get(*w).datatype, "http://qudt.org/vocab/unit#Centimeter");
   EXPECT_TRUE(s.Lookup(Term::Literal(std::string("a\0b", 3))));
-  EXPECT_TRUE(s.Contains(Quad{*s.Lookup(Iri("Cup67")), *s.Lookup(Iri("label")),
-                              *s.Lookup(Term::LangLiteral("cup", "en")), *s.LookupIri(kAssertionGraph)}));
+  EXPECT_TRUE(
+      s.Contains(Quad{*s.Lookup(Iri("Cup67")), *s.Lookup(Iri("label")),
+                      *s.Lookup(Term::LangLiteral("cup", "en")), *s.LookupIri(kAssertionGraph)}));
   EXPECT_EQ(*s.RuleSource("r.pl"), "a.");
   EXPECT_EQ(*s.Meta("k"), "v");
   StoreStats st = (*kb)->Stats();

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "kitchen_gen/kitchen_gen.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -11,8 +13,6 @@
 #include <string_view>
 #include <utility>
 #include <vector>
-
-#include <fmt/format.h>
 
 namespace somkb::kitchen_gen {
 namespace {
@@ -36,7 +36,9 @@ Vec3 operator+(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
 Vec3 operator-(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 Vec3 operator*(double s, Vec3 a) { return {s * a.x, s * a.y, s * a.z}; }
 double Dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-Vec3 Cross(Vec3 a, Vec3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+Vec3 Cross(Vec3 a, Vec3 b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
 
 // Rotates v about the unit axis a by angle t (Rodrigues).
 Vec3 Rotate(Vec3 v, Vec3 a, double t) {
@@ -67,7 +69,7 @@ struct Object {
   std::string parent;  // the whole this is a properPhysicalParts of ("" = none)
   bool has_dims = true;
   bool has_pose = true;  // false: no perceptions (a place), not counted as an object
-  Vec3 dims;  // depth (x), width (y), height (z), metres
+  Vec3 dims;             // depth (x), width (y), height (z), metres
   std::optional<Literal> depth_lit, width_lit, height_lit;  // unit-typed overrides
   Placement home;
   // Demo only: explicit (time, pose) list; empty means one perception of home at t0.
@@ -88,8 +90,13 @@ struct Module {
   size_t cup67_home_spot = 0;
 };
 
-Object Box(std::string name, std::string cls, std::string label, std::string parent, Vec3 c,
-           Vec3 dims, double yaw = 0) {
+Object Box(std::string name,
+           std::string cls,
+           std::string label,
+           std::string parent,
+           Vec3 c,
+           Vec3 dims,
+           double yaw = 0) {
   Object o;
   o.name = std::move(name);
   o.cls = std::move(cls);
@@ -100,9 +107,17 @@ Object Box(std::string name, std::string cls, std::string label, std::string par
   return o;
 }
 
-Object JointObject(std::string name, JointKind kind, std::string label, std::string body,
-                   std::string part, std::string handle, std::string traj_owner, Vec3 pos,
-                   Vec3 axis, double min_value, double max_value) {
+Object JointObject(std::string name,
+                   JointKind kind,
+                   std::string label,
+                   std::string body,
+                   std::string part,
+                   std::string handle,
+                   std::string traj_owner,
+                   Vec3 pos,
+                   Vec3 axis,
+                   double min_value,
+                   double max_value) {
   Object o;
   o.name = std::move(name);
   o.cls = kind == JointKind::kHinged ? "HingedJoint" : "PrismaticJoint";
@@ -164,21 +179,27 @@ Module BuildModule() {
   v.push_back(Box("Cupboard1", "Cupboard", "cupboard left of the drawers", "", {0.30, 0.30, 0.43},
                   {0.60, 0.60, 0.86}));
   AddHingedFront(&v, "Cupboard1",
-                 {.door = "Door1", .door_label = "door of cupboard 1",
-                  .door_center = {0.61, 0.30, 0.43}, .door_dims = {0.02, 0.60, 0.86},
-                  .handle = "Handle1", .handle_label = "handle of cupboard 1",
-                  .handle_center = {0.64, 0.55, 0.70}, .handle_dims = {0.04, 0.02, 0.12},
-                  .hinge = "Hinge1", .hinge_label = "hinge of cupboard 1",
-                  .hinge_pos = {0.60, 0.00, 0.43}, .axis = {0, 0, 1}});
+                 {.door = "Door1",
+                  .door_label = "door of cupboard 1",
+                  .door_center = {0.61, 0.30, 0.43},
+                  .door_dims = {0.02, 0.60, 0.86},
+                  .handle = "Handle1",
+                  .handle_label = "handle of cupboard 1",
+                  .handle_center = {0.64, 0.55, 0.70},
+                  .handle_dims = {0.04, 0.02, 0.12},
+                  .hinge = "Hinge1",
+                  .hinge_label = "hinge of cupboard 1",
+                  .hinge_pos = {0.60, 0.00, 0.43},
+                  .axis = {0, 0, 1}});
   v.push_back(Movable(Box("Cup67", "Cup", "cup 67", "", {0.30, 0.20, 0.10}, {0.08, 0.08, 0.10})));
   v.back().demo_track = {{t0, {{0.30, 0.20, 0.95}, 0}}, {t1, {{0.30, 0.20, 0.10}, 0}}};
-  v.push_back(Movable(
-      Box("Plate1", "DinnerPlate", "plate in cupboard 1", "", {0.30, 0.40, 0.06}, {0.24, 0.24, 0.02})));
-  v.push_back(Box("CounterTop1", "CounterTop", "counter top", "", {0.30, 1.50, 0.88},
-                  {0.60, 3.00, 0.04}));
+  v.push_back(Movable(Box("Plate1", "DinnerPlate", "plate in cupboard 1", "", {0.30, 0.40, 0.06},
+                          {0.24, 0.24, 0.02})));
+  v.push_back(
+      Box("CounterTop1", "CounterTop", "counter top", "", {0.30, 1.50, 0.88}, {0.60, 3.00, 0.04}));
   // Drawer cabinet.
-  v.push_back(Box("Cabinet1", "Cabinet-PieceOfFurniture", "drawer cabinet", "",
-                  {0.30, 0.90, 0.43}, {0.60, 0.60, 0.86}));
+  v.push_back(Box("Cabinet1", "Cabinet-PieceOfFurniture", "drawer cabinet", "", {0.30, 0.90, 0.43},
+                  {0.60, 0.60, 0.86}));
   const double drawer_z[3] = {0.75, 0.49, 0.18};
   const double drawer_h[3] = {0.18, 0.30, 0.28};
   const double handle_z[3] = {0.80, 0.58, 0.28};
@@ -191,28 +212,34 @@ Module BuildModule() {
     v.back().prismatic_to = "Cabinet1";
     v.push_back(Box(handle, "Handle", "handle of drawer " + n, drawer, {0.64, 0.90, handle_z[i]},
                     {0.04, 0.20, 0.02}));
-    v.push_back(JointObject("PrismaticJoint" + n, JointKind::kPrismatic,
-                            "slide of drawer " + n, "Cabinet1", drawer, handle, drawer,
-                            {0.60, 0.90, drawer_z[i]}, {1, 0, 0}, 0.0, 0.45));
+    v.push_back(JointObject("PrismaticJoint" + n, JointKind::kPrismatic, "slide of drawer " + n,
+                            "Cabinet1", drawer, handle, drawer, {0.60, 0.90, drawer_z[i]},
+                            {1, 0, 0}, 0.0, 0.45));
   }
+  v.push_back(
+      Movable(Box("Fork1", "DinnerFork", "fork", "", {0.30, 0.80, 0.06}, {0.20, 0.03, 0.02})));
+  v.push_back(
+      Movable(Box("Knife1", "TableKnife", "knife", "", {0.30, 0.90, 0.06}, {0.22, 0.02, 0.02})));
   v.push_back(Movable(
-      Box("Fork1", "DinnerFork", "fork", "", {0.30, 0.80, 0.06}, {0.20, 0.03, 0.02})));
-  v.push_back(Movable(
-      Box("Knife1", "TableKnife", "knife", "", {0.30, 0.90, 0.06}, {0.22, 0.02, 0.02})));
-  v.push_back(Movable(Box("Spoon1", "Spoon-SilverwarePiece", "spoon", "", {0.30, 1.00, 0.06},
-                          {0.18, 0.04, 0.02})));
-  v.push_back(Movable(
-      Box("Bowl1", "Bowl-Eating", "bowl", "", {0.30, 0.90, 0.40}, {0.16, 0.16, 0.08})));
+      Box("Spoon1", "Spoon-SilverwarePiece", "spoon", "", {0.30, 1.00, 0.06}, {0.18, 0.04, 0.02})));
+  v.push_back(
+      Movable(Box("Bowl1", "Bowl-Eating", "bowl", "", {0.30, 0.90, 0.40}, {0.16, 0.16, 0.08})));
   // Dishwasher with a hinged door and a sliding rack, each with a handle.
-  v.push_back(Box("Dishwasher1", "Dishwasher", "dishwasher", "", {0.30, 1.50, 0.43},
-                  {0.60, 0.60, 0.86}));
+  v.push_back(
+      Box("Dishwasher1", "Dishwasher", "dishwasher", "", {0.30, 1.50, 0.43}, {0.60, 0.60, 0.86}));
   AddHingedFront(&v, "Dishwasher1",
-                 {.door = "DishwasherDoor1", .door_label = "dishwasher door",
-                  .door_center = {0.61, 1.50, 0.43}, .door_dims = {0.02, 0.60, 0.86},
-                  .handle = "DishwasherHandle1", .handle_label = "dishwasher door handle",
-                  .handle_center = {0.64, 1.50, 0.80}, .handle_dims = {0.04, 0.30, 0.02},
-                  .hinge = "DishwasherHinge1", .hinge_label = "dishwasher door hinge",
-                  .hinge_pos = {0.60, 1.50, 0.00}, .axis = {0, 1, 0}});
+                 {.door = "DishwasherDoor1",
+                  .door_label = "dishwasher door",
+                  .door_center = {0.61, 1.50, 0.43},
+                  .door_dims = {0.02, 0.60, 0.86},
+                  .handle = "DishwasherHandle1",
+                  .handle_label = "dishwasher door handle",
+                  .handle_center = {0.64, 1.50, 0.80},
+                  .handle_dims = {0.04, 0.30, 0.02},
+                  .hinge = "DishwasherHinge1",
+                  .hinge_label = "dishwasher door hinge",
+                  .hinge_pos = {0.60, 1.50, 0.00},
+                  .axis = {0, 1, 0}});
   v.push_back(Box("DishwasherRack1", "RackOfDishwasher", "dishwasher rack", "Dishwasher1",
                   {0.30, 1.50, 0.25}, {0.50, 0.50, 0.20}));
   v.back().prismatic_to = "Dishwasher1";
@@ -228,37 +255,55 @@ Module BuildModule() {
   v.push_back(Box("Cupboard2", "Cupboard", "cupboard under the sink", "", {0.30, 2.10, 0.35},
                   {0.60, 0.60, 0.70}));
   AddHingedFront(&v, "Cupboard2",
-                 {.door = "Door2", .door_label = "door of cupboard 2",
-                  .door_center = {0.61, 2.10, 0.35}, .door_dims = {0.02, 0.60, 0.70},
-                  .handle = "Handle5", .handle_label = "handle of cupboard 2",
-                  .handle_center = {0.64, 1.85, 0.60}, .handle_dims = {0.04, 0.02, 0.12},
-                  .hinge = "Hinge2", .hinge_label = "hinge of cupboard 2",
-                  .hinge_pos = {0.60, 2.40, 0.35}, .axis = {0, 0, 1}});
-  v.push_back(Movable(Box("Sponge1", "Sponge-CleaningImplement", "sponge", "",
-                          {0.30, 2.10, 0.05}, {0.10, 0.07, 0.03})));
+                 {.door = "Door2",
+                  .door_label = "door of cupboard 2",
+                  .door_center = {0.61, 2.10, 0.35},
+                  .door_dims = {0.02, 0.60, 0.70},
+                  .handle = "Handle5",
+                  .handle_label = "handle of cupboard 2",
+                  .handle_center = {0.64, 1.85, 0.60},
+                  .handle_dims = {0.04, 0.02, 0.12},
+                  .hinge = "Hinge2",
+                  .hinge_label = "hinge of cupboard 2",
+                  .hinge_pos = {0.60, 2.40, 0.35},
+                  .axis = {0, 0, 1}});
+  v.push_back(Movable(Box("Sponge1", "Sponge-CleaningImplement", "sponge", "", {0.30, 2.10, 0.05},
+                          {0.10, 0.07, 0.03})));
   v.push_back(Box("Sink1", "Sink", "sink", "", {0.33, 2.10, 0.81}, {0.45, 0.50, 0.18}));
   // Oven, microwave.
   v.push_back(Box("Oven1", "Oven", "oven", "", {0.30, 2.70, 0.43}, {0.60, 0.60, 0.86}));
   AddHingedFront(&v, "Oven1",
-                 {.door = "OvenDoor1", .door_label = "oven door",
-                  .door_center = {0.61, 2.70, 0.43}, .door_dims = {0.02, 0.60, 0.86},
-                  .handle = "OvenHandle1", .handle_label = "oven door handle",
-                  .handle_center = {0.64, 2.70, 0.78}, .handle_dims = {0.04, 0.40, 0.02},
-                  .hinge = "OvenHinge1", .hinge_label = "oven door hinge",
-                  .hinge_pos = {0.60, 2.70, 0.00}, .axis = {0, 1, 0}});
+                 {.door = "OvenDoor1",
+                  .door_label = "oven door",
+                  .door_center = {0.61, 2.70, 0.43},
+                  .door_dims = {0.02, 0.60, 0.86},
+                  .handle = "OvenHandle1",
+                  .handle_label = "oven door handle",
+                  .handle_center = {0.64, 2.70, 0.78},
+                  .handle_dims = {0.04, 0.40, 0.02},
+                  .hinge = "OvenHinge1",
+                  .hinge_label = "oven door hinge",
+                  .hinge_pos = {0.60, 2.70, 0.00},
+                  .axis = {0, 1, 0}});
   v.push_back(Box("MicrowaveOven1", "MicrowaveOven", "microwave", "", {0.30, 2.75, 1.05},
                   {0.40, 0.45, 0.30}));
   // Refrigerator with a unit-typed door.
   v.push_back(Box("Refrigerator1", "Refrigerator", "refrigerator", "", {0.35, 3.40, 0.90},
                   {0.70, 0.60, 1.80}));
-  Object* fridge_door = AddHingedFront(
-      &v, "Refrigerator1",
-      {.door = "FridgeDoor1", .door_label = "refrigerator door",
-       .door_center = {0.72, 3.40, 0.90}, .door_dims = {0.04, 0.60, 1.78},
-       .handle = "FridgeHandle1", .handle_label = "refrigerator handle",
-       .handle_center = {0.76, 3.15, 1.10}, .handle_dims = {0.04, 0.03, 0.30},
-       .hinge = "FridgeHinge1", .hinge_label = "refrigerator door hinge",
-       .hinge_pos = {0.70, 3.70, 0.90}, .axis = {0, 0, 1}, .max_angle = 2 * std::numbers::pi / 3});
+  Object* fridge_door = AddHingedFront(&v, "Refrigerator1",
+                                       {.door = "FridgeDoor1",
+                                        .door_label = "refrigerator door",
+                                        .door_center = {0.72, 3.40, 0.90},
+                                        .door_dims = {0.04, 0.60, 1.78},
+                                        .handle = "FridgeHandle1",
+                                        .handle_label = "refrigerator handle",
+                                        .handle_center = {0.76, 3.15, 1.10},
+                                        .handle_dims = {0.04, 0.03, 0.30},
+                                        .hinge = "FridgeHinge1",
+                                        .hinge_label = "refrigerator door hinge",
+                                        .hinge_pos = {0.70, 3.70, 0.90},
+                                        .axis = {0, 0, 1},
+                                        .max_angle = 2 * std::numbers::pi / 3});
   // The door's size in units other than metres, to exercise unit-aware reading.
   fridge_door->width_lit = Literal{"60.0", std::string(kUnitNs) + "Centimeter"};
   fridge_door->height_lit = Literal{"1780.0", std::string(kUnitNs) + "Millimeter"};
@@ -270,21 +315,20 @@ Module BuildModule() {
   v.push_back(Movable(Box("Plate4", "DinnerPlate", "plate on the table", "", {2.50, 2.00, 0.76},
                           {0.24, 0.24, 0.02}, 30)));
   // Things that move in the demo.
-  v.push_back(Movable(
-      Box("Mug1", "DrinkingMug", "mug", "", {0.30, 0.40, 0.95}, {0.09, 0.09, 0.10})));
+  v.push_back(
+      Movable(Box("Mug1", "DrinkingMug", "mug", "", {0.30, 0.40, 0.95}, {0.09, 0.09, 0.10})));
   v.back().demo_track = {{t0, {{0.30, 0.40, 0.95}, 0}},
                          {t1, {{0.30, 1.00, 0.95}, 0}},
                          {t2, {{2.5232, 2.3598, 0.80}, 30}}};
-  v.push_back(Movable(
-      Box("Bottle1", "DrinkingBottle", "juice bottle", "", {2.4768, 1.6402, 0.875}, {0.07, 0.07, 0.25}, 30)));
+  v.push_back(Movable(Box("Bottle1", "DrinkingBottle", "juice bottle", "", {2.4768, 1.6402, 0.875},
+                          {0.07, 0.07, 0.25}, 30)));
   v.back().demo_track = {{t0, {{2.4768, 1.6402, 0.875}, 30}},
                          {t1, {{0.30, 1.60, 1.025}, 0}},
                          {t2, {{0.35, 3.50, 1.20}, 0}}};
-  v.push_back(Movable(
-      Box("Plate2", "DinnerPlate", "plate on the counter", "", {0.30, 1.35, 0.91}, {0.24, 0.24, 0.02})));
-  v.back().demo_track = {{t0, {{0.30, 1.35, 0.91}, 0}},
-                         {t1, {{0.30, 1.35, 0.91}, 0}},
-                         {t2, {{0.30, 1.35, 0.91}, 0}}};
+  v.push_back(Movable(Box("Plate2", "DinnerPlate", "plate on the counter", "", {0.30, 1.35, 0.91},
+                          {0.24, 0.24, 0.02})));
+  v.back().demo_track = {
+      {t0, {{0.30, 1.35, 0.91}, 0}}, {t1, {{0.30, 1.35, 0.91}, 0}}, {t2, {{0.30, 1.35, 0.91}, 0}}};
   // The room.
   v.push_back(Box("Floor1", "FloorInAConstruction", "kitchen floor", "", {3.0, 2.5, -0.01},
                   {6.0, 5.0, 0.02}));
@@ -300,16 +344,16 @@ Module BuildModule() {
   // Spots for moving objects in generated KBs (centre heights suit small objects
   // up to 0.10 m tall; what stands on the counter or table rests on its top).
   m.spots = {
-      {{0.30, 0.20, 0.10}, 0},   // 0: inside Cupboard1 (Cup67's home)
-      {{0.30, 0.42, 0.10}, 0},   // inside Cupboard1
-      {{0.30, 0.85, 0.10}, 0},   // inside Drawer3
-      {{0.30, 0.95, 0.40}, 0},   // inside Drawer2
-      {{0.30, 1.50, 0.30}, 0},   // in the dishwasher rack
-      {{0.30, 2.10, 0.10}, 0},   // inside Cupboard2
-      {{0.35, 3.30, 1.20}, 0},   // inside Refrigerator1
-      {{0.30, 0.25, 0.95}, 0},   // on CounterTop1
-      {{0.30, 1.00, 0.95}, 0},   // on CounterTop1
-      {{0.30, 1.60, 0.95}, 0},   // on CounterTop1
+      {{0.30, 0.20, 0.10}, 0},       // 0: inside Cupboard1 (Cup67's home)
+      {{0.30, 0.42, 0.10}, 0},       // inside Cupboard1
+      {{0.30, 0.85, 0.10}, 0},       // inside Drawer3
+      {{0.30, 0.95, 0.40}, 0},       // inside Drawer2
+      {{0.30, 1.50, 0.30}, 0},       // in the dishwasher rack
+      {{0.30, 2.10, 0.10}, 0},       // inside Cupboard2
+      {{0.35, 3.30, 1.20}, 0},       // inside Refrigerator1
+      {{0.30, 0.25, 0.95}, 0},       // on CounterTop1
+      {{0.30, 1.00, 0.95}, 0},       // on CounterTop1
+      {{0.30, 1.60, 0.95}, 0},       // on CounterTop1
       {{2.5232, 2.3598, 0.80}, 30},  // on Table1
       {{2.4768, 1.6402, 0.80}, 30},  // on Table1
   };
@@ -344,12 +388,13 @@ class Writer {
   void Header(std::string_view comment) {
     if (format_ != Format::kTurtle) return;
     buf_ += comment;
-    buf_ += "@prefix rdf:     <http://www.w3.org/1999/02/22-rdf-syntax-ns#> .\n"
-            "@prefix rdfs:    <http://www.w3.org/2000/01/rdf-schema#> .\n"
-            "@prefix owl:     <http://www.w3.org/2002/07/owl#> .\n"
-            "@prefix xsd:     <http://www.w3.org/2001/XMLSchema#> .\n"
-            "@prefix knowrob: <http://knowrob.org/kb/knowrob.owl#> .\n"
-            "@prefix unit:    <http://qudt.org/vocab/unit#> .\n\n";
+    buf_ +=
+        "@prefix rdf:     <http://www.w3.org/1999/02/22-rdf-syntax-ns#> .\n"
+        "@prefix rdfs:    <http://www.w3.org/2000/01/rdf-schema#> .\n"
+        "@prefix owl:     <http://www.w3.org/2002/07/owl#> .\n"
+        "@prefix xsd:     <http://www.w3.org/2001/XMLSchema#> .\n"
+        "@prefix knowrob: <http://knowrob.org/kb/knowrob.owl#> .\n"
+        "@prefix unit:    <http://qudt.org/vocab/unit#> .\n\n";
   }
 
   void Comment(std::string_view text) {
@@ -374,9 +419,13 @@ class Writer {
     Type(cls);
   }
   void Rel(std::string_view p, std::string_view o) { Add(Kr(p), Kr(o)); }
-  void Float(std::string_view p, double v) { AddLiteral(Kr(p), Num(v), std::string(kXsd) + "float", ""); }
+  void Float(std::string_view p, double v) {
+    AddLiteral(Kr(p), Num(v), std::string(kXsd) + "float", "");
+  }
   void Lit(std::string_view p, const Literal& l) { AddLiteral(Kr(p), l.lexical, l.datatype, ""); }
-  void Label(std::string_view text) { AddLiteral(std::string(kRdfs) + "label", std::string(text), "", "en"); }
+  void Label(std::string_view text) {
+    AddLiteral(std::string(kRdfs) + "label", std::string(text), "", "en");
+  }
 
   void End() {
     if (subject_.empty()) return;
@@ -394,13 +443,17 @@ class Writer {
   bool failed() const { return !out_; }
 
  private:
-  static std::string Kr(std::string_view local) { return std::string(kKnowrobNs) + std::string(local); }
+  static std::string Kr(std::string_view local) {
+    return std::string(kKnowrobNs) + std::string(local);
+  }
 
   void Add(const std::string& p, const std::string& o) {
     Emit(p, [&](std::string* b) { AppendIri(b, o); });
   }
 
-  void AddLiteral(const std::string& p, const std::string& lexical, const std::string& datatype,
+  void AddLiteral(const std::string& p,
+                  const std::string& lexical,
+                  const std::string& datatype,
                   const std::string& lang) {
     Emit(p, [&](std::string* b) {
       *b += '"';
@@ -520,8 +573,12 @@ class ModuleEmitter {
 
   // Emits objects of `m` in order until `budget` objects are written; returns
   // how many were written. `tracks[i]` are the perceptions of object i.
-  int64_t Emit(const Module& m, const std::string& suffix, const std::string& label_suffix, Vec3 offset,
-               const std::vector<std::vector<std::pair<int64_t, Placement>>>& tracks, int64_t budget) {
+  int64_t Emit(const Module& m,
+               const std::string& suffix,
+               const std::string& label_suffix,
+               Vec3 offset,
+               const std::vector<std::vector<std::pair<int64_t, Placement>>>& tracks,
+               int64_t budget) {
     suffix_ = suffix;
     std::map<std::string, const Object*> by_name;
     for (const Object& o : m.objects) by_name[o.name] = &o;
@@ -535,9 +592,18 @@ class ModuleEmitter {
       w_->Label(o.label + label_suffix);
       w_->Rel("describedInMap", map_);
       if (o.has_dims) {
-        if (o.depth_lit) w_->Lit("depthOfObject", *o.depth_lit); else w_->Float("depthOfObject", o.dims.x);
-        if (o.width_lit) w_->Lit("widthOfObject", *o.width_lit); else w_->Float("widthOfObject", o.dims.y);
-        if (o.height_lit) w_->Lit("heightOfObject", *o.height_lit); else w_->Float("heightOfObject", o.dims.z);
+        if (o.depth_lit)
+          w_->Lit("depthOfObject", *o.depth_lit);
+        else
+          w_->Float("depthOfObject", o.dims.x);
+        if (o.width_lit)
+          w_->Lit("widthOfObject", *o.width_lit);
+        else
+          w_->Float("widthOfObject", o.dims.y);
+        if (o.height_lit)
+          w_->Lit("heightOfObject", *o.height_lit);
+        else
+          w_->Float("heightOfObject", o.dims.z);
       }
       if (!o.hinged_to.empty()) w_->Rel("hingedTo", N(o.hinged_to));
       if (!o.prismatic_to.empty()) w_->Rel("prismaticallyConnectedTo", N(o.prismatic_to));
@@ -564,7 +630,10 @@ class ModuleEmitter {
     return "SemanticMapPerception_" + obj + "_" + std::to_string(k);
   }
 
-  void EmitPerception(const std::string& obj, size_t k, const std::pair<int64_t, Placement>& at, Vec3 offset) {
+  void EmitPerception(const std::string& obj,
+                      size_t k,
+                      const std::pair<int64_t, Placement>& at,
+                      Vec3 offset) {
     const std::string p = PerceptionName(obj, k);
     const std::string mat = "RotationMatrix3D_" + obj + "_" + std::to_string(k);
     const std::string tp = "timepoint_" + std::to_string(at.first);
@@ -587,7 +656,9 @@ class ModuleEmitter {
     ++stats_->perceptions;
   }
 
-  void EmitJoint(const Object& j, const std::map<std::string, const Object*>& by_name, Vec3 offset) {
+  void EmitJoint(const Object& j,
+                 const std::map<std::string, const Object*>& by_name,
+                 Vec3 offset) {
     const std::string name = N(j.name);
     w_->Rel("connectedTo-Rigidly", N(j.joint_body));
     w_->Rel("connectedTo-Rigidly", N(j.joint_part));
@@ -628,7 +699,8 @@ class ModuleEmitter {
     w_->Named("Trajectory");
     w_->Label("opening trajectory of " + N(j.trajectory_owner));
     w_->Rel("firstPointOnTrajectory", traj + "_P0");
-    for (size_t i = 0; i < points.size(); ++i) w_->Rel("pointOnTrajectory", traj + "_P" + std::to_string(i));
+    for (size_t i = 0; i < points.size(); ++i)
+      w_->Rel("pointOnTrajectory", traj + "_P" + std::to_string(i));
     for (size_t i = 0; i < points.size(); ++i) {
       w_->Subject(traj + "_P" + std::to_string(i));
       w_->Named("PointOnTrajectory");
@@ -662,7 +734,9 @@ void EmitTimes(Writer* w, const std::set<int64_t>& times) {
 }
 
 Status StreamError() {
-  return IOError("writing the kitchen KB failed (disk full or stream closed): check the output path and free space");
+  return IOError(
+      "writing the kitchen KB failed (disk full or stream closed): check the output path and free "
+      "space");
 }
 
 }  // namespace
@@ -672,13 +746,18 @@ bool GeneratorOptions::IsValid(std::string* error) const {
     if (error) *error = std::move(m);
     return false;
   };
-  if (num_objects < 1) return fail(fmt::format("num_objects is {}: ask for at least 1 object", num_objects));
-  if (num_objects > 10'000'000) return fail(fmt::format("num_objects is {}: at most 10,000,000", num_objects));
+  if (num_objects < 1)
+    return fail(fmt::format("num_objects is {}: ask for at least 1 object", num_objects));
+  if (num_objects > 10'000'000)
+    return fail(fmt::format("num_objects is {}: at most 10,000,000", num_objects));
   if (perceptions_per_object < 1 || perceptions_per_object > 10'000) {
-    return fail(fmt::format("perceptions_per_object is {}: use 1 .. 10,000", perceptions_per_object));
+    return fail(
+        fmt::format("perceptions_per_object is {}: use 1 .. 10,000", perceptions_per_object));
   }
-  if (time_step < 1) return fail(fmt::format("time_step is {}: use a positive number of seconds", time_step));
-  if (start_time < 0) return fail(fmt::format("start_time is {}: use seconds since the epoch (>= 0)", start_time));
+  if (time_step < 1)
+    return fail(fmt::format("time_step is {}: use a positive number of seconds", time_step));
+  if (start_time < 0)
+    return fail(fmt::format("start_time is {}: use seconds since the epoch (>= 0)", start_time));
   return true;
 }
 
@@ -686,7 +765,8 @@ Result<KitchenStats> WriteDemoKitchen(std::ostream& out, Format format) {
   const Module m = BuildModule();
   Writer w(out, format);
   w.Header(
-      "# somkb demo kitchen: a semantic object map in KnowRob's structure (see tools/kitchen_gen/README.md).\n"
+      "# somkb demo kitchen: a semantic object map in KnowRob's structure (see "
+      "tools/kitchen_gen/README.md).\n"
       "# Generated by somkb_gen_kitchen --demo; do not edit by hand.\n\n");
   KitchenStats stats;
   stats.modules = 1;
@@ -714,9 +794,10 @@ Result<KitchenStats> WriteGeneratedKitchen(const GeneratorOptions& options, std:
   if (!options.IsValid(&error)) return InvalidArgumentError("kitchen generator: " + error);
   const Module m = BuildModule();
   Writer w(out, options.format);
-  w.Header(fmt::format(
-      "# somkb generated kitchens: {} objects, {} perceptions each, seed {} (somkb_gen_kitchen).\n\n",
-      options.num_objects, options.perceptions_per_object, options.seed));
+  w.Header(
+      fmt::format("# somkb generated kitchens: {} objects, {} perceptions each, seed {} "
+                  "(somkb_gen_kitchen).\n\n",
+                  options.num_objects, options.perceptions_per_object, options.seed));
   KitchenStats stats;
   std::set<int64_t> times;
   const std::string map = "GeneratedKitchenMap";
@@ -734,7 +815,8 @@ Result<KitchenStats> WriteGeneratedKitchen(const GeneratorOptions& options, std:
         Placement at = o.home;
         if (o.movable) {
           const bool cup67_last = o.name == "Cup67" && j == p - 1;
-          const Placement& spot = m.spots[cup67_last ? m.cup67_home_spot : rng.Below(m.spots.size())];
+          const Placement& spot =
+              m.spots[cup67_last ? m.cup67_home_spot : rng.Below(m.spots.size())];
           at = spot;
           // Stand the object on the spot's support: spots are given for 0.10 m tall things.
           at.center.z += (o.dims.z - 0.10) / 2;
@@ -768,10 +850,13 @@ namespace {
 template <typename WriteFn>
 Result<KitchenStats> WriteToFile(const std::filesystem::path& path, WriteFn&& write) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) return IOError("cannot write " + path.string() + ": check that its folder exists and is writable");
+  if (!out)
+    return IOError("cannot write " + path.string() +
+                   ": check that its folder exists and is writable");
   Result<KitchenStats> stats = write(out);
   out.close();
-  if (stats.ok() && !out) return IOError("writing " + path.string() + " failed: check free disk space");
+  if (stats.ok() && !out)
+    return IOError("writing " + path.string() + " failed: check free disk space");
   return stats;
 }
 

@@ -49,11 +49,11 @@ enum class Format {
 
 // Knobs of a generated (benchmark) KB.
 struct GeneratorOptions {
-  uint64_t seed = 1;                 // drives where small objects move; same seed, same output
-  int64_t num_objects = 100;         // exact number of physical objects (individuals with a pose)
-  int perceptions_per_object = 10;   // exact number of perceptions of every object
-  int64_t start_time = 1700000000;   // seconds of the first perception (t0)
-  int64_t time_step = 600;           // seconds between consecutive perceptions
+  uint64_t seed = 1;                // drives where small objects move; same seed, same output
+  int64_t num_objects = 100;        // exact number of physical objects (individuals with a pose)
+  int perceptions_per_object = 10;  // exact number of perceptions of every object
+  int64_t start_time = 1700000000;  // seconds of the first perception (t0)
+  int64_t time_step = 600;          // seconds between consecutive perceptions
   Format format = Format::kTurtle;
 
   // False (and a message naming the field) when a knob is out of range.

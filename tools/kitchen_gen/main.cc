@@ -2,12 +2,12 @@
 //
 // somkb_gen_kitchen: writes the demo kitchen (data/kitchen.ttl) or a generated
 // N-object kitchen KB for benchmarks. See tools/kitchen_gen/README.md.
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
 #include <string>
-
-#include <CLI/CLI.hpp>
-#include <fmt/format.h>
 
 #include "kitchen_gen/kitchen_gen.h"
 
@@ -26,7 +26,8 @@ int Run(int argc, char** argv) {
   app.add_option("--seed,-s", opts.seed, "seed for where small objects move");
   app.add_option("--start-time", opts.start_time, "seconds of the first perception");
   app.add_option("--time-step", opts.time_step, "seconds between perceptions");
-  app.add_option("--format,-f", format, "turtle or ntriples")->check(CLI::IsMember({"turtle", "ntriples"}));
+  app.add_option("--format,-f", format, "turtle or ntriples")
+      ->check(CLI::IsMember({"turtle", "ntriples"}));
   app.add_option("--out,-o", out_path, "output file (default: standard output)");
   try {
     app.parse(argc, argv);
@@ -37,7 +38,8 @@ int Run(int argc, char** argv) {
   opts.format = f;
   somkb::Result<kg::KitchenStats> stats = somkb::InvalidArgumentError("unreachable");
   if (demo) {
-    stats = out_path.empty() ? kg::WriteDemoKitchen(std::cout, f) : kg::WriteDemoKitchenFile(out_path, f);
+    stats = out_path.empty() ? kg::WriteDemoKitchen(std::cout, f)
+                             : kg::WriteDemoKitchenFile(out_path, f);
   } else {
     stats = out_path.empty() ? kg::WriteGeneratedKitchen(opts, std::cout)
                              : kg::WriteGeneratedKitchenFile(opts, out_path);
@@ -47,8 +49,10 @@ int Run(int argc, char** argv) {
     return 2;
   }
   std::cerr << fmt::format(
-      "somkb_gen_kitchen: {} objects, {} perceptions, {} joints, {} trajectories, {} kitchen module(s), {} triples\n",
-      stats->objects, stats->perceptions, stats->joints, stats->trajectories, stats->modules, stats->triples);
+      "somkb_gen_kitchen: {} objects, {} perceptions, {} joints, {} trajectories, {} kitchen "
+      "module(s), {} triples\n",
+      stats->objects, stats->perceptions, stats->joints, stats->trajectories, stats->modules,
+      stats->triples);
   return 0;
 }
 

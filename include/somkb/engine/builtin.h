@@ -5,8 +5,9 @@
 // returning Outcome::kRetry to succeed and be called again on backtracking
 // (with the same arguments and its redo_state() kept), kTrue to succeed for
 // the last time, kFail, or kNext when this attempt's unification failed and
-// the next candidate should be tried at once (bindings are undone first). Arguments are read through CallContext as typed
-// TermRefs; results are given back by unifying arguments with built terms.
+// the next candidate should be tried at once (bindings are undone first). Arguments are read
+// through CallContext as typed TermRefs; results are given back by unifying arguments with built
+// terms.
 //
 // Errors: the Throw* members raise a Prolog exception (an ISO error term,
 // catchable with catch/3) by throwing a C++ exception that the solver
@@ -85,7 +86,8 @@ class CallContext {
   std::string ToText(TermRef t, const WriteOptions& options) const;
   // Parses one term from text (no final '.' needed). On a syntax error it
   // throws syntax_error(Message). `var_names`, if given, receives Name=Var pairs.
-  TermRef Parse(std::string_view text, std::vector<std::pair<std::string, TermRef>>* var_names = nullptr);
+  TermRef Parse(std::string_view text,
+                std::vector<std::pair<std::string, TermRef>>* var_names = nullptr);
 
   // Appends text to the query's current output (stdout, the sink given in
   // QueryOptions::output, or a capture opened by with_output_to/format/3).
@@ -102,7 +104,9 @@ class CallContext {
   [[noreturn]] void ThrowTypeError(std::string_view type, TermRef culprit);
   [[noreturn]] void ThrowDomainError(std::string_view domain, TermRef culprit);
   [[noreturn]] void ThrowExistenceError(std::string_view kind, TermRef culprit);
-  [[noreturn]] void ThrowPermissionError(std::string_view action, std::string_view type, TermRef culprit);
+  [[noreturn]] void ThrowPermissionError(std::string_view action,
+                                         std::string_view type,
+                                         TermRef culprit);
   [[noreturn]] void ThrowRepresentationError(std::string_view what);
   [[noreturn]] void ThrowEvaluationError(std::string_view what);
   [[noreturn]] void ThrowResourceError(std::string_view what);
@@ -114,7 +118,10 @@ class CallContext {
 
   // Engine internals.
   internal::Machine* machine() const { return m_; }
-  void set_redo(bool first, std::any* state) { first_call_ = first; redo_state_ = state; }
+  void set_redo(bool first, std::any* state) {
+    first_call_ = first;
+    redo_state_ = state;
+  }
 
  private:
   internal::Machine* m_;

@@ -56,8 +56,8 @@ struct Diagnostic {
 // Per-query budgets. Exceeding one raises error(resource_error(R), _) inside
 // the query (catchable by catch/3): R is inferences, time, memory or cancelled.
 struct QueryLimits {
-  uint64_t max_inferences = 0;            // 0: unlimited
-  std::chrono::milliseconds timeout{0};   // wall time; 0: unlimited
+  uint64_t max_inferences = 0;                // 0: unlimited
+  std::chrono::milliseconds timeout{0};       // wall time; 0: unlimited
   size_t max_memory_bytes = size_t{1} << 30;  // heap + trail + choicepoints
   const std::atomic<bool>* cancel = nullptr;  // set to true to stop the query
 };
@@ -126,7 +126,8 @@ class Engine {
   // after an error; all problems are returned (and not fatal). The returned
   // Status is an error if any syntax error or failed directive was seen, with
   // every diagnostic in its message. `file` names the source in diagnostics.
-  Status ConsultText(std::string_view text, std::string_view file = "<text>",
+  Status ConsultText(std::string_view text,
+                     std::string_view file = "<text>",
                      std::vector<Diagnostic>* diagnostics = nullptr);
   // Consults a file (NotFound if it cannot be read).
   Status ConsultFile(const std::filesystem::path& path,

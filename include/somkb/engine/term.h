@@ -14,11 +14,11 @@
 
 #include <cstdint>
 #include <cstring>
-#include <new>
-#include <utility>
 #include <initializer_list>
+#include <new>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace somkb::engine {
@@ -36,18 +36,18 @@ namespace internal {
 // Cell tags. A term is one cell; compound terms and strings own a block of
 // cells in the same store that a kStr/kString cell points to.
 enum Tag : uint8_t {
-  kRef = 0,     // value: index of the cell referred to; an unbound variable refers to itself
-  kAtom = 1,    // value: AtomId
-  kInt = 2,     // value: int64 (bit pattern)
-  kFloat = 3,   // value: double (bit pattern)
-  kStr = 4,     // value: index of the kFunctor cell of a compound term
-  kFunctor = 5, // value: AtomId of the name, aux: arity; the arguments follow it
-  kString = 6,  // value: index of the kStringHeader cell
+  kRef = 0,           // value: index of the cell referred to; an unbound variable refers to itself
+  kAtom = 1,          // value: AtomId
+  kInt = 2,           // value: int64 (bit pattern)
+  kFloat = 3,         // value: double (bit pattern)
+  kStr = 4,           // value: index of the kFunctor cell of a compound term
+  kFunctor = 5,       // value: AtomId of the name, aux: arity; the arguments follow it
+  kString = 6,        // value: index of the kStringHeader cell
   kStringHeader = 7,  // aux: length in bytes; ceil(len/8) kRaw cells of bytes follow
-  kRaw = 8,     // value: untyped payload (string bytes, frame fields); never a term
-  kUnset = 9,   // a clause-variable slot not yet given a value (engine internal)
-  kVarSlot = 10,  // in a compiled clause: value is the variable's slot number
-  kFrame = 11,  // header of an engine-internal block; aux: block size in cells
+  kRaw = 8,           // value: untyped payload (string bytes, frame fields); never a term
+  kUnset = 9,         // a clause-variable slot not yet given a value (engine internal)
+  kVarSlot = 10,      // in a compiled clause: value is the variable's slot number
+  kFrame = 11,        // header of an engine-internal block; aux: block size in cells
 };
 
 // One word of term memory: 16 bytes, no heap allocation per node.
@@ -80,8 +80,7 @@ class CellVec {
     for (const Cell& c : cells) push_back(c);
   }
   CellVec(const CellVec& o) { *this = o; }
-  CellVec(CellVec&& o) noexcept
-      : data_(o.data_), size_(o.size_), cap_(o.cap_) {
+  CellVec(CellVec&& o) noexcept : data_(o.data_), size_(o.size_), cap_(o.cap_) {
     o.data_ = nullptr;
     o.size_ = o.cap_ = 0;
   }
@@ -122,7 +121,8 @@ class CellVec {
   const Cell* end() const { return data_ + size_; }
 
   void push_back(const Cell& c) {
-    if (size_ == cap_) [[unlikely]] Realloc(size_ + 1);
+    if (size_ == cap_) [[unlikely]]
+      Realloc(size_ + 1);
     data_[size_++] = c;
   }
   void emplace_back(const Cell& c) { push_back(c); }
@@ -130,7 +130,8 @@ class CellVec {
   void clear() { size_ = 0; }
   // Extends by n cells left uninitialised; returns the index of the first.
   size_t Grow(size_t n) {
-    if (cap_ - size_ < n) [[unlikely]] Realloc(size_ + n);
+    if (cap_ - size_ < n) [[unlikely]]
+      Realloc(size_ + n);
     size_t at = size_;
     size_ += n;
     return at;
@@ -181,11 +182,11 @@ enum class TermKind { kVariable, kAtom, kInteger, kFloat, kString, kCompound };
 
 // Options of the term writer (write/1, print/1, writeq/1, write_canonical/1, write_term/2).
 struct WriteOptions {
-  bool quoted = true;          // quote atoms and strings where needed (writeq)
-  bool ignore_ops = false;     // write operators in canonical f(A,B) form
-  bool number_vars = true;     // write '$VAR'(N) as A, B, ... Z, A1, ...
-  int max_depth = 0;           // 0: unlimited; deeper subterms print as ...
-    bool brace_terms = true;     // write {}(X) as {X}
+  bool quoted = true;       // quote atoms and strings where needed (writeq)
+  bool ignore_ops = false;  // write operators in canonical f(A,B) form
+  bool number_vars = true;  // write '$VAR'(N) as A, B, ... Z, A1, ...
+  int max_depth = 0;        // 0: unlimited; deeper subterms print as ...
+  bool brace_terms = true;  // write {}(X) as {X}
 };
 
 // A read-only view of a term: dereferenced on construction.
@@ -207,16 +208,16 @@ class TermRef {
   bool IsNil() const;       // the atom []
   bool IsListCell() const;  // '.'(H, T) (ISO list functor), written [H|T]
 
-  AtomId atom() const;               // requires IsAtom()
-  std::string_view AtomText() const; // requires IsAtom()
-  int64_t IntValue() const;          // requires IsInt()
-  double FloatValue() const;         // requires IsFloat()
-  double NumberValue() const;        // int or float as double; requires IsNumber()
-  std::string StringValue() const;   // requires IsString() (a copy of the text)
-  AtomId NameAtom() const;           // compound name; requires IsCompound()
-  std::string_view Name() const;     // compound name; requires IsCompound()
-  uint32_t Arity() const;            // 0 unless IsCompound()
-  TermRef Arg(uint32_t i) const;     // i in [0, Arity()); requires IsCompound()
+  AtomId atom() const;                // requires IsAtom()
+  std::string_view AtomText() const;  // requires IsAtom()
+  int64_t IntValue() const;           // requires IsInt()
+  double FloatValue() const;          // requires IsFloat()
+  double NumberValue() const;         // int or float as double; requires IsNumber()
+  std::string StringValue() const;    // requires IsString() (a copy of the text)
+  AtomId NameAtom() const;            // compound name; requires IsCompound()
+  std::string_view Name() const;      // compound name; requires IsCompound()
+  uint32_t Arity() const;             // 0 unless IsCompound()
+  TermRef Arg(uint32_t i) const;      // i in [0, Arity()); requires IsCompound()
 
   // Writes the term as writeq/1 does (or as `options` say). Variables print as _G<n>.
   std::string ToString() const;
@@ -252,8 +253,7 @@ class OwnedTerm {
   // Engine internals.
   const internal::CellVec& cells() const { return cells_; }
   internal::Cell root() const { return root_; }
-  OwnedTerm(internal::CellVec cells, internal::Cell root)
-      : cells_(std::move(cells)), root_(root) {}
+  OwnedTerm(internal::CellVec cells, internal::Cell root) : cells_(std::move(cells)), root_(root) {}
 
  private:
   internal::CellVec cells_;

@@ -47,9 +47,9 @@ struct CaptureOptions {
 
 // One frame as listed by the capture, before its files are read.
 struct FrameInfo {
-  double timestamp = 0.0;       // s; the rgb frame's time (PCD: file time or index)
-  std::string rgb_path;         // absolute; empty for PCD folders
-  std::string depth_path;       // absolute depth PNG, or the PCD file
+  double timestamp = 0.0;                       // s; the rgb frame's time (PCD: file time or index)
+  std::string rgb_path;                         // absolute; empty for PCD folders
+  std::string depth_path;                       // absolute depth PNG, or the PCD file
   std::optional<Eigen::Isometry3d> pose_guess;  // camera-to-world (odometry, VIEWPOINT)
   std::optional<Eigen::Isometry3d> truth;       // camera-to-world ground truth
 };
@@ -105,7 +105,8 @@ class Capture {
 
 // Reads an RGB-D frame: 16-bit depth PNG (+ optional 8-bit colour PNG) back
 // projected with the intrinsics. Exposed for tools and tests.
-Result<View> LoadRgbdFrame(const FrameInfo& info, const CameraIntrinsics& intrinsics,
+Result<View> LoadRgbdFrame(const FrameInfo& info,
+                           const CameraIntrinsics& intrinsics,
                            double depth_scale = 5000.0);
 
 // Reads one PCD file (ascii, binary or binary_compressed; x y z with optional
@@ -127,6 +128,7 @@ Status WriteTumTrajectory(const std::string& path, const std::vector<StampedPose
 // The pose at time t, interpolated (slerp) between the two nearest entries of a
 // time-sorted trajectory; nullopt when t is more than max_gap from both.
 std::optional<Eigen::Isometry3d> InterpolatePose(const std::vector<StampedPose>& trajectory,
-                                                 double t, double max_gap);
+                                                 double t,
+                                                 double max_gap);
 
 }  // namespace somkb::mapping

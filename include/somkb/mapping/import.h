@@ -20,7 +20,7 @@ namespace somkb::mapping {
 
 // Progress of an import: called after every unit of work of a stage.
 struct ImportProgress {
-  std::string stage;   // "preprocess", "odometry", "loops", "pose graph", "merge", "write"
+  std::string stage;  // "preprocess", "odometry", "loops", "pose graph", "merge", "write"
   std::size_t done = 0;
   std::size_t total = 0;
   double elapsed_s = 0.0;  // since the import started
@@ -33,15 +33,15 @@ struct ImportOptions {
   PreprocessOptions preprocess;
   IcpOptions icp;
   PoseGraphOptions pose_graph;
-  bool skip_bad = false;             // skip views that fail to load, else fail before writing
-  bool use_pose_guess = true;        // odometry/VIEWPOINT as the initial guess when present
-  bool loop_closure = true;          // ICP between overlapping non-neighbours + pose graph
-  double min_loop_overlap = 0.3;     // frustum overlap to try a pair
-  int max_loops_per_view = 3;        // best-overlapping earlier views tried per view
-  double min_pair_fitness = 0.3;     // pairs below are not trusted
-  double max_pair_rmse = 0.03;       // m; pairs above are not trusted
-  double max_guess_correction = 0.05;      // m; with a pose guess, ICP may move it this much per step
-  double max_guess_correction_deg = 3.0;   //   and this much rotation (loops: twice both)
+  bool skip_bad = false;               // skip views that fail to load, else fail before writing
+  bool use_pose_guess = true;          // odometry/VIEWPOINT as the initial guess when present
+  bool loop_closure = true;            // ICP between overlapping non-neighbours + pose graph
+  double min_loop_overlap = 0.3;       // frustum overlap to try a pair
+  int max_loops_per_view = 3;          // best-overlapping earlier views tried per view
+  double min_pair_fitness = 0.3;       // pairs below are not trusted
+  double max_pair_rmse = 0.03;         // m; pairs above are not trusted
+  double max_guess_correction = 0.05;  // m; with a pose guess, ICP may move it this much per step
+  double max_guess_correction_deg = 3.0;  //   and this much rotation (loops: twice both)
   // How far the pose guess (odometry) between consecutive views can be off,
   // which weighs its edges in the pose graph (and loop_gate_sigmas): a per-step
   // noise plus a drift that grows with the step's travel, so a base move
@@ -49,25 +49,25 @@ struct ImportOptions {
   // turn a tight one. Yaw and horizontal translation are about the guess's
   // world z axis. The defaults fit a PR2-like base and the simulator's
   // odometry (2 mm / 0.1 deg per frame, 5 cm / 5 deg over a run).
-  double odom_sigma = 0.003;               // m per step, horizontal
-  double odom_sigma_deg = 0.15;            // deg per step, yaw
-  double odom_drift_per_m = 0.04;          // m of extra sigma per m travelled
-  double odom_drift_deg_per_m = 1.0;       // deg of extra yaw sigma per m travelled
+  double odom_sigma = 0.003;          // m per step, horizontal
+  double odom_sigma_deg = 0.15;       // deg per step, yaw
+  double odom_drift_per_m = 0.04;     // m of extra sigma per m travelled
+  double odom_drift_deg_per_m = 1.0;  // deg of extra yaw sigma per m travelled
   // A ground robot's odometry in a z-up world does not drift in height, roll
   // or pitch (the simulator's is exact there): those get these tight sigmas.
   // <= 0 = the horizontal/yaw ones (odometry that is not planar, e.g. a
   // handheld tracker).
-  double odom_vertical_sigma = 0.001;      // m
-  double odom_tilt_sigma_deg = 0.05;       // deg
+  double odom_vertical_sigma = 0.001;  // m
+  double odom_tilt_sigma_deg = 0.05;   // deg
   // When > 0, a loop may also correct its chained guess by this many sigmas
   // of the odometry accumulated between its views (after a base move the
   // guess can be off by more than the fixed gate of 2 x max_guess_correction).
   // Off by default: it also admits loops ICP slid along repeated fronts (sim60 seed 1
   // ATE 6.1 -> 9.4 mm, seed 2 27.3 -> 9.6 mm).
   double loop_gate_sigmas = 0.0;
-  double merge_voxel = 0.01;         // m; voxel of the merged cloud
-  std::string out_dir;               // where files go; empty = nothing written
-  ProgressCallback progress;         // optional
+  double merge_voxel = 0.01;  // m; voxel of the merged cloud
+  std::string out_dir;        // where files go; empty = nothing written
+  ProgressCallback progress;  // optional
 };
 
 // One registered pair as reported.
@@ -84,15 +84,15 @@ struct ImportReport {
   std::string capture_dir;
   CaptureKind kind = CaptureKind::kTum;
   CameraIntrinsics intrinsics;
-  std::string intrinsics_source;              // "camera.json", "TUM freiburg1 default"...
-  std::vector<FrameInfo> frames;              // the views kept (skipped ones removed)
-  std::vector<Eigen::Isometry3d> poses;       // estimated world_from_camera, one per kept frame
+  std::string intrinsics_source;         // "camera.json", "TUM freiburg1 default"...
+  std::vector<FrameInfo> frames;         // the views kept (skipped ones removed)
+  std::vector<Eigen::Isometry3d> poses;  // estimated world_from_camera, one per kept frame
   std::vector<ImportPair> pairs;
-  std::vector<std::string> skipped;           // "file: reason" of views skipped by --skip-bad
+  std::vector<std::string> skipped;  // "file: reason" of views skipped by --skip-bad
   PoseGraphSummary pose_graph;
   std::size_t raw_points = 0;
   std::size_t merged_points = 0;
-  std::vector<std::string> written;           // files written to out_dir
+  std::vector<std::string> written;  // files written to out_dir
   double seconds = 0.0;
   // ATE of the estimate and of the pose guess against the truth, when both exist (m; < 0 = n/a).
   double ate_rmse = -1.0;
@@ -107,8 +107,10 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
 // options.preprocess: fills report.frames, pairs, poses, pose_graph and the
 // ATE fields. For drivers that compare registration settings on one capture
 // without preprocessing it again.
-Status RegisterViews(const std::vector<ProcessedView>& views, const CameraIntrinsics& intrinsics,
-                     const ImportOptions& options, ImportReport& report);
+Status RegisterViews(const std::vector<ProcessedView>& views,
+                     const CameraIntrinsics& intrinsics,
+                     const ImportOptions& options,
+                     ImportReport& report);
 
 // Writes a point set as binary little-endian PLY / binary PCD (x y z, normals, rgb).
 Status WritePly(const std::string& path, const PointSet& cloud);

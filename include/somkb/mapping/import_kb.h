@@ -26,16 +26,18 @@ inline constexpr const char* kSomkbOntology = "http://somkb.org/ontology#";
 
 // What RecordImport wrote.
 struct ImportRecord {
-  std::string capture_iri;              // somkb:RgbdCapture_<name>
-  std::string camera_iri;               // knowrob:Camera_<name>, the perceived object
-  std::string map_iri;                  // knowrob:SemanticEnvironmentMap_<name>
+  std::string capture_iri;               // somkb:RgbdCapture_<name>
+  std::string camera_iri;                // knowrob:Camera_<name>, the perceived object
+  std::string map_iri;                   // knowrob:SemanticEnvironmentMap_<name>
   std::vector<std::string> perceptions;  // one per view, in view order
 };
 
 // Writes the import into the store in one transaction (all or nothing).
 // `name` goes into the IRIs (default: the capture folder's name); when a
 // capture of that name is already recorded, "_2", "_3"... is appended.
-Result<ImportRecord> RecordImport(store::TripleStore& store, const ImportReport& report,
-                                  const ImportOptions& options, std::string name = {});
+Result<ImportRecord> RecordImport(store::TripleStore& store,
+                                  const ImportReport& report,
+                                  const ImportOptions& options,
+                                  std::string name = {});
 
 }  // namespace somkb::mapping

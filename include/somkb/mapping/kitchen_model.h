@@ -50,13 +50,13 @@ struct Primitive {
 
 // A thing of the map: furniture, an appliance, a part, a structural surface.
 struct KitchenObject {
-  std::string id;         // KnowRob-style instance name, e.g. "Cupboard3"
-  std::string klass;      // KnowRob class local name, e.g. "Cupboard", "Handle"
+  std::string id;     // KnowRob-style instance name, e.g. "Cupboard3"
+  std::string klass;  // KnowRob class local name, e.g. "Cupboard", "Handle"
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // centre of its box, world, rest state
   Eigen::Vector3d dimensions = Eigen::Vector3d::Zero();    // full extents along its local x, y, z
-  int parent = -1;        // index of the object it is part of or rests on; -1 for none
-  std::vector<int> parts; // indices of objects whose parent is this one
-  int joint = -1;         // index of the joint that connects it to its parent; -1 for none
+  int parent = -1;         // index of the object it is part of or rests on; -1 for none
+  std::vector<int> parts;  // indices of objects whose parent is this one
+  int joint = -1;          // index of the joint that connects it to its parent; -1 for none
 };
 
 // How a part moves relative to its parent.
@@ -66,12 +66,12 @@ enum class JointType { kRevolute, kPrismatic, kFixed };
 // joint turns the child about `axis` through `origin` by q radians; a
 // prismatic one moves it by q metres along `axis`. q = 0 is closed.
 struct Joint {
-  std::string id;     // e.g. "HingedJoint12"
+  std::string id;  // e.g. "HingedJoint12"
   JointType type = JointType::kFixed;
-  int parent = -1;    // object index
-  int child = -1;     // object index
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // unit, world
-  Eigen::Vector3d origin = Eigen::Vector3d::Zero(); // a point on the axis, world
+  int parent = -1;                                   // object index
+  int child = -1;                                    // object index
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();   // unit, world
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  // a point on the axis, world
   double lower = 0.0;
   double upper = 0.0;
 };
@@ -84,8 +84,8 @@ struct Handle {
   int object = -1;       // the Handle object
   int attached_to = -1;  // the Door or Drawer object it opens
   HandleKind kind = HandleKind::kBar;
-  bool specular = false; // polished metal: no depth, visible in colour
-  bool vertical = true;  // bar orientation (knobs: true)
+  bool specular = false;  // polished metal: no depth, visible in colour
+  bool vertical = true;   // bar orientation (knobs: true)
 };
 
 // The knobs of the generator. Validate() names the first bad field.
@@ -104,9 +104,9 @@ struct KitchenOptions {
 struct Kitchen {
   KitchenOptions options;
   Eigen::Vector3d room_size = Eigen::Vector3d::Zero();  // interior, from the origin
-  double run_begin_x = 0.0;   // the base cabinet run spans [run_begin_x, run_end_x] in x
+  double run_begin_x = 0.0;  // the base cabinet run spans [run_begin_x, run_end_x] in x
   double run_end_x = 0.0;
-  double front_y = 0.0;       // y of the base cabinet fronts
+  double front_y = 0.0;  // y of the base cabinet fronts
   double counter_height = 0.0;
   Eigen::Vector3d light = Eigen::Vector3d::Zero();  // the ceiling light used for shading
   std::vector<KitchenObject> objects;

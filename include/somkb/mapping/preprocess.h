@@ -27,16 +27,16 @@ struct PointSet {
 
 // Options of Preprocess; the defaults suit Kinect-like views 0.5-5 m away.
 struct PreprocessOptions {
-  double min_depth = 0.3;           // m; closer points are dropped
-  double max_depth = 4.5;           // m; Kinect depth beyond ~4.5 m is too noisy
-  double voxel_size = 0.01;         // m; the fine level (merged cloud)
-  int outlier_neighbours = 16;      // statistical outlier removal: k (0 = off)
-  double outlier_stddev = 2.0;      //   and the threshold in standard deviations
-  int normal_neighbours = 16;       // normals: k nearest neighbours on the fine level
-  double mls_radius = 0.0;          // m; Moving Least Squares radius (0 = off: Poisson smooths later)
+  double min_depth = 0.3;       // m; closer points are dropped
+  double max_depth = 4.5;       // m; Kinect depth beyond ~4.5 m is too noisy
+  double voxel_size = 0.01;     // m; the fine level (merged cloud)
+  int outlier_neighbours = 16;  // statistical outlier removal: k (0 = off)
+  double outlier_stddev = 2.0;  //   and the threshold in standard deviations
+  int normal_neighbours = 16;   // normals: k nearest neighbours on the fine level
+  double mls_radius = 0.0;      // m; Moving Least Squares radius (0 = off: Poisson smooths later)
   std::vector<double> icp_levels = {0.04, 0.02};  // m; voxel sizes of the ICP levels, coarse first
-  bool features = true;             // ORB keypoints for handheld odometry (RGB-D frames only)
-  int threads = 2;                  // for normals and MLS
+  bool features = true;  // ORB keypoints for handheld odometry (RGB-D frames only)
+  int threads = 2;       // for normals and MLS
   // Returns an error naming the first bad field.
   Status Validate() const;
 };
@@ -50,9 +50,9 @@ struct ViewFeatures {
 // A view reduced to what mapping keeps: the fine cloud and the ICP levels.
 struct ProcessedView {
   FrameInfo info;
-  std::size_t raw_points = 0;        // finite points in the input view
-  PointSet fine;                     // voxel_size grid, normals (toward the camera), colours
-  std::vector<PointSet> levels;      // icp_levels, coarse first, with normals
+  std::size_t raw_points = 0;    // finite points in the input view
+  PointSet fine;                 // voxel_size grid, normals (toward the camera), colours
+  std::vector<PointSet> levels;  // icp_levels, coarse first, with normals
   ViewFeatures features;
 };
 

@@ -19,14 +19,14 @@ namespace somkb::mapping {
 
 // Options of one ICP run per level; distances shrink with the level's voxel.
 struct IcpOptions {
-  int max_iterations = 30;              // per level
-  double max_correspondence_factor = 3.0;  // max distance = factor * voxel size of the level
+  int max_iterations = 30;                    // per level
+  double max_correspondence_factor = 3.0;     // max distance = factor * voxel size of the level
   double min_correspondence_distance = 0.01;  // m; floor of that distance
-  double max_normal_angle_deg = 45.0;   // reject pairs whose normals disagree more
-  double huber_factor = 1.0;            // Huber threshold = factor * voxel size
-  double translation_epsilon = 1e-5;    // m; converged when an update moves less
-  double rotation_epsilon = 1e-5;       // rad
-  int threads = 1;                      // nearest-neighbour search threads
+  double max_normal_angle_deg = 45.0;         // reject pairs whose normals disagree more
+  double huber_factor = 1.0;                  // Huber threshold = factor * voxel size
+  double translation_epsilon = 1e-5;          // m; converged when an update moves less
+  double rotation_epsilon = 1e-5;             // rad
+  int threads = 1;                            // nearest-neighbour search threads
 };
 
 // Quality of one registered pair, measured at the finest level.
@@ -55,13 +55,18 @@ Result<PairResult> RegisterPointToPlane(const std::vector<PointSet>& source_leve
 
 // Fraction of the source points that, moved by target_from_source, fall in the
 // target camera's frustum (image bounds, depth range).
-double FrustumOverlap(const PointSet& source, const Eigen::Isometry3d& target_from_source,
-                      const CameraIntrinsics& camera, double min_depth, double max_depth);
+double FrustumOverlap(const PointSet& source,
+                      const Eigen::Isometry3d& target_from_source,
+                      const CameraIntrinsics& camera,
+                      double min_depth,
+                      double max_depth);
 
 // Initial guess from ORB matches with depth (3-point RANSAC + Kabsch); nullopt
 // when fewer than min_inliers matches agree.
-std::optional<Eigen::Isometry3d> FeatureGuess(const ViewFeatures& source, const ViewFeatures& target,
-                                              int min_inliers = 20, double inlier_distance = 0.03);
+std::optional<Eigen::Isometry3d> FeatureGuess(const ViewFeatures& source,
+                                              const ViewFeatures& target,
+                                              int min_inliers = 20,
+                                              double inlier_distance = 0.03);
 
 // One relative-pose measurement between views i and j: T_j ~ T_i * i_from_j.
 struct PoseEdge {
@@ -77,8 +82,8 @@ struct PoseGraphOptions {
   int max_iterations = 20;
   // Loop edges that disagree with the optimised poses by more than this are
   // dropped and the graph solved again (wrong loop closures do not bend the map).
-  double prune_translation = 0.05;   // m
-  double prune_rotation_deg = 3.0;   // deg
+  double prune_translation = 0.05;  // m
+  double prune_rotation_deg = 3.0;  // deg
 };
 struct PoseGraphSummary {
   int iterations = 0;

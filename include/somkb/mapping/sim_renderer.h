@@ -42,16 +42,16 @@ struct CameraIntrinsics {
 // rises sharply past ~70 degrees of incidence. Here Gaussian disparity noise
 // and the disparity quantisation together give sigma_z = sigma_z_coefficient * z^2.
 struct DepthNoiseModel {
-  bool enabled = true;               // false: exact depth, no holes but range and specular
+  bool enabled = true;                  // false: exact depth, no holes but range and specular
   double sigma_z_coefficient = 1.4e-3;  // sigma_z / z^2, 1/m
-  double baseline = 0.075;           // projector-camera baseline, metres
-  double ir_focal = 580.0;           // IR camera focal length, native pixels
-  int subpixel = 8;                  // disparity resolution is 1/subpixel pixel
-  double min_range = 0.45;           // metres; nearer gives no reading
-  double max_range = 4.5;            // metres; farther gives no reading
-  double max_incidence_deg = 78.0;   // beyond it (grazing) no reading
-  double edge_jump = 0.04;           // relative depth jump to a neighbour that drops a pixel
-  double rgb_sigma = 1.5;            // colour noise, 8-bit levels
+  double baseline = 0.075;              // projector-camera baseline, metres
+  double ir_focal = 580.0;              // IR camera focal length, native pixels
+  int subpixel = 8;                     // disparity resolution is 1/subpixel pixel
+  double min_range = 0.45;              // metres; nearer gives no reading
+  double max_range = 4.5;               // metres; farther gives no reading
+  double max_incidence_deg = 78.0;      // beyond it (grazing) no reading
+  double edge_jump = 0.04;              // relative depth jump to a neighbour that drops a pixel
+  double rgb_sigma = 1.5;               // colour noise, 8-bit levels
   Status Validate() const;
 };
 
@@ -59,17 +59,17 @@ struct DepthNoiseModel {
 struct RenderedFrame {
   int width = 0;
   int height = 0;
-  std::vector<uint8_t> rgb;    // 3 bytes per pixel, R G B
-  std::vector<float> depth;    // metres as the Kinect reports it; 0 = no reading
+  std::vector<uint8_t> rgb;       // 3 bytes per pixel, R G B
+  std::vector<float> depth;       // metres as the Kinect reports it; 0 = no reading
   std::vector<float> true_depth;  // exact z of the first hit; 0 = nothing hit
-  std::vector<int32_t> object; // Kitchen object index of the first hit; -1 = none
-  uint64_t rays = 0;           // rays cast for this frame
+  std::vector<int32_t> object;    // Kitchen object index of the first hit; -1 = none
+  uint64_t rays = 0;              // rays cast for this frame
 };
 
 // The first surface a ray meets.
 struct RayHit {
-  double t = 0.0;              // distance in units of the ray's direction
-  int primitive = -1;          // index into the renderer's primitive list; -1 = miss
+  double t = 0.0;      // distance in units of the ray's direction
+  int primitive = -1;  // index into the renderer's primitive list; -1 = miss
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // unit, world, facing the ray
 };
 
@@ -86,8 +86,11 @@ class SceneRenderer {
 
   // Renders the view of a camera whose optical frame (x right, y down,
   // z forward) has pose `camera_in_world`. `seed` selects the noise.
-  RenderedFrame Render(const Eigen::Isometry3d& camera_in_world, const CameraIntrinsics& intrinsics,
-                       const DepthNoiseModel& noise, uint64_t seed, int threads) const;
+  RenderedFrame Render(const Eigen::Isometry3d& camera_in_world,
+                       const CameraIntrinsics& intrinsics,
+                       const DepthNoiseModel& noise,
+                       uint64_t seed,
+                       int threads) const;
 
   // The first hit of the ray origin + t * direction, t > 1e-6.
   RayHit Cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) const;

@@ -71,7 +71,7 @@ struct SimulatorOptions {
 
 // One view of the capture.
 struct CapturePose {
-  double stamp = 0.0;  // seconds
+  double stamp = 0.0;                                                 // seconds
   Eigen::Isometry3d camera_in_world = Eigen::Isometry3d::Identity();  // truth
   Eigen::Isometry3d odometry = Eigen::Isometry3d::Identity();         // the robot's guess
 };
@@ -80,8 +80,8 @@ struct CapturePose {
 struct CaptureSummary {
   int frames = 0;
   int interactions = 0;
-  uint64_t bytes = 0;         // all files written
-  uint64_t frame_bytes = 0;   // rgb + depth PNGs of the main sequence
+  uint64_t bytes = 0;        // all files written
+  uint64_t frame_bytes = 0;  // rgb + depth PNGs of the main sequence
   uint64_t rays = 0;
   double render_seconds = 0;  // wall time spent rendering (not in any file)
   double write_seconds = 0;   // wall time spent encoding and writing

@@ -55,9 +55,9 @@ struct Value {
   // kAtom: the atom text (an RDF resource is an atom holding its full IRI);
   // kString: the text; kCompound: the functor name; kVariable: "_G123".
   std::string text;
-  std::int64_t integer = 0;   // kInteger
-  double real = 0;            // kFloat
-  std::vector<Value> args;    // kList: the elements; kCompound: the arguments
+  std::int64_t integer = 0;  // kInteger
+  double real = 0;           // kFloat
+  std::vector<Value> args;   // kList: the elements; kCompound: the arguments
 
   // writeq form, as swipl's top level prints it ('http://...#Cup67', [a, b], f(1, x)).
   std::string ToText() const;
@@ -119,16 +119,16 @@ struct Triple {
 
 // What Load() did.
 struct LoadSummary {
-  std::string kind;                 // "rdf" or "rules"
-  store::LoadReport rdf;            // for RDF files
-  std::size_t clauses = 0;          // for rule files: clauses consulted
+  std::string kind;         // "rdf" or "rules"
+  store::LoadReport rdf;    // for RDF files
+  std::size_t clauses = 0;  // for rule files: clauses consulted
 };
 
 // Figures for `somkb stats` and the server's stats op.
 struct KbStats {
   store::StoreStats store;
-  std::size_t rule_sources = 0;     // persisted rule files
-  std::size_t perceptions = 0;      // timed perceptions known to the timeline
+  std::size_t rule_sources = 0;  // persisted rule files
+  std::size_t perceptions = 0;   // timed perceptions known to the timeline
   std::size_t perceived_objects = 0;
 };
 
@@ -180,7 +180,8 @@ class KnowledgeBase {
   // `time` (seconds), as perceive/3 does: a SemanticMapPerception with
   // objectActedOn, eventOccursAt, startTime, latest/previousDetectionOfObject.
   // Returns the perception's IRI.
-  virtual Result<std::string> Perceive(std::string_view object, const std::array<double, 16>& pose,
+  virtual Result<std::string> Perceive(std::string_view object,
+                                       const std::array<double, 16>& pose,
                                        double time) = 0;
   // Loads a file: .pl as rules (checked, consulted, persisted), anything else as RDF.
   virtual Result<LoadSummary> Load(const std::filesystem::path& path,

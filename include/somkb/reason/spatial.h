@@ -82,12 +82,14 @@ struct OrientedBox {
   bool has_size = false;  // false when the object has no dimensions asserted
 
   // A box from a row-major 4x4 matrix (m00, m01, ..., m33).
-  static OrientedBox FromRowMajor(const std::array<double, 16>& m, const Eigen::Vector3d& size,
+  static OrientedBox FromRowMajor(const std::array<double, 16>& m,
+                                  const Eigen::Vector3d& size,
                                   bool has_size = true);
   // A box from a translation and a unit quaternion (x, y, z, w as ROS orders it).
   static OrientedBox FromTranslationQuaternion(const Eigen::Vector3d& t,
                                                const Eigen::Quaterniond& q,
-                                               const Eigen::Vector3d& size, bool has_size = true);
+                                               const Eigen::Vector3d& size,
+                                               bool has_size = true);
 
   Eigen::Vector3d center() const { return pose.translation(); }
   // The eight corners in world coordinates.
@@ -98,7 +100,10 @@ struct OrientedBox {
 };
 
 // True when `relation(a, b)` holds for two distinct objects' boxes.
-bool Holds(Relation relation, const OrientedBox& a, const OrientedBox& b, Semantics semantics,
+bool Holds(Relation relation,
+           const OrientedBox& a,
+           const OrientedBox& b,
+           Semantics semantics,
            const SpatialTolerances& tol = {});
 
 // A world-axis region that contains every b with relation(a, b) (when
@@ -109,7 +114,10 @@ struct CandidateRegion {
   Eigen::AlignedBox3d region;
   bool by_center = false;
 };
-CandidateRegion CandidatesFor(Relation relation, const OrientedBox& known, bool known_is_first,
-                              Semantics semantics, const SpatialTolerances& tol = {});
+CandidateRegion CandidatesFor(Relation relation,
+                              const OrientedBox& known,
+                              bool known_is_first,
+                              Semantics semantics,
+                              const SpatialTolerances& tol = {});
 
 }  // namespace somkb::reason

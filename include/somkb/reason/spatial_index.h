@@ -27,7 +27,8 @@ class SpatialIndex {
   // Appends every item whose box contains the box [lo, hi] (lo may exceed hi
   // on an axis: a box shrunk past its centre). Whole subtrees whose bounds do
   // not contain it are skipped, so large query boxes are cheap.
-  void QueryContaining(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+  void QueryContaining(const Eigen::Vector3d& lo,
+                       const Eigen::Vector3d& hi,
                        std::vector<uint32_t>* out) const;
 
   // Appends every item whose box lies inside `region`.

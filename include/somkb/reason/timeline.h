@@ -22,9 +22,9 @@ namespace somkb::reason {
 
 // One perception of an object: when it started and the pose it observed.
 struct Detection {
-  double start = 0;                  // seconds (KnowRob timepoint_<seconds>)
-  uint64_t perception = 0;           // id of the perception individual
-  std::array<double, 16> pose{};     // row-major 4x4 (m00 .. m33)
+  double start = 0;               // seconds (KnowRob timepoint_<seconds>)
+  uint64_t perception = 0;        // id of the perception individual
+  std::array<double, 16> pose{};  // row-major 4x4 (m00 .. m33)
 };
 
 class PerceptionTimeline {

@@ -22,8 +22,8 @@ inline constexpr std::string_view kQudtUnitNs = "http://qudt.org/vocab/unit#";
 // One unit: its IRI, how to convert to SI and which quantity it measures.
 struct UnitInfo {
   std::string iri;
-  double multiplier = 1.0;   // qudt:conversionMultiplier
-  double offset = 0.0;       // qudt:conversionOffset (temperatures)
+  double multiplier = 1.0;    // qudt:conversionMultiplier
+  double offset = 0.0;        // qudt:conversionOffset (temperatures)
   std::string quantity_kind;  // IRI of the quantity kind; empty when unknown
 };
 

@@ -28,7 +28,8 @@ class WorldState {
   };
 
   // Builds the state and its indexes for `semantics`.
-  static std::shared_ptr<const WorldState> Build(std::vector<Entry> entries, Semantics semantics,
+  static std::shared_ptr<const WorldState> Build(std::vector<Entry> entries,
+                                                 Semantics semantics,
                                                  SpatialTolerances tol = {});
 
   // The box of `object`, or nullptr when it is not in this state.
@@ -39,7 +40,9 @@ class WorldState {
 
   // Appends every b with relation(known, b) when `known_is_first`, else every
   // a with relation(a, known). Sorted by object id, no duplicates.
-  void Related(Relation relation, uint64_t known, bool known_is_first,
+  void Related(Relation relation,
+               uint64_t known,
+               bool known_is_first,
                std::vector<uint64_t>* out) const;
 
   // Appends every pair (a, b) with relation(a, b), sorted.
@@ -50,7 +53,9 @@ class WorldState {
   const std::vector<Entry>& entries() const { return entries_; }
 
  private:
-  void Candidates(Relation relation, size_t known, bool known_is_first,
+  void Candidates(Relation relation,
+                  size_t known,
+                  bool known_is_first,
                   std::vector<uint32_t>* scratch) const;
 
   // Cheap necessary condition of relation(a, b) on the boxes' bounds, checked

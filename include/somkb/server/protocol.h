@@ -165,10 +165,10 @@ struct RdfTriple {
 // {"op":"ask",...}
 struct AskRequest {
   std::string query;
-  uint64_t limit = 0;                   // 0: all solutions
-  std::optional<uint32_t> timeout_ms;   // unset: the server's default
-  std::optional<double> time;           // reference time, seconds since epoch
-  bool text_format = false;             // "format":"text"
+  uint64_t limit = 0;                  // 0: all solutions
+  std::optional<uint32_t> timeout_ms;  // unset: the server's default
+  std::optional<double> time;          // reference time, seconds since epoch
+  bool text_format = false;            // "format":"text"
 };
 
 // {"op":"tell",...}: either triples or clauses.
@@ -176,33 +176,33 @@ struct TellRequest {
   std::vector<RdfTriple> triples;
   std::string graph = "A";
   std::optional<std::string> clauses;
-  std::string name = "told.pl";         // rule source name for clauses
+  std::string name = "told.pl";  // rule source name for clauses
 };
 
 // {"op":"forget",...}
 struct ForgetRequest {
   std::vector<RdfTriple> patterns;
-  std::optional<std::string> graph;     // unset: every graph
+  std::optional<std::string> graph;  // unset: every graph
 };
 
 // {"op":"perceive",...}
 struct PerceiveRequest {
   std::string object;
-  std::array<double, 16> pose{};        // row-major 4x4
+  std::array<double, 16> pose{};  // row-major 4x4
   std::optional<double> time;
 };
 
 // {"op":"load",...}
 struct LoadRequest {
   std::string path;
-  std::string graph;                    // empty: "A"
+  std::string graph;  // empty: "A"
 };
 
 // {"op":"stats"}
 struct StatsRequest {};
 
-using RequestBody = std::variant<AskRequest, TellRequest, ForgetRequest, PerceiveRequest,
-                                 LoadRequest, StatsRequest>;
+using RequestBody = std::
+    variant<AskRequest, TellRequest, ForgetRequest, PerceiveRequest, LoadRequest, StatsRequest>;
 
 // A decoded, validated request.
 struct Request {
@@ -214,7 +214,7 @@ struct Request {
 
 // A request that could not be decoded: the reply to send for it.
 struct DecodeError {
-  RequestId id;          // null when the line had no usable id
+  RequestId id;  // null when the line had no usable id
   ErrorCode code;
   std::string message;
 };
@@ -229,7 +229,9 @@ using Bindings = std::vector<std::pair<std::string, nlohmann::json>>;
 // can batch them without copies.
 void AppendSolution(const RequestId& id, const Bindings& bindings, std::string* out);
 void AppendDone(const RequestId& id, uint64_t count, std::string* out);
-void AppendDoneWith(const RequestId& id, std::string_view key, const nlohmann::json& value,
+void AppendDoneWith(const RequestId& id,
+                    std::string_view key,
+                    const nlohmann::json& value,
                     std::string* out);
 // {"id":ID,"done":true, ...fields} (fields: a JSON object).
 void AppendDoneFields(const RequestId& id, const nlohmann::json& fields, std::string* out);
@@ -244,6 +246,8 @@ nlohmann::json EncodeTriple(const RdfTriple& triple);
 
 // Parses one wire triple [s, p, o] (`allow_any`: null matches anything).
 // `where` names the field in error messages ("triples[3]").
-Result<RdfTriple> DecodeTriple(const nlohmann::json& value, bool allow_any, const std::string& where);
+Result<RdfTriple> DecodeTriple(const nlohmann::json& value,
+                               bool allow_any,
+                               const std::string& where);
 
 }  // namespace somkb::server

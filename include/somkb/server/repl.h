@@ -66,7 +66,7 @@ class RemoteReplSession : public ReplSession {
 };
 
 struct ReplOptions {
-  bool quiet = false;         // no banner
+  bool quiet = false;  // no banner
   // Input and output; when `in` is not std::cin (or stdin is not a terminal),
   // lines are read plainly and one line answers each solution prompt.
   std::istream* in = nullptr;   // default std::cin

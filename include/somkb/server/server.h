@@ -33,17 +33,17 @@ namespace somkb::server {
 
 // What a server listens on and the limits it enforces.
 struct ServerOptions {
-  std::string socket_path;                 // required
-  bool allow_other_uids = false;           // accept peers whose uid differs from ours
-  size_t workers = 0;                      // ask workers; 0: number of cores (at least 2)
+  std::string socket_path;        // required
+  bool allow_other_uids = false;  // accept peers whose uid differs from ours
+  size_t workers = 0;             // ask workers; 0: number of cores (at least 2)
   size_t max_connections = 1024;
-  size_t max_line_bytes = 16u << 20;       // one request line
-  size_t max_output_bytes = 1u << 20;      // unsent reply bytes per connection before parking
-  size_t max_pending_requests = 256;       // received, unstarted requests per connection
-  uint32_t default_timeout_ms = 10'000;    // an ask without timeout_ms
-  uint32_t max_timeout_ms = 600'000;       // ceiling for timeout_ms
-  uint64_t max_inferences = 0;             // passed to the backend; 0: its default
-  uint64_t max_memory_bytes = 0;           // passed to the backend; 0: its default
+  size_t max_line_bytes = 16u << 20;     // one request line
+  size_t max_output_bytes = 1u << 20;    // unsent reply bytes per connection before parking
+  size_t max_pending_requests = 256;     // received, unstarted requests per connection
+  uint32_t default_timeout_ms = 10'000;  // an ask without timeout_ms
+  uint32_t max_timeout_ms = 600'000;     // ceiling for timeout_ms
+  uint64_t max_inferences = 0;           // passed to the backend; 0: its default
+  uint64_t max_memory_bytes = 0;         // passed to the backend; 0: its default
   std::chrono::milliseconds write_stall_timeout{30'000};
   std::chrono::milliseconds drain_timeout{10'000};  // on stop, for in-flight requests
 
@@ -54,10 +54,10 @@ struct ServerOptions {
 // Counters, for stats and tests.
 struct ServerCounters {
   uint64_t connections_accepted = 0;
-  uint64_t connections_refused = 0;        // peer uid or connection limit
+  uint64_t connections_refused = 0;  // peer uid or connection limit
   uint64_t requests = 0;
   uint64_t errors = 0;
-  uint64_t asks_cancelled = 0;             // client gone mid-answer
+  uint64_t asks_cancelled = 0;  // client gone mid-answer
   uint64_t lines_too_large = 0;
   size_t open_connections = 0;
 };

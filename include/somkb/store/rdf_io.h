@@ -43,24 +43,28 @@ struct SkippedItem {
 };
 
 struct LoadReport {
-  std::uint64_t triples_read = 0;   // statements parsed
-  std::uint64_t triples_added = 0;  // quads new to the store (after Commit)
-  std::vector<std::string> imports;            // owl:imports targets (recorded, not fetched)
+  std::uint64_t triples_read = 0;               // statements parsed
+  std::uint64_t triples_added = 0;              // quads new to the store (after Commit)
+  std::vector<std::string> imports;             // owl:imports targets (recorded, not fetched)
   std::map<std::string, std::string> prefixes;  // prefix -> namespace seen in the file
   std::vector<SkippedItem> skipped;
-  RdfFormat format = RdfFormat::kAuto;          // the format actually parsed
+  RdfFormat format = RdfFormat::kAuto;  // the format actually parsed
 };
 
 // Parses `file` into `batch` (nothing is committed). On a syntax error
 // returns InvalidArgument "FILE:LINE: reason; fix ... and load again".
-Result<LoadReport> ParseRdfFile(const std::filesystem::path& file, const LoadOptions& options,
+Result<LoadReport> ParseRdfFile(const std::filesystem::path& file,
+                                const LoadOptions& options,
                                 WriteBatch* batch);
 // Parses text held in memory; `source_name` names it in errors.
-Result<LoadReport> ParseRdfString(std::string_view text, std::string_view source_name,
-                                  const LoadOptions& options, WriteBatch* batch);
+Result<LoadReport> ParseRdfString(std::string_view text,
+                                  std::string_view source_name,
+                                  const LoadOptions& options,
+                                  WriteBatch* batch);
 // Parses `file` and commits it as one transaction. The file's namespace
 // prefixes are recorded as metadata "prefix.NAME" (WriteRdf offers them).
-Result<LoadReport> LoadRdfFile(TripleStore* store, const std::filesystem::path& file,
+Result<LoadReport> LoadRdfFile(TripleStore* store,
+                               const std::filesystem::path& file,
                                const LoadOptions& options = {});
 
 struct WriteOptions {

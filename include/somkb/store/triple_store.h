@@ -50,8 +50,8 @@ struct StoreStats {
   std::uint64_t terms = 0;                         // distinct terms in the dictionary
   std::map<std::string, std::uint64_t> per_graph;  // graph IRI -> quads
   std::uint64_t rule_sources = 0;
-  std::uint64_t file_bytes = 0;                    // db + WAL on disk; 0 for memory stores
-  std::uint64_t memory_bytes = 0;                  // estimated heap used by indexes + dictionary
+  std::uint64_t file_bytes = 0;    // db + WAL on disk; 0 for memory stores
+  std::uint64_t memory_bytes = 0;  // estimated heap used by indexes + dictionary
 };
 
 class TripleStore {

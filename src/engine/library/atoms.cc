@@ -100,9 +100,12 @@ bool NumberToText(CallContext& c, NumberMode mode) {
   if (!n.IsNumber()) c.ThrowTypeError("number", n);
   std::string s = NumberText(c, n);
   switch (mode) {
-    case NumberMode::kCodes: return c.Unify(t, MakeCodes(c, s));
-    case NumberMode::kChars: return c.Unify(t, MakeChars(c, s));
-    case NumberMode::kString: return c.Unify(t, c.MakeString(s));
+    case NumberMode::kCodes:
+      return c.Unify(t, MakeCodes(c, s));
+    case NumberMode::kChars:
+      return c.Unify(t, MakeChars(c, s));
+    case NumberMode::kString:
+      return c.Unify(t, c.MakeString(s));
   }
   return false;
 }
@@ -145,7 +148,8 @@ bool StringToAtom(CallContext& c) {
   TermRef a = c.Arg(1);
   if (!s.IsVar()) return c.Unify(a, c.MakeAtom(TextOrThrow(c, s, "string")));
   if (a.IsVar()) c.ThrowInstantiationError();
-  return c.Unify(s, c.MakeString(TextOrThrow(c, a, "atomic", kTextAtom | kTextString | kTextNumber)));
+  return c.Unify(s,
+                 c.MakeString(TextOrThrow(c, a, "atomic", kTextAtom | kTextString | kTextNumber)));
 }
 
 // string(S) conversion of any text: text_to_string/2, string/1 is the core's.
@@ -174,9 +178,7 @@ bool TextLength(CallContext& c, std::string_view type) {
   return c.Unify(l, c.MakeInt(static_cast<int64_t>(Utf8Length(text))));
 }
 
-bool AtomLength(CallContext& c) {
-  return TextLength(c, "atom");
-}
+bool AtomLength(CallContext& c) { return TextLength(c, "atom"); }
 bool StringLength(CallContext& c) { return TextLength(c, "string"); }
 
 // ---------------------------------------------------------------------------
@@ -209,7 +211,7 @@ Outcome Concat(CallContext& c, bool make_string) {
       std::string sa = TextOrThrow(c, a, type);
       if (sw.compare(0, sa.size(), sa) != 0) return Outcome::kFail;
       return c.Unify(b, make(std::string_view(sw).substr(sa.size()))) ? Outcome::kTrue
-                                                                        : Outcome::kFail;
+                                                                      : Outcome::kFail;
     }
     if (!b.IsVar()) {
       std::string sb = TextOrThrow(c, b, type);
@@ -228,8 +230,8 @@ Outcome Concat(CallContext& c, bool make_string) {
   while (st->next <= st->whole.size()) {
     size_t k = st->next++;
     std::u32string_view w(st->whole);
-    bool ok = c.Unify(a, make(EncodeUtf8(w.substr(0, k)))) &&
-              c.Unify(b, make(EncodeUtf8(w.substr(k))));
+    bool ok =
+        c.Unify(a, make(EncodeUtf8(w.substr(0, k)))) && c.Unify(b, make(EncodeUtf8(w.substr(k))));
     if (ok) return st->next > st->whole.size() ? Outcome::kTrue : Outcome::kRetry;
   }
   return Outcome::kFail;
@@ -243,9 +245,9 @@ Outcome StringConcat(CallContext& c) { return Concat(c, true); }
 
 struct SubState {
   std::u32string text;
-  std::u32string sub;       // bound Sub, when searching
-  bool search = false;      // enumerate occurrences of sub
-  int64_t b = 0, l = 0;     // next candidate (Before, Length)
+  std::u32string sub;    // bound Sub, when searching
+  bool search = false;   // enumerate occurrences of sub
+  int64_t b = 0, l = 0;  // next candidate (Before, Length)
   int64_t fixed_b = -1, fixed_l = -1, fixed_a = -1;
 };
 
@@ -611,24 +613,40 @@ bool IsSpaceCp(char32_t cp) {
 }
 bool IsUpperCp(char32_t cp) { return IsAlphaCp(cp) && ToLower(cp) != cp; }
 bool IsLowerCp(char32_t cp) { return IsAlphaCp(cp) && ToUpper(cp) != cp; }
-bool IsGraphCp(char32_t cp) {
-  return (cp > 32 && cp < 127) || (cp >= 0xA1 && !IsSpaceCp(cp));
-}
+bool IsGraphCp(char32_t cp) { return (cp > 32 && cp < 127) || (cp >= 0xA1 && !IsSpaceCp(cp)); }
 bool IsPunctCp(char32_t cp) {
   return IsGraphCp(cp) && !IsAlphaCp(cp) && !IsDigitCp(cp) && cp < 0x250;
 }
 bool IsSymbolCp(char32_t cp) {
-  return cp == '#' || cp == '$' || cp == '&' || cp == '*' || cp == '+' || cp == '-' ||
-         cp == '.' || cp == '/' || cp == ':' || cp == '<' || cp == '=' || cp == '>' ||
-         cp == '?' || cp == '@' || cp == '^' || cp == '~' || cp == '\\';
+  return cp == '#' || cp == '$' || cp == '&' || cp == '*' || cp == '+' || cp == '-' || cp == '.' ||
+         cp == '/' || cp == ':' || cp == '<' || cp == '=' || cp == '>' || cp == '?' || cp == '@' ||
+         cp == '^' || cp == '~' || cp == '\\';
 }
 
 // The type names char_type/2 enumerates, in SWI's order.
-const char* const kSimpleTypes[] = {
-    "alnum", "alpha", "csym", "csymf", "ascii", "white", "cntrl", "digit", "space",
-    "end_of_line", "lower", "upper", "punct", "graph", "print", "period", "quote", "paren",
-    "prolog_var_start", "prolog_atom_start", "prolog_identifier_continue", "prolog_symbol",
-    "newline"};
+const char* const kSimpleTypes[] = {"alnum",
+                                    "alpha",
+                                    "csym",
+                                    "csymf",
+                                    "ascii",
+                                    "white",
+                                    "cntrl",
+                                    "digit",
+                                    "space",
+                                    "end_of_line",
+                                    "lower",
+                                    "upper",
+                                    "punct",
+                                    "graph",
+                                    "print",
+                                    "period",
+                                    "quote",
+                                    "paren",
+                                    "prolog_var_start",
+                                    "prolog_atom_start",
+                                    "prolog_identifier_continue",
+                                    "prolog_symbol",
+                                    "newline"};
 
 std::optional<bool> SimpleType(std::string_view t, char32_t cp) {
   if (t == "alnum") return IsAlphaCp(cp) || IsDigitCp(cp);
@@ -658,7 +676,7 @@ std::optional<bool> SimpleType(std::string_view t, char32_t cp) {
 }
 
 struct CharTypeState {
-  char32_t cp = 0;      // current character (enumerating characters)
+  char32_t cp = 0;  // current character (enumerating characters)
   bool enum_chars = false;
   size_t type_index = 0;  // next type (enumerating types)
 };
@@ -681,8 +699,10 @@ std::optional<bool> CheckType(CallContext& c, TermRef type, char32_t cp, bool as
     return c.Unify(arg, c.MakeInt(static_cast<int64_t>(cp - '0')));
   }
   if (n == "xdigit") {
-    int64_t w = IsDigitCp(cp) ? cp - '0' : (cp >= 'a' && cp <= 'f') ? cp - 'a' + 10
-                                         : (cp >= 'A' && cp <= 'F') ? cp - 'A' + 10 : -1;
+    int64_t w = IsDigitCp(cp)              ? cp - '0'
+                : (cp >= 'a' && cp <= 'f') ? cp - 'a' + 10
+                : (cp >= 'A' && cp <= 'F') ? cp - 'A' + 10
+                                           : -1;
     if (w < 0) return false;
     return c.Unify(arg, c.MakeInt(w));
   }
@@ -743,8 +763,8 @@ Outcome CharType(CallContext& c, bool as_code) {
     return Outcome::kFail;
   }
   constexpr size_t kTypes = sizeof(kSimpleTypes) / sizeof(kSimpleTypes[0]);
-  static const char* const kArgTypes[] = {"digit", "xdigit", "upper", "lower", "to_lower",
-                                          "to_upper", "code"};
+  static const char* const kArgTypes[] = {"digit",    "xdigit",   "upper", "lower",
+                                          "to_lower", "to_upper", "code"};
   constexpr size_t kAll = kTypes + sizeof(kArgTypes) / sizeof(kArgTypes[0]);
   while (st->type_index < kAll) {
     size_t i = st->type_index++;

@@ -52,7 +52,8 @@ class Formatter {
       char32_t fill = ' ';
       if (f[i] == '*') {
         TermRef n = Next();
-        if (!n.IsInt() || n.IntValue() < 0) FormatError(c_, "no or negative integer for `*' argument");
+        if (!n.IsInt() || n.IntValue() < 0)
+          FormatError(c_, "no or negative integer for `*' argument");
         if (n.IntValue() > kMaxNumericArgument) FormatError(c_, "numeric argument too large");
         num = n.IntValue();
         ++i;
@@ -207,8 +208,10 @@ class Formatter {
         TermRef t = Next();
         std::optional<std::string> s = TextOf(c_, t, kTextString | kTextCodes | kTextChars);
         if (!s) {
-          if (t.IsNil()) s = std::string();
-          else ArgumentTypeError(c_, 's', t);
+          if (t.IsNil())
+            s = std::string();
+          else
+            ArgumentTypeError(c_, 's', t);
         }
         out_ += *s;
         break;
@@ -276,16 +279,16 @@ class Formatter {
   }
 
   struct Fill {
-    size_t pos;      // byte offset in out_
-    char32_t fill;   // fill character
+    size_t pos;     // byte offset in out_
+    char32_t fill;  // fill character
   };
 
   CallContext& c_;
   std::vector<TermRef> args_;
   size_t next_ = 0;
   std::string out_;
-  size_t line_start_ = 0;     // byte offset where the current line starts
-  int64_t last_stop_ = 0;     // column of the previous column stop
+  size_t line_start_ = 0;  // byte offset where the current line starts
+  int64_t last_stop_ = 0;  // column of the previous column stop
   std::vector<Fill> fills_;
 };
 
@@ -293,8 +296,10 @@ std::string FormatText(CallContext& c, TermRef fmt, TermRef args) {
   if (fmt.IsVar()) c.ThrowInstantiationError();
   std::optional<std::string> f = TextOf(c, fmt, kTextAny);
   if (!f) {
-    if (fmt.IsNil()) f = std::string();
-    else c.ThrowTypeError("format", fmt);
+    if (fmt.IsNil())
+      f = std::string();
+    else
+      c.ThrowTypeError("format", fmt);
   }
   std::vector<TermRef> items;
   if (WalkList(args, &items) != ListShape::kProper) {

@@ -25,7 +25,8 @@ void CheckOutputList(CallContext& c, TermRef out) {
 std::vector<size_t> SortedOrder(CallContext& c, const std::vector<TermRef>& keys, bool descending) {
   std::vector<size_t> idx(keys.size());
   for (size_t i = 0; i < idx.size(); ++i) idx[i] = i;
-  const bool ints = std::all_of(keys.begin(), keys.end(), [](const TermRef& k) { return k.IsInt(); });
+  const bool ints =
+      std::all_of(keys.begin(), keys.end(), [](const TermRef& k) { return k.IsInt(); });
   if (ints) {
     // (value, position) pairs in lexicographic order are the stable order;
     // sorting them in place beats a stable sort through an index.
@@ -50,8 +51,11 @@ std::vector<size_t> SortedOrder(CallContext& c, const std::vector<TermRef>& keys
 
 // `items` in the order of their keys; with `dedupe`, of a run of equal keys
 // only the first in input order is kept.
-std::vector<TermRef> SortByKeys(CallContext& c, const std::vector<TermRef>& items,
-                                const std::vector<TermRef>& keys, bool descending, bool dedupe) {
+std::vector<TermRef> SortByKeys(CallContext& c,
+                                const std::vector<TermRef>& items,
+                                const std::vector<TermRef>& keys,
+                                bool descending,
+                                bool dedupe) {
   const std::vector<size_t> idx = SortedOrder(c, keys, descending);
   std::vector<TermRef> out;
   out.reserve(idx.size());

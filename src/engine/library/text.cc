@@ -258,16 +258,32 @@ std::optional<int64_t> ReadCharLiteral(std::string_view s, size_t* i) {
     if (*i >= s.size()) return std::nullopt;
     char e = s[(*i)++];
     switch (e) {
-      case 'n': return 10;
-      case 't': return 9;
-      case 'r': return 13;
-      case 'a': return 7;
-      case 'b': return 8;
-      case 'f': return 12;
-      case 'v': return 11;
-      case 'e': return 27;
-      case 's': return 32;
-      case '0': case '1': case '2': case '3': case '4': case '5': case '6': case '7': {
+      case 'n':
+        return 10;
+      case 't':
+        return 9;
+      case 'r':
+        return 13;
+      case 'a':
+        return 7;
+      case 'b':
+        return 8;
+      case 'f':
+        return 12;
+      case 'v':
+        return 11;
+      case 'e':
+        return 27;
+      case 's':
+        return 32;
+      case '0':
+      case '1':
+      case '2':
+      case '3':
+      case '4':
+      case '5':
+      case '6':
+      case '7': {
         int64_t v = e - '0';
         while (*i < s.size() && s[*i] >= '0' && s[*i] <= '7') v = v * 8 + (s[(*i)++] - '0');
         if (*i < s.size() && s[*i] == '\\') ++*i;
@@ -284,8 +300,13 @@ std::optional<int64_t> ReadCharLiteral(std::string_view s, size_t* i) {
         if (*i < s.size() && s[*i] == '\\') ++*i;
         return v;
       }
-      case '\\': case '\'': case '"': case '`': return static_cast<unsigned char>(e);
-      default: return std::nullopt;
+      case '\\':
+      case '\'':
+      case '"':
+      case '`':
+        return static_cast<unsigned char>(e);
+      default:
+        return std::nullopt;
     }
   }
   std::u32string one = DecodeUtf8(s.substr(*i, 4));

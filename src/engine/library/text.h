@@ -51,7 +51,9 @@ enum TextKinds : unsigned {
 std::optional<std::string> TextOf(CallContext& c, TermRef t, unsigned kinds = kTextAny);
 // As TextOf, but raises instantiation_error for a variable (or partial list)
 // and type_error(type, t) for anything else.
-std::string TextOrThrow(CallContext& c, TermRef t, std::string_view type,
+std::string TextOrThrow(CallContext& c,
+                        TermRef t,
+                        std::string_view type,
                         unsigned kinds = kTextAny);
 
 // Text of a number as write/1 prints it.

@@ -8,6 +8,8 @@
 // Figures are printed, never asserted; --smoke runs tiny sizes (the ctest).
 //
 //   somkb_bench_engine [--smoke] [--reps N] [--only NAME] [--no-swipl]
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -17,7 +19,6 @@
 #include <iostream>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "somkb/engine/engine.h"
@@ -28,20 +29,22 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 struct Program {
-  std::string name;    // shown in the table
-  std::string file;    // in programs/
-  long size;           // full run
-  long smoke_size;     // --smoke
-  std::string what;    // one line: what a run does
+  std::string name;  // shown in the table
+  std::string file;  // in programs/
+  long size;         // full run
+  long smoke_size;   // --smoke
+  std::string what;  // one line: what a run does
 };
 
 const std::vector<Program>& Programs() {
   static const std::vector<Program> programs = {
       {"nrev30", "nrev.pl", 20000, 50, "naive reverse of 30 elements, Size times (496 LI each)"},
       {"queens8", "queens.pl", 20, 1, "all 92 solutions of 8-queens, Size times"},
-      {"tabling", "tabling.pl", 10000, 300, "tabled left-recursive path/2 from 20 sources, Size edges"},
+      {"tabling", "tabling.pl", 10000, 300,
+       "tabled left-recursive path/2 from 20 sources, Size edges"},
       {"facts", "facts.pl", 1000000, 2000, "100k lookups by 1st + 100k by 2nd arg in Size facts"},
-      {"aggregate", "aggregate.pl", 100000, 500, "findall/msort/sort/4/keysort/aggregate_all over Size facts"},
+      {"aggregate", "aggregate.pl", 100000, 500,
+       "findall/msort/sort/4/keysort/aggregate_all over Size facts"},
   };
   return programs;
 }
@@ -199,8 +202,8 @@ int main(int argc, char** argv) {
   }
   fs::path tmp = fs::temp_directory_path() / ("somkb_bench_engine_" + std::to_string(getpid()));
   fs::create_directories(tmp);
-  std::printf("%-10s %8s %12s %12s %9s %11s %11s  %s\n", "program", "size", "somkb_ms",
-              "swipl_ms", "vs_swipl", "setup_ms", "swi_setup", "result check");
+  std::printf("%-10s %8s %12s %12s %9s %11s %11s  %s\n", "program", "size", "somkb_ms", "swipl_ms",
+              "vs_swipl", "setup_ms", "swi_setup", "result check");
   int errors = 0;
   for (const Program& p : Programs()) {
     if (!only.empty() && p.name != only) continue;
@@ -218,11 +221,11 @@ int main(int argc, char** argv) {
     double wm = w.ok ? Median(w.run_ms) : 0;
     std::string check = !use_swipl ? "(no swipl)"
                         : !w.ok    ? "swipl error: " + w.error
-                        : s.result == w.result ? "same result " + s.result
-                                               : "MISMATCH somkb " + s.result + " swipl " + w.result;
-    std::printf("%-10s %8ld %12.2f %12.2f %8.2fx %11.1f %11.1f  %s\n", p.name.c_str(), size, sm,
-                wm, w.ok && sm > 0 ? wm / sm : 0.0, s.setup_ms, w.ok ? w.setup_ms : 0.0,
-                check.c_str());
+                        : s.result == w.result
+                            ? "same result " + s.result
+                            : "MISMATCH somkb " + s.result + " swipl " + w.result;
+    std::printf("%-10s %8ld %12.2f %12.2f %8.2fx %11.1f %11.1f  %s\n", p.name.c_str(), size, sm, wm,
+                w.ok && sm > 0 ? wm / sm : 0.0, s.setup_ms, w.ok ? w.setup_ms : 0.0, check.c_str());
     if (p.name == "nrev30" && sm > 0) {
       double li = 496.0 * static_cast<double>(size);
       std::printf("           LIPS: somkb %.1f M", li / sm / 1000.0);
@@ -237,7 +240,8 @@ int main(int argc, char** argv) {
   }
   std::error_code ec;
   fs::remove_all(tmp, ec);
-  std::printf("median of %d runs each; vs_swipl = swipl_ms / somkb_ms (above 1: faster than swipl)\n",
-              reps);
+  std::printf(
+      "median of %d runs each; vs_swipl = swipl_ms / somkb_ms (above 1: faster than swipl)\n",
+      reps);
   return errors == 0 ? 0 : 1;
 }

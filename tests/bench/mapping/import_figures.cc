@@ -6,8 +6,10 @@
 //   accuracy per pair against PCL's point-to-point IterativeClosestPoint in the
 //   same run; the pairwise chain's per-pair inlier RMSE; wall time and peak
 //   memory of a whole import. Figures are printed, never asserted.
-// Usage: import_figures [--shared DIR] [--sim CAPTURE] [--make-sim DIR] [--repeat N] [--smoke] [--sim-only]
-//   --variants CAPTURE [--verbose] preprocesses CAPTURE once and prints the ATE of registration variants.
+// Usage: import_figures [--shared DIR] [--sim CAPTURE] [--make-sim DIR] [--repeat N] [--smoke]
+// [--sim-only]
+//   --variants CAPTURE [--verbose] preprocesses CAPTURE once and prints the ATE of registration
+//   variants.
 //   --make-sim DIR renders a 60-frame kitchen sweep there first (the simulator's
 //   defaults: 5 cm / 5 deg odometry drift) unless DIR already holds a capture.
 #include <pcl/point_cloud.h>
@@ -42,7 +44,9 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double Since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -67,7 +71,10 @@ double PeakRssMb() {
   return static_cast<double>(ru.ru_maxrss) / 1024.0;
 }
 
-void PoseError(const Eigen::Isometry3d& est, const Eigen::Isometry3d& truth, double& mm, double& deg) {
+void PoseError(const Eigen::Isometry3d& est,
+               const Eigen::Isometry3d& truth,
+               double& mm,
+               double& deg) {
   const Eigen::Isometry3d d = truth.inverse() * est;
   mm = d.translation().norm() * 1000.0;
   deg = Eigen::AngleAxisd(d.linear()).angle() * 180.0 / M_PI;
@@ -78,8 +85,10 @@ void ImportFigure(const char* name, const std::string& dir, ImportOptions opt) {
   std::vector<std::pair<std::string, double>> stages;
   opt.progress = [&](const ImportProgress& p) {
     if (p.done != p.total) return;
-    if (!stages.empty() && stages.back().first == p.stage) stages.back().second = p.elapsed_s;
-    else stages.emplace_back(p.stage, p.elapsed_s);
+    if (!stages.empty() && stages.back().first == p.stage)
+      stages.back().second = p.elapsed_s;
+    else
+      stages.emplace_back(p.stage, p.elapsed_s);
   };
   const auto t0 = Clock::now();
   auto r = ImportCapture(dir, opt);
@@ -95,10 +104,11 @@ void ImportFigure(const char* name, const std::string& dir, ImportOptions opt) {
       accepted_loops += p.accepted;
     }
   }
-  std::printf("%s: %zu views, import %.2f s wall, peak RSS %.0f MB, %zu raw -> %zu merged points, "
-              "%zu/%zu loop pairs kept, %d pruned\n",
-              name, r->poses.size(), wall, PeakRssMb(), r->raw_points, r->merged_points, accepted_loops, loops,
-              r->pose_graph.pruned_edges);
+  std::printf(
+      "%s: %zu views, import %.2f s wall, peak RSS %.0f MB, %zu raw -> %zu merged points, "
+      "%zu/%zu loop pairs kept, %d pruned\n",
+      name, r->poses.size(), wall, PeakRssMb(), r->raw_points, r->merged_points, accepted_loops,
+      loops, r->pose_graph.pruned_edges);
   std::printf("%s: stage wall times:", name);
   double before = 0;
   for (const auto& [stage, at] : stages) {
@@ -108,18 +118,21 @@ void ImportFigure(const char* name, const std::string& dir, ImportOptions opt) {
   std::printf("\n");
   if (r->ate_rmse >= 0) {
     std::printf("%s: ATE RMSE %.1f mm (import)   pose guess ATE %s\n", name, r->ate_rmse * 1000,
-                r->guess_ate_rmse >= 0 ? (std::to_string(r->guess_ate_rmse * 1000).substr(0, 6) + " mm").c_str()
-                                       : "n/a (no odometry: identity)");
+                r->guess_ate_rmse >= 0
+                    ? (std::to_string(r->guess_ate_rmse * 1000).substr(0, 6) + " mm").c_str()
+                    : "n/a (no odometry: identity)");
     if (r->guess_ate_rmse < 0) {
       std::vector<Eigen::Isometry3d> ident(r->poses.size(), Eigen::Isometry3d::Identity()), truth;
       for (const auto& f : r->frames) truth.push_back(*f.truth);
-      // Identity poses have no extent to align: ATE of "no motion" is the truth's spread about its mean.
+      // Identity poses have no extent to align: ATE of "no motion" is the truth's spread about its
+      // mean.
       Eigen::Vector3d mean = Eigen::Vector3d::Zero();
       for (const auto& t : truth) mean += t.translation();
       mean /= static_cast<double>(truth.size());
       double s = 0;
       for (const auto& t : truth) s += (t.translation() - mean).squaredNorm();
-      std::printf("%s: raw identity (no motion) ATE %.1f mm\n", name, std::sqrt(s / static_cast<double>(truth.size())) * 1000);
+      std::printf("%s: raw identity (no motion) ATE %.1f mm\n", name,
+                  std::sqrt(s / static_cast<double>(truth.size())) * 1000);
     }
   }
 }
@@ -131,8 +144,14 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr ToPcl(const PointSet& s) {
 }
 
 // Our ICP against PCL's point-to-point ICP on one pair (both from `init`).
-void IcpVersusPcl(const char* name, const ProcessedView& src, const ProcessedView& tgt, const std::vector<double>& levels,
-                  const Eigen::Isometry3d& init, const Eigen::Isometry3d* truth, int repeat, double pcl_max_corr) {
+void IcpVersusPcl(const char* name,
+                  const ProcessedView& src,
+                  const ProcessedView& tgt,
+                  const std::vector<double>& levels,
+                  const Eigen::Isometry3d& init,
+                  const Eigen::Isometry3d* truth,
+                  int repeat,
+                  double pcl_max_corr) {
   std::vector<double> ours_t, pcl_t;
   PairResult ours;
   Eigen::Isometry3d theirs = Eigen::Isometry3d::Identity();
@@ -166,16 +185,19 @@ void IcpVersusPcl(const char* name, const ProcessedView& src, const ProcessedVie
   }
   (void)pcl_iters;
   const double mo = Median(ours_t), mp = Median(pcl_t);
-  std::printf("%s: ICP per pair median of %d: ours (point-to-plane LM, %zu levels, %zu pts) %.3f s, "
-              "PCL IterativeClosestPoint (%zu pts) %.3f s, PCL/ours %.1fx\n",
-              name, repeat, levels.size(), src.levels.back().size(), mo, s->size(), mp, mp / std::max(mo, 1e-9));
-  std::printf("%s:   ours fitness %.3f inlier RMSE %.2f mm, %d iterations\n", name, ours.quality.fitness,
-              ours.quality.inlier_rmse * 1000, ours.quality.iterations);
+  std::printf(
+      "%s: ICP per pair median of %d: ours (point-to-plane LM, %zu levels, %zu pts) %.3f s, "
+      "PCL IterativeClosestPoint (%zu pts) %.3f s, PCL/ours %.1fx\n",
+      name, repeat, levels.size(), src.levels.back().size(), mo, s->size(), mp,
+      mp / std::max(mo, 1e-9));
+  std::printf("%s:   ours fitness %.3f inlier RMSE %.2f mm, %d iterations\n", name,
+              ours.quality.fitness, ours.quality.inlier_rmse * 1000, ours.quality.iterations);
   if (truth) {
     double a, b, c, d;
     PoseError(ours.target_from_source, *truth, a, b);
     PoseError(theirs, *truth, c, d);
-    std::printf("%s:   error vs truth: ours %.2f mm %.3f deg, PCL %.2f mm %.3f deg\n", name, a, b, c, d);
+    std::printf("%s:   error vs truth: ours %.2f mm %.3f deg, PCL %.2f mm %.3f deg\n", name, a, b,
+                c, d);
   } else {
     double a, b;
     PoseError(ours.target_from_source, theirs, a, b);
@@ -183,9 +205,10 @@ void IcpVersusPcl(const char* name, const ProcessedView& src, const ProcessedVie
   }
 }
 
-
 // Preprocesses every view of a capture once (two workers, as the import does).
-Result<std::vector<ProcessedView>> PreprocessAll(const std::string& dir, const ImportOptions& opt, CameraIntrinsics* k) {
+Result<std::vector<ProcessedView>> PreprocessAll(const std::string& dir,
+                                                 const ImportOptions& opt,
+                                                 CameraIntrinsics* k) {
   SOMKB_ASSIGN_OR_RETURN(Capture cap, Capture::Open(dir, opt.capture));
   *k = cap.intrinsics();
   std::vector<std::optional<ProcessedView>> out(cap.size());
@@ -196,10 +219,15 @@ Result<std::vector<ProcessedView>> PreprocessAll(const std::string& dir, const I
   auto work = [&]() {
     for (std::size_t i; (i = next.fetch_add(1)) < cap.size();) {
       auto v = cap.LoadView(i);
-      if (!v.ok()) { errors[i] = v.status(); continue; }
+      if (!v.ok()) {
+        errors[i] = v.status();
+        continue;
+      }
       auto p = Preprocess(*v, pre);
-      if (p.ok()) out[i] = std::move(*p);
-      else errors[i] = p.status();
+      if (p.ok())
+        out[i] = std::move(*p);
+      else
+        errors[i] = p.status();
     }
   };
   std::thread other(work);
@@ -234,8 +262,10 @@ void RegistrationVariants(const std::string& dir, bool verbose) {
     variants.emplace_back(name, o);
   };
   // The odometry model's parts, and the fixed prior it replaced.
-  add("odometry not planar", [](ImportOptions& o) { o.odom_vertical_sigma = o.odom_tilt_sigma_deg = 0; });
-  add("odometry without drift", [](ImportOptions& o) { o.odom_drift_per_m = o.odom_drift_deg_per_m = 0; });
+  add("odometry not planar",
+      [](ImportOptions& o) { o.odom_vertical_sigma = o.odom_tilt_sigma_deg = 0; });
+  add("odometry without drift",
+      [](ImportOptions& o) { o.odom_drift_per_m = o.odom_drift_deg_per_m = 0; });
   add("loop gate 2 chain sigmas", [](ImportOptions& o) { o.loop_gate_sigmas = 2.0; });
   add("odometry 5 mm / 0.3 deg fixed", [](ImportOptions& o) {
     o.odom_sigma = 0.005;
@@ -261,14 +291,16 @@ void RegistrationVariants(const std::string& dir, bool verbose) {
         rejected += " " + std::to_string(p.source) + "->" + std::to_string(p.target);
       }
     }
-    std::printf("variants: %-32s ATE %.2f mm, %zu/%zu loops kept, %d pruned, %.1f s; rejected steps:%s\n", name.c_str(),
-                r.ate_rmse * 1000, kept, loops, r.pose_graph.pruned_edges, secs, rejected.c_str());
+    std::printf(
+        "variants: %-32s ATE %.2f mm, %zu/%zu loops kept, %d pruned, %.1f s; rejected steps:%s\n",
+        name.c_str(), r.ate_rmse * 1000, kept, loops, r.pose_graph.pruned_edges, secs,
+        rejected.c_str());
     if (!verbose || name != "defaults") continue;
     for (const auto& p : r.pairs) {
       if (!p.loop) continue;
-      std::printf("variants:   loop %2zu->%2zu fitness %.3f rmse %.2f mm overlap %.2f it %d %s\n", p.source, p.target,
-                  p.quality.fitness, p.quality.inlier_rmse * 1000, p.quality.overlap, p.quality.iterations,
-                  p.accepted ? "kept" : "rejected");
+      std::printf("variants:   loop %2zu->%2zu fitness %.3f rmse %.2f mm overlap %.2f it %d %s\n",
+                  p.source, p.target, p.quality.fitness, p.quality.inlier_rmse * 1000,
+                  p.quality.overlap, p.quality.iterations, p.accepted ? "kept" : "rejected");
     }
     std::vector<Eigen::Isometry3d> truth;
     for (const auto& f : r.frames) truth.push_back(*f.truth);
@@ -281,8 +313,8 @@ void RegistrationVariants(const std::string& dir, bool verbose) {
     const Eigen::Matrix4d al = Eigen::umeyama(a, b, false);
     std::printf("variants:   per-view error (mm):");
     for (std::size_t i = 0; i < r.poses.size(); ++i) {
-      const Eigen::Vector3d e = al.topLeftCorner<3, 3>() * a.col(static_cast<Eigen::Index>(i)) + al.topRightCorner<3, 1>() -
-                                b.col(static_cast<Eigen::Index>(i));
+      const Eigen::Vector3d e = al.topLeftCorner<3, 3>() * a.col(static_cast<Eigen::Index>(i)) +
+                                al.topRightCorner<3, 1>() - b.col(static_cast<Eigen::Index>(i));
       std::printf("%s%.0f", i % 10 == 0 ? " |" : " ", e.norm() * 1000);
     }
     std::printf("\n");
@@ -301,21 +333,32 @@ int main(int argc, char** argv) {
   bool verbose = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
-    if (a == "--shared" && i + 1 < argc) shared = argv[++i];
-    else if (a == "--sim" && i + 1 < argc) sim = argv[++i];
-    else if (a == "--make-sim" && i + 1 < argc) make_sim = argv[++i];
-    else if (a == "--repeat" && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
-    else if (a == "--smoke") smoke = true;
-    else if (a == "--sim-only") sim_only = true;
-    else if (a == "--variants" && i + 1 < argc) variants = argv[++i];
-    else if (a == "--verbose") verbose = true;
+    if (a == "--shared" && i + 1 < argc)
+      shared = argv[++i];
+    else if (a == "--sim" && i + 1 < argc)
+      sim = argv[++i];
+    else if (a == "--make-sim" && i + 1 < argc)
+      make_sim = argv[++i];
+    else if (a == "--repeat" && i + 1 < argc)
+      repeat = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--smoke")
+      smoke = true;
+    else if (a == "--sim-only")
+      sim_only = true;
+    else if (a == "--variants" && i + 1 < argc)
+      variants = argv[++i];
+    else if (a == "--verbose")
+      verbose = true;
     else {
-      std::fprintf(stderr, "usage: import_figures [--shared DIR] [--sim CAPTURE] [--make-sim DIR] [--repeat N] [--smoke] [--sim-only] [--variants CAPTURE [--verbose]]\n");
+      std::fprintf(stderr,
+                   "usage: import_figures [--shared DIR] [--sim CAPTURE] [--make-sim DIR] "
+                   "[--repeat N] [--smoke] [--sim-only] [--variants CAPTURE [--verbose]]\n");
       return 2;
     }
   }
   if (smoke) repeat = 1;
-  std::printf("load average at start: %s (%ld cores online)\n", LoadAverage().c_str(), sysconf(_SC_NPROCESSORS_ONLN));
+  std::printf("load average at start: %s (%ld cores online)\n", LoadAverage().c_str(),
+              sysconf(_SC_NPROCESSORS_ONLN));
   if (!variants.empty()) {
     RegistrationVariants(variants, verbose);
     std::printf("load average at end: %s\n", LoadAverage().c_str());
@@ -340,7 +383,8 @@ int main(int argc, char** argv) {
         std::printf("sim: simulate failed: %s\n", made.status().ToString().c_str());
         return 1;
       }
-      std::printf("sim: rendered %d frames into %s in %.1f s\n", made->frames, make_sim.c_str(), Since(t0));
+      std::printf("sim: rendered %d frames into %s in %.1f s\n", made->frames, make_sim.c_str(),
+                  Since(t0));
     }
     sim = make_sim;
   }
@@ -381,7 +425,8 @@ int main(int argc, char** argv) {
         auto p0 = Preprocess(*v0, po), p8 = Preprocess(*v8, po);
         if (p0.ok() && p8.ok()) {
           const Eigen::Isometry3d truth = v0->info.truth->inverse() * *v8->info.truth;
-          IcpVersusPcl("tum 8->0", *p8, *p0, po.icp_levels, Eigen::Isometry3d::Identity(), &truth, repeat, 0.05);
+          IcpVersusPcl("tum 8->0", *p8, *p0, po.icp_levels, Eigen::Isometry3d::Identity(), &truth,
+                       repeat, 0.05);
         }
       }
     }
@@ -396,9 +441,10 @@ int main(int argc, char** argv) {
     if (r.ok()) {
       std::printf("pairwise: %zu views registered in %.2f s\n", r->poses.size(), Since(t0));
       for (const auto& p : r->pairs) {
-        std::printf("pairwise:   %zu -> %zu%s fitness %.3f inlier RMSE %.2f mm overlap %.2f %s\n", p.source + 1,
-                    p.target + 1, p.loop ? " (loop)" : "", p.quality.fitness, p.quality.inlier_rmse * 1000,
-                    p.quality.overlap, p.accepted ? "accepted" : "rejected");
+        std::printf("pairwise:   %zu -> %zu%s fitness %.3f inlier RMSE %.2f mm overlap %.2f %s\n",
+                    p.source + 1, p.target + 1, p.loop ? " (loop)" : "", p.quality.fitness,
+                    p.quality.inlier_rmse * 1000, p.quality.overlap,
+                    p.accepted ? "accepted" : "rejected");
       }
     } else {
       std::printf("pairwise: import failed: %s\n", r.status().ToString().c_str());
@@ -411,7 +457,8 @@ int main(int argc, char** argv) {
       if (a.ok() && b.ok()) {
         auto pa = Preprocess(*a, po), pb = Preprocess(*b, po);
         if (pa.ok() && pb.ok()) {
-          IcpVersusPcl("pairwise 2->1", *pb, *pa, po.icp_levels, Eigen::Isometry3d::Identity(), nullptr, repeat, 0.05);
+          IcpVersusPcl("pairwise 2->1", *pb, *pa, po.icp_levels, Eigen::Isometry3d::Identity(),
+                       nullptr, repeat, 0.05);
         }
       }
     }

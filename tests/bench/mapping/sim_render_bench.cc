@@ -64,8 +64,10 @@ std::vector<Triangle> Triangulate(const std::vector<Primitive>& prims) {
     if (p.shape == PrimitiveShape::kBox) {
       Eigen::Vector3d c[8];
       for (int i = 0; i < 8; ++i)
-        c[i] = p.pose * Eigen::Vector3d(i & 1 ? h.x() : -h.x(), i & 2 ? h.y() : -h.y(), i & 4 ? h.z() : -h.z());
-      const int faces[6][4] = {{0, 1, 3, 2}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 3, 7, 5}};
+        c[i] = p.pose * Eigen::Vector3d(i & 1 ? h.x() : -h.x(), i & 2 ? h.y() : -h.y(),
+                                        i & 4 ? h.z() : -h.z());
+      const int faces[6][4] = {{0, 1, 3, 2}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                               {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 3, 7, 5}};
       for (const auto& f : faces) {
         tris.emplace_back(P(c[f[0]]), P(c[f[1]]), P(c[f[2]]));
         tris.emplace_back(P(c[f[0]]), P(c[f[2]]), P(c[f[3]]));
@@ -74,11 +76,14 @@ std::vector<Triangle> Triangulate(const std::vector<Primitive>& prims) {
       const int n = 24;
       for (int i = 0; i < n; ++i) {
         const double a0 = 2 * M_PI * i / n, a1 = 2 * M_PI * (i + 1) / n;
-        const Eigen::Vector3d b0 = p.pose * Eigen::Vector3d(h.x() * std::cos(a0), h.x() * std::sin(a0), -h.z());
-        const Eigen::Vector3d b1 = p.pose * Eigen::Vector3d(h.x() * std::cos(a1), h.x() * std::sin(a1), -h.z());
+        const Eigen::Vector3d b0 =
+            p.pose * Eigen::Vector3d(h.x() * std::cos(a0), h.x() * std::sin(a0), -h.z());
+        const Eigen::Vector3d b1 =
+            p.pose * Eigen::Vector3d(h.x() * std::cos(a1), h.x() * std::sin(a1), -h.z());
         const Eigen::Vector3d t0 = b0 + p.pose.rotation() * Eigen::Vector3d(0, 0, 2 * h.z());
         const Eigen::Vector3d t1 = b1 + p.pose.rotation() * Eigen::Vector3d(0, 0, 2 * h.z());
-        const Eigen::Vector3d bc = p.pose * Eigen::Vector3d(0, 0, -h.z()), tc = p.pose * Eigen::Vector3d(0, 0, h.z());
+        const Eigen::Vector3d bc = p.pose * Eigen::Vector3d(0, 0, -h.z()),
+                              tc = p.pose * Eigen::Vector3d(0, 0, h.z());
         tris.emplace_back(P(b0), P(b1), P(t1));
         tris.emplace_back(P(b0), P(t1), P(t0));
         tris.emplace_back(P(bc), P(b0), P(b1));
@@ -115,7 +120,8 @@ int main(int argc, char** argv) {
   o.intrinsics.fx = o.intrinsics.fy = 525.0 * width / 640.0;
   o.intrinsics.cx = (width - 1) / 2.0;
   o.intrinsics.cy = (o.intrinsics.height - 1) / 2.0;
-  const fs::path out = fs::temp_directory_path() / ("somkb_sim_bench_" + std::to_string(::getpid()));
+  const fs::path out =
+      fs::temp_directory_path() / ("somkb_sim_bench_" + std::to_string(::getpid()));
   o.out = out.string();
   o.overwrite = true;
 
@@ -129,9 +135,10 @@ int main(int argc, char** argv) {
   const double bvh_build = Now() - t;
   if (!renderer.ok()) return 2;
   const auto path = MakeCameraPath(*kitchen, o);
-  std::printf("sim_render_bench: seed %d, %d frames %dx%d, %d threads, %zu primitives, %zu objects\n", seed, frames,
-              o.intrinsics.width, o.intrinsics.height, threads, kitchen->primitives.size(),
-              kitchen->objects.size());
+  std::printf(
+      "sim_render_bench: seed %d, %d frames %dx%d, %d threads, %zu primitives, %zu objects\n", seed,
+      frames, o.intrinsics.width, o.intrinsics.height, threads, kitchen->primitives.size(),
+      kitchen->objects.size());
 
   // Rendering alone, the whole sequence.
   std::vector<double> per_frame;
@@ -139,7 +146,8 @@ int main(int argc, char** argv) {
   const double t_all = Now();
   for (size_t i = 0; i < path.size(); ++i) {
     t = Now();
-    RenderedFrame f = (*renderer)->Render(path[i].camera_in_world, o.intrinsics, o.noise, i, threads);
+    RenderedFrame f =
+        (*renderer)->Render(path[i].camera_in_world, o.intrinsics, o.noise, i, threads);
     per_frame.push_back(Now() - t);
     rays += f.rays;
   }
@@ -174,14 +182,16 @@ int main(int argc, char** argv) {
     std::vector<double> depth(static_cast<size_t>(pixels), 0.0);
     for (int v = 0; v < o.intrinsics.height; ++v) {
       for (int u = 0; u < o.intrinsics.width; ++u) {
-        const Eigen::Vector3d d = cam.rotation() * Eigen::Vector3d((u - o.intrinsics.cx) / o.intrinsics.fx,
-                                                                   (v - o.intrinsics.cy) / o.intrinsics.fy, 1.0);
+        const Eigen::Vector3d d =
+            cam.rotation() * Eigen::Vector3d((u - o.intrinsics.cx) / o.intrinsics.fx,
+                                             (v - o.intrinsics.cy) / o.intrinsics.fy, 1.0);
         const K::Ray_3 ray(eye, K::Vector_3(d.x(), d.y(), d.z()));
         const auto hit = tree.first_intersection(ray);
         if (!hit) continue;
         if (const K::Point_3* p = boost::get<K::Point_3>(&hit->first)) {
           const Eigen::Vector3d q(p->x(), p->y(), p->z());
-          depth[static_cast<size_t>(v) * o.intrinsics.width + u] = (q - cam.translation()).dot(cam.rotation().col(2));
+          depth[static_cast<size_t>(v) * o.intrinsics.width + u] =
+              (q - cam.translation()).dot(cam.rotation().col(2));
         }
       }
     }
@@ -206,22 +216,30 @@ int main(int argc, char** argv) {
   fs::remove_all(out, ec);
 
   const double median = Median(per_frame), median1 = Median(one_thread), cgal = Median(cgal_frame);
-  std::printf("render: median %.1f ms/frame, %d frames in %.2f s (%d threads), BVH build %.2f ms\n", 1e3 * median,
-              frames, render_all, threads, 1e3 * bvh_build);
-  std::printf("rays: %.2f Mrays/s with %d threads, %.2f Mrays/s on 1 thread (median frame %.1f ms)\n",
-              rays / render_all / 1e6, threads, pixels / median1 / 1e6, 1e3 * median1);
-  std::printf("cpu (one thread, immune to machine load): BVH %.1f ms/frame = %.2f Mrays/s per core; CGAL %.1f ms/frame "
-              "= %.2f Mrays/s; ratio %.1fx; 60 frames on 2 cores would take %.1f s\n",
-              1e3 * Median(one_cpu), pixels / Median(one_cpu) / 1e6, 1e3 * Median(cgal_cpu),
-              pixels / Median(cgal_cpu) / 1e6, Median(cgal_cpu) / Median(one_cpu), 60 * Median(one_cpu) / 2);
-  std::printf("peer CGAL AABB_tree (%zu triangles, build %.1f ms): %.2f Mrays/s on 1 thread (median frame %.1f ms); "
-              "BVH/CGAL speed ratio %.1fx; depths agree within 5 mm on %.1f%% of %llu common hits\n",
-              tris.size(), 1e3 * cgal_build, pixels / cgal / 1e6, 1e3 * cgal, cgal / median1,
-              both ? 100.0 * agree / both : 0.0, static_cast<unsigned long long>(both));
-  std::printf("capture: %d frames + %d episodes written in %.2f s wall (render %.2f s, encode+write %.2f s); "
-              "%.0f kB per frame (rgb+depth PNG), %.1f MB in all\n",
-              summary->frames, summary->interactions, capture_wall, summary->render_seconds,
-              summary->write_seconds, summary->frame_bytes / 1e3 / std::max(1, summary->frames),
-              summary->bytes / 1e6);
+  std::printf("render: median %.1f ms/frame, %d frames in %.2f s (%d threads), BVH build %.2f ms\n",
+              1e3 * median, frames, render_all, threads, 1e3 * bvh_build);
+  std::printf(
+      "rays: %.2f Mrays/s with %d threads, %.2f Mrays/s on 1 thread (median frame %.1f ms)\n",
+      rays / render_all / 1e6, threads, pixels / median1 / 1e6, 1e3 * median1);
+  std::printf(
+      "cpu (one thread, immune to machine load): BVH %.1f ms/frame = %.2f Mrays/s per core; CGAL "
+      "%.1f ms/frame "
+      "= %.2f Mrays/s; ratio %.1fx; 60 frames on 2 cores would take %.1f s\n",
+      1e3 * Median(one_cpu), pixels / Median(one_cpu) / 1e6, 1e3 * Median(cgal_cpu),
+      pixels / Median(cgal_cpu) / 1e6, Median(cgal_cpu) / Median(one_cpu),
+      60 * Median(one_cpu) / 2);
+  std::printf(
+      "peer CGAL AABB_tree (%zu triangles, build %.1f ms): %.2f Mrays/s on 1 thread (median frame "
+      "%.1f ms); "
+      "BVH/CGAL speed ratio %.1fx; depths agree within 5 mm on %.1f%% of %llu common hits\n",
+      tris.size(), 1e3 * cgal_build, pixels / cgal / 1e6, 1e3 * cgal, cgal / median1,
+      both ? 100.0 * agree / both : 0.0, static_cast<unsigned long long>(both));
+  std::printf(
+      "capture: %d frames + %d episodes written in %.2f s wall (render %.2f s, encode+write %.2f "
+      "s); "
+      "%.0f kB per frame (rgb+depth PNG), %.1f MB in all\n",
+      summary->frames, summary->interactions, capture_wall, summary->render_seconds,
+      summary->write_seconds, summary->frame_bytes / 1e3 / std::max(1, summary->frames),
+      summary->bytes / 1e6);
   return 0;
 }

@@ -84,10 +84,13 @@ struct SwiplResult {
   long pairs = -1;
 };
 
-SwiplResult RunSwipl(const std::string& swipl, const std::filesystem::path& facts, int iters,
+SwiplResult RunSwipl(const std::string& swipl,
+                     const std::filesystem::path& facts,
+                     int iters,
                      bool pairs) {
   SwiplResult r;
-  const std::string script = std::string(SOMKB_SOURCE_DIR) + "/tools/bench_reason_swipl/bench_reason.pl";
+  const std::string script =
+      std::string(SOMKB_SOURCE_DIR) + "/tools/bench_reason_swipl/bench_reason.pl";
   const std::string cmd = swipl + " -q " + script + " " + facts.string() + " " +
                           std::to_string(iters) + " " + (pairs ? "1" : "0") + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
@@ -134,11 +137,13 @@ int main(int argc, char** argv) {
     } else if (a == "--swipl-pairs-max") {
       swipl_pairs_max = std::stol(next());
     } else {
-      std::fprintf(stderr, "unknown option %s; see the comment at the top of reason_bench.cc\n", a.c_str());
+      std::fprintf(stderr, "unknown option %s; see the comment at the top of reason_bench.cc\n",
+                   a.c_str());
       return 2;
     }
   }
-  const auto tmp = std::filesystem::temp_directory_path() / ("somkb_reason_bench_" + std::to_string(::getpid()));
+  const auto tmp =
+      std::filesystem::temp_directory_path() / ("somkb_reason_bench_" + std::to_string(::getpid()));
   std::filesystem::create_directories(tmp);
   std::printf("%8s %6s | %10s %10s | %10s %9s %10s %9s %8s | %10s %10s %8s | %8s\n", "objects",
               "percs", "paper p50", "p99 (us)", "pairs cold", "cold cpu", "warm (ms)", "warm cpu",
@@ -191,7 +196,8 @@ int main(int argc, char** argv) {
       warm.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t1).count());
       warm_cpu.push_back(CpuMs() - c1);
     }
-    long pairs = (pr.ok() && !pr->empty()) ? static_cast<long>(pr->at(0).bindings.back().value.integer) : -1;
+    long pairs =
+        (pr.ok() && !pr->empty()) ? static_cast<long>(pr->at(0).bindings.back().value.integer) : -1;
     SwiplResult sw;
     if (swipl != "none") {
       const auto facts = tmp / ("kitchen_" + std::to_string(n) + ".facts");
@@ -201,15 +207,17 @@ int main(int argc, char** argv) {
       }
     }
     const double p50 = Percentile(us, 0.5);
-    std::printf("%8ld %6d | %10.1f %10.1f | %10.2f %9.2f %10.2f %9.2f %8ld | %10.1f %10.1f %7.0fx | %8.1f\n",
-                n, perceptions, p50, Percentile(us, 0.99), cold_ms, cold_cpu, Percentile(warm, 0.5),
-                Percentile(warm_cpu, 0.5), pairs,
-                sw.ok ? sw.p50_us : -1.0, sw.ok ? sw.p99_us : -1.0, sw.ok ? sw.p50_us / p50 : 0.0,
-                sw.pairs_ms);
+    std::printf(
+        "%8ld %6d | %10.1f %10.1f | %10.2f %9.2f %10.2f %9.2f %8ld | %10.1f %10.1f %7.0fx | "
+        "%8.1f\n",
+        n, perceptions, p50, Percentile(us, 0.99), cold_ms, cold_cpu, Percentile(warm, 0.5),
+        Percentile(warm_cpu, 0.5), pairs, sw.ok ? sw.p50_us : -1.0, sw.ok ? sw.p99_us : -1.0,
+        sw.ok ? sw.p50_us / p50 : 0.0, sw.pairs_ms);
     std::fflush(stdout);
   }
-  std::printf("ratio = swipl paper p50 / somkb paper p50; swipl ms = its all-pairs time (-1: not run, "
-              "sizes above --swipl-pairs-max); warm/cpu = median wall/CPU ms of --pairs-iters runs\n");
+  std::printf(
+      "ratio = swipl paper p50 / somkb paper p50; swipl ms = its all-pairs time (-1: not run, "
+      "sizes above --swipl-pairs-max); warm/cpu = median wall/CPU ms of --pairs-iters runs\n");
   std::filesystem::remove_all(tmp);
   return 0;
 }

@@ -34,7 +34,8 @@ using somkb::server::AskRequest;
 using somkb::server::Client;
 
 constexpr const char* kPaperQuery =
-    "rdf_triple(knowrob:'in-ContGeneric', knowrob:'Cup67', B), rdf_has(B, knowrob:openingTrajectory, Traj), "
+    "rdf_triple(knowrob:'in-ContGeneric', knowrob:'Cup67', B), rdf_has(B, "
+    "knowrob:openingTrajectory, Traj), "
     "findall(P, rdf_has(Traj, knowrob:pointOnTrajectory, P), Points).";
 
 double Percentile(std::vector<double> v, double q) {
@@ -90,13 +91,16 @@ int AskPhase(const Args& a, const std::string& socket, double inproc_p50_us) {
   std::vector<double> all;
   for (auto& v : lat) all.insert(all.end(), v.begin(), v.end());
   double p50 = Percentile(all, 0.5), p99 = Percentile(all, 0.99);
-  std::printf("asks: %d clients x %d paper queries: %zu asks in %.2f s = %.0f asks/s; "
-              "latency p50 %.1f us, p99 %.1f us, max %.1f us; errors %d, no-solution %d\n",
-              a.clients, a.asks, all.size(), wall, static_cast<double>(all.size()) / wall, p50, p99,
-              all.empty() ? 0.0 : *std::max_element(all.begin(), all.end()), errors.load(), empty.load());
+  std::printf(
+      "asks: %d clients x %d paper queries: %zu asks in %.2f s = %.0f asks/s; "
+      "latency p50 %.1f us, p99 %.1f us, max %.1f us; errors %d, no-solution %d\n",
+      a.clients, a.asks, all.size(), wall, static_cast<double>(all.size()) / wall, p50, p99,
+      all.empty() ? 0.0 : *std::max_element(all.begin(), all.end()), errors.load(), empty.load());
   if (inproc_p50_us > 0)
-    std::printf("peer: the same query in-process (no socket, 1 thread) p50 %.1f us; socket p50 / in-process p50 = %.2f\n",
-                inproc_p50_us, p50 / inproc_p50_us);
+    std::printf(
+        "peer: the same query in-process (no socket, 1 thread) p50 %.1f us; socket p50 / "
+        "in-process p50 = %.2f\n",
+        inproc_p50_us, p50 / inproc_p50_us);
   std::printf("goal: >= 20000 asks/s and p99 < 5000 us on 2 cores\n");
   return errors.load() == 0 ? 0 : 1;
 }
@@ -111,7 +115,8 @@ int TellPhase(const Args& a, const std::string& socket) {
   for (int b = 0; b < a.tell_batches && Clock::now() < deadline; ++b) {
     nlohmann::json triples = nlohmann::json::array();
     for (int i = 0; i < a.batch; ++i) {
-      std::string s = "http://knowrob.org/kb/knowrob.owl#LoadCup_" + std::to_string(b) + "_" + std::to_string(i);
+      std::string s = "http://knowrob.org/kb/knowrob.owl#LoadCup_" + std::to_string(b) + "_" +
+                      std::to_string(i);
       triples.push_back({s, "knowrob:widthOfObject", 0.08 + 1e-6 * i});
     }
     auto s = Clock::now();
@@ -124,10 +129,11 @@ int TellPhase(const Args& a, const std::string& socket) {
     told += (*r)["count"].get<uint64_t>();
   }
   double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-  std::printf("tells: %zu durable batches of %d triples: %llu triples in %.2f s = %.0f triples/s; "
-              "ack latency p50 %.2f ms, p99 %.2f ms (goal >= 50000 triples/s)\n",
-              lat.size(), a.batch, static_cast<unsigned long long>(told), wall,
-              static_cast<double>(told) / wall, Percentile(lat, 0.5), Percentile(lat, 0.99));
+  std::printf(
+      "tells: %zu durable batches of %d triples: %llu triples in %.2f s = %.0f triples/s; "
+      "ack latency p50 %.2f ms, p99 %.2f ms (goal >= 50000 triples/s)\n",
+      lat.size(), a.batch, static_cast<unsigned long long>(told), wall,
+      static_cast<double>(told) / wall, Percentile(lat, 0.5), Percentile(lat, 0.99));
   return 0;
 }
 
@@ -138,9 +144,11 @@ int main(int argc, char** argv) {
   CLI::App app{"server_load: tell/ask throughput and latency over the Unix socket (loopback only)"};
   app.add_option("--clients", a.clients, "Concurrent ask clients")->check(CLI::Range(1, 256));
   app.add_option("--asks", a.asks, "Asks per client")->check(CLI::Range(1, 1000000));
-  app.add_option("--tell-batches", a.tell_batches, "Durable tell batches")->check(CLI::Range(0, 100000));
+  app.add_option("--tell-batches", a.tell_batches, "Durable tell batches")
+      ->check(CLI::Range(0, 100000));
   app.add_option("--batch", a.batch, "Triples per tell batch")->check(CLI::Range(1, 100000));
-  app.add_option("--max-seconds", a.max_seconds, "Upper bound of each phase")->check(CLI::Range(0.1, 3600.0));
+  app.add_option("--max-seconds", a.max_seconds, "Upper bound of each phase")
+      ->check(CLI::Range(0.1, 3600.0));
   app.add_option("--workers", a.workers, "Server ask workers (0: cores)");
   app.add_option("--socket", a.socket, "Drive this running server instead (asks only)");
   app.add_option("--kitchen", a.kitchen, "Kitchen KB to load (default data/kitchen.ttl)");
@@ -160,8 +168,8 @@ int main(int argc, char** argv) {
     }
     auto load = (*kb)->Load(a.kitchen);
     if (!load.ok()) {
-      std::fprintf(stderr, "load %s: %s (generate it with somkb_gen_kitchen --demo)\n", a.kitchen.c_str(),
-                   load.status().ToString().c_str());
+      std::fprintf(stderr, "load %s: %s (generate it with somkb_gen_kitchen --demo)\n",
+                   a.kitchen.c_str(), load.status().ToString().c_str());
       return 2;
     }
     // The peer: the same query in-process, no socket.
@@ -186,7 +194,8 @@ int main(int argc, char** argv) {
       return 2;
     }
     std::printf("server_load: kitchen %s (%llu triples read), %u cores\n", a.kitchen.c_str(),
-                static_cast<unsigned long long>(load->rdf.triples_read), std::thread::hardware_concurrency());
+                static_cast<unsigned long long>(load->rdf.triples_read),
+                std::thread::hardware_concurrency());
     rc |= AskPhase(a, o.socket_path, Percentile(inproc, 0.5));
     if (a.tell_batches > 0) rc |= TellPhase(a, o.socket_path);
     (*server)->RequestStop();

@@ -41,7 +41,8 @@ double Median(std::vector<double> v) {
 double CpuSeconds(int who) {
   rusage ru{};
   getrusage(who, &ru);
-  return ru.ru_utime.tv_sec + ru.ru_stime.tv_sec + (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) / 1e6;
+  return ru.ru_utime.tv_sec + ru.ru_stime.tv_sec +
+         (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) / 1e6;
 }
 
 long ResidentBytes() {
@@ -79,7 +80,8 @@ void Generate(const std::filesystem::path& file, long triples) {
     std::snprintf(buf, sizeof buf, "%s <%sheightOfObject> \"%.3f\"%s .\n", obj.c_str(), kKr.c_str(),
                   (rng() % 1000) / 1000.0, kFloat.c_str());
     out << buf;
-    out << obj << " <" << kKr << "properPhysicalParts> <" << kMap << "Object_" << rng() % objects << "> .\n";
+    out << obj << " <" << kKr << "properPhysicalParts> <" << kMap << "Object_" << rng() % objects
+        << "> .\n";
     out << per << ' ' << kType << " <" << kKr << "SemanticMapPerception> .\n";
     out << per << " <" << kKr << "objectActedOn> " << obj << " .\n";
     out << per << " <" << kKr << "eventOccursAt> " << rot << " .\n";
@@ -104,16 +106,21 @@ int main(int argc, char** argv) {
   std::filesystem::path dir;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
-    if (a == "--triples" && i + 1 < argc) triples = std::atol(argv[++i]);
-    else if (a == "--runs" && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
-    else if (a == "--dir" && i + 1 < argc) dir = argv[++i];
+    if (a == "--triples" && i + 1 < argc)
+      triples = std::atol(argv[++i]);
+    else if (a == "--runs" && i + 1 < argc)
+      runs = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--dir" && i + 1 < argc)
+      dir = argv[++i];
     else {
       std::fprintf(stderr, "usage: %s [--triples N] [--runs R] [--dir DIR]\n", argv[0]);
       return 2;
     }
   }
   bool own_dir = dir.empty();
-  if (own_dir) dir = std::filesystem::temp_directory_path() / ("somkb_store_bench_" + std::to_string(getpid()));
+  if (own_dir)
+    dir =
+        std::filesystem::temp_directory_path() / ("somkb_store_bench_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   const auto nt = dir / "gen.nt";
   const auto db = dir / "kb.db";
@@ -156,16 +163,22 @@ int main(int argc, char** argv) {
     loads_cpu.push_back(CpuSeconds(RUSAGE_SELF) - c0);
   }
   double load_s = Median(loads), load_cpu = Median(loads_cpu);
-  std::printf("bulk load into SQLite (parse+intern+index+durable commit): median wall %.3f s = %.0f triples/s, "
-              "cpu %.3f s = %.0f triples/cpu-s (goal >= 300000/s)\n",
-              load_s, triples / load_s, load_cpu, triples / load_cpu);
+  std::printf(
+      "bulk load into SQLite (parse+intern+index+durable commit): median wall %.3f s = %.0f "
+      "triples/s, "
+      "cpu %.3f s = %.0f triples/cpu-s (goal >= 300000/s)\n",
+      load_s, triples / load_s, load_cpu, triples / load_cpu);
   if (!rapper.empty()) {
     double rap = Median(rapper), rap_cpu = Median(rapper_cpu);
-    std::printf("rapper -c -i ntriples (parse and count only):              median wall %.3f s = %.0f triples/s, "
-                "cpu %.3f s = %.0f triples/cpu-s\n",
-                rap, triples / rap, rap_cpu, triples / rap_cpu);
-    std::printf("ratio somkb end-to-end / rapper parse-only: wall %.2f, cpu %.2f (below 1 = faster than rapper)\n",
-                load_s / rap, load_cpu / rap_cpu);
+    std::printf(
+        "rapper -c -i ntriples (parse and count only):              median wall %.3f s = %.0f "
+        "triples/s, "
+        "cpu %.3f s = %.0f triples/cpu-s\n",
+        rap, triples / rap, rap_cpu, triples / rap_cpu);
+    std::printf(
+        "ratio somkb end-to-end / rapper parse-only: wall %.2f, cpu %.2f (below 1 = faster than "
+        "rapper)\n",
+        load_s / rap, load_cpu / rap_cpu);
   } else {
     std::printf("rapper not found: peer figure skipped\n");
   }
@@ -197,9 +210,11 @@ int main(int argc, char** argv) {
   std::printf("reopen of the %ld-triple db: median wall %.3f s, cpu %.3f s (goal < 1 s)\n", triples,
               Median(reopens), Median(reopens_cpu));
   StoreStats st = kb->Stats();
-  std::printf("memory: %.1f bytes/triple by accounting (indexes + dictionary, %llu terms), %.1f by RSS growth of an open in a fresh process (incl. SQLite cache) (goal < 64); db file %.1f MB\n",
-              static_cast<double>(st.memory_bytes) / st.quads, static_cast<unsigned long long>(st.terms),
-              static_cast<double>(rss_growth) / st.quads, st.file_bytes / 1e6);
+  std::printf(
+      "memory: %.1f bytes/triple by accounting (indexes + dictionary, %llu terms), %.1f by RSS "
+      "growth of an open in a fresh process (incl. SQLite cache) (goal < 64); db file %.1f MB\n",
+      static_cast<double>(st.memory_bytes) / st.quads, static_cast<unsigned long long>(st.terms),
+      static_cast<double>(rss_growth) / st.quads, st.file_bytes / 1e6);
 
   // Point lookups (s, p, ?) on ids, and with the term conversions a reasoner does.
   Snapshot snap = kb->GetSnapshot();
@@ -236,8 +251,10 @@ int main(int argc, char** argv) {
   std::sort(ns_terms.begin(), ns_terms.end());
   std::printf("point lookup (s,p,?) by id, cursor: p50 %.0f ns, p99 %.0f ns (goal p50 < 1000 ns)\n",
               ns_ids[ns_ids.size() / 2], ns_ids[ns_ids.size() * 99 / 100]);
-  std::printf("point lookup (s,p,?) from IRIs to result term (2 Lookups + scan + Get): p50 %.0f ns, p99 %.0f ns\n",
-              ns_terms[ns_terms.size() / 2], ns_terms[ns_terms.size() * 99 / 100]);
+  std::printf(
+      "point lookup (s,p,?) from IRIs to result term (2 Lookups + scan + Get): p50 %.0f ns, p99 "
+      "%.0f ns\n",
+      ns_terms[ns_terms.size() / 2], ns_terms[ns_terms.size() * 99 / 100]);
 
   // (?, p, o) scan: every perception.
   auto type = *snap.LookupIri("http://www.w3.org/1999/02/22-rdf-syntax-ns#type");
@@ -263,9 +280,11 @@ int main(int argc, char** argv) {
     t1 = Clock::now();
     rates_cursor.push_back(n / Seconds(t0, t1));
   }
-  std::printf("scan (?,p,o) %llu results: median %.1f M results/s by callback, %.1f M/s by cursor (goal >= 10 M/s)\n",
-              static_cast<unsigned long long>(snap.Count(QuadPattern{kAny, type, perception, kAny})),
-              Median(rates_cb) / 1e6, Median(rates_cursor) / 1e6);
+  std::printf(
+      "scan (?,p,o) %llu results: median %.1f M results/s by callback, %.1f M/s by cursor (goal >= "
+      "10 M/s)\n",
+      static_cast<unsigned long long>(snap.Count(QuadPattern{kAny, type, perception, kAny})),
+      Median(rates_cb) / 1e6, Median(rates_cursor) / 1e6);
   if (sink == 42) std::printf("\n");
   kb.reset();
   if (own_dir) std::filesystem::remove_all(dir);
