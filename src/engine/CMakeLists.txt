@@ -47,6 +47,11 @@ somkb_add_library(engine
     gc.cc
     arith.cc
     builtins.cc
+    builtins_control.cc
+    builtins_db.cc
+    builtins_flags.cc
+    builtins_io.cc
+    builtins_terms.cc
     context.cc
     engine.cc
     registry.cc

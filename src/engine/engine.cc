@@ -3,6 +3,7 @@
 
 #include <fstream>
 #include <iostream>
+#include <set>
 #include <sstream>
 
 #include "engine/atom_table.h"
@@ -152,6 +153,25 @@ void RegisterEngineBuiltins(Engine* engine) {
 }
 
 std::string PredIndicatorText(TermRef pi) { return pi.ToString(); }
+
+// The consult diagnostic for a clause AddClause refused (`clause` in `store`).
+std::string ClauseErrorText(const internal::ClauseError& e,
+                            const internal::Store& store,
+                            Cell clause) {
+  using Kind = internal::ClauseError::Kind;
+  switch (e.kind) {
+    case Kind::kStaticProcedure: {
+      std::string pi;
+      internal::AppendAtom(pi, internal::Name(e.pred->name), true);
+      return "No permission to modify static procedure `" + pi + "/" +
+             std::to_string(e.pred->arity) + "'";
+    }
+    case Kind::kInstantiation:
+      return "Arguments are not sufficiently instantiated (clause head is a variable)";
+    default:
+      return "clause head or body is not callable: " + TermRef(&store, clause).ToString();
+  }
+}
 
 }  // namespace
 
@@ -308,6 +328,9 @@ Status Engine::ConsultText(std::string_view text,
     diags.push_back(Diagnostic{sev, SourceLocation{std::string(file), line, col}, std::move(msg)});
   };
   std::vector<std::pair<OwnedTerm, std::pair<int, int>>> init_goals;
+  // Indexes in diags of the warnings for failed directives: they make the
+  // consult fail like errors do.
+  std::set<size_t> failed_directives;
   auto run_goal = [&](const OwnedTerm& goal, int line, int col) {
     auto q = StartQuery(goal);
     if (!q.ok()) {
@@ -318,9 +341,11 @@ Status Engine::ConsultText(std::string_view text,
     if (!r.ok()) {
       if (q->halt_code()) return;
       add(Diagnostic::Severity::kError, line, col, DescribeError(q->exception()));
+      failed_directives.insert(diags.size());
       add(Diagnostic::Severity::kWarning, line, col,
           "Goal (directive) failed: user:" + goal.ToString());
     } else if (!*r) {
+      failed_directives.insert(diags.size());
       add(Diagnostic::Severity::kWarning, line, col,
           "Goal (directive) failed: user:" + goal.ToString());
     }
@@ -366,28 +391,17 @@ Status Engine::ConsultText(std::string_view text,
       reader.set_options(now);
       continue;
     }
-    std::string e = program_->AddClause(store, t, true, true, &st);
-    if (!e.empty()) {
-      std::string msg = e;
-      if (e.rfind("permission_error", 0) == 0) {
-        size_t p = e.rfind(", ");
-        msg =
-            "No permission to modify static procedure `" + e.substr(p + 2, e.size() - p - 3) + "'";
-      } else if (e == "instantiation_error") {
-        msg = "Arguments are not sufficiently instantiated (clause head is a variable)";
-      } else {
-        msg = "clause head or body is not callable: " + TermRef(&store, t).ToString();
-      }
-      add(Diagnostic::Severity::kError, rt.line, rt.column, msg);
-    }
+    st.line = rt.line;
+    st.column = rt.column;
+    internal::ClauseError e = program_->AddClause(store, t, true, true, &st);
+    if (!e.ok()) add(Diagnostic::Severity::kError, e.line, e.column, ClauseErrorText(e, store, t));
   }
   for (const auto& [goal, pos] : init_goals) run_goal(goal, pos.first, pos.second);
 
   std::string all;
   bool error = false;
   for (size_t i = first_diag; i < diags.size(); ++i) {
-    if (diags[i].severity == Diagnostic::Severity::kError ||
-        diags[i].message.rfind("Goal (directive) failed", 0) == 0) {
+    if (diags[i].severity == Diagnostic::Severity::kError || failed_directives.count(i) != 0) {
       error = true;
     }
     if (!all.empty()) all += "\n";

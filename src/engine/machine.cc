@@ -1114,8 +1114,11 @@ bool Machine::IfThenElse(Cell c, Cell t, Cell e, uint64_t cut_b, bool soft) {
   return SolveGoalTerm(c, k + 1);
 }
 
+// Dispatches a control construct to its family: unification, branching
+// (conjunction, disjunction, if-then-else, negation and friends), call/N,
+// the markers the solver pushes for cuts and catch exits, catch/3, findall
+// and tabling.
 bool Machine::CallControl(int ctl, uint32_t n, uint64_t cut_b) {
-  const WellKnownAtoms& A = Atoms();
   switch (ctl) {
     case kCtlTrue:
       return true;
@@ -1126,16 +1129,57 @@ bool Machine::CallControl(int ctl, uint32_t n, uint64_t cut_b) {
       return true;
     case kCtlUnify:
       return Unify(args_[0], args_[1]);
-    case kCtlNotUnify: {
-      ChoicePoint& cp = PushCp(CpKind::kBarrier);
-      uint64_t mark = cp.trail_top;
-      uint64_t htop = cp.heap_top;
-      bool u = Unify(args_[0], args_[1]);
-      UndoTrail(mark);
-      heap_.resize(htop);
-      PopCp();
-      return !u;
-    }
+    case kCtlNotUnify:
+      return NotUnifiable();
+    case kCtlConj:
+    case kCtlDisj:
+    case kCtlIfThen:
+    case kCtlSoftIf:
+    case kCtlNot:
+    case kCtlOnce:
+    case kCtlIgnore:
+    case kCtlForall:
+      return CallBranch(ctl, cut_b);
+    case kCtlCall:
+      return CallMeta(n);
+    case kCtlCutTo:
+    case kCtlSoftCut:
+    case kCtlCatchExit:
+      RunMarker(ctl);
+      return true;
+    case kCtlCatch:
+      return CallCatch(cut_b);
+    case kCtlFindall:
+    case kCtlFindall4:
+      return CallFindall(n);
+    case kCtlCollect:
+      return CollectSolution();
+    case kCtlTableAdd:
+      return AddTableAnswer();
+    case kCtlTableRun:
+      return TableRun(args_[0]);
+    default:
+      return false;
+  }
+}
+
+bool Machine::NotUnifiable() {
+  // A barrier choicepoint makes every binding trailed, so all are undone.
+  ChoicePoint& cp = PushCp(CpKind::kBarrier);
+  uint64_t mark = cp.trail_top;
+  uint64_t htop = cp.heap_top;
+  bool u = Unify(args_[0], args_[1]);
+  UndoTrail(mark);
+  heap_.resize(htop);
+  PopCp();
+  return !u;
+}
+
+bool Machine::CallBranch(int ctl, uint64_t cut_b) {
+  const WellKnownAtoms& A = Atoms();
+  const Cell fail = MakeAtomCell(A.fail);
+  const Cell succeed = MakeAtomCell(A.true_);
+  switch (ctl) {
     case kCtlConj:
       cont_ = PushFrame(kFrameGoal, args_[1], 0, kNone, cont_, cut_b);
       return SolveGoalTerm(args_[0], cut_b);
@@ -1155,110 +1199,105 @@ bool Machine::CallControl(int ctl, uint32_t n, uint64_t cut_b) {
       return SolveGoalTerm(a, cut_b);
     }
     case kCtlIfThen:
-      return IfThenElse(args_[0], args_[1], MakeAtomCell(A.fail), cut_b, false);
+      return IfThenElse(args_[0], args_[1], fail, cut_b, false);
     case kCtlSoftIf:
-      return IfThenElse(args_[0], args_[1], MakeAtomCell(A.fail), cut_b, true);
+      return IfThenElse(args_[0], args_[1], fail, cut_b, true);
     case kCtlNot:
       CheckBody(args_[0]);
-      return IfThenElse(args_[0], MakeAtomCell(A.fail), MakeAtomCell(A.true_), cut_b, false);
+      return IfThenElse(args_[0], fail, succeed, cut_b, false);
     case kCtlOnce:
       CheckBody(args_[0]);
-      return IfThenElse(args_[0], MakeAtomCell(A.true_), MakeAtomCell(A.fail), cut_b, false);
+      return IfThenElse(args_[0], succeed, fail, cut_b, false);
     case kCtlIgnore:
       CheckBody(args_[0]);
-      return IfThenElse(args_[0], MakeAtomCell(A.true_), MakeAtomCell(A.true_), cut_b, false);
-    case kCtlCall: {
-      Cell goal = n == 1 ? args_[0] : CallGoalFromArgs(n, 0);
-      Cell g = Deref(goal);
-      if (g.tag == kInt || g.tag == kFloat || g.tag == kString) {
-        ThrowError(NewCompound(A.type_error, {MakeAtomCell(A.callable), g}), NewVar());
-      }
-      CheckBody(goal);
-      return SolveGoalTerm(goal, cps_.size());
-    }
-    case kCtlCutTo:
-      CutTo(static_cast<uint64_t>(IntOf(Deref(args_[0]))));
-      return true;
-    case kCtlSoftCut: {
-      uint64_t k = static_cast<uint64_t>(IntOf(Deref(args_[0])));
-      if (k < cps_.size()) {
-        if (k + 1 == cps_.size()) {
-          PopCp();
-        } else {
-          cps_[k].kind = CpKind::kDead;
-        }
-      }
-      return true;
-    }
-    case kCtlCatch: {
-      CheckBody(args_[0]);
-      uint64_t block = SaveArgs(3);
-      uint64_t k = cps_.size();
-      ChoicePoint& cp = PushCp(CpKind::kCatch);
-      cp.args = block;
-      cp.nargs = 3;
-      cp.cut_b = cut_b;
-      Cell marker = NewCompound(Intern("$catch_exit"), {MakeIntCell(static_cast<int64_t>(k))});
-      cont_ = PushFrame(kFrameGoal, marker, 0, kNone, cont_, 0);
-      return SolveGoalTerm(heap_[block + 1], k + 1);
-    }
-    case kCtlCatchExit: {
-      uint64_t k = static_cast<uint64_t>(IntOf(Deref(args_[0])));
-      if (k + 1 == cps_.size()) {
-        PopCp();
-      } else if (k < cps_.size()) {
-        cps_[k].active = false;
-        ChoicePoint& r = PushCp(CpKind::kCatchReactivate);
-        r.aux = k;
-      }
-      return true;
-    }
-    case kCtlFindall:
-    case kCtlFindall4: {
-      CheckBody(args_[1]);
-      size_t id = collectors_.size();
-      collectors_.push_back(std::move(spare_collector_));
-      spare_collector_ = Collector();
-      uint64_t block = SaveArgs(n);
-      ChoicePoint& cp = PushCp(CpKind::kFindall);
-      cp.args = block;
-      cp.nargs = n;
-      cp.aux = id;
-      Cell marker = NewCompound(Intern("$fa_collect"),
-                                {MakeIntCell(static_cast<int64_t>(id)), heap_[block + 1]});
-      cont_ = PushFrame(kFrameGoal, marker, 0, kNone, kNone, 0);
-      return SolveGoalTerm(heap_[block + 2], cps_.size());
-    }
-    case kCtlCollect: {
-      size_t id = static_cast<size_t>(IntOf(Deref(args_[0])));
-      Collector& col = collectors_[id];
-      col.roots.push_back(CopyTermInto(heap_, args_[1], col.store));
-      if (col.store.size() * sizeof(Cell) > options_.limits.max_memory_bytes)
-        ThrowResource(A.memory);
-      return false;
-    }
-    case kCtlForall: {
+      return IfThenElse(args_[0], succeed, succeed, cut_b, false);
+    default: {  // kCtlForall: \+ (C, \+ A)
       Cell inner = NewCompound(A.neg, {args_[1]});
       Cell conj = NewCompound(A.comma, {args_[0], inner});
-      return IfThenElse(conj, MakeAtomCell(A.fail), MakeAtomCell(A.true_), cps_.size(), false);
+      return IfThenElse(conj, fail, succeed, cps_.size(), false);
     }
-    case kCtlTableAdd: {
-      size_t id = static_cast<size_t>(IntOf(Deref(args_[0])));
-      Table& t = *tables_[id];
-      variant_key_.clear();
-      VariantKey(heap_, args_[1], variant_key_);
-      if (t.seen.try_emplace(variant_key_, true).second) {
-        t.answers.push_back(CopyTermInto(heap_, args_[1], t.store));
-        ++table_answers_;
-      }
-      return false;
-    }
-    case kCtlTableRun:
-      return TableRun(args_[0]);
-    default:
-      break;
   }
-  return false;
+}
+
+bool Machine::CallMeta(uint32_t n) {
+  const WellKnownAtoms& A = Atoms();
+  Cell goal = n == 1 ? args_[0] : CallGoalFromArgs(n, 0);
+  Cell g = Deref(goal);
+  if (g.tag == kInt || g.tag == kFloat || g.tag == kString) {
+    ThrowError(NewCompound(A.type_error, {MakeAtomCell(A.callable), g}), NewVar());
+  }
+  CheckBody(goal);
+  return SolveGoalTerm(goal, cps_.size());
+}
+
+void Machine::RunMarker(int ctl) {
+  uint64_t k = static_cast<uint64_t>(IntOf(Deref(args_[0])));
+  if (ctl == kCtlCutTo) {
+    CutTo(k);
+  } else if (ctl == kCtlSoftCut) {
+    if (k + 1 == cps_.size()) {
+      PopCp();
+    } else if (k < cps_.size()) {
+      cps_[k].kind = CpKind::kDead;
+    }
+  } else if (k + 1 == cps_.size()) {  // kCtlCatchExit: the goal left no choicepoint
+    PopCp();
+  } else if (k < cps_.size()) {
+    // The catch frame is inactive until backtracking re-enters its goal.
+    cps_[k].active = false;
+    ChoicePoint& r = PushCp(CpKind::kCatchReactivate);
+    r.aux = k;
+  }
+}
+
+bool Machine::CallCatch(uint64_t cut_b) {
+  CheckBody(args_[0]);
+  uint64_t block = SaveArgs(3);
+  uint64_t k = cps_.size();
+  ChoicePoint& cp = PushCp(CpKind::kCatch);
+  cp.args = block;
+  cp.nargs = 3;
+  cp.cut_b = cut_b;
+  Cell marker = NewCompound(Intern("$catch_exit"), {MakeIntCell(static_cast<int64_t>(k))});
+  cont_ = PushFrame(kFrameGoal, marker, 0, kNone, cont_, 0);
+  return SolveGoalTerm(heap_[block + 1], k + 1);
+}
+
+bool Machine::CallFindall(uint32_t n) {
+  CheckBody(args_[1]);
+  size_t id = collectors_.size();
+  collectors_.push_back(std::move(spare_collector_));
+  spare_collector_ = Collector();
+  uint64_t block = SaveArgs(n);
+  ChoicePoint& cp = PushCp(CpKind::kFindall);
+  cp.args = block;
+  cp.nargs = n;
+  cp.aux = id;
+  Cell marker =
+      NewCompound(Intern("$fa_collect"), {MakeIntCell(static_cast<int64_t>(id)), heap_[block + 1]});
+  cont_ = PushFrame(kFrameGoal, marker, 0, kNone, kNone, 0);
+  return SolveGoalTerm(heap_[block + 2], cps_.size());
+}
+
+bool Machine::CollectSolution() {
+  size_t id = static_cast<size_t>(IntOf(Deref(args_[0])));
+  Collector& col = collectors_[id];
+  col.roots.push_back(CopyTermInto(heap_, args_[1], col.store));
+  if (col.store.size() * sizeof(Cell) > options_.limits.max_memory_bytes)
+    ThrowResource(Atoms().memory);
+  return false;  // on to the next solution
+}
+
+bool Machine::AddTableAnswer() {
+  size_t id = static_cast<size_t>(IntOf(Deref(args_[0])));
+  Table& t = *tables_[id];
+  variant_key_.clear();
+  VariantKey(heap_, args_[1], variant_key_);
+  if (t.seen.try_emplace(variant_key_, true).second) {
+    t.answers.push_back(CopyTermInto(heap_, args_[1], t.store));
+    ++table_answers_;
+  }
+  return false;  // on to the next answer
 }
 
 // --- tabling ------------------------------------------------------------------
@@ -1384,74 +1423,81 @@ bool Machine::Backtrack() {
         if (k < cps_.size()) cps_[k].active = true;
         continue;
       }
-      case CpKind::kFindall: {
-        size_t id = cp.aux;
-        uint64_t block = cp.args;
-        uint32_t n = cp.nargs;
-        Collector col = std::move(collectors_[id]);
-        collectors_.pop_back();
-        cps_.pop_back();
-        std::vector<Cell>& items = findall_items_;
-        items.clear();
-        items.reserve(col.roots.size());
-        for (const Cell& r : col.roots) items.push_back(CopyTermInto(col.store, r, heap_));
-        Cell tail = n == 4 ? heap_[block + 4] : MakeAtomCell(Atoms().nil);
-        Cell list = NewList(items, tail);
-        col.store.clear();
-        col.roots.clear();
-        if (col.store.capacity() > spare_collector_.store.capacity())
-          spare_collector_ = std::move(col);
-        if (Unify(heap_[block + 3], list)) return true;
+      case CpKind::kFindall:
+        if (FinishFindall(cp)) return true;
         continue;
-      }
-      case CpKind::kTableIter: {
-        size_t id = cp.aux;
-        uint64_t block = cp.args;
-        Table& t = *tables_[id];
-        if (table_answers_ != cp.gen) {
-          cp.gen = table_answers_;
-          Cell goal = heap_[block + 1];
-          Cell marker =
-              NewCompound(Intern("$tbl_add"), {MakeIntCell(static_cast<int64_t>(id)), goal});
-          cont_ = PushFrame(kFrameGoal, marker, 0, kNone, kNone, 0);
-          if (TableRun(goal)) return true;
-          continue;
-        }
-        // Fixpoint for this table.
-        cont_ = cp.cont;
-        cps_.pop_back();
-        if (!table_stack_.empty()) table_stack_.pop_back();
-        if (t.depends_on_older && !table_stack_.empty()) {
-          t.state = Table::kIncomplete;
-        } else {
-          t.state = Table::kComplete;
-          for (size_t j = id + 1; j < tables_.size(); ++j) {
-            if (tables_[j]->state == Table::kIncomplete) tables_[j]->state = Table::kComplete;
-          }
-        }
-        if (ConsumeTable(id, block, 0)) return true;
+      case CpKind::kTableIter:
+        if (NextTableIteration(cp)) return true;
         continue;
-      }
-      case CpKind::kTableAnswers: {
-        size_t id = cp.aux;
-        uint64_t block = cp.args;
-        uint32_t i = cp.pos;
-        Table& t = *tables_[id];
-        if (i >= t.answers.size()) {
-          cps_.pop_back();
-          continue;
-        }
-        if (i + 1 >= t.answers.size() && t.state == Table::kComplete) {
-          cps_.pop_back();
-        } else {
-          cp.pos = i + 1;
-        }
-        Cell answer = CopyTermInto(t.store, t.answers[i], heap_);
-        if (Unify(heap_[block + 1], answer)) return true;
+      case CpKind::kTableAnswers:
+        if (NextTableAnswer(cp)) return true;
         continue;
-      }
     }
   }
+}
+
+bool Machine::FinishFindall(ChoicePoint& cp) {
+  size_t id = cp.aux;
+  uint64_t block = cp.args;
+  uint32_t n = cp.nargs;
+  Collector col = std::move(collectors_[id]);
+  collectors_.pop_back();
+  cps_.pop_back();
+  std::vector<Cell>& items = findall_items_;
+  items.clear();
+  items.reserve(col.roots.size());
+  for (const Cell& r : col.roots) items.push_back(CopyTermInto(col.store, r, heap_));
+  Cell tail = n == 4 ? heap_[block + 4] : MakeAtomCell(Atoms().nil);
+  Cell list = NewList(items, tail);
+  col.store.clear();
+  col.roots.clear();
+  if (col.store.capacity() > spare_collector_.store.capacity()) spare_collector_ = std::move(col);
+  return Unify(heap_[block + 3], list);
+}
+
+bool Machine::NextTableIteration(ChoicePoint& cp) {
+  size_t id = cp.aux;
+  uint64_t block = cp.args;
+  Table& t = *tables_[id];
+  if (table_answers_ != cp.gen) {
+    // New answers somewhere: run the table's clauses once more.
+    cp.gen = table_answers_;
+    Cell goal = heap_[block + 1];
+    Cell marker = NewCompound(Intern("$tbl_add"), {MakeIntCell(static_cast<int64_t>(id)), goal});
+    cont_ = PushFrame(kFrameGoal, marker, 0, kNone, kNone, 0);
+    return TableRun(goal);
+  }
+  // Fixpoint for this table.
+  cont_ = cp.cont;
+  cps_.pop_back();
+  if (!table_stack_.empty()) table_stack_.pop_back();
+  if (t.depends_on_older && !table_stack_.empty()) {
+    t.state = Table::kIncomplete;
+  } else {
+    t.state = Table::kComplete;
+    for (size_t j = id + 1; j < tables_.size(); ++j) {
+      if (tables_[j]->state == Table::kIncomplete) tables_[j]->state = Table::kComplete;
+    }
+  }
+  return ConsumeTable(id, block, 0);
+}
+
+bool Machine::NextTableAnswer(ChoicePoint& cp) {
+  size_t id = cp.aux;
+  uint64_t block = cp.args;
+  uint32_t i = cp.pos;
+  Table& t = *tables_[id];
+  if (i >= t.answers.size()) {
+    cps_.pop_back();
+    return false;
+  }
+  if (i + 1 >= t.answers.size() && t.state == Table::kComplete) {
+    cps_.pop_back();
+  } else {
+    cp.pos = i + 1;
+  }
+  Cell answer = CopyTermInto(t.store, t.answers[i], heap_);
+  return Unify(heap_[block + 1], answer);
 }
 
 bool Machine::HandleThrow() {

@@ -265,6 +265,20 @@ class Machine {
   // from the template (no heap term for the expression).
   bool CallArith(const Clause& c, const BodyGoal& g, uint64_t env, int op);
   bool CallControl(int ctl, uint32_t n, uint64_t cut_b);
+  // The control families CallControl dispatches to (args_ hold the arguments).
+  bool NotUnifiable();                       // \=/2
+  bool CallBranch(int ctl, uint64_t cut_b);  // , ; -> *-> \+ once ignore forall
+  bool CallMeta(uint32_t n);                 // call/1..8
+  void RunMarker(int ctl);                   // '$cut', '$softcut', '$catch_exit'
+  bool CallCatch(uint64_t cut_b);            // catch/3
+  bool CallFindall(uint32_t n);              // findall/3,4
+  bool CollectSolution();                    // '$fa_collect': copy one solution, fail
+  bool AddTableAnswer();                     // '$tbl_add': record a new answer, fail
+  // Backtracking into the choicepoint kinds that end a findall or a table
+  // iteration, or return a table's next answer; false: backtrack further.
+  bool FinishFindall(ChoicePoint& cp);
+  bool NextTableIteration(ChoicePoint& cp);
+  bool NextTableAnswer(ChoicePoint& cp);
   bool CallForeign(Predicate* p, uint32_t n);
   bool RetryForeign(ChoicePoint& cp);
   bool ResolveClauses(Predicate* p, uint32_t n);

@@ -14,12 +14,6 @@ uint64_t PredKey(AtomId name, uint32_t arity) { return (uint64_t{name} << 32) | 
 
 ArgKey TemplateKey(const std::vector<Cell>& cells, Cell c) { return KeyOfCell(cells, c); }
 
-std::string PredName(const Predicate* p) {
-  std::string s;
-  AppendAtom(s, Name(p->name), true);
-  return s + "/" + std::to_string(p->arity);
-}
-
 }  // namespace
 
 Program::Program() = default;
@@ -147,22 +141,13 @@ void CompileHead(Clause& c) {
 
 }  // namespace
 
-std::string Program::AddClause(
-    const Store& s, Cell term, bool at_end, bool from_consult, ConsultState* consult) {
-  const WellKnownAtoms& A = Atoms();
-  term = Deref(s, term);
-  Cell head = term;
-  Cell body = MakeAtomCell(A.true_);
-  if (term.tag == kStr && AtomOf(s[term.value]) == Intern(":-") && s[term.value].aux == 2) {
-    head = Deref(s, s[term.value + 1]);
-    body = Deref(s, s[term.value + 2]);
-  }
-  if (head.tag == kRef) return "instantiation_error";
-  if (head.tag != kAtom && head.tag != kStr) return "type_error(callable)";
-  if (body.tag == kInt || body.tag == kFloat || body.tag == kString) return "type_error(callable)";
+// Copies Head :- Body from `s` into a new clause, numbering its variables
+// (explicit stack: the depth of the term does not grow the C++ stack).
+namespace {
 
+std::unique_ptr<Clause> CopyClause(const Store& s, Cell head, Cell body) {
+  const WellKnownAtoms& A = Atoms();
   auto clause = std::make_unique<Clause>();
-  // Copy Head :- Body into the clause with variables numbered.
   std::unordered_map<uint64_t, uint32_t> var_slots;
   std::vector<Cell>& cells = clause->cells;
   struct Item {
@@ -217,23 +202,17 @@ std::string Program::AddClause(
     clause->body_term = MakeStrCell(base);
   }
   clause->num_vars = static_cast<uint32_t>(var_slots.size());
-  CompileHead(*clause);
+  return clause;
+}
 
-  AtomId name = head.tag == kAtom ? AtomOf(head) : AtomOf(s[head.value]);
-  uint32_t arity = head.tag == kAtom ? 0 : s[head.value].aux;
-  Predicate* p = Lookup(name, arity);
-  if (p->foreign.load() || p->control.load() != 0) {
-    return "permission_error(modify, static_procedure, " + PredName(p) + ")";
-  }
-  clause->pred = p;
-  for (int i = 0; i < kMaxIndexedArgs; ++i) {
-    clause->keys[i] = static_cast<uint32_t>(i) < arity
-                          ? TemplateKey(cells, cells[clause->head.value + 1 + i])
-                          : ArgKey{};
-  }
+}  // namespace
 
-  // Flatten the body into goals.
-  std::vector<Cell> todo{clause->body_term};
+// Flattens the clause's body conjunction into BodyGoals; false if a goal is
+// not callable.
+bool Program::CompileBody(Clause& clause) {
+  const WellKnownAtoms& A = Atoms();
+  const std::vector<Cell>& cells = clause.cells;
+  std::vector<Cell> todo{clause.body_term};
   while (!todo.empty()) {
     Cell g = todo.back();
     todo.pop_back();
@@ -255,11 +234,18 @@ std::string Program::AddClause(
     } else if (g.tag == kStr) {
       bg.pred = Lookup(AtomOf(cells[g.value]), cells[g.value].aux);
     } else {
-      return "type_error(callable)";
+      return false;
     }
-    clause->body.push_back(bg);
+    clause.body.push_back(bg);
   }
 
+  return true;
+}
+
+// Publishes clause c of p (takes ownership) at the end or the front of its
+// array; readers' snapshots stay valid (see the thread-safety note in program.h).
+void Program::InstallClause(
+    Predicate* p, Clause* c, bool at_end, bool from_consult, ConsultState* consult) {
   std::lock_guard<std::mutex> lock(db_mutex_);
   if (from_consult && consult != nullptr) {
     if (p->library.load() && consult->file.rfind("library/", 0) != 0) {
@@ -275,14 +261,13 @@ std::string Program::AddClause(
     consult->last_pred = p;
   }
   p->defined.store(true);
-  Clause* c = clause.release();
   ClauseArray* arr = p->clauses.load(std::memory_order_acquire);
   uint32_t size = arr ? arr->size.load(std::memory_order_relaxed) : 0;
   if (at_end && arr != nullptr && size < arr->capacity) {
     arr->slots[size] = c;
     arr->size.store(size + 1, std::memory_order_release);
     arr->live++;
-    return "";
+    return;
   }
   uint32_t live = arr ? arr->live : 0;
   auto* fresh = new ClauseArray(std::max<uint32_t>(4, (live + 1) * 2));
@@ -302,7 +287,55 @@ std::string Program::AddClause(
   fresh->size.store(n, std::memory_order_release);
   p->clauses.store(fresh, std::memory_order_release);
   if (arr != nullptr) Retire(arr, std::move(erased));
-  return "";
+}
+
+ClauseError Program::AddClause(
+    const Store& s, Cell term, bool at_end, bool from_consult, ConsultState* consult) {
+  const WellKnownAtoms& A = Atoms();
+  auto refuse = [&](ClauseError::Kind kind, Cell culprit, Predicate* pred) {
+    ClauseError e;
+    e.kind = kind;
+    e.culprit = culprit;
+    e.pred = pred;
+    if (consult != nullptr) {
+      e.line = consult->line;
+      e.column = consult->column;
+    }
+    return e;
+  };
+  term = Deref(s, term);
+  Cell head = term;
+  Cell body = MakeAtomCell(A.true_);
+  if (term.tag == kStr && AtomOf(s[term.value]) == Intern(":-") && s[term.value].aux == 2) {
+    head = Deref(s, s[term.value + 1]);
+    body = Deref(s, s[term.value + 2]);
+  }
+  if (head.tag == kRef) return refuse(ClauseError::Kind::kInstantiation, head, nullptr);
+  if (head.tag != kAtom && head.tag != kStr)
+    return refuse(ClauseError::Kind::kNotCallable, head, nullptr);
+  if (body.tag == kInt || body.tag == kFloat || body.tag == kString)
+    return refuse(ClauseError::Kind::kNotCallable, body, nullptr);
+
+  std::unique_ptr<Clause> clause = CopyClause(s, head, body);
+  CompileHead(*clause);
+
+  AtomId name = head.tag == kAtom ? AtomOf(head) : AtomOf(s[head.value]);
+  uint32_t arity = head.tag == kAtom ? 0 : s[head.value].aux;
+  Predicate* p = Lookup(name, arity);
+  if (p->foreign.load() || p->control.load() != 0) {
+    return refuse(ClauseError::Kind::kStaticProcedure, head, p);
+  }
+  clause->pred = p;
+  const std::vector<Cell>& cells = clause->cells;
+  for (int i = 0; i < kMaxIndexedArgs; ++i) {
+    clause->keys[i] = static_cast<uint32_t>(i) < arity
+                          ? TemplateKey(cells, cells[clause->head.value + 1 + i])
+                          : ArgKey{};
+  }
+
+  if (!CompileBody(*clause)) return refuse(ClauseError::Kind::kNotCallable, body, nullptr);
+  InstallClause(p, clause.release(), at_end, from_consult, consult);
+  return ClauseError{};
 }
 
 void Program::Retire(ClauseArray* arr, std::vector<Clause*> clauses) {

@@ -187,10 +187,29 @@ struct Predicate {
   std::string defining_file;  // consult that defined it (reconsult wipes)
 };
 
+// Why Program::AddClause refused a clause: the ISO error that assert/1
+// raises for it, and what ConsultText reports.
+struct ClauseError {
+  enum class Kind : uint8_t {
+    kNone,             // the clause was added
+    kInstantiation,    // instantiation_error: the head is a variable
+    kNotCallable,      // type_error(callable, Culprit): head or a body goal is not callable
+    kStaticProcedure,  // permission_error(modify, static_procedure, Name/Arity)
+  };
+  Kind kind = Kind::kNone;
+  Cell culprit;  // kNotCallable: the head or body goal, in the store given to AddClause
+  Predicate* pred = nullptr;  // kStaticProcedure: the builtin or control construct
+  int line = 0;               // the clause's position in a consulted text; 0: not from a text
+  int column = 0;
+  bool ok() const { return kind == Kind::kNone; }
+};
+
 // Kinds of trouble while consulting one text.
 struct ConsultState {
   std::string file;
   std::vector<Diagnostic>* diagnostics;
+  int line = 0;  // position of the clause being added (ClauseError::line)
+  int column = 0;
   bool had_error = false;
   std::vector<std::string> initialization_goals;  // text, run after load
   std::vector<std::pair<int, int>> initialization_pos;
@@ -210,8 +229,8 @@ class Program {
   std::vector<Predicate*> AllPredicates() const;
 
   // Compiles `term` (a clause Head or Head :- Body in `s`) and adds it.
-  // Returns an error message (empty on success).
-  std::string AddClause(
+  // On refusal nothing is added and the error says why (culprit in `s`).
+  ClauseError AddClause(
       const Store& s, Cell term, bool at_end, bool from_consult, ConsultState* consult = nullptr);
   // Marks a clause erased (retract). Caller holds no lock.
   void Erase(Clause* c);
@@ -251,6 +270,10 @@ class Program {
   void Retire(ClauseArray* arr, std::vector<Clause*> clauses);
   void ReclaimLocked();
   void Compact(Predicate* p);
+  // The parts of AddClause after the clause's cells are copied.
+  bool CompileBody(Clause& clause);
+  void InstallClause(
+      Predicate* p, Clause* c, bool at_end, bool from_consult, ConsultState* consult);
 
   mutable std::shared_mutex preds_mu_;
   std::unordered_map<uint64_t, std::unique_ptr<Predicate>> preds_;

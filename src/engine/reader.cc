@@ -40,6 +40,7 @@ struct ParseError {
   int line;
   int col;
   std::string message;
+  bool incomplete = false;  // SyntaxError::incomplete
 };
 
 bool IsSymbolCh(char c) {
@@ -122,6 +123,10 @@ struct Reader::Impl {
     throw ParseError{at.line, at.col, msg};
   }
   [[noreturn]] void FailHere(const std::string& msg) { throw ParseError{r.line_, r.col_, msg}; }
+  // The text ended inside a term.
+  [[noreturn]] void FailIncomplete(const std::string& msg, int line, int col) {
+    throw ParseError{line, col, msg, true};
+  }
 
   char Peek(size_t k = 0) const { return r.pos_ + k < r.text_.size() ? r.text_[r.pos_ + k] : '\0'; }
   bool Eof(size_t k = 0) const { return r.pos_ + k >= r.text_.size(); }
@@ -152,7 +157,7 @@ struct Reader::Impl {
         Get();
         Get();
         while (!Eof() && !(Peek() == '*' && Peek(1) == '/')) Get();
-        if (Eof()) throw ParseError{line, col, "unterminated block comment"};
+        if (Eof()) FailIncomplete("unterminated block comment", line, col);
         Get();
         Get();
         any = true;
@@ -166,7 +171,7 @@ struct Reader::Impl {
   // Reads an escape sequence after '\' inside a quoted item; appends to out.
   // Returns false for a line continuation (nothing appended).
   bool ReadEscape(std::string& buf) {
-    if (Eof()) FailHere("unterminated quoted item");
+    if (Eof()) FailIncomplete("unterminated quoted item", r.line_, r.col_);
     char c = Get();
     switch (c) {
       case 'n':
@@ -258,7 +263,7 @@ struct Reader::Impl {
     int line = r.line_, col = r.col_;
     Get();  // opening quote
     while (true) {
-      if (Eof()) throw ParseError{line, col, "unterminated quoted item (missing closing quote)"};
+      if (Eof()) FailIncomplete("unterminated quoted item (missing closing quote)", line, col);
       char c = Get();
       if (c == q) {
         if (Peek() == q) {
@@ -658,7 +663,7 @@ struct Reader::Impl {
       case Tok::kEnd:
         Fail("unexpected end of clause; a term was expected", t);
       case Tok::kEOF:
-        Fail("unexpected end of file; a term was expected", t);
+        FailIncomplete("unexpected end of file; a term was expected", t.line, t.col);
       case Tok::kOpenCT:
         break;
     }
@@ -821,7 +826,9 @@ int Reader::Next(Store& store, ReadTerm* out, SyntaxError* error) {
     out->term = impl.Parse(1200);
     const Token& t = impl.Cur();
     if (t.kind != Tok::kEnd) {
-      if (t.kind == Tok::kEOF) impl.Fail("end of file in clause (missing '.' at the end?)", t);
+      if (t.kind == Tok::kEOF) {
+        impl.FailIncomplete("end of file in clause (missing '.' at the end?)", t.line, t.col);
+      }
       impl.Fail("operator expected", t);
     }
     impl.Advance();
@@ -831,6 +838,7 @@ int Reader::Next(Store& store, ReadTerm* out, SyntaxError* error) {
     error->line = e.line;
     error->column = e.col;
     error->message = e.message;
+    error->incomplete = e.incomplete;
     store.resize(mark);
     impl.SkipToEnd();
     return -1;
@@ -860,6 +868,7 @@ bool Reader::ReadSingle(Store& store, ReadTerm* out, SyntaxError* error) {
     error->line = e.line;
     error->column = e.col;
     error->message = e.message;
+    error->incomplete = e.incomplete;
     store.resize(mark);
     return false;
   }

@@ -28,6 +28,9 @@ struct SyntaxError {
   int line = 0;
   int column = 0;
   std::string message;  // "operator expected", "unbalanced ')'", ...
+  // The text ended inside a term (a quoted item, a block comment or a clause
+  // without its '.'): more input may complete it (read/1 from a terminal).
+  bool incomplete = false;
 };
 
 // One clause or term read from the text.
