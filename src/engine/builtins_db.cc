@@ -72,6 +72,8 @@ bool Assert(Ctx& c, bool at_end) {
       InstErr(c);
     case ClauseError::Kind::kNotCallable:
       TypeErr(c, "callable", err.culprit);
+    case ClauseError::Kind::kCyclic:
+      ReprErr(c, "cyclic_term");
     case ClauseError::Kind::kStaticProcedure:
       break;
   }

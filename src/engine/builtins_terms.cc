@@ -329,20 +329,10 @@ void RegisterComparison(FamilyTable& t) {
     int r2 = M(c).Compare(M(c).args()[1], M(c).args()[2]);
     return UnifyArg(c, 0, AtomC(r2 < 0 ? "<" : r2 > 0 ? ">" : "="));
   });
-  t.det("unify_with_occurs_check", 2, [](Ctx& c) {
-    Program& p = *M(c).program();
-    bool old = p.occurs_check.load();
-    p.occurs_check.store(true);
-    bool ok;
-    try {
-      ok = M(c).Unify(M(c).args()[0], M(c).args()[1]);
-    } catch (...) {
-      p.occurs_check.store(old);
-      throw;
-    }
-    p.occurs_check.store(old);
-    return ok;
-  });
+  t.det("unify_with_occurs_check", 2,
+        [](Ctx& c) { return M(c).UnifyWithOccursCheck(M(c).args()[0], M(c).args()[1]); });
+  t.det("acyclic_term", 1, [](Ctx& c) { return IsAcyclic(M(c).heap(), M(c).args()[0]); });
+  t.det("cyclic_term", 1, [](Ctx& c) { return !IsAcyclic(M(c).heap(), M(c).args()[0]); });
 }
 
 void RegisterArithmetic(FamilyTable& t) {

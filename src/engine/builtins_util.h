@@ -68,7 +68,11 @@ inline Cell PI(Machine& m, Predicate* p) {
 inline bool ListToVector(const Machine& m, Cell l, std::vector<Cell>& out, Cell* tail) {
   const Store& h = m.heap();
   l = Deref(h, l);
+  // A list of the heap has fewer elements than the heap has cells; more
+  // means a cyclic list, which is not a list (its "tail" is a list cell).
+  const size_t start = out.size();
   while (l.tag == kStr && AtomOf(h[l.value]) == Atoms().dot && h[l.value].aux == 2) {
+    if (out.size() - start > h.size()) break;
     out.push_back(h[l.value + 1]);
     l = Deref(h, h[l.value + 2]);
   }

@@ -168,6 +168,8 @@ std::string ClauseErrorText(const internal::ClauseError& e,
     }
     case Kind::kInstantiation:
       return "Arguments are not sufficiently instantiated (clause head is a variable)";
+    case Kind::kCyclic:
+      return "Cannot represent due to `cyclic_term' (a clause must be a finite term)";
     default:
       return "clause head or body is not callable: " + TermRef(&store, clause).ToString();
   }

@@ -4,6 +4,8 @@
 #include <cstring>
 #include <iostream>
 #include <new>
+#include <set>
+#include <unordered_set>
 #include <utility>
 
 #include "engine/arith.h"
@@ -18,6 +20,8 @@ namespace {
 constexpr uint64_t kFrameBody = 0;
 constexpr uint64_t kFrameGoal = 1;
 constexpr uint32_t kFrameSize = 6;
+// Unify and Compare poll the query's limits every kPollMask + 1 compound pairs.
+constexpr uint64_t kPollMask = (uint64_t{1} << 16) - 1;
 
 // A canonical byte string of a term up to variable renaming (for tables).
 void VariantKey(const Store& s, Cell t, std::string& out) {
@@ -210,12 +214,18 @@ void Machine::UndoTrail(uint64_t mark) {
 
 bool Machine::Occurs(uint64_t var, Cell t) const {
   std::vector<Cell> stack{t};
+  // Past as many compounds as the heap has cells, t is cyclic (or shares
+  // much): each compound is then entered once.
+  std::unordered_set<uint64_t> entered;
+  uint64_t compounds = 0;
+  const uint64_t remember_after = heap_.size() + 64;
   while (!stack.empty()) {
     Cell c = internal::Deref(heap_, stack.back());
     stack.pop_back();
     if (c.tag == kRef) {
       if (c.value == var) return true;
     } else if (c.tag == kStr) {
+      if (++compounds > remember_after && !entered.insert(c.value).second) continue;
       uint32_t n = heap_[c.value].aux;
       for (uint32_t i = 0; i < n; ++i) stack.push_back(heap_[c.value + 1 + i]);
     }
@@ -224,10 +234,15 @@ bool Machine::Occurs(uint64_t var, Cell t) const {
 }
 
 bool Machine::Unify(Cell a, Cell b) {
-  bool occurs = program_->occurs_check.load(std::memory_order_relaxed);
+  bool occurs = occurs_check_call_ || program_->occurs_check.load(std::memory_order_relaxed);
   // A shared scratch stack: [base, end) belongs to this call.
   std::vector<std::pair<Cell, Cell>>& stack = unify_stack_;
   size_t base = stack.size();
+  // Rational trees: two trees meet fewer compound pairs than the heap has
+  // cells. Past that, pairs already entered are taken as unified (they are,
+  // or the unification fails elsewhere), which ends it on cyclic terms.
+  uint64_t pairs = 0;
+  const uint64_t remember_after = heap_.size() + 64;
   while (true) {
     a = Deref(a);
     b = Deref(b);
@@ -264,12 +279,17 @@ bool Machine::Unify(Cell a, Cell b) {
           stack.resize(base);
           return false;
         }
-        uint32_t n = fa.aux;
-        for (uint32_t i = n; i-- > 1;)
-          stack.emplace_back(heap_[a.value + 1 + i], heap_[b.value + 1 + i]);
-        a = heap_[a.value + 1];
-        b = heap_[b.value + 1];
-        continue;
+        if ((++pairs & kPollMask) == 0) PollLimits();
+        if (pairs > remember_after && !EnterPair(a.value, b.value, pairs - remember_after)) {
+          // Already entered: nothing more to do for this pair.
+        } else {
+          uint32_t n = fa.aux;
+          for (uint32_t i = n; i-- > 1;)
+            stack.emplace_back(heap_[a.value + 1 + i], heap_[b.value + 1 + i]);
+          a = heap_[a.value + 1];
+          b = heap_[b.value + 1];
+          continue;
+        }
       }
     } else if (a.tag == kString) {
       if (a.value != b.value) {
@@ -288,11 +308,41 @@ bool Machine::Unify(Cell a, Cell b) {
       stack.resize(base);
       return false;
     }
-    if (stack.size() == base) return true;
+    if (stack.size() == base) {
+      if (pairs > remember_after) entered_pairs_.clear();
+      return true;
+    }
     a = stack.back().first;
     b = stack.back().second;
     stack.pop_back();
   }
+}
+
+bool Machine::EnterPair(uint64_t a, uint64_t b, uint64_t n) {
+  if (n == 1) entered_pairs_.clear();  // left over from a unification that failed or threw
+  return entered_pairs_.insert({a, b}).second;
+}
+
+void Machine::PollLimits() {
+  const WellKnownAtoms& A = Atoms();
+  if (options_.limits.cancel != nullptr &&
+      options_.limits.cancel->load(std::memory_order_relaxed)) {
+    ThrowResource(A.cancelled);
+  }
+  if (has_deadline_ && std::chrono::steady_clock::now() > deadline_) ThrowResource(A.time);
+  if (heap_.size() * sizeof(Cell) > options_.limits.max_memory_bytes) ThrowResource(A.memory);
+}
+
+bool Machine::UnifyWithOccursCheck(Cell a, Cell b) {
+  // Per call: the flag belongs to this query, never to the shared program.
+  const bool old = occurs_check_call_;
+  occurs_check_call_ = true;
+  struct Restore {
+    bool& flag;
+    bool old;
+    ~Restore() { flag = old; }
+  } restore{occurs_check_call_, old};
+  return Unify(a, b);
 }
 
 // Standard order: Var < Number < Atom < String < Compound.
@@ -326,6 +376,11 @@ int Machine::Compare(Cell a, Cell b) const {
   std::vector<std::pair<Cell, Cell>>& stack = compare_stack_;
   stack.clear();
   stack.emplace_back(a, b);
+  // As in Unify: past as many compound pairs as the heap has cells, a pair
+  // entered before compares equal here (coinduction on rational trees).
+  uint64_t pairs = 0;
+  const uint64_t remember_after = heap_.size() + 64;
+  std::set<std::pair<uint64_t, uint64_t>> entered;
   while (!stack.empty()) {
     Cell x = internal::Deref(heap_, stack.back().first);
     Cell y = internal::Deref(heap_, stack.back().second);
@@ -369,6 +424,9 @@ int Machine::Compare(Cell a, Cell b) const {
           int c = Name(AtomOf(fx)).compare(Name(AtomOf(fy)));
           if (c != 0) return c < 0 ? -1 : 1;
         }
+        // Polling may raise (and moves the deadline's grace): not const.
+        if ((++pairs & kPollMask) == 0) const_cast<Machine*>(this)->PollLimits();
+        if (pairs > remember_after && !entered.insert({x.value, y.value}).second) break;
         for (uint32_t i = fx.aux; i-- > 0;)
           stack.emplace_back(heap_[x.value + 1 + i], heap_[y.value + 1 + i]);
         break;
@@ -1581,6 +1639,14 @@ void Machine::CheckMemory() {
 
 Machine::RunResult Machine::Run() {
   if (done_) return RunResult::kFalse;
+  // Long copies (copy_term, findall, assert, balls) poll this query's limits.
+  struct PollScope {
+    LimitPoll saved;
+    explicit PollScope(Machine* m) : saved(ThreadLimitPoll()) {
+      ThreadLimitPoll() = {[](void* ctx) { static_cast<Machine*>(ctx)->PollLimits(); }, m};
+    }
+    ~PollScope() { ThreadLimitPoll() = saved; }
+  } poll_scope(this);
   bool backtrack = started_;
   started_ = true;
   while (true) {

@@ -25,6 +25,7 @@
 #include <cstdint>
 #include <memory>
 #include <ostream>
+#include <set>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -189,7 +190,14 @@ class Machine {
   Cell BuildTemplate(const Clause& c, Cell t, uint64_t env) { return Build(c, t, env); }
   Cell Deref(Cell c) const { return internal::Deref(heap_, c); }
 
+  // Unifies a and b (rational trees: terminates on cyclic terms). The occurs
+  // check is on if the program's flag is, or inside UnifyWithOccursCheck.
   bool Unify(Cell a, Cell b);
+  // unify_with_occurs_check/2: the check is on for this call of this query only.
+  bool UnifyWithOccursCheck(Cell a, Cell b);
+  // Raises resource_error(time/cancelled/memory) if the query is past its
+  // deadline, cancelled or over its memory budget; for loops inside builtins.
+  void PollLimits();
   // Binds the unbound variable at heap index v to value (trailed if needed).
   void Bind(uint64_t v, Cell value) {
     if (!cps_.empty() && v < cps_.back().heap_top) trail_.push_back({v, heap_[v]});
@@ -315,6 +323,9 @@ class Machine {
   void CheckMemory();
   void Collect();
   bool Occurs(uint64_t var, Cell t) const;
+  // Unify's memo of compound pairs (a, b) entered, used past its threshold;
+  // n counts such pairs in this call (1: the first, which clears the memo).
+  bool EnterPair(uint64_t a, uint64_t b, uint64_t n);
   bool TabledCall(Predicate* p, uint32_t n);
   bool ConsumeTable(size_t table_id, uint64_t goal_block, uint32_t start);
   Cell TextTermToHeap(std::string_view text);
@@ -394,6 +405,8 @@ class Machine {
   };
   static constexpr size_t kPredCacheSize = 64;
   PredCacheEntry pred_cache_[kPredCacheSize];
+  std::set<std::pair<uint64_t, uint64_t>> entered_pairs_;  // EnterPair
+  bool occurs_check_call_ = false;                         // inside UnifyWithOccursCheck
 };
 
 }  // namespace somkb::engine::internal

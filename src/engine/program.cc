@@ -5,6 +5,7 @@
 #include <unordered_map>
 
 #include "engine/atom_table.h"
+#include "engine/term_copy.h"
 #include "engine/writer.h"
 
 namespace somkb::engine::internal {
@@ -142,7 +143,8 @@ void CompileHead(Clause& c) {
 }  // namespace
 
 // Copies Head :- Body from `s` into a new clause, numbering its variables
-// (explicit stack: the depth of the term does not grow the C++ stack).
+// (explicit stack: the depth of the term does not grow the C++ stack);
+// nullptr if the term is cyclic.
 namespace {
 
 std::unique_ptr<Clause> CopyClause(const Store& s, Cell head, Cell body) {
@@ -181,9 +183,17 @@ std::unique_ptr<Clause> CopyClause(const Store& s, Cell head, Cell body) {
         return c;
     }
   };
+  // A clause of a tree has fewer cells than `s`: past that, check once that
+  // the term is not cyclic (its copy would never end).
+  size_t check_at = s.size() + 64;
+  bool cyclic = false;
   auto copy = [&](Cell c) {
     Cell root = copy_one(c);
-    while (!stack.empty()) {
+    while (!stack.empty() && !cyclic) {
+      if (cells.size() > check_at) {
+        cyclic = !IsAcyclic(s, head) || !IsAcyclic(s, body);
+        check_at = SIZE_MAX;
+      }
       Item it = stack.back();
       stack.pop_back();
       Cell v = copy_one(it.c);
@@ -202,6 +212,7 @@ std::unique_ptr<Clause> CopyClause(const Store& s, Cell head, Cell body) {
     clause->body_term = MakeStrCell(base);
   }
   clause->num_vars = static_cast<uint32_t>(var_slots.size());
+  if (cyclic) return nullptr;
   return clause;
 }
 
@@ -317,6 +328,7 @@ ClauseError Program::AddClause(
     return refuse(ClauseError::Kind::kNotCallable, body, nullptr);
 
   std::unique_ptr<Clause> clause = CopyClause(s, head, body);
+  if (clause == nullptr) return refuse(ClauseError::Kind::kCyclic, term, nullptr);
   CompileHead(*clause);
 
   AtomId name = head.tag == kAtom ? AtomOf(head) : AtomOf(s[head.value]);

@@ -195,6 +195,7 @@ struct ClauseError {
     kInstantiation,    // instantiation_error: the head is a variable
     kNotCallable,      // type_error(callable, Culprit): head or a body goal is not callable
     kStaticProcedure,  // permission_error(modify, static_procedure, Name/Arity)
+    kCyclic,           // representation_error(cyclic_term): a clause is a finite term
   };
   Kind kind = Kind::kNone;
   Cell culprit;  // kNotCallable: the head or body goal, in the store given to AddClause

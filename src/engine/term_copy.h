@@ -22,7 +22,27 @@ Cell CopyTermInto(const Store& src,
                   std::unordered_map<uint64_t, uint64_t>* var_map = nullptr);
 
 // Collects the unbound variables of t (depth-first, left to right, once each)
-// as indices of their cells.
+// as indices of their cells. Terminates on cyclic terms.
 void TermVariables(const Store& s, Cell t, std::vector<uint64_t>& out);
+
+// True if t is a finite tree (no compound term contains itself). Explicit
+// stack; linear in the number of distinct compound terms reached.
+bool IsAcyclic(const Store& s, Cell t);
+
+// Rewrites cyclic term t as a finite template in `dst`: each compound term
+// that contains itself becomes a fresh variable S_i, and (S_i, Value_i) is
+// appended to *bindings, Value_i being that term with the same replacement
+// (SWI-Prolog's @(Template, [S_1=Value_1, ...]) factorisation). Returns the
+// template's root. Unbound variables of t map to fresh variables of `dst`.
+Cell FactorCycles(const Store& s, Cell t, Store& dst, std::vector<std::pair<Cell, Cell>>* bindings);
+
+// Long term walks (copies) poll the running query's limits through this
+// hook every few thousand cells; `fn` may throw to stop the walk. Machine::Run
+// installs it for its thread; nullptr fn: no polling.
+struct LimitPoll {
+  void (*fn)(void* ctx) = nullptr;
+  void* ctx = nullptr;
+};
+LimitPoll& ThreadLimitPoll();
 
 }  // namespace somkb::engine::internal

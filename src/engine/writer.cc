@@ -7,6 +7,7 @@
 #include <cstdlib>
 
 #include "engine/atom_table.h"
+#include "engine/term_copy.h"
 
 namespace somkb::engine::internal {
 namespace {
@@ -40,6 +41,14 @@ bool IsAlnum(char c) {
          (static_cast<unsigned char>(c) >= 0x80);
 }
 
+// Nested Write calls (each a few hundred bytes of stack) before "...": a
+// term nested this deep in non-last arguments is written cut off.
+constexpr int kMaxWriteRecursion = 10000;
+
+// Thrown by a budgeted Writer: the term may be cyclic (or a DAG with much
+// sharing); WriteTerm checks and writes it another way.
+struct CycleSuspect {};
+
 class Writer {
  public:
   Writer(std::string& out,
@@ -51,6 +60,9 @@ class Writer {
 
   // `operand`: t is an operand of an operator (bare operator atoms get parentheses).
   void Write(Cell t, int prio, int depth, bool operand);
+  // Makes Write throw CycleSuspect once it has entered `nodes` compound terms
+  // (a tree in a store of n cells has fewer than n).
+  void set_node_budget(int64_t nodes) { budget_ = nodes; }
 
  private:
   // Emits a token, inserting a space when it would glue to the previous one.
@@ -81,6 +93,11 @@ class Writer {
   const WriteOptions& o_;
   const OpTable& ops_;
   const std::unordered_map<uint64_t, std::string>* names_;
+  int recursion_ = 0;    // Write calls active
+  int64_t budget_ = -1;  // compound terms left before CycleSuspect; -1: no budget
+  void Spend() {
+    if (budget_ >= 0 && budget_-- == 0) throw CycleSuspect{};
+  }
 };
 
 void Writer::WriteAtomic(Cell t) {
@@ -180,6 +197,7 @@ void Writer::WriteList(Cell t, int depth) {
       Raw("...");
       break;
     }
+    Spend();
     Write(s_[t.value + 1], 999, depth + 1, false);
     Cell tail = Deref(s_, s_[t.value + 2]);
     ++count;
@@ -197,6 +215,17 @@ void Writer::WriteList(Cell t, int depth) {
 }
 
 void Writer::Write(Cell t, int prio, int depth, bool operand) {
+  // Nested (not tail-written) arguments recurse: bound the C++ stack.
+  if (recursion_ >= kMaxWriteRecursion) {
+    if (budget_ >= 0) throw CycleSuspect{};
+    Token("...");
+    return;
+  }
+  ++recursion_;
+  struct Leave {
+    int& r;
+    ~Leave() { --r; }
+  } leave{recursion_};
   std::string closers;  // pending ")" of tail-written right operands
   while (true) {
     t = Deref(s_, t);
@@ -205,6 +234,7 @@ void Writer::Write(Cell t, int prio, int depth, bool operand) {
       break;
     }
     if (depth > 200000) {  // bounded C++ stack for pathological left-nested terms
+      if (budget_ >= 0) throw CycleSuspect{};
       Token("...");
       break;
     }
@@ -225,6 +255,7 @@ void Writer::Write(Cell t, int prio, int depth, bool operand) {
       WriteAtomic(t);
       break;
     }
+    Spend();
     const Cell& f = s_[t.value];
     AtomId name = AtomOf(f);
     uint32_t arity = f.aux;
@@ -425,10 +456,75 @@ std::string FormatFloat(double v) {
   return s;
 }
 
+namespace {
+
+// Writes a cyclic term t as SWI-Prolog does: @(Template, [S_1=Value, ...]),
+// where each S_i stands for a compound term that contains itself.
+void WriteCyclic(std::string& out,
+                 const Store& s,
+                 Cell t,
+                 const WriteOptions& options,
+                 const OpTable& ops,
+                 int priority) {
+  Store scratch;
+  std::vector<std::pair<Cell, Cell>> bindings;  // (S_i, Value), cells of `scratch`
+  Cell tmpl = FactorCycles(s, t, scratch, &bindings);
+  std::unordered_map<uint64_t, std::string> names;
+  std::vector<Cell> items;
+  for (size_t i = 0; i < bindings.size(); ++i) {
+    names.emplace(bindings[i].first.value, "S_" + std::to_string(i + 1));
+    uint64_t eq = scratch.size();
+    scratch.push_back(MakeFunctorCell(Atoms().equals, 2));
+    scratch.push_back(bindings[i].first);
+    scratch.push_back(bindings[i].second);
+    items.push_back(MakeStrCell(eq));
+  }
+  Cell list = MakeAtomCell(Atoms().nil);
+  for (size_t i = items.size(); i-- > 0;) {
+    uint64_t cell = scratch.size();
+    scratch.push_back(MakeFunctorCell(Atoms().dot, 2));
+    scratch.push_back(items[i]);
+    scratch.push_back(list);
+    list = MakeStrCell(cell);
+  }
+  uint64_t root = scratch.size();
+  scratch.push_back(MakeFunctorCell(Intern("@"), 2));
+  scratch.push_back(tmpl);
+  scratch.push_back(list);
+  Writer w(out, scratch, options, ops, &names);
+  w.Write(MakeStrCell(root), priority, 0, priority < 1200);
+}
+
+void WriteAny(std::string& out,
+              const Store& s,
+              Cell t,
+              const WriteOptions& options,
+              const OpTable& ops,
+              int priority,
+              const std::unordered_map<uint64_t, std::string>* var_names) {
+  const size_t mark = out.size();
+  try {
+    Writer w(out, s, options, ops, var_names);
+    w.set_node_budget(static_cast<int64_t>(s.size()) + 16);
+    w.Write(t, priority, 0, priority < 1200);
+    return;
+  } catch (const CycleSuspect&) {
+    out.resize(mark);
+  }
+  if (!IsAcyclic(s, t)) {
+    WriteCyclic(out, s, t, options, ops, priority);
+    return;
+  }
+  // A deep term, or one with much sharing: written in full (depth-capped).
+  Writer w(out, s, options, ops, var_names);
+  w.Write(t, priority, 0, priority < 1200);
+}
+
+}  // namespace
+
 void WriteTerm(
     std::string& out, const Store& s, Cell t, const WriteOptions& options, const OpTable& ops) {
-  Writer w(out, s, options, ops, nullptr);
-  w.Write(t, 1200, 0, false);
+  WriteAny(out, s, t, options, ops, 1200, nullptr);
 }
 
 void WriteTerm(std::string& out,
@@ -438,8 +534,7 @@ void WriteTerm(std::string& out,
                const OpTable& ops,
                int priority,
                const std::unordered_map<uint64_t, std::string>* var_names) {
-  Writer w(out, s, options, ops, var_names);
-  w.Write(t, priority, 0, priority < 1200);
+  WriteAny(out, s, t, options, ops, priority, var_names);
 }
 
 const OpTable& DefaultOps() {

@@ -47,6 +47,9 @@ check later_goal_stops 1 "a"   ""  -- -g "write(a), nl" -g fail -g "write(b), nl
 check syntax_error     0 $'1\n3' "e.pl:2:" -- -g "forall(p(X), (write(X), nl))" -t halt "$tmp/e.pl"
 check consult_c        0 "42"  ""  -- -c "$tmp/d.pl" -g "double(21, Y), write(Y), nl" -t halt
 check missing_file     1 ""    "source_sink \`'$tmp/none.pl'' does not exist" -- -g "write(x)" -t halt "$tmp/none.pl"
+# Cyclic terms (issue 13): written in SWI's cycle notation, never a crash.
+check cyclic_write     0 "@(S_1,[S_1=f(S_1)])" "" -- -g "X = f(X), write(X), nl" -t halt
+check cyclic_equal     0 "eq"  ""  -- -g "X = f(X), Y = f(Y), X == Y, write(eq), nl" -t halt
 # Goals from standard input when no -t is given; halt ends with its code.
 out="$(printf 'X = 1.\nhalt(4).\n' | "$exe" prolog 2>/dev/null)"; rc=$?
 if [[ "$rc" != 4 || "$out" != "X = 1." ]]; then
