@@ -4,6 +4,8 @@
 #include <cstring>
 #include <iostream>
 #include <new>
+#include <set>
+#include <unordered_set>
 #include <utility>
 
 #include "engine/arith.h"
@@ -18,6 +20,8 @@ namespace {
 constexpr uint64_t kFrameBody = 0;
 constexpr uint64_t kFrameGoal = 1;
 constexpr uint32_t kFrameSize = 6;
+// Unify and Compare poll the query's limits every kPollMask + 1 compound pairs.
+constexpr uint64_t kPollMask = (uint64_t{1} << 16) - 1;
 
 // A canonical byte string of a term up to variable renaming (for tables).
 void VariantKey(const Store& s, Cell t, std::string& out) {
@@ -210,12 +214,18 @@ void Machine::UndoTrail(uint64_t mark) {
 
 bool Machine::Occurs(uint64_t var, Cell t) const {
   std::vector<Cell> stack{t};
+  // Past as many compounds as the heap has cells, t is cyclic (or shares
+  // much): each compound is then entered once.
+  std::unordered_set<uint64_t> entered;
+  uint64_t compounds = 0;
+  const uint64_t remember_after = heap_.size() + 64;
   while (!stack.empty()) {
     Cell c = internal::Deref(heap_, stack.back());
     stack.pop_back();
     if (c.tag == kRef) {
       if (c.value == var) return true;
     } else if (c.tag == kStr) {
+      if (++compounds > remember_after && !entered.insert(c.value).second) continue;
       uint32_t n = heap_[c.value].aux;
       for (uint32_t i = 0; i < n; ++i) stack.push_back(heap_[c.value + 1 + i]);
     }
@@ -224,10 +234,15 @@ bool Machine::Occurs(uint64_t var, Cell t) const {
 }
 
 bool Machine::Unify(Cell a, Cell b) {
-  bool occurs = program_->occurs_check.load(std::memory_order_relaxed);
+  bool occurs = occurs_check_call_ || program_->occurs_check.load(std::memory_order_relaxed);
   // A shared scratch stack: [base, end) belongs to this call.
   std::vector<std::pair<Cell, Cell>>& stack = unify_stack_;
   size_t base = stack.size();
+  // Rational trees: two trees meet fewer compound pairs than the heap has
+  // cells. Past that, pairs already entered are taken as unified (they are,
+  // or the unification fails elsewhere), which ends it on cyclic terms.
+  uint64_t pairs = 0;
+  const uint64_t remember_after = heap_.size() + 64;
   while (true) {
     a = Deref(a);
     b = Deref(b);
@@ -264,12 +279,17 @@ bool Machine::Unify(Cell a, Cell b) {
           stack.resize(base);
           return false;
         }
-        uint32_t n = fa.aux;
-        for (uint32_t i = n; i-- > 1;)
-          stack.emplace_back(heap_[a.value + 1 + i], heap_[b.value + 1 + i]);
-        a = heap_[a.value + 1];
-        b = heap_[b.value + 1];
-        continue;
+        if ((++pairs & kPollMask) == 0) PollLimits();
+        if (pairs > remember_after && !EnterPair(a.value, b.value, pairs - remember_after)) {
+          // Already entered: nothing more to do for this pair.
+        } else {
+          uint32_t n = fa.aux;
+          for (uint32_t i = n; i-- > 1;)
+            stack.emplace_back(heap_[a.value + 1 + i], heap_[b.value + 1 + i]);
+          a = heap_[a.value + 1];
+          b = heap_[b.value + 1];
+          continue;
+        }
       }
     } else if (a.tag == kString) {
       if (a.value != b.value) {
@@ -288,11 +308,41 @@ bool Machine::Unify(Cell a, Cell b) {
       stack.resize(base);
       return false;
     }
-    if (stack.size() == base) return true;
+    if (stack.size() == base) {
+      if (pairs > remember_after) entered_pairs_.clear();
+      return true;
+    }
     a = stack.back().first;
     b = stack.back().second;
     stack.pop_back();
   }
+}
+
+bool Machine::EnterPair(uint64_t a, uint64_t b, uint64_t n) {
+  if (n == 1) entered_pairs_.clear();  // left over from a unification that failed or threw
+  return entered_pairs_.insert({a, b}).second;
+}
+
+void Machine::PollLimits() {
+  const WellKnownAtoms& A = Atoms();
+  if (options_.limits.cancel != nullptr &&
+      options_.limits.cancel->load(std::memory_order_relaxed)) {
+    ThrowResource(A.cancelled);
+  }
+  if (has_deadline_ && std::chrono::steady_clock::now() > deadline_) ThrowResource(A.time);
+  if (heap_.size() * sizeof(Cell) > options_.limits.max_memory_bytes) ThrowResource(A.memory);
+}
+
+bool Machine::UnifyWithOccursCheck(Cell a, Cell b) {
+  // Per call: the flag belongs to this query, never to the shared program.
+  const bool old = occurs_check_call_;
+  occurs_check_call_ = true;
+  struct Restore {
+    bool& flag;
+    bool old;
+    ~Restore() { flag = old; }
+  } restore{occurs_check_call_, old};
+  return Unify(a, b);
 }
 
 // Standard order: Var < Number < Atom < String < Compound.
@@ -326,6 +376,11 @@ int Machine::Compare(Cell a, Cell b) const {
   std::vector<std::pair<Cell, Cell>>& stack = compare_stack_;
   stack.clear();
   stack.emplace_back(a, b);
+  // As in Unify: past as many compound pairs as the heap has cells, a pair
+  // entered before compares equal here (coinduction on rational trees).
+  uint64_t pairs = 0;
+  const uint64_t remember_after = heap_.size() + 64;
+  std::set<std::pair<uint64_t, uint64_t>> entered;
   while (!stack.empty()) {
     Cell x = internal::Deref(heap_, stack.back().first);
     Cell y = internal::Deref(heap_, stack.back().second);
@@ -369,6 +424,9 @@ int Machine::Compare(Cell a, Cell b) const {
           int c = Name(AtomOf(fx)).compare(Name(AtomOf(fy)));
           if (c != 0) return c < 0 ? -1 : 1;
         }
+        // Polling may raise (and moves the deadline's grace): not const.
+        if ((++pairs & kPollMask) == 0) const_cast<Machine*>(this)->PollLimits();
+        if (pairs > remember_after && !entered.insert({x.value, y.value}).second) break;
         for (uint32_t i = fx.aux; i-- > 0;)
           stack.emplace_back(heap_[x.value + 1 + i], heap_[y.value + 1 + i]);
         break;
@@ -1114,8 +1172,11 @@ bool Machine::IfThenElse(Cell c, Cell t, Cell e, uint64_t cut_b, bool soft) {
   return SolveGoalTerm(c, k + 1);
 }
 
+// Dispatches a control construct to its family: unification, branching
+// (conjunction, disjunction, if-then-else, negation and friends), call/N,
+// the markers the solver pushes for cuts and catch exits, catch/3, findall
+// and tabling.
 bool Machine::CallControl(int ctl, uint32_t n, uint64_t cut_b) {
-  const WellKnownAtoms& A = Atoms();
   switch (ctl) {
     case kCtlTrue:
       return true;
@@ -1126,16 +1187,57 @@ bool Machine::CallControl(int ctl, uint32_t n, uint64_t cut_b) {
       return true;
     case kCtlUnify:
       return Unify(args_[0], args_[1]);
-    case kCtlNotUnify: {
-      ChoicePoint& cp = PushCp(CpKind::kBarrier);
-      uint64_t mark = cp.trail_top;
-      uint64_t htop = cp.heap_top;
-      bool u = Unify(args_[0], args_[1]);
-      UndoTrail(mark);
-      heap_.resize(htop);
-      PopCp();
-      return !u;
-    }
+    case kCtlNotUnify:
+      return NotUnifiable();
+    case kCtlConj:
+    case kCtlDisj:
+    case kCtlIfThen:
+    case kCtlSoftIf:
+    case kCtlNot:
+    case kCtlOnce:
+    case kCtlIgnore:
+    case kCtlForall:
+      return CallBranch(ctl, cut_b);
+    case kCtlCall:
+      return CallMeta(n);
+    case kCtlCutTo:
+    case kCtlSoftCut:
+    case kCtlCatchExit:
+      RunMarker(ctl);
+      return true;
+    case kCtlCatch:
+      return CallCatch(cut_b);
+    case kCtlFindall:
+    case kCtlFindall4:
+      return CallFindall(n);
+    case kCtlCollect:
+      return CollectSolution();
+    case kCtlTableAdd:
+      return AddTableAnswer();
+    case kCtlTableRun:
+      return TableRun(args_[0]);
+    default:
+      return false;
+  }
+}
+
+bool Machine::NotUnifiable() {
+  // A barrier choicepoint makes every binding trailed, so all are undone.
+  ChoicePoint& cp = PushCp(CpKind::kBarrier);
+  uint64_t mark = cp.trail_top;
+  uint64_t htop = cp.heap_top;
+  bool u = Unify(args_[0], args_[1]);
+  UndoTrail(mark);
+  heap_.resize(htop);
+  PopCp();
+  return !u;
+}
+
+bool Machine::CallBranch(int ctl, uint64_t cut_b) {
+  const WellKnownAtoms& A = Atoms();
+  const Cell fail = MakeAtomCell(A.fail);
+  const Cell succeed = MakeAtomCell(A.true_);
+  switch (ctl) {
     case kCtlConj:
       cont_ = PushFrame(kFrameGoal, args_[1], 0, kNone, cont_, cut_b);
       return SolveGoalTerm(args_[0], cut_b);
@@ -1155,110 +1257,105 @@ bool Machine::CallControl(int ctl, uint32_t n, uint64_t cut_b) {
       return SolveGoalTerm(a, cut_b);
     }
     case kCtlIfThen:
-      return IfThenElse(args_[0], args_[1], MakeAtomCell(A.fail), cut_b, false);
+      return IfThenElse(args_[0], args_[1], fail, cut_b, false);
     case kCtlSoftIf:
-      return IfThenElse(args_[0], args_[1], MakeAtomCell(A.fail), cut_b, true);
+      return IfThenElse(args_[0], args_[1], fail, cut_b, true);
     case kCtlNot:
       CheckBody(args_[0]);
-      return IfThenElse(args_[0], MakeAtomCell(A.fail), MakeAtomCell(A.true_), cut_b, false);
+      return IfThenElse(args_[0], fail, succeed, cut_b, false);
     case kCtlOnce:
       CheckBody(args_[0]);
-      return IfThenElse(args_[0], MakeAtomCell(A.true_), MakeAtomCell(A.fail), cut_b, false);
+      return IfThenElse(args_[0], succeed, fail, cut_b, false);
     case kCtlIgnore:
       CheckBody(args_[0]);
-      return IfThenElse(args_[0], MakeAtomCell(A.true_), MakeAtomCell(A.true_), cut_b, false);
-    case kCtlCall: {
-      Cell goal = n == 1 ? args_[0] : CallGoalFromArgs(n, 0);
-      Cell g = Deref(goal);
-      if (g.tag == kInt || g.tag == kFloat || g.tag == kString) {
-        ThrowError(NewCompound(A.type_error, {MakeAtomCell(A.callable), g}), NewVar());
-      }
-      CheckBody(goal);
-      return SolveGoalTerm(goal, cps_.size());
-    }
-    case kCtlCutTo:
-      CutTo(static_cast<uint64_t>(IntOf(Deref(args_[0]))));
-      return true;
-    case kCtlSoftCut: {
-      uint64_t k = static_cast<uint64_t>(IntOf(Deref(args_[0])));
-      if (k < cps_.size()) {
-        if (k + 1 == cps_.size()) {
-          PopCp();
-        } else {
-          cps_[k].kind = CpKind::kDead;
-        }
-      }
-      return true;
-    }
-    case kCtlCatch: {
-      CheckBody(args_[0]);
-      uint64_t block = SaveArgs(3);
-      uint64_t k = cps_.size();
-      ChoicePoint& cp = PushCp(CpKind::kCatch);
-      cp.args = block;
-      cp.nargs = 3;
-      cp.cut_b = cut_b;
-      Cell marker = NewCompound(Intern("$catch_exit"), {MakeIntCell(static_cast<int64_t>(k))});
-      cont_ = PushFrame(kFrameGoal, marker, 0, kNone, cont_, 0);
-      return SolveGoalTerm(heap_[block + 1], k + 1);
-    }
-    case kCtlCatchExit: {
-      uint64_t k = static_cast<uint64_t>(IntOf(Deref(args_[0])));
-      if (k + 1 == cps_.size()) {
-        PopCp();
-      } else if (k < cps_.size()) {
-        cps_[k].active = false;
-        ChoicePoint& r = PushCp(CpKind::kCatchReactivate);
-        r.aux = k;
-      }
-      return true;
-    }
-    case kCtlFindall:
-    case kCtlFindall4: {
-      CheckBody(args_[1]);
-      size_t id = collectors_.size();
-      collectors_.push_back(std::move(spare_collector_));
-      spare_collector_ = Collector();
-      uint64_t block = SaveArgs(n);
-      ChoicePoint& cp = PushCp(CpKind::kFindall);
-      cp.args = block;
-      cp.nargs = n;
-      cp.aux = id;
-      Cell marker = NewCompound(Intern("$fa_collect"),
-                                {MakeIntCell(static_cast<int64_t>(id)), heap_[block + 1]});
-      cont_ = PushFrame(kFrameGoal, marker, 0, kNone, kNone, 0);
-      return SolveGoalTerm(heap_[block + 2], cps_.size());
-    }
-    case kCtlCollect: {
-      size_t id = static_cast<size_t>(IntOf(Deref(args_[0])));
-      Collector& col = collectors_[id];
-      col.roots.push_back(CopyTermInto(heap_, args_[1], col.store));
-      if (col.store.size() * sizeof(Cell) > options_.limits.max_memory_bytes)
-        ThrowResource(A.memory);
-      return false;
-    }
-    case kCtlForall: {
+      return IfThenElse(args_[0], succeed, succeed, cut_b, false);
+    default: {  // kCtlForall: \+ (C, \+ A)
       Cell inner = NewCompound(A.neg, {args_[1]});
       Cell conj = NewCompound(A.comma, {args_[0], inner});
-      return IfThenElse(conj, MakeAtomCell(A.fail), MakeAtomCell(A.true_), cps_.size(), false);
+      return IfThenElse(conj, fail, succeed, cps_.size(), false);
     }
-    case kCtlTableAdd: {
-      size_t id = static_cast<size_t>(IntOf(Deref(args_[0])));
-      Table& t = *tables_[id];
-      variant_key_.clear();
-      VariantKey(heap_, args_[1], variant_key_);
-      if (t.seen.try_emplace(variant_key_, true).second) {
-        t.answers.push_back(CopyTermInto(heap_, args_[1], t.store));
-        ++table_answers_;
-      }
-      return false;
-    }
-    case kCtlTableRun:
-      return TableRun(args_[0]);
-    default:
-      break;
   }
-  return false;
+}
+
+bool Machine::CallMeta(uint32_t n) {
+  const WellKnownAtoms& A = Atoms();
+  Cell goal = n == 1 ? args_[0] : CallGoalFromArgs(n, 0);
+  Cell g = Deref(goal);
+  if (g.tag == kInt || g.tag == kFloat || g.tag == kString) {
+    ThrowError(NewCompound(A.type_error, {MakeAtomCell(A.callable), g}), NewVar());
+  }
+  CheckBody(goal);
+  return SolveGoalTerm(goal, cps_.size());
+}
+
+void Machine::RunMarker(int ctl) {
+  uint64_t k = static_cast<uint64_t>(IntOf(Deref(args_[0])));
+  if (ctl == kCtlCutTo) {
+    CutTo(k);
+  } else if (ctl == kCtlSoftCut) {
+    if (k + 1 == cps_.size()) {
+      PopCp();
+    } else if (k < cps_.size()) {
+      cps_[k].kind = CpKind::kDead;
+    }
+  } else if (k + 1 == cps_.size()) {  // kCtlCatchExit: the goal left no choicepoint
+    PopCp();
+  } else if (k < cps_.size()) {
+    // The catch frame is inactive until backtracking re-enters its goal.
+    cps_[k].active = false;
+    ChoicePoint& r = PushCp(CpKind::kCatchReactivate);
+    r.aux = k;
+  }
+}
+
+bool Machine::CallCatch(uint64_t cut_b) {
+  CheckBody(args_[0]);
+  uint64_t block = SaveArgs(3);
+  uint64_t k = cps_.size();
+  ChoicePoint& cp = PushCp(CpKind::kCatch);
+  cp.args = block;
+  cp.nargs = 3;
+  cp.cut_b = cut_b;
+  Cell marker = NewCompound(Intern("$catch_exit"), {MakeIntCell(static_cast<int64_t>(k))});
+  cont_ = PushFrame(kFrameGoal, marker, 0, kNone, cont_, 0);
+  return SolveGoalTerm(heap_[block + 1], k + 1);
+}
+
+bool Machine::CallFindall(uint32_t n) {
+  CheckBody(args_[1]);
+  size_t id = collectors_.size();
+  collectors_.push_back(std::move(spare_collector_));
+  spare_collector_ = Collector();
+  uint64_t block = SaveArgs(n);
+  ChoicePoint& cp = PushCp(CpKind::kFindall);
+  cp.args = block;
+  cp.nargs = n;
+  cp.aux = id;
+  Cell marker =
+      NewCompound(Intern("$fa_collect"), {MakeIntCell(static_cast<int64_t>(id)), heap_[block + 1]});
+  cont_ = PushFrame(kFrameGoal, marker, 0, kNone, kNone, 0);
+  return SolveGoalTerm(heap_[block + 2], cps_.size());
+}
+
+bool Machine::CollectSolution() {
+  size_t id = static_cast<size_t>(IntOf(Deref(args_[0])));
+  Collector& col = collectors_[id];
+  col.roots.push_back(CopyTermInto(heap_, args_[1], col.store));
+  if (col.store.size() * sizeof(Cell) > options_.limits.max_memory_bytes)
+    ThrowResource(Atoms().memory);
+  return false;  // on to the next solution
+}
+
+bool Machine::AddTableAnswer() {
+  size_t id = static_cast<size_t>(IntOf(Deref(args_[0])));
+  Table& t = *tables_[id];
+  variant_key_.clear();
+  VariantKey(heap_, args_[1], variant_key_);
+  if (t.seen.try_emplace(variant_key_, true).second) {
+    t.answers.push_back(CopyTermInto(heap_, args_[1], t.store));
+    ++table_answers_;
+  }
+  return false;  // on to the next answer
 }
 
 // --- tabling ------------------------------------------------------------------
@@ -1384,74 +1481,81 @@ bool Machine::Backtrack() {
         if (k < cps_.size()) cps_[k].active = true;
         continue;
       }
-      case CpKind::kFindall: {
-        size_t id = cp.aux;
-        uint64_t block = cp.args;
-        uint32_t n = cp.nargs;
-        Collector col = std::move(collectors_[id]);
-        collectors_.pop_back();
-        cps_.pop_back();
-        std::vector<Cell>& items = findall_items_;
-        items.clear();
-        items.reserve(col.roots.size());
-        for (const Cell& r : col.roots) items.push_back(CopyTermInto(col.store, r, heap_));
-        Cell tail = n == 4 ? heap_[block + 4] : MakeAtomCell(Atoms().nil);
-        Cell list = NewList(items, tail);
-        col.store.clear();
-        col.roots.clear();
-        if (col.store.capacity() > spare_collector_.store.capacity())
-          spare_collector_ = std::move(col);
-        if (Unify(heap_[block + 3], list)) return true;
+      case CpKind::kFindall:
+        if (FinishFindall(cp)) return true;
         continue;
-      }
-      case CpKind::kTableIter: {
-        size_t id = cp.aux;
-        uint64_t block = cp.args;
-        Table& t = *tables_[id];
-        if (table_answers_ != cp.gen) {
-          cp.gen = table_answers_;
-          Cell goal = heap_[block + 1];
-          Cell marker =
-              NewCompound(Intern("$tbl_add"), {MakeIntCell(static_cast<int64_t>(id)), goal});
-          cont_ = PushFrame(kFrameGoal, marker, 0, kNone, kNone, 0);
-          if (TableRun(goal)) return true;
-          continue;
-        }
-        // Fixpoint for this table.
-        cont_ = cp.cont;
-        cps_.pop_back();
-        if (!table_stack_.empty()) table_stack_.pop_back();
-        if (t.depends_on_older && !table_stack_.empty()) {
-          t.state = Table::kIncomplete;
-        } else {
-          t.state = Table::kComplete;
-          for (size_t j = id + 1; j < tables_.size(); ++j) {
-            if (tables_[j]->state == Table::kIncomplete) tables_[j]->state = Table::kComplete;
-          }
-        }
-        if (ConsumeTable(id, block, 0)) return true;
+      case CpKind::kTableIter:
+        if (NextTableIteration(cp)) return true;
         continue;
-      }
-      case CpKind::kTableAnswers: {
-        size_t id = cp.aux;
-        uint64_t block = cp.args;
-        uint32_t i = cp.pos;
-        Table& t = *tables_[id];
-        if (i >= t.answers.size()) {
-          cps_.pop_back();
-          continue;
-        }
-        if (i + 1 >= t.answers.size() && t.state == Table::kComplete) {
-          cps_.pop_back();
-        } else {
-          cp.pos = i + 1;
-        }
-        Cell answer = CopyTermInto(t.store, t.answers[i], heap_);
-        if (Unify(heap_[block + 1], answer)) return true;
+      case CpKind::kTableAnswers:
+        if (NextTableAnswer(cp)) return true;
         continue;
-      }
     }
   }
+}
+
+bool Machine::FinishFindall(ChoicePoint& cp) {
+  size_t id = cp.aux;
+  uint64_t block = cp.args;
+  uint32_t n = cp.nargs;
+  Collector col = std::move(collectors_[id]);
+  collectors_.pop_back();
+  cps_.pop_back();
+  std::vector<Cell>& items = findall_items_;
+  items.clear();
+  items.reserve(col.roots.size());
+  for (const Cell& r : col.roots) items.push_back(CopyTermInto(col.store, r, heap_));
+  Cell tail = n == 4 ? heap_[block + 4] : MakeAtomCell(Atoms().nil);
+  Cell list = NewList(items, tail);
+  col.store.clear();
+  col.roots.clear();
+  if (col.store.capacity() > spare_collector_.store.capacity()) spare_collector_ = std::move(col);
+  return Unify(heap_[block + 3], list);
+}
+
+bool Machine::NextTableIteration(ChoicePoint& cp) {
+  size_t id = cp.aux;
+  uint64_t block = cp.args;
+  Table& t = *tables_[id];
+  if (table_answers_ != cp.gen) {
+    // New answers somewhere: run the table's clauses once more.
+    cp.gen = table_answers_;
+    Cell goal = heap_[block + 1];
+    Cell marker = NewCompound(Intern("$tbl_add"), {MakeIntCell(static_cast<int64_t>(id)), goal});
+    cont_ = PushFrame(kFrameGoal, marker, 0, kNone, kNone, 0);
+    return TableRun(goal);
+  }
+  // Fixpoint for this table.
+  cont_ = cp.cont;
+  cps_.pop_back();
+  if (!table_stack_.empty()) table_stack_.pop_back();
+  if (t.depends_on_older && !table_stack_.empty()) {
+    t.state = Table::kIncomplete;
+  } else {
+    t.state = Table::kComplete;
+    for (size_t j = id + 1; j < tables_.size(); ++j) {
+      if (tables_[j]->state == Table::kIncomplete) tables_[j]->state = Table::kComplete;
+    }
+  }
+  return ConsumeTable(id, block, 0);
+}
+
+bool Machine::NextTableAnswer(ChoicePoint& cp) {
+  size_t id = cp.aux;
+  uint64_t block = cp.args;
+  uint32_t i = cp.pos;
+  Table& t = *tables_[id];
+  if (i >= t.answers.size()) {
+    cps_.pop_back();
+    return false;
+  }
+  if (i + 1 >= t.answers.size() && t.state == Table::kComplete) {
+    cps_.pop_back();
+  } else {
+    cp.pos = i + 1;
+  }
+  Cell answer = CopyTermInto(t.store, t.answers[i], heap_);
+  return Unify(heap_[block + 1], answer);
 }
 
 bool Machine::HandleThrow() {
@@ -1535,6 +1639,14 @@ void Machine::CheckMemory() {
 
 Machine::RunResult Machine::Run() {
   if (done_) return RunResult::kFalse;
+  // Long copies (copy_term, findall, assert, balls) poll this query's limits.
+  struct PollScope {
+    LimitPoll saved;
+    explicit PollScope(Machine* m) : saved(ThreadLimitPoll()) {
+      ThreadLimitPoll() = {[](void* ctx) { static_cast<Machine*>(ctx)->PollLimits(); }, m};
+    }
+    ~PollScope() { ThreadLimitPoll() = saved; }
+  } poll_scope(this);
   bool backtrack = started_;
   started_ = true;
   while (true) {

@@ -25,6 +25,7 @@
 #include <cstdint>
 #include <memory>
 #include <ostream>
+#include <set>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -189,7 +190,14 @@ class Machine {
   Cell BuildTemplate(const Clause& c, Cell t, uint64_t env) { return Build(c, t, env); }
   Cell Deref(Cell c) const { return internal::Deref(heap_, c); }
 
+  // Unifies a and b (rational trees: terminates on cyclic terms). The occurs
+  // check is on if the program's flag is, or inside UnifyWithOccursCheck.
   bool Unify(Cell a, Cell b);
+  // unify_with_occurs_check/2: the check is on for this call of this query only.
+  bool UnifyWithOccursCheck(Cell a, Cell b);
+  // Raises resource_error(time/cancelled/memory) if the query is past its
+  // deadline, cancelled or over its memory budget; for loops inside builtins.
+  void PollLimits();
   // Binds the unbound variable at heap index v to value (trailed if needed).
   void Bind(uint64_t v, Cell value) {
     if (!cps_.empty() && v < cps_.back().heap_top) trail_.push_back({v, heap_[v]});
@@ -265,6 +273,20 @@ class Machine {
   // from the template (no heap term for the expression).
   bool CallArith(const Clause& c, const BodyGoal& g, uint64_t env, int op);
   bool CallControl(int ctl, uint32_t n, uint64_t cut_b);
+  // The control families CallControl dispatches to (args_ hold the arguments).
+  bool NotUnifiable();                       // \=/2
+  bool CallBranch(int ctl, uint64_t cut_b);  // , ; -> *-> \+ once ignore forall
+  bool CallMeta(uint32_t n);                 // call/1..8
+  void RunMarker(int ctl);                   // '$cut', '$softcut', '$catch_exit'
+  bool CallCatch(uint64_t cut_b);            // catch/3
+  bool CallFindall(uint32_t n);              // findall/3,4
+  bool CollectSolution();                    // '$fa_collect': copy one solution, fail
+  bool AddTableAnswer();                     // '$tbl_add': record a new answer, fail
+  // Backtracking into the choicepoint kinds that end a findall or a table
+  // iteration, or return a table's next answer; false: backtrack further.
+  bool FinishFindall(ChoicePoint& cp);
+  bool NextTableIteration(ChoicePoint& cp);
+  bool NextTableAnswer(ChoicePoint& cp);
   bool CallForeign(Predicate* p, uint32_t n);
   bool RetryForeign(ChoicePoint& cp);
   bool ResolveClauses(Predicate* p, uint32_t n);
@@ -301,6 +323,9 @@ class Machine {
   void CheckMemory();
   void Collect();
   bool Occurs(uint64_t var, Cell t) const;
+  // Unify's memo of compound pairs (a, b) entered, used past its threshold;
+  // n counts such pairs in this call (1: the first, which clears the memo).
+  bool EnterPair(uint64_t a, uint64_t b, uint64_t n);
   bool TabledCall(Predicate* p, uint32_t n);
   bool ConsumeTable(size_t table_id, uint64_t goal_block, uint32_t start);
   Cell TextTermToHeap(std::string_view text);
@@ -380,6 +405,8 @@ class Machine {
   };
   static constexpr size_t kPredCacheSize = 64;
   PredCacheEntry pred_cache_[kPredCacheSize];
+  std::set<std::pair<uint64_t, uint64_t>> entered_pairs_;  // EnterPair
+  bool occurs_check_call_ = false;                         // inside UnifyWithOccursCheck
 };
 
 }  // namespace somkb::engine::internal
