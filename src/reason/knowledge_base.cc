@@ -40,8 +40,27 @@ class FunctionBuf : public std::streambuf {
   std::function<void(std::string_view)> fn_;
 };
 
+Value ToValueAt(engine::TermRef t, int depth);
+
+// A term as a tree of Values, or as its text (kTerm) when it is cyclic or
+// nested past Value::kMaxDepth, so that detaching an answer always ends.
 Value ToValue(engine::TermRef t) {
+  if (t.IsCompound() && !t.IsAcyclic()) {
+    Value v;
+    v.kind = Value::Kind::kTerm;
+    v.text = t.ToString();
+    return v;
+  }
+  return ToValueAt(t, 0);
+}
+
+Value ToValueAt(engine::TermRef t, int depth) {
   Value v;
+  if (depth > Value::kMaxDepth) {
+    v.kind = Value::Kind::kTerm;
+    v.text = t.ToString();
+    return v;
+  }
   switch (t.kind()) {
     case engine::TermKind::kVariable:
       v.kind = Value::Kind::kVariable;
@@ -71,7 +90,7 @@ Value ToValue(engine::TermRef t) {
     engine::TermRef cur = t;
     std::vector<Value> items;
     while (cur.IsListCell()) {
-      items.push_back(ToValue(cur.Arg(0)));
+      items.push_back(ToValueAt(cur.Arg(0), depth + 1));
       cur = cur.Arg(1);
     }
     if (cur.IsNil()) {
@@ -80,7 +99,7 @@ Value ToValue(engine::TermRef t) {
       return v;
     }
     // A partial list: '[|]'(H, T) nested, as swipl writes [a|T].
-    Value tail = ToValue(cur);
+    Value tail = ToValueAt(cur, depth + 1);
     for (auto it = items.rbegin(); it != items.rend(); ++it) {
       Value cell;
       cell.kind = Value::Kind::kCompound;
@@ -92,7 +111,7 @@ Value ToValue(engine::TermRef t) {
   }
   v.kind = Value::Kind::kCompound;
   v.text = std::string(t.Name());
-  for (uint32_t i = 0; i < t.Arity(); ++i) v.args.push_back(ToValue(t.Arg(i)));
+  for (uint32_t i = 0; i < t.Arity(); ++i) v.args.push_back(ToValueAt(t.Arg(i), depth + 1));
   return v;
 }
 

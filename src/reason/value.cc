@@ -81,6 +81,8 @@ nlohmann::ordered_json ToJsonValue(const Value& v) {
       return v.real;
     case Value::Kind::kVariable:
       return nlohmann::ordered_json{{"var", v.text}};
+    case Value::Kind::kTerm:
+      return nlohmann::ordered_json{{"term", v.text}};
     case Value::Kind::kList: {
       nlohmann::ordered_json arr = nlohmann::ordered_json::array();
       for (const auto& a : v.args) arr.push_back(ToJsonValue(a));
@@ -114,6 +116,7 @@ std::string Value::ToText() const {
       return out + "\"";
     }
     case Kind::kVariable:
+    case Kind::kTerm:
       return text;
     case Kind::kList: {
       std::string out = "[";

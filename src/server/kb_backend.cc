@@ -90,6 +90,8 @@ json ValueToJson(const reason::Value& v) {
       return v.real;
     case K::kVariable:
       return json{{"var", v.text}};
+    case K::kTerm:
+      return json{{"term", v.text}};
     case K::kList: {
       json a = json::array();
       for (const auto& e : v.args) a.push_back(ValueToJson(e));

@@ -451,5 +451,41 @@ TEST(MapToolsTest, RootsChildrenDimensionsTypesLabelsArticulation) {
   EXPECT_NEAR(std::stod(first[0]), 0.64, 1e-6);
 }
 
+// Answers that cannot be detached as a tree (cyclic, or deeper than
+// Value::kMaxDepth) come back as their text, never a crash or a hang.
+TEST(AnswerValueTest, CyclicAndVeryDeepBindingsAreRenderedFinitely) {
+  KbOptions options;
+  options.load_ontology = false;
+  options.consult_rules = false;
+  auto kb = KnowledgeBase::OpenMemory(options);
+  ASSERT_TRUE(kb.ok()) << kb.status().ToString();
+  auto cyclic = (*kb)->AskAll("X = f(X), Y = g(X, a), Z = [1, 2]");
+  ASSERT_TRUE(cyclic.ok()) << cyclic.status().ToString();
+  ASSERT_EQ(cyclic->size(), 1u);
+  const auto& b = (*cyclic)[0].bindings;
+  ASSERT_EQ(b.size(), 3u);
+  EXPECT_EQ(b[0].value.kind, Value::Kind::kTerm);
+  EXPECT_EQ(b[0].value.ToText(), "@(S_1,[S_1=f(S_1)])");
+  EXPECT_EQ(b[1].value.ToJson(), R"j({"term":"@(g(S_1,a),[S_1=f(S_1)])"})j");
+  EXPECT_EQ(b[2].value.kind, Value::Kind::kList);  // acyclic siblings stay trees
+
+  // f(f(...f(a)...)) 20,000 deep: the part past kMaxDepth is text.
+  auto deep = (*kb)->AskAll("length(L, 20000), foldl([_, A, f(A)]>>true, L, a, T)");
+  ASSERT_TRUE(deep.ok()) << deep.status().ToString();
+  ASSERT_EQ(deep->size(), 1u);
+  const Value* v = nullptr;
+  for (const auto& binding : (*deep)[0].bindings)
+    if (binding.name == "T") v = &binding.value;
+  ASSERT_NE(v, nullptr);
+  int depth = 0;
+  while (v->kind == Value::Kind::kCompound) {
+    v = &v->args[0];
+    ++depth;
+  }
+  EXPECT_EQ(v->kind, Value::Kind::kTerm);
+  EXPECT_GT(depth, Value::kMaxDepth - 1);
+  EXPECT_NE(v->text.find("f(f("), std::string::npos);
+}
+
 }  // namespace
 }  // namespace somkb::reason

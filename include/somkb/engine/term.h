@@ -218,6 +218,9 @@ class TermRef {
   std::string_view Name() const;      // compound name; requires IsCompound()
   uint32_t Arity() const;             // 0 unless IsCompound()
   TermRef Arg(uint32_t i) const;      // i in [0, Arity()); requires IsCompound()
+  // False when the term contains itself (a rational tree such as X = f(X)):
+  // callers that walk a term recursively must check this first.
+  bool IsAcyclic() const;
 
   // Writes the term as writeq/1 does (or as `options` say). Variables print as _G<n>.
   std::string ToString() const;

@@ -50,10 +50,14 @@ namespace somkb::reason {
 // A term of an answer, detached from the engine (it owns its data), so that
 // callers can keep, print or serialise it after the query ends.
 struct Value {
-  enum class Kind { kAtom, kInteger, kFloat, kString, kVariable, kList, kCompound };
+  // kTerm: a term given only as its writeq text, because it cannot be
+  // detached as a tree: a cyclic term (X = f(X)), written in SWI-Prolog's
+  // @(Template, [S_1=Value, ...]) form, or one nested deeper than kMaxDepth.
+  enum class Kind { kAtom, kInteger, kFloat, kString, kVariable, kList, kCompound, kTerm };
+  static constexpr int kMaxDepth = 10'000;
   Kind kind = Kind::kAtom;
   // kAtom: the atom text (an RDF resource is an atom holding its full IRI);
-  // kString: the text; kCompound: the functor name; kVariable: "_G123".
+  // kString, kTerm: the text; kCompound: the functor name; kVariable: "_G123".
   std::string text;
   std::int64_t integer = 0;  // kInteger
   double real = 0;           // kFloat
@@ -63,7 +67,7 @@ struct Value {
   std::string ToText() const;
   // JSON: atoms and strings as strings (IRIs as full IRI strings), numbers as
   // numbers, lists as arrays, variables as {"var":"_G1"}, other compound terms
-  // as {"functor":"f","args":[...]}.
+  // as {"functor":"f","args":[...]}, kTerm as {"term":"@(S_1,[S_1=f(S_1)])"}.
   std::string ToJson() const;
 };
 
