@@ -1,5 +1,5 @@
 # Module reason: RDF/OWL predicates, perceptions, spatial computables and units
-# over the store and the engine (issue 4).
+# over the store and the engine (issue 4); the geometry itself is in geometry.
 #
 # kb/*.pl and ontology/*.ttl are compiled into the library (generated
 # bundled.cc), so the product needs no source tree at run time.
@@ -40,11 +40,8 @@ const std::vector<BundledFile>& BundledOntology() {
 " @ONLY)
 
 set(SOMKB_REASON_SRCS
-  spatial.cc
-  spatial_index.cc
   timeline.cc
   units.cc
-  world_state.cc
 )
 if(TARGET somkb_engine AND TARGET somkb_store)
   list(APPEND SOMKB_REASON_SRCS
@@ -54,9 +51,9 @@ if(TARGET somkb_engine AND TARGET somkb_store)
     spatial_builtins.cc
     value.cc
     "${_somkb_bundled_cc}")
-  set(_somkb_reason_deps somkb::base somkb::store somkb::engine Eigen3::Eigen)
+  set(_somkb_reason_deps somkb::base somkb::geometry somkb::store somkb::engine Eigen3::Eigen)
 else()
-  set(_somkb_reason_deps somkb::base Eigen3::Eigen)
+  set(_somkb_reason_deps somkb::base somkb::geometry Eigen3::Eigen)
 endif()
 somkb_add_library(reason
   SRCS ${SOMKB_REASON_SRCS}

@@ -8,6 +8,10 @@
 #include "reason/kb_internal.h"
 
 namespace somkb::reason::internal {
+using geometry::OrientedBox;
+using geometry::Semantics;
+using geometry::WorldState;
+
 namespace {
 
 using store::Quad;

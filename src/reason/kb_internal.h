@@ -18,9 +18,9 @@
 
 #include "somkb/engine/builtin.h"
 #include "somkb/engine/engine.h"
+#include "somkb/geometry/world_state.h"
 #include "somkb/reason/timeline.h"
 #include "somkb/reason/units.h"
-#include "somkb/reason/world_state.h"
 #include "somkb/store/snapshot.h"
 #include "somkb/store/triple_store.h"
 
@@ -60,7 +60,8 @@ class Derived {
   const Perceptions& perceptions() const;
 
   // The world state at canonical time `t` under `semantics` (cached).
-  std::shared_ptr<const WorldState> WorldAt(double t, Semantics semantics) const;
+  std::shared_ptr<const geometry::WorldState> WorldAt(double t,
+                                                      geometry::Semantics semantics) const;
 
  private:
   store::Snapshot snap_;
@@ -68,7 +69,7 @@ class Derived {
   mutable std::once_flag perceptions_once_;
   mutable std::unique_ptr<Perceptions> perceptions_;
   mutable std::mutex worlds_mu_;
-  mutable std::map<std::pair<double, int>, std::shared_ptr<const WorldState>> worlds_;
+  mutable std::map<std::pair<double, int>, std::shared_ptr<const geometry::WorldState>> worlds_;
 };
 
 class KbImpl;
@@ -79,7 +80,7 @@ struct QueryState {
   store::Snapshot snap;
   std::shared_ptr<const Derived> derived;
   double now = 0;  // the query's reference time (AskOptions::time or wall clock)
-  Semantics semantics = Semantics::kOriented;
+  geometry::Semantics semantics = geometry::Semantics::kOriented;
   // After the query's own rdf_assert/perceive: see the new store state.
   void Refresh();
 };

@@ -20,6 +20,11 @@
 #include "reason/kb_internal.h"
 
 namespace somkb::reason::internal {
+using geometry::OrientedBox;
+using geometry::RelationFromName;
+using geometry::Semantics;
+using geometry::WorldState;
+
 namespace {
 
 using engine::CallContext;

@@ -1,7 +1,7 @@
-# Tests of the reason module: geometry, timeline, units, and (with the store
+# Tests of the reason module: timeline, units, and (with the store
 # and engine) the RDF predicates, perceptions and the KnowRob fixtures.
 set(SOMKB_REASON_TEST_SRCS
-  spatial_test.cc
+  timeline_test.cc
   units_test.cc
 )
 # The KnowledgeBase tests need the engine's solver; they join the suite as soon

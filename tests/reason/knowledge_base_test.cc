@@ -394,7 +394,7 @@ TEST(RotatedCupboardTest, DefaultAnswerIsExactAndAabbIsExplicit) {
   EXPECT_FALSE(True(*kb, "holds_aabb(" + in + ", 10)"));
   EXPECT_TRUE(True(*kb, "holds_aabb(" + out + ", 10)"));
   AskOptions aabb;
-  aabb.semantics = Semantics::kKnowRobAabb;
+  aabb.semantics = geometry::Semantics::kKnowRobAabb;
   EXPECT_TRUE(True(*kb, "holds(" + out + ", 10)", aabb));
   // Unbound: the oriented answer lists only the cup really inside.
   EXPECT_EQ(Values(*kb, "holds(in_ContGeneric(X, knowrob:'CupboardR'), 10)", "X"),

@@ -40,7 +40,7 @@
 
 #include "somkb/base/result.h"
 #include "somkb/base/status.h"
-#include "somkb/reason/spatial.h"
+#include "somkb/geometry/oriented_box.h"
 #include "somkb/store/rdf_io.h"
 #include "somkb/store/term.h"
 #include "somkb/store/triple_store.h"
@@ -92,8 +92,8 @@ struct AskOptions {
   // The time holds/1 (and rdf_triple on computable properties) evaluates at,
   // in seconds since the epoch; unset = now. holds/2 takes its own time.
   std::optional<double> time;
-  // Geometry of the spatial relations (see spatial.h); exact boxes by default.
-  Semantics semantics = Semantics::kOriented;
+  // Geometry of the spatial relations (see geometry/relations.h); exact boxes by default.
+  geometry::Semantics semantics = geometry::Semantics::kOriented;
   // Set to true from another thread to stop the query (kCancelled).
   const std::atomic<bool>* cancel = nullptr;
   // Receives what the goal prints (write/1, format/2 ...); unset = discarded.

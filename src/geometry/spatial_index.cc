@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "somkb/reason/spatial_index.h"
+#include "somkb/geometry/spatial_index.h"
 
 #include <algorithm>
 
-namespace somkb::reason {
+namespace somkb::geometry {
 namespace {
 constexpr uint32_t kLeafSize = 4;
 
@@ -72,4 +72,4 @@ void SpatialIndex::QueryWithin(const Eigen::AlignedBox3d& region,
        [&](const Eigen::AlignedBox3d& b) { return region.contains(b); }, out);
 }
 
-}  // namespace somkb::reason
+}  // namespace somkb::geometry

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "somkb/reason/world_state.h"
+#include "somkb/geometry/world_state.h"
 
 #include <algorithm>
 
-namespace somkb::reason {
+namespace somkb::geometry {
 
 std::shared_ptr<const WorldState> WorldState::Build(std::vector<Entry> entries,
                                                     Semantics semantics,
@@ -40,7 +40,7 @@ bool WorldState::Holds(Relation relation, uint64_t a, uint64_t b) const {
   if (a == b) return false;
   const OrientedBox* ba = Find(a);
   const OrientedBox* bb = Find(b);
-  return ba != nullptr && bb != nullptr && reason::Holds(relation, *ba, *bb, semantics_, tol_);
+  return ba != nullptr && bb != nullptr && geometry::Holds(relation, *ba, *bb, semantics_, tol_);
 }
 
 double WorldState::ContainmentGrow() const {
@@ -98,8 +98,8 @@ void WorldState::Related(Relation relation,
       continue;
     }
     const OrientedBox& other = entries_[c].box;
-    const bool holds = known_is_first ? reason::Holds(relation, kb, other, semantics_, tol_)
-                                      : reason::Holds(relation, other, kb, semantics_, tol_);
+    const bool holds = known_is_first ? geometry::Holds(relation, kb, other, semantics_, tol_)
+                                      : geometry::Holds(relation, other, kb, semantics_, tol_);
     if (holds) out->push_back(entries_[c].object);
   }
 }
@@ -113,11 +113,11 @@ void WorldState::AllPairs(Relation relation,
     std::sort(candidates.begin(), candidates.end());
     for (uint32_t b : candidates) {
       if (b == a || !MayHold(relation, a, b)) continue;
-      if (reason::Holds(relation, entries_[a].box, entries_[b].box, semantics_, tol_)) {
+      if (geometry::Holds(relation, entries_[a].box, entries_[b].box, semantics_, tol_)) {
         out->emplace_back(entries_[a].object, entries_[b].object);
       }
     }
   }
 }
 
-}  // namespace somkb::reason
+}  // namespace somkb::geometry

@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "somkb/reason/spatial.h"
+#include "somkb/geometry/relations.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
 
-namespace somkb::reason {
+namespace somkb::geometry {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -171,53 +171,6 @@ std::optional<Relation> RelationFromPropertyName(std::string_view local_name) {
   return std::nullopt;
 }
 
-OrientedBox OrientedBox::FromRowMajor(const std::array<double, 16>& m,
-                                      const Eigen::Vector3d& size,
-                                      bool has_size) {
-  OrientedBox box;
-  Eigen::Matrix4d mat;
-  for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4; ++c) mat(r, c) = m[static_cast<size_t>(4 * r + c)];
-  }
-  box.pose.matrix() = mat;
-  box.pose.makeAffine();
-  box.size = size;
-  box.has_size = has_size;
-  return box;
-}
-
-OrientedBox OrientedBox::FromTranslationQuaternion(const Eigen::Vector3d& t,
-                                                   const Eigen::Quaterniond& q,
-                                                   const Eigen::Vector3d& size,
-                                                   bool has_size) {
-  OrientedBox box;
-  box.pose = Eigen::Translation3d(t) * q.normalized();
-  box.size = size;
-  box.has_size = has_size;
-  return box;
-}
-
-std::array<Eigen::Vector3d, 8> OrientedBox::Corners() const {
-  std::array<Eigen::Vector3d, 8> out;
-  const Eigen::Vector3d h = 0.5 * size;
-  for (int i = 0; i < 8; ++i) {
-    const Eigen::Vector3d local((i & 1) ? h.x() : -h.x(), (i & 2) ? h.y() : -h.y(),
-                                (i & 4) ? h.z() : -h.z());
-    out[static_cast<size_t>(i)] = pose * local;
-  }
-  return out;
-}
-
-Eigen::AlignedBox3d OrientedBox::Bounds(Semantics semantics) const {
-  const Eigen::Vector3d c = center();
-  if (semantics == Semantics::kKnowRobAabb) {
-    return Eigen::AlignedBox3d(c - 0.5 * size, c + 0.5 * size);
-  }
-  // |R| * half extents gives the half extents of the rotated box's bounds.
-  const Eigen::Vector3d half = pose.linear().cwiseAbs() * (0.5 * size);
-  return Eigen::AlignedBox3d(c - half, c + half);
-}
-
 bool Holds(Relation relation,
            const OrientedBox& a,
            const OrientedBox& b,
@@ -314,4 +267,4 @@ CandidateRegion CandidatesFor(Relation relation,
           true};
 }
 
-}  // namespace somkb::reason
+}  // namespace somkb::geometry

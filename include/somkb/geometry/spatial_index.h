@@ -13,7 +13,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace somkb::reason {
+namespace somkb::geometry {
 
 class SpatialIndex {
  public:
@@ -71,4 +71,4 @@ class SpatialIndex {
   std::vector<Node> nodes_;
 };
 
-}  // namespace somkb::reason
+}  // namespace somkb::geometry

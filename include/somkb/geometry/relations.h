@@ -35,14 +35,12 @@
 #pragma once
 
 #include <Eigen/Geometry>
-#include <array>
 #include <optional>
 #include <string_view>
 
-namespace somkb::reason {
+#include "somkb/geometry/oriented_box.h"
 
-// Which geometry a spatial relation is evaluated with (see the file comment).
-enum class Semantics { kOriented, kKnowRobAabb };
+namespace somkb::geometry {
 
 // The spatial relations somkb computes; names follow KnowRob's Prolog names.
 enum class Relation {
@@ -75,30 +73,6 @@ struct SpatialTolerances {
   double center_max_offset = 0.20;
 };
 
-// An object's box: its pose in the world and its extents in its own frame.
-struct OrientedBox {
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  Eigen::Vector3d size = Eigen::Vector3d::Zero();  // x depth, y width, z height
-  bool has_size = false;  // false when the object has no dimensions asserted
-
-  // A box from a row-major 4x4 matrix (m00, m01, ..., m33).
-  static OrientedBox FromRowMajor(const std::array<double, 16>& m,
-                                  const Eigen::Vector3d& size,
-                                  bool has_size = true);
-  // A box from a translation and a unit quaternion (x, y, z, w as ROS orders it).
-  static OrientedBox FromTranslationQuaternion(const Eigen::Vector3d& t,
-                                               const Eigen::Quaterniond& q,
-                                               const Eigen::Vector3d& size,
-                                               bool has_size = true);
-
-  Eigen::Vector3d center() const { return pose.translation(); }
-  // The eight corners in world coordinates.
-  std::array<Eigen::Vector3d, 8> Corners() const;
-  // The world axis-aligned bounds of the box under `semantics` (kKnowRobAabb:
-  // centre +- size/2 ignoring rotation; kOriented: bounds of the rotated corners).
-  Eigen::AlignedBox3d Bounds(Semantics semantics) const;
-};
-
 // True when `relation(a, b)` holds for two distinct objects' boxes.
 bool Holds(Relation relation,
            const OrientedBox& a,
@@ -120,4 +94,4 @@ CandidateRegion CandidatesFor(Relation relation,
                               Semantics semantics,
                               const SpatialTolerances& tol = {});
 
-}  // namespace somkb::reason
+}  // namespace somkb::geometry

@@ -14,10 +14,10 @@
 #include <utility>
 #include <vector>
 
-#include "somkb/reason/spatial.h"
-#include "somkb/reason/spatial_index.h"
+#include "somkb/geometry/relations.h"
+#include "somkb/geometry/spatial_index.h"
 
-namespace somkb::reason {
+namespace somkb::geometry {
 
 class WorldState {
  public:
@@ -73,4 +73,4 @@ class WorldState {
   SpatialTolerances tol_;
 };
 
-}  // namespace somkb::reason
+}  // namespace somkb::geometry
