@@ -40,6 +40,7 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(RAPTOR2 REQUIRED IMPORTED_TARGET raptor2)
+# libccd: GJK/MPR convex-convex tests of point sets in src/geometry (convex.cc).
 pkg_check_modules(CCD REQUIRED IMPORTED_TARGET ccd)
 if(SOMKB_WITH_MAPPING)
   # Heavy stacks are used only inside src/mapping/.

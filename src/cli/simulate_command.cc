@@ -1,19 +1,19 @@
 // SPDX-License-Identifier: BSD-3-Clause
 //
 // `somkb simulate`: writes a generated kitchen capture with ground truth
-// (TUM RGB-D layout, see include/somkb/mapping/simulator.h).
+// (TUM RGB-D layout, see include/somkb/sim/simulator.h).
 #include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
 
 #include "cli/commands.h"
-#include "somkb/mapping/simulator.h"
+#include "somkb/sim/simulator.h"
 
 namespace somkb::cli {
 
 void RegisterSimulateCommand(CLI::App& app, CliContext& ctx) {
-  auto options = std::make_shared<mapping::SimulatorOptions>();
+  auto options = std::make_shared<sim::SimulatorOptions>();
   auto path = std::make_shared<std::string>("sweep");
   auto no_noise = std::make_shared<bool>(false);
   CLI::App* cmd = app.add_subcommand(
@@ -76,11 +76,11 @@ void RegisterSimulateCommand(CLI::App& app, CliContext& ctx) {
 
   cmd->callback([&ctx, options, path, no_noise]() {
     ctx.run = [&ctx, options, path, no_noise]() {
-      mapping::SimulatorOptions opts = *options;
+      sim::SimulatorOptions opts = *options;
       if (*path == "sweep") {
-        opts.path = mapping::CameraPathKind::kSweep;
+        opts.path = sim::CameraPathKind::kSweep;
       } else if (*path == "handheld") {
-        opts.path = mapping::CameraPathKind::kHandheld;
+        opts.path = sim::CameraPathKind::kHandheld;
       } else {
         return Fail("--path " + *path + " is not a camera path; use sweep or handheld");
       }
@@ -90,12 +90,12 @@ void RegisterSimulateCommand(CLI::App& app, CliContext& ctx) {
         opts.odom_noise_deg = 0;
       }
       const auto start = std::chrono::steady_clock::now();
-      Result<mapping::CaptureSummary> result = mapping::SimulateCapture(opts);
+      Result<sim::CaptureSummary> result = sim::SimulateCapture(opts);
       if (!result.ok()) return Fail(result.status().ToString());
       const double wall =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       if (!ctx.quiet) {
-        const mapping::CaptureSummary& s = *result;
+        const sim::CaptureSummary& s = *result;
         std::printf(
             "simulate: wrote %d frames (%s path, seed %llu) and %d opening episodes to %s\n",
             s.frames, path->c_str(), static_cast<unsigned long long>(opts.kitchen.seed),

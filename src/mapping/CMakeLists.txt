@@ -1,14 +1,24 @@
-# Module mapping: the capture pipeline (pipeline.cmake) and the kitchen
-# capture simulator (simulator.cmake) share one target, somkb_mapping.
-# PCL, OpenCV and CGAL are PRIVATE here and never appear in public headers.
-set(SOMKB_MAPPING_SRCS "")
-set(SOMKB_MAPPING_DEPS somkb::base Eigen3::Eigen)
-set(SOMKB_MAPPING_PRIVATE_DEPS "")
-include(${CMAKE_CURRENT_SOURCE_DIR}/simulator.cmake)
-include(${CMAKE_CURRENT_SOURCE_DIR}/pipeline.cmake)
-if(SOMKB_MAPPING_SRCS)
-  somkb_add_library(mapping SRCS ${SOMKB_MAPPING_SRCS}
-    DEPS ${SOMKB_MAPPING_DEPS} PRIVATE_DEPS ${SOMKB_MAPPING_PRIVATE_DEPS})
-  # PCL headers are slow: pipeline sources that include them are few and
-  # share this precompiled header.
+# Module mapping: the capture pipeline (capture readers, preprocessing,
+# registration, pose graph, import). PCL, OpenCV and CGAL are PRIVATE here and
+# never appear in public headers. PCL is included only by pcd_io.cc and
+# preprocess.cc (slow headers); icp.cc uses FLANN's kd-tree directly;
+# features.cc uses OpenCV. The simulator is its own module (src/sim), which
+# depends on this one's capture types, never the other way round.
+set(_somkb_mapping_srcs
+  camera.cc capture.cc pcd_io.cc preprocess.cc features.cc icp.cc pose_graph.cc import.cc)
+set(_somkb_mapping_deps somkb::base Eigen3::Eigen)
+set(_somkb_mapping_private_deps
+  pcl_common pcl_io pcl_features pcl_filters pcl_surface pcl_search pcl_kdtree
+  opencv_core opencv_imgproc opencv_imgcodecs opencv_features2d
+  nlohmann_json::nlohmann_json Threads::Threads)
+# icp.cc uses FLANN directly; its headers need lz4 at link time.
+if(TARGET FLANN::FLANN)
+  list(APPEND _somkb_mapping_private_deps FLANN::FLANN)
 endif()
+# import_kb.cc records imports through the store module.
+if(TARGET somkb_store)
+  list(APPEND _somkb_mapping_srcs import_kb.cc)
+  list(APPEND _somkb_mapping_deps somkb::store)
+endif()
+somkb_add_library(mapping SRCS ${_somkb_mapping_srcs}
+  DEPS ${_somkb_mapping_deps} PRIVATE_DEPS ${_somkb_mapping_private_deps})

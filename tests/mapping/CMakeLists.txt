@@ -1,8 +1,12 @@
-# Mapping tests: the simulator's (simulator.cmake) and the pipeline's
-# (pipeline.cmake) sources go into one executable, somkb_mapping_test.
-set(SOMKB_MAPPING_TEST_SRCS "")
-include(${CMAKE_CURRENT_SOURCE_DIR}/simulator.cmake)
-include(${CMAKE_CURRENT_SOURCE_DIR}/pipeline.cmake)
-if(SOMKB_MAPPING_TEST_SRCS AND TARGET somkb_mapping)
-  somkb_add_test(somkb_mapping_test SRCS ${SOMKB_MAPPING_TEST_SRCS} DEPS somkb::mapping)
+# Pipeline tests: capture readers, preprocessing, registration, import. They
+# generate their captures with the simulator, so they link somkb_sim too.
+set(_somkb_mapping_test_srcs capture_test.cc registration_test.cc import_test.cc)
+# The CLI tests run the real somkb executable (simulate, import) on temp folders.
+if(TARGET somkb)
+  list(APPEND _somkb_mapping_test_srcs cli_test.cc)
+endif()
+somkb_add_test(somkb_mapping_test SRCS ${_somkb_mapping_test_srcs} DEPS somkb::mapping somkb::sim)
+if(TARGET somkb)
+  add_dependencies(somkb_mapping_test somkb)
+  target_compile_definitions(somkb_mapping_test PRIVATE SOMKB_CLI_BINARY="$<TARGET_FILE:somkb>")
 endif()

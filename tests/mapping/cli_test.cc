@@ -17,12 +17,14 @@
 
 #include "mapping/test_util.h"
 #include "somkb/mapping/capture.h"
-#include "somkb/mapping/simulator.h"
+#include "somkb/sim/simulator.h"
 
 namespace somkb::mapping {
 namespace {
 namespace fs = std::filesystem;
 
+using sim::SimulateCapture;
+using sim::SimulatorOptions;
 using somkb::mapping::test_support::TempDir;
 
 struct CmdResult {

@@ -21,7 +21,7 @@
 #include "somkb/mapping/capture.h"
 #include "somkb/mapping/import_kb.h"
 #include "somkb/mapping/registration.h"
-#include "somkb/mapping/simulator.h"
+#include "somkb/sim/simulator.h"
 #include "somkb/store/snapshot.h"
 #include "somkb/store/triple_store.h"
 
@@ -32,6 +32,9 @@ namespace fs = std::filesystem;
 const std::string kData = std::string(SOMKB_SHARED_DIR) + "/data";
 const std::string kKo = "http://knowrob.org/kb/knowrob.owl#";
 
+using sim::CameraPathKind;
+using sim::SimulateCapture;
+using sim::SimulatorOptions;
 using somkb::mapping::test_support::TempDir;
 
 SimulatorOptions SmallSim(const fs::path& out, int width, int frames) {

@@ -10,7 +10,7 @@
 #include <string>
 #include <system_error>
 
-#include "somkb/mapping/simulator.h"
+#include "somkb/sim/simulator.h"
 
 namespace somkb::mapping::test_support {
 
@@ -37,9 +37,9 @@ class TempDir {
 
 // A small, fast capture: a 3-cabinet kitchen rendered at `width` pixels wide
 // (Kinect intrinsics scaled), `frames` frames, `interactions` opening episodes.
-inline SimulatorOptions SmallSimOptions(
+inline sim::SimulatorOptions SmallSimOptions(
     const std::filesystem::path& out, int width, int frames, uint64_t seed, int interactions) {
-  SimulatorOptions o;
+  sim::SimulatorOptions o;
   o.out = out.string();
   o.frames = frames;
   o.kitchen.seed = seed;

@@ -15,12 +15,9 @@
 
 #include "somkb/base/result.h"
 #include "somkb/base/status.h"
-#include "somkb/mapping/sim_renderer.h"
+#include "somkb/mapping/camera.h"
 
 namespace somkb::mapping {
-
-// CameraIntrinsics (pinhole, depth registered to colour) is the module's one
-// camera model, shared with the simulator (sim_renderer.h).
 
 // TUM's published calibrations, used when a TUM folder has no camera file.
 enum class TumCamera { kFreiburg1, kFreiburg2, kFreiburg3, kRosDefault };

@@ -1,4 +1,11 @@
-# Mapping figure drivers: simulator.cmake (render figures) and pipeline.cmake
-# (registration/import figures) each add their own executables.
-include(${CMAKE_CURRENT_SOURCE_DIR}/simulator.cmake)
-include(${CMAKE_CURRENT_SOURCE_DIR}/pipeline.cmake)
+# Pipeline figure driver: import_figures (registration/import figures of issue 7).
+# It links PCL itself only to time PCL's IterativeClosestPoint as the peer,
+# and the simulator to make its capture (--make-sim).
+somkb_add_tool(import_figures SRCS import_figures.cc
+  DEPS somkb::mapping somkb::sim pcl_common pcl_registration pcl_search pcl_kdtree)
+add_test(NAME bench.mapping.import_figures
+  COMMAND import_figures --smoke --make-sim ${CMAKE_CURRENT_BINARY_DIR}/import_figures_smoke_sim)
+set_tests_properties(bench.mapping.import_figures PROPERTIES LABELS bench TIMEOUT 60)
+# GCC 12 reports a false -Warray-bounds inside Eigen's umeyama as instantiated
+# by PCL's registration headers (PCL's own code, not ours).
+target_compile_options(import_figures PRIVATE -Wno-array-bounds)

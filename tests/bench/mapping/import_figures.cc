@@ -34,10 +34,11 @@
 #include "somkb/mapping/import.h"
 #include "somkb/mapping/preprocess.h"
 #include "somkb/mapping/registration.h"
-#include "somkb/mapping/simulator.h"
+#include "somkb/sim/simulator.h"
 
 namespace fs = std::filesystem;
 using namespace somkb::mapping;  // NOLINT: a driver program
+using namespace somkb::sim;      // NOLINT: its --make-sim capture
 using somkb::Result;
 using somkb::Status;
 using Clock = std::chrono::steady_clock;

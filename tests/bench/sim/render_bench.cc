@@ -24,13 +24,13 @@
 #include <string>
 #include <vector>
 
-#include "somkb/mapping/simulator.h"
+#include "somkb/sim/simulator.h"
 
 namespace {
 
 using somkb::mapping::CameraIntrinsics;
-using somkb::mapping::Primitive;
-using somkb::mapping::PrimitiveShape;
+using somkb::sim::Primitive;
+using somkb::sim::PrimitiveShape;
 
 using K = CGAL::Simple_cartesian<double>;
 using Triangle = K::Triangle_3;
@@ -104,7 +104,7 @@ int Arg(int argc, char** argv, const char* name, int fallback) {
 
 int main(int argc, char** argv) {
   namespace fs = std::filesystem;
-  using namespace somkb::mapping;
+  using namespace somkb::sim;
   const int frames = Arg(argc, argv, "--frames", 60);
   const int width = Arg(argc, argv, "--width", 640);
   const int threads = Arg(argc, argv, "--threads", 2);

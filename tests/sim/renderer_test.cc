@@ -1,17 +1,17 @@
 // SPDX-License-Identifier: BSD-3-Clause
 //
 // The ray caster and the Kinect depth model on scenes whose answer is known.
-#include "somkb/mapping/sim_renderer.h"
+#include "somkb/sim/renderer.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
 
-#include "somkb/mapping/kitchen_model.h"
-#include "somkb/mapping/simulator.h"
+#include "somkb/sim/kitchen_model.h"
+#include "somkb/sim/simulator.h"
 
-namespace somkb::mapping {
+namespace somkb::sim {
 namespace {
 
 using Eigen::Vector3d;
@@ -252,4 +252,4 @@ TEST(SimRenderer, RejectsDegeneratePrimitivesAndBadIntrinsics) {
 }
 
 }  // namespace
-}  // namespace somkb::mapping
+}  // namespace somkb::sim

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <cstdint>
 
-namespace somkb::mapping::sim {
+namespace somkb::sim::internal {
 
 // SplitMix64 finaliser: a good 64-bit hash of one word.
 inline uint64_t Mix64(uint64_t x) {
@@ -53,4 +53,4 @@ class Rng {
   uint64_t state_;
 };
 
-}  // namespace somkb::mapping::sim
+}  // namespace somkb::sim::internal

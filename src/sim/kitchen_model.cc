@@ -5,21 +5,22 @@
 // top, wall cupboards above, a table in the room, and items on and inside
 // things. Sizes follow common European kitchen dimensions: 60 cm deep base
 // units, 86-90 cm counter, wall units from 1.45 m, bar handles 10-30 cm.
+#include "somkb/sim/kitchen_model.h"
+
 #include <algorithm>
 #include <cmath>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "mapping/sim_random.h"
-#include "somkb/mapping/kitchen_model.h"
+#include "sim/random.h"
 
-namespace somkb::mapping {
+namespace somkb::sim {
 namespace {
 
 using Eigen::Vector3d;
 using Eigen::Vector3f;
-using sim::Rng;
+using internal::Rng;
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kBoard = 0.018;  // carcass board thickness
@@ -122,7 +123,8 @@ struct Shelf {
 
 class Builder {
  public:
-  Builder(const KitchenOptions& options) : rng_(sim::Mix64(options.seed ^ 0x6B69746368656E31ull)) {
+  Builder(const KitchenOptions& options)
+      : rng_(internal::Mix64(options.seed ^ 0x6B69746368656E31ull)) {
     k_.options = options;
     style_ = DrawStyle(rng_);
   }
@@ -773,4 +775,4 @@ Result<Kitchen> GenerateKitchen(const KitchenOptions& options) {
   return builder.Build();
 }
 
-}  // namespace somkb::mapping
+}  // namespace somkb::sim

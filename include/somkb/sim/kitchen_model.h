@@ -20,7 +20,7 @@
 #include "somkb/base/result.h"
 #include "somkb/base/status.h"
 
-namespace somkb::mapping {
+namespace somkb::sim {
 
 // How a surface's colour varies over it (in the primitive's local metres).
 enum class SurfacePattern { kPlain, kWoodGrain, kTiles, kBrushedMetal };
@@ -132,4 +132,4 @@ Result<Kitchen> GenerateKitchen(const KitchenOptions& options);
 // "revolute", "prismatic", "fixed".
 const char* JointTypeName(JointType type);
 
-}  // namespace somkb::mapping
+}  // namespace somkb::sim

@@ -1,15 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
 //
 // The procedural kitchen: its furniture, parts, joints and handles.
+#include "somkb/sim/kitchen_model.h"
+
 #include <gtest/gtest.h>
 
 #include <map>
 #include <set>
 #include <string>
 
-#include "somkb/mapping/kitchen_model.h"
-
-namespace somkb::mapping {
+namespace somkb::sim {
 namespace {
 
 using Eigen::Vector3d;
@@ -175,4 +175,4 @@ TEST(SimKitchen, BadKnobsNameTheField) {
 }
 
 }  // namespace
-}  // namespace somkb::mapping
+}  // namespace somkb::sim

@@ -7,7 +7,7 @@
 // tree is built in well under a millisecond (opening episodes rebuild it
 // per joint state), and the traversal is a tight float loop. The figure
 // driver (tests/bench/mapping) reports the rays per second it reaches.
-#include "somkb/mapping/sim_renderer.h"
+#include "somkb/sim/renderer.h"
 
 #include <algorithm>
 #include <cmath>
@@ -16,9 +16,9 @@
 #include <utility>
 #include <vector>
 
-#include "mapping/sim_random.h"
+#include "sim/random.h"
 
-namespace somkb::mapping {
+namespace somkb::sim {
 
 using Eigen::Vector3d;
 using Eigen::Vector3f;
@@ -290,14 +290,14 @@ struct SceneRenderer::Impl {
         const float grout = 0.004f / s;
         if (Fract(fu) < grout || Fract(fv) < grout) return a * 0.6f;
         const uint64_t tile =
-            sim::Hash(static_cast<uint64_t>(static_cast<int64_t>(std::floor(fu))),
-                      static_cast<uint64_t>(static_cast<int64_t>(std::floor(fv))), h.prim);
-        return a * static_cast<float>(0.94 + 0.12 * sim::HashUnit(tile));
+            internal::Hash(static_cast<uint64_t>(static_cast<int64_t>(std::floor(fu))),
+                           static_cast<uint64_t>(static_cast<int64_t>(std::floor(fv))), h.prim);
+        return a * static_cast<float>(0.94 + 0.12 * internal::HashUnit(tile));
       }
       case SurfacePattern::kBrushedMetal: {
-        const uint64_t streak =
-            sim::Hash(static_cast<uint64_t>(static_cast<int64_t>(std::floor(v / 0.0015f))), h.prim);
-        return a * static_cast<float>(0.92 + 0.08 * sim::HashUnit(streak));
+        const uint64_t streak = internal::Hash(
+            static_cast<uint64_t>(static_cast<int64_t>(std::floor(v / 0.0015f))), h.prim);
+        return a * static_cast<float>(0.92 + 0.08 * internal::HashUnit(streak));
       }
       case SurfacePattern::kPlain:
         break;
@@ -305,22 +305,6 @@ struct SceneRenderer::Impl {
     return a;
   }
 };
-
-Status CameraIntrinsics::Validate() const {
-  if (width < 8 || height < 8 || width > 8192 || height > 8192) {
-    return InvalidArgumentError("image size " + std::to_string(width) + "x" +
-                                std::to_string(height) +
-                                " is out of range; pass --width/--height between 8 and 8192");
-  }
-  if (!(fx > 0) || !(fy > 0) || !std::isfinite(fx) || !std::isfinite(fy)) {
-    return InvalidArgumentError(
-        "focal lengths fx/fy must be positive; pass --fx/--fy > 0 (Kinect: 525)");
-  }
-  if (!std::isfinite(cx) || !std::isfinite(cy)) {
-    return InvalidArgumentError("principal point cx/cy must be finite (Kinect: 319.5, 239.5)");
-  }
-  return Status::Ok();
-}
 
 Status DepthNoiseModel::Validate() const {
   if (!(sigma_z_coefficient >= 0) || !(baseline > 0) || !(ir_focal > 0) || subpixel < 1) {
@@ -445,8 +429,8 @@ RenderedFrame SceneRenderer::Render(const Eigen::Isometry3d& camera_in_world,
         for (int c = 0; c < 3; ++c) {
           double value = std::sqrt(std::clamp(static_cast<double>(colour[c]), 0.0, 1.0)) * 255.0;
           if (noise.enabled && noise.rgb_sigma > 0) {
-            value += noise.rgb_sigma *
-                     sim::HashGauss(sim::Hash(seed, idx, 11 + c), sim::Hash(seed, idx, 21 + c));
+            value += noise.rgb_sigma * internal::HashGauss(internal::Hash(seed, idx, 11 + c),
+                                                           internal::Hash(seed, idx, 21 + c));
           }
           f.rgb[idx * 3 + c] = static_cast<uint8_t>(std::clamp(std::lround(value), 0L, 255L));
         }
@@ -491,8 +475,8 @@ RenderedFrame SceneRenderer::Render(const Eigen::Isometry3d& camera_in_world,
           edge = zn <= 0 || std::fabs(zn - z) > noise.edge_jump * std::min(z, zn);
         }
         if (edge) continue;
-        double d =
-            fb / z + sigma_d * sim::HashGauss(sim::Hash(seed, idx, 31), sim::Hash(seed, idx, 32));
+        double d = fb / z + sigma_d * internal::HashGauss(internal::Hash(seed, idx, 31),
+                                                          internal::Hash(seed, idx, 32));
         d = std::round(d * noise.subpixel) / noise.subpixel;
         if (d <= 0) continue;
         const double zq = fb / d;
@@ -520,4 +504,4 @@ Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& targ
   return pose;
 }
 
-}  // namespace somkb::mapping
+}  // namespace somkb::sim

@@ -17,20 +17,12 @@
 #include <vector>
 
 #include "somkb/base/result.h"
-#include "somkb/mapping/kitchen_model.h"
+#include "somkb/mapping/camera.h"
+#include "somkb/sim/kitchen_model.h"
 
-namespace somkb::mapping {
+namespace somkb::sim {
 
-// Pinhole intrinsics; the defaults are the Kinect's (TUM RGB-D defaults).
-struct CameraIntrinsics {
-  int width = 640;
-  int height = 480;
-  double fx = 525.0;
-  double fy = 525.0;
-  double cx = 319.5;
-  double cy = 239.5;
-  Status Validate() const;
-};
+using mapping::CameraIntrinsics;
 
 // The Kinect depth model. Depth z comes from disparity d = f_ir * baseline / z
 // in the IR camera's native pixels (f_ir = 580 px), measured to 1/subpixel
@@ -107,4 +99,4 @@ class SceneRenderer {
 // towards world +z.
 Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target);
 
-}  // namespace somkb::mapping
+}  // namespace somkb::sim

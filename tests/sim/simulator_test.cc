@@ -2,6 +2,8 @@
 //
 // The capture folder as a reader sees it: TUM lists, PNGs, camera.json,
 // truth.json and the opening episodes, checked against each other.
+#include "somkb/sim/simulator.h"
+
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -17,9 +19,8 @@
 #include <vector>
 
 #include "mapping/test_util.h"
-#include "somkb/mapping/simulator.h"
 
-namespace somkb::mapping {
+namespace somkb::sim {
 namespace {
 
 namespace fs = std::filesystem;
@@ -29,7 +30,7 @@ using nlohmann::json;
 using somkb::mapping::test_support::TempDir;
 
 SimulatorOptions SmallOptions(const fs::path& out, int width = 160) {
-  return test_support::SmallSimOptions(out, width, 4, 3, 1);
+  return mapping::test_support::SmallSimOptions(out, width, 4, 3, 1);
 }
 
 std::string ReadText(const fs::path& file) {
@@ -453,4 +454,4 @@ TEST(SimCapture, OdometryDriftsAsConfiguredAndPathsStayInTheRoom) {
 }
 
 }  // namespace
-}  // namespace somkb::mapping
+}  // namespace somkb::sim

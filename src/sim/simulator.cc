@@ -3,6 +3,8 @@
 // The capture writer: camera paths with odometry, the TUM RGB-D folder,
 // truth.json and the opening episodes. OpenCV is used only to encode PNGs
 // (imgcodecs, fixed compression level, so the bytes are reproducible).
+#include "somkb/sim/simulator.h"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -19,10 +21,9 @@
 #include <thread>
 #include <vector>
 
-#include "mapping/sim_random.h"
-#include "somkb/mapping/simulator.h"
+#include "sim/random.h"
 
-namespace somkb::mapping {
+namespace somkb::sim {
 namespace {
 
 namespace fs = std::filesystem;
@@ -76,7 +77,9 @@ Eigen::Isometry3d HeadCamera(const Vector3d& head, double yaw, double tilt, doub
   return LookAt(eye, eye + forward);
 }
 
-std::vector<CapturePose> SweepPath(const Kitchen& k, const SimulatorOptions& o, sim::Rng& rng) {
+std::vector<CapturePose> SweepPath(const Kitchen& k,
+                                   const SimulatorOptions& o,
+                                   internal::Rng& rng) {
   std::vector<CapturePose> path;
   const int frames = o.frames;
   const int bases = std::clamp(frames / 8, 1, 3);
@@ -108,7 +111,9 @@ std::vector<CapturePose> SweepPath(const Kitchen& k, const SimulatorOptions& o, 
   return path;
 }
 
-std::vector<CapturePose> HandheldPath(const Kitchen& k, const SimulatorOptions& o, sim::Rng& rng) {
+std::vector<CapturePose> HandheldPath(const Kitchen& k,
+                                      const SimulatorOptions& o,
+                                      internal::Rng& rng) {
   std::vector<CapturePose> path;
   double phase[6];
   for (double& p : phase) p = rng.Uniform(0.0, 2.0 * kPi);
@@ -135,7 +140,7 @@ std::vector<CapturePose> HandheldPath(const Kitchen& k, const SimulatorOptions& 
 // Wheel-odometry-like guess: drift that grows with the distance travelled,
 // reaching odom_drift metres and odom_drift_deg of yaw at the end, plus a
 // random walk of per-frame noise. The first view is exact.
-void AddOdometry(const SimulatorOptions& o, sim::Rng& rng, std::vector<CapturePose>* path) {
+void AddOdometry(const SimulatorOptions& o, internal::Rng& rng, std::vector<CapturePose>* path) {
   if (path->empty()) return;
   std::vector<double> travelled(path->size(), 0.0);
   for (size_t i = 1; i < path->size(); ++i) {
@@ -285,7 +290,7 @@ std::string CameraJson(const CameraIntrinsics& in) {
 
 // Openable parts for episodes: a drawer and a door first when there are
 // both, then a seeded choice of the rest.
-std::vector<int> ChooseEpisodes(const Kitchen& k, int count, sim::Rng& rng) {
+std::vector<int> ChooseEpisodes(const Kitchen& k, int count, internal::Rng& rng) {
   std::vector<int> joints;
   for (size_t j = 0; j < k.joints.size(); ++j)
     if (k.joints[j].type != JointType::kFixed) joints.push_back(static_cast<int>(j));
@@ -308,7 +313,7 @@ Status WriteEpisode(const Kitchen& k,
                     int joint_index,
                     const SimulatorOptions& o,
                     int episode,
-                    sim::Rng& rng,
+                    internal::Rng& rng,
                     const fs::path& root,
                     CaptureSummary* summary,
                     uint64_t* rays) {
@@ -344,7 +349,7 @@ Status WriteEpisode(const Kitchen& k,
     SOMKB_ASSIGN_OR_RETURN(auto renderer, SceneRenderer::Create(k.Posed(q), k.light));
     RenderedFrame f =
         renderer->Render(camera, o.intrinsics, o.noise,
-                         sim::Hash(o.kitchen.seed, 0xE915, episode, state), o.threads);
+                         internal::Hash(o.kitchen.seed, 0xE915, episode, state), o.threads);
     *rays += f.rays;
     CapturePose p;
     p.stamp = state == 0 ? t0 : t0 + duration + 2.0;
@@ -535,7 +540,7 @@ Status CheckOutputFolder(const std::string& out, bool overwrite) {
 }
 
 std::vector<CapturePose> MakeCameraPath(const Kitchen& kitchen, const SimulatorOptions& options) {
-  sim::Rng rng(sim::Hash(options.kitchen.seed, 0x9A7E));
+  internal::Rng rng(internal::Hash(options.kitchen.seed, 0x9A7E));
   std::vector<CapturePose> path = options.path == CameraPathKind::kSweep
                                       ? SweepPath(kitchen, options, rng)
                                       : HandheldPath(kitchen, options, rng);
@@ -573,7 +578,7 @@ Result<CaptureSummary> SimulateCapture(const SimulatorOptions& options) {
     auto t = std::chrono::steady_clock::now();
     RenderedFrame f =
         renderer->Render(path[i].camera_in_world, options.intrinsics, options.noise,
-                         sim::Hash(options.kitchen.seed, 0xF4A3E, i), options.threads);
+                         internal::Hash(options.kitchen.seed, 0xF4A3E, i), options.threads);
     summary.render_seconds += Seconds(t);
     summary.rays += f.rays;
     t = std::chrono::steady_clock::now();
@@ -587,7 +592,7 @@ Result<CaptureSummary> SimulateCapture(const SimulatorOptions& options) {
   summary.frame_bytes = w.frame_bytes;
   summary.bytes = w.bytes;
 
-  sim::Rng rng(sim::Hash(options.kitchen.seed, 0xE915));
+  internal::Rng rng(internal::Hash(options.kitchen.seed, 0xE915));
   const std::vector<int> episodes = ChooseEpisodes(kitchen, options.interactions, rng);
   uint64_t episode_rays = 0;  // not in the sequence's rays-per-second figure
   for (size_t e = 0; e < episodes.size(); ++e) {
@@ -600,4 +605,4 @@ Result<CaptureSummary> SimulateCapture(const SimulatorOptions& options) {
   return summary;
 }
 
-}  // namespace somkb::mapping
+}  // namespace somkb::sim

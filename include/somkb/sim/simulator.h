@@ -38,10 +38,10 @@
 
 #include "somkb/base/result.h"
 #include "somkb/base/status.h"
-#include "somkb/mapping/kitchen_model.h"
-#include "somkb/mapping/sim_renderer.h"
+#include "somkb/sim/kitchen_model.h"
+#include "somkb/sim/renderer.h"
 
-namespace somkb::mapping {
+namespace somkb::sim {
 
 // How the camera moves through the kitchen.
 enum class CameraPathKind {
@@ -104,4 +104,4 @@ std::string TruthJson(const Kitchen& kitchen);
 // Formats a pose as a TUM trajectory line "t tx ty tz qx qy qz qw".
 std::string TumLine(double stamp, const Eigen::Isometry3d& pose);
 
-}  // namespace somkb::mapping
+}  // namespace somkb::sim
