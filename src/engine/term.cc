@@ -3,6 +3,7 @@
 
 #include <unordered_map>
 
+#include "engine/atom_table.h"
 #include "engine/cells.h"
 #include "engine/term_copy.h"
 #include "engine/writer.h"
@@ -64,11 +65,36 @@ std::string TermRef::ToString(const WriteOptions& options) const {
 
 OwnedTerm::OwnedTerm() : root_(internal::MakeAtomCell(internal::Atoms().nil)) {}
 
+bool TermRef::IsAcyclic() const { return store_ == nullptr || internal::IsAcyclic(*store_, cell_); }
+
 OwnedTerm OwnedTerm::Copy(TermRef term) {
   internal::CellVec cells;
   Cell root = term.cell();
   if (term.store() != nullptr) root = internal::CopyTermInto(*term.store(), term.cell(), cells);
   return OwnedTerm(std::move(cells), root);
+}
+OwnedTerm OwnedTerm::Finite(TermRef term) {
+  if (term.store() == nullptr || term.IsAcyclic()) return Copy(term);
+  internal::CellVec cells;
+  std::vector<std::pair<Cell, Cell>> bindings;
+  Cell tmpl = internal::FactorCycles(*term.store(), term.cell(), cells, &bindings);
+  Cell list = internal::MakeAtomCell(internal::Atoms().nil);
+  for (size_t i = bindings.size(); i-- > 0;) {
+    const uint64_t eq = cells.size();
+    cells.push_back(internal::MakeFunctorCell(internal::Atoms().equals, 2));
+    cells.push_back(bindings[i].first);
+    cells.push_back(bindings[i].second);
+    const uint64_t cons = cells.size();
+    cells.push_back(internal::MakeFunctorCell(internal::Atoms().dot, 2));
+    cells.push_back(internal::MakeStrCell(eq));
+    cells.push_back(list);
+    list = internal::MakeStrCell(cons);
+  }
+  const uint64_t root = cells.size();
+  cells.push_back(internal::MakeFunctorCell(internal::Intern("@"), 2));
+  cells.push_back(tmpl);
+  cells.push_back(list);
+  return OwnedTerm(std::move(cells), internal::MakeStrCell(root));
 }
 OwnedTerm OwnedTerm::Atom(std::string_view name) {
   return OwnedTerm({}, internal::MakeAtomCell(internal::Intern(name)));

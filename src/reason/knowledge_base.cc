@@ -133,7 +133,15 @@ class AnswersImpl : public Answers {
     out->bindings.clear();
     const auto& names = query_.variable_names();
     for (size_t i = 0; i < names.size(); ++i) {
-      out->bindings.push_back({names[i], ToValue(query_.value(i))});
+      engine::TermRef value = query_.value(i);
+      if (!value.IsAcyclic()) {
+        // X = f(X): ToValue would walk it forever; answer its finite
+        // @(S_1, [S_1 = f(S_1)]) form instead (issue 13).
+        engine::OwnedTerm finite = engine::OwnedTerm::Finite(value);
+        out->bindings.push_back({names[i], ToValue(finite.ref())});
+        continue;
+      }
+      out->bindings.push_back({names[i], ToValue(value)});
     }
     if (out_) out_->flush();
     return true;

@@ -158,3 +158,22 @@ TEST_F(CyclicTest, OccursCheckCallDoesNotLeakToOtherQueries) {
 
 }  // namespace
 }  // namespace somkb::engine
+
+namespace somkb::engine {
+namespace {
+
+// What JSON encoders (reason's ToValue) walk: a finite form of a cyclic answer.
+TEST_F(CyclicTest, FiniteFormOfACyclicAnswerIsAcyclic) {
+  auto q = engine_->StartQuery("X = f(X, Y), Y = g(X), Z = h(1)");
+  ASSERT_TRUE(q.ok());
+  ASSERT_TRUE(*q->Next());
+  EXPECT_FALSE(q->value(0).IsAcyclic());
+  EXPECT_TRUE(q->value(2).IsAcyclic());
+  OwnedTerm finite = OwnedTerm::Finite(q->value(0));
+  EXPECT_TRUE(finite.ref().IsAcyclic());
+  EXPECT_EQ(finite.ToString(), "@(_G0,[_G0=f(_G0,g(_G0))])");
+  EXPECT_EQ(OwnedTerm::Finite(q->value(2)).ToString(), "h(1)");
+}
+
+}  // namespace
+}  // namespace somkb::engine

@@ -219,7 +219,12 @@ class TermRef {
   uint32_t Arity() const;             // 0 unless IsCompound()
   TermRef Arg(uint32_t i) const;      // i in [0, Arity()); requires IsCompound()
 
-  // Writes the term as writeq/1 does (or as `options` say). Variables print as _G<n>.
+  // False if the term contains itself (a rational tree, made by X = f(X)):
+  // a walk over its arguments would never end. Linear in the term's size.
+  bool IsAcyclic() const;
+
+  // Writes the term as writeq/1 does (or as `options` say). Variables print as
+  // _G<n>; a cyclic term prints as SWI-Prolog's @(S_1,[S_1=f(S_1)]).
   std::string ToString() const;
   std::string ToString(const WriteOptions& options) const;
 
@@ -239,6 +244,10 @@ class OwnedTerm {
   // Copies `term` (and everything it refers to). Unbound variables become
   // fresh variables local to the copy (shared occurrences stay shared).
   static OwnedTerm Copy(TermRef term);
+  // A finite term for `term`: a cyclic term as @(Template, [S_1=Value_1, ...])
+  // (SWI-Prolog's factorisation, S_i fresh variables), any other as Copy().
+  // For code that walks an answer's arguments (JSON encoders).
+  static OwnedTerm Finite(TermRef term);
   static OwnedTerm Atom(std::string_view name);
   static OwnedTerm Int(int64_t value);
   static OwnedTerm Float(double value);
