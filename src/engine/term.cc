@@ -55,7 +55,6 @@ TermRef TermRef::Arg(uint32_t i) const {
   return TermRef(store_, (*store_)[cell_.value + 1 + i]);
 }
 
-bool TermRef::IsAcyclic() const { return store_ == nullptr || internal::IsAcyclic(*store_, cell_); }
 std::string TermRef::ToString() const { return ToString(WriteOptions{}); }
 std::string TermRef::ToString(const WriteOptions& options) const {
   std::string out;

@@ -42,17 +42,10 @@ class FunctionBuf : public std::streambuf {
 
 Value ToValueAt(engine::TermRef t, int depth);
 
-// A term as a tree of Values, or as its text (kTerm) when it is cyclic or
-// nested past Value::kMaxDepth, so that detaching an answer always ends.
-Value ToValue(engine::TermRef t) {
-  if (t.IsCompound() && !t.IsAcyclic()) {
-    Value v;
-    v.kind = Value::Kind::kTerm;
-    v.text = t.ToString();
-    return v;
-  }
-  return ToValueAt(t, 0);
-}
+// A term as a tree of Values; the part nested past Value::kMaxDepth as its
+// text (kTerm), so that detaching an answer never exhausts the stack. The
+// caller makes cyclic terms finite first (OwnedTerm::Finite).
+Value ToValue(engine::TermRef t) { return ToValueAt(t, 0); }
 
 Value ToValueAt(engine::TermRef t, int depth) {
   Value v;

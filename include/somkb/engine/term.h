@@ -218,10 +218,6 @@ class TermRef {
   std::string_view Name() const;      // compound name; requires IsCompound()
   uint32_t Arity() const;             // 0 unless IsCompound()
   TermRef Arg(uint32_t i) const;      // i in [0, Arity()); requires IsCompound()
-  // False when the term contains itself (a rational tree such as X = f(X)):
-  // callers that walk a term recursively must check this first.
-  bool IsAcyclic() const;
-
   // False if the term contains itself (a rational tree, made by X = f(X)):
   // a walk over its arguments would never end. Linear in the term's size.
   bool IsAcyclic() const;

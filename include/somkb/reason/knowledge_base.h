@@ -50,9 +50,9 @@ namespace somkb::reason {
 // A term of an answer, detached from the engine (it owns its data), so that
 // callers can keep, print or serialise it after the query ends.
 struct Value {
-  // kTerm: a term given only as its writeq text, because it cannot be
-  // detached as a tree: a cyclic term (X = f(X)), written in SWI-Prolog's
-  // @(Template, [S_1=Value, ...]) form, or one nested deeper than kMaxDepth.
+  // kTerm: a term given only as its writeq text because it is nested deeper
+  // than kMaxDepth. (A cyclic binding, X = f(X), arrives as SWI-Prolog's
+  // finite @(Template, [S_1=Value, ...]) compound.)
   enum class Kind { kAtom, kInteger, kFloat, kString, kVariable, kList, kCompound, kTerm };
   static constexpr int kMaxDepth = 10'000;
   Kind kind = Kind::kAtom;
@@ -67,7 +67,7 @@ struct Value {
   std::string ToText() const;
   // JSON: atoms and strings as strings (IRIs as full IRI strings), numbers as
   // numbers, lists as arrays, variables as {"var":"_G1"}, other compound terms
-  // as {"functor":"f","args":[...]}, kTerm as {"term":"@(S_1,[S_1=f(S_1)])"}.
+  // as {"functor":"f","args":[...]}, kTerm as {"term":"f(f(..."}.
   std::string ToJson() const;
 };
 
