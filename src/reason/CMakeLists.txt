@@ -60,5 +60,5 @@ else()
 endif()
 somkb_add_library(reason
   SRCS ${SOMKB_REASON_SRCS}
-  DEPS ${_somkb_reason_deps}
+  DEPS ${_somkb_reason_deps} somkb::som
   PRIVATE_DEPS nlohmann_json::nlohmann_json)

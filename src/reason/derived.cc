@@ -6,6 +6,7 @@
 #include <deque>
 
 #include "reason/kb_internal.h"
+#include "somkb/som/reader.h"
 
 namespace somkb::reason::internal {
 namespace {
@@ -13,10 +14,10 @@ namespace {
 using store::Quad;
 using store::QuadPattern;
 
-constexpr std::string_view kRdfs = "http://www.w3.org/2000/01/rdf-schema#";
-constexpr std::string_view kOwl = "http://www.w3.org/2002/07/owl#";
-constexpr std::string_view kRdfType = "http://www.w3.org/1999/02/22-rdf-syntax-ns#type";
-constexpr std::string_view kQudt = "http://qudt.org/schema/qudt#";
+using som::vocab::kOwl;
+using som::vocab::kQudt;
+using som::vocab::kRdfs;
+using som::vocab::kRdfType;
 
 std::optional<TermId> Iri(const store::Snapshot& snap, std::string_view a, std::string_view b) {
   return snap.LookupIri(std::string(a) + std::string(b));
@@ -120,101 +121,45 @@ std::vector<TermId> Derived::Down(const std::unordered_map<TermId, std::vector<T
   return out;
 }
 
-std::optional<double> TimeFromIri(std::string_view iri) {
-  const size_t pos = iri.rfind("timepoint_");
-  if (pos == std::string_view::npos) return std::nullopt;
-  std::string_view digits = iri.substr(pos + 10);
-  double value = 0;
-  auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
-  if (ec != std::errc() || end != digits.data() + digits.size()) return std::nullopt;
-  return value;
-}
-
-std::string FormatSeconds(double seconds) {
-  char buf[64];
-  if (std::floor(seconds) == seconds && std::abs(seconds) < 1e15) {
-    std::snprintf(buf, sizeof buf, "%.0f", seconds);
-  } else {
-    std::snprintf(buf, sizeof buf, "%.17g", seconds);
-    // Shortest form that round-trips.
-    for (int prec = 1; prec <= 17; ++prec) {
-      char tmp[64];
-      std::snprintf(tmp, sizeof tmp, "%.*g", prec, seconds);
-      if (std::strtod(tmp, nullptr) == seconds) {
-        std::snprintf(buf, sizeof buf, "%s", tmp);
-        break;
-      }
-    }
-  }
-  return buf;
-}
-
 const Derived::Perceptions& Derived::perceptions() const {
   std::call_once(perceptions_once_, [this] {
     auto p = std::make_unique<Perceptions>();
     const store::Snapshot& snap = snap_;
-    // Bulk scans by predicate (one range scan each) instead of per-perception lookups.
-    std::unordered_map<TermId, TermId> object_of, matrix_of;
-    std::unordered_map<TermId, double> start_of;
-    ForEach(snap, kKnowrob, "objectActedOn", [&](TermId d, TermId o) { object_of[d] = o; });
-    ForEach(snap, kKnowrob, "eventOccursAt", [&](TermId d, TermId m) { matrix_of[d] = m; });
-    ForEach(snap, kKnowrob, "startTime", [&](TermId d, TermId t) {
-      store::TermView v = snap.Get(t);
-      std::optional<double> secs = v.is_literal() ? v.AsDouble() : TimeFromIri(v.value);
-      if (secs) start_of[d] = *secs;
-    });
-    std::unordered_map<TermId, std::array<double, 16>> matrices;
-    for (int r = 0; r < 4; ++r) {
-      for (int c = 0; c < 4; ++c) {
-        const std::string local = "m" + std::to_string(r) + std::to_string(c);
-        ForEach(snap, kKnowrob, local, [&](TermId m, TermId v) {
-          auto value = snap.Get(v).AsDouble();
-          if (!value) return;
-          auto [it, inserted] = matrices.try_emplace(m);
-          if (inserted) {
-            it->second.fill(0.0);
-            it->second[0] = it->second[5] = it->second[10] = it->second[15] = 1.0;
-          }
-          it->second[static_cast<size_t>(4 * r + c)] = *value;
-        });
+    // One range scan per predicate the reader needs, not per-perception lookups.
+    som::PerceptionReader reader;
+    for (const som::PerceptionReader::Input& in : som::PerceptionReader::Inputs()) {
+      auto p_id = snap.LookupIri(in.predicate);
+      if (!p_id) continue;
+      QuadPattern pat{.p = *p_id};
+      if (!in.object.empty()) {
+        auto o_id = snap.LookupIri(in.object);
+        if (!o_id) continue;
+        pat.o = *o_id;
+      }
+      snap.Scan(pat, [&](const Quad& q) {
+        reader.Add(in, q.s, q.o, snap.Get(q.o));
+        return true;
+      });
+    }
+    std::unordered_set<TermId> perceived_as_object;
+    for (const som::PerceptionReader::Perception& r : reader.Perceptions()) {
+      const TermId object = static_cast<TermId>(r.object);
+      p->timeline.Add(object, Detection{r.time, r.perception, r.pose});
+      if (r.touch) {
+        p->touch_only.insert(object);
+      } else {
+        perceived_as_object.insert(object);
       }
     }
-    for (const auto& [d, object] : object_of) {
-      auto m = matrix_of.find(d);
-      auto t = start_of.find(d);
-      if (m == matrix_of.end() || t == start_of.end()) continue;
-      auto mat = matrices.find(m->second);
-      if (mat == matrices.end()) continue;
-      Detection det;
-      det.start = t->second;
-      det.perception = d;
-      det.pose = mat->second;
-      p->timeline.Add(object, det);
-    }
+    for (TermId o : perceived_as_object) p->touch_only.erase(o);
     p->timeline.Finish();
     // Dimensions in metres (unit-typed literals converted, plain numbers SI).
-    auto read_dim = [&](std::string_view local, int axis) {
-      ForEach(snap, kKnowrob, local, [&](TermId obj, TermId lit) {
-        store::TermView v = snap.Get(lit);
-        auto value = v.AsDouble();
-        if (!value && v.is_literal()) {
-          // Unit-typed literals: AsDouble may not know the datatype.
-          double x = 0;
-          auto [end, ec] = std::from_chars(v.value.data(), v.value.data() + v.value.size(), x);
-          if (ec == std::errc() && end == v.value.data() + v.value.size()) value = x;
-        }
-        if (!value) return;
-        double si = *value;
-        if (v.is_literal() && units.Find(v.datatype) != nullptr) {
-          si = units.ToSi(*value, v.datatype).value_or(*value);
-        }
-        auto [it, inserted] = p->dims.try_emplace(obj, Eigen::Vector3d::Constant(std::nan("")));
-        it->second[axis] = si;
-      });
-    };
-    read_dim("depthOfObject", 0);
-    read_dim("widthOfObject", 1);
-    read_dim("heightOfObject", 2);
+    auto dims = reader.Dimensions([&](double value, std::string_view datatype) {
+      if (datatype.empty() || units.Find(datatype) == nullptr) return std::optional<double>();
+      Result<double> si = units.ToSi(value, datatype);
+      return si.ok() ? std::optional<double>(*si) : std::nullopt;
+    });
+    for (auto& [object, v] : dims) p->dims.emplace(static_cast<TermId>(object), v);
     perceptions_ = std::move(p);
   });
   return *perceptions_;
@@ -231,6 +176,7 @@ std::shared_ptr<const WorldState> Derived::WorldAt(double t, Semantics semantics
   std::vector<WorldState::Entry> entries;
   entries.reserve(p.timeline.objects().size());
   for (uint64_t object : p.timeline.objects()) {
+    if (p.touch_only.count(static_cast<TermId>(object)) != 0) continue;
     const Detection* d = p.timeline.At(object, t);
     if (d == nullptr) continue;
     Eigen::Vector3d size = Eigen::Vector3d::Zero();

@@ -18,18 +18,22 @@
 
 #include "somkb/engine/builtin.h"
 #include "somkb/engine/engine.h"
+#include "somkb/reason/extension.h"
 #include "somkb/reason/timeline.h"
 #include "somkb/reason/units.h"
 #include "somkb/reason/world_state.h"
+#include "somkb/som/vocabulary.h"
+#include "somkb/som/writer.h"
 #include "somkb/store/snapshot.h"
 #include "somkb/store/triple_store.h"
+#include "somkb/store/write_batch.h"
 
 namespace somkb::reason::internal {
 
 using store::TermId;
 
-inline constexpr std::string_view kKnowrob = "http://knowrob.org/kb/knowrob.owl#";
-inline constexpr std::string_view kComputable = "http://knowrob.org/kb/computable.owl#";
+inline constexpr std::string_view kKnowrob = som::vocab::kKnowrob;
+inline constexpr std::string_view kComputable = som::vocab::kComputable;
 
 // Everything the predicates derive from one snapshot (keyed by its version).
 // The schema part is built at construction; the timeline on first use.
@@ -56,6 +60,9 @@ class Derived {
   struct Perceptions {
     PerceptionTimeline timeline;
     std::unordered_map<TermId, Eigen::Vector3d> dims;  // x depth, y width, z height
+    // Perceived only by TouchPerceptions (opening-trajectory points): they have
+    // poses but are no objects of the world state's spatial relations.
+    std::unordered_set<TermId> touch_only;
   };
   const Perceptions& perceptions() const;
 
@@ -73,8 +80,9 @@ class Derived {
 
 class KbImpl;
 
-// The context of one query, handed to every foreign predicate.
-struct QueryState {
+// The context of one query, handed to every foreign predicate; extensions'
+// builtins see it as a KbAccess.
+struct QueryState final : KbAccess {
   KbImpl* kb = nullptr;
   store::Snapshot snap;
   std::shared_ptr<const Derived> derived;
@@ -82,6 +90,10 @@ struct QueryState {
   Semantics semantics = Semantics::kOriented;
   // After the query's own rdf_assert/perceive: see the new store state.
   void Refresh();
+
+  const store::Snapshot& snapshot() const override { return snap; }
+  double reference_time() const override { return now; }
+  Status Record(const std::function<Status(som::Writer&)>& write) override;
 };
 
 // The QueryState of a foreign predicate's query (inside a ConsultScope, a
@@ -133,9 +145,27 @@ std::optional<double> NumericSi(const QueryState& qs, TermId id);
 // A time argument: a number (seconds) or a TimePoint IRI named timepoint_<seconds>.
 double TimeArg(engine::CallContext& ctx, engine::TermRef t);
 // Seconds encoded in a TimePoint IRI (...#timepoint_1377777000.5); nullopt if not one.
-std::optional<double> TimeFromIri(std::string_view iri);
-// Formats seconds as KnowRob does in timepoint names (integers without ".0").
-std::string FormatSeconds(double seconds);
+inline std::optional<double> TimeFromIri(std::string_view iri) {
+  return som::vocab::SecondsOfTimePoint(iri);
+}
+
+// What a som::Writer needs to know of the KB, read from one snapshot.
+class SnapshotKbView final : public som::KbView {
+ public:
+  explicit SnapshotKbView(store::Snapshot snap) : snap_(std::move(snap)) {}
+  bool Exists(std::string_view iri) const override;
+  std::vector<som::PerceptionRef> PerceptionsOf(std::string_view object) const override;
+  std::vector<std::string> LatestDetections(std::string_view object) const override;
+
+ private:
+  store::Snapshot snap_;
+};
+
+// The store graph IRI of a som graph.
+std::string_view GraphIri(som::Graph graph);
+// Appends `changes` to `batch`: removals first (of the statement in every
+// graph of `snap` that holds it), then additions in their graphs.
+void AddChanges(const som::Changes& changes, const store::Snapshot& snap, store::WriteBatch* batch);
 
 // Writes that foreign predicates make (rdf_assert, perceive) go through this.
 class KbImpl {
@@ -149,6 +179,8 @@ class KbImpl {
                                            const std::array<double, 16>& pose,
                                            double time) = 0;
   virtual Status CommitBatch(const store::WriteBatch& batch) = 0;
+  // KnowledgeBase::Record, for builtins.
+  virtual Status Record(const std::function<Status(som::Writer&)>& write) = 0;
 };
 
 }  // namespace somkb::reason::internal

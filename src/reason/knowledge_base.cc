@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "somkb/reason/knowledge_base.h"
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <mutex>
@@ -9,6 +10,8 @@
 
 #include "reason/bundled.h"
 #include "reason/kb_internal.h"
+#include "somkb/reason/extension.h"
+#include "somkb/som/vocabulary.h"
 
 namespace somkb::reason {
 namespace {
@@ -17,6 +20,16 @@ using internal::Derived;
 using internal::QueryState;
 
 constexpr std::string_view kMetaOntology = "reason.ontology_loaded";
+
+// The extension registry (extension.h).
+std::mutex& ExtensionMutex() {
+  static std::mutex mu;
+  return mu;
+}
+std::vector<Extension>& Extensions() {
+  static std::vector<Extension> extensions;
+  return extensions;
+}
 
 // Forwards what a query writes to AskOptions::output (or drops it).
 class FunctionBuf : public std::streambuf {
@@ -158,6 +171,19 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     SOMKB_ASSIGN_OR_RETURN(engine_, engine::Engine::Create());
     internal::RegisterRdfBuiltins(*engine_);
     internal::RegisterSpatialBuiltins(*engine_);
+    std::vector<Extension> extensions;
+    {
+      std::lock_guard<std::mutex> lock(ExtensionMutex());
+      extensions = Extensions();
+    }
+    for (const Extension& ext : extensions) {
+      if (!ext.register_builtins) continue;
+      Status st2 = ext.register_builtins(*engine_);
+      if (!st2.ok()) {
+        return Status(st2.code(), "extension '" + ext.name +
+                                      "' failed to register its builtins: " + st2.message());
+      }
+    }
     if (options.load_ontology) SOMKB_RETURN_IF_ERROR(LoadBundledOntology());
     if (options.consult_rules) {
       for (const auto& file : internal::BundledRules()) {
@@ -166,6 +192,16 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
         if (!st2.ok()) {
           return InternalError("bundled rules " + std::string(file.name) + " do not load: " +
                                st2.message() + "; this is a bug, please report it");
+        }
+      }
+      for (const Extension& ext : extensions) {
+        for (const RuleFile& file : ext.rule_files) {
+          Status st2 = ConsultLocked(file.text, file.name);
+          if (!st2.ok()) {
+            return InvalidArgumentError("rule file " + file.name + " of extension '" + ext.name +
+                                        "' does not load: " + st2.message() +
+                                        "; fix the extension's rules");
+          }
         }
       }
       const store::Snapshot snap = store_->GetSnapshot();
@@ -244,6 +280,26 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     Result<store::LoadReport> r = store::ParseRdfString(text, "<told>", lo, &batch);
     if (!r.ok()) return r.status();
     return CommitBatch(batch);
+  }
+
+  Status Tell(const som::Changes& changes) override {
+    std::lock_guard<std::mutex> lock(write_mu_);
+    store::WriteBatch batch;
+    internal::AddChanges(changes, store_->GetSnapshot(), &batch);
+    return store_->Commit(batch);
+  }
+
+  Status Record(const std::function<Status(som::Writer&)>& write) override {
+    std::lock_guard<std::mutex> lock(write_mu_);
+    const store::Snapshot snap = store_->GetSnapshot();
+    internal::SnapshotKbView view(snap);
+    som::Writer writer(view);
+    SOMKB_RETURN_IF_ERROR(write(writer));
+    const som::Changes changes = writer.Take();
+    if (changes.empty()) return Status::Ok();
+    store::WriteBatch batch;
+    internal::AddChanges(changes, snap, &batch);
+    return store_->Commit(batch);
   }
 
   Status TellClauses(std::string_view text, std::string_view name) override {
@@ -356,83 +412,12 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
   Result<std::string> PerceiveImpl(std::string_view object,
                                    const std::array<double, 16>& pose,
                                    double time) override {
-    for (double v : pose) {
-      if (!std::isfinite(v)) {
-        return InvalidArgumentError("perceive: the pose of <" + std::string(object) +
-                                    "> has a non-finite entry; give 16 finite numbers, row-major");
-      }
-    }
-    if (!std::isfinite(time)) {
-      return InvalidArgumentError("perceive: the time is not a finite number of seconds");
-    }
-    std::lock_guard<std::mutex> lock(write_mu_);
-    const store::Snapshot snap = store_->GetSnapshot();
-    const std::string ko(internal::kKnowrob);
-    const std::string secs = internal::FormatSeconds(time);
-    std::string local(object);
-    if (auto hash = local.find_last_of("#/"); hash != std::string::npos)
-      local = local.substr(hash + 1);
-    std::string d = ko + "SemanticMapPerception_" + local + "_" + secs;
-    for (int n = 2; snap.LookupIri(d).has_value(); ++n) {
-      d = ko + "SemanticMapPerception_" + local + "_" + secs + "_" + std::to_string(n);
-    }
-    const std::string m = ko + "RotationMatrix3D_" + d.substr(ko.size() + 22);
-    const std::string tp = ko + "timepoint_" + secs;
-    const store::Term g = store::Term::Iri(std::string(store::kSpatialGraph));
-    const store::Term type = store::Term::Iri(std::string(store::vocab::kRdfType));
-    auto iri = [](const std::string& s) { return store::Term::Iri(s); };
-    store::WriteBatch b;
-    b.Add(iri(d), type, iri(ko + "SemanticMapPerception"), g);
-    b.Add(iri(d), iri(ko + "objectActedOn"), iri(std::string(object)), g);
-    b.Add(iri(d), iri(ko + "eventOccursAt"), iri(m), g);
-    b.Add(iri(d), iri(ko + "startTime"), iri(tp), g);
-    b.Add(iri(tp), type, iri(ko + "TimePoint"), g);
-    b.Add(iri(m), type, iri(ko + "RotationMatrix3D"), g);
-    for (int r = 0; r < 4; ++r) {
-      for (int c = 0; c < 4; ++c) {
-        b.Add(iri(m), iri(ko + "m" + std::to_string(r) + std::to_string(c)),
-              store::Term::Double(pose[static_cast<size_t>(4 * r + c)]), g);
-      }
-    }
-    // The detection chain: latestDetectionOfObject on the object,
-    // previousDetectionOfObject from each perception to the one before it.
-    // Only this object's perceptions are read (not the whole timeline).
-    auto obj_id = snap.LookupIri(object);
-    PerceptionTimeline tl;
-    if (obj_id) {
-      auto acted = snap.LookupIri(ko + "objectActedOn");
-      auto start = snap.LookupIri(ko + "startTime");
-      if (acted && start) {
-        snap.Scan(store::QuadPattern{.p = *acted, .o = *obj_id}, [&](const store::Quad& q) {
-          snap.Scan(store::QuadPattern{.s = q.s, .p = *start}, [&](const store::Quad& t) {
-            store::TermView v = snap.Get(t.o);
-            std::optional<double> start_s =
-                v.is_literal() ? v.AsDouble() : internal::TimeFromIri(v.value);
-            if (start_s) tl.Add(*obj_id, Detection{*start_s, q.s, {}});
-            return false;
-          });
-          return true;
-        });
-      }
-    }
-    tl.Finish();
-    const Detection* latest = obj_id ? tl.Latest(*obj_id) : nullptr;
-    const Detection* before = obj_id ? tl.At(*obj_id, time) : nullptr;
-    if (before != nullptr) {
-      b.Add(iri(d), iri(ko + "previousDetectionOfObject"),
-            snap.Get(static_cast<store::TermId>(before->perception)).ToTerm(), g);
-    }
-    if (latest == nullptr || latest->start <= time) {
-      if (auto latest_p = snap.LookupIri(ko + "latestDetectionOfObject"); latest_p && obj_id) {
-        snap.Scan(store::QuadPattern{.s = *obj_id, .p = *latest_p}, [&](const store::Quad& q) {
-          b.Remove(q);
-          return true;
-        });
-      }
-      b.Add(iri(std::string(object)), iri(ko + "latestDetectionOfObject"), iri(d), g);
-    }
-    SOMKB_RETURN_IF_ERROR(store_->Commit(b));
-    return d;
+    std::string perception;
+    SOMKB_RETURN_IF_ERROR(Record([&](som::Writer& w) -> Status {
+      SOMKB_ASSIGN_OR_RETURN(perception, w.Perception(object, pose, time));
+      return Status::Ok();
+    }));
+    return perception;
   }
 
  private:
@@ -483,6 +468,121 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
 };
 
 }  // namespace
+
+Status RegisterExtension(Extension extension) {
+  if (extension.name.empty()) {
+    return InvalidArgumentError("RegisterExtension: the extension has no name; name it");
+  }
+  std::lock_guard<std::mutex> lock(ExtensionMutex());
+  for (const Extension& e : Extensions()) {
+    if (e.name == extension.name) {
+      return AlreadyExistsError("extension '" + extension.name +
+                                "' is already registered; register each module once");
+    }
+  }
+  Extensions().push_back(std::move(extension));
+  return Status::Ok();
+}
+
+Status UnregisterExtension(std::string_view name) {
+  std::lock_guard<std::mutex> lock(ExtensionMutex());
+  auto& list = Extensions();
+  auto it =
+      std::find_if(list.begin(), list.end(), [&](const Extension& e) { return e.name == name; });
+  if (it == list.end()) {
+    return NotFoundError("extension '" + std::string(name) + "' is not registered");
+  }
+  list.erase(it);
+  return Status::Ok();
+}
+
+std::vector<std::string> RegisteredExtensions() {
+  std::lock_guard<std::mutex> lock(ExtensionMutex());
+  std::vector<std::string> names;
+  for (const Extension& e : Extensions()) names.push_back(e.name);
+  return names;
+}
+
+KbAccess& Access(engine::CallContext& ctx) { return internal::State(ctx); }
+
+namespace internal {
+
+Status QueryState::Record(const std::function<Status(som::Writer&)>& write) {
+  SOMKB_RETURN_IF_ERROR(kb->Record(write));
+  Refresh();
+  return Status::Ok();
+}
+
+bool SnapshotKbView::Exists(std::string_view iri) const { return snap_.LookupIri(iri).has_value(); }
+
+std::vector<som::PerceptionRef> SnapshotKbView::PerceptionsOf(std::string_view object) const {
+  std::vector<som::PerceptionRef> out;
+  auto obj = snap_.LookupIri(object);
+  auto acted = snap_.LookupIri(som::vocab::kObjectActedOn);
+  auto start = snap_.LookupIri(som::vocab::kStartTime);
+  if (!obj || !acted || !start) return out;
+  auto previous = snap_.LookupIri(som::vocab::kPreviousDetectionOfObject);
+  // Only this object's perceptions are read, not the whole timeline.
+  snap_.Scan(store::QuadPattern{.p = *acted, .o = *obj}, [&](const store::Quad& q) {
+    std::optional<double> secs;
+    snap_.Scan(store::QuadPattern{.s = q.s, .p = *start}, [&](const store::Quad& t) {
+      store::TermView v = snap_.Get(t.o);
+      secs = v.is_literal() ? v.AsDouble() : som::vocab::SecondsOfTimePoint(v.value);
+      return false;
+    });
+    if (!secs) return true;
+    som::PerceptionRef ref;
+    ref.iri = std::string(snap_.Get(q.s).value);
+    ref.time = *secs;
+    if (previous) {
+      snap_.Scan(store::QuadPattern{.s = q.s, .p = *previous}, [&](const store::Quad& pq) {
+        ref.previous = std::string(snap_.Get(pq.o).value);
+        return false;
+      });
+    }
+    out.push_back(std::move(ref));
+    return true;
+  });
+  return out;
+}
+
+std::vector<std::string> SnapshotKbView::LatestDetections(std::string_view object) const {
+  std::vector<std::string> out;
+  auto obj = snap_.LookupIri(object);
+  auto latest = snap_.LookupIri(som::vocab::kLatestDetectionOfObject);
+  if (!obj || !latest) return out;
+  snap_.Scan(store::QuadPattern{.s = *obj, .p = *latest}, [&](const store::Quad& q) {
+    out.emplace_back(snap_.Get(q.o).value);
+    return true;
+  });
+  return out;
+}
+
+std::string_view GraphIri(som::Graph graph) {
+  return graph == som::Graph::kSpatial ? store::kSpatialGraph : store::kAssertionGraph;
+}
+
+void AddChanges(const som::Changes& changes,
+                const store::Snapshot& snap,
+                store::WriteBatch* batch) {
+  const store::Term a = store::Term::Iri(std::string(store::kAssertionGraph));
+  const store::Term s = store::Term::Iri(std::string(store::kSpatialGraph));
+  // A removal removes the statement from whichever graph holds it: a map
+  // loaded from a file states its detection chain in A, the writer in S.
+  for (const som::Statement& st : changes.remove) {
+    auto sid = snap.Lookup(st.s), pid = snap.Lookup(st.p), oid = snap.Lookup(st.o);
+    if (!sid || !pid || !oid) continue;
+    snap.Scan(store::QuadPattern{.s = *sid, .p = *pid, .o = *oid}, [&](const store::Quad& q) {
+      batch->Remove(q);
+      return true;
+    });
+  }
+  for (const som::Statement& st : changes.add) {
+    batch->Add(st.s, st.p, st.o, st.graph == som::Graph::kSpatial ? s : a);
+  }
+}
+
+}  // namespace internal
 
 Status CheckRuleSyntax(std::string_view text, std::string_view name) {
   engine::EngineOptions eo;

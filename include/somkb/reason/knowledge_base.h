@@ -41,6 +41,7 @@
 #include "somkb/base/result.h"
 #include "somkb/base/status.h"
 #include "somkb/reason/spatial.h"
+#include "somkb/som/writer.h"
 #include "somkb/store/rdf_io.h"
 #include "somkb/store/term.h"
 #include "somkb/store/triple_store.h"
@@ -161,6 +162,15 @@ class KnowledgeBase {
 
   // Adds triples to `graph` (an IRI; default: the assertion graph A).
   virtual Status Tell(const std::vector<Triple>& triples, std::string_view graph = {}) = 0;
+  // Applies what a som::Writer produced (removals, then additions, each in its
+  // graph A or S) as one durable transaction. Prefer Record(), which builds
+  // the Writer over the KB's state under the write lock.
+  virtual Status Tell(const som::Changes& changes) = 0;
+  // Runs `write` with a som::Writer over the KB's current state and applies
+  // what it wrote as one durable transaction, serialized with every other
+  // write, so fresh IRIs and detection chains stay right under concurrent
+  // writers. An error returned by `write` is returned and nothing changes.
+  virtual Status Record(const std::function<Status(som::Writer&)>& write) = 0;
   // Parses RDF text (Turtle or N-Triples) and adds it to `graph`.
   virtual Status TellRdf(std::string_view text, std::string_view graph = {}) = 0;
   // Consults Prolog clauses and persists them as the rule source `name`

@@ -1,0 +1,135 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// The SOM+/KnowRob vocabulary somkb writes and reads: namespaces, the class
+// and property IRIs of semantic maps (perceptions, dimensions, parts, joints,
+// trajectories, map membership) and somkb's own terms (evidence, captures).
+// Every producer and reader takes its IRIs from here; no other file spells them.
+//
+// Thread safety: constants and pure functions only.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <string_view>
+
+// Compile-time IRI concatenation (undefined at the end of this header).
+#define SOMKB_KR(local) "http://knowrob.org/kb/knowrob.owl#" local
+#define SOMKB_SO(local) "http://somkb.org/ontology#" local
+
+namespace somkb::som::vocab {
+
+// Namespaces.
+inline constexpr std::string_view kKnowrob = SOMKB_KR("");
+inline constexpr std::string_view kSomkb = SOMKB_SO("");
+inline constexpr std::string_view kRdf = "http://www.w3.org/1999/02/22-rdf-syntax-ns#";
+inline constexpr std::string_view kRdfs = "http://www.w3.org/2000/01/rdf-schema#";
+inline constexpr std::string_view kOwl = "http://www.w3.org/2002/07/owl#";
+inline constexpr std::string_view kXsd = "http://www.w3.org/2001/XMLSchema#";
+inline constexpr std::string_view kUnit = "http://qudt.org/vocab/unit#";
+inline constexpr std::string_view kQudt = "http://qudt.org/schema/qudt#";
+inline constexpr std::string_view kComputable = "http://knowrob.org/kb/computable.owl#";
+
+// RDF, RDFS, OWL, XSD terms used by the writer.
+inline constexpr std::string_view kRdfType = "http://www.w3.org/1999/02/22-rdf-syntax-ns#type";
+inline constexpr std::string_view kRdfsLabel = "http://www.w3.org/2000/01/rdf-schema#label";
+inline constexpr std::string_view kOwlNamedIndividual =
+    "http://www.w3.org/2002/07/owl#NamedIndividual";
+inline constexpr std::string_view kXsdFloat = "http://www.w3.org/2001/XMLSchema#float";
+inline constexpr std::string_view kXsdDouble = "http://www.w3.org/2001/XMLSchema#double";
+inline constexpr std::string_view kUnitMeter = "http://qudt.org/vocab/unit#Meter";
+
+// Classes (KnowRob).
+inline constexpr std::string_view kSemanticEnvironmentMap = SOMKB_KR("SemanticEnvironmentMap");
+inline constexpr std::string_view kSemanticMapPerception = SOMKB_KR("SemanticMapPerception");
+inline constexpr std::string_view kTouchPerception = SOMKB_KR("TouchPerception");
+inline constexpr std::string_view kRotationMatrix3D = SOMKB_KR("RotationMatrix3D");
+inline constexpr std::string_view kTimePoint = SOMKB_KR("TimePoint");
+inline constexpr std::string_view kHingedJoint = SOMKB_KR("HingedJoint");
+inline constexpr std::string_view kPrismaticJoint = SOMKB_KR("PrismaticJoint");
+inline constexpr std::string_view kVector = SOMKB_KR("Vector");
+inline constexpr std::string_view kTrajectory = SOMKB_KR("Trajectory");
+inline constexpr std::string_view kPoint3D = SOMKB_KR("Point3D");
+inline constexpr std::string_view kPointOnTrajectory = SOMKB_KR("PointOnTrajectory");
+inline constexpr std::string_view kCamera = SOMKB_KR("Camera");
+
+// Perceptions and the detection chain (S graph).
+inline constexpr std::string_view kObjectActedOn = SOMKB_KR("objectActedOn");
+inline constexpr std::string_view kEventOccursAt = SOMKB_KR("eventOccursAt");
+inline constexpr std::string_view kStartTime = SOMKB_KR("startTime");
+inline constexpr std::string_view kLatestDetectionOfObject = SOMKB_KR("latestDetectionOfObject");
+inline constexpr std::string_view kPreviousDetectionOfObject =
+    SOMKB_KR("previousDetectionOfObject");
+
+// Dimensions: KnowRob's x is depth, y width, z height (metres when untyped).
+inline constexpr std::string_view kDepthOfObject = SOMKB_KR("depthOfObject");
+inline constexpr std::string_view kWidthOfObject = SOMKB_KR("widthOfObject");
+inline constexpr std::string_view kHeightOfObject = SOMKB_KR("heightOfObject");
+
+// Maps and parts.
+inline constexpr std::string_view kDescribedInMap = SOMKB_KR("describedInMap");
+inline constexpr std::string_view kProperPhysicalParts = SOMKB_KR("properPhysicalParts");
+inline constexpr std::string_view kPathToCadModel = SOMKB_KR("pathToCadModel");
+inline constexpr std::string_view kLinkToMapFile = SOMKB_KR("linkToMapFile");
+
+// Articulation, as ias_semantic_map.owl and knowrob.owl name it.
+inline constexpr std::string_view kHingedTo = SOMKB_KR("hingedTo");
+inline constexpr std::string_view kPrismaticallyConnectedTo = SOMKB_KR("prismaticallyConnectedTo");
+inline constexpr std::string_view kConnectedToRigidly = SOMKB_KR("connectedTo-Rigidly");
+inline constexpr std::string_view kMinJointValue = SOMKB_KR("minJointValue");
+inline constexpr std::string_view kMaxJointValue = SOMKB_KR("maxJointValue");
+inline constexpr std::string_view kTurnRadius = SOMKB_KR("turnRadius");
+inline constexpr std::string_view kOrigin = SOMKB_KR("origin");  // a hinge's point on its axis
+inline constexpr std::string_view kDirection = SOMKB_KR("direction");
+inline constexpr std::string_view kVectorX = SOMKB_KR("vectorX");
+inline constexpr std::string_view kVectorY = SOMKB_KR("vectorY");
+inline constexpr std::string_view kVectorZ = SOMKB_KR("vectorZ");
+inline constexpr std::string_view kOpeningTrajectory = SOMKB_KR("openingTrajectory");
+inline constexpr std::string_view kPointOnTrajectoryProp = SOMKB_KR("pointOnTrajectory");
+inline constexpr std::string_view kFirstPointOnTrajectory = SOMKB_KR("firstPointOnTrajectory");
+inline constexpr std::string_view kXCoord = SOMKB_KR("xCoord");
+inline constexpr std::string_view kYCoord = SOMKB_KR("yCoord");
+inline constexpr std::string_view kZCoord = SOMKB_KR("zCoord");
+
+// somkb's own terms (KnowRob has none for these).
+inline constexpr std::string_view kSomkbJointParent = SOMKB_SO("jointParent");  // the fixed body
+inline constexpr std::string_view kSomkbJointChild = SOMKB_SO("jointChild");    // the moving part
+inline constexpr std::string_view kSomkbConfidence = SOMKB_SO("confidence");    // 0..1, xsd:double
+inline constexpr std::string_view kSomkbEvidence = SOMKB_SO("evidence");        // what supports it
+inline constexpr std::string_view kSomkbMapTransform = SOMKB_SO("mapTransform");
+inline constexpr std::string_view kSomkbFrameName = SOMKB_SO("frameName");
+inline constexpr std::string_view kSomkbTransform = SOMKB_SO("Transform");
+inline constexpr std::string_view kSomkbRgbdCapture = SOMKB_SO("RgbdCapture");
+inline constexpr std::string_view kSomkbRegistrationPair = SOMKB_SO("RegistrationPair");
+
+// The 16 matrix elements of a RotationMatrix3D, row-major: m00, m01, ..., m33.
+inline constexpr std::array<std::string_view, 16> kMatrixElements = {
+    SOMKB_KR("m00"), SOMKB_KR("m01"), SOMKB_KR("m02"), SOMKB_KR("m03"),
+    SOMKB_KR("m10"), SOMKB_KR("m11"), SOMKB_KR("m12"), SOMKB_KR("m13"),
+    SOMKB_KR("m20"), SOMKB_KR("m21"), SOMKB_KR("m22"), SOMKB_KR("m23"),
+    SOMKB_KR("m30"), SOMKB_KR("m31"), SOMKB_KR("m32"), SOMKB_KR("m33")};
+
+// Full IRIs from a namespace and a local name.
+inline std::string Knowrob(std::string_view local) {
+  return std::string(kKnowrob) + std::string(local);
+}
+inline std::string Somkb(std::string_view local) {
+  return std::string(kSomkb) + std::string(local);
+}
+
+// Seconds as KnowRob prints them in timepoint names: integral values without
+// a fraction, others in the shortest form that reads back to the same double.
+std::string FormatSeconds(double seconds);
+// knowrob:timepoint_<FormatSeconds(seconds)>.
+std::string TimePointIri(double seconds);
+// The seconds a timepoint IRI (...#timepoint_1377777000.5) encodes; nullopt
+// when the IRI is not one.
+std::optional<double> SecondsOfTimePoint(std::string_view iri);
+
+// The part of an IRI after its last '#' or '/' (the whole IRI when none).
+std::string_view LocalName(std::string_view iri);
+
+}  // namespace somkb::som::vocab
+
+#undef SOMKB_KR
+#undef SOMKB_SO
