@@ -13,6 +13,11 @@
 #include <functional>
 #include <string>
 
+#include "somkb/config.h"
+#if SOMKB_HAVE_MAPPING
+#include "somkb/server/kb_backend.h"
+#endif
+
 namespace somkb::cli {
 
 struct CliContext {
@@ -30,5 +35,9 @@ void RegisterQueryCommand(CLI::App& app, CliContext& ctx);     // query
 void RegisterServerCommands(CLI::App& app, CliContext& ctx);   // serve, ask, tell, repl
 void RegisterSimulateCommand(CLI::App& app, CliContext& ctx);  // simulate (mapping builds only)
 void RegisterImportCommand(CLI::App& app, CliContext& ctx);    // import (mapping builds only)
+#if SOMKB_HAVE_MAPPING
+// The server's import op: `somkb import`'s own code run in the server (import_command.cc).
+server::KbBackend::Importer MakeServerImporter();
+#endif
 
 }  // namespace somkb::cli

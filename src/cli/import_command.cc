@@ -5,22 +5,30 @@
 // cloud (PLY, PCD) and trajectory (TUM) into --out, and the capture, its
 // parameters, each view's camera pose as a timed perception and the
 // registration quality into the KB.
+// `somkb import --socket S CAPTURE [--out DIR] [--name N]` asks a running
+// server to do the same into the KB it serves; the server runs ImportInto(),
+// the very code of the local command (MakeServerImporter).
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 
 #include "cli/commands.h"
 #include "somkb/mapping/import.h"
 #include "somkb/mapping/import_kb.h"
-#include "somkb/store/triple_store.h"
+#include "somkb/reason/knowledge_base.h"
+#include "somkb/server/client.h"
+#include "somkb/server/kb_backend.h"
 
 namespace somkb::cli {
 namespace {
 
 struct ImportArgs {
+  std::string socket;  // non-empty: ask the server on this socket to import
   std::string capture;
   std::string out;
   std::string tum_camera = "fr1";
@@ -39,25 +47,82 @@ std::string FormatDuration(double s) {
   return buf;
 }
 
-int RunImport(ImportArgs& a, const CliContext& ctx) {
-  auto camera = mapping::ParseTumCamera(a.tum_camera);
-  if (!camera.ok()) return Fail(camera.status().message());
+mapping::ImportOptions OptionsOf(const ImportArgs& a) {
   mapping::ImportOptions opt = a.options;
-  opt.capture.tum_camera = *camera;
   opt.out_dir = a.out;
   opt.loop_closure = !a.no_loops;
   opt.use_pose_guess = !a.no_pose_guess;
-  // Open the KB first: a bad --kb fails before minutes of work.
-  std::unique_ptr<store::TripleStore> kb;
+  return opt;
+}
+
+struct ImportOutcome {
+  mapping::ImportReport report;
+  bool recorded = false;         // a KB was given and the import recorded in it
+  mapping::ImportRecord record;  // what was recorded
+};
+
+// The import shared by `somkb import` and the server's import op: runs the
+// pipeline, then records it through the KB's API (when kb is given).
+Result<ImportOutcome> ImportInto(reason::KnowledgeBase* kb,
+                                 const ImportArgs& a,
+                                 std::function<void(const mapping::ImportProgress&)> progress) {
+  SOMKB_ASSIGN_OR_RETURN(auto camera, mapping::ParseTumCamera(a.tum_camera));
+  mapping::ImportOptions opt = OptionsOf(a);
+  opt.capture.tum_camera = camera;
+  opt.progress = std::move(progress);
+  ImportOutcome out;
+  SOMKB_ASSIGN_OR_RETURN(out.report, mapping::ImportCapture(a.capture, opt));
+  if (kb != nullptr) {
+    auto rec = mapping::RecordImport(*kb, out.report, opt, a.name);
+    if (!rec.ok()) return rec.status().WithContext("recording the import in the KB");
+    out.record = std::move(rec).value();
+    out.recorded = true;
+  }
+  return out;
+}
+
+int RunRemoteImport(const ImportArgs& a, const CliContext& ctx) {
+  if (!ctx.kb_path.empty())
+    return Fail(
+        "import: give either --kb (import here) or --socket (the server imports), not both");
+  std::error_code ec;
+  auto abs = [&](const std::string& p) {
+    if (p.empty()) return p;
+    auto x = std::filesystem::absolute(p, ec);
+    return ec ? p : x.string();
+  };
+  auto client = server::Client::Connect(a.socket);
+  if (!client.ok()) return Fail(client.status().message());
+  nlohmann::json req = {{"op", "import"}, {"capture", abs(a.capture)}};
+  if (!a.out.empty()) req["out"] = abs(a.out);
+  if (!a.name.empty()) req["name"] = a.name;
+  auto reply = (*client)->Call(req);
+  if (!reply.ok()) return Fail(reply.status().message());
+  if (!ctx.quiet) {
+    std::printf("server imported %s: recorded %s with %s camera perceptions\n", a.capture.c_str(),
+                (*reply).value("capture", std::string("?")).c_str(),
+                (*reply)["count"].dump().c_str());
+  }
+  return 0;
+}
+
+int RunImport(ImportArgs& a, const CliContext& ctx) {
+  if (!a.socket.empty()) return RunRemoteImport(a, ctx);
+  if (auto camera = mapping::ParseTumCamera(a.tum_camera); !camera.ok())
+    return Fail(camera.status().message());
+  // Open the KB first: a bad --kb fails before minutes of work. Opened as
+  // every command opens a KB (T-box, rules), and recorded through its API.
+  std::unique_ptr<reason::KnowledgeBase> kb;
   if (!ctx.kb_path.empty()) {
-    auto opened = store::TripleStore::Open(ctx.kb_path);
+    auto opened = reason::KnowledgeBase::Open(ctx.kb_path);
     if (!opened.ok()) return Fail(ctx.kb_path + ": " + opened.status().message());
     kb = std::move(*opened);
   }
   const bool tty = isatty(fileno(stderr)) != 0;
   std::string last_stage;
+  std::function<void(const mapping::ImportProgress&)> progress;
   if (!ctx.quiet) {
-    opt.progress = [&](const mapping::ImportProgress& p) {
+    progress = [&](const mapping::ImportProgress& p) {
       const double frac =
           p.total ? static_cast<double>(p.done) / static_cast<double>(p.total) : 1.0;
       const double eta = frac > 0 ? p.elapsed_s * (1 - frac) / frac : 0;
@@ -73,15 +138,14 @@ int RunImport(ImportArgs& a, const CliContext& ctx) {
       if (p.done == p.total) last_stage = p.stage;
     };
   }
-  auto report = mapping::ImportCapture(a.capture, opt);
-  if (!report.ok()) return Fail(report.status().message());
+  auto outcome = ImportInto(kb.get(), a, progress);
+  if (!outcome.ok()) return Fail(outcome.status().message());
+  const mapping::ImportReport* report = &outcome->report;
   std::string kb_note = "no --kb given: nothing recorded in a knowledge base";
-  if (kb) {
-    auto rec = mapping::RecordImport(*kb, *report, opt, a.name);
-    if (!rec.ok())
-      return Fail("recording the import in " + ctx.kb_path + ": " + rec.status().message());
-    kb_note = "recorded " + rec->capture_iri + " with " + std::to_string(rec->perceptions.size()) +
-              " camera perceptions in " + ctx.kb_path;
+  if (outcome->recorded) {
+    kb_note = "recorded " + outcome->record.capture_iri + " with " +
+              std::to_string(outcome->record.perceptions.size()) + " camera perceptions in " +
+              ctx.kb_path;
   }
   if (!ctx.quiet) {
     std::size_t accepted = 0;
@@ -108,6 +172,23 @@ int RunImport(ImportArgs& a, const CliContext& ctx) {
 
 }  // namespace
 
+server::KbBackend::Importer MakeServerImporter() {
+  return
+      [](reason::KnowledgeBase& kb, const server::ImportRequest& r) -> Result<server::WriteResult> {
+        ImportArgs a;
+        a.capture = r.capture;
+        a.out = r.out;
+        a.name = r.name;
+        SOMKB_ASSIGN_OR_RETURN(ImportOutcome outcome, ImportInto(&kb, a, nullptr));
+        const mapping::ImportRecord& rec = outcome.record;
+        return server::WriteResult{rec.perceptions.size(),
+                                   nlohmann::json{{"capture", rec.capture_iri},
+                                                  {"camera", rec.camera_iri},
+                                                  {"map", rec.map_iri},
+                                                  {"views", outcome.report.frames.size()}}};
+      };
+}
+
 void RegisterImportCommand(CLI::App& app, CliContext& ctx) {
   auto args = std::make_shared<ImportArgs>();
   auto& o = args->options;
@@ -115,6 +196,9 @@ void RegisterImportCommand(CLI::App& app, CliContext& ctx) {
       "import",
       "Import an RGB-D capture (TUM or simulator folder, or a folder of .pcd files) into a map");
   cmd->add_option("capture", args->capture, "Capture folder")->required();
+  cmd->add_option("--socket", args->socket,
+                  "Ask the server on this socket to import into the KB it serves (with --out "
+                  "and --name; the other knobs keep their defaults there)");
   cmd->add_option("--out", args->out,
                   "Folder for cloud.ply, cloud.pcd, trajectory.txt, import.json");
   cmd->add_option("--name", args->name, "Name used in the KB IRIs (default: the folder's name)");

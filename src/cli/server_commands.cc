@@ -3,7 +3,7 @@
 // somkb --kb FILE.db serve --socket PATH      the tell/ask server
 // somkb ask --socket PATH 'GOAL' [--format text|json] [--limit N] [--time T]
 // somkb tell --socket PATH [--triple S P O]... [--graph G] [--clauses TEXT]
-//            [--file RULES.pl] [--load FILE]
+//            [--file FILE.ttl|.nt|.owl|.rdf|.pl] [--load FILE]
 // somkb --kb FILE.db repl | somkb repl --socket PATH   an interactive top level
 // Output and exit codes of ask are those of `somkb query` (0 solution,
 // 1 none, 2 error). The protocol is documented in somkb/server/protocol.h.
@@ -22,6 +22,8 @@
 #include "somkb/server/kb_backend.h"
 #include "somkb/server/repl.h"
 #include "somkb/server/server.h"
+#include "somkb/store/rdf_io.h"
+#include "somkb/store/write_batch.h"
 
 namespace somkb::cli {
 namespace {
@@ -92,6 +94,9 @@ int RunServe(const CliContext& ctx, const ServeArgs& a) {
   auto kb = OpenKb(ctx);
   if (!kb.ok()) return Fail(kb.status().message());
   server::KbBackend backend(kb->get());
+#if SOMKB_HAVE_MAPPING
+  backend.set_importer(MakeServerImporter());
+#endif
   server::ServerOptions o;
   o.socket_path = a.socket;
   o.allow_other_uids = a.allow_other_users;
@@ -192,11 +197,58 @@ ordered_json ObjectArg(const std::string& o) {
   return o;
 }
 
+// A parsed term as the protocol writes it: IRIs as strings, blank nodes as
+// "_:label", literals as {"literal":..., "type"|"lang":...}.
+nlohmann::json TermJson(const store::TermView& t) {
+  if (t.is_iri()) return std::string(t.value);
+  if (t.is_blank()) return "_:" + std::string(t.value);
+  if (!t.language.empty())
+    return {{"literal", std::string(t.value)}, {"lang", std::string(t.language)}};
+  return {{"literal", std::string(t.value)}, {"type", std::string(t.datatype)}};
+}
+
+// Triples per tell request: well under the server's line limit (16 MB).
+constexpr std::size_t kTriplesPerTell = 20'000;
+
+// `tell --file` of an RDF file (by extension, as `load`): parsed here and sent
+// as triples, in requests of kTriplesPerTell (each one durable transaction).
+int TellRdfFile(const CliContext& ctx, server::Client& client, const TellArgs& a) {
+  store::WriteBatch batch;
+  store::LoadOptions lo;
+  auto parsed = store::ParseRdfFile(a.file, lo, &batch);
+  if (!parsed.ok()) return Fail(parsed.status().message() + " (nothing was sent)");
+  auto term = [&](store::WriteBatch::Ref r) {
+    return TermJson(batch.local_term(r & ~store::WriteBatch::kLocalBit));
+  };
+  std::uint64_t told = 0;
+  nlohmann::json ts = nlohmann::json::array();
+  auto flush = [&]() -> int {
+    if (ts.empty()) return 0;
+    nlohmann::json req = {{"op", "tell"}, {"triples", ts}, {"graph", a.graph}};
+    auto reply = client.Call(req);
+    if (!reply.ok()) {
+      return Fail(reply.status().message() + " (" + std::to_string(told) + " triples of " + a.file +
+                  " were told before this)");
+    }
+    told += (*reply)["count"].get<std::uint64_t>();
+    ts = nlohmann::json::array();
+    return 0;
+  };
+  for (const auto& op : batch.ops()) {
+    if (!op.add) continue;
+    ts.push_back({term(op.s), term(op.p), term(op.o)});
+    if (ts.size() >= kTriplesPerTell && flush() != 0) return 2;
+  }
+  if (flush() != 0) return 2;
+  if (!ctx.quiet) std::cout << "told: " << told << "\n";
+  return 0;
+}
+
 int RunTell(const CliContext& ctx, const TellArgs& a) {
   int given = !a.triples.empty() + !a.clauses.empty() + !a.file.empty() + !a.load.empty();
   if (given != 1)
     return Fail(
-        "tell needs exactly one of --triple S P O, --clauses TEXT, --file RULES.pl, --load FILE");
+        "tell needs exactly one of --triple S P O, --clauses TEXT, --file FILE, --load FILE");
   if (a.triples.size() % 3 != 0)
     return Fail("--triple takes three values: subject predicate object");
   auto client = server::Client::Connect(a.socket);
@@ -209,6 +261,8 @@ int RunTell(const CliContext& ctx, const TellArgs& a) {
     req = {{"op", "tell"}, {"triples", ts}, {"graph", a.graph}};
   } else if (!a.clauses.empty()) {
     req = {{"op", "tell"}, {"clauses", a.clauses}};
+  } else if (!a.file.empty() && store::FormatFromPath(a.file) != store::RdfFormat::kAuto) {
+    return TellRdfFile(ctx, **client, a);
   } else if (!a.file.empty()) {
     std::ifstream in(a.file, std::ios::binary);
     if (!in) return Fail("cannot read " + a.file + "; check the path given to --file");
@@ -276,7 +330,9 @@ void RegisterServerCommands(CLI::App& app, CliContext& ctx) {
     cmd->add_option("--graph", a->graph, "Graph: A (default), T, S or an IRI");
     cmd->add_option("--clauses", a->clauses,
                     "Prolog clauses to add (persisted as rule source told.pl)");
-    cmd->add_option("--file", a->file, "A .pl rules file to send and persist");
+    cmd->add_option("--file", a->file,
+                    "A file to send: RDF (.ttl/.nt/.owl/.rdf) as triples into --graph, else "
+                    "Prolog rules to persist");
     cmd->add_option("--load", a->load, "An RDF/.pl file the server reads itself");
     cmd->callback([&ctx, a] { ctx.run = [&ctx, a] { return RunTell(ctx, *a); }; });
   }

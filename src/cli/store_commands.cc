@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 //
-// somkb load / export / stats: the store's command-line face. RDF goes
-// straight into the store; .pl rule files go through the KnowledgeBase.
+// somkb load / export / stats: the store's command-line face. `load` opens the
+// KB as every other command does (KnowledgeBase::Open: T-box on creation,
+// rules) and loads through it; export and stats only read the store.
 #include <fmt/core.h>
 
 #include <algorithm>
@@ -76,11 +77,12 @@ int RepairRuleSource(const CliContext& ctx, const std::string& file, const std::
   return 0;
 }
 
-// With rule files among the inputs the whole load goes through the
-// KnowledgeBase: it checks each rule file's syntax, consults it (so a failing
-// directive is caught now, not at the next open) and only then persists it
-// under its file name, so that every later query on this KB sees the rules.
-int RunLoadWithRules(const CliContext& ctx,
+// The whole load goes through the KnowledgeBase, so a KB created by `load`
+// is the one `query` or `import` would create (T graph included). A rule
+// file's syntax is checked, it is consulted (so a failing directive is caught
+// now, not at the next open) and only then persisted under its file name, so
+// that every later query on this KB sees the rules.
+int RunLoadThroughKb(const CliContext& ctx,
                      const std::vector<std::string>& files,
                      const std::string& graph) {
   auto kb = reason::KnowledgeBase::Open(ctx.kb_path);
@@ -113,18 +115,7 @@ int RunLoad(const CliContext& ctx,
   if (ctx.kb_path.empty()) {
     return Fail("no knowledge base given; pass --kb FILE.db before the command");
   }
-  if (std::any_of(files.begin(), files.end(), IsRuleFile))
-    return RunLoadWithRules(ctx, files, graph);
-  auto kb = OpenKb(ctx);
-  if (!kb.ok()) return Fail(kb.status().message());
-  for (const std::string& file : files) {
-    store::LoadOptions options;
-    if (!graph.empty()) options.graph = graph;
-    auto report = store::LoadRdfFile(kb->get(), file, options);
-    if (!report.ok()) return Fail(report.status().message() + " (nothing of this file was stored)");
-    if (!ctx.quiet) PrintRdfReport(file, *report, options.graph);
-  }
-  return 0;
+  return RunLoadThroughKb(ctx, files, graph);
 }
 
 int RunExport(const CliContext& ctx,

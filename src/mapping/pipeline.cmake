@@ -17,8 +17,8 @@ list(APPEND SOMKB_MAPPING_PRIVATE_DEPS
 if(TARGET FLANN::FLANN)
   list(APPEND SOMKB_MAPPING_PRIVATE_DEPS FLANN::FLANN)
 endif()
-# import_kb.cc records imports through the store module.
-if(TARGET somkb_store)
+# import_kb.cc records imports through the knowledge base's API (som writer).
+if(TARGET somkb_reason)
   list(APPEND SOMKB_MAPPING_SRCS ${CMAKE_CURRENT_LIST_DIR}/import_kb.cc)
-  list(APPEND SOMKB_MAPPING_DEPS somkb::store)
+  list(APPEND SOMKB_MAPPING_DEPS somkb::reason somkb::som)
 endif()

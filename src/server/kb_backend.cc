@@ -178,6 +178,11 @@ Result<WriteResult> KbBackend::Load(const LoadRequest& r) {
       json{{"kind", s.kind}, {"read", s.rdf.triples_read}, {"skipped", s.rdf.skipped.size()}}};
 }
 
+Result<WriteResult> KbBackend::Import(const ImportRequest& r) {
+  if (!importer_) return Backend::Import(r);
+  return importer_(*kb_, r);
+}
+
 Result<json> KbBackend::Stats() {
   reason::KbStats s = kb_->Stats();
   json graphs = json::object();

@@ -278,8 +278,24 @@ std::variant<Request, DecodeError> DecodeBody(const RequestId& id, const json& o
     req.body = StatsRequest{};
     return req;
   }
-  return DecodeError{id, ErrorCode::kUnknownOp,
-                     "unknown op \"" + name + "\": use ask, tell, forget, perceive, load or stats"};
+  if (name == "import") {
+    const json* cap = Find(obj, "capture");
+    if (cap == nullptr || !cap->is_string() || cap->get_ref<const std::string&>().empty())
+      return FieldError(id, "capture", "a capture folder the server can read, as a string", cap);
+    ImportRequest imp;
+    imp.capture = cap->get<std::string>();
+    for (auto [field, target] : {std::pair{"out", &imp.out}, std::pair{"name", &imp.name}}) {
+      if (const json* f = Find(obj, field); f != nullptr && !f->is_null()) {
+        if (!f->is_string()) return FieldError(id, field, "a string", f);
+        *target = f->get<std::string>();
+      }
+    }
+    req.body = std::move(imp);
+    return req;
+  }
+  return DecodeError{
+      id, ErrorCode::kUnknownOp,
+      "unknown op \"" + name + "\": use ask, tell, forget, perceive, load, import or stats"};
 }
 
 void AppendLine(const json& j, std::string* out) {

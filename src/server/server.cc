@@ -34,6 +34,13 @@
 
 namespace somkb::server {
 
+Result<WriteResult> Backend::Import(const ImportRequest&) {
+  return Status(StatusCode::kUnimplemented,
+                "this server cannot import captures (built without the mapping pipeline); run "
+                "'somkb --kb DB import CAPTURE' where the KB is not served, or a server built "
+                "with -DSOMKB_WITH_MAPPING=ON");
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -912,6 +919,8 @@ void Server::Impl::RunWrite(const ConnPtr& c, const Request& req) {
           return backend_->Perceive(body);
         else if constexpr (std::is_same_v<T, LoadRequest>)
           return backend_->Load(body);
+        else if constexpr (std::is_same_v<T, ImportRequest>)
+          return backend_->Import(body);
         else
           return InternalError("not a write op");
       },

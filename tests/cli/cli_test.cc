@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "cli/run_somkb.h"
+#include "somkb/config.h"
 #include "somkb/store/triple_store.h"
 #include "somkb/store/write_batch.h"
 
@@ -99,6 +100,31 @@ TEST_F(CliTest, LoadsTurtleAndOwlAndReportsStats) {
   Outcome none = Somkb({"--kb", (dir_ / "none.db").string(), "stats"});
   EXPECT_EQ(none.code, 2);
   EXPECT_NE(none.err.find("load FILE"), std::string::npos) << none.err;
+}
+
+// The T graph's line of `somkb stats` ("" when there is none).
+std::string TGraphLine(const std::string& stats) {
+  for (const std::string& l : Lines(stats)) {
+    if (l.find("<http://somkb.org/graph/T>") != std::string::npos) return l;
+  }
+  return "";
+}
+
+TEST_F(CliTest, EveryCommandCreatesTheSameKb) {
+  const std::string by_load = (dir_ / "load.db").string();
+  const std::string by_query = (dir_ / "query.db").string();
+  ASSERT_EQ(Somkb({"--kb", by_load, "-q", "load", kKitchen}).code, 0);
+  ASSERT_EQ(Somkb({"--kb", by_query, "-q", "query", "true"}).code, 0);
+  const std::string t_load = TGraphLine(Somkb({"--kb", by_load, "stats"}).out);
+  const std::string t_query = TGraphLine(Somkb({"--kb", by_query, "stats"}).out);
+  EXPECT_NE(t_query, "");
+  EXPECT_EQ(t_load, t_query);
+  if (!SOMKB_HAVE_MAPPING) GTEST_SKIP() << "built without the mapping pipeline: no import";
+  const std::string by_import = (dir_ / "import.db").string();
+  ASSERT_EQ(Somkb({"-q", "simulate", "--seed", "3", "--frames", "3", "--out", "cap"}).code, 0);
+  Outcome imp = Somkb({"--kb", by_import, "-q", "import", "cap"});
+  ASSERT_EQ(imp.code, 0) << imp.err;
+  EXPECT_EQ(TGraphLine(Somkb({"--kb", by_import, "stats"}).out), t_query);
 }
 
 TEST_F(CliTest, LoadedRuleFilesPersistAcrossReopen) {

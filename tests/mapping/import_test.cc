@@ -22,6 +22,7 @@
 #include "somkb/mapping/import_kb.h"
 #include "somkb/mapping/registration.h"
 #include "somkb/mapping/simulator.h"
+#include "somkb/reason/knowledge_base.h"
 #include "somkb/store/snapshot.h"
 #include "somkb/store/triple_store.h"
 
@@ -389,11 +390,13 @@ TEST(ImportTest, HandheldWithoutPoseGuessFollowsTheTruthAndIsRecordedInTheKb) {
 
   // The KB record: the capture with its parameters, one timed perception per
   // view with its pose, and each pair's registration quality.
-  auto kb = store::TripleStore::OpenMemory();
-  auto rec = RecordImport(*kb, *r, opt, "hand");
+  auto opened = reason::KnowledgeBase::OpenMemory();
+  ASSERT_TRUE(opened.ok()) << opened.status();
+  reason::KnowledgeBase& kb = **opened;
+  auto rec = RecordImport(kb, *r, opt, "hand");
   ASSERT_TRUE(rec.ok()) << rec.status();
-  store::Snapshot snap = kb->GetSnapshot();
-  const std::string so_ns = kSomkbOntology;
+  store::Snapshot snap = kb.store().GetSnapshot();
+  const std::string so_ns(kSomkbOntology);
   auto cap = snap.LookupIri(rec->capture_iri);
   ASSERT_TRUE(cap);
   auto literal = [&](const std::string& s, const std::string& p) -> std::optional<double> {

@@ -13,6 +13,7 @@
 #include "somkb/mapping/import.h"
 #include "somkb/mapping/import_kb.h"
 #include "somkb/mapping/preprocess.h"
+#include "somkb/reason/knowledge_base.h"
 #include "somkb/store/snapshot.h"
 #include "somkb/store/triple_store.h"
 
@@ -243,12 +244,14 @@ TEST(RegistrationTest, ImportOfTumDeskBeatsIdentityAndRecordsInKb) {
   EXPECT_NE(header.find("element vertex " + std::to_string(r->merged_points)), std::string::npos);
 
   // KB: one timed camera perception per view, in perceive/3's shape.
-  auto kb = store::TripleStore::OpenMemory();
-  auto rec = RecordImport(*kb, *r, opt, "desk");
+  auto opened = reason::KnowledgeBase::OpenMemory();
+  ASSERT_TRUE(opened.ok()) << opened.status();
+  reason::KnowledgeBase& kb = **opened;
+  auto rec = RecordImport(kb, *r, opt, "desk");
   ASSERT_TRUE(rec.ok()) << rec.status();
   EXPECT_EQ(rec->perceptions.size(), 9u);
   const std::string ko = "http://knowrob.org/kb/knowrob.owl#";
-  store::Snapshot snap = kb->GetSnapshot();
+  store::Snapshot snap = kb.store().GetSnapshot();
   auto acted = snap.LookupIri(ko + "objectActedOn");
   auto camera = snap.LookupIri(ko + "Camera_desk");
   ASSERT_TRUE(acted && camera);
@@ -266,8 +269,14 @@ TEST(RegistrationTest, ImportOfTumDeskBeatsIdentityAndRecordsInKb) {
     return false;
   });
   EXPECT_NEAR(x, r->poses[0].translation().x(), 1e-9);
+  // What the import wrote is what reason reads: the camera's pose at view 4.
+  auto pose = kb.AskAll("object_pose_at_time('" + rec->camera_iri + "', " +
+                        std::to_string(r->frames[4].timestamp + 1e-3) + ", P), nth0(7, P, Y)");
+  ASSERT_TRUE(pose.ok()) << pose.status();
+  ASSERT_EQ(pose->size(), 1u);
+  EXPECT_NEAR(pose->front().bindings.back().value.real, r->poses[4].translation().y(), 1e-9);
   // A second import of the same name gets its own IRIs.
-  auto again = RecordImport(*kb, *r, opt, "desk");
+  auto again = RecordImport(kb, *r, opt, "desk");
   ASSERT_TRUE(again.ok()) << again.status();
   EXPECT_NE(again->capture_iri, rec->capture_iri);
   fs::remove_all(out);

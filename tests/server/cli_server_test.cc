@@ -20,6 +20,7 @@
 
 #include "cli/run_somkb.h"
 #include "server/test_util.h"
+#include "somkb/config.h"
 
 namespace {
 
@@ -161,6 +162,67 @@ TEST_F(CliServerTest, TellIsDurableAndSigtermRemovesTheSocket) {
   EXPECT_EQ(q.out, "T = 'http://knowrob.org/kb/knowrob.owl#Cup'.\n");
   Outcome r = Somkb({"--kb", db_, "-q", "query", "cli_told(X)"});
   EXPECT_EQ(r.out, "X = 1 ;\nX = 2.\n") << r.err;
+}
+
+TEST_F(CliServerTest, TellFileSendsRdfAsTriplesAndRulesAsClauses) {
+  StartServer();
+  {
+    std::ofstream more(dir_.Sub("more.ttl"));
+    more << "@prefix knowrob: <http://knowrob.org/kb/knowrob.owl#> .\n"
+            "knowrob:Cup9 a knowrob:Cup ; knowrob:widthOfObject \"0.07\" ;\n"
+            "    knowrob:nameOfObject \"Becher\"@de .\n";
+    std::ofstream nt(dir_.Sub("more.nt"));
+    nt << "<http://knowrob.org/kb/knowrob.owl#Cup10> "
+          "<http://www.w3.org/1999/02/22-rdf-syntax-ns#type> "
+          "<http://knowrob.org/kb/knowrob.owl#Cup> .\n";
+    std::ofstream pl(dir_.Sub("more.pl"));
+    pl << "told_rule(X) :- rdf_has(X, rdf:type, knowrob:'Cup').\n";
+  }
+  // README's example: a Turtle file is told as its triples (3), not as clauses.
+  Outcome ttl = Somkb({"tell", "--socket", sock_, "--file", dir_.Sub("more.ttl")});
+  ASSERT_EQ(ttl.code, 0) << ttl.err;
+  EXPECT_EQ(ttl.out, "told: 3\n");
+  Outcome nt = Somkb({"tell", "--socket", sock_, "--file", dir_.Sub("more.nt"), "--graph", "S"});
+  ASSERT_EQ(nt.code, 0) << nt.err;
+  Outcome pl = Somkb({"tell", "--socket", sock_, "--file", dir_.Sub("more.pl")});
+  ASSERT_EQ(pl.code, 0) << pl.err;
+  Outcome a = Somkb({"ask", "--socket", sock_, "told_rule(X)"});
+  EXPECT_EQ(a.code, 0) << a.err;
+  EXPECT_NE(a.out.find("Cup9"), std::string::npos) << a.out;
+  EXPECT_NE(a.out.find("Cup10"), std::string::npos) << a.out;
+  Outcome lit =
+      Somkb({"ask", "--socket", sock_, "rdf_has(knowrob:'Cup9', knowrob:nameOfObject, N)"});
+  EXPECT_EQ(lit.out, "N = literal(lang(de, 'Becher')).\n") << lit.err;
+  Outcome g = Somkb({"ask", "--socket", sock_, "rdf(knowrob:'Cup10', rdf:type, _, G)"});
+  EXPECT_NE(g.out.find("graph/S"), std::string::npos) << g.out << g.err;
+  // A broken RDF file is refused before anything is sent.
+  {
+    std::ofstream bad(dir_.Sub("bad.ttl"));
+    bad << "knowrob:Cup11 a .\n";
+  }
+  Outcome bad = Somkb({"tell", "--socket", sock_, "--file", dir_.Sub("bad.ttl")});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("bad.ttl"), std::string::npos) << bad.err;
+}
+
+TEST_F(CliServerTest, ImportRunsInTheServerIntoTheServedKb) {
+  if (!SOMKB_HAVE_MAPPING) GTEST_SKIP() << "built without the mapping pipeline";
+  const std::string cap = dir_.Sub("capture");
+  Outcome sim = Somkb({"-q", "simulate", "--seed", "3", "--frames", "4", "--out", cap});
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  StartServer();
+  Outcome imp = Somkb({"import", "--socket", sock_, cap, "--name", "remote"});
+  ASSERT_EQ(imp.code, 0) << imp.err;
+  EXPECT_NE(imp.out.find("RgbdCapture_remote"), std::string::npos) << imp.out;
+  // Recorded through the KB: the camera's views read back through reason.
+  Outcome n = Somkb({"ask", "--socket", sock_,
+                     "findall(D, rdf_has(D, knowrob:objectActedOn, knowrob:'Camera_remote'), Ds), "
+                     "length(Ds, N), latest_detection_of_instance(knowrob:'Camera_remote', _)"});
+  EXPECT_EQ(n.code, 0) << n.err;
+  EXPECT_NE(n.out.find("N = 4"), std::string::npos) << n.out;
+  // --kb and --socket together are refused.
+  Outcome both = Somkb({"--kb", db_, "import", "--socket", sock_, cap});
+  EXPECT_EQ(both.code, 2);
 }
 
 }  // namespace

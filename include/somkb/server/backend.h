@@ -8,7 +8,7 @@
 // Ask() and Stats() are called from several worker threads at once; each
 // cursor is used by one thread at a time (possibly a different one for each
 // Next() call, when a slow reader made the server park it). The write ops
-// (Tell, Forget, Perceive, Load) are called from a single writer thread, one
+// (Tell, Forget, Perceive, Load, Import) are called from a single writer thread, one
 // at a time; each returns only when its change is durable.
 #pragma once
 
@@ -67,6 +67,9 @@ class Backend {
   virtual Result<WriteResult> Forget(const ForgetRequest& request) = 0;
   virtual Result<WriteResult> Perceive(const PerceiveRequest& request) = 0;
   virtual Result<WriteResult> Load(const LoadRequest& request) = 0;
+  // Imports a capture into the KB (protocol.h "import"). The default: this
+  // backend cannot (Unimplemented, a bad_field reply naming what to do).
+  virtual Result<WriteResult> Import(const ImportRequest& request);
   // Counts for {"op":"stats"} (triples per graph, terms, clauses...).
   virtual Result<nlohmann::json> Stats() = 0;
 };

@@ -7,6 +7,7 @@
 // expanded with the prefixes rdf, rdfs, owl, xsd and knowrob.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -26,10 +27,19 @@ class KbBackend : public Backend {
   Result<WriteResult> Forget(const ForgetRequest& request) override;
   Result<WriteResult> Perceive(const PerceiveRequest& request) override;
   Result<WriteResult> Load(const LoadRequest& request) override;
+  // Runs the importer (set_importer); Unimplemented when none is set.
+  Result<WriteResult> Import(const ImportRequest& request) override;
   Result<nlohmann::json> Stats() override;
+
+  // Runs an import into the KB: `somkb serve` installs the same code `somkb
+  // import` runs when the mapping pipeline is built in (server stays free of it).
+  using Importer =
+      std::function<Result<WriteResult>(reason::KnowledgeBase& kb, const ImportRequest& request)>;
+  void set_importer(Importer importer) { importer_ = std::move(importer); }
 
  private:
   reason::KnowledgeBase* kb_;
+  Importer importer_;
 };
 
 // A solution value as protocol JSON (protocol.h "Values in solutions").

@@ -50,6 +50,14 @@
 //       .ttl/.nt/.owl/.rdf as RDF into "graph" (default "A"), .pl as rules).
 //       Done line: count = triples added (or clauses), plus "kind", "read", "skipped".
 //   {"id":7,"op":"stats"}  -> {"id":7,"done":true,"stats":{...}}
+//   {"id":8,"op":"import","capture":"/abs/capture","out":"/abs/out","name":"kitchen"}
+//       Runs `somkb import` in the server process on a capture folder the
+//       server can read (out and name optional, as the command's --out and
+//       --name) and records it into the served KB in one durable transaction,
+//       with the same code as `somkb --kb DB import`. Other writes wait while
+//       it runs; asks do not. Done line: count = camera perceptions recorded,
+//       plus "capture", "camera", "map" (IRIs) and "views". A server built
+//       without the mapping pipeline answers bad_field.
 //
 // Values in solutions ("format":"json"):
 //   IRIs and atoms            -> JSON strings (IRIs always in full)
@@ -201,8 +209,20 @@ struct LoadRequest {
 // {"op":"stats"}
 struct StatsRequest {};
 
-using RequestBody = std::
-    variant<AskRequest, TellRequest, ForgetRequest, PerceiveRequest, LoadRequest, StatsRequest>;
+// {"op":"import",...}
+struct ImportRequest {
+  std::string capture;  // capture folder, as the server sees it
+  std::string out;      // empty: write no files
+  std::string name;     // empty: the folder's name
+};
+
+using RequestBody = std::variant<AskRequest,
+                                 TellRequest,
+                                 ForgetRequest,
+                                 PerceiveRequest,
+                                 LoadRequest,
+                                 StatsRequest,
+                                 ImportRequest>;
 
 // A decoded, validated request.
 struct Request {

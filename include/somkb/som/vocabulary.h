@@ -99,8 +99,48 @@ inline constexpr std::string_view kSomkbEvidence = SOMKB_SO("evidence");        
 inline constexpr std::string_view kSomkbMapTransform = SOMKB_SO("mapTransform");
 inline constexpr std::string_view kSomkbFrameName = SOMKB_SO("frameName");
 inline constexpr std::string_view kSomkbTransform = SOMKB_SO("Transform");
+
+// Captures and their registration, as `somkb import` records them.
 inline constexpr std::string_view kSomkbRgbdCapture = SOMKB_SO("RgbdCapture");
 inline constexpr std::string_view kSomkbRegistrationPair = SOMKB_SO("RegistrationPair");
+inline constexpr std::string_view kSomkbCaptureFolder = SOMKB_SO("captureFolder");
+inline constexpr std::string_view kSomkbCaptureKind = SOMKB_SO("captureKind");
+inline constexpr std::string_view kSomkbViewCount = SOMKB_SO("viewCount");
+inline constexpr std::string_view kSomkbSkippedViewCount = SOMKB_SO("skippedViewCount");
+inline constexpr std::string_view kSomkbUsedCamera = SOMKB_SO("usedCamera");
+inline constexpr std::string_view kSomkbProducedMap = SOMKB_SO("producedMap");
+inline constexpr std::string_view kSomkbImportSeconds = SOMKB_SO("importSeconds");
+inline constexpr std::string_view kSomkbFocalLengthX = SOMKB_SO("focalLengthX");
+inline constexpr std::string_view kSomkbFocalLengthY = SOMKB_SO("focalLengthY");
+inline constexpr std::string_view kSomkbPrincipalPointX = SOMKB_SO("principalPointX");
+inline constexpr std::string_view kSomkbPrincipalPointY = SOMKB_SO("principalPointY");
+inline constexpr std::string_view kSomkbImageWidth = SOMKB_SO("imageWidth");
+inline constexpr std::string_view kSomkbImageHeight = SOMKB_SO("imageHeight");
+inline constexpr std::string_view kSomkbIntrinsicsSource = SOMKB_SO("intrinsicsSource");
+inline constexpr std::string_view kSomkbVoxelSize = SOMKB_SO("voxelSize");
+inline constexpr std::string_view kSomkbMergeVoxelSize = SOMKB_SO("mergeVoxelSize");
+inline constexpr std::string_view kSomkbMinDepth = SOMKB_SO("minDepth");
+inline constexpr std::string_view kSomkbMaxDepth = SOMKB_SO("maxDepth");
+inline constexpr std::string_view kSomkbOutlierNeighbours = SOMKB_SO("outlierNeighbours");
+inline constexpr std::string_view kSomkbOutlierStddev = SOMKB_SO("outlierStddev");
+inline constexpr std::string_view kSomkbMlsRadius = SOMKB_SO("mlsRadius");
+inline constexpr std::string_view kSomkbLoopClosure = SOMKB_SO("loopClosure");
+inline constexpr std::string_view kSomkbUsedPoseGuess = SOMKB_SO("usedPoseGuess");
+inline constexpr std::string_view kSomkbRegisteredPairCount = SOMKB_SO("registeredPairCount");
+inline constexpr std::string_view kSomkbLoopPairCount = SOMKB_SO("loopPairCount");
+inline constexpr std::string_view kSomkbMeanInlierRmse = SOMKB_SO("meanInlierRmse");
+inline constexpr std::string_view kSomkbAbsoluteTrajectoryError =
+    SOMKB_SO("absoluteTrajectoryError");
+inline constexpr std::string_view kSomkbTrajectoryFile = SOMKB_SO("trajectoryFile");
+inline constexpr std::string_view kSomkbPartOfCapture = SOMKB_SO("partOfCapture");
+inline constexpr std::string_view kSomkbViewIndex = SOMKB_SO("viewIndex");
+inline constexpr std::string_view kSomkbSourceFile = SOMKB_SO("sourceFile");
+inline constexpr std::string_view kSomkbSourceView = SOMKB_SO("sourceView");
+inline constexpr std::string_view kSomkbTargetView = SOMKB_SO("targetView");
+inline constexpr std::string_view kSomkbRegistrationFitness = SOMKB_SO("registrationFitness");
+inline constexpr std::string_view kSomkbRegistrationInlierRmse = SOMKB_SO("registrationInlierRmse");
+inline constexpr std::string_view kSomkbRegistrationOverlap = SOMKB_SO("registrationOverlap");
+inline constexpr std::string_view kSomkbRegistrationAccepted = SOMKB_SO("registrationAccepted");
 
 // The 16 matrix elements of a RotationMatrix3D, row-major: m00, m01, ..., m33.
 inline constexpr std::array<std::string_view, 16> kMatrixElements = {
