@@ -14,13 +14,12 @@
 #include <utility>
 #include <vector>
 
+#include "somkb/som/vocabulary.h"
+
 namespace somkb::kitchen_gen {
 namespace {
 
-constexpr std::string_view kRdf = "http://www.w3.org/1999/02/22-rdf-syntax-ns#";
-constexpr std::string_view kRdfs = "http://www.w3.org/2000/01/rdf-schema#";
-constexpr std::string_view kOwl = "http://www.w3.org/2002/07/owl#";
-constexpr std::string_view kXsd = "http://www.w3.org/2001/XMLSchema#";
+namespace v = som::vocab;
 
 constexpr int64_t kDemoT0 = 1700000000;
 constexpr int64_t kDemoStep = 600;
@@ -413,18 +412,21 @@ class Writer {
     first_ = true;
   }
 
-  void Type(std::string_view cls) { Add(std::string(kRdf) + "type", Kr(cls)); }
+  // Predicates and classes are full IRIs (som/vocabulary.h); subjects and
+  // objects are local names of generated individuals in KnowRob's namespace.
   void Named(std::string_view cls) {
-    Add(std::string(kRdf) + "type", std::string(kOwl) + "NamedIndividual");
-    Type(cls);
+    Add(std::string(v::kRdfType), std::string(v::kOwlNamedIndividual));
+    Add(std::string(v::kRdfType), std::string(cls));
   }
-  void Rel(std::string_view p, std::string_view o) { Add(Kr(p), Kr(o)); }
-  void Float(std::string_view p, double v) {
-    AddLiteral(Kr(p), Num(v), std::string(kXsd) + "float", "");
+  void Rel(std::string_view p, std::string_view o) { Add(std::string(p), Kr(o)); }
+  void Float(std::string_view p, double value) {
+    AddLiteral(std::string(p), Num(value), std::string(v::kXsdFloat), "");
   }
-  void Lit(std::string_view p, const Literal& l) { AddLiteral(Kr(p), l.lexical, l.datatype, ""); }
+  void Lit(std::string_view p, const Literal& l) {
+    AddLiteral(std::string(p), l.lexical, l.datatype, "");
+  }
   void Label(std::string_view text) {
-    AddLiteral(std::string(kRdfs) + "label", std::string(text), "", "en");
+    AddLiteral(std::string(v::kRdfsLabel), std::string(text), "", "en");
   }
 
   void End() {
@@ -497,7 +499,7 @@ class Writer {
       buf_ += " ;\n    ";
     }
     last_predicate_ = p;
-    if (p == std::string(kRdf) + "type") {
+    if (p == v::kRdfType) {
       buf_ += 'a';
     } else {
       AppendIri(&buf_, p);
@@ -509,12 +511,8 @@ class Writer {
   void AppendIri(std::string* b, std::string_view iri) const {
     if (format_ == Format::kTurtle) {
       static constexpr std::pair<std::string_view, std::string_view> kPrefixes[] = {
-          {"http://knowrob.org/kb/knowrob.owl#", "knowrob:"},
-          {"http://www.w3.org/1999/02/22-rdf-syntax-ns#", "rdf:"},
-          {"http://www.w3.org/2000/01/rdf-schema#", "rdfs:"},
-          {"http://www.w3.org/2002/07/owl#", "owl:"},
-          {"http://www.w3.org/2001/XMLSchema#", "xsd:"},
-          {"http://qudt.org/vocab/unit#", "unit:"},
+          {v::kKnowrob, "knowrob:"}, {v::kRdf, "rdf:"}, {v::kRdfs, "rdfs:"},
+          {v::kOwl, "owl:"},         {v::kXsd, "xsd:"}, {v::kUnit, "unit:"},
       };
       for (const auto& [ns, prefix] : kPrefixes) {
         if (iri.substr(0, ns.size()) == ns && IsPnLocal(iri.substr(ns.size()))) {
@@ -588,31 +586,31 @@ class ModuleEmitter {
       const Object& o = m.objects[i];
       const std::string name = N(o.name);
       w_->Subject(name);
-      w_->Named(o.cls);
+      w_->Named(v::Knowrob(o.cls));
       w_->Label(o.label + label_suffix);
-      w_->Rel("describedInMap", map_);
+      w_->Rel(v::kDescribedInMap, map_);
       if (o.has_dims) {
         if (o.depth_lit)
-          w_->Lit("depthOfObject", *o.depth_lit);
+          w_->Lit(v::kDepthOfObject, *o.depth_lit);
         else
-          w_->Float("depthOfObject", o.dims.x);
+          w_->Float(v::kDepthOfObject, o.dims.x);
         if (o.width_lit)
-          w_->Lit("widthOfObject", *o.width_lit);
+          w_->Lit(v::kWidthOfObject, *o.width_lit);
         else
-          w_->Float("widthOfObject", o.dims.y);
+          w_->Float(v::kWidthOfObject, o.dims.y);
         if (o.height_lit)
-          w_->Lit("heightOfObject", *o.height_lit);
+          w_->Lit(v::kHeightOfObject, *o.height_lit);
         else
-          w_->Float("heightOfObject", o.dims.z);
+          w_->Float(v::kHeightOfObject, o.dims.z);
       }
-      if (!o.hinged_to.empty()) w_->Rel("hingedTo", N(o.hinged_to));
-      if (!o.prismatic_to.empty()) w_->Rel("prismaticallyConnectedTo", N(o.prismatic_to));
+      if (!o.hinged_to.empty()) w_->Rel(v::kHingedTo, N(o.hinged_to));
+      if (!o.prismatic_to.empty()) w_->Rel(v::kPrismaticallyConnectedTo, N(o.prismatic_to));
       const auto& track = tracks[i];
-      if (o.has_pose) w_->Rel("latestDetectionOfObject", PerceptionName(name, track.size() - 1));
+      if (o.has_pose) w_->Rel(v::kLatestDetectionOfObject, PerceptionName(name, track.size() - 1));
       if (o.joint != JointKind::kNone) EmitJoint(o, by_name, offset);
       if (!o.parent.empty() && written.count(o.parent)) {
         w_->Subject(N(o.parent));
-        w_->Rel("properPhysicalParts", name);
+        w_->Rel(v::kProperPhysicalParts, name);
       }
       written.insert(o.name);
       if (!o.has_pose) continue;
@@ -636,21 +634,22 @@ class ModuleEmitter {
                       Vec3 offset) {
     const std::string p = PerceptionName(obj, k);
     const std::string mat = "RotationMatrix3D_" + obj + "_" + std::to_string(k);
-    const std::string tp = "timepoint_" + std::to_string(at.first);
+    const std::string tp(v::LocalName(v::TimePointIri(static_cast<double>(at.first))));
     w_->Subject(p);
-    w_->Named("SemanticMapPerception");
-    w_->Rel("objectActedOn", obj);
-    w_->Rel("eventOccursAt", mat);
-    w_->Rel("startTime", tp);
-    if (k > 0) w_->Rel("previousDetectionOfObject", PerceptionName(obj, k - 1));
+    w_->Named(v::kSemanticMapPerception);
+    w_->Rel(v::kObjectActedOn, obj);
+    w_->Rel(v::kEventOccursAt, mat);
+    w_->Rel(v::kStartTime, tp);
+    if (k > 0) w_->Rel(v::kPreviousDetectionOfObject, PerceptionName(obj, k - 1));
     const double yaw = at.second.yaw_deg * std::numbers::pi / 180.0;
     const double c = std::cos(yaw), s = std::sin(yaw);
     const Vec3 t = at.second.center + offset;
     const double m[4][4] = {{c, -s, 0, t.x}, {s, c, 0, t.y}, {0, 0, 1, t.z}, {0, 0, 0, 1}};
     w_->Subject(mat);
-    w_->Named("RotationMatrix3D");
+    w_->Named(v::kRotationMatrix3D);
     for (int r = 0; r < 4; ++r) {
-      for (int col = 0; col < 4; ++col) w_->Float(fmt::format("m{}{}", r, col), m[r][col]);
+      for (int col = 0; col < 4; ++col)
+        w_->Float(v::kMatrixElements[static_cast<size_t>(4 * r + col)], m[r][col]);
     }
     times_->insert(at.first);
     ++stats_->perceptions;
@@ -660,22 +659,22 @@ class ModuleEmitter {
                  const std::map<std::string, const Object*>& by_name,
                  Vec3 offset) {
     const std::string name = N(j.name);
-    w_->Rel("connectedTo-Rigidly", N(j.joint_body));
-    w_->Rel("connectedTo-Rigidly", N(j.joint_part));
-    w_->Float("minJointValue", j.min_value);
-    w_->Float("maxJointValue", j.max_value);
-    w_->Rel("direction", name + "_Direction");
+    w_->Rel(v::kConnectedToRigidly, N(j.joint_body));
+    w_->Rel(v::kConnectedToRigidly, N(j.joint_part));
+    w_->Float(v::kMinJointValue, j.min_value);
+    w_->Float(v::kMaxJointValue, j.max_value);
+    w_->Rel(v::kDirection, name + "_Direction");
     const Object* handle = by_name.at(j.joint_handle);
     const Vec3 rel = handle->home.center - j.home.center;
     if (j.joint == JointKind::kHinged) {
       const Vec3 radial = rel - Dot(rel, j.axis) * j.axis;
-      w_->Float("turnRadius", std::sqrt(Dot(radial, radial)));
+      w_->Float(v::kTurnRadius, std::sqrt(Dot(radial, radial)));
     }
     w_->Subject(name + "_Direction");
-    w_->Named("Vector");
-    w_->Float("vectorX", j.axis.x);
-    w_->Float("vectorY", j.axis.y);
-    w_->Float("vectorZ", j.axis.z);
+    w_->Named(v::kVector);
+    w_->Float(v::kVectorX, j.axis.x);
+    w_->Float(v::kVectorY, j.axis.y);
+    w_->Float(v::kVectorZ, j.axis.z);
     ++stats_->joints;
     if (j.trajectory_owner.empty()) return;
     // The handle's path while opening, closed first.
@@ -694,20 +693,20 @@ class ModuleEmitter {
     }
     const std::string traj = "OpeningTrajectory_" + N(j.trajectory_owner);
     w_->Subject(N(j.trajectory_owner));
-    w_->Rel("openingTrajectory", traj);
+    w_->Rel(v::kOpeningTrajectory, traj);
     w_->Subject(traj);
-    w_->Named("Trajectory");
+    w_->Named(v::kTrajectory);
     w_->Label("opening trajectory of " + N(j.trajectory_owner));
-    w_->Rel("firstPointOnTrajectory", traj + "_P0");
+    w_->Rel(v::kFirstPointOnTrajectory, traj + "_P0");
     for (size_t i = 0; i < points.size(); ++i)
-      w_->Rel("pointOnTrajectory", traj + "_P" + std::to_string(i));
+      w_->Rel(v::kPointOnTrajectoryProp, traj + "_P" + std::to_string(i));
     for (size_t i = 0; i < points.size(); ++i) {
       w_->Subject(traj + "_P" + std::to_string(i));
-      w_->Named("PointOnTrajectory");
+      w_->Named(v::kPointOnTrajectory);
       const Vec3 p = points[i] + offset;
-      w_->Float("xCoord", p.x);
-      w_->Float("yCoord", p.y);
-      w_->Float("zCoord", p.z);
+      w_->Float(v::kXCoord, p.x);
+      w_->Float(v::kYCoord, p.y);
+      w_->Float(v::kZCoord, p.z);
     }
     ++stats_->trajectories;
   }
@@ -721,15 +720,15 @@ class ModuleEmitter {
 
 void EmitMap(Writer* w, const std::string& map, const std::string& label) {
   w->Subject(map);
-  w->Named("SemanticEnvironmentMap");
+  w->Named(v::kSemanticEnvironmentMap);
   w->Label(label);
 }
 
 void EmitTimes(Writer* w, const std::set<int64_t>& times) {
   w->Comment("Time points");
   for (int64_t t : times) {
-    w->Subject("timepoint_" + std::to_string(t));
-    w->Named("TimePoint");
+    w->Subject(std::string(v::LocalName(v::TimePointIri(static_cast<double>(t)))));
+    w->Named(v::kTimePoint);
   }
 }
 

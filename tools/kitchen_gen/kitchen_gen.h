@@ -33,13 +33,14 @@
 
 #include "somkb/base/result.h"
 #include "somkb/base/status.h"
+#include "somkb/som/vocabulary.h"
 
 namespace somkb::kitchen_gen {
 
 // KnowRob's namespace: every class, property and generated individual uses it.
-inline constexpr const char* kKnowrobNs = "http://knowrob.org/kb/knowrob.owl#";
+inline constexpr std::string_view kKnowrobNs = som::vocab::kKnowrob;
 // QUDT unit namespace used for unit-typed literals (see ontology/units.ttl).
-inline constexpr const char* kUnitNs = "http://qudt.org/vocab/unit#";
+inline constexpr std::string_view kUnitNs = som::vocab::kUnit;
 
 // Serialization of the triples.
 enum class Format {
