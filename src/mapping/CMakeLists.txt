@@ -15,10 +15,10 @@ set(_somkb_mapping_private_deps
 if(TARGET FLANN::FLANN)
   list(APPEND _somkb_mapping_private_deps FLANN::FLANN)
 endif()
-# import_kb.cc records imports through the store module.
-if(TARGET somkb_store)
+# import_kb.cc records imports through the knowledge base's API (som writer).
+if(TARGET somkb_reason)
   list(APPEND _somkb_mapping_srcs import_kb.cc)
-  list(APPEND _somkb_mapping_deps somkb::store)
+  list(APPEND _somkb_mapping_deps somkb::reason somkb::som)
 endif()
 somkb_add_library(mapping SRCS ${_somkb_mapping_srcs}
   DEPS ${_somkb_mapping_deps} PRIVATE_DEPS ${_somkb_mapping_private_deps})
