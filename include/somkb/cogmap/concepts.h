@@ -1,0 +1,167 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// Spatial cognition over the cognitive map: place concepts (occurrence
+// statistics of object types per place category, learnt while mapping),
+// online place classification one object at a time, place recognition by
+// graph matching, and the map update after a visit.
+//
+// Thread safety: PlaceConcepts is safe to read from several threads once it is
+// no longer modified; the classifier is one object per place being explored.
+#pragma once
+
+#include <map>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "somkb/base/result.h"
+#include "somkb/cogmap/place_graph.h"
+
+namespace somkb::cogmap {
+
+// Occurrence statistics: how many places of each category were mapped and in
+// how many of them each object type was present.
+class PlaceConcepts {
+ public:
+  // Counts one mapped place of `category` holding `types` (each counted once).
+  void AddPlace(const std::string& category, const std::set<std::string>& types);
+
+  // P(type | category) by Laplace's rule of succession: (N_obj + 1) / (N_places + 2).
+  double Likelihood(const std::string& type, const std::string& category) const;
+
+  std::vector<std::string> Categories() const;  // sorted
+  int Places(const std::string& category) const;
+  int Occurrences(const std::string& type, const std::string& category) const;
+  bool empty() const { return places_.empty(); }
+
+  // Text form: "PLACES <category> <n>" and "OBJECT <category> <type> <n>" lines.
+  std::string Serialize() const;
+  // Reads Serialize()'s form; a bad line gives an error naming `source`:line.
+  static Result<PlaceConcepts> Parse(const std::string& text, const std::string& source);
+
+ private:
+  std::map<std::string, int> places_;
+  std::map<std::string, std::map<std::string, int>> objects_;  // category -> type -> n
+};
+
+// Hypothesis selection: a hypothesis wins when its belief is at least
+// `threshold` and ahead of the runner-up by at least `distinctiveness`.
+struct SelectionOptions {
+  double threshold = 0;
+  double distinctiveness = 0;
+};
+
+struct ClassifierOptions {
+  // Classification weighs distinctiveness most: the winner must be clearly
+  // ahead; the threshold only asks it to beat the uniform prior by a factor.
+  double threshold_over_prior = 1.5;  // belief >= this x 1 / #categories
+  double distinctiveness = 0.3;       // belief margin over the runner-up
+};
+
+// Online Bayesian place classification: P(p | o) = P(o | p) P(p) / P(o),
+// starting from a uniform prior, one perceived object at a time.
+class PlaceClassifier {
+ public:
+  struct Decision {
+    bool decided = false;
+    std::string category;  // the leading hypothesis, decided or not
+    double belief = 0;
+    double margin = 0;  // over the runner-up
+  };
+
+  // `concepts` must outlive the classifier.
+  explicit PlaceClassifier(const PlaceConcepts* concepts, ClassifierOptions options = {});
+
+  // Back to the uniform prior.
+  void Reset();
+  // Folds in one object of `type` perceived with existence belief `existence`:
+  // the posterior is the existence-weighted mix of the Bayes update and the
+  // prior. A type already seen in this place adds nothing (the concepts count
+  // presence per place). Unknown types change nothing.
+  void Observe(const std::string& type, double existence);
+  const std::map<std::string, double>& beliefs() const { return beliefs_; }
+  Decision Decide() const;
+
+ private:
+  const PlaceConcepts* concepts_;
+  ClassifierOptions options_;
+  std::map<std::string, double> beliefs_;
+  std::set<std::string> seen_;
+};
+
+struct MatchOptions {
+  double gate_sigma = 3.0;       // relation residuals within this many sigmas agree
+  double relation_floor = 0.05;  // m, added in quadrature to each relation's sigma
+  int min_matches = 3;           // fewer node matches never recognise a place
+  // Recognition weighs the threshold most: the aim is the largest common set
+  // of identically configured objects.
+  double threshold = 0.55;        // matches / max(#known, #observed); half is not enough
+  double distinctiveness = 0.15;  // score margin over the runner-up
+};
+
+// The largest set of node correspondences between two place graphs whose
+// relations agree (a maximum clique of the consistency graph).
+struct PlaceMatch {
+  int place = -1;  // id of the known place
+  int matches = 0;
+  double score = 0;                        // matches / max(#known, #observed)
+  std::vector<std::pair<int, int>> pairs;  // (observed object index, known object index)
+};
+
+// Matches `observed` against `known`: nodes pair when their types are equal;
+// two pairs are consistent when the distance and height difference between
+// the objects agree within the gate; the clique is then fitted rigidly in the
+// plane and pairs off by more than the gate are dropped (mirror layouts).
+PlaceMatch MatchPlaces(const Place& observed, const Place& known, const MatchOptions& options);
+
+struct Recognition {
+  bool recognised = false;
+  PlaceMatch best;
+  double margin = 0;                   // best score minus the runner-up's
+  std::vector<PlaceMatch> candidates;  // every place considered, best first
+};
+
+// Recognises `observed` among `places` of `category` ("" : every place),
+// skipping the place whose id is `exclude` (the observed place itself).
+Recognition RecognisePlace(const Place& observed,
+                           const std::vector<Place>& places,
+                           const std::string& category,
+                           const MatchOptions& options,
+                           int exclude = -1);
+
+struct UpdateOptions {
+  double reinforce = 0.5;      // e += reinforce * (1 - e) for a node seen again
+  double decay = 0.5;          // e *= decay for a node not seen (gradual forgetting)
+  bool remove_unseen = false;  // true: drop unseen nodes at once (the paper's option a)
+  double prune_below = 0.2;    // nodes whose belief falls below this are removed
+};
+
+struct UpdateStats {
+  int reinforced = 0;
+  int decayed = 0;
+  int added = 0;
+  int pruned = 0;
+};
+
+// Updates `known` after a visit whose graph is `observed` and whose node
+// correspondences are `match.pairs`: the observed frame is aligned to the
+// known one on the matched nodes (planar rigid fit; identity below 2 pairs);
+// matched nodes are fused (information form) and reinforced, unmatched known
+// nodes decay, unmatched observed nodes are added, weak nodes are pruned and
+// the relations rebuilt. Node ids for added nodes come from `*next_object_id`.
+UpdateStats UpdatePlace(Place& known,
+                        const Place& observed,
+                        const PlaceMatch& match,
+                        const UpdateOptions& options,
+                        int* next_object_id);
+
+// Fuses a new estimate of the same object into `node` (information form) and
+// reinforces its existence belief.
+void FuseObservation(ObjectNode& node,
+                     const Eigen::Vector3d& position,
+                     const Eigen::Matrix3d& covariance,
+                     double existence,
+                     double reinforce);
+
+}  // namespace somkb::cogmap

@@ -1,0 +1,5 @@
+# Tests of the cogmap module (issue 19).
+somkb_add_test(somkb_cogmap_test
+  SRCS place_graph_test.cc
+       concepts_test.cc
+  DEPS somkb::cogmap)
