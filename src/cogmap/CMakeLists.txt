@@ -7,5 +7,7 @@ somkb_add_library(cogmap
   SRCS place_graph.cc
        concepts.cc
        recognition.cc
+       laser_doors.cc
+       carmen_log.cc
   DEPS somkb::base Eigen3::Eigen
   PRIVATE_DEPS ZLIB::ZLIB)
