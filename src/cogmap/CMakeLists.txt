@@ -9,5 +9,7 @@ somkb_add_library(cogmap
        recognition.cc
        laser_doors.cc
        carmen_log.cc
+       office_sim.cc
+       mapper.cc
   DEPS somkb::base Eigen3::Eigen
   PRIVATE_DEPS ZLIB::ZLIB)

@@ -189,7 +189,8 @@ UpdateStats UpdatePlace(Place& known,
                         const Place& observed,
                         const PlaceMatch& match,
                         const UpdateOptions& options,
-                        int* next_object_id) {
+                        int* next_object_id,
+                        const std::vector<bool>* expected) {
   Eigen::Matrix2d R;
   Eigen::Vector2d t;
   FitPlanar(observed, known, match.pairs, &R, &t);
@@ -216,7 +217,7 @@ UpdateStats UpdatePlace(Place& known,
   std::vector<ObjectNode> kept;
   for (size_t j = 0; j < known.objects.size(); ++j) {
     ObjectNode& node = known.objects[j];
-    if (!known_seen[j]) {
+    if (!known_seen[j] && (expected == nullptr || (*expected)[j])) {
       ++stats.decayed;
       node.existence = options.remove_unseen ? 0.0 : node.existence * options.decay;
     }

@@ -4,4 +4,5 @@ somkb_add_test(somkb_cogmap_test
        concepts_test.cc
        laser_doors_test.cc
        carmen_log_test.cc
+       mapper_test.cc
   DEPS somkb::cogmap)

@@ -150,11 +150,14 @@ struct UpdateStats {
 // matched nodes are fused (information form) and reinforced, unmatched known
 // nodes decay, unmatched observed nodes are added, weak nodes are pruned and
 // the relations rebuilt. Node ids for added nodes come from `*next_object_id`.
+// `expected` (by known object index; null: all) says which known nodes the
+// visit should have seen: only those decay when unmatched.
 UpdateStats UpdatePlace(Place& known,
                         const Place& observed,
                         const PlaceMatch& match,
                         const UpdateOptions& options,
-                        int* next_object_id);
+                        int* next_object_id,
+                        const std::vector<bool>* expected = nullptr);
 
 // Fuses a new estimate of the same object into `node` (information form) and
 // reinforces its existence belief.
