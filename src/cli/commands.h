@@ -30,5 +30,6 @@ void RegisterQueryCommand(CLI::App& app, CliContext& ctx);     // query
 void RegisterServerCommands(CLI::App& app, CliContext& ctx);   // serve, ask, tell, repl
 void RegisterSimulateCommand(CLI::App& app, CliContext& ctx);  // simulate (mapping builds only)
 void RegisterImportCommand(CLI::App& app, CliContext& ctx);    // import (mapping builds only)
+void RegisterCogmapCommands(CLI::App& app, CliContext& ctx);   // cogmap simulate, cogmap run
 
 }  // namespace somkb::cli

@@ -30,6 +30,9 @@ int main(int argc, char** argv) {
   somkb::cli::RegisterPrologCommand(app, ctx);
   somkb::cli::RegisterQueryCommand(app, ctx);
   somkb::cli::RegisterServerCommands(app, ctx);
+#ifdef SOMKB_CLI_HAVE_COGMAP
+  somkb::cli::RegisterCogmapCommands(app, ctx);
+#endif
 #if SOMKB_HAVE_MAPPING
   somkb::cli::RegisterSimulateCommand(app, ctx);
   somkb::cli::RegisterImportCommand(app, ctx);

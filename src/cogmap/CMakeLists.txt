@@ -11,5 +11,6 @@ somkb_add_library(cogmap
        carmen_log.cc
        office_sim.cc
        mapper.cc
+       map_image.cc
   DEPS somkb::base Eigen3::Eigen
   PRIVATE_DEPS ZLIB::ZLIB)
