@@ -139,7 +139,18 @@ void CogMapper::BeginVisit(const Pose2& reference, int door, int topological) {
   visit_path_.clear();
   in_visit_ = true;
   if (door >= 0) {
-    // The paper counts the door among the objects a place is perceived by.
+    // The paper counts the door among the objects of a place: it is a node of
+    // the graph (fixed, so it anchors recognition) and evidence for the class.
+    const Door& d = doors_[door];
+    const Pose2 c = Pose2{d.Centre().x(), d.Centre().y(), 0}.RelativeTo(reference);
+    ObjectNode n;
+    n.id = next_object_id_++;
+    n.type = "door";
+    n.position = Eigen::Vector3d(c.x, c.y, 1.0);
+    n.covariance = Eigen::Vector3d(0.05 * 0.05, 0.05 * 0.05, 0.1 * 0.1).asDiagonal();
+    n.existence = 1.0;
+    n.observations = 1;
+    observed_.objects.push_back(n);
     classifier_.Observe("door", 1.0);
   }
 }
@@ -200,6 +211,10 @@ void CogMapper::EndVisit() {
   }
   if (static_cast<int>(observed_.objects.size()) >= options_.match.min_matches) {
     v.recognition = RecognisePlace(observed_, places_, v.category, options_.match);
+    if (!v.recognition.recognised && !v.category.empty()) {
+      // A misclassified place would never be recognised: try every place.
+      v.recognition = RecognisePlace(observed_, places_, "", options_.match);
+    }
   }
   int target = v.topological;
   v.outcome = "re-entered";

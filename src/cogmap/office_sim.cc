@@ -293,8 +293,16 @@ OfficeFloor MakeOfficeFloor(unsigned seed, int rooms) {
   OfficeFloor f = Layout(widths, 4.0 + u(rng), categories, rng);
   for (size_t pi = 0; pi < f.places.size(); ++pi) {
     std::vector<std::string> types;
-    for (const auto& [type, p] : Occurrence().at(f.places[pi].category)) {
+    const auto& occurrence = Occurrence().at(f.places[pi].category);
+    for (const auto& [type, p] : occurrence) {
       if (u(rng) < p) types.push_back(type);
+    }
+    // Rooms hold at least five objects: more of the category's movable kinds
+    // (a second chair, another mug), drawn by their occurrence.
+    for (int guard = 0; pi > 0 && types.size() < 5 && guard < 100; ++guard) {
+      for (const auto& [type, p] : occurrence) {
+        if (types.size() < 5 && Spec(type).movable && u(rng) < 0.5 * p) types.push_back(type);
+      }
     }
     AddObjects(f, static_cast<int>(pi), types, rng);
   }

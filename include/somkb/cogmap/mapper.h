@@ -3,7 +3,9 @@
 // The mapping process of the cognitive map: laser scans feed door detection
 // and tracking; crossing a door ends the visit of one place and starts the
 // next (a door already joined to a place on that side re-enters it; a new one
-// starts a new place unless the visit's objects recognise a known place);
+// starts a new place unless the visit's objects recognise a known place,
+// among the places of the visit's category first, then among all);
+// the door crossed is a node of the visit's graph, as in the paper;
 // object detections build the visited place's graph and classify it online;
 // at the end of a visit the known place is updated (reinforce, decay, add,
 // prune) or a new place is added.

@@ -1,0 +1,302 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// Figures of issue 19 (the object-based cognitive map), printed, never asserted:
+//   1. the paper's experiment on a simulated five-room run: classification
+//      after each object of the paper's two sequences beside the paper's
+//      beliefs (office 0.74, corridor 0.83), and the recognition of the
+//      revisited office SV after two of its objects moved (paper 0.60);
+//   2. over N simulated floors (default 20): category right after three
+//      objects, recognition of revisited rooms, false matches, place update
+//      time, door recall / false doors / time per scan (paper 14/15, 3 false);
+//   3. doors found in each shared CARMEN log.
+// Usage: cogmap_figures [--floors N] [--no-real]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "somkb/cogmap/carmen_log.h"
+#include "somkb/cogmap/mapper.h"
+#include "somkb/cogmap/office_sim.h"
+
+namespace cm = somkb::cogmap;
+
+namespace {
+
+void Drive(const cm::SimRun& run, cm::CogMapper* mapper) {
+  size_t k = 0;
+  for (const cm::LaserScan& s : run.scans) {
+    mapper->AddScan(s);
+    while (k < run.detections.size() && run.detections[k].timestamp <= s.timestamp + 1e-9) {
+      mapper->AddDetection(run.detections[k++]);
+    }
+  }
+  mapper->Finish();
+}
+
+// The simulator's visit that overlaps the mapper's visit most.
+int TruthVisit(const cm::SimRun& run, const cm::VisitRecord& v) {
+  int best = -1;
+  double best_overlap = 0;
+  for (size_t i = 0; i < run.visits.size(); ++i) {
+    const double o =
+        std::min(v.t_end, run.visits[i].t_end) - std::max(v.t_begin, run.visits[i].t_begin);
+    if (o > best_overlap) {
+      best_overlap = o;
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
+// Truth place index of a mapped place: the room holding its mean position.
+int TruthPlace(const cm::OfficeFloor& f, const cm::CogMapper& m, int place_id) {
+  const Eigen::Vector2d c = m.PlaceCentre(place_id);
+  for (size_t i = 1; i < f.places.size(); ++i) {
+    if (c.x() > f.places[i].min.x() && c.x() < f.places[i].max.x() && c.y() > f.places[i].min.y() &&
+        c.y() < f.places[i].max.y()) {
+      return static_cast<int>(i);
+    }
+  }
+  return 0;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+void PaperExperiment() {
+  std::printf("== 1. The paper's experiment on a simulated five-room run ==\n");
+  const cm::OfficeFloor floor = cm::MakePaperFloor();
+  cm::SimOptions o;
+  o.seed = 2007;
+  o.novel_rooms = 0;
+  // Mapping: one pass, places labelled with their true category (the teacher),
+  // their mapped object types counted into the concepts.
+  o.second_pass = false;
+  const cm::SimRun mapping = cm::SimulateRun(floor, o);
+  cm::CogMapper mapper(cm::MapperOptions{}, nullptr);
+  Drive(mapping, &mapper);
+  cm::PlaceConcepts concepts;
+  for (const cm::Place& p : mapper.places()) {
+    std::set<std::string> types;
+    for (const cm::ObjectNode& n : p.objects) types.insert(n.type);
+    if (!p.doors.empty()) types.insert("door");
+    concepts.AddPlace(floor.places[TruthPlace(floor, mapper, p.id)].category, types);
+  }
+  std::printf("mapped %zu places, %zu doors; concepts from them:", mapper.places().size(),
+              mapper.doors().size());
+  for (const std::string& c : concepts.Categories()) {
+    std::printf(" %s x%d", c.c_str(), concepts.Places(c));
+  }
+  std::printf("\n");
+  struct Sequence {
+    const char* name;
+    std::vector<std::string> objects;
+    const char* expected;
+    double paper;
+    int paper_after;
+  };
+  const std::vector<Sequence> sequences = {
+      {"SV revisited",
+       {"shelf", "copier", "carton", "table", "logitech", "cartridge"},
+       "office",
+       0.74,
+       2},
+      {"corridor revisited",
+       {"door", "book", "cartridge", "elrob", "mug", "tea"},
+       "corridor",
+       0.83,
+       6}};
+  for (const Sequence& s : sequences) {
+    cm::PlaceClassifier cls(&concepts);
+    std::printf("%s (paper: %s, belief %.2f after %d objects):\n", s.name, s.expected, s.paper,
+                s.paper_after);
+    for (size_t k = 0; k < s.objects.size(); ++k) {
+      cls.Observe(s.objects[k], 1.0);
+      const cm::PlaceClassifier::Decision d = cls.Decide();
+      std::printf("  after %zu (%-9s) P(%s) = %.2f  leading %s %.2f%s\n", k + 1,
+                  s.objects[k].c_str(), s.expected, cls.beliefs().at(s.expected),
+                  d.category.c_str(), d.belief, d.decided ? "  [classified]" : "");
+    }
+  }
+  // Recognition: the full run, second pass with two objects of each room moved.
+  o.second_pass = true;
+  const cm::SimRun run = cm::SimulateRun(floor, o);
+  cm::CogMapper mapper2(cm::MapperOptions{}, &concepts);
+  Drive(run, &mapper2);
+  for (const cm::VisitRecord& v : mapper2.visits()) {
+    const int tv = TruthVisit(run, v);
+    if (tv < 0 || run.visits[tv].first || floor.places[run.visits[tv].place].id != "SV") continue;
+    std::printf(
+        "SV revisited after 2 objects moved: classified %s %.2f; recognised %s as P%d "
+        "with %d of %d nodes matched, score %.2f, margin %.2f (paper: SV, 0.60)\n",
+        v.category.empty() ? "(undecided)" : v.category.c_str(), v.belief,
+        v.recognition.recognised ? "yes" : "no", v.recognition.best.place,
+        v.recognition.best.matches, v.objects, v.recognition.best.score, v.recognition.margin);
+  }
+}
+
+void Floors(int n) {
+  std::printf(
+      "\n== 2. %d simulated floors (seeds 1..%d; concepts from 10 labelled training "
+      "floors) ==\n",
+      n, n);
+  const cm::PlaceConcepts concepts = cm::LearnConcepts(1000000, 10);
+  int cat_total = 0, cat_right = 0;
+  int rec_total = 0, rec_right = 0, false_match = 0, novel_visits = 0;
+  int doors_total = 0, doors_found = 0, false_doors = 0;
+  double door_us = 0;
+  long scans = 0;
+  std::vector<double> update_us, classify_ns;
+  for (int seed = 1; seed <= n; ++seed) {
+    const cm::OfficeFloor floor = cm::MakeOfficeFloor(seed, 0);
+    cm::SimOptions o;
+    o.seed = seed;
+    const cm::SimRun run = cm::SimulateRun(floor, o);
+    cm::CogMapper mapper(cm::MapperOptions{}, &concepts);
+    Drive(run, &mapper);
+    scans += mapper.scans();
+    door_us += mapper.door_detection_us();
+    // Truth room -> mapped place, from the first-pass visits.
+    std::map<int, int> place_of_room;
+    for (const cm::VisitRecord& v : mapper.visits()) {
+      const int tv = TruthVisit(run, v);
+      if (tv < 0) continue;
+      const cm::SimVisit& t = run.visits[tv];
+      update_us.push_back(v.update_us);
+      if (t.place != 0 && v.classification.size() >= 3) {
+        ++cat_total;
+        // The third perceived object (the door crossed is evidence before them).
+        cat_right += std::get<1>(v.classification[2]) == floor.places[t.place].category;
+      }
+      if (t.place == 0) continue;
+      if (t.first) {
+        place_of_room[t.place] = v.place;
+        ++novel_visits;
+        if (v.recognition.recognised && t.pass == 2) ++false_match;
+        continue;
+      }
+      ++rec_total;
+      if (v.recognition.recognised) {
+        if (v.recognition.best.place == place_of_room[t.place]) {
+          ++rec_right;
+        } else {
+          ++false_match;
+        }
+      }
+    }
+    for (const cm::SimDoor& d : floor.doors) {
+      ++doors_total;
+      const Eigen::Vector2d c = 0.5 * (d.a + d.b);
+      bool found = false;
+      for (const cm::DoorTrack& t : mapper.tracker().Confirmed()) {
+        found = found || (t.Centre() - c).norm() < 0.3;
+      }
+      doors_found += found;
+    }
+    for (const cm::DoorTrack& t : mapper.tracker().Confirmed()) {
+      bool real = false;
+      for (const cm::SimDoor& d : floor.doors) {
+        real = real || (t.Centre() - 0.5 * (d.a + d.b)).norm() < 0.5;
+      }
+      false_doors += !real;
+    }
+  }
+  // Classification cost per object (what place_category/3 would pay on top of
+  // the KB lookup).
+  {
+    cm::PlaceClassifier cls(&concepts);
+    const std::vector<std::string> seq = {"door", "shelf", "copier", "table", "mug", "book"};
+    const int reps = 20000;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int r = 0; r < reps; ++r) {
+      cls.Reset();
+      for (const std::string& t : seq) cls.Observe(t, 0.9);
+      if (cls.Decide().belief < 0) std::printf("?");
+    }
+    classify_ns.push_back(
+        std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() /
+        (reps * seq.size()));
+  }
+  std::printf("category right after 3 objects: %d/%d = %.1f%% (goal >= 95%%)\n", cat_right,
+              cat_total, 100.0 * cat_right / std::max(1, cat_total));
+  std::printf(
+      "recognition of revisited rooms (2 objects moved): %d/%d = %.1f%% (goal >= 95%%; "
+      "paper 0.60 belief), false matches %d over %d revisits and %d first visits\n",
+      rec_right, rec_total, 100.0 * rec_right / std::max(1, rec_total), false_match, rec_total,
+      novel_visits);
+  std::printf(
+      "place update (end of visit: classify, recognise, update or add): median %.1f us, "
+      "max %.1f us over %zu visits (goal <= 1 ms)\n",
+      Median(update_us),
+      update_us.empty() ? 0.0 : *std::max_element(update_us.begin(), update_us.end()),
+      update_us.size());
+  std::printf("classification per object: %.0f ns\n", classify_ns[0]);
+  std::printf(
+      "doors: %d/%d found (%.1f%%, goal >= 95%%; paper 14/15), %d false doors over %d "
+      "runs = %.2f per run (goal <= 1; paper 3), detection + tracking %.1f us per scan "
+      "over %ld scans (goal <= 50 us)\n",
+      doors_found, doors_total, 100.0 * doors_found / std::max(1, doors_total), false_doors, n,
+      static_cast<double>(false_doors) / n, door_us / std::max(1L, scans), scans);
+}
+
+void RealLogs() {
+  std::printf("\n== 3. Doors in the shared CARMEN logs ==\n");
+  const std::filesystem::path dir =
+      std::filesystem::path(SOMKB_SHARED_DIR) / "data" / "laser_carmen";
+  if (!std::filesystem::exists(dir)) {
+    std::printf("skipped: %s is absent\n", dir.c_str());
+    return;
+  }
+  for (const char* name :
+       {"intel-corrected.log", "freiburg-101-corrected.log", "freiburg-079-corrected.log.gz",
+        "aces-corrected.log", "csail-corrected.log"}) {
+    somkb::Result<cm::CarmenLog> log = cm::ReadCarmenLog((dir / name).string());
+    if (!log.ok()) {
+      std::printf("%s: %s\n", name, log.status().message().c_str());
+      continue;
+    }
+    cm::CogMapper mapper(cm::MapperOptions{}, nullptr);
+    size_t candidates = 0;
+    for (const cm::LaserScan& s : log->scans) {
+      candidates += cm::DetectDoors(s, cm::DoorDetectorOptions{}).size();
+      mapper.AddScan(s);
+    }
+    mapper.Finish();
+    std::printf(
+        "%-30s %5zu scans: %5zu door candidates, %3zu doors confirmed, %2zu crossed "
+        "(place links), %2zu places, %.1f us per scan\n",
+        name, log->scans.size(), candidates, mapper.tracker().Confirmed().size(),
+        mapper.doors().size(), mapper.places().size(),
+        mapper.door_detection_us() / std::max<size_t>(1, log->scans.size()));
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int floors = 20;
+  bool real = true;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--floors") && i + 1 < argc) {
+      floors = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--no-real")) {
+      real = false;
+    } else {
+      std::fprintf(stderr, "usage: cogmap_figures [--floors N] [--no-real]\n");
+      return 2;
+    }
+  }
+  PaperExperiment();
+  Floors(floors);
+  if (real) RealLogs();
+  return 0;
+}
