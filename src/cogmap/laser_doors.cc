@@ -170,22 +170,28 @@ std::vector<DoorCandidate> DetectDoors(const LaserScan& scan, const DoorDetector
       // Every beam between the flanks ends beyond the gap line (or returns nothing).
       const Eigen::Vector2d n(-(s - e).y() / width, (s - e).x() / width);
       const double sensor_side = n.dot(-e);  // sign of the sensor's side of the gap line
-      int through = 0;
+      // Most of the beams between the flanks end beyond the gap line (or
+      // return nothing); a few may hit the jambs' sides (walls have a
+      // thickness), none may end well in front of it (an obstacle).
+      int through = 0, jamb = 0;
       bool blocked = false;
-      for (int k = s1.last + 1; k < s2.first; ++k) {
+      for (int k = s1.last + 1; k < s2.first && !blocked; ++k) {
         if (!scan.Valid(k)) {
           ++through;
           continue;
         }
-        const double side = n.dot(scan.Point(k) - e);
-        if (side * (sensor_side > 0 ? -1 : 1) > options.behind_margin) {
+        const double behind = n.dot(scan.Point(k) - e) * (sensor_side > 0 ? -1 : 1);
+        if (behind > options.behind_margin) {
           ++through;
+        } else if (behind > -options.max_offset) {
+          ++jamb;
         } else {
           blocked = true;
-          break;
         }
       }
-      if (blocked || through == 0) continue;
+      if (blocked || through == 0 || through < options.min_through_share * (through + jamb)) {
+        continue;
+      }
       DoorCandidate d;
       d.a = scan.pose.Apply(e);
       d.b = scan.pose.Apply(s);

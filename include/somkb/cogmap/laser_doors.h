@@ -51,13 +51,14 @@ std::vector<LineSegment> ExtractLines(const LaserScan& scan, const SplitMergeOpt
 
 struct DoorDetectorOptions {
   SplitMergeOptions lines;
-  double min_width = 0.7;        // m, door gap between the flanking segments
-  double max_width = 1.2;        // m
-  double max_angle_deg = 10;     // between the flanking segments' directions
-  double max_offset = 0.15;      // m, of one segment's end from the other's line
-  double min_wall_length = 0.3;  // m, each flanking segment
-  int max_skip = 3;              // segments between the flanks (seen through the gap)
-  double behind_margin = 0.1;    // m, beams in the gap must end this far beyond it
+  double min_width = 0.7;          // m, door gap between the flanking segments
+  double max_width = 1.2;          // m
+  double max_angle_deg = 10;       // between the flanking segments' directions
+  double max_offset = 0.15;        // m, of one segment's end from the other's line
+  double min_wall_length = 0.3;    // m, each flanking segment
+  int max_skip = 3;                // segments between the flanks (seen through the gap)
+  double behind_margin = 0.1;      // m, beams in the gap must end this far beyond it
+  double min_through_share = 0.6;  // of the beams in the gap; the rest may hit the jambs
 };
 
 // A door opening found in one scan, in the map frame.
