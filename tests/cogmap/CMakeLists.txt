@@ -5,4 +5,5 @@ somkb_add_test(somkb_cogmap_test
        laser_doors_test.cc
        carmen_log_test.cc
        mapper_test.cc
+       office_sim_test.cc
   DEPS somkb::cogmap)
