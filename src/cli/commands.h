@@ -35,6 +35,7 @@ void RegisterQueryCommand(CLI::App& app, CliContext& ctx);     // query
 void RegisterServerCommands(CLI::App& app, CliContext& ctx);   // serve, ask, tell, repl
 void RegisterSimulateCommand(CLI::App& app, CliContext& ctx);  // simulate (mapping builds only)
 void RegisterImportCommand(CLI::App& app, CliContext& ctx);    // import (mapping builds only)
+void RegisterCogmapCommands(CLI::App& app, CliContext& ctx);   // cogmap simulate, cogmap run
 #if SOMKB_HAVE_MAPPING
 // The server's import op: `somkb import`'s own code run in the server (import_command.cc).
 server::KbBackend::Importer MakeServerImporter();
