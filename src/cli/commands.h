@@ -24,11 +24,12 @@ struct CliContext {
 // Prints "somkb: <message>" on stderr and returns exit code 2.
 int Fail(const std::string& message);
 
-void RegisterStoreCommands(CLI::App& app, CliContext& ctx);    // load, export, stats
-void RegisterPrologCommand(CLI::App& app, CliContext& ctx);    // prolog
-void RegisterQueryCommand(CLI::App& app, CliContext& ctx);     // query
-void RegisterServerCommands(CLI::App& app, CliContext& ctx);   // serve, ask, tell, repl
-void RegisterSimulateCommand(CLI::App& app, CliContext& ctx);  // simulate (mapping builds only)
-void RegisterImportCommand(CLI::App& app, CliContext& ctx);    // import (mapping builds only)
+void RegisterStoreCommands(CLI::App& app, CliContext& ctx);        // load, export, stats
+void RegisterPrologCommand(CLI::App& app, CliContext& ctx);        // prolog
+void RegisterQueryCommand(CLI::App& app, CliContext& ctx);         // query
+void RegisterServerCommands(CLI::App& app, CliContext& ctx);       // serve, ask, tell, repl
+void RegisterSimulateCommand(CLI::App& app, CliContext& ctx);      // simulate (mapping builds only)
+void RegisterImportCommand(CLI::App& app, CliContext& ctx);        // import (mapping builds only)
+void RegisterArticulationCommand(CLI::App& app, CliContext& ctx);  // articulation (mapping builds)
 
 }  // namespace somkb::cli

@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
 #if SOMKB_HAVE_MAPPING
   somkb::cli::RegisterSimulateCommand(app, ctx);
   somkb::cli::RegisterImportCommand(app, ctx);
+  somkb::cli::RegisterArticulationCommand(app, ctx);
 #endif
 
   try {
