@@ -3,10 +3,12 @@ list(APPEND SOMKB_MAPPING_TEST_SRCS
   ${CMAKE_CURRENT_LIST_DIR}/capture_test.cc
   ${CMAKE_CURRENT_LIST_DIR}/registration_test.cc
   ${CMAKE_CURRENT_LIST_DIR}/import_test.cc
-  ${CMAKE_CURRENT_LIST_DIR}/articulation_test.cc)
+  ${CMAKE_CURRENT_LIST_DIR}/articulation_test.cc
+  ${CMAKE_CURRENT_LIST_DIR}/episode_test.cc)
 # The CLI tests run the real somkb executable (simulate, import) on temp folders.
 if(TARGET somkb)
-  list(APPEND SOMKB_MAPPING_TEST_SRCS ${CMAKE_CURRENT_LIST_DIR}/cli_test.cc)
+  list(APPEND SOMKB_MAPPING_TEST_SRCS ${CMAKE_CURRENT_LIST_DIR}/cli_test.cc
+    ${CMAKE_CURRENT_LIST_DIR}/articulation_cli_test.cc)
   function(_somkb_cli_test_deps)
     if(TARGET somkb_mapping_test)
       add_dependencies(somkb_mapping_test somkb)
