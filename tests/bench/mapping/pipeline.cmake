@@ -8,3 +8,8 @@ set_tests_properties(bench.mapping.import_figures PROPERTIES LABELS bench TIMEOU
 # GCC 12 reports a false -Warray-bounds inside Eigen's umeyama as instantiated
 # by PCL's registration headers (PCL's own code, not ours).
 target_compile_options(import_figures PRIVATE -Wno-array-bounds)
+# Articulation figures (issue 17): joints and fronts learnt from the simulator's episodes.
+somkb_add_tool(articulation_figures SRCS ${CMAKE_CURRENT_LIST_DIR}/articulation_figures.cc
+  DEPS somkb::mapping nlohmann_json::nlohmann_json)
+add_test(NAME bench.mapping.articulation_figures COMMAND articulation_figures --smoke)
+set_tests_properties(bench.mapping.articulation_figures PROPERTIES LABELS bench TIMEOUT 120)
