@@ -440,6 +440,20 @@ void Consider(Best<Model>& best, const Model& m, Score s) {
   }
 }
 
+// Sample consensus stops once a hypothesis from all-inlier samples has been
+// drawn with 99.9% probability, given the best inlier fraction so far
+// (Fischler and Bolles), after at least kMinHypotheses and at most `cap`.
+constexpr int kMinHypotheses = 20;
+bool EnoughHypotheses(int drawn, int cap, int inliers, std::size_t n, int sample_size) {
+  if (drawn >= cap) return true;
+  if (drawn < kMinHypotheses) return false;
+  const double w = static_cast<double>(inliers) / static_cast<double>(n);
+  const double all_in = std::pow(w, sample_size);
+  if (all_in >= 1.0 - 1e-12) return true;
+  if (all_in <= 1e-9) return false;
+  return drawn >= std::log(1e-3) / std::log(1.0 - all_in);
+}
+
 ModelEvidence Evidence(const Scorer& sc, const Score& s, int params, std::size_t n) {
   ModelEvidence e;
   e.fitted = true;
@@ -619,7 +633,7 @@ Result<ArticulationModel> LearnArticulation(std::vector<TrajectorySample> sample
 
   // Prismatic: lines through two samples, then the inliers' PCA line.
   Best<PrismaticModel> prism;
-  for (int it = 0; it < o.ransac_iterations; ++it) {
+  for (int it = 0; !EnoughHypotheses(it, o.ransac_iterations, prism.score.inliers, n, 2); ++it) {
     const std::size_t i = pick(rng), j = pick(rng);
     const Vector3d v = d.p[j] - d.p[i];
     if (v.norm() < 2.0 * o.position_sigma_m) continue;
@@ -646,7 +660,7 @@ Result<ArticulationModel> LearnArticulation(std::vector<TrajectorySample> sample
     if (rot) m.R0 = RevoluteR0(d, m, support);
     Consider(revo, m, ScoreRevolute(d, sc, m));
   };
-  for (int it = 0; it < o.ransac_iterations; ++it) {
+  for (int it = 0; !EnoughHypotheses(it, o.ransac_iterations, revo.score.inliers, n, 3); ++it) {
     const std::size_t i = pick(rng), j = pick(rng), k = pick(rng);
     if (i == j || j == k || i == k) continue;
     const std::optional<RevoluteModel> m = CircleThrough(d.p[i], d.p[j], d.p[k]);
@@ -676,7 +690,7 @@ Result<ArticulationModel> LearnArticulation(std::vector<TrajectorySample> sample
   if (const std::optional<Vector3d> axis = RotationAxis(d, o)) {
     // With orientations, two samples fix a circle about the turn axis; the
     // best is refitted on its inliers.
-    for (int it = 0; it < o.ransac_iterations; ++it) {
+    for (int it = 0; !EnoughHypotheses(it, o.ransac_iterations, revo.score.inliers, n, 2); ++it) {
       std::vector<bool> support(n, false);
       const std::size_t i = pick(rng), j = pick(rng);
       if (i == j) continue;
