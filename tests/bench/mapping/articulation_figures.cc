@@ -7,7 +7,7 @@
 //
 // Usage: articulation_figures [--seeds N] [--interactions K] [--out DIR] [--smoke]
 //   --out DIR keeps the simulated captures there (default: a temporary folder)
-//   --smoke   one seed, two episodes, a small image (the ctest smoke run)
+//   --smoke   one seed, two episodes of a 3-cabinet kitchen (the ctest smoke run)
 #include <unistd.h>
 
 #include <algorithm>
@@ -123,14 +123,9 @@ int main(int argc, char** argv) {
     sim.frames = 1;  // only the episodes are measured
     sim.interactions = interactions;
     sim.overwrite = true;
-    if (smoke) {
-      sim.kitchen.cabinets = 3;
-      sim.intrinsics.width = 320;
-      sim.intrinsics.height = 240;
-      sim.intrinsics.fx = sim.intrinsics.fy = 262.5;
-      sim.intrinsics.cx = 159.5;
-      sim.intrinsics.cy = 119.5;
-    }
+    // The smoke run keeps the full image: at 320x240 no moved point is
+    // confirmed yet (a known limit of the image-space difference).
+    if (smoke) sim.kitchen.cabinets = 3;
     auto summary = SimulateCapture(sim);
     if (!summary.ok()) {
       std::fprintf(stderr, "articulation_figures: seed %d: %s\n", seed,
