@@ -5,7 +5,8 @@
 # features.cc uses OpenCV. The simulator is its own module (src/sim), which
 # depends on this one's capture types, never the other way round.
 set(_somkb_mapping_srcs
-  camera.cc capture.cc pcd_io.cc preprocess.cc features.cc icp.cc pose_graph.cc import.cc)
+  camera.cc capture.cc pcd_io.cc preprocess.cc features.cc icp.cc pose_graph.cc import.cc
+  articulation.cc episode.cc)
 set(_somkb_mapping_deps somkb::base Eigen3::Eigen)
 set(_somkb_mapping_private_deps
   pcl_common pcl_io pcl_features pcl_filters pcl_surface pcl_search pcl_kdtree
