@@ -8,7 +8,11 @@ list(APPEND SOMKB_MAPPING_SRCS
   ${CMAKE_CURRENT_LIST_DIR}/features.cc
   ${CMAKE_CURRENT_LIST_DIR}/icp.cc
   ${CMAKE_CURRENT_LIST_DIR}/pose_graph.cc
-  ${CMAKE_CURRENT_LIST_DIR}/import.cc)
+  ${CMAKE_CURRENT_LIST_DIR}/import.cc
+  ${CMAKE_CURRENT_LIST_DIR}/planes.cc
+  ${CMAKE_CURRENT_LIST_DIR}/interpret.cc
+  ${CMAKE_CURRENT_LIST_DIR}/fronts.cc
+  ${CMAKE_CURRENT_LIST_DIR}/evaluate.cc)
 list(APPEND SOMKB_MAPPING_PRIVATE_DEPS
   pcl_common pcl_io pcl_features pcl_filters pcl_surface pcl_search pcl_kdtree
   opencv_core opencv_imgproc opencv_imgcodecs opencv_features2d

@@ -2,7 +2,8 @@
 list(APPEND SOMKB_MAPPING_TEST_SRCS
   ${CMAKE_CURRENT_LIST_DIR}/capture_test.cc
   ${CMAKE_CURRENT_LIST_DIR}/registration_test.cc
-  ${CMAKE_CURRENT_LIST_DIR}/import_test.cc)
+  ${CMAKE_CURRENT_LIST_DIR}/import_test.cc
+  ${CMAKE_CURRENT_LIST_DIR}/interpret_test.cc)
 # The CLI tests run the real somkb executable (simulate, import) on temp folders.
 if(TARGET somkb)
   list(APPEND SOMKB_MAPPING_TEST_SRCS ${CMAKE_CURRENT_LIST_DIR}/cli_test.cc)

@@ -8,3 +8,10 @@ set_tests_properties(bench.mapping.import_figures PROPERTIES LABELS bench TIMEOU
 # GCC 12 reports a false -Warray-bounds inside Eigen's umeyama as instantiated
 # by PCL's registration headers (PCL's own code, not ours).
 target_compile_options(import_figures PRIVATE -Wno-array-bounds)
+# Interpretation figure driver (issue 16); links PCL's organised segmentation
+# only to time OrganizedMultiPlaneSegmentation as the peer.
+somkb_add_tool(interpret_figures SRCS ${CMAKE_CURRENT_LIST_DIR}/interpret_figures.cc
+  DEPS somkb::mapping pcl_common pcl_features pcl_segmentation)
+add_test(NAME bench.mapping.interpret_figures
+  COMMAND interpret_figures --smoke --work ${CMAKE_CURRENT_BINARY_DIR}/interpret_figures_smoke)
+set_tests_properties(bench.mapping.interpret_figures PROPERTIES LABELS bench TIMEOUT 120)

@@ -1,0 +1,408 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// Fronts, handles and cabinets (see interpret.h). Every front plane gets a
+// fine raster in its own frame into which every view votes, pixel by pixel:
+// points on the plane, points proud of it (handles), rays that pass through
+// it to something behind (the gaps between fronts) and rays without depth
+// that cross it (holes: specular handles). Fronts are the connected surface
+// cut along gap lines; handles are clusters of proud cells, or of hole cells
+// whose colour stands out from the front's (median/MAD).
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "interpret_internal.h"
+
+namespace somkb::mapping::internal {
+namespace {
+
+struct Raster {
+  int nx = 0, ny = 0;
+  double cell = 0;
+  Eigen::Vector2d origin;  // plane coordinates of cell (0, 0)'s corner
+  std::vector<float> on, through, proud, hole, proud_max, on_gray, hole_gray;
+  std::size_t Index(int x, int y) const { return static_cast<std::size_t>(y) * nx + x; }
+  bool Cell(const Eigen::Vector2d& p, int& x, int& y) const {
+    x = static_cast<int>(std::floor((p.x() - origin.x()) / cell));
+    y = static_cast<int>(std::floor((p.y() - origin.y()) / cell));
+    return x >= 0 && y >= 0 && x < nx && y < ny;
+  }
+  Eigen::Vector2d Centre(double x, double y) const {
+    return origin + Eigen::Vector2d((x + 0.5) * cell, (y + 0.5) * cell);
+  }
+};
+
+float Gray(const View& v, std::size_t i) {
+  if (!v.gray.empty()) return v.gray[i];
+  if (!v.colors.empty())
+    return 0.299f * v.colors[i][0] + 0.587f * v.colors[i][1] + 0.114f * v.colors[i][2];
+  return 0.f;
+}
+
+void Vote(const PosedView& pv, const MapPlane& plane, const InterpretOptions& o, Raster& r) {
+  const View& v = pv.view;
+  const Eigen::Isometry3d& T = pv.T_world_camera;
+  const Eigen::Vector3d n = plane.fit.normal;
+  const double d = plane.fit.d;
+  const Eigen::Vector3d C = T.translation();
+  const double sc = n.dot(C) + d;
+  if (sc < 0.2) return;  // the camera is behind the front or grazing it
+  const Eigen::Isometry3d to_plane = plane.T_world_plane.inverse();
+  const Eigen::Matrix3d R = T.linear();
+  const CameraIntrinsics& K = pv.intrinsics;
+  const double coef = o.segment.sigma_coefficient;
+  int x, y;
+  for (int row = 0; row < v.height; ++row) {
+    for (int col = 0; col < v.width; ++col) {
+      const std::size_t i = static_cast<std::size_t>(row) * v.width + col;
+      const Eigen::Vector3f& pc = v.points[i];
+      if (!std::isfinite(pc.z()) || pc.z() <= 0) {
+        const Eigen::Vector3d dir =
+            R * Eigen::Vector3d((col - K.cx) / K.fx, (row - K.cy) / K.fy, 1.0);
+        const double den = n.dot(dir);
+        if (den >= -1e-6) continue;
+        const double lambda = -sc / den;
+        if (lambda > 5.0) continue;
+        const Eigen::Vector3d q = to_plane * (C + lambda * dir);
+        if (!r.Cell(q.head<2>(), x, y)) continue;
+        const std::size_t k = r.Index(x, y);
+        r.hole[k] += 1;
+        r.hole_gray[k] += Gray(v, i);
+        continue;
+      }
+      const Eigen::Vector3d pw = T * pc.cast<double>();
+      const double s = n.dot(pw) + d;
+      const double z = pc.z();
+      const double tol = std::max(0.006, 2.5 * (coef * z * z + 0.001));
+      if (std::abs(s) <= tol) {
+        const Eigen::Vector3d q = to_plane * pw;
+        if (!r.Cell(q.head<2>(), x, y)) continue;
+        const std::size_t k = r.Index(x, y);
+        r.on[k] += 1;
+        r.on_gray[k] += Gray(v, i);
+      } else if (s > std::max(o.handle_min_proud, tol) && s < o.handle_max_proud) {
+        const Eigen::Vector3d q = to_plane * pw;
+        if (!r.Cell(q.head<2>(), x, y)) continue;
+        const std::size_t k = r.Index(x, y);
+        r.proud[k] += 1;
+        r.proud_max[k] = std::max(r.proud_max[k], static_cast<float>(s));
+      } else if (s < -std::max(0.01, tol)) {
+        const double lambda = sc / (sc - s);  // where the ray C -> pw crosses the plane
+        const Eigen::Vector3d q = to_plane * (C + lambda * (pw - C));
+        if (!r.Cell(q.head<2>(), x, y)) continue;
+        r.through[r.Index(x, y)] += 1;
+      }
+    }
+  }
+}
+
+struct Box2 {
+  double x0, y0, x1, y1;  // plane coordinates, m
+  Eigen::Vector2d Centre() const { return {0.5 * (x0 + x1), 0.5 * (y0 + y1)}; }
+  double w() const { return x1 - x0; }
+  double h() const { return y1 - y0; }
+};
+
+// The rectangle of a component, robust to ragged edges: the columns (rows)
+// holding at least a third of the fullest column's (row's) cells.
+Box2 RobustBox(const cv::Mat& labels, int label, const cv::Rect& bb, const Raster& r) {
+  std::vector<int> cols(bb.width, 0), rows(bb.height, 0);
+  for (int y = bb.y; y < bb.y + bb.height; ++y)
+    for (int x = bb.x; x < bb.x + bb.width; ++x)
+      if (labels.at<int>(y, x) == label) {
+        ++cols[x - bb.x];
+        ++rows[y - bb.y];
+      }
+  auto range = [](const std::vector<int>& h, int& a, int& b) {
+    const int mx = *std::max_element(h.begin(), h.end());
+    a = 0;
+    b = static_cast<int>(h.size()) - 1;
+    while (a < b && h[a] * 3 < mx) ++a;
+    while (b > a && h[b] * 3 < mx) --b;
+  };
+  int a, b, c, e;
+  range(cols, a, b);
+  range(rows, c, e);
+  const Eigen::Vector2d lo = r.origin + Eigen::Vector2d((bb.x + a) * r.cell, (bb.y + c) * r.cell);
+  const Eigen::Vector2d hi =
+      r.origin + Eigen::Vector2d((bb.x + b + 1) * r.cell, (bb.y + e + 1) * r.cell);
+  return {lo.x(), lo.y(), hi.x(), hi.y()};
+}
+
+double Median(std::vector<float> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+Status FindFrontsAndHandles(const std::vector<PosedView>& views,
+                            const InterpretOptions& o,
+                            SemanticMap& map) {
+  try {
+    const Eigen::Vector3d up = map.up;
+    for (int pi = 0; pi < static_cast<int>(map.planes.size()); ++pi) {
+      const MapPlane& plane = map.planes[pi];
+      if (plane.klass != PlaneClass::kFront || plane.area < 0.05) continue;
+      Raster r;
+      r.cell = o.front_cell;
+      const double margin = 0.05;
+      r.origin = plane.min - Eigen::Vector2d::Constant(margin);
+      r.nx = static_cast<int>(std::ceil((plane.max.x() - plane.min.x() + 2 * margin) / r.cell));
+      r.ny = static_cast<int>(std::ceil((plane.max.y() - plane.min.y() + 2 * margin) / r.cell));
+      if (static_cast<double>(r.nx) * r.ny > 8e6)
+        continue;  // not a cabinet front (> 8 m^2 at 1 mm)
+      const std::size_t cells = static_cast<std::size_t>(r.nx) * r.ny;
+      for (auto* a : {&r.on, &r.through, &r.proud, &r.hole, &r.proud_max, &r.on_gray, &r.hole_gray})
+        a->assign(cells, 0.f);
+      for (const PosedView& pv : views) Vote(pv, plane, o, r);
+
+      // Masks.
+      cv::Mat surf(r.ny, r.nx, CV_8U), gap(r.ny, r.nx, CV_8U), proud(r.ny, r.nx, CV_8U),
+          hole(r.ny, r.nx, CV_8U);
+      for (int y = 0; y < r.ny; ++y)
+        for (int x = 0; x < r.nx; ++x) {
+          const std::size_t k = r.Index(x, y);
+          const float on = r.on[k], th = r.through[k], pr = r.proud[k], ho = r.hole[k];
+          gap.at<uchar>(y, x) = th >= 1 && th > on ? 255 : 0;
+          proud.at<uchar>(y, x) = pr >= 2 && pr > on ? 255 : 0;
+          hole.at<uchar>(y, x) = ho >= 2 && ho > on + pr + th ? 255 : 0;
+          surf.at<uchar>(y, x) =
+              (on >= 1 && on >= th) || proud.at<uchar>(y, x) || hole.at<uchar>(y, x) ? 255 : 0;
+        }
+      const cv::Mat k3 = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
+      cv::Mat front_mask;
+      cv::morphologyEx(surf, front_mask, cv::MORPH_CLOSE, k3);
+      front_mask.setTo(0, gap);
+      cv::morphologyEx(front_mask, front_mask, cv::MORPH_OPEN,
+                       cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
+      // Cut along gap lines: columns/rows of a component where gaps are many.
+      for (int pass = 0; pass < 2; ++pass) {
+        cv::Mat lab, stats, cents;
+        const int nl = cv::connectedComponentsWithStats(front_mask, lab, stats, cents, 4, CV_32S);
+        for (int l = 1; l < nl; ++l) {
+          const cv::Rect bb(stats.at<int>(l, 0), stats.at<int>(l, 1), stats.at<int>(l, 2),
+                            stats.at<int>(l, 3));
+          if (bb.width < 10 || bb.height < 10) continue;
+          for (int x = bb.x; x < bb.x + bb.width; ++x) {
+            int g = 0;
+            for (int y = bb.y; y < bb.y + bb.height; ++y) g += gap.at<uchar>(y, x) > 0;
+            if (g > 0.15 * bb.height)
+              for (int y = bb.y; y < bb.y + bb.height; ++y)
+                if (lab.at<int>(y, x) == l) front_mask.at<uchar>(y, x) = 0;
+          }
+          for (int y = bb.y; y < bb.y + bb.height; ++y) {
+            int g = 0;
+            for (int x = bb.x; x < bb.x + bb.width; ++x) g += gap.at<uchar>(y, x) > 0;
+            if (g > 0.15 * bb.width)
+              for (int x = bb.x; x < bb.x + bb.width; ++x)
+                if (lab.at<int>(y, x) == l) front_mask.at<uchar>(y, x) = 0;
+          }
+        }
+      }
+      cv::Mat lab, stats, cents;
+      const int nl = cv::connectedComponentsWithStats(front_mask, lab, stats, cents, 4, CV_32S);
+      std::vector<int> front_of_label(nl, -1);
+      std::vector<Box2> boxes(nl);
+      for (int l = 1; l < nl; ++l) {
+        const cv::Rect bb(stats.at<int>(l, 0), stats.at<int>(l, 1), stats.at<int>(l, 2),
+                          stats.at<int>(l, 3));
+        const double area = stats.at<int>(l, 4) * r.cell * r.cell;
+        if (area < 0.03) continue;
+        const Box2 b = RobustBox(lab, l, bb, r);
+        if (b.w() < 0.1 || b.h() < 0.1 || b.w() > 1.5 || b.h() > 2.3) continue;
+        boxes[l] = b;
+        Front f;
+        f.plane = pi;
+        f.width = b.w();
+        f.height = b.h();
+        f.T_world_front = plane.T_world_plane;
+        f.T_world_front.translation() =
+            plane.T_world_plane * Eigen::Vector3d(b.Centre().x(), b.Centre().y(), 0.0);
+        front_of_label[l] = static_cast<int>(map.fronts.size());
+        map.fronts.push_back(f);
+      }
+
+      // Front colour (median/MAD of on-plane cells' mean grey) per label.
+      std::vector<std::vector<float>> grays(nl);
+      for (int y = 0; y < r.ny; ++y)
+        for (int x = 0; x < r.nx; ++x) {
+          const int l = lab.at<int>(y, x);
+          const std::size_t k = r.Index(x, y);
+          if (l > 0 && front_of_label[l] >= 0 && r.on[k] >= 1)
+            grays[l].push_back(r.on_gray[k] / r.on[k]);
+        }
+      std::vector<double> med(nl, 0), mad(nl, 0);
+      for (int l = 1; l < nl; ++l) {
+        med[l] = Median(grays[l]);
+        std::vector<float> dev;
+        for (float g : grays[l]) dev.push_back(std::abs(g - static_cast<float>(med[l])));
+        mad[l] = Median(dev);
+      }
+
+      // Handles: clusters of proud cells, then of hole cells.
+      auto add_handles = [&](const cv::Mat& mask, bool specular) {
+        cv::Mat m, hl, hs, hc;
+        cv::morphologyEx(mask, m, cv::MORPH_CLOSE, k3);
+        const int nh = cv::connectedComponentsWithStats(m, hl, hs, hc, 8, CV_32S);
+        for (int h = 1; h < nh; ++h) {
+          const cv::Rect bb(hs.at<int>(h, 0), hs.at<int>(h, 1), hs.at<int>(h, 2), hs.at<int>(h, 3));
+          const double w = bb.width * r.cell, ht = bb.height * r.cell;
+          const double lo = std::min(w, ht), hi = std::max(w, ht);
+          if (hs.at<int>(h, 4) < 8 || lo < 0.008 || lo > 0.06 || hi > 0.45) continue;
+          const Eigen::Vector2d c =
+              r.Centre(bb.x + 0.5 * bb.width - 0.5, bb.y + 0.5 * bb.height - 0.5);
+          int cx, cy;
+          if (!r.Cell(c, cx, cy)) continue;
+          // The front it is on: the label under it, or the box containing it.
+          int fl = -1;
+          for (int l = 1; l < nl; ++l) {
+            if (front_of_label[l] < 0) continue;
+            const Box2& b = boxes[l];
+            if (c.x() > b.x0 + 0.005 && c.x() < b.x1 - 0.005 && c.y() > b.y0 + 0.005 &&
+                c.y() < b.y1 - 0.005)
+              fl = l;
+          }
+          if (fl < 0) continue;
+          double depth = 0.03;
+          double conf = 0.9;
+          if (!specular) {
+            float mx = 0;
+            for (int y = bb.y; y < bb.y + bb.height; ++y)
+              for (int x = bb.x; x < bb.x + bb.width; ++x)
+                if (hl.at<int>(y, x) == h) mx = std::max(mx, r.proud_max[r.Index(x, y)]);
+            depth = mx;
+          } else {
+            // A specular handle shows in colour: its holes' grey stands out of the front's.
+            double g = 0, cnt = 0;
+            for (int y = bb.y; y < bb.y + bb.height; ++y)
+              for (int x = bb.x; x < bb.x + bb.width; ++x) {
+                const std::size_t k = r.Index(x, y);
+                if (hl.at<int>(y, x) == h && r.hole[k] > 0) {
+                  g += r.hole_gray[k] / r.hole[k];
+                  ++cnt;
+                }
+              }
+            if (cnt == 0) continue;
+            const double contrast = std::abs(g / cnt - med[fl]) / (1.4826 * mad[fl] + 2.0);
+            if (contrast < 3.0) continue;
+            conf = std::min(0.95, 0.5 + 0.05 * contrast);
+          }
+          // Proud geometry where a specular cluster is: one handle, not two.
+          bool dup = false;
+          for (int hi2 : map.fronts[front_of_label[fl]].handles) {
+            const Handle3d& other = map.handles[hi2];
+            const Eigen::Vector3d l = plane.T_world_plane.inverse() * other.position;
+            if (std::abs(l.x() - c.x()) < 0.5 * (other.size.x() + w) &&
+                std::abs(l.y() - c.y()) < 0.5 * (other.size.y() + ht))
+              dup = true;
+          }
+          if (dup) continue;
+          Handle3d hd;
+          hd.front = front_of_label[fl];
+          hd.position = plane.T_world_plane * Eigen::Vector3d(c.x(), c.y(), 0.5 * depth);
+          hd.size = Eigen::Vector3d(w, ht, depth);
+          hd.bar = hi > 0.06;
+          hd.vertical = ht > w;
+          hd.specular = specular;
+          hd.confidence = conf;
+          map.fronts[hd.front].handles.push_back(static_cast<int>(map.handles.size()));
+          map.handles.push_back(hd);
+        }
+      };
+      add_handles(proud, false);
+      add_handles(hole, true);
+    }
+
+    // Classes; fronts without a handle are not kept (SOM+ opens fronts by their handles).
+    std::vector<Front> kept;
+    std::vector<int> new_index(map.fronts.size(), -1);
+    for (std::size_t i = 0; i < map.fronts.size(); ++i) {
+      Front f = map.fronts[i];
+      if (f.handles.empty()) continue;
+      const Handle3d& h = map.handles[f.handles.front()];
+      const Eigen::Vector3d l = f.T_world_front.inverse() * h.position;
+      if (f.height > 1.2) {
+        f.klass = FrontClass::kAppliance;  // a tall unit's door: fridge
+        f.hinge = l.x() > 0 ? HingeSide::kLeft : HingeSide::kRight;
+        f.confidence = 0.7;
+      } else if (!h.vertical && h.bar && f.height < 0.45 && f.width > f.height) {
+        f.klass = FrontClass::kDrawer;
+        f.confidence = 0.9;
+      } else if (!h.vertical && h.bar) {
+        f.klass = FrontClass::kAppliance;  // oven, dishwasher: a bar along the top, hinge below
+        f.hinge = HingeSide::kBottom;
+        f.confidence = 0.75;
+      } else {
+        f.klass = FrontClass::kDoor;
+        f.hinge = l.x() > 0 ? HingeSide::kLeft : HingeSide::kRight;
+        f.confidence = std::abs(l.x()) > 0.25 * f.width ? 0.9 : 0.6;
+      }
+      new_index[i] = static_cast<int>(kept.size());
+      kept.push_back(f);
+    }
+    std::vector<Handle3d> handles;
+    for (Front& f : kept) {
+      std::vector<int> hs;
+      for (int h : f.handles) {
+        Handle3d hd = map.handles[h];
+        hd.front = static_cast<int>(&f - kept.data());
+        hs.push_back(static_cast<int>(handles.size()));
+        handles.push_back(hd);
+      }
+      f.handles = hs;
+    }
+    map.fronts = std::move(kept);
+    map.handles = std::move(handles);
+
+    // Cabinets: fronts stacked in one column of a plane, extruded back to the wall behind.
+    std::vector<bool> used(map.fronts.size(), false);
+    for (std::size_t i = 0; i < map.fronts.size(); ++i) {
+      if (used[i]) continue;
+      const Front& f = map.fronts[i];
+      const Eigen::Isometry3d Tp = map.planes[f.plane].T_world_plane;
+      auto box_of = [&](const Front& g) {
+        const Eigen::Vector3d c = Tp.inverse() * g.T_world_front.translation();
+        return Box2{c.x() - 0.5 * g.width, c.y() - 0.5 * g.height, c.x() + 0.5 * g.width,
+                    c.y() + 0.5 * g.height};
+      };
+      Box2 u = box_of(f);
+      Cabinet cab;
+      cab.fronts.push_back(static_cast<int>(i));
+      used[i] = true;
+      for (std::size_t j = i + 1; j < map.fronts.size(); ++j) {
+        if (used[j] || map.fronts[j].plane != f.plane) continue;
+        const Box2 b = box_of(map.fronts[j]);
+        const double ov = std::min(u.x1, b.x1) - std::max(u.x0, b.x0);
+        if (ov > 0.8 * std::min(u.w(), b.w()) && std::abs(u.w() - b.w()) < 0.05 &&
+            (map.fronts[j].klass == FrontClass::kDrawer || f.klass == FrontClass::kDrawer)) {
+          u = {std::min(u.x0, b.x0), std::min(u.y0, b.y0), std::max(u.x1, b.x1),
+               std::max(u.y1, b.y1)};
+          cab.fronts.push_back(static_cast<int>(j));
+          used[j] = true;
+        }
+      }
+      // The nearest wall behind, parallel to the front.
+      const Eigen::Vector3d n = map.planes[f.plane].fit.normal;
+      const Eigen::Vector3d c = Tp * Eigen::Vector3d(u.Centre().x(), u.Centre().y(), 0);
+      double depth = -1;
+      for (const MapPlane& w : map.planes) {
+        if (w.klass != PlaneClass::kWall || w.fit.normal.dot(n) < 0.95) continue;
+        const double dist = w.fit.normal.dot(c) + w.fit.d;
+        if (dist > 0.1 && dist < 1.0 && (depth < 0 || dist < depth)) depth = dist;
+      }
+      if (depth < 0) continue;
+      cab.size = Eigen::Vector3d(u.w(), u.h(), depth);
+      cab.T_world_box = Tp;
+      cab.T_world_box.translation() = c - n * (0.5 * depth);
+      map.cabinets.push_back(cab);
+    }
+    (void)up;
+  } catch (const std::exception& e) {
+    return InternalError(std::string("interpret: fronts: ") + e.what());
+  }
+  return Status::Ok();
+}
+
+}  // namespace somkb::mapping::internal

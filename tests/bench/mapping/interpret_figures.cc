@@ -1,0 +1,270 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// interpret_figures: prints the interpretation figures of issue 16 over
+// simulated kitchens: front recall/precision and width/height error, handle
+// recall/precision (specular ones separately) and position error, class
+// accuracy, the per-view plane segmentation time beside PCL's
+// OrganizedMultiPlaneSegmentation on the same views, and the interpretation
+// time. Figures are printed, never asserted.
+// Usage: interpret_figures [--seeds N] [--frames F] [--work DIR] [--path sweep|handheld|both]
+//                          [--truth-poses] [--smoke]
+//   Each seed is simulated into WORK/<path>_<seed>, imported (registration),
+//   interpreted at the import's poses (--truth-poses: at the true ones) and
+//   scored against its truth.json through the trajectory alignment.
+#include <pcl/features/integral_image_normal.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/segmentation/organized_multi_plane_segmentation.h>
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "somkb/mapping/capture.h"
+#include "somkb/mapping/evaluate.h"
+#include "somkb/mapping/import.h"
+#include "somkb/mapping/interpret.h"
+#include "somkb/mapping/simulator.h"
+
+namespace fs = std::filesystem;
+using namespace somkb::mapping;  // NOLINT: a driver program
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double Since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+// PCL's organised pipeline on one view: integral-image normals + OMPS.
+double PclOmpsSeconds(const View& v, std::size_t* planes) {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  cloud->width = v.width;
+  cloud->height = v.height;
+  cloud->is_dense = false;
+  cloud->points.resize(v.points.size());
+  for (std::size_t i = 0; i < v.points.size(); ++i) {
+    const auto& p = v.points[i];
+    cloud->points[i].x = p.x();
+    cloud->points[i].y = p.y();
+    cloud->points[i].z = p.z();
+  }
+  const auto t0 = Clock::now();
+  pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
+  pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+  ne.setNormalEstimationMethod(ne.COVARIANCE_MATRIX);
+  ne.setMaxDepthChangeFactor(0.02f);
+  ne.setNormalSmoothingSize(10.0f);
+  ne.setInputCloud(cloud);
+  ne.compute(*normals);
+  pcl::OrganizedMultiPlaneSegmentation<pcl::PointXYZ, pcl::Normal, pcl::Label> mps;
+  mps.setMinInliers(600);
+  mps.setAngularThreshold(12.0 * M_PI / 180.0);
+  mps.setDistanceThreshold(0.02);
+  mps.setInputNormals(normals);
+  mps.setInputCloud(cloud);
+  std::vector<pcl::PlanarRegion<pcl::PointXYZ>,
+              Eigen::aligned_allocator<pcl::PlanarRegion<pcl::PointXYZ>>>
+      regions;
+  mps.segment(regions);
+  *planes = regions.size();
+  return Since(t0);
+}
+
+struct Totals {
+  InterpretScore sum;
+  std::vector<double> size_err, pos_err, handle_err;
+  double seg_ms = 0, pcl_ms = 0, interp_s = 0;
+  int seg_views = 0, pcl_views = 0;
+  std::size_t ours_planes = 0, pcl_planes = 0;
+};
+
+void Add(Totals& t, const InterpretScore& s) {
+  auto& a = t.sum;
+  a.truth_fronts += s.truth_fronts;
+  a.built_fronts += s.built_fronts;
+  a.matched_fronts += s.matched_fronts;
+  a.truth_handles += s.truth_handles;
+  a.built_handles += s.built_handles;
+  a.matched_handles += s.matched_handles;
+  a.truth_specular += s.truth_specular;
+  a.matched_specular += s.matched_specular;
+  a.built_specular += s.built_specular;
+  a.false_specular += s.false_specular;
+  a.class_right += s.class_right;
+  a.cabinets += s.cabinets;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) a.confusion[i][j] += s.confusion[i][j];
+  t.size_err.insert(t.size_err.end(), s.front_size_errors.begin(), s.front_size_errors.end());
+  t.pos_err.insert(t.pos_err.end(), s.front_position_errors.begin(), s.front_position_errors.end());
+  t.handle_err.insert(t.handle_err.end(), s.handle_position_errors.begin(),
+                      s.handle_position_errors.end());
+}
+
+double Pct(int a, int b) { return b > 0 ? 100.0 * a / b : 0.0; }
+
+void PrintScore(const char* name,
+                const InterpretScore& s,
+                const std::vector<double>& size_err,
+                const std::vector<double>& handle_err) {
+  std::printf(
+      "%s: fronts recall %.1f%% (%d/%d) precision %.1f%% (%d built); w/h error median %.1f mm max "
+      "%.1f mm | handles recall %.1f%% (%d/%d) precision %.1f%% (%d built), specular recall "
+      "%.1f%% (%d/%d) false specular %d; position error median %.1f mm max %.1f mm | classes "
+      "right %.1f%% (%d/%d) | cabinets %d\n",
+      name, Pct(s.matched_fronts, s.truth_fronts), s.matched_fronts, s.truth_fronts,
+      Pct(s.matched_fronts, s.built_fronts), s.built_fronts, 1000 * MedianOf(size_err),
+      1000 * MaxOf(size_err), Pct(s.matched_handles, s.truth_handles), s.matched_handles,
+      s.truth_handles, Pct(s.matched_handles, s.built_handles), s.built_handles,
+      Pct(s.matched_specular, s.truth_specular), s.matched_specular, s.truth_specular,
+      s.false_specular, 1000 * MedianOf(handle_err), 1000 * MaxOf(handle_err),
+      Pct(s.class_right, s.matched_fronts), s.class_right, s.matched_fronts, s.cabinets);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int seeds = 5, frames = 60;
+  std::string work = "/tmp/interpret_figures", path_arg = "both";
+  bool smoke = false, truth_poses = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "interpret_figures: %s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--seeds")
+      seeds = std::stoi(next());
+    else if (a == "--frames")
+      frames = std::stoi(next());
+    else if (a == "--work")
+      work = next();
+    else if (a == "--path")
+      path_arg = next();
+    else if (a == "--truth-poses")
+      truth_poses = true;
+    else if (a == "--smoke")
+      smoke = true;
+    else {
+      std::fprintf(stderr, "interpret_figures: unknown option %s (see the file's header)\n",
+                   a.c_str());
+      return 2;
+    }
+  }
+  if (smoke) {
+    seeds = 1;
+    frames = 6;
+    path_arg = "sweep";
+  }
+  std::vector<CameraPathKind> paths;
+  if (path_arg == "sweep" || path_arg == "both") paths.push_back(CameraPathKind::kSweep);
+  if (path_arg == "handheld" || path_arg == "both") paths.push_back(CameraPathKind::kHandheld);
+  Totals all;
+  for (CameraPathKind path : paths) {
+    const char* pname = path == CameraPathKind::kSweep ? "sweep" : "handheld";
+    for (int seed = 1; seed <= seeds; ++seed) {
+      const std::string dir = work + "/" + pname + "_" + std::to_string(seed);
+      if (!fs::exists(dir + "/truth.json")) {
+        SimulatorOptions so;
+        so.kitchen.seed = seed;
+        so.frames = frames;
+        so.path = path;
+        so.out = dir;
+        so.overwrite = true;
+        so.interactions = 0;
+        auto made = SimulateCapture(so);
+        if (!made.ok()) {
+          std::printf("%s: simulate failed: %s\n", dir.c_str(), made.status().ToString().c_str());
+          return 1;
+        }
+      }
+      auto capture = Capture::Open(dir);
+      if (!capture.ok()) {
+        std::printf("%s: %s\n", dir.c_str(), capture.status().ToString().c_str());
+        return 1;
+      }
+      std::vector<Eigen::Isometry3d> poses, truth;
+      for (const auto& f : capture->frames()) truth.push_back(*f.truth);
+      double import_s = 0;
+      if (truth_poses) {
+        poses = truth;
+      } else {
+        ImportOptions io;
+        if (path == CameraPathKind::kHandheld) io.odom_vertical_sigma = io.odom_tilt_sigma_deg = 0;
+        const auto t0 = Clock::now();
+        auto imp = ImportCapture(dir, io);
+        import_s = Since(t0);
+        if (!imp.ok()) {
+          std::printf("%s: import failed: %s\n", dir.c_str(), imp.status().ToString().c_str());
+          continue;
+        }
+        poses = imp->poses;
+      }
+      const auto t0 = Clock::now();
+      auto map = InterpretCapture(*capture, poses);
+      const double interp_s = Since(t0);
+      if (!map.ok()) {
+        std::printf("%s: interpret failed: %s\n", dir.c_str(), map.status().ToString().c_str());
+        continue;
+      }
+      auto T = AlignTrajectory(poses, truth);
+      auto score = EvaluateInterpretation(*map, dir + "/truth.json", *T);
+      if (!score.ok()) {
+        std::printf("%s: %s\n", dir.c_str(), score.status().ToString().c_str());
+        return 1;
+      }
+      Add(all, *score);
+      all.interp_s += interp_s;
+      all.seg_ms += 1000 * map->segment_seconds;
+      all.seg_views += static_cast<int>(map->views);
+      // PCL's OMPS on a few of the same views.
+      for (std::size_t i = 0; i < capture->size();
+           i += std::max<std::size_t>(1, capture->size() / 6)) {
+        auto v = capture->LoadView(i);
+        if (!v.ok()) continue;
+        std::size_t np = 0;
+        all.pcl_ms += 1000 * PclOmpsSeconds(*v, &np);
+        all.pcl_planes += np;
+        auto seg = SegmentPlanes(*v);
+        if (seg.ok()) all.ours_planes += seg->planes.size();
+        ++all.pcl_views;
+      }
+      const std::string name = dir + (truth_poses ? " (true poses)" : "");
+      PrintScore(name.c_str(), *score, score->front_size_errors, score->handle_position_errors);
+      std::printf(
+          "%s: %zu views, import %.1f s, interpretation %.2f s (segmentation %.1f ms/view)\n",
+          dir.c_str(), map->views, import_s, interp_s,
+          1000 * map->segment_seconds / std::max<std::size_t>(1, map->views));
+      std::fflush(stdout);
+    }
+  }
+  PrintScore("ALL", all.sum, all.size_err, all.handle_err);
+  std::printf("front position error median %.1f mm max %.1f mm\n", 1000 * MedianOf(all.pos_err),
+              1000 * MaxOf(all.pos_err));
+  std::printf("confusion [truth Drawer/Door/Appliance][built Drawer/Door/Appliance]:");
+  for (int i = 0; i < 3; ++i)
+    std::printf(" [%d %d %d]", all.sum.confusion[i][0], all.sum.confusion[i][1],
+                all.sum.confusion[i][2]);
+  std::printf("\n");
+  std::printf(
+      "plane segmentation per 640x480 view (one core): ours %.2f ms (over %d views); PCL "
+      "IntegralImageNormalEstimation + OrganizedMultiPlaneSegmentation %.2f ms (over %d of the "
+      "same views; planes per view ours %.1f, PCL %.1f)\n",
+      all.seg_ms / std::max(1, all.seg_views), all.seg_views,
+      all.pcl_ms / std::max(1, all.pcl_views), all.pcl_views,
+      static_cast<double>(all.ours_planes) / std::max(1, all.pcl_views),
+      static_cast<double>(all.pcl_planes) / std::max(1, all.pcl_views));
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  std::printf(
+      "interpretation wall time %.2f s per capture (2 threads); peak RSS %.0f MB (whole run)\n",
+      all.interp_s / std::max<std::size_t>(1, paths.size() * seeds), ru.ru_maxrss / 1024.0);
+  return 0;
+}

@@ -1,0 +1,162 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// Interpretation tests: plane segmentation on a constructed view, a small
+// simulated kitchen scored against its truth, and real Kinect frames from
+// ../shared/data (skipped when absent) that must give a floor where one is
+// visible and no invented handles.
+#include "somkb/mapping/interpret.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "somkb/mapping/capture.h"
+#include "somkb/mapping/evaluate.h"
+#include "test_util.h"
+
+namespace somkb::mapping {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A level camera 1.2 m above a floor, 2 m before a wall (camera frame: y down).
+View FloorAndWall(int w, int h) {
+  View v;
+  v.width = w;
+  v.height = h;
+  const CameraIntrinsics K;
+  for (int r = 0; r < h; ++r) {
+    for (int c = 0; c < w; ++c) {
+      const Eigen::Vector3d dir((c - K.cx) / K.fx, (r - K.cy) / K.fy, 1.0);
+      double t = 2.0;                                           // wall z = 2
+      if (dir.y() > 0 && 1.2 / dir.y() < t) t = 1.2 / dir.y();  // floor y = 1.2
+      // A little deterministic noise (mm).
+      const double noise = 0.001 * std::sin(0.7 * r + 1.3 * c);
+      v.points.push_back((dir * t * (1.0 + noise / t)).cast<float>());
+    }
+  }
+  return v;
+}
+
+TEST(SegmentPlanesTest, FindsFloorAndWallOfAConstructedView) {
+  const View v = FloorAndWall(640, 480);
+  auto seg = SegmentPlanes(v);
+  ASSERT_TRUE(seg.ok()) << seg.status().ToString();
+  ASSERT_GE(seg->planes.size(), 2u);
+  int floor = -1, wall = -1;
+  for (std::size_t i = 0; i < seg->planes.size(); ++i) {
+    const auto& f = seg->planes[i].fit;
+    if (f.normal.dot(Eigen::Vector3d(0, -1, 0)) > 0.99) floor = static_cast<int>(i);
+    if (f.normal.dot(Eigen::Vector3d(0, 0, -1)) > 0.99) wall = static_cast<int>(i);
+  }
+  ASSERT_GE(floor, 0);
+  ASSERT_GE(wall, 0);
+  EXPECT_NEAR(seg->planes[floor].fit.d, 1.2, 0.01);
+  EXPECT_NEAR(seg->planes[wall].fit.d, 2.0, 0.01);
+  EXPECT_GT(seg->planes[floor].pixels + seg->planes[wall].pixels, 0.95 * 640 * 480);
+}
+
+TEST(SegmentPlanesTest, RefusesAnUnorganisedView) {
+  View v;
+  v.points.resize(10, Eigen::Vector3f(0, 0, 1));
+  EXPECT_FALSE(SegmentPlanes(v).ok());
+}
+
+TEST(PointMomentsTest, TransformedEqualsMomentsOfMovedPoints) {
+  PointMoments a, b;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.rotate(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()));
+  T.translation() = Eigen::Vector3d(0.5, -1, 2);
+  for (int i = 0; i < 20; ++i) {
+    const Eigen::Vector3d p(std::sin(i), std::cos(2 * i), 0.1 * i);
+    a.Add(p);
+    b.Add(T * p);
+  }
+  const PointMoments t = a.Transformed(T);
+  EXPECT_LT((t.sum - b.sum).norm(), 1e-9);
+  EXPECT_LT((t.outer - b.outer).norm(), 1e-9);
+}
+
+// A small kitchen (3 base cabinets and their wall cupboards), 16 frames,
+// interpreted at the true poses: every front and handle of the truth that
+// the views see must be found.
+TEST(InterpretTest, SmallKitchenFrontsAndHandlesMatchTheTruth) {
+  test_support::TempDir dir("interpret_small");
+  SimulatorOptions so = test_support::SmallSimOptions(dir.path() / "cap", 640, 16, 3, 0);
+  auto made = SimulateCapture(so);
+  ASSERT_TRUE(made.ok()) << made.status().ToString();
+  auto capture = Capture::Open(so.out);
+  ASSERT_TRUE(capture.ok()) << capture.status().ToString();
+  std::vector<Eigen::Isometry3d> poses;
+  for (const auto& f : capture->frames()) poses.push_back(*f.truth);
+  auto map = InterpretCapture(*capture, poses);
+  ASSERT_TRUE(map.ok()) << map.status().ToString();
+  EXPECT_TRUE(map->floor_found);
+  EXPECT_GT(map->up.z(), 0.999);
+  auto score = EvaluateInterpretation(*map, so.out + "/truth.json", Eigen::Isometry3d::Identity());
+  ASSERT_TRUE(score.ok()) << score.status().ToString();
+  EXPECT_EQ(score->matched_fronts, score->truth_fronts);
+  EXPECT_EQ(score->matched_fronts, score->built_fronts);
+  EXPECT_EQ(score->matched_handles, score->truth_handles);
+  EXPECT_EQ(score->matched_handles, score->built_handles);
+  EXPECT_LE(MaxOf(score->front_size_errors), 0.02);
+  EXPECT_LE(MedianOf(score->handle_position_errors), 0.01);
+}
+
+fs::path SharedData() {
+  for (fs::path p = fs::current_path(); p.has_parent_path() && p != p.root_path();
+       p = p.parent_path()) {
+    if (fs::exists(p / "shared" / "data")) return p / "shared" / "data";
+    if (fs::exists(p / ".." / "shared" / "data")) return p / ".." / "shared" / "data";
+  }
+  return {};
+}
+
+// Real Kinect frames: no crash, a floor where one is visible, no handles invented.
+TEST(InterpretTest, RealPcdFramesGiveAFloorAndNoInventedHandles) {
+  const fs::path data = SharedData();
+  if (data.empty()) GTEST_SKIP() << "../shared/data is absent (real Kinect frames)";
+  struct Case {
+    const char* file;
+    bool floor_visible;
+  };
+  const Case cases[] = {{"pcl/office1.pcd", true},
+                        {"pcl_data/region_growing_rgb_tutorial.pcd", true}};
+  for (const Case& c : cases) {
+    const fs::path p = data / c.file;
+    if (!fs::exists(p)) GTEST_SKIP() << p << " is absent";
+    auto view = LoadPcdView(p.string());
+    ASSERT_TRUE(view.ok()) << view.status().ToString();
+    std::vector<PosedView> views(1);
+    views[0].view = std::move(*view);
+    auto map = Interpret(views, Eigen::Vector3d(0, -1, 0));
+    ASSERT_TRUE(map.ok()) << c.file << ": " << map.status().ToString();
+    if (c.floor_visible) EXPECT_TRUE(map->floor_found) << c.file;
+    EXPECT_TRUE(map->handles.empty()) << c.file << ": " << map->handles.size() << " handles";
+    EXPECT_TRUE(map->fronts.empty()) << c.file;
+  }
+}
+
+TEST(InterpretTest, RealTumDeskFramesGiveNoInventedHandles) {
+  const fs::path data = SharedData();
+  if (data.empty() || !fs::exists(data / "tum_fr1_desk"))
+    GTEST_SKIP() << "../shared/data/tum_fr1_desk is absent";
+  CaptureOptions co;
+  co.max_frames = 8;
+  co.frame_stride = 5;
+  auto capture = Capture::Open((data / "tum_fr1_desk").string(), co);
+  ASSERT_TRUE(capture.ok()) << capture.status().ToString();
+  std::vector<Eigen::Isometry3d> poses;
+  for (const auto& f : capture->frames()) {
+    if (!f.truth) GTEST_SKIP() << "tum_fr1_desk frame without ground truth";
+    poses.push_back(*f.truth);
+  }
+  auto map = InterpretCapture(*capture, poses);
+  ASSERT_TRUE(map.ok()) << map.status().ToString();
+  EXPECT_FALSE(map->planes.empty());
+  EXPECT_TRUE(map->handles.empty()) << map->handles.size() << " handles on a desk";
+}
+
+}  // namespace
+}  // namespace somkb::mapping
