@@ -9,6 +9,9 @@
 // whose colour stands out from the front's (median/MAD).
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "interpret_internal.h"
@@ -16,11 +19,15 @@
 namespace somkb::mapping::internal {
 namespace {
 
+// Assumed distance of a specular handle's bar from its front (no depth is seen).
+constexpr double kSpecularStandoff = 0.023;
+
 struct Raster {
   int nx = 0, ny = 0;
   double cell = 0;
   Eigen::Vector2d origin;  // plane coordinates of cell (0, 0)'s corner
   std::vector<float> on, through, proud, hole, proud_max, on_gray, hole_gray;
+  std::vector<float> hole_sx, hole_sy;  // sums of hole rays' in-plane slope (x, y per unit of depth)
   std::size_t Index(int x, int y) const { return static_cast<std::size_t>(y) * nx + x; }
   bool Cell(const Eigen::Vector2d& p, int& x, int& y) const {
     x = static_cast<int>(std::floor((p.x() - origin.x()) / cell));
@@ -68,13 +75,17 @@ void Vote(const PosedView& pv, const MapPlane& plane, const InterpretOptions& o,
         const std::size_t k = r.Index(x, y);
         r.hole[k] += 1;
         r.hole_gray[k] += Gray(v, i);
+        const Eigen::Vector3d dl = to_plane.linear() * dir;
+        r.hole_sx[k] += static_cast<float>(dl.x() / -dl.z());
+        r.hole_sy[k] += static_cast<float>(dl.y() / -dl.z());
         continue;
       }
       const Eigen::Vector3d pw = T * pc.cast<double>();
       const double s = n.dot(pw) + d;
       const double z = pc.z();
-      const double tol = std::max(0.006, 2.5 * (coef * z * z + 0.001));
-      if (std::abs(s) <= tol) {
+      const double sz = coef * z * z + 0.001;
+      const double tol = std::max(0.006, 2.5 * sz);
+      if (s <= tol && s >= -std::max(0.005, 1.5 * sz)) {
         const Eigen::Vector3d q = to_plane * pw;
         if (!r.Cell(q.head<2>(), x, y)) continue;
         const std::size_t k = r.Index(x, y);
@@ -86,7 +97,7 @@ void Vote(const PosedView& pv, const MapPlane& plane, const InterpretOptions& o,
         const std::size_t k = r.Index(x, y);
         r.proud[k] += 1;
         r.proud_max[k] = std::max(r.proud_max[k], static_cast<float>(s));
-      } else if (s < -std::max(0.01, tol)) {
+      } else if (s < -std::max(0.005, 1.5 * sz)) {
         const double lambda = sc / (sc - s);  // where the ray C -> pw crosses the plane
         const Eigen::Vector3d q = to_plane * (C + lambda * (pw - C));
         if (!r.Cell(q.head<2>(), x, y)) continue;
@@ -154,7 +165,8 @@ Status FindFrontsAndHandles(const std::vector<PosedView>& views,
       if (static_cast<double>(r.nx) * r.ny > 8e6)
         continue;  // not a cabinet front (> 8 m^2 at 1 mm)
       const std::size_t cells = static_cast<std::size_t>(r.nx) * r.ny;
-      for (auto* a : {&r.on, &r.through, &r.proud, &r.hole, &r.proud_max, &r.on_gray, &r.hole_gray})
+      for (auto* a : {&r.on, &r.through, &r.proud, &r.hole, &r.proud_max, &r.on_gray, &r.hole_gray,
+                      &r.hole_sx, &r.hole_sy})
         a->assign(cells, 0.f);
       for (const PosedView& pv : views) Vote(pv, plane, o, r);
 
@@ -167,10 +179,49 @@ Status FindFrontsAndHandles(const std::vector<PosedView>& views,
           const float on = r.on[k], th = r.through[k], pr = r.proud[k], ho = r.hole[k];
           gap.at<uchar>(y, x) = th >= 1 && th > on ? 255 : 0;
           proud.at<uchar>(y, x) = pr >= 2 && pr > on ? 255 : 0;
-          hole.at<uchar>(y, x) = ho >= 2 && ho > on + pr + th ? 255 : 0;
+          hole.at<uchar>(y, x) = ho >= 3 && ho >= 0.5f * on ? 255 : 0;
           surf.at<uchar>(y, x) =
               (on >= 1 && on >= th) || proud.at<uchar>(y, x) || hole.at<uchar>(y, x) ? 255 : 0;
         }
+      // Colour edges between fronts of different colour (an oven beside a
+      // cupboard) cut like gaps: a grey step well above the plane's usual
+      // (median/MAD) step between cells two apart.
+      {
+        auto grey = [&](int x, int y) {
+          const std::size_t k = r.Index(x, y);
+          return r.on[k] > 0 ? r.on_gray[k] / r.on[k] : -1.f;
+        };
+        std::vector<float> steps;
+        cv::Mat edge(r.ny, r.nx, CV_8U, cv::Scalar(0));
+        std::vector<float> step_x(cells, 0.f), step_y(cells, 0.f);
+        for (int y = 2; y + 2 < r.ny; ++y)
+          for (int x = 2; x + 2 < r.nx; ++x) {
+            const float a = grey(x - 2, y), b = grey(x + 2, y), c = grey(x, y - 2),
+                        e = grey(x, y + 2);
+            if (a >= 0 && b >= 0) step_x[r.Index(x, y)] = std::abs(a - b);
+            if (c >= 0 && e >= 0) step_y[r.Index(x, y)] = std::abs(c - e);
+            if ((x + y) % 7 == 0 && a >= 0 && b >= 0) steps.push_back(std::abs(a - b));
+          }
+        const double step_med = Median(steps);
+        const double limit = std::max(30.0, step_med + 8.0 * 1.4826 * step_med);
+        for (int y = 0; y < r.ny; ++y)
+          for (int x = 0; x < r.nx; ++x) {
+            const std::size_t k = r.Index(x, y);
+            if (step_x[k] > limit || step_y[k] > limit) gap.at<uchar>(y, x) = 255;
+          }
+      }
+      if (const char* dbg = std::getenv("SOMKB_DEBUG_RASTER")) {
+        cv::Mat img(r.ny, r.nx, CV_8UC3);
+        for (int y = 0; y < r.ny; ++y)
+          for (int x = 0; x < r.nx; ++x) {
+            const std::size_t k = r.Index(x, y);
+            const float on = r.on[k];
+            img.at<cv::Vec3b>(r.ny - 1 - y, x) = cv::Vec3b(
+                hole.at<uchar>(y, x), gap.at<uchar>(y, x) ? 255 : (proud.at<uchar>(y, x) ? 255 : 0),
+                on > 0 ? static_cast<uchar>(std::min(255.f, r.on_gray[k] / on)) : 0);
+          }
+        cv::imwrite(std::string(dbg) + "/plane" + std::to_string(pi) + ".png", img);
+      }
       const cv::Mat k3 = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
       cv::Mat front_mask;
       cv::morphologyEx(surf, front_mask, cv::MORPH_CLOSE, k3);
@@ -251,7 +302,7 @@ Status FindFrontsAndHandles(const std::vector<PosedView>& views,
           const double w = bb.width * r.cell, ht = bb.height * r.cell;
           const double lo = std::min(w, ht), hi = std::max(w, ht);
           if (hs.at<int>(h, 4) < 8 || lo < 0.008 || lo > 0.06 || hi > 0.45) continue;
-          const Eigen::Vector2d c =
+          Eigen::Vector2d c =
               r.Centre(bb.x + 0.5 * bb.width - 0.5, bb.y + 0.5 * bb.height - 0.5);
           int cx, cy;
           if (!r.Cell(c, cx, cy)) continue;
@@ -264,6 +315,9 @@ Status FindFrontsAndHandles(const std::vector<PosedView>& views,
                 c.y() < b.y1 - 0.005)
               fl = l;
           }
+          if (std::getenv("SOMKB_DEBUG_RASTER"))
+            std::fprintf(stderr, "plane %d %s cluster at (%.3f %.3f) %.3fx%.3f front label %d\n", pi,
+                         specular ? "hole" : "proud", c.x(), c.y(), w, ht, fl);
           if (fl < 0) continue;
           double depth = 0.03;
           double conf = 0.9;
@@ -274,20 +328,28 @@ Status FindFrontsAndHandles(const std::vector<PosedView>& views,
                 if (hl.at<int>(y, x) == h) mx = std::max(mx, r.proud_max[r.Index(x, y)]);
             depth = mx;
           } else {
-            // A specular handle shows in colour: its holes' grey stands out of the front's.
-            double g = 0, cnt = 0;
+            // A specular handle shows in colour: how far its holes' grey stands out of
+            // the front's (median/MAD) weighs the confidence. The renderer's chrome is
+            // often as bright as a light front, so it is no gate.
+            double g = 0, cnt = 0, sx = 0, sy = 0, rays = 0;
             for (int y = bb.y; y < bb.y + bb.height; ++y)
               for (int x = bb.x; x < bb.x + bb.width; ++x) {
                 const std::size_t k = r.Index(x, y);
                 if (hl.at<int>(y, x) == h && r.hole[k] > 0) {
                   g += r.hole_gray[k] / r.hole[k];
                   ++cnt;
+                  sx += r.hole_sx[k];
+                  sy += r.hole_sy[k];
+                  rays += r.hole[k];
                 }
               }
             if (cnt == 0) continue;
             const double contrast = std::abs(g / cnt - med[fl]) / (1.4826 * mad[fl] + 2.0);
-            if (contrast < 3.0) continue;
-            conf = std::min(0.95, 0.5 + 0.05 * contrast);
+            conf = std::min(0.95, 0.6 + 0.05 * contrast);
+            // The holes are the handle's shadow cast along the rays onto the front:
+            // move back up the mean ray to the standoff of a bar (2.3 cm).
+            c -= kSpecularStandoff * Eigen::Vector2d(sx / rays, sy / rays);
+            depth = 2 * kSpecularStandoff;
           }
           // Proud geometry where a specular cluster is: one handle, not two.
           bool dup = false;

@@ -130,7 +130,7 @@ void PrintScore(const char* name,
 int main(int argc, char** argv) {
   int seeds = 5, frames = 60;
   std::string work = "/tmp/interpret_figures", path_arg = "both";
-  bool smoke = false, truth_poses = false;
+  bool smoke = false, truth_poses = false, verbose = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -152,6 +152,8 @@ int main(int argc, char** argv) {
       truth_poses = true;
     else if (a == "--smoke")
       smoke = true;
+    else if (a == "--verbose")
+      verbose = true;
     else {
       std::fprintf(stderr, "interpret_figures: unknown option %s (see the file's header)\n",
                    a.c_str());
@@ -215,6 +217,24 @@ int main(int argc, char** argv) {
         continue;
       }
       auto T = AlignTrajectory(poses, truth);
+      if (verbose) {
+        for (const MapPlane& m : map->planes) {
+          const Eigen::Vector3d c = *T * m.moments.Mean();
+          std::printf("  plane %-7s n=(%.2f %.2f %.2f) c=(%.2f %.2f %.2f) %.2fx%.2f area %.2f\n",
+                      PlaneClassName(m.klass), m.fit.normal.x(), m.fit.normal.y(), m.fit.normal.z(),
+                      c.x(), c.y(), c.z(), m.max.x() - m.min.x(), m.max.y() - m.min.y(), m.area);
+        }
+        for (const Front& f : map->fronts) {
+          const Eigen::Vector3d c = *T * f.T_world_front.translation();
+          std::printf("  front %s c=(%.3f %.3f %.3f) %.3fx%.3f handles %zu\n", FrontClassName(f.klass),
+                      c.x(), c.y(), c.z(), f.width, f.height, f.handles.size());
+        }
+        for (const Handle3d& h : map->handles) {
+          const Eigen::Vector3d c = *T * h.position;
+          std::printf("  handle%s c=(%.3f %.3f %.3f) size %.3f %.3f %.3f\n", h.specular ? " specular" : "",
+                      c.x(), c.y(), c.z(), h.size.x(), h.size.y(), h.size.z());
+        }
+      }
       auto score = EvaluateInterpretation(*map, dir + "/truth.json", *T);
       if (!score.ok()) {
         std::printf("%s: %s\n", dir.c_str(), score.status().ToString().c_str());
