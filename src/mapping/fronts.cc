@@ -21,13 +21,15 @@ namespace {
 
 // Assumed distance of a specular handle's bar from its front (no depth is seen).
 constexpr double kSpecularStandoff = 0.023;
+constexpr double kSpecularCentre = 0.015;  // and of the centre of its box
 
 struct Raster {
   int nx = 0, ny = 0;
   double cell = 0;
   Eigen::Vector2d origin;  // plane coordinates of cell (0, 0)'s corner
   std::vector<float> on, through, proud, hole, proud_max, on_gray, hole_gray;
-  std::vector<float> hole_sx, hole_sy;  // sums of hole rays' in-plane slope (x, y per unit of depth)
+  std::vector<float> hole_sx,
+      hole_sy;  // sums of hole rays' in-plane slope (x, y per unit of depth)
   std::size_t Index(int x, int y) const { return static_cast<std::size_t>(y) * nx + x; }
   bool Cell(const Eigen::Vector2d& p, int& x, int& y) const {
     x = static_cast<int>(std::floor((p.x() - origin.x()) / cell));
@@ -183,6 +185,7 @@ Status FindFrontsAndHandles(const std::vector<PosedView>& views,
           surf.at<uchar>(y, x) =
               (on >= 1 && on >= th) || proud.at<uchar>(y, x) || hole.at<uchar>(y, x) ? 255 : 0;
         }
+      cv::Mat cedge(r.ny, r.nx, CV_8U, cv::Scalar(0));
       // Colour edges between fronts of different colour (an oven beside a
       // cupboard) cut like gaps: a grey step well above the plane's usual
       // (median/MAD) step between cells two apart.
@@ -192,7 +195,6 @@ Status FindFrontsAndHandles(const std::vector<PosedView>& views,
           return r.on[k] > 0 ? r.on_gray[k] / r.on[k] : -1.f;
         };
         std::vector<float> steps;
-        cv::Mat edge(r.ny, r.nx, CV_8U, cv::Scalar(0));
         std::vector<float> step_x(cells, 0.f), step_y(cells, 0.f);
         for (int y = 2; y + 2 < r.ny; ++y)
           for (int x = 2; x + 2 < r.nx; ++x) {
@@ -207,7 +209,7 @@ Status FindFrontsAndHandles(const std::vector<PosedView>& views,
         for (int y = 0; y < r.ny; ++y)
           for (int x = 0; x < r.nx; ++x) {
             const std::size_t k = r.Index(x, y);
-            if (step_x[k] > limit || step_y[k] > limit) gap.at<uchar>(y, x) = 255;
+            if (step_x[k] > limit || step_y[k] > limit) cedge.at<uchar>(y, x) = 255;
           }
       }
       if (const char* dbg = std::getenv("SOMKB_DEBUG_RASTER")) {
@@ -237,16 +239,24 @@ Status FindFrontsAndHandles(const std::vector<PosedView>& views,
                             stats.at<int>(l, 3));
           if (bb.width < 10 || bb.height < 10) continue;
           for (int x = bb.x; x < bb.x + bb.width; ++x) {
-            int g = 0;
-            for (int y = bb.y; y < bb.y + bb.height; ++y) g += gap.at<uchar>(y, x) > 0;
-            if (g > 0.15 * bb.height)
+            int g = 0, ce = 0;
+            for (int y = bb.y; y < bb.y + bb.height; ++y) {
+              g += gap.at<uchar>(y, x) > 0;
+              ce += cedge.at<uchar>(y, x) > 0;
+            }
+            // A colour edge cuts only where it runs the whole component: a
+            // window or a pattern inside a front does not.
+            if (g > 0.15 * bb.height || ce > 0.8 * bb.height)
               for (int y = bb.y; y < bb.y + bb.height; ++y)
                 if (lab.at<int>(y, x) == l) front_mask.at<uchar>(y, x) = 0;
           }
           for (int y = bb.y; y < bb.y + bb.height; ++y) {
-            int g = 0;
-            for (int x = bb.x; x < bb.x + bb.width; ++x) g += gap.at<uchar>(y, x) > 0;
-            if (g > 0.15 * bb.width)
+            int g = 0, ce = 0;
+            for (int x = bb.x; x < bb.x + bb.width; ++x) {
+              g += gap.at<uchar>(y, x) > 0;
+              ce += cedge.at<uchar>(y, x) > 0;
+            }
+            if (g > 0.15 * bb.width || ce > 0.8 * bb.width)
               for (int x = bb.x; x < bb.x + bb.width; ++x)
                 if (lab.at<int>(y, x) == l) front_mask.at<uchar>(y, x) = 0;
           }
@@ -255,6 +265,7 @@ Status FindFrontsAndHandles(const std::vector<PosedView>& views,
       cv::Mat lab, stats, cents;
       const int nl = cv::connectedComponentsWithStats(front_mask, lab, stats, cents, 4, CV_32S);
       std::vector<int> front_of_label(nl, -1);
+      const std::size_t first_front = map.fronts.size();
       std::vector<Box2> boxes(nl);
       for (int l = 1; l < nl; ++l) {
         const cv::Rect bb(stats.at<int>(l, 0), stats.at<int>(l, 1), stats.at<int>(l, 2),
@@ -262,7 +273,7 @@ Status FindFrontsAndHandles(const std::vector<PosedView>& views,
         const double area = stats.at<int>(l, 4) * r.cell * r.cell;
         if (area < 0.03) continue;
         const Box2 b = RobustBox(lab, l, bb, r);
-        if (b.w() < 0.1 || b.h() < 0.1 || b.w() > 1.5 || b.h() > 2.3) continue;
+        if (b.w() < 0.15 || b.h() < 0.15 || b.w() > 1.5 || b.h() > 2.3) continue;
         boxes[l] = b;
         Front f;
         f.plane = pi;
@@ -301,9 +312,8 @@ Status FindFrontsAndHandles(const std::vector<PosedView>& views,
           const cv::Rect bb(hs.at<int>(h, 0), hs.at<int>(h, 1), hs.at<int>(h, 2), hs.at<int>(h, 3));
           const double w = bb.width * r.cell, ht = bb.height * r.cell;
           const double lo = std::min(w, ht), hi = std::max(w, ht);
-          if (hs.at<int>(h, 4) < 8 || lo < 0.008 || lo > 0.06 || hi > 0.45) continue;
-          Eigen::Vector2d c =
-              r.Centre(bb.x + 0.5 * bb.width - 0.5, bb.y + 0.5 * bb.height - 0.5);
+          if (hs.at<int>(h, 4) < 8 || lo < 0.008 || lo > 0.06 || hi > 0.36) continue;
+          Eigen::Vector2d c = r.Centre(bb.x + 0.5 * bb.width - 0.5, bb.y + 0.5 * bb.height - 0.5);
           int cx, cy;
           if (!r.Cell(c, cx, cy)) continue;
           // The front it is on: the label under it, or the box containing it.
@@ -316,8 +326,8 @@ Status FindFrontsAndHandles(const std::vector<PosedView>& views,
               fl = l;
           }
           if (std::getenv("SOMKB_DEBUG_RASTER"))
-            std::fprintf(stderr, "plane %d %s cluster at (%.3f %.3f) %.3fx%.3f front label %d\n", pi,
-                         specular ? "hole" : "proud", c.x(), c.y(), w, ht, fl);
+            std::fprintf(stderr, "plane %d %s cluster at (%.3f %.3f) %.3fx%.3f front label %d\n",
+                         pi, specular ? "hole" : "proud", c.x(), c.y(), w, ht, fl);
           if (fl < 0) continue;
           double depth = 0.03;
           double conf = 0.9;
@@ -363,7 +373,8 @@ Status FindFrontsAndHandles(const std::vector<PosedView>& views,
           if (dup) continue;
           Handle3d hd;
           hd.front = front_of_label[fl];
-          hd.position = plane.T_world_plane * Eigen::Vector3d(c.x(), c.y(), 0.5 * depth);
+          hd.position = plane.T_world_plane *
+                        Eigen::Vector3d(c.x(), c.y(), specular ? kSpecularCentre : 0.5 * depth);
           hd.size = Eigen::Vector3d(w, ht, depth);
           hd.bar = hi > 0.06;
           hd.vertical = ht > w;
@@ -375,6 +386,63 @@ Status FindFrontsAndHandles(const std::vector<PosedView>& views,
       };
       add_handles(proud, false);
       add_handles(hole, true);
+
+      // A drawer stack whose gaps no view saw through: split a front between
+      // horizontal handles stacked one above the other, on the row between
+      // them with the most gap cells (the middle when there is none).
+      const std::size_t plane_fronts_end = map.fronts.size();
+      for (std::size_t fi = first_front; fi < plane_fronts_end; ++fi) {
+        std::vector<int> hs = map.fronts[fi].handles;
+        if (hs.size() < 2) continue;
+        const Eigen::Isometry3d to_plane = plane.T_world_plane.inverse();
+        auto hy = [&](int h) { return (to_plane * map.handles[h].position).y(); };
+        std::sort(hs.begin(), hs.end(), [&](int a, int b) { return hy(a) < hy(b); });
+        bool stacked = true;
+        for (std::size_t k = 0; k < hs.size(); ++k) {
+          const Handle3d& h = map.handles[hs[k]];
+          stacked = stacked && h.bar && !h.vertical;
+          if (k > 0)
+            stacked = stacked && hy(hs[k]) - hy(hs[k - 1]) >
+                                     0.5 * (h.size.y() + map.handles[hs[k - 1]].size.y()) + 0.03;
+        }
+        if (!stacked) continue;
+        const Front whole = map.fronts[fi];
+        const Eigen::Vector3d centre = to_plane * whole.T_world_front.translation();
+        const double x0 = centre.x() - 0.5 * whole.width, x1 = centre.x() + 0.5 * whole.width;
+        std::vector<double> cuts = {centre.y() - 0.5 * whole.height};
+        for (std::size_t k = 1; k < hs.size(); ++k) {
+          const double lo = hy(hs[k - 1]) + 0.5 * map.handles[hs[k - 1]].size.y() + 0.01;
+          const double hi = hy(hs[k]) - 0.5 * map.handles[hs[k]].size.y() - 0.01;
+          double best = 0.5 * (lo + hi);
+          int best_count = 0;
+          for (double yy = lo; yy <= hi; yy += r.cell) {
+            int count = 0;
+            for (double xx = x0; xx <= x1; xx += r.cell) {
+              int cx, cy;
+              if (r.Cell({xx, yy}, cx, cy)) count += gap.at<uchar>(cy, cx) > 0;
+            }
+            if (count > best_count) {
+              best_count = count;
+              best = yy;
+            }
+          }
+          cuts.push_back(best);
+        }
+        cuts.push_back(centre.y() + 0.5 * whole.height);
+        for (std::size_t k = 0; k < hs.size(); ++k) {
+          Front f = whole;
+          f.height = cuts[k + 1] - cuts[k];
+          f.T_world_front.translation() =
+              plane.T_world_plane * Eigen::Vector3d(centre.x(), 0.5 * (cuts[k] + cuts[k + 1]), 0);
+          f.handles = {hs[k]};
+          const std::size_t index = k == 0 ? fi : map.fronts.size();
+          map.handles[hs[k]].front = static_cast<int>(index);
+          if (k == 0)
+            map.fronts[fi] = f;
+          else
+            map.fronts.push_back(f);
+        }
+      }
     }
 
     // Classes; fronts without a handle are not kept (SOM+ opens fronts by their handles).

@@ -97,7 +97,7 @@ struct InterpretOptions {
   double min_plane_area = 0.02;    // m^2; smaller map planes are dropped
   double front_cell = 0.004;       // m; raster of a front plane for gaps and handles
   double handle_min_proud = 0.01;  // m; handle points are this far in front of a front
-  double handle_max_proud = 0.08;  //   and at most this far
+  double handle_max_proud = 0.06;  //   and at most this far (a counter edge stands out 6+ cm)
   int max_views = 0;               // 0 = all; else every k-th view so at most this many
   std::function<void(const std::string& stage, std::size_t done, std::size_t total)> progress;
   Status Validate() const;

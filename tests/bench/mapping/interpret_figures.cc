@@ -226,13 +226,15 @@ int main(int argc, char** argv) {
         }
         for (const Front& f : map->fronts) {
           const Eigen::Vector3d c = *T * f.T_world_front.translation();
-          std::printf("  front %s c=(%.3f %.3f %.3f) %.3fx%.3f handles %zu\n", FrontClassName(f.klass),
-                      c.x(), c.y(), c.z(), f.width, f.height, f.handles.size());
+          std::printf("  front %s c=(%.3f %.3f %.3f) %.3fx%.3f handles %zu\n",
+                      FrontClassName(f.klass), c.x(), c.y(), c.z(), f.width, f.height,
+                      f.handles.size());
         }
         for (const Handle3d& h : map->handles) {
           const Eigen::Vector3d c = *T * h.position;
-          std::printf("  handle%s c=(%.3f %.3f %.3f) size %.3f %.3f %.3f\n", h.specular ? " specular" : "",
-                      c.x(), c.y(), c.z(), h.size.x(), h.size.y(), h.size.z());
+          std::printf("  handle%s c=(%.3f %.3f %.3f) size %.3f %.3f %.3f\n",
+                      h.specular ? " specular" : "", c.x(), c.y(), c.z(), h.size.x(), h.size.y(),
+                      h.size.z());
         }
       }
       auto score = EvaluateInterpretation(*map, dir + "/truth.json", *T);
