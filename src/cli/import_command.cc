@@ -27,6 +27,7 @@ struct ImportArgs {
   std::string name;
   bool no_loops = false;
   bool no_pose_guess = false;
+  std::string stages = "register,interpret";
   mapping::ImportOptions options;
 };
 
@@ -47,6 +48,12 @@ int RunImport(ImportArgs& a, const CliContext& ctx) {
   opt.out_dir = a.out;
   opt.loop_closure = !a.no_loops;
   opt.use_pose_guess = !a.no_pose_guess;
+  if (a.stages == "register") {
+    opt.interpret = false;
+  } else if (a.stages != "register,interpret" && a.stages != "all") {
+    return Fail("import: --stages " + a.stages +
+                ": unknown; use 'register' or 'register,interpret' (the default)");
+  }
   // Open the KB first: a bad --kb fails before minutes of work.
   std::unique_ptr<store::TripleStore> kb;
   if (!ctx.kb_path.empty()) {
@@ -98,6 +105,17 @@ int RunImport(ImportArgs& a, const CliContext& ctx) {
       if (report->guess_ate_rmse >= 0)
         std::printf(" (pose guess: %.1f mm)", report->guess_ate_rmse * 1000);
       std::printf("\n");
+    }
+    if (report->map) {
+      const auto& m = *report->map;
+      int specular = 0;
+      for (const auto& h : m.handles) specular += h.specular;
+      std::printf(
+          "interpreted in %.1f s: %zu planes (floor %s), %zu fronts, %zu handles (%d specular), "
+          "%zu "
+          "cabinets\n",
+          m.seconds, m.planes.size(), m.floor_found ? "found" : "not found", m.fronts.size(),
+          m.handles.size(), specular, m.cabinets.size());
     }
     for (const auto& s : report->skipped) std::printf("skipped: %s\n", s.c_str());
     for (const auto& f : report->written) std::printf("wrote %s\n", f.c_str());
@@ -181,6 +199,10 @@ void RegisterImportCommand(CLI::App& app, CliContext& ctx) {
       ->capture_default_str();
   cmd->add_option("--loop-gate-sigmas", o.loop_gate_sigmas,
                   "Let a loop correct its chained guess by this many odometry sigmas (0 = off)")
+      ->capture_default_str();
+  cmd->add_option("--stages", args->stages,
+                  "Stages after reading: 'register' or 'register,interpret' (planes, fronts, "
+                  "handles, cabinets)")
       ->capture_default_str();
   cmd->add_flag("--no-loops", args->no_loops,
                 "Only chain consecutive views (no loop edges, no pose graph)");

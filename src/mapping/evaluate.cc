@@ -4,6 +4,7 @@
 #include "somkb/mapping/evaluate.h"
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <fstream>
 #include <map>
@@ -49,13 +50,24 @@ Result<Eigen::Isometry3d> AlignTrajectory(const std::vector<Eigen::Isometry3d>& 
                                 std::to_string(estimate.size()) + " and " +
                                 std::to_string(truth.size()) + ")");
   }
-  Eigen::Matrix3Xd a(3, estimate.size()), b(3, truth.size());
-  for (std::size_t i = 0; i < estimate.size(); ++i) {
-    a.col(i) = estimate[i].translation();
-    b.col(i) = truth[i].translation();
+  // Rotations and positions both: a robot's head sweep turns the camera
+  // about a nearly fixed point, which positions alone do not orient.
+  Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < estimate.size(); ++i)
+    sum += truth[i].linear() * estimate[i].linear().transpose();
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(sum, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d R = svd.matrixU() * svd.matrixV().transpose();
+  if (R.determinant() < 0) {
+    Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+    d(2, 2) = -1;
+    R = svd.matrixU() * d * svd.matrixV().transpose();
   }
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < estimate.size(); ++i)
+    t += truth[i].translation() - R * estimate[i].translation();
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.matrix() = Eigen::umeyama(a, b, false);
+  T.linear() = R;
+  T.translation() = t / static_cast<double>(estimate.size());
   return T;
 }
 

@@ -9,9 +9,6 @@
 // whose colour stands out from the front's (median/MAD).
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "interpret_internal.h"
@@ -212,18 +209,6 @@ Status FindFrontsAndHandles(const std::vector<PosedView>& views,
             if (step_x[k] > limit || step_y[k] > limit) cedge.at<uchar>(y, x) = 255;
           }
       }
-      if (const char* dbg = std::getenv("SOMKB_DEBUG_RASTER")) {
-        cv::Mat img(r.ny, r.nx, CV_8UC3);
-        for (int y = 0; y < r.ny; ++y)
-          for (int x = 0; x < r.nx; ++x) {
-            const std::size_t k = r.Index(x, y);
-            const float on = r.on[k];
-            img.at<cv::Vec3b>(r.ny - 1 - y, x) = cv::Vec3b(
-                hole.at<uchar>(y, x), gap.at<uchar>(y, x) ? 255 : (proud.at<uchar>(y, x) ? 255 : 0),
-                on > 0 ? static_cast<uchar>(std::min(255.f, r.on_gray[k] / on)) : 0);
-          }
-        cv::imwrite(std::string(dbg) + "/plane" + std::to_string(pi) + ".png", img);
-      }
       const cv::Mat k3 = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
       cv::Mat front_mask;
       cv::morphologyEx(surf, front_mask, cv::MORPH_CLOSE, k3);
@@ -325,9 +310,6 @@ Status FindFrontsAndHandles(const std::vector<PosedView>& views,
                 c.y() < b.y1 - 0.005)
               fl = l;
           }
-          if (std::getenv("SOMKB_DEBUG_RASTER"))
-            std::fprintf(stderr, "plane %d %s cluster at (%.3f %.3f) %.3fx%.3f front label %d\n",
-                         pi, specular ? "hole" : "proud", c.x(), c.y(), w, ht, fl);
           if (fl < 0) continue;
           double depth = 0.03;
           double conf = 0.9;

@@ -14,6 +14,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -482,9 +483,11 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
   }
   report_progress("preprocess", n_all, n_all);
   std::vector<ProcessedView> views;
+  std::vector<std::size_t> kept;  // capture index of each view
   for (std::size_t i = 0; i < n_all; ++i) {
     if (errors[i].ok()) {
       views.push_back(std::move(*processed[i]));
+      kept.push_back(i);
       continue;
     }
     if (!options.skip_bad) {
@@ -525,6 +528,27 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
   merged = VoxelDownsample(merged, options.merge_voxel);
   report.merged_points = merged.size();
 
+  // 5b. Interpretation at the registered poses (the views are read again:
+  // it needs the organised depth images that preprocessing reduced).
+  if (options.interpret) {
+    std::vector<PosedView> posed;
+    for (std::size_t i = 0; i < n; ++i) {
+      SOMKB_ASSIGN_OR_RETURN(View v, capture.LoadView(kept[i]));
+      if (!v.organised()) break;
+      posed.push_back({std::move(v), capture.intrinsics(), poses[i]});
+    }
+    if (posed.size() == n) {
+      InterpretOptions io = options.interpretation;
+      io.progress = [&](const std::string& stage, std::size_t d, std::size_t t) {
+        report_progress(("interpret " + stage).c_str(), d, t);
+      };
+      const bool z_up = report.kind == CaptureKind::kSimulator || capture.has_pose_guess();
+      const Eigen::Vector3d up = z_up ? Eigen::Vector3d::UnitZ()
+                                      : (poses.front().linear() * -Eigen::Vector3d::UnitY()).eval();
+      SOMKB_ASSIGN_OR_RETURN(report.map, Interpret(posed, up, io));
+    }
+  }
+
   // 6. Write, only now that everything succeeded.
   if (!options.out_dir.empty()) {
     const fs::path out(options.out_dir);
@@ -544,6 +568,28 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
     j["raw_points"] = report.raw_points;
     if (report.ate_rmse >= 0) j["ate_rmse_m"] = report.ate_rmse;
     if (report.guess_ate_rmse >= 0) j["pose_guess_ate_rmse_m"] = report.guess_ate_rmse;
+    if (report.map) {
+      const SemanticMap& m = *report.map;
+      nlohmann::json in;
+      std::map<std::string, int> planes;
+      for (const MapPlane& p : m.planes) ++planes[PlaneClassName(p.klass)];
+      in["planes"] = planes;
+      std::map<std::string, int> fronts;
+      for (const Front& f : m.fronts) ++fronts[FrontClassName(f.klass)];
+      in["fronts"] = fronts;
+      int specular = 0;
+      for (const Handle3d& h : m.handles) specular += h.specular;
+      in["handles"] = m.handles.size();
+      in["specular_handles"] = specular;
+      in["cabinets"] = m.cabinets.size();
+      in["floor_found"] = m.floor_found;
+      std::vector<double> room;
+      for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) room.push_back(m.T_world_room.matrix()(r, c));
+      in["T_world_room"] = room;  // row-major 4x4
+      in["seconds"] = m.seconds;
+      j["interpretation"] = in;
+    }
     for (const auto& p : report.pairs) {
       j["pairs"].push_back({{"source", p.source},
                             {"target", p.target},

@@ -132,7 +132,9 @@ TEST(InterpretTest, RealPcdFramesGiveAFloorAndNoInventedHandles) {
     views[0].view = std::move(*view);
     auto map = Interpret(views, Eigen::Vector3d(0, -1, 0));
     ASSERT_TRUE(map.ok()) << c.file << ": " << map.status().ToString();
-    if (c.floor_visible) EXPECT_TRUE(map->floor_found) << c.file;
+    if (c.floor_visible) {
+      EXPECT_TRUE(map->floor_found) << c.file;
+    }
     EXPECT_TRUE(map->handles.empty()) << c.file << ": " << map->handles.size() << " handles";
     EXPECT_TRUE(map->fronts.empty()) << c.file;
   }

@@ -32,8 +32,8 @@ struct InterpretScore {
   int cabinets = 0;
 };
 
-// The rigid motion that best maps the estimated camera positions onto the
-// truth's (Umeyama, no scale): T_truth_world.
+// The rigid motion that best maps the estimated camera poses onto the
+// truth's (rotations averaged, then positions): T_truth_world.
 Result<Eigen::Isometry3d> AlignTrajectory(const std::vector<Eigen::Isometry3d>& estimate,
                                           const std::vector<Eigen::Isometry3d>& truth);
 

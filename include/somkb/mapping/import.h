@@ -8,11 +8,13 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "somkb/base/result.h"
 #include "somkb/mapping/capture.h"
+#include "somkb/mapping/interpret.h"
 #include "somkb/mapping/preprocess.h"
 #include "somkb/mapping/registration.h"
 
@@ -20,7 +22,8 @@ namespace somkb::mapping {
 
 // Progress of an import: called after every unit of work of a stage.
 struct ImportProgress {
-  std::string stage;  // "preprocess", "odometry", "loops", "pose graph", "merge", "write"
+  std::string
+      stage;  // "preprocess", "odometry", "loops", "pose graph", "merge", "interpret", "write"
   std::size_t done = 0;
   std::size_t total = 0;
   double elapsed_s = 0.0;  // since the import started
@@ -66,6 +69,11 @@ struct ImportOptions {
   // ATE 6.1 -> 9.4 mm, seed 2 27.3 -> 9.6 mm).
   double loop_gate_sigmas = 0.0;
   double merge_voxel = 0.01;  // m; voxel of the merged cloud
+  // Interpretation after registration (interpret.h): planes, room frame,
+  // fronts, handles, cabinets at the registered poses. RGB-D captures only
+  // (PCD folders' views are organised too and are interpreted as well).
+  bool interpret = true;
+  InterpretOptions interpretation;
   std::string out_dir;        // where files go; empty = nothing written
   ProgressCallback progress;  // optional
 };
@@ -94,6 +102,8 @@ struct ImportReport {
   std::size_t merged_points = 0;
   std::vector<std::string> written;  // files written to out_dir
   double seconds = 0.0;
+  // The interpreted map when options.interpret (world = the trajectory's frame).
+  std::optional<SemanticMap> map;
   // ATE of the estimate and of the pose guess against the truth, when both exist (m; < 0 = n/a).
   double ate_rmse = -1.0;
   double guess_ate_rmse = -1.0;
