@@ -35,6 +35,7 @@ struct ImportArgs {
   std::string name;
   bool no_loops = false;
   bool no_pose_guess = false;
+  std::string stages = "register,interpret";
   mapping::ImportOptions options;
 };
 
@@ -52,6 +53,7 @@ mapping::ImportOptions OptionsOf(const ImportArgs& a) {
   opt.out_dir = a.out;
   opt.loop_closure = !a.no_loops;
   opt.use_pose_guess = !a.no_pose_guess;
+  opt.interpret = a.stages != "register";
   return opt;
 }
 
@@ -107,6 +109,10 @@ int RunRemoteImport(const ImportArgs& a, const CliContext& ctx) {
 }
 
 int RunImport(ImportArgs& a, const CliContext& ctx) {
+  if (a.stages != "register" && a.stages != "register,interpret" && a.stages != "all") {
+    return Fail("import: --stages " + a.stages +
+                ": unknown; use 'register' or 'register,interpret' (the default)");
+  }
   if (!a.socket.empty()) return RunRemoteImport(a, ctx);
   if (auto camera = mapping::ParseTumCamera(a.tum_camera); !camera.ok())
     return Fail(camera.status().message());
@@ -162,6 +168,17 @@ int RunImport(ImportArgs& a, const CliContext& ctx) {
       if (report->guess_ate_rmse >= 0)
         std::printf(" (pose guess: %.1f mm)", report->guess_ate_rmse * 1000);
       std::printf("\n");
+    }
+    if (report->map) {
+      const auto& m = *report->map;
+      int specular = 0;
+      for (const auto& h : m.handles) specular += h.specular;
+      std::printf(
+          "interpreted in %.1f s: %zu planes (floor %s), %zu fronts, %zu handles (%d specular), "
+          "%zu "
+          "cabinets\n",
+          m.seconds, m.planes.size(), m.floor_found ? "found" : "not found", m.fronts.size(),
+          m.handles.size(), specular, m.cabinets.size());
     }
     for (const auto& s : report->skipped) std::printf("skipped: %s\n", s.c_str());
     for (const auto& f : report->written) std::printf("wrote %s\n", f.c_str());
@@ -265,6 +282,10 @@ void RegisterImportCommand(CLI::App& app, CliContext& ctx) {
       ->capture_default_str();
   cmd->add_option("--loop-gate-sigmas", o.loop_gate_sigmas,
                   "Let a loop correct its chained guess by this many odometry sigmas (0 = off)")
+      ->capture_default_str();
+  cmd->add_option("--stages", args->stages,
+                  "Stages after reading: 'register' or 'register,interpret' (planes, fronts, "
+                  "handles, cabinets)")
       ->capture_default_str();
   cmd->add_flag("--no-loops", args->no_loops,
                 "Only chain consecutive views (no loop edges, no pose graph)");

@@ -14,3 +14,10 @@ somkb_add_tool(articulation_figures SRCS articulation_figures.cc
   DEPS somkb::mapping somkb::sim nlohmann_json::nlohmann_json)
 add_test(NAME bench.mapping.articulation_figures COMMAND articulation_figures --smoke)
 set_tests_properties(bench.mapping.articulation_figures PROPERTIES LABELS bench TIMEOUT 120)
+# Interpretation figure driver (issue 16); links PCL's organised segmentation
+# only to time OrganizedMultiPlaneSegmentation as the peer.
+somkb_add_tool(interpret_figures SRCS interpret_figures.cc
+  DEPS somkb::mapping somkb::sim pcl_common pcl_features pcl_segmentation)
+add_test(NAME bench.mapping.interpret_figures
+  COMMAND interpret_figures --smoke --work ${CMAKE_CURRENT_BINARY_DIR}/interpret_figures_smoke)
+set_tests_properties(bench.mapping.interpret_figures PROPERTIES LABELS bench TIMEOUT 120)

@@ -1,0 +1,520 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// Fronts, handles and cabinets (see interpret.h). Every front plane gets a
+// fine raster in its own frame into which every view votes, pixel by pixel:
+// points on the plane, points proud of it (handles), rays that pass through
+// it to something behind (the gaps between fronts) and rays without depth
+// that cross it (holes: specular handles). Fronts are the connected surface
+// cut along gap lines; handles are clusters of proud cells, or of hole cells
+// whose colour stands out from the front's (median/MAD).
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "interpret_internal.h"
+
+namespace somkb::mapping::internal {
+namespace {
+
+// Assumed distance of a specular handle's bar from its front (no depth is seen).
+constexpr double kSpecularStandoff = 0.023;
+constexpr double kSpecularCentre = 0.015;  // and of the centre of its box
+
+struct Raster {
+  int nx = 0, ny = 0;
+  double cell = 0;
+  Eigen::Vector2d origin;  // plane coordinates of cell (0, 0)'s corner
+  std::vector<float> on, through, proud, hole, proud_max, on_gray, hole_gray;
+  std::vector<float> hole_sx,
+      hole_sy;  // sums of hole rays' in-plane slope (x, y per unit of depth)
+  std::size_t Index(int x, int y) const { return static_cast<std::size_t>(y) * nx + x; }
+  bool Cell(const Eigen::Vector2d& p, int& x, int& y) const {
+    x = static_cast<int>(std::floor((p.x() - origin.x()) / cell));
+    y = static_cast<int>(std::floor((p.y() - origin.y()) / cell));
+    return x >= 0 && y >= 0 && x < nx && y < ny;
+  }
+  Eigen::Vector2d Centre(double x, double y) const {
+    return origin + Eigen::Vector2d((x + 0.5) * cell, (y + 0.5) * cell);
+  }
+};
+
+float Gray(const View& v, std::size_t i) {
+  if (!v.gray.empty()) return v.gray[i];
+  if (!v.colors.empty())
+    return 0.299f * v.colors[i][0] + 0.587f * v.colors[i][1] + 0.114f * v.colors[i][2];
+  return 0.f;
+}
+
+void Vote(const PosedView& pv, const MapPlane& plane, const InterpretOptions& o, Raster& r) {
+  const View& v = pv.view;
+  const Eigen::Isometry3d& T = pv.T_world_camera;
+  const Eigen::Vector3d n = plane.fit.normal;
+  const double d = plane.fit.d;
+  const Eigen::Vector3d C = T.translation();
+  const double sc = n.dot(C) + d;
+  if (sc < 0.2) return;  // the camera is behind the front or grazing it
+  const Eigen::Isometry3d to_plane = plane.T_world_plane.inverse();
+  const Eigen::Matrix3d R = T.linear();
+  const CameraIntrinsics& K = pv.intrinsics;
+  const double coef = o.segment.sigma_coefficient;
+  int x, y;
+  for (int row = 0; row < v.height; ++row) {
+    for (int col = 0; col < v.width; ++col) {
+      const std::size_t i = static_cast<std::size_t>(row) * v.width + col;
+      const Eigen::Vector3f& pc = v.points[i];
+      if (!std::isfinite(pc.z()) || pc.z() <= 0) {
+        const Eigen::Vector3d dir =
+            R * Eigen::Vector3d((col - K.cx) / K.fx, (row - K.cy) / K.fy, 1.0);
+        const double den = n.dot(dir);
+        if (den >= -1e-6) continue;
+        const double lambda = -sc / den;
+        if (lambda > 5.0) continue;
+        const Eigen::Vector3d q = to_plane * (C + lambda * dir);
+        if (!r.Cell(q.head<2>(), x, y)) continue;
+        const std::size_t k = r.Index(x, y);
+        r.hole[k] += 1;
+        r.hole_gray[k] += Gray(v, i);
+        const Eigen::Vector3d dl = to_plane.linear() * dir;
+        r.hole_sx[k] += static_cast<float>(dl.x() / -dl.z());
+        r.hole_sy[k] += static_cast<float>(dl.y() / -dl.z());
+        continue;
+      }
+      const Eigen::Vector3d pw = T * pc.cast<double>();
+      const double s = n.dot(pw) + d;
+      const double z = pc.z();
+      const double sz = coef * z * z + 0.001;
+      const double tol = std::max(0.006, 2.5 * sz);
+      if (s <= tol && s >= -std::max(0.005, 1.5 * sz)) {
+        const Eigen::Vector3d q = to_plane * pw;
+        if (!r.Cell(q.head<2>(), x, y)) continue;
+        const std::size_t k = r.Index(x, y);
+        r.on[k] += 1;
+        r.on_gray[k] += Gray(v, i);
+      } else if (s > std::max(o.handle_min_proud, tol) && s < o.handle_max_proud) {
+        const Eigen::Vector3d q = to_plane * pw;
+        if (!r.Cell(q.head<2>(), x, y)) continue;
+        const std::size_t k = r.Index(x, y);
+        r.proud[k] += 1;
+        r.proud_max[k] = std::max(r.proud_max[k], static_cast<float>(s));
+      } else if (s < -std::max(0.005, 1.5 * sz)) {
+        const double lambda = sc / (sc - s);  // where the ray C -> pw crosses the plane
+        const Eigen::Vector3d q = to_plane * (C + lambda * (pw - C));
+        if (!r.Cell(q.head<2>(), x, y)) continue;
+        r.through[r.Index(x, y)] += 1;
+      }
+    }
+  }
+}
+
+struct Box2 {
+  double x0, y0, x1, y1;  // plane coordinates, m
+  Eigen::Vector2d Centre() const { return {0.5 * (x0 + x1), 0.5 * (y0 + y1)}; }
+  double w() const { return x1 - x0; }
+  double h() const { return y1 - y0; }
+};
+
+// The rectangle of a component, robust to ragged edges: the columns (rows)
+// holding at least a third of the fullest column's (row's) cells.
+Box2 RobustBox(const cv::Mat& labels, int label, const cv::Rect& bb, const Raster& r) {
+  std::vector<int> cols(bb.width, 0), rows(bb.height, 0);
+  for (int y = bb.y; y < bb.y + bb.height; ++y)
+    for (int x = bb.x; x < bb.x + bb.width; ++x)
+      if (labels.at<int>(y, x) == label) {
+        ++cols[x - bb.x];
+        ++rows[y - bb.y];
+      }
+  auto range = [](const std::vector<int>& h, int& a, int& b) {
+    const int mx = *std::max_element(h.begin(), h.end());
+    a = 0;
+    b = static_cast<int>(h.size()) - 1;
+    while (a < b && h[a] * 3 < mx) ++a;
+    while (b > a && h[b] * 3 < mx) --b;
+  };
+  int a, b, c, e;
+  range(cols, a, b);
+  range(rows, c, e);
+  const Eigen::Vector2d lo = r.origin + Eigen::Vector2d((bb.x + a) * r.cell, (bb.y + c) * r.cell);
+  const Eigen::Vector2d hi =
+      r.origin + Eigen::Vector2d((bb.x + b + 1) * r.cell, (bb.y + e + 1) * r.cell);
+  return {lo.x(), lo.y(), hi.x(), hi.y()};
+}
+
+double Median(std::vector<float> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+Status FindFrontsAndHandles(const std::vector<PosedView>& views,
+                            const InterpretOptions& o,
+                            SemanticMap& map) {
+  try {
+    const Eigen::Vector3d up = map.up;
+    for (int pi = 0; pi < static_cast<int>(map.planes.size()); ++pi) {
+      const MapPlane& plane = map.planes[pi];
+      if (plane.klass != PlaneClass::kFront || plane.area < 0.05) continue;
+      Raster r;
+      r.cell = o.front_cell;
+      const double margin = 0.05;
+      r.origin = plane.min - Eigen::Vector2d::Constant(margin);
+      r.nx = static_cast<int>(std::ceil((plane.max.x() - plane.min.x() + 2 * margin) / r.cell));
+      r.ny = static_cast<int>(std::ceil((plane.max.y() - plane.min.y() + 2 * margin) / r.cell));
+      if (static_cast<double>(r.nx) * r.ny > 8e6)
+        continue;  // not a cabinet front (> 8 m^2 at 1 mm)
+      const std::size_t cells = static_cast<std::size_t>(r.nx) * r.ny;
+      for (auto* a : {&r.on, &r.through, &r.proud, &r.hole, &r.proud_max, &r.on_gray, &r.hole_gray,
+                      &r.hole_sx, &r.hole_sy})
+        a->assign(cells, 0.f);
+      for (const PosedView& pv : views) Vote(pv, plane, o, r);
+
+      // Masks.
+      cv::Mat surf(r.ny, r.nx, CV_8U), gap(r.ny, r.nx, CV_8U), proud(r.ny, r.nx, CV_8U),
+          hole(r.ny, r.nx, CV_8U);
+      for (int y = 0; y < r.ny; ++y)
+        for (int x = 0; x < r.nx; ++x) {
+          const std::size_t k = r.Index(x, y);
+          const float on = r.on[k], th = r.through[k], pr = r.proud[k], ho = r.hole[k];
+          gap.at<uchar>(y, x) = th >= 1 && th > on ? 255 : 0;
+          proud.at<uchar>(y, x) = pr >= 2 && pr > on ? 255 : 0;
+          hole.at<uchar>(y, x) = ho >= 3 && ho >= 0.5f * on ? 255 : 0;
+          surf.at<uchar>(y, x) =
+              (on >= 1 && on >= th) || proud.at<uchar>(y, x) || hole.at<uchar>(y, x) ? 255 : 0;
+        }
+      cv::Mat cedge(r.ny, r.nx, CV_8U, cv::Scalar(0));
+      // Colour edges between fronts of different colour (an oven beside a
+      // cupboard) cut like gaps: a grey step well above the plane's usual
+      // (median/MAD) step between cells two apart.
+      {
+        auto grey = [&](int x, int y) {
+          const std::size_t k = r.Index(x, y);
+          return r.on[k] > 0 ? r.on_gray[k] / r.on[k] : -1.f;
+        };
+        std::vector<float> steps;
+        std::vector<float> step_x(cells, 0.f), step_y(cells, 0.f);
+        for (int y = 2; y + 2 < r.ny; ++y)
+          for (int x = 2; x + 2 < r.nx; ++x) {
+            const float a = grey(x - 2, y), b = grey(x + 2, y), c = grey(x, y - 2),
+                        e = grey(x, y + 2);
+            if (a >= 0 && b >= 0) step_x[r.Index(x, y)] = std::abs(a - b);
+            if (c >= 0 && e >= 0) step_y[r.Index(x, y)] = std::abs(c - e);
+            if ((x + y) % 7 == 0 && a >= 0 && b >= 0) steps.push_back(std::abs(a - b));
+          }
+        const double step_med = Median(steps);
+        const double limit = std::max(30.0, step_med + 8.0 * 1.4826 * step_med);
+        for (int y = 0; y < r.ny; ++y)
+          for (int x = 0; x < r.nx; ++x) {
+            const std::size_t k = r.Index(x, y);
+            if (step_x[k] > limit || step_y[k] > limit) cedge.at<uchar>(y, x) = 255;
+          }
+      }
+      const cv::Mat k3 = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
+      cv::Mat front_mask;
+      cv::morphologyEx(surf, front_mask, cv::MORPH_CLOSE, k3);
+      front_mask.setTo(0, gap);
+      cv::morphologyEx(front_mask, front_mask, cv::MORPH_OPEN,
+                       cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
+      // Cut along gap lines: columns/rows of a component where gaps are many.
+      for (int pass = 0; pass < 2; ++pass) {
+        cv::Mat lab, stats, cents;
+        const int nl = cv::connectedComponentsWithStats(front_mask, lab, stats, cents, 4, CV_32S);
+        for (int l = 1; l < nl; ++l) {
+          const cv::Rect bb(stats.at<int>(l, 0), stats.at<int>(l, 1), stats.at<int>(l, 2),
+                            stats.at<int>(l, 3));
+          if (bb.width < 10 || bb.height < 10) continue;
+          for (int x = bb.x; x < bb.x + bb.width; ++x) {
+            int g = 0, ce = 0;
+            for (int y = bb.y; y < bb.y + bb.height; ++y) {
+              g += gap.at<uchar>(y, x) > 0;
+              ce += cedge.at<uchar>(y, x) > 0;
+            }
+            // A colour edge cuts only where it runs the whole component: a
+            // window or a pattern inside a front does not.
+            if (g > 0.15 * bb.height || ce > 0.8 * bb.height)
+              for (int y = bb.y; y < bb.y + bb.height; ++y)
+                if (lab.at<int>(y, x) == l) front_mask.at<uchar>(y, x) = 0;
+          }
+          for (int y = bb.y; y < bb.y + bb.height; ++y) {
+            int g = 0, ce = 0;
+            for (int x = bb.x; x < bb.x + bb.width; ++x) {
+              g += gap.at<uchar>(y, x) > 0;
+              ce += cedge.at<uchar>(y, x) > 0;
+            }
+            if (g > 0.15 * bb.width || ce > 0.8 * bb.width)
+              for (int x = bb.x; x < bb.x + bb.width; ++x)
+                if (lab.at<int>(y, x) == l) front_mask.at<uchar>(y, x) = 0;
+          }
+        }
+      }
+      cv::Mat lab, stats, cents;
+      const int nl = cv::connectedComponentsWithStats(front_mask, lab, stats, cents, 4, CV_32S);
+      std::vector<int> front_of_label(nl, -1);
+      const std::size_t first_front = map.fronts.size();
+      std::vector<Box2> boxes(nl);
+      for (int l = 1; l < nl; ++l) {
+        const cv::Rect bb(stats.at<int>(l, 0), stats.at<int>(l, 1), stats.at<int>(l, 2),
+                          stats.at<int>(l, 3));
+        const double area = stats.at<int>(l, 4) * r.cell * r.cell;
+        if (area < 0.03) continue;
+        const Box2 b = RobustBox(lab, l, bb, r);
+        if (b.w() < 0.15 || b.h() < 0.15 || b.w() > 1.5 || b.h() > 2.3) continue;
+        boxes[l] = b;
+        Front f;
+        f.plane = pi;
+        f.width = b.w();
+        f.height = b.h();
+        f.T_world_front = plane.T_world_plane;
+        f.T_world_front.translation() =
+            plane.T_world_plane * Eigen::Vector3d(b.Centre().x(), b.Centre().y(), 0.0);
+        front_of_label[l] = static_cast<int>(map.fronts.size());
+        map.fronts.push_back(f);
+      }
+
+      // Front colour (median/MAD of on-plane cells' mean grey) per label.
+      std::vector<std::vector<float>> grays(nl);
+      for (int y = 0; y < r.ny; ++y)
+        for (int x = 0; x < r.nx; ++x) {
+          const int l = lab.at<int>(y, x);
+          const std::size_t k = r.Index(x, y);
+          if (l > 0 && front_of_label[l] >= 0 && r.on[k] >= 1)
+            grays[l].push_back(r.on_gray[k] / r.on[k]);
+        }
+      std::vector<double> med(nl, 0), mad(nl, 0);
+      for (int l = 1; l < nl; ++l) {
+        med[l] = Median(grays[l]);
+        std::vector<float> dev;
+        for (float g : grays[l]) dev.push_back(std::abs(g - static_cast<float>(med[l])));
+        mad[l] = Median(dev);
+      }
+
+      // Handles: clusters of proud cells, then of hole cells.
+      auto add_handles = [&](const cv::Mat& mask, bool specular) {
+        cv::Mat m, hl, hs, hc;
+        cv::morphologyEx(mask, m, cv::MORPH_CLOSE, k3);
+        const int nh = cv::connectedComponentsWithStats(m, hl, hs, hc, 8, CV_32S);
+        for (int h = 1; h < nh; ++h) {
+          const cv::Rect bb(hs.at<int>(h, 0), hs.at<int>(h, 1), hs.at<int>(h, 2), hs.at<int>(h, 3));
+          const double w = bb.width * r.cell, ht = bb.height * r.cell;
+          const double lo = std::min(w, ht), hi = std::max(w, ht);
+          if (hs.at<int>(h, 4) < 8 || lo < 0.008 || lo > 0.06 || hi > 0.36) continue;
+          Eigen::Vector2d c = r.Centre(bb.x + 0.5 * bb.width - 0.5, bb.y + 0.5 * bb.height - 0.5);
+          int cx, cy;
+          if (!r.Cell(c, cx, cy)) continue;
+          // The front it is on: the label under it, or the box containing it.
+          int fl = -1;
+          for (int l = 1; l < nl; ++l) {
+            if (front_of_label[l] < 0) continue;
+            const Box2& b = boxes[l];
+            if (c.x() > b.x0 + 0.005 && c.x() < b.x1 - 0.005 && c.y() > b.y0 + 0.005 &&
+                c.y() < b.y1 - 0.005)
+              fl = l;
+          }
+          if (fl < 0) continue;
+          double depth = 0.03;
+          double conf = 0.9;
+          if (!specular) {
+            float mx = 0;
+            for (int y = bb.y; y < bb.y + bb.height; ++y)
+              for (int x = bb.x; x < bb.x + bb.width; ++x)
+                if (hl.at<int>(y, x) == h) mx = std::max(mx, r.proud_max[r.Index(x, y)]);
+            depth = mx;
+          } else {
+            // A specular handle shows in colour: how far its holes' grey stands out of
+            // the front's (median/MAD) weighs the confidence. The renderer's chrome is
+            // often as bright as a light front, so it is no gate.
+            double g = 0, cnt = 0, sx = 0, sy = 0, rays = 0;
+            for (int y = bb.y; y < bb.y + bb.height; ++y)
+              for (int x = bb.x; x < bb.x + bb.width; ++x) {
+                const std::size_t k = r.Index(x, y);
+                if (hl.at<int>(y, x) == h && r.hole[k] > 0) {
+                  g += r.hole_gray[k] / r.hole[k];
+                  ++cnt;
+                  sx += r.hole_sx[k];
+                  sy += r.hole_sy[k];
+                  rays += r.hole[k];
+                }
+              }
+            if (cnt == 0) continue;
+            const double contrast = std::abs(g / cnt - med[fl]) / (1.4826 * mad[fl] + 2.0);
+            conf = std::min(0.95, 0.6 + 0.05 * contrast);
+            // The holes are the handle's shadow cast along the rays onto the front:
+            // move back up the mean ray to the standoff of a bar (2.3 cm).
+            c -= kSpecularStandoff * Eigen::Vector2d(sx / rays, sy / rays);
+            depth = 2 * kSpecularStandoff;
+          }
+          // Proud geometry where a specular cluster is: one handle, not two.
+          bool dup = false;
+          for (int hi2 : map.fronts[front_of_label[fl]].handles) {
+            const Handle3d& other = map.handles[hi2];
+            const Eigen::Vector3d l = plane.T_world_plane.inverse() * other.position;
+            if (std::abs(l.x() - c.x()) < 0.5 * (other.size.x() + w) &&
+                std::abs(l.y() - c.y()) < 0.5 * (other.size.y() + ht))
+              dup = true;
+          }
+          if (dup) continue;
+          Handle3d hd;
+          hd.front = front_of_label[fl];
+          hd.position = plane.T_world_plane *
+                        Eigen::Vector3d(c.x(), c.y(), specular ? kSpecularCentre : 0.5 * depth);
+          hd.size = Eigen::Vector3d(w, ht, depth);
+          hd.bar = hi > 0.06;
+          hd.vertical = ht > w;
+          hd.specular = specular;
+          hd.confidence = conf;
+          map.fronts[hd.front].handles.push_back(static_cast<int>(map.handles.size()));
+          map.handles.push_back(hd);
+        }
+      };
+      add_handles(proud, false);
+      add_handles(hole, true);
+
+      // A drawer stack whose gaps no view saw through: split a front between
+      // horizontal handles stacked one above the other, on the row between
+      // them with the most gap cells (the middle when there is none).
+      const std::size_t plane_fronts_end = map.fronts.size();
+      for (std::size_t fi = first_front; fi < plane_fronts_end; ++fi) {
+        std::vector<int> hs = map.fronts[fi].handles;
+        if (hs.size() < 2) continue;
+        const Eigen::Isometry3d to_plane = plane.T_world_plane.inverse();
+        auto hy = [&](int h) { return (to_plane * map.handles[h].position).y(); };
+        std::sort(hs.begin(), hs.end(), [&](int a, int b) { return hy(a) < hy(b); });
+        bool stacked = true;
+        for (std::size_t k = 0; k < hs.size(); ++k) {
+          const Handle3d& h = map.handles[hs[k]];
+          stacked = stacked && h.bar && !h.vertical;
+          if (k > 0)
+            stacked = stacked && hy(hs[k]) - hy(hs[k - 1]) >
+                                     0.5 * (h.size.y() + map.handles[hs[k - 1]].size.y()) + 0.03;
+        }
+        if (!stacked) continue;
+        const Front whole = map.fronts[fi];
+        const Eigen::Vector3d centre = to_plane * whole.T_world_front.translation();
+        const double x0 = centre.x() - 0.5 * whole.width, x1 = centre.x() + 0.5 * whole.width;
+        std::vector<double> cuts = {centre.y() - 0.5 * whole.height};
+        for (std::size_t k = 1; k < hs.size(); ++k) {
+          const double lo = hy(hs[k - 1]) + 0.5 * map.handles[hs[k - 1]].size.y() + 0.01;
+          const double hi = hy(hs[k]) - 0.5 * map.handles[hs[k]].size.y() - 0.01;
+          double best = 0.5 * (lo + hi);
+          int best_count = 0;
+          for (double yy = lo; yy <= hi; yy += r.cell) {
+            int count = 0;
+            for (double xx = x0; xx <= x1; xx += r.cell) {
+              int cx, cy;
+              if (r.Cell({xx, yy}, cx, cy)) count += gap.at<uchar>(cy, cx) > 0;
+            }
+            if (count > best_count) {
+              best_count = count;
+              best = yy;
+            }
+          }
+          cuts.push_back(best);
+        }
+        cuts.push_back(centre.y() + 0.5 * whole.height);
+        for (std::size_t k = 0; k < hs.size(); ++k) {
+          Front f = whole;
+          f.height = cuts[k + 1] - cuts[k];
+          f.T_world_front.translation() =
+              plane.T_world_plane * Eigen::Vector3d(centre.x(), 0.5 * (cuts[k] + cuts[k + 1]), 0);
+          f.handles = {hs[k]};
+          const std::size_t index = k == 0 ? fi : map.fronts.size();
+          map.handles[hs[k]].front = static_cast<int>(index);
+          if (k == 0)
+            map.fronts[fi] = f;
+          else
+            map.fronts.push_back(f);
+        }
+      }
+    }
+
+    // Classes; fronts without a handle are not kept (SOM+ opens fronts by their handles).
+    std::vector<Front> kept;
+    std::vector<int> new_index(map.fronts.size(), -1);
+    for (std::size_t i = 0; i < map.fronts.size(); ++i) {
+      Front f = map.fronts[i];
+      if (f.handles.empty()) continue;
+      const Handle3d& h = map.handles[f.handles.front()];
+      const Eigen::Vector3d l = f.T_world_front.inverse() * h.position;
+      if (f.height > 1.2) {
+        f.klass = FrontClass::kAppliance;  // a tall unit's door: fridge
+        f.hinge = l.x() > 0 ? HingeSide::kLeft : HingeSide::kRight;
+        f.confidence = 0.7;
+      } else if (!h.vertical && h.bar && f.height < 0.45 && f.width > f.height) {
+        f.klass = FrontClass::kDrawer;
+        f.confidence = 0.9;
+      } else if (!h.vertical && h.bar) {
+        f.klass = FrontClass::kAppliance;  // oven, dishwasher: a bar along the top, hinge below
+        f.hinge = HingeSide::kBottom;
+        f.confidence = 0.75;
+      } else {
+        f.klass = FrontClass::kDoor;
+        f.hinge = l.x() > 0 ? HingeSide::kLeft : HingeSide::kRight;
+        f.confidence = std::abs(l.x()) > 0.25 * f.width ? 0.9 : 0.6;
+      }
+      new_index[i] = static_cast<int>(kept.size());
+      kept.push_back(f);
+    }
+    std::vector<Handle3d> handles;
+    for (Front& f : kept) {
+      std::vector<int> hs;
+      for (int h : f.handles) {
+        Handle3d hd = map.handles[h];
+        hd.front = static_cast<int>(&f - kept.data());
+        hs.push_back(static_cast<int>(handles.size()));
+        handles.push_back(hd);
+      }
+      f.handles = hs;
+    }
+    map.fronts = std::move(kept);
+    map.handles = std::move(handles);
+
+    // Cabinets: fronts stacked in one column of a plane, extruded back to the wall behind.
+    std::vector<bool> used(map.fronts.size(), false);
+    for (std::size_t i = 0; i < map.fronts.size(); ++i) {
+      if (used[i]) continue;
+      const Front& f = map.fronts[i];
+      const Eigen::Isometry3d Tp = map.planes[f.plane].T_world_plane;
+      auto box_of = [&](const Front& g) {
+        const Eigen::Vector3d c = Tp.inverse() * g.T_world_front.translation();
+        return Box2{c.x() - 0.5 * g.width, c.y() - 0.5 * g.height, c.x() + 0.5 * g.width,
+                    c.y() + 0.5 * g.height};
+      };
+      Box2 u = box_of(f);
+      Cabinet cab;
+      cab.fronts.push_back(static_cast<int>(i));
+      used[i] = true;
+      for (std::size_t j = i + 1; j < map.fronts.size(); ++j) {
+        if (used[j] || map.fronts[j].plane != f.plane) continue;
+        const Box2 b = box_of(map.fronts[j]);
+        const double ov = std::min(u.x1, b.x1) - std::max(u.x0, b.x0);
+        if (ov > 0.8 * std::min(u.w(), b.w()) && std::abs(u.w() - b.w()) < 0.05 &&
+            (map.fronts[j].klass == FrontClass::kDrawer || f.klass == FrontClass::kDrawer)) {
+          u = {std::min(u.x0, b.x0), std::min(u.y0, b.y0), std::max(u.x1, b.x1),
+               std::max(u.y1, b.y1)};
+          cab.fronts.push_back(static_cast<int>(j));
+          used[j] = true;
+        }
+      }
+      // The nearest wall behind, parallel to the front.
+      const Eigen::Vector3d n = map.planes[f.plane].fit.normal;
+      const Eigen::Vector3d c = Tp * Eigen::Vector3d(u.Centre().x(), u.Centre().y(), 0);
+      double depth = -1;
+      for (const MapPlane& w : map.planes) {
+        if (w.klass != PlaneClass::kWall || w.fit.normal.dot(n) < 0.95) continue;
+        const double dist = w.fit.normal.dot(c) + w.fit.d;
+        if (dist > 0.1 && dist < 1.0 && (depth < 0 || dist < depth)) depth = dist;
+      }
+      if (depth < 0) continue;
+      cab.size = Eigen::Vector3d(u.w(), u.h(), depth);
+      cab.T_world_box = Tp;
+      cab.T_world_box.translation() = c - n * (0.5 * depth);
+      map.cabinets.push_back(cab);
+    }
+    (void)up;
+  } catch (const std::exception& e) {
+    return InternalError(std::string("interpret: fronts: ") + e.what());
+  }
+  return Status::Ok();
+}
+
+}  // namespace somkb::mapping::internal
