@@ -29,6 +29,7 @@ namespace {
 namespace fs = std::filesystem;
 using Eigen::Vector3d;
 using namespace somkb::mapping;
+namespace sim = somkb::sim;
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 Vector3d Vec(const nlohmann::json& j) { return Vector3d(j[0], j[1], j[2]); }

@@ -32,6 +32,7 @@
 
 namespace fs = std::filesystem;
 using namespace somkb::mapping;  // NOLINT: a driver program
+namespace sim = somkb::sim;
 using Clock = std::chrono::steady_clock;
 
 namespace {
@@ -165,12 +166,12 @@ int main(int argc, char** argv) {
     frames = 6;
     path_arg = "sweep";
   }
-  std::vector<CameraPathKind> paths;
-  if (path_arg == "sweep" || path_arg == "both") paths.push_back(CameraPathKind::kSweep);
-  if (path_arg == "handheld" || path_arg == "both") paths.push_back(CameraPathKind::kHandheld);
+  std::vector<sim::CameraPathKind> paths;
+  if (path_arg == "sweep" || path_arg == "both") paths.push_back(sim::CameraPathKind::kSweep);
+  if (path_arg == "handheld" || path_arg == "both") paths.push_back(sim::CameraPathKind::kHandheld);
   Totals all;
-  for (CameraPathKind path : paths) {
-    const char* pname = path == CameraPathKind::kSweep ? "sweep" : "handheld";
+  for (sim::CameraPathKind path : paths) {
+    const char* pname = path == sim::CameraPathKind::kSweep ? "sweep" : "handheld";
     for (int seed = 1; seed <= seeds; ++seed) {
       const std::string dir = work + "/" + pname + "_" + std::to_string(seed);
       if (!fs::exists(dir + "/truth.json")) {
@@ -199,7 +200,8 @@ int main(int argc, char** argv) {
         poses = truth;
       } else {
         ImportOptions io;
-        if (path == CameraPathKind::kHandheld) io.odom_vertical_sigma = io.odom_tilt_sigma_deg = 0;
+        if (path == sim::CameraPathKind::kHandheld)
+          io.odom_vertical_sigma = io.odom_tilt_sigma_deg = 0;
         const auto t0 = Clock::now();
         auto imp = ImportCapture(dir, io);
         import_s = Since(t0);
