@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <memory>
 #include <string>
@@ -20,9 +21,11 @@
 #include "cli/commands.h"
 #include "somkb/mapping/import.h"
 #include "somkb/mapping/import_kb.h"
+#include "somkb/mapping/interpret_kb.h"
 #include "somkb/reason/knowledge_base.h"
 #include "somkb/server/client.h"
 #include "somkb/server/kb_backend.h"
+#include "somkb/som/vocabulary.h"
 
 namespace somkb::cli {
 namespace {
@@ -61,7 +64,33 @@ struct ImportOutcome {
   mapping::ImportReport report;
   bool recorded = false;         // a KB was given and the import recorded in it
   mapping::ImportRecord record;  // what was recorded
+  bool map_recorded = false;     // the interpreted map was asserted too
+  mapping::MapRecord map;        // what it asserted
 };
+
+// Adds what the KB received to the import's import.json (written before the
+// KB was touched), so the folder says how many objects were asserted.
+Status NoteMapInImportJson(const mapping::ImportReport& report, const mapping::MapRecord& map) {
+  for (const auto& f : report.written) {
+    if (std::filesystem::path(f).filename() != "import.json") continue;
+    nlohmann::json j;
+    {
+      std::ifstream in(f);
+      j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+    }
+    if (j.is_discarded())
+      return CorruptionError(f + ": not JSON after the import wrote it; re-run the import");
+    j["kb_map"] = {{"map", map.map_iri},
+                   {"objects", map.objects()},
+                   {"new", map.created},
+                   {"perceived_again", map.reperceived},
+                   {"joints", map.joints.size()}};
+    std::ofstream out(f, std::ios::trunc);
+    out << j.dump(2) << "\n";
+    if (!out) return IOError(f + ": could not rewrite it with the KB's map objects");
+  }
+  return Status::Ok();
+}
 
 // The import shared by `somkb import` and the server's import op: runs the
 // pipeline, then records it through the KB's API (when kb is given).
@@ -79,6 +108,20 @@ Result<ImportOutcome> ImportInto(reason::KnowledgeBase* kb,
     if (!rec.ok()) return rec.status().WithContext("recording the import in the KB");
     out.record = std::move(rec).value();
     out.recorded = true;
+    if (out.report.map && !out.report.frames.empty()) {
+      // The map's objects are perceived when the capture ended.
+      mapping::RecordMapOptions mo;
+      mo.view_evidence = out.record.perceptions;
+      mo.capture = out.record.capture_iri;
+      mo.name = std::string(som::vocab::LocalName(out.record.map_iri))
+                    .substr(std::string_view("SemanticEnvironmentMap_").size());
+      auto map = mapping::RecordSemanticMap(*kb, *out.report.map, out.record.map_iri,
+                                            out.report.frames.back().timestamp, mo);
+      if (!map.ok()) return map.status().WithContext("asserting the interpreted map in the KB");
+      out.map = std::move(map).value();
+      out.map_recorded = true;
+      SOMKB_RETURN_IF_ERROR(NoteMapInImportJson(out.report, out.map));
+    }
   }
   return out;
 }
@@ -152,6 +195,12 @@ int RunImport(ImportArgs& a, const CliContext& ctx) {
     kb_note = "recorded " + outcome->record.capture_iri + " with " +
               std::to_string(outcome->record.perceptions.size()) + " camera perceptions in " +
               ctx.kb_path;
+    if (outcome->map_recorded) {
+      kb_note += "\nasserted " + std::to_string(outcome->map.objects()) + " map objects in " +
+                 outcome->map.map_iri + " (" + std::to_string(outcome->map.created) + " new, " +
+                 std::to_string(outcome->map.reperceived) + " perceived again, " +
+                 std::to_string(outcome->map.joints.size()) + " joint hypotheses)";
+    }
   }
   if (!ctx.quiet) {
     std::size_t accepted = 0;
@@ -202,7 +251,9 @@ server::KbBackend::Importer MakeServerImporter() {
                                    nlohmann::json{{"capture", rec.capture_iri},
                                                   {"camera", rec.camera_iri},
                                                   {"map", rec.map_iri},
-                                                  {"views", outcome.report.frames.size()}}};
+                                                  {"views", outcome.report.frames.size()},
+                                                  {"map_objects", outcome.map.objects()},
+                                                  {"map_objects_new", outcome.map.created}}};
       };
 }
 

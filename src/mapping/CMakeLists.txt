@@ -18,7 +18,7 @@ if(TARGET FLANN::FLANN)
 endif()
 # import_kb.cc records imports through the knowledge base's API (som writer).
 if(TARGET somkb_reason)
-  list(APPEND _somkb_mapping_srcs import_kb.cc)
+  list(APPEND _somkb_mapping_srcs import_kb.cc interpret_kb.cc)
   list(APPEND _somkb_mapping_deps somkb::reason somkb::som)
 endif()
 somkb_add_library(mapping SRCS ${_somkb_mapping_srcs}
