@@ -222,7 +222,12 @@ Result<MapRecord> RecordSemanticMap(reason::KnowledgeBase& kb,
     double best_iou = options.match_iou;
     for (Known& k : known) {
       if (k.taken || k.klass != p.klass) continue;
-      const double iou = geometry::IoU(k.box, p.box);
+      // geometry::IoU gives 0 for two identical boxes (coincident faces
+      // defeat its clipping), and the same map recorded twice gives exactly
+      // those: equal boxes are the same object.
+      const bool same =
+          k.box.pose.isApprox(p.box.pose, 1e-9) && k.box.size.isApprox(p.box.size, 1e-9);
+      const double iou = same ? 1.0 : geometry::IoU(k.box, p.box);
       if (iou > best_iou) {
         best_iou = iou;
         best = &k;
