@@ -219,14 +219,27 @@ TEST(InterpretKbCli, ImportAssertsTheMapAndExportLoadKeepsItsTriples) {
   ASSERT_EQ(RunSomkb("--kb " + kb.string() + " export --graph S " + s.string()), 0);
   ASSERT_EQ(RunSomkb("--kb " + kb2.string() + " load --graph A " + a.string()), 0);
   ASSERT_EQ(RunSomkb("--kb " + kb2.string() + " load --graph S " + s.string()), 0);
+  const std::string fronts =
+      "(rdfs_individual_of(X, '" + kKr + "Drawer') ; rdfs_individual_of(X, '" + kKr + "Door'))";
+  std::size_t first_fronts = 0;
+  {
+    auto k1 = reason::KnowledgeBase::Open(kb);
+    ASSERT_TRUE(k1.ok()) << k1.status();
+    auto k2 = reason::KnowledgeBase::Open(kb2);
+    ASSERT_TRUE(k2.ok()) << k2.status();
+    first_fronts = Count(**k1, fronts);
+    EXPECT_GT(first_fronts, 0u);
+    EXPECT_EQ((*k1)->Stats().store.per_graph, (*k2)->Stats().store.per_graph);
+    EXPECT_EQ(Count(**k2, fronts), first_fronts);
+  }
+  // The same capture imported again: the same fronts, each perceived twice.
+  ASSERT_EQ(RunSomkb("--kb " + kb.string() + " import " + so.out + " --out " +
+                     (dir.path() / "out2").string()),
+            0);
   auto k1 = reason::KnowledgeBase::Open(kb);
   ASSERT_TRUE(k1.ok()) << k1.status();
-  auto k2 = reason::KnowledgeBase::Open(kb2);
-  ASSERT_TRUE(k2.ok()) << k2.status();
-  EXPECT_GT(Count(**k1, "rdfs_individual_of(X, '" + kKr + "Handle')"), 0u);
-  EXPECT_EQ((*k1)->Stats().store.per_graph, (*k2)->Stats().store.per_graph);
-  EXPECT_EQ(Count(**k1, "rdfs_individual_of(X, '" + kKr + "Handle')"),
-            Count(**k2, "rdfs_individual_of(X, '" + kKr + "Handle')"));
+  EXPECT_EQ(Count(**k1, fronts), first_fronts);
+  EXPECT_EQ(Count(**k1, fronts + ", rdf_has(P, '" + kKr + "objectActedOn', X)"), 2 * first_fronts);
 }
 #endif
 
