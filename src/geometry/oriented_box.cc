@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -176,8 +177,37 @@ bool Overlap(const OrientedBox& a, const OrientedBox& b) {
   return true;
 }
 
+namespace {
+
+// The intersection of two boxes whose axes are parallel (b's rotation in a's
+// frame a signed permutation): a product of interval overlaps, exact even
+// when faces coincide, where clipping faces against each other is ill-posed
+// (identical boxes, the usual case when a map is matched against itself).
+std::optional<double> AlignedIntersectionVolume(const OrientedBox& a, const OrientedBox& b) {
+  constexpr double kTol = 1e-9;
+  const Eigen::Matrix3d r = a.pose.linear().transpose() * b.pose.linear();
+  const Eigen::Matrix3d abs_r = r.cwiseAbs();
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(abs_r.row(i).maxCoeff() - 1.0) > kTol) return std::nullopt;
+  }
+  const Eigen::Vector3d t = a.pose.linear().transpose() * (b.center() - a.center());
+  const Eigen::Vector3d ha = 0.5 * a.size;
+  const Eigen::Vector3d hb = abs_r * (0.5 * b.size);
+  double v = 1;
+  for (int i = 0; i < 3; ++i) {
+    const double lo = std::max(-ha[i], t[i] - hb[i]);
+    const double hi = std::min(ha[i], t[i] + hb[i]);
+    if (hi <= lo) return 0.0;
+    v *= hi - lo;
+  }
+  return v;
+}
+
+}  // namespace
+
 double IntersectionVolume(const OrientedBox& a, const OrientedBox& b) {
   if (a.Volume() <= 0 || b.Volume() <= 0 || !Overlap(a, b)) return 0;
+  if (auto aligned = AlignedIntersectionVolume(a, b)) return *aligned;
   const std::array<HalfSpace, 6> a_faces = Faces(a);
   const double v = ClippedShares(a, b, nullptr) + ClippedShares(b, a, &a_faces);
   return std::max(0.0, std::min(v, std::min(a.Volume(), b.Volume())));

@@ -46,6 +46,22 @@ TEST(OrientedBoxTest, IoUOfKnownConfigurations) {
   EXPECT_NEAR(IoU(unit, Box({0, 0, 0}, {1, 1, 1}, M_PI / 4)), octagon / (2 - octagon), 1e-12);
 }
 
+// Boxes whose faces coincide (a map matched against itself): clipping faces
+// against each other is ill-posed there, so parallel boxes take the exact
+// interval product.
+TEST(OrientedBoxTest, IoUOfCoincidentFacesIsExact) {
+  const OrientedBox drawer = Box({2.31, 0.57, 0.72}, {0.45, 0.6, 0.18}, 0.3);
+  EXPECT_NEAR(IoU(drawer, drawer), 1, 1e-12);
+  // The same box described turned a quarter turn, with depth and width swapped.
+  const OrientedBox turned = Box({2.31, 0.57, 0.72}, {0.6, 0.45, 0.18}, 0.3 + M_PI / 2);
+  EXPECT_NEAR(IoU(drawer, turned), 1, 1e-9);
+  // Half of it, sharing three faces.
+  OrientedBox half = drawer;
+  half.size.x() *= 0.5;
+  half.pose.translation() += drawer.pose.linear() * Eigen::Vector3d(0.25 * drawer.size.x(), 0, 0);
+  EXPECT_NEAR(IoU(drawer, half), 0.5, 1e-9);
+}
+
 TEST(OrientedBoxTest, IntersectionVolumeAgreesWithSampling) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> unit(0, 1);
