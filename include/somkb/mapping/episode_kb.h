@@ -1,0 +1,50 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// Recording an opening episode (episode.h) in the knowledge base as KnowRob's
+// semantic maps encode articulated parts: the moving part (a Drawer or a
+// Door) with its box at the episode's closed time, its container (a
+// Cupboard) with properPhysicalParts, the learnt joint and the handle's
+// openingTrajectory. A part the map already holds (a front whose box
+// overlaps the measured one) is confirmed rather than minted again.
+// Thread safety: RecordEpisode serializes through KnowledgeBase::Record.
+#pragma once
+
+#include <string>
+
+#include "somkb/base/result.h"
+#include "somkb/mapping/episode.h"
+
+namespace somkb::reason {
+class KnowledgeBase;
+}
+
+namespace somkb::mapping {
+
+// Options of RecordEpisode.
+struct EpisodeRecordOptions {
+  std::string map_iri;           // the part and its container go describedInMap this (empty: none)
+  double reuse_iou = 0.3;        // an existing object's box above this IoU is the part
+  double drawer_depth_m = 0.40;  // a drawer's depth when the episode did not see it
+  double door_thickness_m = 0.02;  // a door's box depth
+  // Returns an error naming the first bad field.
+  Status Validate() const;
+};
+
+// What RecordEpisode wrote.
+struct EpisodeRecord {
+  std::string part_iri;        // the Drawer / Door
+  bool reused = false;         // true when part_iri was already in the map (confirmed)
+  double reuse_iou = 0.0;      // IoU of the reused object's box with the measured one
+  std::string container_iri;   // the Cupboard the part belongs to
+  std::string joint_iri;       // HingedJoint / PrismaticJoint; empty for a rigid model
+  std::string trajectory_iri;  // the openingTrajectory
+  std::string perception_iri;  // the part's box perception at the closed time
+};
+
+// Writes the episode in one transaction. FailedPrecondition when the episode
+// has no trajectory; InvalidArgument for options out of range.
+Result<EpisodeRecord> RecordEpisode(reason::KnowledgeBase& kb,
+                                    const EpisodeResult& r,
+                                    const EpisodeRecordOptions& options = {});
+
+}  // namespace somkb::mapping
