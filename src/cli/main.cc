@@ -7,6 +7,9 @@
 
 #include "cli/commands.h"
 #include "somkb/config.h"
+#if SOMKB_HAVE_MAPPING
+#include "somkb/mapping/articulation_kb.h"
+#endif
 
 namespace somkb::cli {
 
@@ -37,6 +40,9 @@ int main(int argc, char** argv) {
   somkb::cli::RegisterSimulateCommand(app, ctx);
   somkb::cli::RegisterImportCommand(app, ctx);
   somkb::cli::RegisterArticulationCommand(app, ctx);
+  // articulation_model/2 and opening_pose/3 in every KB this process opens.
+  if (const somkb::Status st = somkb::mapping::RegisterArticulationExtension(); !st.ok())
+    return somkb::cli::Fail("articulation extension: " + st.message());
 #endif
 
   try {

@@ -18,7 +18,7 @@ if(TARGET FLANN::FLANN)
 endif()
 # import_kb.cc records imports through the knowledge base's API (som writer).
 if(TARGET somkb_reason)
-  list(APPEND _somkb_mapping_srcs import_kb.cc episode_kb.cc)
+  list(APPEND _somkb_mapping_srcs import_kb.cc episode_kb.cc articulation_kb.cc)
   list(APPEND _somkb_mapping_deps somkb::reason somkb::som somkb::geometry)
 endif()
 somkb_add_library(mapping SRCS ${_somkb_mapping_srcs}

@@ -11,6 +11,7 @@
 #include <filesystem>
 
 #include "mapping/test_util.h"
+#include "somkb/mapping/articulation_kb.h"
 #include "somkb/reason/knowledge_base.h"
 #include "somkb/sim/simulator.h"
 #include "somkb/som/writer.h"
@@ -138,6 +139,95 @@ TEST(EpisodeKbTest, EpisodeWithoutTrajectoryIsRefused) {
   ASSERT_FALSE(rec.ok());
   EXPECT_EQ(rec.status().code(), StatusCode::kFailedPrecondition);
   EXPECT_NE(rec.status().message().find("nowhere"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace somkb::mapping
+
+namespace somkb::mapping {
+namespace {
+
+class ArticulationKbTest : public ::testing::Test {
+ protected:
+  void SetUp() override { ASSERT_TRUE(RegisterArticulationExtension().ok()); }
+};
+
+TEST_F(ArticulationKbTest, ModelOfARecordedEpisode) {
+  const DrawerEpisode& ep = Episode();
+  ASSERT_TRUE(ep.result.has_value()) << ep.error;
+  auto kb = reason::KnowledgeBase::OpenMemory();
+  ASSERT_TRUE(kb.ok()) << kb.status();
+  auto rec = RecordEpisode(**kb, *ep.result);
+  ASSERT_TRUE(rec.ok()) << rec.status();
+  const std::string part = Quoted(rec->part_iri);
+  auto model =
+      (*kb)->AskAll("articulation_model(" + part + ", prismatic([X, Y, Z], L, U)), opening_pose(" +
+                    part + ", 0.1, Pose)");
+  ASSERT_TRUE(model.ok()) << model.status();
+  ASSERT_EQ(model->size(), 1u);
+  const auto& b = model->front().bindings;
+  const Eigen::Vector3d axis(b[0].value.real, b[1].value.real, b[2].value.real);
+  EXPECT_GT(axis.dot(ep.result->joint.axis), std::cos(2.0 * 3.14159265 / 180.0));
+  EXPECT_NEAR(b[4].value.real, ep.result->joint.upper, 0.01);
+  ASSERT_EQ(b[5].value.args.size(), 16u);
+  const Eigen::Vector3d at(b[5].value.args[3].real, b[5].value.args[7].real,
+                           b[5].value.args[11].real);
+  EXPECT_LT((at - ep.result->joint.PositionAt(0.1)).norm(), 0.01);
+}
+
+TEST_F(ArticulationKbTest, ModelOfPlainTouchPerceptions) {
+  auto kb = reason::KnowledgeBase::OpenMemory();
+  ASSERT_TRUE(kb.ok()) << kb.status();
+  const std::string door = "http://knowrob.org/kb/knowrob.owl#Door7";
+  const std::string kr = "http://knowrob.org/kb/knowrob.owl#";
+  // A handle 0.4 m from a vertical hinge at (1, 2, 0.5), turning 0..80 degrees.
+  const Eigen::Vector3d hinge(1.0, 2.0, 0.5);
+  std::vector<TrajectorySample> direct;
+  ASSERT_TRUE(
+      (*kb)
+          ->Record([&](som::Writer& w) -> Status {
+            w.Individual(door, kr + "Door");
+            w.Individual(kr + "Traj7", kr + "Trajectory");
+            w.Relation(door, kr + "openingTrajectory", kr + "Traj7");
+            for (int i = 0; i < 20; ++i) {
+              const double a = (80.0 * i / 19.0) * 3.14159265 / 180.0;
+              Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+              T.linear() = Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).matrix();
+              T.translation() = hinge + T.linear() * Eigen::Vector3d(0.4, 0, 0);
+              direct.push_back({100.0 + i, T.translation(), Eigen::Quaterniond(T.linear())});
+              const std::string p = kr + "Traj7_P" + std::to_string(i);
+              w.Individual(p, kr + "Point3D");
+              w.Relation(kr + "Traj7", kr + "pointOnTrajectory", p);
+              som::PerceptionOptions po;
+              po.perception_class = kr + "TouchPerception";
+              SOMKB_RETURN_IF_ERROR(w.Perception(p, T, 100.0 + i, po).status());
+            }
+            return Status::Ok();
+          })
+          .ok());
+  auto model =
+      (*kb)->AskAll("articulation_model(knowrob:'Door7', revolute(A, [OX, OY, OZ], L, U))");
+  ASSERT_TRUE(model.ok()) << model.status();
+  ASSERT_EQ(model->size(), 1u);
+  const auto& b = model->front().bindings;
+  ASSERT_EQ(b[0].value.args.size(), 3u);
+  EXPECT_GT(std::fabs(b[0].value.args[2].real), 0.999);
+  EXPECT_NEAR(b[1].value.real, hinge.x(), 0.01);
+  EXPECT_NEAR(b[2].value.real, hinge.y(), 0.01);
+  // The KB's model is the learner's on the same poses (which leaves one end sample of
+  // the 20 noise-free ones out of its range here: 76 of 80 degrees).
+  auto learnt = LearnArticulation(direct);
+  ASSERT_TRUE(learnt.ok()) << learnt.status();
+  EXPECT_NEAR(b[4].value.real, learnt->lower, 1e-6);
+  EXPECT_NEAR(b[5].value.real, learnt->upper, 1e-6);
+  EXPECT_GT(b[5].value.real - b[4].value.real, 70.0 * 3.14159265 / 180.0);
+  auto n = (*kb)->AskAll("somkb_trajectory_samples(knowrob:'Door7', S), length(S, N)");
+  ASSERT_TRUE(n.ok()) << n.status();
+  ASSERT_EQ(n->size(), 1u);
+  EXPECT_EQ(n->front().bindings[1].value.integer, 20);
+  auto none = (*kb)->AskAll("articulation_model(knowrob:'Nothing', M)");
+  ASSERT_TRUE(none.ok()) << none.status();
+  EXPECT_TRUE(none->empty());
 }
 
 }  // namespace
