@@ -36,7 +36,9 @@ void RegisterServerCommands(CLI::App& app, CliContext& ctx);       // serve, ask
 void RegisterSimulateCommand(CLI::App& app, CliContext& ctx);      // simulate (mapping builds only)
 void RegisterImportCommand(CLI::App& app, CliContext& ctx);        // import (mapping builds only)
 void RegisterArticulationCommand(CLI::App& app, CliContext& ctx);  // articulation (mapping builds)
-void RegisterCogmapCommands(CLI::App& app, CliContext& ctx);       // cogmap simulate, cogmap run
+// `somkb --kb DB observe-opening EPISODE_DIR`: one opening episode into the map.
+void RegisterObserveOpeningCommand(CLI::App& app, CliContext& ctx);
+void RegisterCogmapCommands(CLI::App& app, CliContext& ctx);  // cogmap simulate, cogmap run
 #if SOMKB_HAVE_MAPPING
 // The server's import op: `somkb import`'s own code run in the server (import_command.cc).
 server::KbBackend::Importer MakeServerImporter();

@@ -13,11 +13,13 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <memory>
 #include <string>
 
 #include "cli/commands.h"
+#include "somkb/mapping/episode_kb.h"
 #include "somkb/mapping/import.h"
 #include "somkb/mapping/import_kb.h"
 #include "somkb/reason/knowledge_base.h"
@@ -35,7 +37,7 @@ struct ImportArgs {
   std::string name;
   bool no_loops = false;
   bool no_pose_guess = false;
-  std::string stages = "register,interpret";
+  std::string stages = "register,interpret,episodes";
   mapping::ImportOptions options;
 };
 
@@ -53,15 +55,46 @@ mapping::ImportOptions OptionsOf(const ImportArgs& a) {
   opt.out_dir = a.out;
   opt.loop_closure = !a.no_loops;
   opt.use_pose_guess = !a.no_pose_guess;
-  opt.interpret = a.stages != "register";
+  opt.interpret = a.stages == "all" || a.stages.find("interpret") != std::string::npos;
   return opt;
 }
 
 struct ImportOutcome {
   mapping::ImportReport report;
-  bool recorded = false;         // a KB was given and the import recorded in it
-  mapping::ImportRecord record;  // what was recorded
+  bool recorded = false;                          // a KB was given and the import recorded in it
+  mapping::ImportRecord record;                   // what was recorded
+  std::vector<mapping::EpisodeOutcome> episodes;  // CAPTURE/interactions, when that stage runs
 };
+
+bool RunsEpisodes(const std::string& stages) {
+  return stages == "all" || stages.find("episodes") != std::string::npos;
+}
+
+// Adds the episode counts to OUT/import.json (written by the import itself).
+Status AddEpisodeCounts(const std::string& out_dir, const std::vector<mapping::EpisodeOutcome>& e) {
+  if (out_dir.empty()) return Status::Ok();
+  const std::filesystem::path path = std::filesystem::path(out_dir) / "import.json";
+  nlohmann::json j = nlohmann::json::object();
+  if (std::ifstream in(path); in) {
+    j = nlohmann::json::parse(in, nullptr, false);
+    if (j.is_discarded())
+      return CorruptionError(path.string() + ": not JSON; re-run the import to rewrite it");
+  }
+  std::size_t recorded = 0, reused = 0, failed = 0;
+  for (const auto& o : e) {
+    recorded += o.record.has_value();
+    reused += o.record && o.record->reused;
+    failed += !o.status.ok();
+  }
+  j["episodes"] = {{"processed", e.size() - failed},
+                   {"recorded", recorded},
+                   {"reused", reused},
+                   {"failed", failed}};
+  std::ofstream out(path);
+  out << j.dump(2) << "\n";
+  if (!out) return IOError(path.string() + ": cannot write the episode counts");
+  return Status::Ok();
+}
 
 // The import shared by `somkb import` and the server's import op: runs the
 // pipeline, then records it through the KB's API (when kb is given).
@@ -79,6 +112,26 @@ Result<ImportOutcome> ImportInto(reason::KnowledgeBase* kb,
     if (!rec.ok()) return rec.status().WithContext("recording the import in the KB");
     out.record = std::move(rec).value();
     out.recorded = true;
+  }
+  const std::string interactions = (std::filesystem::path(a.capture) / "interactions").string();
+  if (RunsEpisodes(a.stages) && std::filesystem::is_directory(interactions)) {
+    mapping::EpisodeRecordOptions eo;
+    eo.map_iri = out.record.map_iri;
+    const auto t0 = std::chrono::steady_clock::now();
+    SOMKB_ASSIGN_OR_RETURN(
+        out.episodes,
+        mapping::ProcessEpisodes(kb, interactions, eo, [&](std::size_t done, std::size_t total) {
+          if (opt.progress) {
+            mapping::ImportProgress p;
+            p.stage = "episodes";
+            p.done = done;
+            p.total = total;
+            p.elapsed_s =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            opt.progress(p);
+          }
+        }));
+    SOMKB_RETURN_IF_ERROR(AddEpisodeCounts(a.out, out.episodes));
   }
   return out;
 }
@@ -109,9 +162,20 @@ int RunRemoteImport(const ImportArgs& a, const CliContext& ctx) {
 }
 
 int RunImport(ImportArgs& a, const CliContext& ctx) {
-  if (a.stages != "register" && a.stages != "register,interpret" && a.stages != "all") {
-    return Fail("import: --stages " + a.stages +
-                ": unknown; use 'register' or 'register,interpret' (the default)");
+  if (a.stages != "all") {
+    std::size_t from = 0;
+    bool has_register = false;
+    while (from <= a.stages.size()) {
+      const std::size_t comma = std::min(a.stages.find(',', from), a.stages.size());
+      const std::string stage = a.stages.substr(from, comma - from);
+      if (stage != "register" && stage != "interpret" && stage != "episodes")
+        return Fail("import: --stages " + a.stages + ": unknown stage '" + stage +
+                    "'; use a comma list of register, interpret, episodes "
+                    "(default register,interpret,episodes) or all");
+      has_register = has_register || stage == "register";
+      from = comma + 1;
+    }
+    if (!has_register) return Fail("import: --stages " + a.stages + ": must include register");
   }
   if (!a.socket.empty()) return RunRemoteImport(a, ctx);
   if (auto camera = mapping::ParseTumCamera(a.tum_camera); !camera.ok())
@@ -179,6 +243,17 @@ int RunImport(ImportArgs& a, const CliContext& ctx) {
           "cabinets\n",
           m.seconds, m.planes.size(), m.floor_found ? "found" : "not found", m.fronts.size(),
           m.handles.size(), specular, m.cabinets.size());
+    }
+    for (const auto& e : outcome->episodes) {
+      if (!e.status.ok())
+        std::printf("episode %s: not recorded: %s\n", e.dir.c_str(), e.status.message().c_str());
+      else if (e.record)
+        std::printf("episode %s: %s %s %s\n", e.dir.c_str(),
+                    mapping::JointModelTypeName(e.result->joint.type),
+                    e.record->reused ? "confirmed" : "new", e.record->part_iri.c_str());
+      else
+        std::printf("episode %s: %s (no --kb: not recorded)\n", e.dir.c_str(),
+                    mapping::JointModelTypeName(e.result->joint.type));
     }
     for (const auto& s : report->skipped) std::printf("skipped: %s\n", s.c_str());
     for (const auto& f : report->written) std::printf("wrote %s\n", f.c_str());
@@ -284,8 +359,9 @@ void RegisterImportCommand(CLI::App& app, CliContext& ctx) {
                   "Let a loop correct its chained guess by this many odometry sigmas (0 = off)")
       ->capture_default_str();
   cmd->add_option("--stages", args->stages,
-                  "Stages after reading: 'register' or 'register,interpret' (planes, fronts, "
-                  "handles, cabinets)")
+                  "Stages after reading, a comma list: register, interpret (planes, fronts, "
+                  "handles, cabinets), episodes (CAPTURE/interactions: joints, trajectories); "
+                  "or all")
       ->capture_default_str();
   cmd->add_flag("--no-loops", args->no_loops,
                 "Only chain consecutive views (no loop edges, no pose graph)");

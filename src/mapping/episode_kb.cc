@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "somkb/mapping/episode_kb.h"
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <optional>
 
 #include "somkb/geometry/oriented_box.h"
@@ -174,6 +176,45 @@ Result<EpisodeRecord> RecordEpisode(reason::KnowledgeBase& kb,
   });
   if (!written.ok()) return written;
   return record;
+}
+
+Result<std::vector<EpisodeOutcome>> ProcessEpisodes(
+    reason::KnowledgeBase* kb,
+    const std::string& interactions_dir,
+    const EpisodeRecordOptions& options,
+    const std::function<void(std::size_t, std::size_t)>& progress) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(interactions_dir, ec))
+    return NotFoundError(
+        "episodes: " + interactions_dir +
+        " is not a folder; a capture's opening episodes are in CAPTURE/interactions");
+  std::vector<fs::path> dirs;
+  for (const auto& e : fs::directory_iterator(interactions_dir, ec))
+    if (e.is_directory()) dirs.push_back(e.path());
+  if (ec) return IOError("episodes: listing " + interactions_dir + ": " + ec.message());
+  std::sort(dirs.begin(), dirs.end());
+  std::vector<EpisodeOutcome> out;
+  for (const auto& d : dirs) {
+    EpisodeOutcome o;
+    o.dir = d.string();
+    auto r = ProcessEpisode(o.dir);
+    if (!r.ok()) {
+      o.status = r.status();
+    } else {
+      o.result = std::move(r).value();
+      if (kb != nullptr) {
+        auto rec = RecordEpisode(*kb, *o.result, options);
+        if (rec.ok())
+          o.record = std::move(rec).value();
+        else
+          o.status = rec.status();
+      }
+    }
+    out.push_back(std::move(o));
+    if (progress) progress(out.size(), dirs.size());
+  }
+  return out;
 }
 
 }  // namespace somkb::mapping

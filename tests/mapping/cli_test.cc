@@ -260,5 +260,72 @@ TEST(SomkbCli, ImportTakesTheOdometryModelAndRejectsAStiffOne) {
   EXPECT_FALSE(fs::exists(dir.path() / "s" / "trajectory.txt"));
 }
 
+// Import with the episodes stage, then one more observation of an episode,
+// then the SOM+ paper's query on the map built from perception: a cup put at
+// a detected drawer's centre is in it, and the drawer's learnt trajectory is
+// found from the cup.
+TEST(SomkbCli, ImportRecordsEpisodesAndAnswersThePaperQuery) {
+  TempDir dir("import_episodes");
+  SimulatorOptions o;
+  o.out = (dir.path() / "cap").string();
+  o.frames = 2;
+  o.kitchen.seed = 3;
+  o.interactions = 4;
+  ASSERT_TRUE(SimulateCapture(o).ok());
+  const fs::path out = dir.path() / "out";
+  const fs::path kb = dir.path() / "kb.db";
+  const CmdResult r = Somkb({"--kb", kb.string(), "import", o.out, "--out", out.string(),
+                             "--stages", "register,episodes"});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("episodes 4/4 done"), std::string::npos) << r.out;
+  std::ifstream in(out / "import.json");
+  const std::string json((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(json.find("\"episodes\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"recorded\": 4"), std::string::npos) << json;
+
+  // The first drawer recorded: observing its episode again confirms it.
+  const CmdResult drawers = Somkb({"--kb", kb.string(), "query",
+                                   "rdfs_individual_of(D, knowrob:'Drawer'), "
+                                   "rdf_has(D, knowrob:openingTrajectory, T), "
+                                   "current_object_pose(D, P), rdf_has(D, rdfs:label, L)"});
+  ASSERT_EQ(drawers.exit_code, 0) << drawers.out;
+  ASSERT_NE(drawers.out.find("D = "), std::string::npos) << drawers.out;
+  const CmdResult again =
+      Somkb({"--kb", kb.string(), "query",
+             "rdfs_individual_of(D, knowrob:'Drawer'), rdf_has(D, knowrob:openingTrajectory, _), "
+             "rdf_has(D, rdfs:label, literal(lang(_, L))), !, write(L), nl"});
+  ASSERT_EQ(again.exit_code, 0) << again.out;
+  const std::string label = again.out.substr(0, again.out.find('\n'));
+  const fs::path episode = fs::path(o.out) / "interactions" / label;
+  ASSERT_TRUE(fs::is_directory(episode)) << again.out;
+  const CmdResult observed = Somkb({"--kb", kb.string(), "observe-opening", episode.string()});
+  ASSERT_EQ(observed.exit_code, 0) << observed.out;
+  EXPECT_NE(observed.out.find("confirmed"), std::string::npos) << observed.out;
+
+  // Cup67 at that drawer's centre, then the paper's query verbatim.
+  const CmdResult cup = Somkb(
+      {"--kb", kb.string(), "query",
+       "rdfs_individual_of(D, knowrob:'Drawer'), rdf_has(D, rdfs:label, literal(lang(_, '" + label +
+           "'))), current_object_pose(D, [_, _, _, X, _, _, _, Y, _, _, _, Z|_]), "
+           "rdf_assert(knowrob:'Cup67', rdf:type, knowrob:'Cup'), "
+           "rdf_assert(knowrob:'Cup67', knowrob:depthOfObject, literal(type(xsd:double, '0.08'))), "
+           "rdf_assert(knowrob:'Cup67', knowrob:widthOfObject, literal(type(xsd:double, '0.08'))), "
+           "rdf_assert(knowrob:'Cup67', knowrob:heightOfObject, literal(type(xsd:double, "
+           "'0.08'))), "
+           "somkb_now(Now), perceive(knowrob:'Cup67', [1,0,0,X, 0,1,0,Y, 0,0,1,Z, 0,0,0,1], Now), "
+           "write(D), nl"});
+  ASSERT_EQ(cup.exit_code, 0) << cup.out;
+  const std::string drawer = cup.out.substr(0, cup.out.find('\n'));
+  const CmdResult paper = Somkb(
+      {"--kb", kb.string(), "query",
+       "rdf_triple(knowrob:'in-ContGeneric', knowrob:'Cup67', B), rdf_has(B, "
+       "knowrob:openingTrajectory, Traj), findall(P, rdf_has(Traj, knowrob:pointOnTrajectory, P), "
+       "Points)"});
+  ASSERT_EQ(paper.exit_code, 0) << paper.out;
+  EXPECT_NE(paper.out.find("B = '" + drawer + "'"), std::string::npos) << drawer << "\n"
+                                                                       << paper.out;
+  EXPECT_NE(paper.out.find("OpeningTrajectory_"), std::string::npos) << paper.out;
+}
+
 }  // namespace
 }  // namespace somkb::mapping

@@ -9,7 +9,10 @@
 // Thread safety: RecordEpisode serializes through KnowledgeBase::Record.
 #pragma once
 
+#include <functional>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "somkb/base/result.h"
 #include "somkb/mapping/episode.h"
@@ -46,5 +49,23 @@ struct EpisodeRecord {
 Result<EpisodeRecord> RecordEpisode(reason::KnowledgeBase& kb,
                                     const EpisodeResult& r,
                                     const EpisodeRecordOptions& options = {});
+
+// One episode folder of a capture, processed (and recorded when a KB is given).
+struct EpisodeOutcome {
+  std::string dir;
+  Status status;                        // why it was not processed or recorded
+  std::optional<EpisodeResult> result;  // ProcessEpisode's, when it succeeded
+  std::optional<EpisodeRecord> record;  // RecordEpisode's, when recorded
+};
+
+// Processes every episode folder of `interactions_dir` (CAPTURE/interactions)
+// in name order and records each in `kb` when it is not null. One bad episode
+// does not stop the others (its outcome says why); NotFound when the folder
+// does not exist. `progress(done, total)` is called after each episode.
+Result<std::vector<EpisodeOutcome>> ProcessEpisodes(
+    reason::KnowledgeBase* kb,
+    const std::string& interactions_dir,
+    const EpisodeRecordOptions& options = {},
+    const std::function<void(std::size_t done, std::size_t total)>& progress = {});
 
 }  // namespace somkb::mapping
