@@ -1,0 +1,71 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// Recording an opening episode (episode.h) in the knowledge base as KnowRob's
+// semantic maps encode articulated parts: the moving part (a Drawer or a
+// Door) with its box at the episode's closed time, its container (a
+// Cupboard) with properPhysicalParts, the learnt joint and the handle's
+// openingTrajectory. A part the map already holds (a front whose box
+// overlaps the measured one) is confirmed rather than minted again.
+// Thread safety: RecordEpisode serializes through KnowledgeBase::Record.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "somkb/base/result.h"
+#include "somkb/mapping/episode.h"
+
+namespace somkb::reason {
+class KnowledgeBase;
+}
+
+namespace somkb::mapping {
+
+// Options of RecordEpisode.
+struct EpisodeRecordOptions {
+  std::string map_iri;           // the part and its container go describedInMap this (empty: none)
+  double reuse_iou = 0.3;        // an existing object's box above this IoU is the part
+  double drawer_depth_m = 0.40;  // a drawer's depth when the episode did not see it
+  double door_thickness_m = 0.02;  // a door's box depth
+  // Returns an error naming the first bad field.
+  Status Validate() const;
+};
+
+// What RecordEpisode wrote.
+struct EpisodeRecord {
+  std::string part_iri;        // the Drawer / Door
+  bool reused = false;         // true when part_iri was already in the map (confirmed)
+  double reuse_iou = 0.0;      // IoU of the reused object's box with the measured one
+  std::string container_iri;   // the Cupboard the part belongs to
+  std::string joint_iri;       // HingedJoint / PrismaticJoint; empty for a rigid model
+  std::string trajectory_iri;  // the openingTrajectory
+  std::string perception_iri;  // the part's box perception at the closed time
+};
+
+// Writes the episode in one transaction. FailedPrecondition when the episode
+// has no trajectory; InvalidArgument for options out of range.
+Result<EpisodeRecord> RecordEpisode(reason::KnowledgeBase& kb,
+                                    const EpisodeResult& r,
+                                    const EpisodeRecordOptions& options = {});
+
+// One episode folder of a capture, processed (and recorded when a KB is given).
+struct EpisodeOutcome {
+  std::string dir;
+  Status status;                        // why it was not processed or recorded
+  std::optional<EpisodeResult> result;  // ProcessEpisode's, when it succeeded
+  std::optional<EpisodeRecord> record;  // RecordEpisode's, when recorded
+};
+
+// Processes every episode folder of `interactions_dir` (CAPTURE/interactions)
+// in name order and records each in `kb` when it is not null. One bad episode
+// does not stop the others (its outcome says why); NotFound when the folder
+// does not exist. `progress(done, total)` is called after each episode.
+Result<std::vector<EpisodeOutcome>> ProcessEpisodes(
+    reason::KnowledgeBase* kb,
+    const std::string& interactions_dir,
+    const EpisodeRecordOptions& options = {},
+    const std::function<void(std::size_t done, std::size_t total)>& progress = {});
+
+}  // namespace somkb::mapping
