@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 
 #include <filesystem>
+#include <optional>
 #include <random>
 #include <set>
 #include <sstream>
@@ -247,10 +248,10 @@ TEST(KbServerProcessTest, KillDuringTellStormLosesNoAcknowledgedTell) {
     });
     ASSERT_TRUE(n.ok()) << n.status();
     for (const auto& s : acked) ASSERT_TRUE(seen.count(s)) << "round " << round << " lost " << s;
-    std::thread killer([pid, delay = std::uniform_int_distribution<int>(10, 80)(rng)] {
-      std::this_thread::sleep_for(std::chrono::milliseconds(delay));
-      kill(pid, SIGKILL);
-    });
+    // The kill comes 10-80 ms after the round's first acknowledged tell, so
+    // every round tests a kill amid tells however slow a durable commit is
+    // here (under sanitizers on a loaded machine one can take over 10 ms).
+    std::optional<std::thread> killer;
     for (int i = 0;; ++i) {
       std::string s = "http://knowrob.org/kb/knowrob.owl#Crash_" + std::to_string(round) + "_" +
                       std::to_string(i);
@@ -260,8 +261,15 @@ TEST(KbServerProcessTest, KillDuringTellStormLosesNoAcknowledgedTell) {
       auto ack = c->Call({{"op", "tell"}, {"triples", triples}});
       if (!ack.ok()) break;
       acked.push_back(s);
+      if (!killer) {
+        killer.emplace([pid, delay = std::uniform_int_distribution<int>(10, 80)(rng)] {
+          std::this_thread::sleep_for(std::chrono::milliseconds(delay));
+          kill(pid, SIGKILL);
+        });
+      }
     }
-    killer.join();
+    ASSERT_TRUE(killer.has_value()) << "round " << round << ": no tell was acknowledged";
+    killer->join();
     c.reset();
     int status = 0;
     waitpid(pid, &status, 0);
@@ -274,7 +282,7 @@ TEST(KbServerProcessTest, KillDuringTellStormLosesNoAcknowledgedTell) {
   ASSERT_TRUE(all.ok()) << all.status();
   ASSERT_EQ(all->size(), 1u);
   EXPECT_GE(all->at(0).bindings[0].value.integer, static_cast<int64_t>(acked.size() * 10));
-  EXPECT_GT(acked.size(), 20u);
+  EXPECT_GE(acked.size(), 20u);  // at least one per round
   std::printf("crash test: %zu acknowledged tells over 20 kills in %.1f s\n", acked.size(),
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
 }

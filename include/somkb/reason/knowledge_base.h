@@ -55,7 +55,9 @@ struct Value {
   // than kMaxDepth. (A cyclic binding, X = f(X), arrives as SWI-Prolog's
   // finite @(Template, [S_1=Value, ...]) compound.)
   enum class Kind { kAtom, kInteger, kFloat, kString, kVariable, kList, kCompound, kTerm };
-  static constexpr int kMaxDepth = 10'000;
+  // 1,000 levels keep the recursive detach (and Value's own destructor and
+  // printers) well inside a thread's stack, also under AddressSanitizer.
+  static constexpr int kMaxDepth = 1'000;
   Kind kind = Kind::kAtom;
   // kAtom: the atom text (an RDF resource is an atom holding its full IRI);
   // kString, kTerm: the text; kCompound: the functor name; kVariable: "_G123".

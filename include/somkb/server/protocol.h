@@ -68,7 +68,7 @@
 //   unbound variables         -> {"var":"_G12"}
 //   other compound terms      -> {"functor":"f","args":[...]}
 //   cyclic terms (X = f(X))   -> SWI's finite form @(S_1,[S_1=f(S_1)]) as a compound
-//   the part of a term nested over 10,000 deep -> {"term":"f(f(..."} (its writeq text)
+//   the part of a term nested over 1,000 deep -> {"term":"f(f(..."} (its writeq text)
 // (`somkb ask --format json` prints literals as compounds, like `somkb query`.)
 //
 // Limits (server options, see server.h; `somkb serve` flags): a request line
