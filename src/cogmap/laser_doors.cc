@@ -29,8 +29,14 @@ Line FitLine(const std::vector<Eigen::Vector2d>& pts, int first, int last) {
     sxy += d.x() * d.y();
     syy += d.y() * d.y();
   }
-  const double angle = 0.5 * std::atan2(2 * sxy, sxx - syy);
-  return {c, Eigen::Vector2d(std::cos(angle), std::sin(angle))};
+  // The scatter matrix's principal eigenvector, in closed form (no trig).
+  const double half = 0.5 * (sxx - syy);
+  const double lambda = 0.5 * (sxx + syy) + std::sqrt(half * half + sxy * sxy);
+  Eigen::Vector2d dir(sxy, lambda - sxx);
+  const Eigen::Vector2d other(lambda - syy, sxy);
+  if (other.squaredNorm() > dir.squaredNorm()) dir = other;
+  const double norm = dir.norm();
+  return {c, norm > 1e-12 ? Eigen::Vector2d(dir / norm) : Eigen::Vector2d(1, 0)};
 }
 
 double DistanceToLine(const Line& l, const Eigen::Vector2d& p) {
@@ -81,45 +87,76 @@ bool FitsLine(const std::vector<Eigen::Vector2d>& pts, int first, int last, doub
   return true;
 }
 
-}  // namespace
-
-Eigen::Vector2d LaserScan::Point(size_t i) const {
-  const double a = Bearing(i);
-  return {ranges[i] * std::cos(a), ranges[i] * std::sin(a)};
+// The cosines and sines of a scan's beam bearings: logs keep one beam
+// geometry throughout, so the table is computed once per thread and geometry
+// (sin/cos per beam was the largest cost of a scan).
+const std::vector<Eigen::Vector2d>& BeamDirections(const LaserScan& scan) {
+  struct Table {
+    size_t n = 0;
+    double angle_min = 0, angle_increment = 0;
+    std::vector<Eigen::Vector2d> dirs;
+  };
+  thread_local Table table;
+  if (table.n != scan.ranges.size() || table.angle_min != scan.angle_min ||
+      table.angle_increment != scan.angle_increment) {
+    table.n = scan.ranges.size();
+    table.angle_min = scan.angle_min;
+    table.angle_increment = scan.angle_increment;
+    table.dirs.resize(table.n);
+    for (size_t i = 0; i < table.n; ++i) {
+      const double a = scan.Bearing(i);
+      table.dirs[i] = Eigen::Vector2d(std::cos(a), std::sin(a));
+    }
+  }
+  return table.dirs;
 }
 
-std::vector<LineSegment> ExtractLines(const LaserScan& scan, const SplitMergeOptions& options) {
-  // Valid beams in order, and the cluster breaks between them.
+// The valid beams' end points (sensor frame) in beam order, with their beam
+// indices and the cluster breaks between them.
+struct ScanPoints {
   std::vector<Eigen::Vector2d> pts;
   std::vector<int> beam;
-  std::vector<int> cluster_start;  // indices into pts
+  std::vector<int> cluster_start;  // indices into pts; the last is pts.size()
+  std::vector<int> index_of_beam;  // beam -> index into pts, -1 for invalid beams
+};
+
+void CollectPoints(const LaserScan& scan, const SplitMergeOptions& options, ScanPoints* out) {
+  const std::vector<Eigen::Vector2d>& dirs = BeamDirections(scan);
+  out->pts.clear();
+  out->beam.clear();
+  out->cluster_start.clear();
+  out->index_of_beam.assign(scan.ranges.size(), -1);
+  const double spacing = 3 * std::abs(scan.angle_increment);
   bool gap = true;
   for (size_t i = 0; i < scan.ranges.size(); ++i) {
     if (!scan.Valid(i)) {
       gap = true;
       continue;
     }
-    const Eigen::Vector2d p = scan.Point(i);
-    if (!gap && !pts.empty()) {
-      const double limit =
-          options.break_distance + 3 * scan.ranges[i] * std::abs(scan.angle_increment);
-      if ((p - pts.back()).norm() > limit) gap = true;
+    const Eigen::Vector2d p = static_cast<double>(scan.ranges[i]) * dirs[i];
+    if (!gap && !out->pts.empty()) {
+      const double limit = options.break_distance + spacing * scan.ranges[i];
+      if ((p - out->pts.back()).squaredNorm() > limit * limit) gap = true;
     }
-    if (gap) cluster_start.push_back(static_cast<int>(pts.size()));
+    if (gap) out->cluster_start.push_back(static_cast<int>(out->pts.size()));
     gap = false;
-    pts.push_back(p);
-    beam.push_back(static_cast<int>(i));
+    out->index_of_beam[i] = static_cast<int>(out->pts.size());
+    out->pts.push_back(p);
+    out->beam.push_back(static_cast<int>(i));
   }
-  cluster_start.push_back(static_cast<int>(pts.size()));
+  out->cluster_start.push_back(static_cast<int>(out->pts.size()));
+}
 
-  std::vector<std::pair<int, int>> pieces;
-  for (size_t c = 0; c + 1 < cluster_start.size(); ++c) {
-    const int first = cluster_start[c], last = cluster_start[c + 1] - 1;
+std::vector<LineSegment> LinesOf(const ScanPoints& sp, const SplitMergeOptions& options) {
+  const std::vector<Eigen::Vector2d>& pts = sp.pts;
+  std::vector<std::pair<int, int>> pieces, split, merged;
+  for (size_t c = 0; c + 1 < sp.cluster_start.size(); ++c) {
+    const int first = sp.cluster_start[c], last = sp.cluster_start[c + 1] - 1;
     if (last - first + 1 < options.min_points) continue;
-    std::vector<std::pair<int, int>> split;
+    split.clear();
     Split(pts, first, last, options.split_tolerance, &split);
     // Merge: neighbours in one cluster that together still fit one line.
-    std::vector<std::pair<int, int>> merged;
+    merged.clear();
     for (const auto& s : split) {
       if (!merged.empty() &&
           FitsLine(pts, merged.back().first, s.second, options.split_tolerance)) {
@@ -131,6 +168,7 @@ std::vector<LineSegment> ExtractLines(const LaserScan& scan, const SplitMergeOpt
     pieces.insert(pieces.end(), merged.begin(), merged.end());
   }
   std::vector<LineSegment> out;
+  out.reserve(pieces.size());
   for (const auto& [first, last] : pieces) {
     // Split points are shared by both halves; keep the segment's own span.
     if (last - first + 1 < options.min_points) continue;
@@ -138,15 +176,30 @@ std::vector<LineSegment> ExtractLines(const LaserScan& scan, const SplitMergeOpt
     LineSegment s;
     s.p0 = Project(l, pts[first]);
     s.p1 = Project(l, pts[last]);
-    s.first = beam[first];
-    s.last = beam[last];
+    s.first = sp.beam[first];
+    s.last = sp.beam[last];
     out.push_back(s);
   }
   return out;
 }
 
+}  // namespace
+
+Eigen::Vector2d LaserScan::Point(size_t i) const {
+  const double a = Bearing(i);
+  return {ranges[i] * std::cos(a), ranges[i] * std::sin(a)};
+}
+
+std::vector<LineSegment> ExtractLines(const LaserScan& scan, const SplitMergeOptions& options) {
+  ScanPoints sp;
+  CollectPoints(scan, options, &sp);
+  return LinesOf(sp, options);
+}
+
 std::vector<DoorCandidate> DetectDoors(const LaserScan& scan, const DoorDetectorOptions& options) {
-  const std::vector<LineSegment> lines = ExtractLines(scan, options.lines);
+  thread_local ScanPoints sp;  // reused: a run calls this once per scan
+  CollectPoints(scan, options.lines, &sp);
+  const std::vector<LineSegment> lines = LinesOf(sp, options.lines);
   std::vector<DoorCandidate> out;
   const double cos_max = std::cos(options.max_angle_deg * kDeg);
   for (size_t i = 0; i < lines.size(); ++i) {
@@ -176,11 +229,11 @@ std::vector<DoorCandidate> DetectDoors(const LaserScan& scan, const DoorDetector
       int through = 0, jamb = 0;
       bool blocked = false;
       for (int k = s1.last + 1; k < s2.first && !blocked; ++k) {
-        if (!scan.Valid(k)) {
+        if (sp.index_of_beam[k] < 0) {
           ++through;
           continue;
         }
-        const double behind = n.dot(scan.Point(k) - e) * (sensor_side > 0 ? -1 : 1);
+        const double behind = n.dot(sp.pts[sp.index_of_beam[k]] - e) * (sensor_side > 0 ? -1 : 1);
         if (behind > options.behind_margin) {
           ++through;
         } else if (behind > -options.max_offset) {

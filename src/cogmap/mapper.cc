@@ -3,7 +3,8 @@
 // The mapping process: scans -> doors -> places; detections -> place graphs.
 #include "somkb/cogmap/mapper.h"
 
-#include <chrono>
+#include <time.h>
+
 #include <cmath>
 #include <numbers>
 
@@ -45,9 +46,12 @@ Place Reframe(const Place& place, const Pose2& from, const Pose2& to) {
   return out;
 }
 
-double Micros(std::chrono::steady_clock::time_point since) {
-  return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - since)
-      .count();
+// The calling thread's CPU time in microseconds: what a step costs, without
+// the time the thread waited for a core (the figures run on shared machines).
+double CpuMicros() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e6 + t.tv_nsec * 1e-3;
 }
 
 }  // namespace
@@ -95,9 +99,9 @@ int CogMapper::CrossedDoor(const Eigen::Vector2d& from, const Eigen::Vector2d& t
 
 void CogMapper::AddScan(const LaserScan& scan) {
   ++scans_;
-  const auto t0 = std::chrono::steady_clock::now();
+  const double t0 = CpuMicros();
   tracker_.Update(scan, DetectDoors(scan, options_.detector));
-  door_us_ += Micros(t0);
+  door_us_ += CpuMicros() - t0;
   const Pose2 previous = pose_;
   pose_ = scan.pose;
   if (!have_pose_) {
@@ -201,7 +205,7 @@ void CogMapper::EndVisit() {
   if (!in_visit_) return;
   in_visit_ = false;
   VisitRecord& v = visits_.back();
-  const auto t0 = std::chrono::steady_clock::now();
+  const double t0 = CpuMicros();
   observed_.RebuildRelations();
   v.objects = static_cast<int>(observed_.objects.size());
   const PlaceClassifier::Decision d = classifier_.Decide();
@@ -260,7 +264,7 @@ void CogMapper::EndVisit() {
     if (Place* p = FindPlace(target)) p->doors.push_back(doors_[v.door].id);
   }
   v.place = target;
-  v.update_us = Micros(t0);
+  v.update_us = CpuMicros() - t0;
   current_place_ = target;
   if (static_cast<int>(centre_sums_.size()) <= target) {
     centre_sums_.resize(target + 1, {Eigen::Vector2d::Zero(), 0});

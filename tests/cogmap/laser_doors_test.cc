@@ -17,16 +17,20 @@ struct Wall {
   Eigen::Vector2d a, b;
 };
 
-// A 181-beam, 180-degree scan of `walls` from `pose` with range noise sigma.
-LaserScan Cast(const std::vector<Wall>& walls, const Pose2& pose, double sigma, unsigned seed) {
+// A `beams`-beam, 180-degree scan of `walls` from `pose` with range noise sigma.
+LaserScan Cast(const std::vector<Wall>& walls,
+               const Pose2& pose,
+               double sigma,
+               unsigned seed,
+               int beams = 181) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0, sigma);
   LaserScan scan;
   scan.pose = pose;
   scan.angle_min = -kPi / 2;
-  scan.angle_increment = kPi / 180;
+  scan.angle_increment = kPi / (beams - 1);
   scan.max_range = 20;
-  for (int i = 0; i < 181; ++i) {
+  for (int i = 0; i < beams; ++i) {
     const double a = pose.theta + scan.Bearing(i);
     const Eigen::Vector2d o(pose.x, pose.y), d(std::cos(a), std::sin(a));
     double best = std::numeric_limits<double>::infinity();
@@ -76,6 +80,20 @@ TEST(DetectDoorsTest, DoorInASyntheticScanAtTheRightWidthAndPose) {
   const Eigen::Vector2d c = 0.5 * (doors[0].a + doors[0].b);
   EXPECT_NEAR(c.x(), 0.95, 0.05);
   EXPECT_NEAR(c.y(), 2.0, 0.03);
+}
+
+// The beam directions are cached per scan geometry: scans of another beam
+// count (a log switching lasers, or two logs in one process) must not reuse them.
+TEST(DetectDoorsTest, SameDoorWhateverTheBeamCountOfTheScanBefore) {
+  for (int beams : {181, 361, 181, 91}) {
+    const LaserScan scan = Cast(WallWithDoor(), Pose2{0.8, 0, kPi / 2}, 0.0, 2, beams);
+    const std::vector<DoorCandidate> doors = DetectDoors(scan, DoorDetectorOptions{});
+    ASSERT_EQ(doors.size(), 1u) << beams << " beams";
+    // The flank ends are within one beam spacing (at 2-2.3 m) of the jambs.
+    const double slack = 2.3 * kPi / (beams - 1) + 0.01;
+    EXPECT_NEAR(std::min(doors[0].a.x(), doors[0].b.x()), 0.5, slack) << beams << " beams";
+    EXPECT_NEAR(std::max(doors[0].a.x(), doors[0].b.x()), 1.4, slack) << beams << " beams";
+  }
 }
 
 TEST(DetectDoorsTest, NoDoorInAPlainWallOrANarrowGapOrBehindAnObstacle) {

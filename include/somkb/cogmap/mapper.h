@@ -51,7 +51,7 @@ struct VisitRecord {
   std::vector<std::tuple<std::string, std::string, double>> classification;
   Recognition recognition;  // of the visit's graph among the known places
   std::string outcome;      // "new", "re-entered", "recognised"
-  double update_us = 0;     // time of the place update (or insertion)
+  double update_us = 0;     // thread CPU time of the place update (or insertion)
   int objects = 0;          // nodes in the visit's graph
 };
 
@@ -73,7 +73,8 @@ class CogMapper {
   const DoorTracker& tracker() const { return tracker_; }
   // Mean robot position over each place's visits (map frame), by place index.
   Eigen::Vector2d PlaceCentre(int place_id) const;
-  double door_detection_us() const { return door_us_; }  // total over all scans
+  // Thread CPU time of door detection and tracking, total over all scans.
+  double door_detection_us() const { return door_us_; }
   int scans() const { return scans_; }
 
  private:

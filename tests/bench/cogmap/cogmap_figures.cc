@@ -242,7 +242,8 @@ void Floors(int n) {
   std::printf("classification per object: %.0f ns\n", classify_ns[0]);
   std::printf(
       "doors: %d/%d found (%.1f%%, goal >= 95%%; paper 14/15), %d false doors over %d "
-      "runs = %.2f per run (goal <= 1; paper 3), detection + tracking %.1f us per scan "
+      "runs = %.2f per run (goal <= 1; paper 3), detection + tracking %.1f us (thread CPU) per "
+      "scan "
       "over %ld scans (goal <= 50 us)\n",
       doors_found, doors_total, 100.0 * doors_found / std::max(1, doors_total), false_doors, n,
       static_cast<double>(false_doors) / n, door_us / std::max(1L, scans), scans);
@@ -273,7 +274,7 @@ void RealLogs() {
     mapper.Finish();
     std::printf(
         "%-30s %5zu scans: %5zu door candidates, %3zu doors confirmed, %2zu crossed "
-        "(place links), %2zu places, %.1f us per scan\n",
+        "(place links), %2zu places, %.1f us (thread CPU) per scan\n",
         name, log->scans.size(), candidates, mapper.tracker().Confirmed().size(),
         mapper.doors().size(), mapper.places().size(),
         mapper.door_detection_us() / std::max<size_t>(1, log->scans.size()));
