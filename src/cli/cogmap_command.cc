@@ -15,6 +15,7 @@
 
 #include "cli/commands.h"
 #include "somkb/cogmap/carmen_log.h"
+#include "somkb/cogmap/cogmap_kb.h"
 #include "somkb/cogmap/map_image.h"
 #include "somkb/cogmap/mapper.h"
 #include "somkb/cogmap/office_sim.h"
@@ -67,8 +68,11 @@ json MapJson(const cogmap::CogMapper& m) {
   json visits = json::array();
   for (const cogmap::VisitRecord& v : m.visits()) {
     json cls = json::array();
-    for (const auto& [type, category, belief] : v.classification) {
-      cls.push_back({{"object", type}, {"leading", category}, {"belief", belief}});
+    for (const cogmap::VisitRecord::Step& c : v.classification) {
+      cls.push_back({{"object", c.type},
+                     {"leading", c.leading},
+                     {"belief", c.belief},
+                     {"decided", c.decided}});
     }
     json rec = nullptr;
     if (v.recognition.best.place >= 0) {
@@ -101,11 +105,12 @@ int RunCommand(const CliContext& ctx,
                const std::string& concepts_path,
                std::string png_path,
                const std::string& json_path) {
+  // Open the KB first: a bad --kb fails before minutes of mapping.
+  std::unique_ptr<reason::KnowledgeBase> kb;
   if (!ctx.kb_path.empty()) {
-    return Fail("cogmap run --kb " + ctx.kb_path +
-                ": writing the place map into a knowledge base needs the KnowRob place "
-                "vocabulary and the predicate extension point, which this build does not have "
-                "yet; run without --kb to get the place graph as JSON and a PNG");
+    auto opened = reason::KnowledgeBase::Open(ctx.kb_path);
+    if (!opened.ok()) return Fail(ctx.kb_path + ": " + opened.status().message());
+    kb = std::move(*opened);
   }
   Result<cogmap::CarmenLog> log = cogmap::ReadCarmenLog(log_path);
   if (!log.ok()) return Fail(log.status().message());
@@ -162,6 +167,22 @@ int RunCommand(const CliContext& ctx,
   const Status s = cogmap::WritePng(png_path, cogmap::RenderPlaceGraph(grid, mapper), grid.width(),
                                     grid.height());
   if (!s.ok()) return Fail(s.message());
+  if (kb) {
+    Result<cogmap::CogMapRecord> rec =
+        cogmap::RecordCogMap(*kb, mapper, std::filesystem::path(log_path).filename().string());
+    if (!rec.ok()) {
+      return Fail(log_path + ": recording the place map in " + ctx.kb_path + ": " +
+                  rec.status().message());
+    }
+    if (!ctx.quiet) {
+      std::fprintf(stderr,
+                   "cogmap: recorded %s in %s: %d places, %d doors, %d objects, %d visits "
+                   "(ask place_category/3, doors_between/3, objects_in_place/2, place_of/2, "
+                   "recognised_place/3)\n",
+                   rec->map.c_str(), ctx.kb_path.c_str(), rec->places, rec->doors, rec->objects,
+                   rec->visits);
+    }
+  }
   if (!ctx.quiet) {
     std::fprintf(stderr, "cogmap: %zu places, %zu doors; picture in %s (%dx%d, %.3f m/pixel)\n",
                  mapper.places().size(), mapper.doors().size(), png_path.c_str(), grid.width(),
@@ -228,7 +249,9 @@ void RegisterCogmapCommands(CLI::App& app, CliContext& ctx) {
   };
   auto args = std::make_shared<RunArgs>();
   CLI::App* r = cmd->add_subcommand(
-      "run", "Build the place map from a CARMEN log (and object detections); JSON and a PNG");
+      "run",
+      "Build the place map from a CARMEN log (and object detections); JSON, a PNG, and with "
+      "--kb the map recorded in the knowledge base");
   r->add_option("LOG", args->log, "CARMEN log (.log, .carmen or .gz)")->required();
   r->add_option("--objects", args->objects, "Object detections (see `cogmap simulate`)");
   r->add_option("--concepts", args->concepts,

@@ -7,6 +7,9 @@
 
 #include "cli/commands.h"
 #include "somkb/config.h"
+#ifdef SOMKB_CLI_HAVE_COGMAP
+#include "somkb/cogmap/cogmap_kb.h"
+#endif
 #if SOMKB_HAVE_MAPPING
 #include "somkb/mapping/articulation_kb.h"
 #endif
@@ -35,6 +38,9 @@ int main(int argc, char** argv) {
   somkb::cli::RegisterServerCommands(app, ctx);
 #ifdef SOMKB_CLI_HAVE_COGMAP
   somkb::cli::RegisterCogmapCommands(app, ctx);
+  // place_category/3, recognised_place/3, doors_between/3, objects_in_place/2, place_of/2.
+  if (const somkb::Status st = somkb::cogmap::RegisterCogmapExtension(); !st.ok())
+    return somkb::cli::Fail("cogmap extension: " + st.message());
 #endif
 #if SOMKB_HAVE_MAPPING
   somkb::cli::RegisterSimulateCommand(app, ctx);

@@ -197,7 +197,7 @@ void CogMapper::AddDetection(const ObjectDetection& det) {
   classifier_.Observe(det.type, det.existence);
   if (!had) {
     const PlaceClassifier::Decision d = classifier_.Decide();
-    visits_.back().classification.emplace_back(det.type, d.category, d.belief);
+    visits_.back().classification.push_back({det.type, d.category, d.belief, d.decided});
   }
 }
 
@@ -231,6 +231,7 @@ void CogMapper::EndVisit() {
     p.id = next_place_id_++;
     p.category = v.category;
     p.category_belief = v.belief;
+    p.category_beliefs = classifier_.beliefs();
     p.visits = 1;
     places_.push_back(std::move(p));
     target = places_.back().id;
@@ -258,6 +259,7 @@ void CogMapper::EndVisit() {
       known->category = v.category;
       known->category_belief = v.belief;
     }
+    if (!v.category.empty()) known->category_beliefs = classifier_.beliefs();
   }
   if (v.door >= 0 && doors_[v.door].places[current_door_side_] < 0) {
     doors_[v.door].places[current_door_side_] = target;

@@ -47,8 +47,14 @@ struct VisitRecord {
   int topological = -1;  // place the door already led to; -1 none
   std::string category;  // decided category ("" undecided)
   double belief = 0;
-  // After each new object type: (type, leading category, its belief).
-  std::vector<std::tuple<std::string, std::string, double>> classification;
+  // After each new object type: the classifier's state.
+  struct Step {
+    std::string type;      // the object perceived
+    std::string leading;   // the leading category
+    double belief = 0;     // its belief
+    bool decided = false;  // selected (threshold and distinctiveness met)
+  };
+  std::vector<Step> classification;
   Recognition recognition;  // of the visit's graph among the known places
   std::string outcome;      // "new", "re-entered", "recognised"
   double update_us = 0;     // thread CPU time of the place update (or insertion)

@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -97,7 +98,10 @@ struct Place {
   int id = 0;
   std::string category;        // "" while unknown
   double category_belief = 0;  // the classifier's belief when it decided
-  Pose2 reference;             // place frame in the map (world) frame
+  // The classifier's posterior over the categories after the latest visit
+  // that decided one (the first visit's when none did).
+  std::map<std::string, double> category_beliefs;
+  Pose2 reference;  // place frame in the map (world) frame
   std::vector<ObjectNode> objects;
   std::vector<Relation> relations;  // every pair, rebuilt by RebuildRelations
   std::vector<int> doors;           // ids of the doors on its border

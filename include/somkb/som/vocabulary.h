@@ -142,6 +142,42 @@ inline constexpr std::string_view kSomkbRegistrationInlierRmse = SOMKB_SO("regis
 inline constexpr std::string_view kSomkbRegistrationOverlap = SOMKB_SO("registrationOverlap");
 inline constexpr std::string_view kSomkbRegistrationAccepted = SOMKB_SO("registrationAccepted");
 
+// The object-based cognitive map of a floor (cogmap): places joined by doors,
+// each with its objects; KnowRob's classes (Office, Corridor, Kitchen,
+// RoomInAConstruction, Place, Door) type them, the probabilistic parts are somkb's.
+inline constexpr std::string_view kPlace = SOMKB_KR("Place");
+inline constexpr std::string_view kRoomInAConstruction = SOMKB_KR("RoomInAConstruction");
+inline constexpr std::string_view kDoor = SOMKB_KR("Door");
+inline constexpr std::string_view kSomkbCognitiveMap = SOMKB_SO("CognitiveMap");
+inline constexpr std::string_view kSomkbPlaceInMap = SOMKB_SO("placeInMap");  // place -> map
+inline constexpr std::string_view kSomkbPlaceCategory =
+    SOMKB_SO("placeCategory");  // decided, literal
+inline constexpr std::string_view kSomkbCategoryHypothesis = SOMKB_SO("CategoryHypothesis");
+inline constexpr std::string_view kSomkbHasCategoryHypothesis = SOMKB_SO("categoryHypothesis");
+inline constexpr std::string_view kSomkbCategory = SOMKB_SO("category");  // literal category name
+inline constexpr std::string_view kSomkbVisitCount = SOMKB_SO("visitCount");
+inline constexpr std::string_view kSomkbInPlace = SOMKB_SO("inPlace");        // object -> place
+inline constexpr std::string_view kSomkbObjectType = SOMKB_SO("objectType");  // recogniser's type
+inline constexpr std::string_view kSomkbPositionCovariance =
+    SOMKB_SO("positionCovariance");  // "xx xy xz yy yz zz", m^2, map frame
+inline constexpr std::string_view kSomkbObservationCount = SOMKB_SO("observationCount");
+inline constexpr std::string_view kSomkbConnectsPlace = SOMKB_SO("connectsPlace");  // door -> place
+inline constexpr std::string_view kSomkbPlaceLeftOfDoor = SOMKB_SO("placeLeftOfDoor");
+inline constexpr std::string_view kSomkbPlaceRightOfDoor = SOMKB_SO("placeRightOfDoor");
+inline constexpr std::string_view kSomkbDoorEndA = SOMKB_SO("doorEndA");  // Point3D, map frame
+inline constexpr std::string_view kSomkbDoorEndB = SOMKB_SO("doorEndB");
+inline constexpr std::string_view kSomkbPlaceVisit = SOMKB_SO("PlaceVisit");
+inline constexpr std::string_view kSomkbVisitedPlace = SOMKB_SO("visitedPlace");
+inline constexpr std::string_view kSomkbVisitIndex = SOMKB_SO("visitIndex");
+inline constexpr std::string_view kSomkbVisitStart = SOMKB_SO("visitStart");  // s, xsd:double
+inline constexpr std::string_view kSomkbVisitEnd = SOMKB_SO("visitEnd");
+inline constexpr std::string_view kSomkbVisitOutcome = SOMKB_SO("visitOutcome");
+inline constexpr std::string_view kSomkbEnteredThrough = SOMKB_SO("enteredThrough");  // a door
+inline constexpr std::string_view kSomkbBestMatch = SOMKB_SO("bestMatch");  // place matched best
+inline constexpr std::string_view kSomkbMatchScore = SOMKB_SO("matchScore");
+inline constexpr std::string_view kSomkbMatchMargin = SOMKB_SO("matchMargin");
+inline constexpr std::string_view kSomkbRecognised = SOMKB_SO("recognised");  // xsd:boolean
+
 // The 16 matrix elements of a RotationMatrix3D, row-major: m00, m01, ..., m33.
 inline constexpr std::array<std::string_view, 16> kMatrixElements = {
     SOMKB_KR("m00"), SOMKB_KR("m01"), SOMKB_KR("m02"), SOMKB_KR("m03"),

@@ -9,7 +9,7 @@
 //      objects, recognition of revisited rooms, false matches, place update
 //      time, door recall / false doors / time per scan (paper 14/15, 3 false);
 //   3. doors found in each shared CARMEN log.
-// Usage: cogmap_figures [--floors N] [--no-real]
+// Usage: cogmap_figures [--floors N] [--no-real] [--verbose]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -21,12 +21,20 @@
 #include <vector>
 
 #include "somkb/cogmap/carmen_log.h"
+#if SOMKB_FIGURES_HAVE_KB
+#include <time.h>
+
+#include "somkb/cogmap/cogmap_kb.h"
+#include "somkb/som/vocabulary.h"
+#endif
 #include "somkb/cogmap/mapper.h"
 #include "somkb/cogmap/office_sim.h"
 
 namespace cm = somkb::cogmap;
 
 namespace {
+
+bool g_verbose = false;  // --verbose: print each missed or wrong recognition
 
 void Drive(const cm::SimRun& run, cm::CogMapper* mapper) {
   size_t k = 0;
@@ -150,7 +158,8 @@ void Floors(int n) {
       "floors) ==\n",
       n, n);
   const cm::PlaceConcepts concepts = cm::LearnConcepts(1000000, 10);
-  int cat_total = 0, cat_right = 0;
+  int cat_total = 0, cat_right = 0, cat_decided = 0, cat_decided_right = 0;
+  int end_total = 0, end_decided = 0, end_right = 0;
   int rec_total = 0, rec_right = 0, false_match = 0, novel_visits = 0;
   int doors_total = 0, doors_found = 0, false_doors = 0;
   double door_us = 0;
@@ -175,7 +184,16 @@ void Floors(int n) {
       if (t.place != 0 && v.classification.size() >= 3) {
         ++cat_total;
         // The third perceived object (the door crossed is evidence before them).
-        cat_right += std::get<1>(v.classification[2]) == floor.places[t.place].category;
+        const cm::VisitRecord::Step& third = v.classification[2];
+        const bool right = third.leading == floor.places[t.place].category;
+        cat_right += right;
+        cat_decided += third.decided;
+        cat_decided_right += third.decided && right;
+      }
+      if (t.place != 0) {
+        ++end_total;
+        end_decided += !v.category.empty();
+        end_right += v.category == floor.places[t.place].category;
       }
       if (t.place == 0) continue;
       if (t.first) {
@@ -185,6 +203,21 @@ void Floors(int n) {
         continue;
       }
       ++rec_total;
+      if (g_verbose &&
+          (!v.recognition.recognised || v.recognition.best.place != place_of_room[t.place])) {
+        const cm::Place* known = nullptr;
+        for (const cm::Place& p : mapper.places()) {
+          if (p.id == place_of_room[t.place]) known = &p;
+        }
+        std::printf(
+            "  seed %d room %s (%s): classified '%s', visit %d nodes, known P%d with %zu "
+            "nodes ('%s'); best P%d %d matches score %.2f margin %.2f, %s\n",
+            seed, floor.places[t.place].id.c_str(), floor.places[t.place].category.c_str(),
+            v.category.c_str(), v.objects, place_of_room[t.place],
+            known ? known->objects.size() : 0, known ? known->category.c_str() : "?",
+            v.recognition.best.place, v.recognition.best.matches, v.recognition.best.score,
+            v.recognition.margin, v.outcome.c_str());
+      }
       if (v.recognition.recognised) {
         if (v.recognition.best.place == place_of_room[t.place]) {
           ++rec_right;
@@ -226,8 +259,18 @@ void Floors(int n) {
         std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() /
         (reps * seq.size()));
   }
-  std::printf("category right after 3 objects: %d/%d = %.1f%% (goal >= 95%%)\n", cat_right,
-              cat_total, 100.0 * cat_right / std::max(1, cat_total));
+  std::printf(
+      "category after 3 objects (rooms): leading hypothesis right %d/%d = %.1f%%; selected "
+      "(threshold and distinctiveness met) in %d = %.1f%%, right in %d/%d = %.1f%% of them "
+      "(goal >= 95%%)\n",
+      cat_right, cat_total, 100.0 * cat_right / std::max(1, cat_total), cat_decided,
+      100.0 * cat_decided / std::max(1, cat_total), cat_decided_right, cat_decided,
+      100.0 * cat_decided_right / std::max(1, cat_decided));
+  std::printf(
+      "category at the end of the visit (rooms): selected in %d/%d = %.1f%%, right in %d = "
+      "%.1f%% of the visits\n",
+      end_decided, end_total, 100.0 * end_decided / std::max(1, end_total), end_right,
+      100.0 * end_right / std::max(1, end_total));
   std::printf(
       "recognition of revisited rooms (2 objects moved): %d/%d = %.1f%% (goal >= 95%%; "
       "paper 0.60 belief), false matches %d over %d revisits and %d first visits\n",
@@ -248,6 +291,62 @@ void Floors(int n) {
       doors_found, doors_total, 100.0 * doors_found / std::max(1, doors_total), false_doors, n,
       static_cast<double>(false_doors) / n, door_us / std::max(1L, scans), scans);
 }
+
+#if SOMKB_FIGURES_HAVE_KB
+double CpuMicros() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e6 + t.tv_nsec * 1e-3;
+}
+
+// place_category/3 through the query path (KnowledgeBase::AskAll, what `somkb
+// query` and the server's ask op run) on a KB holding one recorded floor.
+void KbFigures(const cm::PlaceConcepts& concepts) {
+  std::printf("\n== 2b. The map in the KB ==\n");
+  if (!cm::RegisterCogmapExtension().ok()) return;
+  auto kb = somkb::reason::KnowledgeBase::OpenMemory();
+  if (!kb.ok()) {
+    std::printf("KB: %s\n", kb.status().message().c_str());
+    return;
+  }
+  const cm::OfficeFloor floor = cm::MakeOfficeFloor(1, 0);
+  cm::SimOptions o;
+  o.seed = 1;
+  const cm::SimRun run = cm::SimulateRun(floor, o);
+  cm::CogMapper mapper(cm::MapperOptions{}, &concepts);
+  Drive(run, &mapper);
+  const double t0 = CpuMicros();
+  auto rec = cm::RecordCogMap(**kb, mapper, "floor1");
+  const double record_us = CpuMicros() - t0;
+  if (!rec.ok()) {
+    std::printf("record: %s\n", rec.status().message().c_str());
+    return;
+  }
+  std::vector<double> bound_us, all_us;
+  size_t solutions = 0;
+  for (int rep = 0; rep < 50; ++rep) {
+    for (const cm::Place& p : mapper.places()) {
+      const std::string goal = "place_category('" +
+                               somkb::som::vocab::Knowrob("Place_P" + std::to_string(p.id)) +
+                               "', C, B)";
+      const double t = CpuMicros();
+      auto sols = (*kb)->AskAll(goal);
+      bound_us.push_back(CpuMicros() - t);
+      if (sols.ok()) solutions += sols->size();
+    }
+    const double t = CpuMicros();
+    auto sols = (*kb)->AskAll("place_category(P, C, B)");
+    all_us.push_back(CpuMicros() - t);
+  }
+  std::printf(
+      "recorded %d places, %d doors, %d objects, %d visits in %.0f us; "
+      "place_category(+Place, C, B) (all its hypotheses): median %.1f us per query over %zu "
+      "queries, %zu solutions (goal <= 100 us); place_category(P, C, B) over the %d places: "
+      "median %.1f us (thread CPU)\n",
+      rec->places, rec->doors, rec->objects, rec->visits, record_us, Median(bound_us),
+      bound_us.size(), solutions, rec->places, Median(all_us));
+}
+#endif
 
 void RealLogs() {
   std::printf("\n== 3. Doors in the shared CARMEN logs ==\n");
@@ -291,13 +390,18 @@ int main(int argc, char** argv) {
       floors = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--no-real")) {
       real = false;
+    } else if (!std::strcmp(argv[i], "--verbose")) {
+      g_verbose = true;
     } else {
-      std::fprintf(stderr, "usage: cogmap_figures [--floors N] [--no-real]\n");
+      std::fprintf(stderr, "usage: cogmap_figures [--floors N] [--no-real] [--verbose]\n");
       return 2;
     }
   }
   PaperExperiment();
   Floors(floors);
+#if SOMKB_FIGURES_HAVE_KB
+  KbFigures(cm::LearnConcepts(1000000, 10));
+#endif
   if (real) RealLogs();
   return 0;
 }
