@@ -8,8 +8,9 @@
 //   2. over N simulated floors (default 20): category right after three
 //      objects, recognition of revisited rooms, false matches, place update
 //      time, door recall / false doors / time per scan (paper 14/15, 3 false);
+//   2b. the map recorded in a KB: place_category/3 through the query path;
 //   3. doors found in each shared CARMEN log.
-// Usage: cogmap_figures [--floors N] [--no-real] [--verbose]
+// Usage: cogmap_figures [--floors N] [--first-seed S] [--no-real] [--verbose]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -34,7 +35,8 @@ namespace cm = somkb::cogmap;
 
 namespace {
 
-bool g_verbose = false;  // --verbose: print each missed or wrong recognition
+bool g_verbose = false;     // --verbose: print each missed or wrong recognition
+unsigned g_first_seed = 1;  // --first-seed: floors first_seed .. first_seed + N - 1
 
 void Drive(const cm::SimRun& run, cm::CogMapper* mapper) {
   size_t k = 0;
@@ -154,9 +156,9 @@ void PaperExperiment() {
 
 void Floors(int n) {
   std::printf(
-      "\n== 2. %d simulated floors (seeds 1..%d; concepts from 10 labelled training "
+      "\n== 2. %d simulated floors (seeds %u..%u; concepts from 10 labelled training "
       "floors) ==\n",
-      n, n);
+      n, g_first_seed, g_first_seed + n - 1);
   const cm::PlaceConcepts concepts = cm::LearnConcepts(1000000, 10);
   int cat_total = 0, cat_right = 0, cat_decided = 0, cat_decided_right = 0;
   int end_total = 0, end_decided = 0, end_right = 0;
@@ -165,7 +167,8 @@ void Floors(int n) {
   double door_us = 0;
   long scans = 0;
   std::vector<double> update_us, classify_ns;
-  for (int seed = 1; seed <= n; ++seed) {
+  for (int seed = static_cast<int>(g_first_seed); seed < static_cast<int>(g_first_seed) + n;
+       ++seed) {
     const cm::OfficeFloor floor = cm::MakeOfficeFloor(seed, 0);
     cm::SimOptions o;
     o.seed = seed;
@@ -199,7 +202,9 @@ void Floors(int n) {
       if (t.first) {
         place_of_room[t.place] = v.place;
         ++novel_visits;
-        if (v.recognition.recognised && t.pass == 2) ++false_match;
+        // A place seen for the first time matched to a known one: a false match
+        // (it merges two rooms), whichever pass it happens on.
+        if (v.recognition.recognised) ++false_match;
         continue;
       }
       ++rec_total;
@@ -209,6 +214,14 @@ void Floors(int n) {
         for (const cm::Place& p : mapper.places()) {
           if (p.id == place_of_room[t.place]) known = &p;
         }
+        int truth_objects = 1;  // the door
+        for (const cm::SimObject& ob : floor.objects) truth_objects += ob.place == t.place;
+        std::string known_types;
+        if (known) {
+          for (const cm::ObjectNode& node : known->objects) known_types += " " + node.type;
+        }
+        std::printf("    truth %d nodes; known at the end of the run:%s\n", truth_objects,
+                    known_types.c_str());
         std::printf(
             "  seed %d room %s (%s): classified '%s', visit %d nodes, known P%d with %zu "
             "nodes ('%s'); best P%d %d matches score %.2f margin %.2f, %s\n",
@@ -390,10 +403,13 @@ int main(int argc, char** argv) {
       floors = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--no-real")) {
       real = false;
+    } else if (!std::strcmp(argv[i], "--first-seed") && i + 1 < argc) {
+      g_first_seed = static_cast<unsigned>(std::atoi(argv[++i]));
     } else if (!std::strcmp(argv[i], "--verbose")) {
       g_verbose = true;
     } else {
-      std::fprintf(stderr, "usage: cogmap_figures [--floors N] [--no-real] [--verbose]\n");
+      std::fprintf(stderr,
+                   "usage: cogmap_figures [--floors N] [--first-seed S] [--no-real] [--verbose]\n");
       return 2;
     }
   }
