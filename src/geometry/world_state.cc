@@ -2,38 +2,117 @@
 #include "somkb/geometry/world_state.h"
 
 #include <algorithm>
+#include <cmath>
+#include <map>
 
 namespace somkb::geometry {
+namespace {
+
+bool Intersects(const Eigen::AlignedBox3d& a, const Eigen::AlignedBox3d& b) {
+  return (a.min().array() <= b.max().array()).all() && (b.min().array() <= a.max().array()).all();
+}
+
+bool ByObject(const WorldState::Entry& a, const WorldState::Entry& b) {
+  return a.object < b.object;
+}
+
+}  // namespace
 
 std::shared_ptr<const WorldState> WorldState::Build(std::vector<Entry> entries,
                                                     Semantics semantics,
                                                     SpatialTolerances tol) {
   auto state = std::make_shared<WorldState>();
-  std::sort(entries.begin(), entries.end(),
-            [](const Entry& a, const Entry& b) { return a.object < b.object; });
-  state->entries_ = std::move(entries);
-  state->semantics_ = semantics;
-  state->tol_ = tol;
+  auto base = std::make_shared<Indexed>();
+  std::sort(entries.begin(), entries.end(), ByObject);
+  base->entries = std::move(entries);
   std::vector<Eigen::AlignedBox3d> bounds;
   std::vector<Eigen::AlignedBox3d> centers;
-  bounds.reserve(state->entries_.size());
-  centers.reserve(state->entries_.size());
-  state->position_.reserve(state->entries_.size());
-  for (uint32_t i = 0; i < state->entries_.size(); ++i) {
-    const OrientedBox& box = state->entries_[i].box;
-    state->position_[state->entries_[i].object] = i;
+  bounds.reserve(base->entries.size());
+  centers.reserve(base->entries.size());
+  base->position.reserve(base->entries.size());
+  for (uint32_t i = 0; i < base->entries.size(); ++i) {
+    const OrientedBox& box = base->entries[i].box;
+    base->position[base->entries[i].object] = i;
     bounds.push_back(box.Bounds(semantics));
     centers.emplace_back(box.center(), box.center());
   }
-  state->bounds_index_.Build(bounds);
-  state->bounds_ = std::move(bounds);
-  state->center_index_.Build(centers);
+  base->bounds_index.Build(bounds);
+  base->bounds = std::move(bounds);
+  base->center_index.Build(centers);
+  state->size_ = base->entries.size();
+  state->base_ = std::move(base);
+  state->semantics_ = semantics;
+  state->tol_ = tol;
   return state;
 }
 
+size_t WorldState::OverlayLimit() const {
+  const double n = static_cast<double>(base_ ? base_->entries.size() : 0);
+  return std::clamp<size_t>(static_cast<size_t>(2.0 * std::sqrt(n)), 64, 1024);
+}
+
+std::shared_ptr<const WorldState> WorldState::Update(const std::vector<Change>& changes) const {
+  // The overlay after the changes: object -> box (nullopt: removed).
+  std::map<uint64_t, std::optional<OrientedBox>> overlay;
+  for (const Entry& e : extra_) overlay[e.object] = e.box;
+  for (const Change& c : changes) overlay[c.object] = c.box;
+  std::vector<uint64_t> masked = masked_;
+  for (const Change& c : changes) {
+    if (base_->position.count(c.object) != 0) masked.push_back(c.object);
+  }
+  std::sort(masked.begin(), masked.end());
+  masked.erase(std::unique(masked.begin(), masked.end()), masked.end());
+  size_t present = 0;
+  for (const auto& [object, box] : overlay) present += box.has_value() ? 1 : 0;
+  if (present + masked.size() > OverlayLimit()) {
+    // Index afresh: what the overlay says, and the base objects it does not mask.
+    std::vector<Entry> all;
+    all.reserve(base_->entries.size() + present);
+    for (const Entry& e : base_->entries) {
+      if (!std::binary_search(masked.begin(), masked.end(), e.object)) all.push_back(e);
+    }
+    for (const auto& [object, box] : overlay) {
+      if (box) all.push_back({object, *box});
+    }
+    return Build(std::move(all), semantics_, tol_);
+  }
+  auto state = std::make_shared<WorldState>();
+  state->base_ = base_;
+  state->semantics_ = semantics_;
+  state->tol_ = tol_;
+  state->masked_ = std::move(masked);
+  state->extra_.reserve(present);
+  state->extra_bounds_.reserve(present);
+  for (const auto& [object, box] : overlay) {
+    if (!box) continue;
+    state->extra_.push_back({object, *box});
+    state->extra_bounds_.push_back(box->Bounds(semantics_));
+  }
+  state->size_ = base_->entries.size() - state->masked_.size() + state->extra_.size();
+  return state;
+}
+
+bool WorldState::Masked(uint64_t object) const {
+  return !masked_.empty() && std::binary_search(masked_.begin(), masked_.end(), object);
+}
+
+std::optional<WorldState::Item> WorldState::Lookup(uint64_t object) const {
+  if (!extra_.empty()) {
+    auto it = std::lower_bound(extra_.begin(), extra_.end(), object,
+                               [](const Entry& e, uint64_t o) { return e.object < o; });
+    if (it != extra_.end() && it->object == object) {
+      return Item{&*it, &extra_bounds_[static_cast<size_t>(it - extra_.begin())]};
+    }
+  }
+  if (Masked(object)) return std::nullopt;
+  auto it = base_->position.find(object);
+  if (it == base_->position.end()) return std::nullopt;
+  return Item{&base_->entries[it->second], &base_->bounds[it->second]};
+}
+
 const OrientedBox* WorldState::Find(uint64_t object) const {
-  auto it = position_.find(object);
-  return it == position_.end() ? nullptr : &entries_[it->second].box;
+  auto item = Lookup(object);
+  return item ? &item->entry->box : nullptr;
 }
 
 bool WorldState::Holds(Relation relation, uint64_t a, uint64_t b) const {
@@ -47,77 +126,117 @@ double WorldState::ContainmentGrow() const {
   return tol_.containment_margin * 1.7320508075688772 + 1e-9;
 }
 
-bool WorldState::MayHold(Relation relation, uint32_t a, uint32_t b) const {
+bool WorldState::MayHold(Relation relation,
+                         const Eigen::AlignedBox3d& inner,
+                         const Eigen::AlignedBox3d& outer) const {
   if (relation != Relation::kInContGeneric) return true;
   // a inside b grown by the margin along b's own axes: b's grown box lies in
   // b's bounds grown by at most margin * sqrt(3) per world axis, and a's
   // bounds must fit in that.
   const double grow = ContainmentGrow();
-  const Eigen::AlignedBox3d& inner = bounds_[a];
-  const Eigen::AlignedBox3d& outer = bounds_[b];
   return (inner.min().array() >= outer.min().array() - grow).all() &&
          (inner.max().array() <= outer.max().array() + grow).all();
 }
 
-void WorldState::Candidates(Relation relation,
-                            size_t known,
-                            bool known_is_first,
-                            std::vector<uint32_t>* scratch) const {
+template <class Fn>
+void WorldState::ForCandidates(Relation relation,
+                               const Item& known,
+                               bool known_is_first,
+                               Fn&& fn) const {
+  // One test per index query, applied alike to the overlay's boxes.
+  std::vector<uint32_t> hits;
+  auto visit = [&](auto&& box_ok, bool by_center) {
+    for (uint32_t i : hits) {
+      const Entry& e = base_->entries[i];
+      if (e.object == known.entry->object || Masked(e.object)) continue;
+      fn(Item{&e, &base_->bounds[i]});
+    }
+    for (size_t i = 0; i < extra_.size(); ++i) {
+      const Entry& e = extra_[i];
+      if (e.object == known.entry->object) continue;
+      const Eigen::AlignedBox3d& b = extra_bounds_[i];
+      const bool ok =
+          by_center ? box_ok(Eigen::AlignedBox3d(e.box.center(), e.box.center())) : box_ok(b);
+      if (ok) fn(Item{&e, &b});
+    }
+  };
   if (relation == Relation::kInContGeneric) {
     // Exactly the boxes passing MayHold: the outers whose bounds contain the
     // inner's bounds shrunk by the grow, or the inners within the outer's
     // grown bounds.
     const double grow = ContainmentGrow();
-    const Eigen::AlignedBox3d& b = bounds_[known];
+    const Eigen::AlignedBox3d& b = *known.bounds;
     if (known_is_first) {
-      bounds_index_.QueryContaining(b.min().array() + grow, b.max().array() - grow, scratch);
+      const Eigen::Vector3d lo = b.min().array() + grow;
+      const Eigen::Vector3d hi = b.max().array() - grow;
+      base_->bounds_index.QueryContaining(lo, hi, &hits);
+      visit(
+          [&](const Eigen::AlignedBox3d& x) {
+            return (x.min().array() <= lo.array()).all() && (x.max().array() >= hi.array()).all();
+          },
+          false);
     } else {
-      bounds_index_.QueryWithin(Eigen::AlignedBox3d(b.min().array() - grow, b.max().array() + grow),
-                                scratch);
+      const Eigen::AlignedBox3d region(b.min().array() - grow, b.max().array() + grow);
+      base_->bounds_index.QueryWithin(region, &hits);
+      visit([&](const Eigen::AlignedBox3d& x) { return region.contains(x); }, false);
     }
     return;
   }
   const CandidateRegion region =
-      CandidatesFor(relation, entries_[known].box, known_is_first, semantics_, tol_);
-  (region.by_center ? center_index_ : bounds_index_).Query(region.region, scratch);
+      CandidatesFor(relation, known.entry->box, known_is_first, semantics_, tol_);
+  (region.by_center ? base_->center_index : base_->bounds_index).Query(region.region, &hits);
+  visit([&](const Eigen::AlignedBox3d& x) { return Intersects(x, region.region); },
+        region.by_center);
 }
 
 void WorldState::Related(Relation relation,
                          uint64_t known,
                          bool known_is_first,
                          std::vector<uint64_t>* out) const {
-  auto it = position_.find(known);
-  if (it == position_.end()) return;
-  std::vector<uint32_t> candidates;
-  Candidates(relation, it->second, known_is_first, &candidates);
-  std::sort(candidates.begin(), candidates.end());
-  const OrientedBox& kb = entries_[it->second].box;
-  for (uint32_t c : candidates) {
-    if (c == it->second) continue;
-    if (!(known_is_first ? MayHold(relation, it->second, c) : MayHold(relation, c, it->second))) {
-      continue;
+  auto item = Lookup(known);
+  if (!item) return;
+  const size_t first = out->size();
+  const OrientedBox& kb = item->entry->box;
+  ForCandidates(relation, *item, known_is_first, [&](const Item& c) {
+    if (!(known_is_first ? MayHold(relation, *item->bounds, *c.bounds)
+                         : MayHold(relation, *c.bounds, *item->bounds))) {
+      return;
     }
-    const OrientedBox& other = entries_[c].box;
+    const OrientedBox& other = c.entry->box;
     const bool holds = known_is_first ? geometry::Holds(relation, kb, other, semantics_, tol_)
                                       : geometry::Holds(relation, other, kb, semantics_, tol_);
-    if (holds) out->push_back(entries_[c].object);
+    if (holds) out->push_back(c.entry->object);
+  });
+  std::sort(out->begin() + static_cast<std::ptrdiff_t>(first), out->end());
+}
+
+std::vector<WorldState::Entry> WorldState::Entries() const {
+  std::vector<Entry> all;
+  all.reserve(size_);
+  for (const Entry& e : base_->entries) {
+    if (!Masked(e.object)) all.push_back(e);
   }
+  all.insert(all.end(), extra_.begin(), extra_.end());
+  std::sort(all.begin(), all.end(), ByObject);
+  return all;
 }
 
 void WorldState::AllPairs(Relation relation,
                           std::vector<std::pair<uint64_t, uint64_t>>* out) const {
-  std::vector<uint32_t> candidates;
-  for (uint32_t a = 0; a < entries_.size(); ++a) {
-    candidates.clear();
-    Candidates(relation, a, /*known_is_first=*/true, &candidates);
-    std::sort(candidates.begin(), candidates.end());
-    for (uint32_t b : candidates) {
-      if (b == a || !MayHold(relation, a, b)) continue;
-      if (geometry::Holds(relation, entries_[a].box, entries_[b].box, semantics_, tol_)) {
-        out->emplace_back(entries_[a].object, entries_[b].object);
+  const size_t first = out->size();
+  auto from = [&](const Item& a) {
+    ForCandidates(relation, a, /*known_is_first=*/true, [&](const Item& b) {
+      if (!MayHold(relation, *a.bounds, *b.bounds)) return;
+      if (geometry::Holds(relation, a.entry->box, b.entry->box, semantics_, tol_)) {
+        out->emplace_back(a.entry->object, b.entry->object);
       }
-    }
+    });
+  };
+  for (uint32_t i = 0; i < base_->entries.size(); ++i) {
+    if (!Masked(base_->entries[i].object)) from(Item{&base_->entries[i], &base_->bounds[i]});
   }
+  for (size_t i = 0; i < extra_.size(); ++i) from(Item{&extra_[i], &extra_bounds_[i]});
+  std::sort(out->begin() + static_cast<std::ptrdiff_t>(first), out->end());
 }
 
 }  // namespace somkb::geometry

@@ -6,6 +6,8 @@
 // evaluated world states), and the per-query context the predicates receive.
 #pragma once
 
+#include <array>
+#include <atomic>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -20,6 +22,7 @@
 #include "somkb/engine/engine.h"
 #include "somkb/geometry/world_state.h"
 #include "somkb/reason/extension.h"
+#include "somkb/reason/persistent_map.h"
 #include "somkb/reason/timeline.h"
 #include "somkb/reason/units.h"
 #include "somkb/som/vocabulary.h"
@@ -35,14 +38,10 @@ using store::TermId;
 inline constexpr std::string_view kKnowrob = som::vocab::kKnowrob;
 inline constexpr std::string_view kComputable = som::vocab::kComputable;
 
-// Everything the predicates derive from one snapshot (keyed by its version).
-// The schema part is built at construction; the timeline on first use.
-class Derived {
- public:
-  explicit Derived(const store::Snapshot& snap);
-
-  uint64_t version() const { return version_; }
-
+// The schema part of the derived state: it changes only when schema triples
+// (subclass/subproperty/inverse/transitive/symmetric, computables, units) do.
+struct Schema {
+  explicit Schema(const store::Snapshot& snap);
   // Adjacency of the schema (ids of IRIs): children and parents.
   std::unordered_map<TermId, std::vector<TermId>> sub_classes, super_classes;
   std::unordered_map<TermId, std::vector<TermId>> sub_props, super_props;
@@ -51,32 +50,75 @@ class Derived {
   // Computable declarations: target property -> Prolog command names.
   std::unordered_map<TermId, std::vector<std::string>> computables;
   UnitTable units;
+};
+
+// Everything the predicates derive from one snapshot (keyed by its version).
+// A version made by Next() from the previous one shares all it does not
+// change: the schema unless schema triples changed, and the perceptions,
+// dimensions and world states of every object a commit left alone.
+class Derived {
+ public:
+  // Built from scratch: the schema now, the perceptions on first use.
+  explicit Derived(const store::Snapshot& snap);
+  // The derived state of `snap` made from `prev` and the commit between
+  // them; nullptr when `snap` is not prev's next version or its delta is
+  // not known (then build it from scratch).
+  static std::shared_ptr<const Derived> Next(const Derived& prev, const store::Snapshot& snap);
+
+  uint64_t version() const { return version_; }
+  const store::Snapshot& snapshot() const { return snap_; }
+  const std::shared_ptr<const Schema>& schema() const { return schema_; }
+
+  // The schema tables, as the predicates read them (views of *schema()).
+  const std::unordered_map<TermId, std::vector<TermId>>& sub_classes;
+  const std::unordered_map<TermId, std::vector<TermId>>& super_classes;
+  const std::unordered_map<TermId, std::vector<TermId>>& sub_props;
+  const std::unordered_map<TermId, std::vector<TermId>>& super_props;
+  const std::unordered_map<TermId, std::vector<TermId>>& inverse_of;
+  const std::unordered_set<TermId>& transitive;
+  const std::unordered_set<TermId>& symmetric;
+  const std::unordered_map<TermId, std::vector<std::string>>& computables;
+  const UnitTable& units;
 
   // Reflexive-transitive closures, in BFS order (the start first).
   std::vector<TermId> Down(const std::unordered_map<TermId, std::vector<TermId>>& edges,
                            TermId start) const;
 
-  // The perception timeline and object dimensions (metres), built once.
+  // The perception timeline and object dimensions (metres); each version
+  // shares the unchanged objects' entries with the version it came from.
   struct Perceptions {
     PerceptionTimeline timeline;
-    std::unordered_map<TermId, Eigen::Vector3d> dims;  // x depth, y width, z height
+    PersistentMap<Eigen::Vector3d> dims;  // x depth, y width, z height; NaN = not stated
     // Perceived only by TouchPerceptions (opening-trajectory points): they have
     // poses but are no objects of the world state's spatial relations.
-    std::unordered_set<TermId> touch_only;
+    PersistentMap<bool> touch_only;
   };
   const Perceptions& perceptions() const;
 
-  // The world state at canonical time `t` under `semantics` (cached).
+  // The world state at time `t` under `semantics`: from the newest start
+  // time on the live state (kept up to date perception by perception), at
+  // an earlier time the state of its canonical time (cached).
   std::shared_ptr<const geometry::WorldState> WorldAt(double t,
                                                       geometry::Semantics semantics) const;
 
  private:
+  Derived(const store::Snapshot& snap, std::shared_ptr<const Schema> schema);
+  // The box `object` has in every world state from time `t` on, if it is in them.
+  std::optional<geometry::OrientedBox> BoxAt(const Perceptions& p, uint64_t object, double t) const;
+  std::shared_ptr<const geometry::WorldState> BuildWorld(double t,
+                                                         geometry::Semantics semantics) const;
+
   store::Snapshot snap_;
   uint64_t version_ = 0;
+  std::shared_ptr<const Schema> schema_;
   mutable std::once_flag perceptions_once_;
-  mutable std::unique_ptr<Perceptions> perceptions_;
+  mutable std::shared_ptr<const Perceptions> perceptions_;
+  // perceptions_ once it is built: Next() reads it without the once_flag.
+  mutable std::atomic<const Perceptions*> perceptions_ready_{nullptr};
   mutable std::mutex worlds_mu_;
+  // Past states by (canonical time, semantics); the live one per semantics.
   mutable std::map<std::pair<double, int>, std::shared_ptr<const geometry::WorldState>> worlds_;
+  mutable std::array<std::shared_ptr<const geometry::WorldState>, 2> live_;
 };
 
 class KbImpl;

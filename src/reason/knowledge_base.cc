@@ -306,7 +306,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     std::lock_guard<std::mutex> lock(write_mu_);
     store::WriteBatch batch;
     internal::AddChanges(changes, store_->GetSnapshot(), &batch);
-    return store_->Commit(batch);
+    return CommitAndPublish(batch);
   }
 
   Status Record(const std::function<Status(som::Writer&)>& write) override {
@@ -319,7 +319,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     if (changes.empty()) return Status::Ok();
     store::WriteBatch batch;
     internal::AddChanges(changes, snap, &batch);
-    return store_->Commit(batch);
+    return CommitAndPublish(batch);
   }
 
   Status TellClauses(std::string_view text, std::string_view name) override {
@@ -330,7 +330,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     SOMKB_RETURN_IF_ERROR(ConsultLocked(text, name));
     store::WriteBatch batch;
     batch.PutRuleSource(std::string(name), std::string(text));
-    return store_->Commit(batch);
+    return CommitAndPublish(batch);
   }
 
   Status Consult(std::string_view text, std::string_view name) override {
@@ -366,7 +366,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
       ++n;
       return true;
     });
-    if (n > 0) SOMKB_RETURN_IF_ERROR(store_->Commit(batch));
+    if (n > 0) SOMKB_RETURN_IF_ERROR(CommitAndPublish(batch));
     return n;
   }
 
@@ -393,6 +393,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     store::LoadOptions lo;
     lo.graph = GraphOrDefault(graph);
     SOMKB_ASSIGN_OR_RETURN(summary.rdf, store::LoadRdfFile(store_.get(), path, lo));
+    Publish();
     summary.kind = "rdf";
     return summary;
   }
@@ -404,7 +405,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     s.rule_sources = snap.RuleSourceNames().size();
     const auto& p = DerivedFor(snap)->perceptions();
     s.perceptions = p.timeline.perception_count();
-    s.perceived_objects = p.timeline.objects().size();
+    s.perceived_objects = p.timeline.object_count();
     return s;
   }
 
@@ -418,7 +419,11 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
   std::shared_ptr<const Derived> DerivedFor(const store::Snapshot& snap) const override {
     std::lock_guard<std::mutex> lock(derived_mu_);
     if (derived_ && derived_->version() == snap.version()) return derived_;
-    auto d = std::make_shared<const Derived>(snap);
+    // The next version is made from the current one and the commit between
+    // them, sharing everything the commit did not touch.
+    std::shared_ptr<const Derived> d;
+    if (derived_ && snap.version() == derived_->version() + 1) d = Derived::Next(*derived_, snap);
+    if (!d) d = std::make_shared<const Derived>(snap);
     // Keep the newest: an old snapshot's query gets its own, uncached.
     if (!derived_ || derived_->version() < snap.version()) derived_ = d;
     return d;
@@ -426,7 +431,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
 
   Status CommitBatch(const store::WriteBatch& batch) override {
     std::lock_guard<std::mutex> lock(write_mu_);
-    return store_->Commit(batch);
+    return CommitAndPublish(batch);
   }
 
   Result<std::string> PerceiveImpl(std::string_view object,
@@ -441,6 +446,15 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
   }
 
  private:
+  // Commits under write_mu_ and brings the derived state up to the new
+  // version before returning, so the next ask finds it ready.
+  Status CommitAndPublish(const store::WriteBatch& batch) {
+    SOMKB_RETURN_IF_ERROR(store_->Commit(batch));
+    Publish();
+    return Status::Ok();
+  }
+  void Publish() { (void)DerivedFor(store_->GetSnapshot()); }
+
   static std::string StripFinalDot(std::string_view goal) {
     std::string g(goal);
     while (!g.empty() && std::isspace(static_cast<unsigned char>(g.back()))) g.pop_back();
@@ -476,7 +490,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
       }
     }
     batch.PutMeta(std::string(kMetaOntology), "1");
-    return store_->Commit(batch);
+    return CommitAndPublish(batch);
   }
 
   std::unique_ptr<store::TripleStore> store_;

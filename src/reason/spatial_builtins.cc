@@ -69,9 +69,7 @@ Semantics SemanticsArg(CallContext& ctx, TermRef t) {
 
 // The world state the query sees at time T.
 std::shared_ptr<const WorldState> World(CallContext& ctx, double t, Semantics sem) {
-  QueryState& qs = State(ctx);
-  const double canonical = qs.derived->perceptions().timeline.CanonicalTime(t);
-  return qs.derived->WorldAt(canonical, sem);
+  return State(ctx).derived->WorldAt(t, sem);
 }
 
 Outcome Spatial(CallContext& ctx) {
@@ -135,10 +133,9 @@ Outcome DetectionAt(CallContext& ctx, bool pose) {
     ctx.ThrowInstantiationError();
   }
   Pairs rows;
-  for (uint64_t o : tl.objects()) {
+  tl.ForEachObject([&](uint64_t o, const std::vector<Detection>&) {
     if (const Detection* d = tl.At(o, t)) rows.rows.emplace_back(o, d->perception);
-  }
-  std::sort(rows.rows.begin(), rows.rows.end());
+  });
   rows.arg_a = 0;
   rows.arg_b = 2;
   return StartPairs(ctx, std::move(rows));
@@ -160,12 +157,10 @@ bool Dimensions(CallContext& ctx) {
   auto obj = ResourceId(ctx, ctx.Arg(0), &unknown);
   if (!obj) ctx.ThrowInstantiationError();
   if (unknown) return false;
-  const auto& dims = qs.derived->perceptions().dims;
-  auto it = dims.find(*obj);
-  if (it == dims.end() || !it->second.allFinite()) return false;
-  return ctx.UnifyArg(1, ctx.MakeFloat(it->second.x())) &&
-         ctx.UnifyArg(2, ctx.MakeFloat(it->second.y())) &&
-         ctx.UnifyArg(3, ctx.MakeFloat(it->second.z()));
+  const Eigen::Vector3d* dims = qs.derived->perceptions().dims.Find(*obj);
+  if (dims == nullptr || !dims->allFinite()) return false;
+  return ctx.UnifyArg(1, ctx.MakeFloat(dims->x())) && ctx.UnifyArg(2, ctx.MakeFloat(dims->y())) &&
+         ctx.UnifyArg(3, ctx.MakeFloat(dims->z()));
 }
 
 // A literal argument as (value, unit IRI or "" for SI / plain numbers).

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "somkb/som/reader.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <string>
@@ -46,6 +47,15 @@ std::array<double, 16> Identity() {
   return m;
 }
 
+// A subject stated twice (two objects acted on, two start times ...) keeps
+// the largest value, so the result does not depend on the order statements
+// are fed in (a whole-store scan and a per-object read agree).
+template <class V>
+void KeepMax(std::unordered_map<std::uint64_t, V>* map, std::uint64_t key, V value) {
+  auto [it, inserted] = map->try_emplace(key, value);
+  if (!inserted) it->second = std::max(it->second, value);
+}
+
 }  // namespace
 
 std::span<const Input> PerceptionReader::Inputs() { return kInputs; }
@@ -56,24 +66,28 @@ void PerceptionReader::Add(const Input& input,
                            const store::TermView& object_term) {
   switch (input.role) {
     case Role::kObjectActedOn:
-      object_of_[s] = o;
+      KeepMax(&object_of_, s, o);
       return;
     case Role::kEventOccursAt:
-      matrix_of_[s] = o;
+      KeepMax(&matrix_of_, s, o);
       return;
     case Role::kStartTime: {
       std::optional<double> secs = object_term.is_literal()
                                        ? object_term.AsDouble()
                                        : vocab::SecondsOfTimePoint(object_term.value);
-      if (secs) start_of_[s] = *secs;
+      if (secs) KeepMax(&start_of_, s, *secs);
       return;
     }
     case Role::kMatrixElement: {
       std::optional<double> v = Number(object_term);
       if (!v || input.index < 0 || input.index >= 16) return;
       auto [it, inserted] = matrices_.try_emplace(s);
-      if (inserted) it->second = Identity();
-      it->second[static_cast<size_t>(input.index)] = *v;
+      if (inserted) it->second.m = Identity();
+      double& slot = it->second.m[static_cast<size_t>(input.index)];
+      // The identity's value until this element is stated (then the largest stated).
+      const auto bit = static_cast<std::uint16_t>(1u << input.index);
+      slot = (it->second.stated & bit) == 0 ? *v : std::max(slot, *v);
+      it->second.stated |= bit;
       return;
     }
     case Role::kTouch:
@@ -83,7 +97,10 @@ void PerceptionReader::Add(const Input& input,
       std::optional<double> v = Number(object_term);
       if (!v || input.index < 0 || input.index >= 3) return;
       const std::string dt = object_term.is_literal() ? std::string(object_term.datatype) : "";
-      dims_[s][static_cast<size_t>(input.index)] = Length{*v, dt};
+      auto& slot = dims_[s][static_cast<size_t>(input.index)];
+      if (!slot || *v > slot->value || (*v == slot->value && dt > slot->datatype)) {
+        slot = Length{*v, dt};
+      }
       return;
     }
   }
@@ -98,7 +115,7 @@ std::vector<PerceptionReader::Perception> PerceptionReader::Perceptions() const 
     if (m == matrix_of_.end() || t == start_of_.end()) continue;
     auto mat = matrices_.find(m->second);
     if (mat == matrices_.end()) continue;
-    out.push_back({d, object, t->second, mat->second, touch_.count(d) != 0});
+    out.push_back({d, object, t->second, mat->second.m, touch_.count(d) != 0});
   }
   return out;
 }

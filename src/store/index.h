@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "somkb/store/quad.h"
+#include "somkb/store/snapshot.h"
 #include "store/dictionary.h"
 
 namespace somkb::store::internal {
@@ -82,6 +83,8 @@ struct SnapshotState {
   std::shared_ptr<const std::map<std::string, std::string>> rules;
   std::shared_ptr<const std::map<std::string, std::string>> meta;
   std::uint64_t version = 0;
+  // What the commit that made this version changed (null: not known).
+  std::shared_ptr<const store::CommitDelta> delta;
   std::uint64_t size = 0;
   std::uint32_t term_count = 0;
 };

@@ -189,5 +189,6 @@ std::map<std::string, std::string> Snapshot::MetaWithPrefix(const std::string& p
 }
 
 std::uint64_t Snapshot::version() const { return state_ ? state_->version : 0; }
+const CommitDelta* Snapshot::delta() const { return state_ ? state_->delta.get() : nullptr; }
 
 }  // namespace somkb::store

@@ -278,6 +278,12 @@ Status StoreImpl::Commit(const WriteBatch& batch) {
     next->size += gi->count;
     next->graphs.push_back(std::move(gi));
   }
+  if (adds.size() + dels.size() <= options_.max_delta_quads) {
+    auto delta = std::make_shared<CommitDelta>();
+    delta->added = std::move(adds);
+    delta->removed = std::move(dels);
+    next->delta = std::move(delta);
+  }
   {
     std::lock_guard<std::mutex> swap(snap_mu_);
     current_ = std::move(next);

@@ -3,13 +3,16 @@
 // The world at one instant: every perceived object's box as its perception
 // valid at that time places it, with spatial indexes over box bounds and
 // centres. Relation queries with one or both arguments unbound are answered
-// through the indexes (output-sensitive, never all pairs tested).
+// through the indexes (output-sensitive, never all pairs tested). A state
+// for the next perception is made from the previous one by Update(), which
+// shares its indexes (see there).
 //
 // Thread safety: immutable after Build(); share it across threads freely.
 #pragma once
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -26,11 +29,22 @@ class WorldState {
     uint64_t object;
     OrientedBox box;
   };
+  // A change of one object: its new box, or none when it leaves the state.
+  struct Change {
+    uint64_t object;
+    std::optional<OrientedBox> box;
+  };
 
   // Builds the state and its indexes for `semantics`.
   static std::shared_ptr<const WorldState> Build(std::vector<Entry> entries,
                                                  Semantics semantics,
                                                  SpatialTolerances tol = {});
+
+  // This state with `changes` applied (later changes of an object win). The
+  // result shares this state's indexes and keeps the changed objects in a
+  // small overlay beside them, so it costs O(overlay), not O(n log n); once
+  // the overlay outgrows OverlayLimit() everything is indexed afresh.
+  std::shared_ptr<const WorldState> Update(const std::vector<Change>& changes) const;
 
   // The box of `object`, or nullptr when it is not in this state.
   const OrientedBox* Find(uint64_t object) const;
@@ -48,27 +62,53 @@ class WorldState {
   // Appends every pair (a, b) with relation(a, b), sorted.
   void AllPairs(Relation relation, std::vector<std::pair<uint64_t, uint64_t>>* out) const;
 
+  // Every object and its box, by object id.
+  std::vector<Entry> Entries() const;
+
   Semantics semantics() const { return semantics_; }
-  size_t size() const { return entries_.size(); }
-  const std::vector<Entry>& entries() const { return entries_; }
+  size_t size() const { return size_; }
+  // Objects kept beside the indexes (changed since they were built).
+  size_t overlay_size() const { return extra_.size(); }
+  // The overlay size past which Update() indexes everything afresh: about
+  // 2 sqrt(n), between 64 and 1024, so that neither the overlay scan of an
+  // ask nor the amortised rebuild of a tell dominates.
+  size_t OverlayLimit() const;
 
  private:
-  void Candidates(Relation relation,
-                  size_t known,
-                  bool known_is_first,
-                  std::vector<uint32_t>* scratch) const;
+  // What Build() indexes; shared by every state updated from it.
+  struct Indexed {
+    std::vector<Entry> entries;               // by object id
+    std::vector<Eigen::AlignedBox3d> bounds;  // entries[i].box.Bounds(semantics)
+    std::unordered_map<uint64_t, uint32_t> position;
+    SpatialIndex bounds_index;
+    SpatialIndex center_index;
+  };
+  // An object as the relation tests see it.
+  struct Item {
+    const Entry* entry;
+    const Eigen::AlignedBox3d* bounds;
+  };
+
+  std::optional<Item> Lookup(uint64_t object) const;
+  bool Masked(uint64_t object) const;
+  // Calls fn(item) for every object other than `known` that may stand in
+  // `relation` with it (a superset, from the indexes and the overlay).
+  template <class Fn>
+  void ForCandidates(Relation relation, const Item& known, bool known_is_first, Fn&& fn) const;
 
   // Cheap necessary condition of relation(a, b) on the boxes' bounds, checked
   // before the exact test (which transforms 8 corners).
-  bool MayHold(Relation relation, uint32_t a, uint32_t b) const;
+  bool MayHold(Relation relation, const Eigen::AlignedBox3d& a, const Eigen::AlignedBox3d& b) const;
   // How far in_ContGeneric's margin can grow a box's bounds per world axis.
   double ContainmentGrow() const;
 
-  std::vector<Entry> entries_;
-  std::vector<Eigen::AlignedBox3d> bounds_;  // entries_[i].box.Bounds(semantics_)
-  std::unordered_map<uint64_t, uint32_t> position_;
-  SpatialIndex bounds_index_;
-  SpatialIndex center_index_;
+  std::shared_ptr<const Indexed> base_;
+  // Objects changed since base_ was built, by object id, with their bounds.
+  std::vector<Entry> extra_;
+  std::vector<Eigen::AlignedBox3d> extra_bounds_;
+  // Objects of base_ that were changed or removed (sorted): base_ is stale for them.
+  std::vector<uint64_t> masked_;
+  size_t size_ = 0;
   Semantics semantics_ = Semantics::kOriented;
   SpatialTolerances tol_;
 };

@@ -8,7 +8,8 @@
 // Objects are keyed by an opaque 64-bit id (the store's term id of the
 // object's IRI); perceptions likewise.
 //
-// Thread safety: built once, then immutable and shareable across threads.
+// Thread safety: a built version is immutable and shareable across threads;
+// SetObject changes only the version (copy) it is called on.
 #pragma once
 
 #include <array>
@@ -17,6 +18,8 @@
 #include <optional>
 #include <unordered_map>
 #include <vector>
+
+#include "somkb/reason/persistent_map.h"
 
 namespace somkb::reason {
 
@@ -34,6 +37,11 @@ class PerceptionTimeline {
   // Sorts every object's perceptions; call once after the last Add().
   void Finish();
 
+  // Replaces every perception of `object` (none: it is no longer perceived).
+  // A copy of the timeline is O(1) and shares what this does not change, so
+  // a new version for a changed object costs O(its perceptions + log n).
+  void SetObject(uint64_t object, std::vector<Detection> detections);
+
   // The perception of `object` valid at `time`, or nullptr when the object was
   // not yet perceived at that time (or never).
   const Detection* At(uint64_t object, double time) const;
@@ -46,16 +54,27 @@ class PerceptionTimeline {
   // latest start time <= time (-infinity when before every perception), so
   // that all times in one interval share one evaluated world state.
   double CanonicalTime(double time) const;
+  // The latest start time of all (-infinity when there is none): at any time
+  // from it on, every object is where its newest perception puts it.
+  double LastStart() const;
 
-  // Objects that have at least one perception, in no particular order.
-  const std::vector<uint64_t>& objects() const { return objects_; }
+  // Calls fn(object, perceptions) for every perceived object, by object id.
+  template <class Fn>
+  void ForEachObject(Fn&& fn) const {
+    by_object_.ForEach(fn);
+  }
+  size_t object_count() const { return by_object_.size(); }
   size_t perception_count() const { return perception_count_; }
 
  private:
-  std::unordered_map<uint64_t, std::vector<Detection>> by_object_;
-  std::vector<uint64_t> objects_;
-  std::vector<double> starts_;  // sorted unique start times
+  void CountStarts(const std::vector<Detection>& detections, int sign);
+
+  PersistentMap<std::vector<Detection>> by_object_;
+  // OrderedKey(start) -> number of perceptions starting then.
+  PersistentMap<uint32_t> starts_;
   size_t perception_count_ = 0;
+  // Add() collects here until Finish().
+  std::unordered_map<uint64_t, std::vector<Detection>> pending_;
 };
 
 }  // namespace somkb::reason

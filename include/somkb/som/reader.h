@@ -44,7 +44,8 @@ class PerceptionReader {
   // Every predicate the reader needs, with its role.
   static std::span<const Input> Inputs();
 
-  // Feeds one statement matching `input`: s and o are the caller's ids of the
+  // Feeds one statement matching `input` (in any order: a value stated twice
+  // for one subject keeps the largest): s and o are the caller's ids of the
   // subject and object (any stable id per term), object_term its content.
   void Add(const Input& input,
            std::uint64_t s,
@@ -73,7 +74,11 @@ class PerceptionReader {
   };
   std::unordered_map<std::uint64_t, std::uint64_t> object_of_, matrix_of_;
   std::unordered_map<std::uint64_t, double> start_of_;
-  std::unordered_map<std::uint64_t, std::array<double, 16>> matrices_;
+  struct Matrix {
+    std::array<double, 16> m;
+    std::uint16_t stated = 0;  // bit i: element i was stated
+  };
+  std::unordered_map<std::uint64_t, Matrix> matrices_;
   std::unordered_set<std::uint64_t> touch_;
   std::unordered_map<std::uint64_t, std::array<std::optional<Length>, 3>> dims_;
 };

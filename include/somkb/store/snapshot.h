@@ -47,6 +47,15 @@ class QuadCursor {
   std::unique_ptr<internal::CursorState> state_;
 };
 
+// What one commit changed: the quads it really added and removed (an add of a
+// quad already present, or a removal of an absent one, is not listed), each
+// sorted by (graph, s, p, o). Readers that keep state derived from the
+// previous version update it from this instead of re-reading the store.
+struct CommitDelta {
+  std::vector<Quad> added;
+  std::vector<Quad> removed;
+};
+
 class Snapshot {
  public:
   Snapshot() = default;  // an empty view
@@ -85,6 +94,9 @@ class Snapshot {
 
   // Commit sequence number this snapshot shows (0 = empty store).
   std::uint64_t version() const;
+  // The changes of the commit that turned version() - 1 into this snapshot;
+  // nullptr when not known (version 0, or the state a file was opened with).
+  const CommitDelta* delta() const;
 
  private:
   friend class TripleStore;

@@ -19,6 +19,7 @@
 // a writer beyond a pointer swap, and a Snapshot never shows half a batch.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -40,6 +41,10 @@ struct StoreOptions {
   // Merge the small per-commit index deltas of a graph into its base when
   // there are more than this many (bounds the cost of each scan).
   int max_deltas = 8;
+  // Keep a commit's changes for Snapshot::delta() when it changed at most this
+  // many quads; past that (bulk loads) readers re-read the store instead, so
+  // a large load does not hold a second copy of itself.
+  std::size_t max_delta_quads = 100'000;
   // Open an existing file read-only (Commit then fails with FailedPrecondition).
   bool read_only = false;
 };
