@@ -64,7 +64,7 @@ std::shared_ptr<const WorldState> WorldState::Update(const std::vector<Change>& 
   masked.erase(std::unique(masked.begin(), masked.end()), masked.end());
   size_t present = 0;
   for (const auto& [object, box] : overlay) present += box.has_value() ? 1 : 0;
-  if (present + masked.size() > OverlayLimit()) {
+  if (overlay.size() > OverlayLimit()) {
     // Index afresh: what the overlay says, and the base objects it does not mask.
     std::vector<Entry> all;
     all.reserve(base_->entries.size() + present);

@@ -161,45 +161,58 @@ TEST(SpatialIndexTest, AgreesWithBruteForce) {
 }
 
 // Every relation, every mode: the indexed answers equal the brute-force ones
-// on random scenes with rotated boxes.
+// on random scenes with rotated boxes, for a state built at once and for one
+// updated from it (moved, removed and added objects in its overlay).
 TEST(WorldStateTest, IndexedRelationsAgreeWithBruteForce) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> pos(0, 3);
   std::uniform_real_distribution<double> ext(0.05, 1.2);
   std::uniform_real_distribution<double> yaw(0, M_PI);
+  auto box = [&](uint64_t i) {
+    return At(pos(rng), pos(rng), pos(rng), ext(rng), ext(rng), ext(rng),
+              i % 3 == 0 ? yaw(rng) : 0);
+  };
   for (Semantics s : {Semantics::kOriented, Semantics::kKnowRobAabb}) {
     std::vector<WorldState::Entry> entries;
-    for (uint64_t i = 1; i <= 300; ++i) {
-      entries.push_back({i * 3, At(pos(rng), pos(rng), pos(rng), ext(rng), ext(rng), ext(rng),
-                                   i % 3 == 0 ? yaw(rng) : 0)});
-    }
-    auto state = WorldState::Build(entries, s);
-    for (int ri = 0; ri <= static_cast<int>(Relation::kInCenterOf); ++ri) {
-      const Relation rel = static_cast<Relation>(ri);
-      std::vector<std::pair<uint64_t, uint64_t>> want;
-      for (const auto& a : state->entries()) {
-        for (const auto& b : state->entries()) {
-          if (a.object != b.object && Holds(rel, a.box, b.box, s))
-            want.emplace_back(a.object, b.object);
+    for (uint64_t i = 1; i <= 300; ++i) entries.push_back({i * 3, box(i)});
+    auto built = WorldState::Build(entries, s);
+    std::vector<WorldState::Change> changes;
+    for (uint64_t i = 1; i <= 300; i += 10) changes.push_back({i * 3, box(i)});        // moved
+    for (uint64_t i = 5; i <= 300; i += 30) changes.push_back({i * 3, std::nullopt});  // removed
+    for (uint64_t i = 1; i <= 10; ++i) changes.push_back({1000 + i, box(i)});          // added
+    auto updated = built->Update(changes);
+    ASSERT_GT(updated->overlay_size(), 0u);
+    ASSERT_EQ(updated->size(), 300u - 10u + 10u);
+    for (const auto& state : {built, updated}) {
+      const std::vector<WorldState::Entry> all = state->Entries();
+      ASSERT_EQ(all.size(), state->size());
+      for (int ri = 0; ri <= static_cast<int>(Relation::kInCenterOf); ++ri) {
+        const Relation rel = static_cast<Relation>(ri);
+        std::vector<std::pair<uint64_t, uint64_t>> want;
+        for (const auto& a : all) {
+          for (const auto& b : all) {
+            if (a.object != b.object && Holds(rel, a.box, b.box, s))
+              want.emplace_back(a.object, b.object);
+          }
         }
-      }
-      std::vector<std::pair<uint64_t, uint64_t>> got;
-      state->AllPairs(rel, &got);
-      ASSERT_EQ(got, want) << RelationName(rel);
-      ASSERT_FALSE(want.empty()) << RelationName(rel) << ": the scene tests nothing";
-      ASSERT_FALSE(rel != Relation::kInFrontOf && want.size() > 20000) << RelationName(rel);
-      for (const auto& e : state->entries()) {
-        std::vector<uint64_t> firsts, seconds;
-        state->Related(rel, e.object, /*known_is_first=*/true, &seconds);
-        state->Related(rel, e.object, /*known_is_first=*/false, &firsts);
-        std::vector<uint64_t> want_seconds, want_firsts;
-        for (const auto& [a, b] : want) {
-          if (a == e.object) want_seconds.push_back(b);
-          if (b == e.object) want_firsts.push_back(a);
+        std::vector<std::pair<uint64_t, uint64_t>> got;
+        state->AllPairs(rel, &got);
+        ASSERT_EQ(got, want) << RelationName(rel);
+        ASSERT_FALSE(want.empty()) << RelationName(rel) << ": the scene tests nothing";
+        ASSERT_FALSE(rel != Relation::kInFrontOf && want.size() > 20000) << RelationName(rel);
+        for (const auto& e : all) {
+          std::vector<uint64_t> firsts, seconds;
+          state->Related(rel, e.object, /*known_is_first=*/true, &seconds);
+          state->Related(rel, e.object, /*known_is_first=*/false, &firsts);
+          std::vector<uint64_t> want_seconds, want_firsts;
+          for (const auto& [a, b] : want) {
+            if (a == e.object) want_seconds.push_back(b);
+            if (b == e.object) want_firsts.push_back(a);
+          }
+          std::sort(want_firsts.begin(), want_firsts.end());
+          ASSERT_EQ(seconds, want_seconds) << RelationName(rel) << " (+,-) " << e.object;
+          ASSERT_EQ(firsts, want_firsts) << RelationName(rel) << " (-,+) " << e.object;
         }
-        std::sort(want_firsts.begin(), want_firsts.end());
-        ASSERT_EQ(seconds, want_seconds) << RelationName(rel) << " (+,-) " << e.object;
-        ASSERT_EQ(firsts, want_firsts) << RelationName(rel) << " (-,+) " << e.object;
       }
     }
   }

@@ -325,7 +325,9 @@ TEST_F(LiveDerivedTest, LiveStateKeepsAnOverlayAndRebuildsPastItsLimit) {
   size_t largest = 0;
   bool rebuilt = false;
   for (int i = 0; i < 3 * kObjects; ++i) {
-    Perceive(i % kObjects, newest += 1);
+    // Every object moves, and new ones arrive: more than the overlay holds.
+    if (i % 3 == 0) objects_.push_back(Kr("Newcomer" + std::to_string(i)));
+    Perceive(i % 3 == 0 ? static_cast<int>(objects_.size()) - 1 : i % kObjects, newest += 1);
     world = current_->WorldAt(kInf, Semantics::kOriented);
     largest = std::max(largest, world->overlay_size());
     rebuilt = rebuilt || world->overlay_size() == 0;
