@@ -8,10 +8,6 @@
 namespace somkb::geometry {
 namespace {
 
-bool Intersects(const Eigen::AlignedBox3d& a, const Eigen::AlignedBox3d& b) {
-  return (a.min().array() <= b.max().array()).all() && (b.min().array() <= a.max().array()).all();
-}
-
 bool ByObject(const WorldState::Entry& a, const WorldState::Entry& b) {
   return a.object < b.object;
 }
@@ -89,6 +85,13 @@ std::shared_ptr<const WorldState> WorldState::Update(const std::vector<Change>& 
     state->extra_bounds_.push_back(box->Bounds(semantics_));
   }
   state->size_ = base_->entries.size() - state->masked_.size() + state->extra_.size();
+  // Small indexes of their own keep the overlay's candidates output-sensitive
+  // too (all pairs would otherwise test every overlay box for every object).
+  std::vector<Eigen::AlignedBox3d> centers;
+  centers.reserve(state->extra_.size());
+  for (const Entry& e : state->extra_) centers.emplace_back(e.box.center(), e.box.center());
+  state->extra_bounds_index_.Build(state->extra_bounds_);
+  state->extra_center_index_.Build(centers);
   return state;
 }
 
@@ -143,50 +146,41 @@ void WorldState::ForCandidates(Relation relation,
                                const Item& known,
                                bool known_is_first,
                                Fn&& fn) const {
-  // One test per index query, applied alike to the overlay's boxes.
-  std::vector<uint32_t> hits;
-  auto visit = [&](auto&& box_ok, bool by_center) {
-    for (uint32_t i : hits) {
-      const Entry& e = base_->entries[i];
-      if (e.object == known.entry->object || Masked(e.object)) continue;
-      fn(Item{&e, &base_->bounds[i]});
+  // The same index query on the base and on the overlay's own small indexes.
+  auto query = [&](const SpatialIndex& bounds_index, const SpatialIndex& center_index,
+                   std::vector<uint32_t>* hits) {
+    if (relation == Relation::kInContGeneric) {
+      // Exactly the boxes passing MayHold: the outers whose bounds contain the
+      // inner's bounds shrunk by the grow, or the inners within the outer's
+      // grown bounds.
+      const double grow = ContainmentGrow();
+      const Eigen::AlignedBox3d& b = *known.bounds;
+      if (known_is_first) {
+        bounds_index.QueryContaining(b.min().array() + grow, b.max().array() - grow, hits);
+      } else {
+        bounds_index.QueryWithin(
+            Eigen::AlignedBox3d(b.min().array() - grow, b.max().array() + grow), hits);
+      }
+      return;
     }
-    for (size_t i = 0; i < extra_.size(); ++i) {
-      const Entry& e = extra_[i];
-      if (e.object == known.entry->object) continue;
-      const Eigen::AlignedBox3d& b = extra_bounds_[i];
-      const bool ok =
-          by_center ? box_ok(Eigen::AlignedBox3d(e.box.center(), e.box.center())) : box_ok(b);
-      if (ok) fn(Item{&e, &b});
-    }
+    const CandidateRegion region =
+        CandidatesFor(relation, known.entry->box, known_is_first, semantics_, tol_);
+    (region.by_center ? center_index : bounds_index).Query(region.region, hits);
   };
-  if (relation == Relation::kInContGeneric) {
-    // Exactly the boxes passing MayHold: the outers whose bounds contain the
-    // inner's bounds shrunk by the grow, or the inners within the outer's
-    // grown bounds.
-    const double grow = ContainmentGrow();
-    const Eigen::AlignedBox3d& b = *known.bounds;
-    if (known_is_first) {
-      const Eigen::Vector3d lo = b.min().array() + grow;
-      const Eigen::Vector3d hi = b.max().array() - grow;
-      base_->bounds_index.QueryContaining(lo, hi, &hits);
-      visit(
-          [&](const Eigen::AlignedBox3d& x) {
-            return (x.min().array() <= lo.array()).all() && (x.max().array() >= hi.array()).all();
-          },
-          false);
-    } else {
-      const Eigen::AlignedBox3d region(b.min().array() - grow, b.max().array() + grow);
-      base_->bounds_index.QueryWithin(region, &hits);
-      visit([&](const Eigen::AlignedBox3d& x) { return region.contains(x); }, false);
-    }
-    return;
+  std::vector<uint32_t> hits;
+  query(base_->bounds_index, base_->center_index, &hits);
+  for (uint32_t i : hits) {
+    const Entry& e = base_->entries[i];
+    if (e.object == known.entry->object || Masked(e.object)) continue;
+    fn(Item{&e, &base_->bounds[i]});
   }
-  const CandidateRegion region =
-      CandidatesFor(relation, known.entry->box, known_is_first, semantics_, tol_);
-  (region.by_center ? base_->center_index : base_->bounds_index).Query(region.region, &hits);
-  visit([&](const Eigen::AlignedBox3d& x) { return Intersects(x, region.region); },
-        region.by_center);
+  if (extra_.empty()) return;
+  hits.clear();
+  query(extra_bounds_index_, extra_center_index_, &hits);
+  for (uint32_t i : hits) {
+    const Entry& e = extra_[i];
+    if (e.object != known.entry->object) fn(Item{&e, &extra_bounds_[i]});
+  }
 }
 
 void WorldState::Related(Relation relation,

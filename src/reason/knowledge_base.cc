@@ -2,11 +2,14 @@
 #include "somkb/reason/knowledge_base.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <fstream>
 #include <mutex>
 #include <sstream>
 #include <streambuf>
+#include <tuple>
+#include <utility>
 
 #include "reason/bundled.h"
 #include "reason/kb_internal.h"
@@ -253,8 +256,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
                                        const AskOptions& options) const override {
     auto state = std::make_shared<QueryState>();
     state->kb = const_cast<KnowledgeBaseImpl*>(this);
-    state->snap = store_->GetSnapshot();
-    state->derived = DerivedFor(state->snap);
+    std::tie(state->snap, state->derived) = ViewForAsk();
     state->now = options.time.value_or(
         std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
     state->semantics = options.semantics;
@@ -392,6 +394,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     std::lock_guard<std::mutex> lock(write_mu_);
     store::LoadOptions lo;
     lo.graph = GraphOrDefault(graph);
+    PublishingScope scope(this);
     SOMKB_ASSIGN_OR_RETURN(summary.rdf, store::LoadRdfFile(store_.get(), path, lo));
     Publish();
     summary.kind = "rdf";
@@ -417,16 +420,39 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
   internal::Prefixes& prefixes() override { return prefixes_; }
 
   std::shared_ptr<const Derived> DerivedFor(const store::Snapshot& snap) const override {
+    std::shared_ptr<const Derived> base;
+    {
+      std::lock_guard<std::mutex> lock(derived_mu_);
+      if (derived_ && derived_->version() == snap.version()) return derived_;
+      base = derived_;
+    }
+    // The next version is made from the current one and the commit between
+    // them, sharing everything the commit did not touch; outside the lock,
+    // so that asks on the current version never wait for it.
+    std::shared_ptr<const Derived> d;
+    if (base && snap.version() == base->version() + 1) d = Derived::Next(*base, snap);
+    if (!d) d = std::make_shared<const Derived>(snap);
     std::lock_guard<std::mutex> lock(derived_mu_);
     if (derived_ && derived_->version() == snap.version()) return derived_;
-    // The next version is made from the current one and the commit between
-    // them, sharing everything the commit did not touch.
-    std::shared_ptr<const Derived> d;
-    if (derived_ && snap.version() == derived_->version() + 1) d = Derived::Next(*derived_, snap);
-    if (!d) d = std::make_shared<const Derived>(snap);
     // Keep the newest: an old snapshot's query gets its own, uncached.
     if (!derived_ || derived_->version() < snap.version()) derived_ = d;
     return d;
+  }
+
+  // The snapshot and derived state an ask starts from: the newest, or while a
+  // write is committing and publishing (it has not returned, so its tell
+  // need not be seen yet) the version before it, which is ready.
+  std::pair<store::Snapshot, std::shared_ptr<const Derived>> ViewForAsk() const {
+    store::Snapshot snap = store_->GetSnapshot();
+    {
+      std::lock_guard<std::mutex> lock(derived_mu_);
+      if (derived_ && derived_->version() == snap.version()) return {snap, derived_};
+      if (derived_ && publishing_.load() > 0 && derived_->version() + 1 == snap.version()) {
+        return {derived_->snapshot(), derived_};
+      }
+    }
+    auto d = DerivedFor(snap);
+    return {std::move(snap), std::move(d)};
   }
 
   Status CommitBatch(const store::WriteBatch& batch) override {
@@ -449,10 +475,17 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
   // Commits under write_mu_ and brings the derived state up to the new
   // version before returning, so the next ask finds it ready.
   Status CommitAndPublish(const store::WriteBatch& batch) {
+    PublishingScope scope(this);
     SOMKB_RETURN_IF_ERROR(store_->Commit(batch));
     Publish();
     return Status::Ok();
   }
+  // Marks a commit and its publication in progress (see ViewForAsk).
+  struct PublishingScope {
+    explicit PublishingScope(KnowledgeBaseImpl* owner) : kb(owner) { ++kb->publishing_; }
+    ~PublishingScope() { --kb->publishing_; }
+    KnowledgeBaseImpl* kb;
+  };
   void Publish() { (void)DerivedFor(store_->GetSnapshot()); }
 
   static std::string StripFinalDot(std::string_view goal) {
@@ -498,6 +531,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
   internal::Prefixes prefixes_;
   mutable std::mutex derived_mu_;
   mutable std::shared_ptr<const Derived> derived_;
+  std::atomic<int> publishing_{0};
   std::mutex write_mu_;
 };
 

@@ -106,6 +106,8 @@ class WorldState {
   // Objects changed since base_ was built, by object id, with their bounds.
   std::vector<Entry> extra_;
   std::vector<Eigen::AlignedBox3d> extra_bounds_;
+  SpatialIndex extra_bounds_index_;  // over extra_bounds_
+  SpatialIndex extra_center_index_;  // over extra_'s centres
   // Objects of base_ that were changed or removed (sorted): base_ is stale for them.
   std::vector<uint64_t> masked_;
   size_t size_ = 0;
