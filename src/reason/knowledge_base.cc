@@ -2,11 +2,14 @@
 #include "somkb/reason/knowledge_base.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <fstream>
 #include <mutex>
 #include <sstream>
 #include <streambuf>
+#include <tuple>
+#include <utility>
 
 #include "reason/bundled.h"
 #include "reason/kb_internal.h"
@@ -253,8 +256,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
                                        const AskOptions& options) const override {
     auto state = std::make_shared<QueryState>();
     state->kb = const_cast<KnowledgeBaseImpl*>(this);
-    state->snap = store_->GetSnapshot();
-    state->derived = DerivedFor(state->snap);
+    std::tie(state->snap, state->derived) = ViewForAsk();
     state->now = options.time.value_or(
         std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
     state->semantics = options.semantics;
@@ -306,7 +308,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     std::lock_guard<std::mutex> lock(write_mu_);
     store::WriteBatch batch;
     internal::AddChanges(changes, store_->GetSnapshot(), &batch);
-    return store_->Commit(batch);
+    return CommitAndPublish(batch);
   }
 
   Status Record(const std::function<Status(som::Writer&)>& write) override {
@@ -319,7 +321,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     if (changes.empty()) return Status::Ok();
     store::WriteBatch batch;
     internal::AddChanges(changes, snap, &batch);
-    return store_->Commit(batch);
+    return CommitAndPublish(batch);
   }
 
   Status TellClauses(std::string_view text, std::string_view name) override {
@@ -330,7 +332,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     SOMKB_RETURN_IF_ERROR(ConsultLocked(text, name));
     store::WriteBatch batch;
     batch.PutRuleSource(std::string(name), std::string(text));
-    return store_->Commit(batch);
+    return CommitAndPublish(batch);
   }
 
   Status Consult(std::string_view text, std::string_view name) override {
@@ -366,7 +368,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
       ++n;
       return true;
     });
-    if (n > 0) SOMKB_RETURN_IF_ERROR(store_->Commit(batch));
+    if (n > 0) SOMKB_RETURN_IF_ERROR(CommitAndPublish(batch));
     return n;
   }
 
@@ -392,7 +394,9 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     std::lock_guard<std::mutex> lock(write_mu_);
     store::LoadOptions lo;
     lo.graph = GraphOrDefault(graph);
+    PublishingScope scope(this);
     SOMKB_ASSIGN_OR_RETURN(summary.rdf, store::LoadRdfFile(store_.get(), path, lo));
+    Publish();
     summary.kind = "rdf";
     return summary;
   }
@@ -404,7 +408,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     s.rule_sources = snap.RuleSourceNames().size();
     const auto& p = DerivedFor(snap)->perceptions();
     s.perceptions = p.timeline.perception_count();
-    s.perceived_objects = p.timeline.objects().size();
+    s.perceived_objects = p.timeline.object_count();
     return s;
   }
 
@@ -416,17 +420,44 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
   internal::Prefixes& prefixes() override { return prefixes_; }
 
   std::shared_ptr<const Derived> DerivedFor(const store::Snapshot& snap) const override {
+    std::shared_ptr<const Derived> base;
+    {
+      std::lock_guard<std::mutex> lock(derived_mu_);
+      if (derived_ && derived_->version() == snap.version()) return derived_;
+      base = derived_;
+    }
+    // The next version is made from the current one and the commit between
+    // them, sharing everything the commit did not touch; outside the lock,
+    // so that asks on the current version never wait for it.
+    std::shared_ptr<const Derived> d;
+    if (base && snap.version() == base->version() + 1) d = Derived::Next(*base, snap);
+    if (!d) d = std::make_shared<const Derived>(snap);
     std::lock_guard<std::mutex> lock(derived_mu_);
     if (derived_ && derived_->version() == snap.version()) return derived_;
-    auto d = std::make_shared<const Derived>(snap);
     // Keep the newest: an old snapshot's query gets its own, uncached.
     if (!derived_ || derived_->version() < snap.version()) derived_ = d;
     return d;
   }
 
+  // The snapshot and derived state an ask starts from: the newest, or while a
+  // write is committing and publishing (it has not returned, so its tell
+  // need not be seen yet) the version before it, which is ready.
+  std::pair<store::Snapshot, std::shared_ptr<const Derived>> ViewForAsk() const {
+    store::Snapshot snap = store_->GetSnapshot();
+    {
+      std::lock_guard<std::mutex> lock(derived_mu_);
+      if (derived_ && derived_->version() == snap.version()) return {snap, derived_};
+      if (derived_ && publishing_.load() > 0 && derived_->version() + 1 == snap.version()) {
+        return {derived_->snapshot(), derived_};
+      }
+    }
+    auto d = DerivedFor(snap);
+    return {std::move(snap), std::move(d)};
+  }
+
   Status CommitBatch(const store::WriteBatch& batch) override {
     std::lock_guard<std::mutex> lock(write_mu_);
-    return store_->Commit(batch);
+    return CommitAndPublish(batch);
   }
 
   Result<std::string> PerceiveImpl(std::string_view object,
@@ -441,6 +472,22 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
   }
 
  private:
+  // Commits under write_mu_ and brings the derived state up to the new
+  // version before returning, so the next ask finds it ready.
+  Status CommitAndPublish(const store::WriteBatch& batch) {
+    PublishingScope scope(this);
+    SOMKB_RETURN_IF_ERROR(store_->Commit(batch));
+    Publish();
+    return Status::Ok();
+  }
+  // Marks a commit and its publication in progress (see ViewForAsk).
+  struct PublishingScope {
+    explicit PublishingScope(KnowledgeBaseImpl* owner) : kb(owner) { ++kb->publishing_; }
+    ~PublishingScope() { --kb->publishing_; }
+    KnowledgeBaseImpl* kb;
+  };
+  void Publish() { (void)DerivedFor(store_->GetSnapshot()); }
+
   static std::string StripFinalDot(std::string_view goal) {
     std::string g(goal);
     while (!g.empty() && std::isspace(static_cast<unsigned char>(g.back()))) g.pop_back();
@@ -476,7 +523,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
       }
     }
     batch.PutMeta(std::string(kMetaOntology), "1");
-    return store_->Commit(batch);
+    return CommitAndPublish(batch);
   }
 
   std::unique_ptr<store::TripleStore> store_;
@@ -484,6 +531,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
   internal::Prefixes prefixes_;
   mutable std::mutex derived_mu_;
   mutable std::shared_ptr<const Derived> derived_;
+  std::atomic<int> publishing_{0};
   std::mutex write_mu_;
 };
 
