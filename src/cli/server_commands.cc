@@ -1,13 +1,17 @@
 // SPDX-License-Identifier: BSD-3-Clause
 //
 // somkb --kb FILE.db serve --socket PATH      the tell/ask server
+// somkb --kb FILE.db serve --http 127.0.0.1:PORT   the map page and its HTTP API
+//       (alone or beside --socket; see somkb/server/http_server.h)
 // somkb ask --socket PATH 'GOAL' [--format text|json] [--limit N] [--time T]
 // somkb tell --socket PATH [--triple S P O]... [--graph G] [--clauses TEXT]
 //            [--file FILE.ttl|.nt|.owl|.rdf|.pl] [--load FILE]
 // somkb --kb FILE.db repl | somkb repl --socket PATH   an interactive top level
 // Output and exit codes of ask are those of `somkb query` (0 solution,
 // 1 none, 2 error). The protocol is documented in somkb/server/protocol.h.
+#include <cctype>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -19,6 +23,7 @@
 #include "cli/commands.h"
 #include "somkb/reason/knowledge_base.h"
 #include "somkb/server/client.h"
+#include "somkb/server/http_server.h"
 #include "somkb/server/kb_backend.h"
 #include "somkb/server/repl.h"
 #include "somkb/server/server.h"
@@ -85,7 +90,59 @@ struct ServeArgs {
   double timeout_s = 10;
   double max_timeout_s = 600;
   uint64_t max_memory_mib = 0;  // 0: the KB's default budget per ask
+  std::string http;             // HOST:PORT of the map page; empty: none
+  bool http_allow_remote = false;
+  std::string http_token_file;
+  bool http_allow_tell = false;
 };
+
+// HOST:PORT, [V6]:PORT or PORT (loopback).
+bool ParseHttpAddress(const std::string& text, std::string* host, int* port) {
+  std::string h = "127.0.0.1", p = text;
+  if (!text.empty() && text[0] == '[') {
+    auto end = text.find("]:");
+    if (end == std::string::npos) return false;
+    h = text.substr(1, end - 1);
+    p = text.substr(end + 2);
+  } else if (auto colon = text.rfind(':'); colon != std::string::npos) {
+    h = text.substr(0, colon);
+    p = text.substr(colon + 1);
+  }
+  char* end = nullptr;
+  long n = std::strtol(p.c_str(), &end, 10);
+  if (h.empty() || p.empty() || *end != '\0' || n < 0 || n > 65535) return false;
+  *host = h;
+  *port = static_cast<int>(n);
+  return true;
+}
+
+// Starts the HTTP server of `serve --http` (nullptr when not asked for).
+Result<std::unique_ptr<server::HttpServer>> StartHttp(const CliContext& ctx,
+                                                      const ServeArgs& a,
+                                                      server::Backend* backend) {
+  if (a.http.empty()) return std::unique_ptr<server::HttpServer>();
+  server::HttpOptions h;
+  if (!ParseHttpAddress(a.http, &h.host, &h.port))
+    return InvalidArgumentError("--http '" + a.http +
+                                "' is not HOST:PORT (e.g. 127.0.0.1:8080; port 0: any free one)");
+  h.allow_remote = a.http_allow_remote;
+  h.allow_tell = a.http_allow_tell;
+  if (!a.http_token_file.empty()) {
+    std::ifstream in(a.http_token_file);
+    if (!in || !std::getline(in, h.token) || h.token.size() < 16)
+      return InvalidArgumentError("--http-token-file " + a.http_token_file +
+                                  ": cannot read a token of 16 or more characters from its first "
+                                  "line");
+    while (!h.token.empty() && std::isspace(static_cast<unsigned char>(h.token.back())))
+      h.token.pop_back();
+  }
+  if (!ctx.kb_path.empty()) h.base_dir = std::filesystem::path(ctx.kb_path).parent_path().string();
+  h.default_timeout_ms = static_cast<uint32_t>(std::max(1.0, a.timeout_s * 1000));
+  h.max_timeout_ms = static_cast<uint32_t>(std::max(1.0, a.max_timeout_s * 1000));
+  h.max_memory_bytes = a.max_memory_mib << 20;
+  h.max_body_bytes = a.max_line_bytes;
+  return server::HttpServer::Start(backend, h);
+}
 
 int RunServe(const CliContext& ctx, const ServeArgs& a) {
   if (ctx.kb_path.empty() && !ctx.quiet)
@@ -97,6 +154,32 @@ int RunServe(const CliContext& ctx, const ServeArgs& a) {
 #if SOMKB_HAVE_MAPPING
   backend.set_importer(MakeServerImporter());
 #endif
+  if (a.socket.empty() && a.http.empty())
+    return Fail("serve needs --socket PATH, --http HOST:PORT or both");
+  // Signals are taken by sigwait below when only HTTP is served; blocked
+  // before any thread starts so that none of them gets one.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  if (a.socket.empty()) pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  auto http = StartHttp(ctx, a, &backend);
+  if (!http.ok()) return Fail(http.status().message());
+  if (*http) {
+    // On stdout, flushed: scripts (tools/demo, the tests) read the URL from it.
+    std::printf("map page: %s\n", (*http)->url().c_str());
+    std::fflush(stdout);
+  }
+  if (a.socket.empty()) {
+    if (!ctx.quiet)
+      std::fprintf(stderr, "somkb: serving %s over HTTP; stop with Ctrl-C or SIGTERM\n",
+                   ctx.kb_path.empty() ? "a memory KB" : ctx.kb_path.c_str());
+    int sig = 0;
+    sigwait(&stop_signals, &sig);
+    (*http)->Stop();
+    if (!ctx.quiet) std::fprintf(stderr, "somkb: stopped\n");
+    return 0;
+  }
   server::ServerOptions o;
   o.socket_path = a.socket;
   o.allow_other_uids = a.allow_other_users;
@@ -113,6 +196,7 @@ int RunServe(const CliContext& ctx, const ServeArgs& a) {
                  ctx.kb_path.empty() ? "a memory KB" : ctx.kb_path.c_str(), a.socket.c_str());
   Status st = (*server)->Wait();
   server::Server::InstallSignalHandlers(nullptr);
+  if (*http) (*http)->Stop();
   if (!st.ok()) return Fail(st.message());
   if (!ctx.quiet) std::fprintf(stderr, "somkb: stopped; %s removed\n", a.socket.c_str());
   return 0;
@@ -287,11 +371,22 @@ int RunTell(const CliContext& ctx, const TellArgs& a) {
 void RegisterServerCommands(CLI::App& app, CliContext& ctx) {
   {
     auto a = std::make_shared<ServeArgs>();
-    CLI::App* cmd =
-        app.add_subcommand("serve", "Serve the KB (--kb) to tell/ask clients on a Unix socket");
+    CLI::App* cmd = app.add_subcommand(
+        "serve",
+        "Serve the KB (--kb) to tell/ask clients on a Unix socket and/or its map "
+        "page over HTTP");
     cmd->add_option("--socket", a->socket,
-                    "Socket path (its directory must not be world-writable unless sticky)")
-        ->required();
+                    "Socket path (its directory must not be world-writable unless sticky)");
+    cmd->add_option("--http", a->http,
+                    "Serve the map page and its HTTP API on HOST:PORT (loopback, e.g. "
+                    "127.0.0.1:8080; port 0: any free one, printed)");
+    cmd->add_flag("--http-allow-remote", a->http_allow_remote,
+                  "Allow --http on a non-loopback address (a token is then required)");
+    cmd->add_option("--http-token-file", a->http_token_file,
+                    "Require the token on this file's first line from HTTP clients (default: "
+                    "none on loopback, a random one printed in the URL otherwise)");
+    cmd->add_flag("--http-allow-tell", a->http_allow_tell,
+                  "Accept tells over HTTP and asks that change the KB (read-only by default)");
     cmd->add_flag("--allow-other-users", a->allow_other_users,
                   "Accept clients running as other uids");
     cmd->add_option("--workers", a->workers, "Ask worker threads (default: number of cores)");

@@ -89,6 +89,7 @@ struct QueryState final : KbAccess {
   std::shared_ptr<const Derived> derived;
   double now = 0;  // the query's reference time (AskOptions::time or wall clock)
   geometry::Semantics semantics = geometry::Semantics::kOriented;
+  bool read_only = false;  // AskOptions::read_only
   // After the query's own rdf_assert/perceive: see the new store state.
   void Refresh();
 

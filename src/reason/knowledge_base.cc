@@ -258,6 +258,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     state->now = options.time.value_or(
         std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
     state->semantics = options.semantics;
+    state->read_only = options.read_only;
     auto buf = std::make_unique<FunctionBuf>(options.output);
     auto out = std::make_unique<std::ostream>(buf.get());
     engine::QueryOptions qo;
@@ -528,6 +529,8 @@ KbAccess& Access(engine::CallContext& ctx) { return internal::State(ctx); }
 namespace internal {
 
 Status QueryState::Record(const std::function<Status(som::Writer&)>& write) {
+  if (read_only)
+    return PermissionDeniedError("this ask is read-only: the KB cannot be changed from it");
   SOMKB_RETURN_IF_ERROR(kb->Record(write));
   Refresh();
   return Status::Ok();

@@ -409,6 +409,7 @@ std::string GraphText(CallContext& ctx, TermRef g) {
 
 bool Assert(CallContext& ctx, bool with_graph) {
   QueryState& qs = State(ctx);
+  if (qs.read_only) ctx.ThrowPermissionError("modify", "rdf_store", ctx.Arg(0));
   store::Term s = ToStoreTerm(ctx, ctx.Arg(0));
   store::Term p = ToStoreTerm(ctx, ctx.Arg(1));
   store::Term o = ToStoreTerm(ctx, ctx.Arg(2));
@@ -425,6 +426,7 @@ bool Assert(CallContext& ctx, bool with_graph) {
 
 bool RetractAll(CallContext& ctx, bool with_graph) {
   QueryState& qs = State(ctx);
+  if (qs.read_only) ctx.ThrowPermissionError("modify", "rdf_store", ctx.Arg(0));
   bool unknown = false;
   auto s = ResourceId(ctx, ctx.Arg(0), &unknown);
   auto p = ResourceId(ctx, ctx.Arg(1), &unknown);

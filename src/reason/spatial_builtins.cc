@@ -270,6 +270,7 @@ std::array<double, 16> PoseArg(CallContext& ctx, TermRef pose) {
 
 bool Perceive(CallContext& ctx) {
   QueryState& qs = State(ctx);
+  if (qs.read_only) ctx.ThrowPermissionError("modify", "rdf_store", ctx.Arg(0));
   auto obj = ResourceArg(ctx, ctx.Arg(0));
   if (!obj) ctx.ThrowInstantiationError();
   const std::array<double, 16> pose = PoseArg(ctx, ctx.Arg(1));

@@ -122,6 +122,7 @@ Result<std::unique_ptr<AskCursor>> KbBackend::Ask(const AskSpec& spec) {
   o.timeout = std::max(left, std::chrono::milliseconds(1));
   o.time = spec.time;
   o.cancel = spec.cancel;
+  o.read_only = spec.read_only;
   if (spec.max_inferences != 0) o.max_inferences = spec.max_inferences;
   if (spec.max_memory_bytes != 0) o.max_memory_bytes = spec.max_memory_bytes;
   SOMKB_ASSIGN_OR_RETURN(std::unique_ptr<reason::Answers> answers, kb_->Ask(spec.query, o));

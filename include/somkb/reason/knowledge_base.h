@@ -103,6 +103,10 @@ struct AskOptions {
   geometry::Semantics semantics = geometry::Semantics::kOriented;
   // Set to true from another thread to stop the query (kCancelled).
   const std::atomic<bool>* cancel = nullptr;
+  // Refuse writes to the store (rdf_assert, rdf_retractall, perceive, extension
+  // records) with permission_error(modify, rdf_store, _): for asks from the
+  // web page, which is read-only unless the server allows tells.
+  bool read_only = false;
   // Receives what the goal prints (write/1, format/2 ...); unset = discarded.
   std::function<void(std::string_view)> output;
 };

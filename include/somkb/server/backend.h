@@ -34,6 +34,9 @@ struct AskSpec {
   bool text_format = false;                        // bindings as Prolog text strings
   uint64_t max_inferences = 0;                     // 0: the backend's default
   uint64_t max_memory_bytes = 0;                   // 0: the backend's default
+  // The ask may not change the KB (rdf_assert... fail with permission_error):
+  // the HTTP server's asks unless it allows tells.
+  bool read_only = false;
   // Set when the client went away or the server stops: stop as soon as possible.
   const std::atomic<bool>* cancel = nullptr;
 };

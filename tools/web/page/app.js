@@ -1,0 +1,569 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// somkb's map page: the KB's map (mesh or merged cloud), its objects as boxes
+// coloured by class, joints and opening trajectories, a time slider that
+// replays the perceptions, and a query console whose answers are highlighted
+// in 3-D. Everything comes from the server that serves this page (no network).
+// window.somkb exposes the scene's state for the browser tests and figures.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+import { PLYLoader } from 'three/addons/loaders/PLYLoader.js';
+import { CSS2DRenderer, CSS2DObject } from 'three/addons/renderers/CSS2DRenderer.js';
+
+const PAPER_QUERY =
+  "rdf_triple(knowrob:'in-ContGeneric', knowrob:'Cup67', B), " +
+  "rdf_has(B, knowrob:openingTrajectory, Traj), " +
+  "findall(P, rdf_has(Traj, knowrob:pointOnTrajectory, P), Points).";
+const HIGHLIGHT = new THREE.Color(0xffd400);
+
+const $ = (id) => document.getElementById(id);
+const view = $('view');
+const state = {
+  ready: false,
+  firstFrameMs: null,
+  objects: new Map(),  // IRI -> {data, group, mesh, edges, label}
+  highlighted: new Set(),
+  times: [],
+  time: null,          // null: now
+  frames: 0,
+  mapFile: null,
+  errors: [],
+};
+
+// --------------------------------------------------------------- scene
+
+const renderer = new THREE.WebGLRenderer({ antialias: true });
+renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+renderer.setClearColor(0xf4f5f7);
+view.appendChild(renderer.domElement);
+const labels = new CSS2DRenderer();
+labels.domElement.style.position = 'absolute';
+labels.domElement.style.top = '0';
+labels.domElement.style.pointerEvents = 'none';
+view.appendChild(labels.domElement);
+
+const scene = new THREE.Scene();
+THREE.Object3D.DEFAULT_UP.set(0, 0, 1);  // KnowRob's maps are z-up
+const camera = new THREE.PerspectiveCamera(50, 1, 0.02, 200);
+camera.up.set(0, 0, 1);
+camera.position.set(4, -4, 3);
+const controls = new OrbitControls(camera, renderer.domElement);
+controls.target.set(1, 1, 0.8);
+scene.add(new THREE.HemisphereLight(0xffffff, 0x8890a0, 2.2));
+const sun = new THREE.DirectionalLight(0xffffff, 1.2);
+sun.position.set(3, -2, 6);
+scene.add(sun);
+const grid = new THREE.GridHelper(10, 20, 0xc8ccd4, 0xdde0e6);
+grid.rotation.x = Math.PI / 2;
+scene.add(grid);
+const mapRoot = new THREE.Group();
+const objectRoot = new THREE.Group();
+const jointRoot = new THREE.Group();
+scene.add(mapRoot, objectRoot, jointRoot);
+
+function resize() {
+  const w = view.clientWidth, h = view.clientHeight;
+  renderer.setSize(w, h);
+  labels.setSize(w, h);
+  camera.aspect = w / Math.max(h, 1);
+  camera.updateProjectionMatrix();
+  requestRender();
+}
+window.addEventListener('resize', resize);
+
+let renderQueued = false;
+function requestRender() {
+  if (renderQueued) return;
+  renderQueued = true;
+  requestAnimationFrame(() => { renderQueued = false; renderNow(); });
+}
+function renderNow() {
+  renderer.render(scene, camera);
+  labels.render(scene, camera);
+  state.frames++;
+  if (state.ready && state.firstFrameMs === null) state.firstFrameMs = performance.now();
+}
+controls.addEventListener('change', requestRender);
+
+// --------------------------------------------------------------- helpers
+
+function localName(iri) {
+  const i = Math.max(iri.lastIndexOf('#'), iri.lastIndexOf('/'));
+  return i >= 0 ? iri.slice(i + 1) : iri;
+}
+const classColours = new Map();
+function classColour(cls) {
+  const key = cls || 'none';
+  if (!classColours.has(key)) {
+    let h = 0;
+    for (const c of key) h = (h * 31 + c.charCodeAt(0)) >>> 0;
+    classColours.set(key, new THREE.Color().setHSL((h % 360) / 360, 0.55, 0.5));
+  }
+  return classColours.get(key);
+}
+function matrixOf(pose) {
+  const m = new THREE.Matrix4();
+  m.set(...pose);  // Matrix4.set takes row-major order, as the KB states poses
+  return m;
+}
+function quoteAtom(iri) {
+  return "'" + iri.replace(/\\/g, '\\\\').replace(/'/g, "\\'") + "'";
+}
+function valueText(v) {
+  if (typeof v === 'string') return v.startsWith('http') ? localName(v) : v;
+  if (typeof v === 'number') return String(v);
+  if (Array.isArray(v)) return '[' + v.map(valueText).join(', ') + ']';
+  if (v && typeof v === 'object') {
+    if ('literal' in v) return JSON.stringify(v.literal);
+    if ('functor' in v) return v.functor + '(' + v.args.map(valueText).join(', ') + ')';
+    if ('var' in v) return v.var;
+    if ('term' in v) return v.term;
+  }
+  return JSON.stringify(v);
+}
+function iriStrings(v, out) {
+  if (typeof v === 'string') out.add(v);
+  else if (Array.isArray(v)) v.forEach((x) => iriStrings(x, out));
+  else if (v && typeof v === 'object') {
+    if (Array.isArray(v.args)) v.args.forEach((x) => iriStrings(x, out));
+  }
+  return out;
+}
+async function getJson(url) {
+  const r = await fetch(url);
+  if (!r.ok) throw new Error(url + ': ' + (await r.text()));
+  return r.json();
+}
+
+// Streams an ask's JSON lines (POST /api/ask), calling onLine for each.
+async function ask(query, onLine, extra = {}) {
+  const body = { query, ...extra };
+  if (state.time !== null) body.time = state.time;
+  const r = await fetch('/api/ask', {
+    method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(body),
+  });
+  const reader = r.body.getReader();
+  const dec = new TextDecoder();
+  let buf = '';
+  for (;;) {
+    const { value, done } = await reader.read();
+    if (done) break;
+    buf += dec.decode(value, { stream: true });
+    let nl;
+    while ((nl = buf.indexOf('\n')) >= 0) {
+      const line = buf.slice(0, nl);
+      buf = buf.slice(nl + 1);
+      if (line.trim()) onLine(JSON.parse(line));
+    }
+  }
+  if (buf.trim()) onLine(JSON.parse(buf));
+}
+
+// --------------------------------------------------------------- map file
+
+async function loadMapFile(files) {
+  const file = files.find((f) => f.kind === 'mesh') || files.find((f) => f.kind === 'cloud');
+  if (!file) return;
+  state.mapFile = file;
+  if (file.name.endsWith('.glb') || file.name.endsWith('.gltf')) {
+    const gltf = await new GLTFLoader().loadAsync(file.url);
+    mapRoot.add(gltf.scene);
+    return;
+  }
+  const geom = await new PLYLoader().loadAsync(file.url);
+  if (geom.index) {
+    geom.computeVertexNormals();
+    const mat = new THREE.MeshStandardMaterial({
+      vertexColors: !!geom.attributes.color, color: geom.attributes.color ? 0xffffff : 0xb0b4bc,
+      roughness: 0.9, side: THREE.DoubleSide,
+    });
+    mapRoot.add(new THREE.Mesh(geom, mat));
+  } else {
+    const mat = new THREE.PointsMaterial({
+      size: 0.012, vertexColors: !!geom.attributes.color, color: geom.attributes.color ? 0xffffff : 0x8088a0,
+    });
+    mapRoot.add(new THREE.Points(geom, mat));
+  }
+}
+
+// --------------------------------------------------------------- objects
+
+function buildObject(o) {
+  const colour = classColour(o.class);
+  const group = new THREE.Group();
+  group.matrixAutoUpdate = false;
+  const entry = { data: o, group, mesh: null, edges: null, label: null, colour, slab: false };
+  if (o.box) {
+    const [x, y, z] = o.box.size;
+    // Walls and floors: thin and large; drawn faintly so that what is in the
+    // room stays visible through them.
+    entry.slab = Math.max(x, y, z) > 1.5 && Math.min(x, y, z) < 0.15;
+    const geom = new THREE.BoxGeometry(x, y, z);
+    entry.mesh = new THREE.Mesh(geom, new THREE.MeshStandardMaterial({
+      color: colour, transparent: true, opacity: 0.35, depthWrite: false, roughness: 0.8,
+    }));
+    entry.mesh.userData.iri = o.iri;
+    entry.edges = new THREE.LineSegments(new THREE.EdgesGeometry(geom),
+      new THREE.LineBasicMaterial({ color: colour.clone().multiplyScalar(0.7) }));
+    group.add(entry.mesh, entry.edges);
+    const div = document.createElement('div');
+    div.className = 'label';
+    div.textContent = o.label;
+    entry.label = new CSS2DObject(div);
+    entry.label.position.set(0, 0, z / 2 + 0.03);
+    group.add(entry.label);
+    if (entry.slab) entry.mesh.material.opacity = 0.06;
+  }
+  objectRoot.add(group);
+  state.objects.set(o.iri, entry);
+  return entry;
+}
+
+// Labels for the objects that are not another's part (a handle, a hinge)
+// nor walls, unless an answer or a click names them: fewer overlapping names.
+const partOf = new Set();
+function showLabel(entry) {
+  const iri = entry.data.iri;
+  return entry.group.visible && (state.highlighted.has(iri) || state.selected === iri ||
+    (!entry.slab && !partOf.has(iri)));
+}
+function placeObject(entry, o) {
+  entry.data = o;
+  const visible = !!(o.pose && o.box);
+  entry.group.visible = visible;
+  if (entry.label) entry.label.visible = showLabel(entry);  // CSS2D labels ignore the parent's flag
+  if (o.pose) {
+    entry.group.matrix.copy(matrixOf(o.pose));
+    entry.group.matrixWorldNeedsUpdate = true;
+  }
+}
+
+// Joints as arrows along their axis (and the arc a hinge opens through);
+// opening trajectories as polylines.
+function drawJointsAndTrajectories() {
+  jointRoot.clear();
+  for (const { data: o } of state.objects.values()) {
+    if (o.trajectory && o.trajectory.length > 1) {
+      const pts = o.trajectory.map(([x, y, z]) => new THREE.Vector3(x, y, z));
+      const line = new THREE.Line(new THREE.BufferGeometry().setFromPoints(pts),
+        new THREE.LineBasicMaterial({ color: 0xd03070 }));
+      line.userData.trajectoryOf = o.iri;
+      jointRoot.add(line);
+    }
+    const j = o.joint;
+    if (!j || !j.axis) continue;
+    const axis = new THREE.Vector3(...j.axis).normalize();
+    let origin = j.origin ? new THREE.Vector3(...j.origin) : null;
+    if (!origin && o.pose) origin = new THREE.Vector3(o.pose[3], o.pose[7], o.pose[11]);
+    if (!origin) continue;
+    const colour = j.type === 'hinged' ? 0x2060e0 : 0x20a040;
+    const len = j.type === 'prismatic' ? Math.max(j.max || 0.3, 0.15) : 0.6;
+    const arrow = new THREE.ArrowHelper(axis, origin, len, colour, 0.06, 0.035);
+    arrow.userData.jointOf = o.iri;
+    jointRoot.add(arrow);
+    if (j.type === 'hinged' && o.pose) {
+      // The arc the object's centre sweeps about the axis from min to max.
+      const centre = new THREE.Vector3(o.pose[3], o.pose[7], o.pose[11]);
+      const r0 = centre.clone().sub(origin);
+      r0.sub(axis.clone().multiplyScalar(r0.dot(axis)));
+      const radius = j.radius || r0.length();
+      if (radius > 1e-3) {
+        r0.setLength(radius);
+        const pts = [];
+        const lo = j.min || 0, hi = j.max === null || j.max === undefined ? Math.PI / 2 : j.max;
+        for (let i = 0; i <= 32; i++) {
+          const a = lo + (hi - lo) * i / 32;
+          pts.push(r0.clone().applyAxisAngle(axis, a).add(origin));
+        }
+        const arc = new THREE.Line(new THREE.BufferGeometry().setFromPoints(pts),
+          new THREE.LineDashedMaterial({ color: colour, dashSize: 0.04, gapSize: 0.02 }));
+        arc.computeLineDistances();
+        jointRoot.add(arc);
+      }
+    }
+  }
+}
+
+async function loadObjects() {
+  const url = state.time === null ? '/api/objects' : '/api/objects?time=' + state.time;
+  const list = await getJson(url);
+  partOf.clear();
+  for (const o of list) for (const p of o.parts) partOf.add(p);
+  const seen = new Set();
+  for (const o of list) {
+    seen.add(o.iri);
+    const entry = state.objects.get(o.iri) || buildObject(o);
+    placeObject(entry, o);
+  }
+  for (const [iri, entry] of state.objects) {
+    if (!seen.has(iri)) { entry.group.visible = false; if (entry.label) entry.label.visible = false; }
+  }
+  drawJointsAndTrajectories();
+  applyHighlight();
+  drawLegend();
+  requestRender();
+}
+
+function drawLegend() {
+  const classes = new Map();
+  for (const { data: o } of state.objects.values()) if (o.box) classes.set(o.class || 'none', classColour(o.class));
+  const ul = $('legend');
+  ul.textContent = '';
+  for (const [cls, c] of [...classes].sort()) {
+    const li = document.createElement('li');
+    const sw = document.createElement('span');
+    sw.className = 'swatch';
+    sw.style.background = '#' + c.getHexString();
+    li.append(sw, cls === 'none' ? '(no class)' : localName(cls));
+    ul.append(li);
+  }
+}
+
+function frameScene() {
+  const box = new THREE.Box3();
+  for (const e of state.objects.values()) if (e.group.visible) box.expandByObject(e.group);
+  box.expandByObject(mapRoot);
+  if (box.isEmpty()) return;
+  const c = box.getCenter(new THREE.Vector3());
+  const size = box.getSize(new THREE.Vector3()).length();
+  controls.target.copy(c);
+  camera.position.copy(c).add(new THREE.Vector3(0.8, -1.1, 0.7).multiplyScalar(size * 0.8));
+  camera.near = size / 500;
+  camera.far = size * 20;
+  camera.updateProjectionMatrix();
+  controls.update();
+}
+
+// --------------------------------------------------------------- highlight
+
+function applyHighlight() {
+  for (const [iri, e] of state.objects) {
+    if (!e.mesh) continue;
+    const hit = state.highlighted.has(iri);
+    e.mesh.material.color.copy(hit ? HIGHLIGHT : e.colour);
+    e.mesh.material.opacity = hit ? 0.75 : e.slab ? 0.06 : 0.35;
+    e.label.visible = showLabel(e);
+    e.edges.material.color.copy(hit ? new THREE.Color(0x806000) : e.colour.clone().multiplyScalar(0.7));
+    e.label.element.classList.toggle('hit', hit);
+  }
+  requestRender();
+}
+
+// --------------------------------------------------------------- console
+
+function showAnswers(rows, vars) {
+  const div = $('answers');
+  div.textContent = '';
+  if (!rows.length) return;
+  const table = document.createElement('table');
+  const head = table.insertRow();
+  for (const v of vars) { const th = document.createElement('th'); th.textContent = v; head.append(th); }
+  for (const row of rows.slice(0, 200)) {
+    const tr = table.insertRow();
+    for (const v of vars) tr.insertCell().textContent = valueText(row[v]);
+  }
+  div.append(table);
+}
+
+async function runQuery() {
+  const q = $('query').value.trim();
+  if (!q) return;
+  const status = $('ask-status');
+  status.className = '';
+  status.textContent = 'asking…';
+  state.lastAnswer = undefined;
+  const rows = [];
+  let vars = [];
+  const t0 = performance.now();
+  let error = null;
+  try {
+    await ask(q, (line) => {
+      if (line.solution) {
+        if (!vars.length) vars = Object.keys(line.solution);
+        rows.push(line.solution);
+      } else if (line.error) {
+        error = line.error;
+      }
+    });
+  } catch (e) {
+    error = { code: 'network', message: String(e) };
+  }
+  const hits = new Set();
+  for (const row of rows) for (const v of vars) for (const s of iriStrings(row[v], new Set())) {
+    if (state.objects.has(s) && state.objects.get(s).mesh) hits.add(s);
+  }
+  state.highlighted = hits;
+  applyHighlight();
+  const ul = $('answer-objects');
+  ul.textContent = '';
+  for (const iri of hits) {
+    const li = document.createElement('li');
+    li.textContent = state.objects.get(iri).data.label + ' (' + localName(iri) + ')';
+    li.dataset.iri = iri;
+    li.onclick = () => showObject(iri);
+    ul.append(li);
+  }
+  showAnswers(rows, vars);
+  const ms = (performance.now() - t0).toFixed(0);
+  if (error) {
+    status.className = 'error';
+    status.textContent = error.code + ': ' + error.message;
+  } else {
+    status.textContent = rows.length === 0 ? 'false (' + ms + ' ms)'
+      : rows.length + ' solution' + (rows.length > 1 ? 's' : '') + ' (' + ms + ' ms)';
+  }
+  state.lastAnswer = { rows: rows.length, highlighted: [...hits], error };
+}
+
+async function showObject(iri) {
+  const entry = state.objects.get(iri);
+  $('info-title').textContent = entry ? entry.data.label : localName(iri);
+  const q = 'rdf_has(' + quoteAtom(iri) + ', P, O)';
+  $('query').value = q;
+  const table = document.createElement('table');
+  await ask(q, (line) => {
+    if (!line.solution) return;
+    const tr = table.insertRow();
+    tr.insertCell().textContent = valueText(line.solution.P);
+    const cell = tr.insertCell();
+    const o = line.solution.O;
+    cell.textContent = valueText(o);
+    if (typeof o === 'string' && state.objects.has(o)) {
+      cell.className = 'iri';
+      cell.onclick = () => showObject(o);
+    }
+  }, { limit: 500 });
+  const info = $('info');
+  info.textContent = '';
+  const iriLine = document.createElement('div');
+  iriLine.textContent = iri;
+  info.append(iriLine, table);
+  state.selected = iri;
+  applyHighlight();
+}
+
+const raycaster = new THREE.Raycaster();
+let downAt = null;
+renderer.domElement.addEventListener('pointerdown', (e) => { downAt = [e.clientX, e.clientY]; });
+renderer.domElement.addEventListener('pointerup', (e) => {
+  if (!downAt || Math.hypot(e.clientX - downAt[0], e.clientY - downAt[1]) > 4) return;
+  const r = renderer.domElement.getBoundingClientRect();
+  const p = new THREE.Vector2(((e.clientX - r.left) / r.width) * 2 - 1, -((e.clientY - r.top) / r.height) * 2 + 1);
+  raycaster.setFromCamera(p, camera);
+  const meshes = [...state.objects.values()].filter((x) => x.mesh && x.group.visible).map((x) => x.mesh);
+  const hit = raycaster.intersectObjects(meshes, false);
+  // The smallest box under the cursor: a handle rather than the cupboard around it.
+  hit.sort((a, b) => volume(a.object) - volume(b.object));
+  if (hit.length) showObject(hit[0].object.userData.iri);
+});
+function volume(mesh) {
+  const p = mesh.geometry.parameters;
+  return p.width * p.height * p.depth;
+}
+
+// --------------------------------------------------------------- time
+
+function timeLabel(t) {
+  return t === null ? 'now' : new Date(t * 1000).toISOString().replace('.000Z', 'Z') + '  (' + t + ')';
+}
+async function setTimeIndex(i) {
+  const slider = $('time');
+  slider.value = String(i);
+  state.time = i >= state.times.length ? null : state.times[i];
+  $('time-label').textContent = timeLabel(state.time);
+  await loadObjects();
+}
+$('time').addEventListener('input', (e) => {
+  state.pendingTime = setTimeIndex(Number(e.target.value));
+});
+
+// --------------------------------------------------------------- start
+
+$('query').value = PAPER_QUERY;
+$('run').addEventListener('click', () => { state.pendingAsk = runQuery(); });
+$('query').addEventListener('keydown', (e) => {
+  if (e.key === 'Enter' && (e.ctrlKey || e.metaKey)) { e.preventDefault(); state.pendingAsk = runQuery(); }
+});
+
+async function start() {
+  resize();
+  const summary = await getJson('/api/map');
+  if (summary.maps.length) $('title').textContent = summary.maps.map((m) => m.label).join(', ');
+  state.times = summary.times;
+  const slider = $('time');
+  slider.max = String(state.times.length);  // the last position is "now"
+  slider.value = slider.max;
+  await Promise.all([loadMapFile(summary.files), loadObjects()]);
+  frameScene();
+  state.ready = true;
+  const shown = [...state.objects.values()].filter((e) => e.group.visible && e.mesh).length;
+  $('status').textContent = shown + ' objects' + (state.mapFile ? ', ' + state.mapFile.kind + ' ' + state.mapFile.name : '');
+  requestRender();
+}
+start().catch((e) => {
+  state.errors.push(String(e));
+  $('status').textContent = 'cannot load the map: ' + e;
+});
+
+// --------------------------------------------------------------- test hooks
+
+window.somkb = {
+  state,
+  boxCount: () => [...state.objects.values()].filter((e) => e.mesh && e.group.visible).length,
+  boxPosition: (iri) => {
+    const e = state.objects.get(iri);
+    if (!e || !e.group.visible) return null;
+    return new THREE.Vector3().setFromMatrixPosition(e.group.matrix).toArray();
+  },
+  highlighted: () => [...state.highlighted],
+  // The page coordinates of an object's centre (null when hidden or off screen).
+  screenPoint: (iri) => {
+    const e = state.objects.get(iri);
+    if (!e || !e.group.visible) return null;
+    const p = new THREE.Vector3().setFromMatrixPosition(e.group.matrix).project(camera);
+    if (Math.abs(p.x) > 1 || Math.abs(p.y) > 1 || p.z > 1) return null;
+    const r = renderer.domElement.getBoundingClientRect();
+    return [r.left + (p.x + 1) / 2 * r.width, r.top + (1 - p.y) / 2 * r.height];
+  },
+  // Renders and reads the pixels back in the same task (the drawing buffer
+  // is intact until the frame is composited): how many differ from the background.
+  nonBackgroundPixels: () => {
+    renderNow();
+    const gl = renderer.getContext();
+    const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
+    const px = new Uint8Array(w * h * 4);
+    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    let n = 0;
+    for (let i = 0; i < px.length; i += 4) {
+      if (Math.abs(px[i] - 0xf4) + Math.abs(px[i + 1] - 0xf5) + Math.abs(px[i + 2] - 0xf7) > 24) n++;
+    }
+    return { nonBackground: n, total: w * h };
+  },
+  triangles: () => renderer.info.render.triangles,
+  // Orbits the camera by `frames` steps, one rendered frame per animation
+  // frame; returns each frame's render time and the frame-to-frame intervals (ms).
+  orbit: (frames) => new Promise((resolve) => {
+    const render = [], interval = [];
+    let last = null, i = 0;
+    const step = () => {
+      const now = performance.now();
+      if (last !== null) interval.push(now - last);
+      last = now;
+      if (i++ >= frames) { resolve({ render, interval }); return; }
+      const off = camera.position.clone().sub(controls.target);
+      off.applyAxisAngle(new THREE.Vector3(0, 0, 1), 2 * Math.PI / frames);
+      camera.position.copy(controls.target).add(off);
+      camera.lookAt(controls.target);
+      const t0 = performance.now();
+      renderNow();
+      renderer.getContext().finish();
+      render.push(performance.now() - t0);
+      requestAnimationFrame(step);
+    };
+    requestAnimationFrame(step);
+  }),
+  setTimeIndex,
+  runQuery,
+  showObject,
+};
