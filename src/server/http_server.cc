@@ -407,11 +407,10 @@ class HttpServer::Impl {
           }
           std::string buf;
           Bindings b;
-          const auto start = Clock::now();
-          // As the socket server: what was found goes out before a slow
-          // search goes on (a chunk per solution while they come slowly).
-          while (!st->finished && buf.size() < (1u << 15) &&
-                 (buf.empty() || Clock::now() - start < std::chrono::milliseconds(1))) {
+          // One chunk per solution: what was found goes out before the search
+          // goes on, however long the next solution takes (a Next() cannot be
+          // polled, so batching could hold a found solution back).
+          while (!st->finished && buf.empty()) {
             if (st->limit != 0 && st->count >= st->limit) {
               AppendDone(st->id, st->count, &buf);
               st->finished = true;

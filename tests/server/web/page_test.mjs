@@ -1,0 +1,136 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// The map page in a real browser (Debian's chromium through playwright-core):
+// `somkb serve --http` on the demo kitchen (data/kitchen.ttl) with a cloud
+// the map links to; the canvas renders, every perceived object with a box is
+// in the scene, the paper's query highlights its container, the time slider
+// moves Cup67 as its perceptions say, clicking an object lists its triples.
+// Exits 77 (skipped) when chromium or playwright-core is missing.
+// node page_test.mjs SOMKB_EXE OUT_DIR   (the screenshot goes to OUT_DIR)
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import {
+  browserOrReason, launch, makeKitchenKb, openPage, PAPER_QUERY, serve, SKIP, stop, writePly,
+} from '../../../tools/web/harness.mjs';
+
+const [somkb, out] = process.argv.slice(2);
+if (!somkb || !out) {
+  console.error('usage: node page_test.mjs SOMKB_EXE OUT_DIR');
+  process.exit(2);
+}
+const { chromium, chromiumPath, reason } = browserOrReason();
+if (reason) {
+  console.log('skipped: ' + reason);
+  process.exit(SKIP);
+}
+
+const KR = 'http://knowrob.org/kb/knowrob.owl#';
+const checks = [];
+function check(name, fn) { checks.push([name, fn]); }
+
+fs.mkdirSync(out, { recursive: true });
+const cloud = path.join(out, 'floor_cloud.ply');
+writePly(cloud, { points: 4000 });
+const db = makeKitchenKb(somkb, path.join(out, 'kb'), { cloud });
+const { url, child } = await serve(somkb, db);
+const browser = await launch(chromium, chromiumPath);
+let failed = 0;
+try {
+  const { page, errors } = await openPage(browser, url);
+  const api = async (p) => (await fetch(new URL(p, url))).json();
+  const objects = await api('/api/objects');
+
+  check('the page loads without script errors', async () => {
+    assert.deepEqual(errors, []);
+    assert.deepEqual(await page.evaluate(() => window.somkb.state.errors), []);
+  });
+
+  check('the canvas renders the map (non-background pixels)', async () => {
+    const px = await page.evaluate(() => window.somkb.nonBackgroundPixels());
+    assert.ok(px.nonBackground > px.total * 0.02, `only ${px.nonBackground} of ${px.total} pixels drawn`);
+    const kind = await page.evaluate(() => window.somkb.state.mapFile && window.somkb.state.mapFile.kind);
+    assert.equal(kind, 'cloud');
+  });
+
+  check('one box per object with a box and a pose now', async () => {
+    const expected = objects.filter((o) => o.box && o.pose).length;
+    assert.ok(expected >= 20, `the kitchen has ${expected} boxes`);
+    assert.equal(await page.evaluate(() => window.somkb.boxCount()), expected);
+  });
+
+  check("the paper's query highlights the cup's container", async () => {
+    await page.fill('#query', PAPER_QUERY);
+    await page.click('#run');
+    await page.waitForFunction(() => window.somkb.state.lastAnswer !== undefined);
+    const answer = await page.evaluate(() => window.somkb.state.lastAnswer);
+    assert.equal(answer.error, null);
+    assert.equal(answer.rows, 1);
+    assert.deepEqual(answer.highlighted, [KR + 'Cupboard1']);
+    const listed = await page.locator('#answer-objects li').allTextContents();
+    assert.equal(listed.length, 1);
+    assert.match(listed[0], /Cupboard1/);
+    assert.match(await page.locator('#ask-status').textContent(), /1 solution/);
+  });
+
+  check('the time slider replays the perceptions: Cup67 moves', async () => {
+    const times = await page.evaluate(() => window.somkb.state.times);
+    const cup = KR + 'Cup67';
+    const zNow = (await page.evaluate((iri) => window.somkb.boxPosition(iri), cup))[2];
+    assert.ok(Math.abs(zNow - 0.1) < 1e-6, `Cup67 is at z ${zNow} now`);
+    const i = times.indexOf(1700000000);
+    assert.ok(i >= 0, 'the perception times include 1700000000');
+    await page.locator('#time').evaluate((el, v) => {
+      el.value = String(v);
+      el.dispatchEvent(new Event('input', { bubbles: true }));
+    }, i);
+    await page.evaluate(() => window.somkb.state.pendingTime);
+    const zThen = (await page.evaluate((iri) => window.somkb.boxPosition(iri), cup))[2];
+    assert.ok(Math.abs(zThen - 0.95) < 1e-6, `Cup67 is at z ${zThen} at 1700000000`);
+    assert.match(await page.locator('#time-label').textContent(), /2023-11-14/);
+    await page.screenshot({ path: path.join(out, 'map_page_t0.png') });
+    // Back to now.
+    await page.locator('#time').evaluate((el) => {
+      el.value = el.max;
+      el.dispatchEvent(new Event('input', { bubbles: true }));
+    });
+    await page.evaluate(() => window.somkb.state.pendingTime);
+    const zBack = (await page.evaluate((iri) => window.somkb.boxPosition(iri), cup))[2];
+    assert.ok(Math.abs(zBack - 0.1) < 1e-6);
+  });
+
+  check('clicking an object shows its triples and fills a query', async () => {
+    // Project Cup67's centre to the page and click there: the smallest box under the cursor wins.
+    const xy = await page.evaluate((iri) => window.somkb.screenPoint(iri), KR + 'Cup67');
+    assert.ok(xy, 'Cup67 is in view');
+    await page.mouse.click(xy[0], xy[1]);
+    await page.waitForFunction(() => window.somkb.state.selected !== undefined);
+    const selected = await page.evaluate(() => window.somkb.state.selected);
+    assert.equal(selected, KR + 'Cup67');
+    assert.equal(await page.inputValue('#query'), `rdf_has('${KR}Cup67', P, O)`);
+    const rows = await page.locator('#info table tr').count();
+    assert.ok(rows >= 5, `${rows} triples shown`);
+    assert.match(await page.locator('#info').textContent(), /cup 67/);
+  });
+
+  for (const [name, fn] of checks) {
+    try {
+      await fn();
+      console.log('ok   ' + name);
+    } catch (e) {
+      failed++;
+      console.log('FAIL ' + name + '\n     ' + (e && e.message));
+    }
+  }
+  // The artefact: the page after the paper's query, at "now".
+  await page.fill('#query', PAPER_QUERY);
+  await page.click('#run');
+  await page.waitForFunction(() => window.somkb.state.lastAnswer.highlighted.length > 0);
+  await page.screenshot({ path: path.join(out, 'map_page.png') });
+  console.log('screenshot: ' + path.join(out, 'map_page.png'));
+} finally {
+  await browser.close();
+  await stop(child);
+}
+console.log(`${checks.length - failed} passed, ${failed} failed`);
+process.exit(failed ? 1 : 0);
