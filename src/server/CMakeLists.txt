@@ -23,14 +23,14 @@ if(SOMKB_WITH_WEB_PAGE)
   endif()
   set(_web_assets
     "/|text/html|${_web}/page/index.html"
-    "/assets/app.js|text/javascript|${_web}/page/app.js"
+    "/assets/app.js|application/javascript|${_web}/page/app.js"
     "/assets/style.css|text/css|${_web}/page/style.css"
-    "/assets/three.module.min.js|text/javascript|${_three}/build/three.module.min.js"
-    "/assets/jsm/controls/OrbitControls.js|text/javascript|${_three}/examples/jsm/controls/OrbitControls.js"
-    "/assets/jsm/loaders/GLTFLoader.js|text/javascript|${_three}/examples/jsm/loaders/GLTFLoader.js"
-    "/assets/jsm/loaders/PLYLoader.js|text/javascript|${_three}/examples/jsm/loaders/PLYLoader.js"
-    "/assets/jsm/renderers/CSS2DRenderer.js|text/javascript|${_three}/examples/jsm/renderers/CSS2DRenderer.js"
-    "/assets/jsm/utils/BufferGeometryUtils.js|text/javascript|${_three}/examples/jsm/utils/BufferGeometryUtils.js")
+    "/assets/three.module.min.js|application/javascript|${_three}/build/three.module.min.js"
+    "/assets/jsm/controls/OrbitControls.js|application/javascript|${_three}/examples/jsm/controls/OrbitControls.js"
+    "/assets/jsm/loaders/GLTFLoader.js|application/javascript|${_three}/examples/jsm/loaders/GLTFLoader.js"
+    "/assets/jsm/loaders/PLYLoader.js|application/javascript|${_three}/examples/jsm/loaders/PLYLoader.js"
+    "/assets/jsm/renderers/CSS2DRenderer.js|application/javascript|${_three}/examples/jsm/renderers/CSS2DRenderer.js"
+    "/assets/jsm/utils/BufferGeometryUtils.js|application/javascript|${_three}/examples/jsm/utils/BufferGeometryUtils.js")
   string(REPLACE ";" "\n" _lines "${_web_assets}")
   file(WRITE "${_web_manifest}.in" "${_lines}\n")
   foreach(a IN LISTS _web_assets)

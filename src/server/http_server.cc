@@ -26,7 +26,8 @@ using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
 constexpr const char* kNdjson = "application/x-ndjson";
-constexpr const char* kJson = "application/json";
+// With the charset: not compressed by httplib (see the assets in Routes()).
+constexpr const char* kJson = "application/json; charset=utf-8";
 
 std::string ErrorLine(const RequestId& id, ErrorCode code, std::string_view message) {
   std::string out;
@@ -249,10 +250,16 @@ class HttpServer::Impl {
   void Routes() {
     for (const WebAsset& a : WebAssets()) {
       const WebAsset* asset = &a;
-      http_.Get(std::string(a.path), [asset](const httplib::Request&, httplib::Response& res) {
-        res.set_content(asset->data.data(), asset->data.size(), std::string(asset->content_type));
-        res.set_header("Cache-Control", "no-cache");
-      });
+      // httplib compresses text/*, application/javascript and application/json
+      // replies with brotli at its highest quality when the browser accepts it:
+      // seconds for three.js on this machine, per load. A charset parameter
+      // keeps the type valid and the reply as it is (loopback needs no compression).
+      const std::string type = std::string(a.content_type) + "; charset=utf-8";
+      http_.Get(std::string(a.path),
+                [asset, type](const httplib::Request&, httplib::Response& res) {
+                  res.set_content(asset->data.data(), asset->data.size(), type);
+                  res.set_header("Cache-Control", "no-cache");
+                });
     }
     if (WebAssets().empty()) {
       http_.Get("/", [](const httplib::Request&, httplib::Response& res) {

@@ -474,11 +474,19 @@ TEST_F(HttpServerTest, ServesThePageAndThreeFromTheBinary) {
     auto a = client_->Get(path);
     ASSERT_TRUE(a) << path;
     EXPECT_EQ(a->status, 200) << path;
-    EXPECT_EQ(a->get_header_value("Content-Type"), "text/javascript") << path;
+    EXPECT_EQ(a->get_header_value("Content-Type"), "application/javascript; charset=utf-8") << path;
     EXPECT_GT(a->body.size(), 1000u) << path;
   }
+  // Served as it is even to a browser that accepts brotli (httplib would
+  // otherwise compress it at its slowest setting on every load).
+  auto three = client_->Get("/assets/three.module.min.js",
+                            httplib::Headers{{"Accept-Encoding", "gzip, deflate, br"}});
+  ASSERT_TRUE(three);
+  EXPECT_EQ(three->get_header_value("Content-Encoding"), "");
+  auto objects = client_->Get("/api/objects", httplib::Headers{{"Accept-Encoding", "br"}});
+  ASSERT_TRUE(objects);
+  EXPECT_EQ(objects->get_header_value("Content-Encoding"), "");
   // three.js itself: its revision constant is in the embedded module.
-  auto three = client_->Get("/assets/three.module.min.js");
   ASSERT_TRUE(three);
   EXPECT_NE(three->body.find("160"), std::string::npos);
 }

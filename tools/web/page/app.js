@@ -33,7 +33,9 @@ const state = {
 
 // --------------------------------------------------------------- scene
 
-const renderer = new THREE.WebGLRenderer({ antialias: true });
+// No MSAA: on a machine without a GPU (SwiftShader) it multiplies the
+// cost of every frame; the boxes' edges are lines anyway.
+const renderer = new THREE.WebGLRenderer({ antialias: false, powerPreference: 'high-performance' });
 renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
 renderer.setClearColor(0xf4f5f7);
 view.appendChild(renderer.domElement);
@@ -174,9 +176,9 @@ async function loadMapFile(files) {
   const geom = await new PLYLoader().loadAsync(file.url);
   if (geom.index) {
     geom.computeVertexNormals();
-    const mat = new THREE.MeshStandardMaterial({
+    const mat = new THREE.MeshLambertMaterial({
       vertexColors: !!geom.attributes.color, color: geom.attributes.color ? 0xffffff : 0xb0b4bc,
-      roughness: 0.9, side: THREE.DoubleSide,
+      side: THREE.DoubleSide,
     });
     mapRoot.add(new THREE.Mesh(geom, mat));
   } else {
@@ -200,8 +202,8 @@ function buildObject(o) {
     // room stays visible through them.
     entry.slab = Math.max(x, y, z) > 1.5 && Math.min(x, y, z) < 0.15;
     const geom = new THREE.BoxGeometry(x, y, z);
-    entry.mesh = new THREE.Mesh(geom, new THREE.MeshStandardMaterial({
-      color: colour, transparent: true, opacity: 0.35, depthWrite: false, roughness: 0.8,
+    entry.mesh = new THREE.Mesh(geom, new THREE.MeshLambertMaterial({
+      color: colour, transparent: true, opacity: 0.35, depthWrite: false,
     }));
     entry.mesh.userData.iri = o.iri;
     entry.edges = new THREE.LineSegments(new THREE.EdgesGeometry(geom),
@@ -321,9 +323,11 @@ function drawLegend() {
 }
 
 function frameScene() {
+  // The furniture and what is in it, not the room's walls (nor a cloud of
+  // the whole room), so that the objects fill the view.
   const box = new THREE.Box3();
-  for (const e of state.objects.values()) if (e.group.visible) box.expandByObject(e.group);
-  box.expandByObject(mapRoot);
+  for (const e of state.objects.values()) if (e.group.visible && !e.slab) box.expandByObject(e.group);
+  if (box.isEmpty()) box.expandByObject(mapRoot);
   if (box.isEmpty()) return;
   const c = box.getCenter(new THREE.Vector3());
   const size = box.getSize(new THREE.Vector3()).length();
@@ -488,13 +492,16 @@ $('query').addEventListener('keydown', (e) => {
 
 async function start() {
   resize();
+  state.marks = { start: performance.now() };
   const summary = await getJson('/api/map');
+  state.marks.summary = performance.now();
   if (summary.maps.length) $('title').textContent = summary.maps.map((m) => m.label).join(', ');
   state.times = summary.times;
   const slider = $('time');
   slider.max = String(state.times.length);  // the last position is "now"
   slider.value = slider.max;
-  await Promise.all([loadMapFile(summary.files), loadObjects()]);
+  await Promise.all([loadMapFile(summary.files).then(() => { state.marks.mapFile = performance.now(); }),
+    loadObjects().then(() => { state.marks.objects = performance.now(); })]);
   frameScene();
   state.ready = true;
   const shown = [...state.objects.values()].filter((e) => e.group.visible && e.mesh).length;
