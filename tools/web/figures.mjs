@@ -63,6 +63,7 @@ function socketAsker() {
 }
 
 const browser = await launch(chromium, chromiumPath);
+console.log(`load average at start: ${fs.readFileSync('/proc/loadavg', 'utf8').split(' ').slice(0, 3).join(' ')} (2 cores)`);
 try {
   // Page load to first frame: fresh page each time (nothing cached).
   const firstFrame = [], wall = [];
@@ -81,9 +82,11 @@ try {
       // Orbit the mesh: one rendered frame per animation frame.
       await page.evaluate(() => window.somkb.orbit(5));  // warm-up (shader compile)
       const o = await page.evaluate((n) => window.somkb.orbit(n), frames);
-      await page.screenshot({ path: path.join(out, 'figures_mesh.png'), timeout: 120000 });
       console.log(`orbit render time per frame: median ${ms(percentile(o.render, 50))} ms, p99 ${ms(percentile(o.render, 99))} ms, max ${ms(Math.max(...o.render))} ms over ${frames} frames`);
       console.log(`orbit frame interval: median ${ms(percentile(o.interval, 50))} ms, p99 ${ms(percentile(o.interval, 99))} ms, frames over 50 ms: ${o.interval.filter((x) => x > 50).length}`);
+      // A picture of what was measured; a loaded machine may not give one in time.
+      await page.screenshot({ path: path.join(out, 'figures_mesh.png'), timeout: 60000 })
+        .catch((e) => console.log('no screenshot: ' + e.message.split('\n')[0]));
       await ctx.close();
     }
   }
