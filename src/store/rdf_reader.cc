@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "somkb/store/rdf_io.h"
@@ -445,7 +446,9 @@ Status ParseWithRaptor(std::string_view text,
                        std::string_view source,
                        const char* syntax,
                        const std::string& base,
-                       Sink* sink) {
+                       Sink* sink,
+                       int* error_line = nullptr,
+                       std::string* error_reason = nullptr) {
   RaptorContext ctx;
   ctx.sink = sink;
   ctx.source = std::string(source);
@@ -483,10 +486,126 @@ Status ParseWithRaptor(std::string_view text,
   raptor_free_world(world);
   if (ctx.failed || rc != 0) {
     std::string reason = ctx.failed ? ctx.error : "syntax error";
+    if (error_line != nullptr) *error_line = ctx.error_line;
+    if (error_reason != nullptr) *error_reason = reason;
     return InvalidArgumentError(std::string(source) + ":" + std::to_string(ctx.error_line) + ": " +
                                 reason + FixHint());
   }
   return Status::Ok();
+}
+
+// ---------------------------------------------------------------------------
+// RDF/XML recovery. SWI-Prolog's semweb reads past an element that raptor2
+// rejects (KnowRob map add-ons have property elements directly under rdf:RDF);
+// here the offending child of rdf:RDF is blanked and the text parsed again, so
+// everything else in the file is read and the load stays one batch.
+
+struct XmlChild {
+  std::size_t begin = 0, end = 0;  // byte span of the element, end exclusive
+  int first_line = 0, last_line = 0;
+  std::string head;  // the start tag, shortened, for the warning
+};
+
+// The element children of the root element, or nullopt when the text is not
+// well-formed enough to tell them apart (or the root is not rdf:RDF): such a
+// file is rejected as before, not repaired.
+std::optional<std::vector<XmlChild>> TopLevelElements(std::string_view t) {
+  std::vector<XmlChild> out;
+  std::vector<std::string_view> open;
+  int line = 1;
+  std::size_t i = 0;
+  auto advance_to = [&](std::size_t j) {
+    for (; i < j && i < t.size(); ++i)
+      if (t[i] == '\n') ++line;
+  };
+  auto skip_past = [&](std::string_view close) {
+    std::size_t j = t.find(close, i);
+    if (j == std::string_view::npos) return false;
+    advance_to(j + close.size());
+    return true;
+  };
+  bool root_seen = false;
+  while (i < t.size()) {
+    std::size_t lt = t.find('<', i);
+    if (lt == std::string_view::npos) break;
+    advance_to(lt);
+    std::string_view rest = t.substr(i);
+    if (rest.rfind("<!--", 0) == 0) {
+      if (!skip_past("-->")) return std::nullopt;
+    } else if (rest.rfind("<![CDATA[", 0) == 0) {
+      if (!skip_past("]]>")) return std::nullopt;
+    } else if (rest.rfind("<?", 0) == 0) {
+      if (!skip_past("?>")) return std::nullopt;
+    } else if (rest.rfind("<!", 0) == 0) {  // DOCTYPE, maybe with an internal subset
+      int depth = 0;
+      std::size_t j = i + 2;
+      for (; j < t.size(); ++j) {
+        if (t[j] == '[') ++depth;
+        if (t[j] == ']') --depth;
+        if (t[j] == '>' && depth <= 0) break;
+      }
+      if (j >= t.size()) return std::nullopt;
+      advance_to(j + 1);
+    } else {
+      bool closing = rest.size() > 1 && rest[1] == '/';
+      std::size_t n = i + (closing ? 2 : 1);
+      std::size_t name_end = n;
+      while (name_end < t.size() && !std::isspace(static_cast<unsigned char>(t[name_end])) &&
+             t[name_end] != '>' && t[name_end] != '/')
+        ++name_end;
+      std::string_view name = t.substr(n, name_end - n);
+      if (name.empty()) return std::nullopt;
+      std::size_t j = name_end;
+      char quote = 0;
+      for (; j < t.size(); ++j) {
+        if (quote != 0) {
+          if (t[j] == quote) quote = 0;
+        } else if (t[j] == '"' || t[j] == '\'') {
+          quote = t[j];
+        } else if (t[j] == '>') {
+          break;
+        } else if (t[j] == '<') {
+          return std::nullopt;
+        }
+      }
+      if (j >= t.size()) return std::nullopt;
+      bool self_closing = !closing && t[j - 1] == '/';
+      std::size_t start = i;
+      int start_line = line;
+      advance_to(j + 1);
+      if (closing) {
+        if (open.empty() || open.back() != name) return std::nullopt;
+        open.pop_back();
+        if (open.size() == 1) {
+          out.back().end = i;
+          out.back().last_line = line;
+        }
+        if (open.empty()) break;
+      } else {
+        if (open.empty()) {
+          if (root_seen) return std::nullopt;
+          root_seen = true;
+          std::size_t colon = name.find(':');
+          if (name.substr(colon == std::string_view::npos ? 0 : colon + 1) != "RDF")
+            return std::nullopt;
+        } else if (open.size() == 1) {
+          XmlChild c;
+          c.begin = start;
+          c.end = i;
+          c.first_line = start_line;
+          c.last_line = line;
+          std::string_view tag = t.substr(start, j + 1 - start);
+          c.head.reserve(std::min<std::size_t>(tag.size(), 120));
+          for (char ch : tag.substr(0, 120)) c.head.push_back(ch == '\n' || ch == '\t' ? ' ' : ch);
+          if (tag.size() > 120) c.head += "...";
+          out.push_back(std::move(c));
+        }
+        if (!self_closing) open.push_back(name);
+      }
+    }
+  }
+  if (!root_seen || !open.empty()) return std::nullopt;
+  return out;
 }
 
 RdfFormat Sniff(std::string_view text) {
@@ -555,16 +674,59 @@ Result<LoadReport> ParseRdfString(std::string_view text,
   LoadReport report;
   report.format = options.format == RdfFormat::kAuto ? Sniff(text) : options.format;
   WriteBatch local;
-  Sink sink(&local, options, &report);
   try {
     if (report.format == RdfFormat::kNTriples) {
+      Sink sink(&local, options, &report);
       NTriplesParser parser(text, source_name, &sink);
       SOMKB_RETURN_IF_ERROR(parser.Parse());
     } else {
       std::string base =
           options.base_iri.empty() ? "file:///" + std::string(source_name) : options.base_iri;
-      const char* syntax = report.format == RdfFormat::kRdfXml ? "rdfxml" : "turtle";
-      SOMKB_RETURN_IF_ERROR(ParseWithRaptor(text, source_name, syntax, base, &sink));
+      const bool xml = report.format == RdfFormat::kRdfXml;
+      const char* syntax = xml ? "rdfxml" : "turtle";
+      // Each repair costs a full parse; a file needing more is not a quirk.
+      constexpr int kMaxRepairs = 256;
+      std::string repaired;
+      std::string_view current = text;
+      std::optional<std::vector<XmlChild>> children;
+      std::vector<bool> blanked;
+      std::vector<SkippedItem> dropped;
+      for (int attempt = 0;; ++attempt) {
+        LoadReport r;
+        r.format = report.format;
+        WriteBatch b;
+        Sink sink(&b, options, &r);
+        int error_line = 0;
+        std::string reason;
+        Status st =
+            ParseWithRaptor(current, source_name, syntax, base, &sink, &error_line, &reason);
+        if (st.ok()) {
+          r.skipped.insert(r.skipped.begin(), dropped.begin(), dropped.end());
+          report = std::move(r);
+          local = std::move(b);
+          break;
+        }
+        if (!xml || attempt >= kMaxRepairs) return st;
+        if (!children) {
+          children = TopLevelElements(text);
+          if (!children) return st;
+          blanked.assign(children->size(), false);
+        }
+        std::size_t k = 0;
+        while (k < children->size() && !((*children)[k].first_line <= error_line &&
+                                         error_line <= (*children)[k].last_line && !blanked[k]))
+          ++k;
+        if (k == children->size()) return st;
+        const XmlChild& c = (*children)[k];
+        if (repaired.empty()) repaired.assign(text);
+        for (std::size_t i = c.begin; i < c.end; ++i)
+          if (repaired[i] != '\n') repaired[i] = ' ';
+        current = repaired;
+        blanked[k] = true;
+        dropped.push_back(SkippedItem{
+            c.first_line, "dropped " + c.head + " under rdf:RDF (" + reason +
+                              "); the rest of the file was read, as SWI-Prolog's rdf_load does"});
+      }
     }
   } catch (const std::bad_alloc&) {
     return ResourceExhaustedError(std::string(source_name) +

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -299,6 +300,125 @@ TEST(RdfIoTest, AllKnowrobFixturesLoad) {
     ASSERT_TRUE(r.ok()) << name << ": " << r.status();
     EXPECT_EQ(r->triples_read, n) << name;
   }
+}
+
+// A lenient RDF/XML load: the quirk fixture has a property element directly
+// under rdf:RDF (line 28) that raptor2 rejects; SWI-Prolog reads on.
+TEST(RdfIoTest, StrayPropertyElementIsDroppedWithAWarningAndTheRestRead) {
+  auto file = KnowrobDir() / "quirks" / "stray_property_element.owl";
+  if (!std::filesystem::exists(file)) GTEST_SKIP() << "../shared/data/knowrob absent: " << file;
+  auto kb = TripleStore::OpenMemory();
+  auto r = LoadRdfFile(kb.get(), file);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->triples_read, 12u);  // its README: the 12 real triples
+  EXPECT_EQ(kb->GetSnapshot().size(), 12u);
+  ASSERT_FALSE(r->skipped.empty());
+  EXPECT_EQ(r->skipped[0].line, 28);
+  EXPECT_NE(r->skipped[0].reason.find("<rdf:type rdf:resource="), std::string::npos)
+      << r->skipped[0].reason;
+  EXPECT_NE(r->skipped[0].reason.find("forbidden"), std::string::npos) << r->skipped[0].reason;
+  Snapshot s = kb->GetSnapshot();
+  // Both individuals after the stray element are there.
+  auto touch = s.LookupIri("http://knowrob.org/kb/quirk_map.owl#TouchPerception_1");
+  auto start = s.LookupIri("http://knowrob.org/kb/knowrob.owl#startTime");
+  auto point = s.LookupIri("http://knowrob.org/kb/knowrob.owl#Point3D_1");
+  ASSERT_TRUE(touch && start && point);
+  EXPECT_EQ(s.Count(QuadPattern{*touch, kAny, kAny, kAny}), 5u);  // 2 types, 3 properties
+  EXPECT_EQ(s.Count(QuadPattern{*touch, *start, kAny, kAny}), 1u);
+}
+
+// The same quirk put into a real map at several places (generated from the
+// published ias_semantic_map.owl): every real statement is read, each stray
+// element is reported at its own line.
+TEST(RdfIoTest, StrayElementsInARealMapLoseNothingElse) {
+  auto file = KnowrobDir() / "ias_semantic_map.owl";
+  if (!std::filesystem::exists(file)) GTEST_SKIP() << "../shared/data/knowrob absent: " << file;
+  std::ifstream in(file, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const std::string stray =
+      "\n    <rdf:type rdf:resource=\"http://knowrob.org/kb/knowrob.owl#RotationMatrix3D\"/>\n";
+  std::vector<int> lines;
+  std::size_t pos = 0;
+  for (int k = 0; k < 3; ++k) {
+    pos = text.find("</owl:NamedIndividual>", pos + text.size() / 4);
+    ASSERT_NE(pos, std::string::npos);
+    pos += std::string("</owl:NamedIndividual>").size();
+    text.insert(pos, stray);
+    lines.push_back(static_cast<int>(std::count(text.begin(), text.begin() + pos, '\n')) + 2);
+  }
+  TempDir dir;
+  auto quirky = Write(dir, "ias_semantic_map_quirky.owl", text);
+  auto kb = TripleStore::OpenMemory();
+  auto r = LoadRdfFile(kb.get(), quirky);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->triples_read, 2601u);  // as the unmodified file (rapper -c)
+  EXPECT_EQ(kb->GetSnapshot().size(), 2600u);
+  std::vector<int> reported;
+  for (const auto& s : r->skipped)
+    if (s.reason.rfind("dropped ", 0) == 0) reported.push_back(s.line);
+  EXPECT_EQ(reported, lines);
+}
+
+TEST(RdfIoTest, LenientRdfXmlStillRejectsWhatIsNotRdfXml) {
+  TempDir dir;
+  auto kb = TripleStore::OpenMemory();
+  // Turtle under an .owl name.
+  auto ttl = Write(dir, "a.owl", "@prefix ex: <http://ex.org/> .\nex:a ex:b ex:c .\n");
+  auto r = LoadRdfFile(kb.get(), ttl);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("a.owl:"), std::string::npos) << r.status();
+  // Mismatched tags: not well-formed XML, so nothing is guessed.
+  auto bad = Write(dir, "b.owl",
+                   "<?xml version=\"1.0\"?>\n<rdf:RDF "
+                   "xmlns:rdf=\"http://www.w3.org/1999/02/22-rdf-syntax-ns#\">\n"
+                   "<rdf:Description rdf:about=\"http://ex.org/a\">\n"
+                   "<rdf:type rdf:resource=\"http://ex.org/T\"/>\n"
+                   "</rdf:Descriptio>\n</rdf:RDF>\n");
+  r = LoadRdfFile(kb.get(), bad);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("b.owl:"), std::string::npos) << r.status();
+  EXPECT_EQ(kb->GetSnapshot().size(), 0u);  // a failed load leaves the store as before
+  // A stray element in a small generated file: one commit with the rest.
+  auto quirk = Write(dir, "c.owl",
+                     "<?xml version=\"1.0\"?>\n<rdf:RDF "
+                     "xmlns:rdf=\"http://www.w3.org/1999/02/22-rdf-syntax-ns#\">\n"
+                     "<rdf:Description rdf:about=\"http://ex.org/a\">\n"
+                     "<rdf:type rdf:resource=\"http://ex.org/T\"/>\n"
+                     "</rdf:Description>\n"
+                     "<rdf:type rdf:resource=\"http://ex.org/T\"/>\n"
+                     "<rdf:Description rdf:about=\"http://ex.org/b\">\n"
+                     "<rdf:type rdf:resource=\"http://ex.org/T\"/>\n"
+                     "</rdf:Description>\n</rdf:RDF>\n");
+  r = LoadRdfFile(kb.get(), quirk);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->triples_read, 2u);
+  ASSERT_EQ(r->skipped.size(), 1u);
+  EXPECT_EQ(r->skipped[0].line, 6);
+  EXPECT_EQ(kb->GetSnapshot().size(), 2u);
+}
+
+// The SOM+ paper's kitchen map with its add-on of 11 recorded opening
+// trajectories: SWI-Prolog's rdf_load reads 3,655 triples from the two files
+// (2 of them for the add-on's stray element, which this reader drops).
+TEST(RdfIoTest, SomPlusMapWithTrajectoryAddOnLoads) {
+  const char* dir = std::getenv("SOMKB_SOMPLUS_MAP_DIR");
+  if (dir == nullptr)
+    GTEST_SKIP() << "the SOM+ map and its trajectory add-on are not in ../shared/data/knowrob; "
+                    "set SOMKB_SOMPLUS_MAP_DIR to a folder holding them (*.owl) to run this";
+  auto kb = TripleStore::OpenMemory();
+  std::uint64_t read = 0;
+  bool dropped = false;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().extension() != ".owl") continue;
+    auto r = LoadRdfFile(kb.get(), e.path());
+    ASSERT_TRUE(r.ok()) << r.status();
+    read += r->triples_read;
+    for (const auto& s : r->skipped) dropped |= s.reason.rfind("dropped ", 0) == 0;
+  }
+  EXPECT_TRUE(dropped);
+  EXPECT_EQ(read, 3655u - 2u);
 }
 
 }  // namespace
