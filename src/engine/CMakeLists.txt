@@ -54,6 +54,7 @@ somkb_add_library(engine
     builtins_terms.cc
     context.cc
     engine.cc
+    modules.cc
     registry.cc
     ${_lib_srcs}
     "${_somkb_pl_cc}"

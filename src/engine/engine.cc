@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "somkb/engine/engine.h"
 
+#include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -10,6 +12,7 @@
 #include "engine/builtins.h"
 #include "engine/library_text.h"
 #include "engine/machine.h"
+#include "engine/modules.h"
 #include "engine/program.h"
 #include "engine/reader.h"
 #include "engine/term_copy.h"
@@ -106,10 +109,12 @@ void Query::Close() {
 
 namespace {
 
-// Predicates that need the Engine (consult) or are accepted for SWI compatibility.
+// Predicates that need the Engine (consult, use_module) or are accepted for
+// SWI compatibility.
 void RegisterEngineBuiltins(Engine* engine) {
   BuiltinRegistry r;
-  auto consult = [engine](CallContext& c) -> bool {
+  // once: use_module/ensure_loaded semantics (a file is loaded the first time only).
+  auto load = [engine](CallContext& c, bool once) -> bool {
     TermRef f = c.Arg(0);
     if (f.IsVar()) c.ThrowInstantiationError();
     std::vector<TermRef> files;
@@ -119,21 +124,21 @@ void RegisterEngineBuiltins(Engine* engine) {
       files.push_back(f);
     }
     for (TermRef file : files) {
-      std::string path;
-      if (file.IsAtom()) {
-        path = std::string(file.AtomText());
-      } else if (file.IsString()) {
-        path = file.StringValue();
-      } else if (file.IsCompound() && file.Name() == "library") {
-        continue;  // bundled libraries are always loaded
-      } else {
+      if (file.IsVar()) c.ThrowInstantiationError();
+      if (file.IsCompound() && file.Name() == ":" && file.Arity() == 2) file = file.Arg(1);
+      if (!file.IsAtom() && !file.IsString() && !(file.IsCompound() && file.Arity() == 1))
         c.ThrowTypeError("atom", file);
+      internal::ResolvedSource src = internal::ResolveSource(engine, file);
+      if (src.kind == internal::ResolvedSource::Kind::kBuiltin) continue;
+      if (src.kind == internal::ResolvedSource::Kind::kMissing)
+        c.ThrowExistenceError("source_sink", file);
+      if (once) {
+        internal::Program& prog = *engine->program();
+        std::lock_guard<std::mutex> lock(prog.loaded_mu);
+        if (!prog.loaded_once.insert(src.path).second) continue;
       }
-      std::ifstream probe(path);
-      if (!probe && std::ifstream(path + ".pl")) path += ".pl";
-      if (!std::ifstream(path)) c.ThrowExistenceError("source_sink", file);
       std::vector<Diagnostic> diags;
-      Status st = engine->ConsultFile(path, &diags);
+      Status st = engine->ConsultFile(src.path, &diags);
       for (const Diagnostic& d : diags) {
         std::cerr << (d.severity == Diagnostic::Severity::kError ? "ERROR: " : "Warning: ")
                   << d.location.file << ":" << d.location.line << ":" << d.location.column << ": "
@@ -142,11 +147,25 @@ void RegisterEngineBuiltins(Engine* engine) {
     }
     return true;
   };
-  r.AddDet("consult", 1, consult);
-  r.AddDet("ensure_loaded", 1, consult);
-  r.AddDet("use_module", 1, [](CallContext&) { return true; });
-  r.AddDet("use_module", 2, [](CallContext&) { return true; });
+  r.AddDet("consult", 1, [load](CallContext& c) { return load(c, false); });
+  r.AddDet("load_files", 2, [load](CallContext& c) { return load(c, false); });
+  r.AddDet("ensure_loaded", 1, [load](CallContext& c) { return load(c, true); });
+  r.AddDet("use_module", 1, [load](CallContext& c) { return load(c, true); });
+  r.AddDet("use_module", 2, [load](CallContext& c) { return load(c, true); });
   r.AddDet("module", 2, [](CallContext&) { return true; });
+  // '$unforeign'(Name/Arity): a declaration (dynamic, ...) of a consulted
+  // file for an embedder's native takes its place, as a clause would.
+  r.AddDet("$unforeign", 1, [engine](CallContext& c) {
+    TermRef pi = c.Arg(0);
+    if (pi.IsCompound() && pi.Arity() == 2 && (pi.Name() == "/" || pi.Name() == "//") &&
+        pi.Arg(0).IsAtom() && pi.Arg(1).IsInt()) {
+      uint32_t arity = static_cast<uint32_t>(pi.Arg(1).IntValue() + (pi.Name() == "//" ? 2 : 0));
+      internal::Predicate* p =
+          engine->program()->Find(internal::Intern(pi.Arg(0).AtomText()), arity);
+      if (p != nullptr && !p->system.load() && p->control.load() == 0) p->foreign.store(false);
+    }
+    return true;
+  });
   r.AddDet("set_stream", 2, [](CallContext&) { return true; });
   r.AddDet("style_check", 1, [](CallContext&) { return true; });
   engine->RegisterAll(r);
@@ -202,6 +221,9 @@ with_output_to(Sink, Goal) :-
     Status st = engine->ConsultText(kBoot, "library/boot.pl", &diags);
     if (!st.ok()) return Status(StatusCode::kInternal, "engine boot text: " + st.message());
   }
+  // Everything so far is the engine's own: a consulted file cannot redefine it.
+  for (internal::Predicate* p : engine->program_->AllPredicates())
+    if (p->foreign.load()) p->system.store(true);
   if (options.load_library) {
     for (const internal::LibraryText& t : internal::LibraryTexts()) {
       std::vector<Diagnostic> diags;
@@ -313,6 +335,14 @@ Status Engine::ConsultFile(const std::filesystem::path& path,
       program_->file_preds.erase(it);
     }
   }
+  std::vector<std::string>& stack = internal::ConsultStack();
+  std::error_code ec;
+  std::filesystem::path abs = std::filesystem::absolute(path, ec);
+  stack.push_back(ec ? file : abs.string());
+  struct Pop {
+    std::vector<std::string>& s;
+    ~Pop() { s.pop_back(); }
+  } pop{stack};
   return ConsultText(text, file, diagnostics);
 }
 
@@ -353,6 +383,21 @@ Status Engine::ConsultText(std::string_view text,
     }
   };
 
+  // Runs `goal` and returns its first solution's value of variable `var`
+  // (the goal's last argument), or nullopt when it fails or raises.
+  auto solve = [&](const OwnedTerm& goal, int line, int col) -> std::optional<OwnedTerm> {
+    auto q = StartQuery(goal);
+    if (!q.ok()) return std::nullopt;
+    Result<bool> r = q->Next();
+    if (!r.ok()) {
+      add(Diagnostic::Severity::kError, line, col, DescribeError(q->exception()));
+      return std::nullopt;
+    }
+    if (!*r) return std::nullopt;
+    if (q->variable_names().empty()) return OwnedTerm::Atom("true");
+    return OwnedTerm::Copy(q->value(q->variable_names().size() - 1));
+  };
+
   internal::ReadOptions ro;
   ro.double_quotes = program_->double_quotes.load();
   internal::Reader reader(text, program_->ops(), ro);
@@ -360,6 +405,23 @@ Status Engine::ConsultText(std::string_view text,
   AtomId neck = internal::Intern(":-");
   AtomId query = internal::Intern("?-");
   AtomId init = internal::Intern("initialization");
+  // Conditional compilation (:- if/elif/else/endif): one entry per open if.
+  struct Cond {
+    bool taking;         // clauses are read in the current branch
+    bool done;           // a branch was taken (or the parent skips)
+    bool parent_taking;  // the enclosing branch is taken
+  };
+  std::vector<Cond> conds;
+  auto taking = [&] { return conds.empty() || conds.back().taking; };
+  // Code written for SWI-Prolog (a module, use_module, rdf_meta or a test
+  // unit): rdf_meta-declared arguments of its clauses are expanded.
+  bool swi_code = false;
+  std::string unit;  // the open plunit unit, "" outside begin_tests/end_tests
+  const internal::Predicate* rdf_meta_table = program_->Find(internal::Intern("$rdf_meta"), 3);
+  auto is = [](TermRef t, std::string_view name, uint32_t arity) {
+    return arity == 0 ? t.IsAtom() && t.AtomText() == name
+                      : t.IsCompound() && t.Name() == name && t.Arity() == arity;
+  };
   while (true) {
     store.clear();
     store.push_back(internal::MakeAtomCell(Atoms().nil));
@@ -383,6 +445,69 @@ Status Engine::ConsultText(std::string_view text,
       Cell goal = internal::Deref(store, store[t.value + 1]);
       OwnedTerm g = OwnedTerm::Copy(TermRef(&store, goal));
       TermRef gr = g.ref();
+      if (is(gr, "if", 1) || is(gr, "elif", 1) || is(gr, "else", 0) || is(gr, "endif", 0)) {
+        auto holds = [&] {
+          return solve(OwnedTerm::Compound("once", {OwnedTerm::Copy(gr.Arg(0))}), rt.line,
+                       rt.column)
+              .has_value();
+        };
+        if (is(gr, "if", 1)) {
+          if (!taking()) {
+            conds.push_back({false, true, false});
+          } else {
+            bool v = holds();
+            conds.push_back({v, v, true});
+          }
+        } else if (conds.empty()) {
+          add(Diagnostic::Severity::kError, rt.line, rt.column,
+              "`" + gr.ToString() + "' without :- if(Cond); add the if or remove this line");
+        } else if (is(gr, "elif", 1)) {
+          Cond& c = conds.back();
+          c.taking = false;
+          if (c.parent_taking && !c.done) c.taking = c.done = holds();
+        } else if (is(gr, "else", 0)) {
+          Cond& c = conds.back();
+          c.taking = c.parent_taking && !c.done;
+          c.done = true;
+        } else {
+          conds.pop_back();
+        }
+        continue;
+      }
+      if (!taking()) continue;
+      if (is(gr, "module", 2)) {
+        swi_code = true;
+        // Exported operators are global, as in the user module of SWI-Prolog.
+        for (TermRef e = gr.Arg(1); e.IsListCell(); e = e.Arg(1))
+          if (is(e.Arg(0), "op", 3)) run_goal(OwnedTerm::Copy(e.Arg(0)), rt.line, rt.column);
+        continue;
+      }
+      if (is(gr, "use_module", 1) || is(gr, "use_module", 2) || is(gr, "rdf_meta", 1))
+        swi_code = true;
+      if (is(gr, "begin_tests", 1) || is(gr, "begin_tests", 2)) {
+        swi_code = true;
+        unit = gr.Arg(0).ToString();
+        run_goal(OwnedTerm::Compound("$plunit_begin", {OwnedTerm::Copy(gr.Arg(0)),
+                                                       gr.Arity() == 2 ? OwnedTerm::Copy(gr.Arg(1))
+                                                                       : OwnedTerm::Atom("[]")}),
+                 rt.line, rt.column);
+        continue;
+      }
+      if (is(gr, "end_tests", 1)) {
+        unit.clear();
+        continue;
+      }
+      // Declarations of user files may name Module:Name/Arity or a native.
+      const bool library_text = file.rfind("library/", 0) == 0;
+      for (std::string_view decl : {"dynamic", "discontiguous", "multifile", "thread_local"}) {
+        if (!library_text && is(gr, decl, 1)) {
+          g = OwnedTerm::Compound("$declare",
+                                  {OwnedTerm::Atom(decl == "thread_local" ? "dynamic" : decl),
+                                   OwnedTerm::Copy(gr.Arg(0))});
+          gr = g.ref();
+          break;
+        }
+      }
       if (gr.IsCompound() && gr.NameAtom() == init && (gr.Arity() == 1 || gr.Arity() == 2)) {
         init_goals.emplace_back(OwnedTerm::Copy(gr.Arg(0)), std::make_pair(rt.line, rt.column));
       } else {
@@ -393,10 +518,41 @@ Status Engine::ConsultText(std::string_view text,
       reader.set_options(now);
       continue;
     }
+    if (!taking()) continue;
     st.line = rt.line;
     st.column = rt.column;
-    internal::ClauseError e = program_->AddClause(store, t, true, true, &st);
-    if (!e.ok()) add(Diagnostic::Severity::kError, e.line, e.column, ClauseErrorText(e, store, t));
+    std::optional<OwnedTerm> expanded;
+    if (swi_code && rdf_meta_table != nullptr) {
+      expanded = solve(OwnedTerm::Compound("$rdf_meta_expand",
+                                           {OwnedTerm::Copy(TermRef(&store, t)), OwnedTerm::Var()}),
+                       rt.line, rt.column);
+    }
+    TermRef clause = expanded ? expanded->ref() : TermRef(&store, t);
+    if (!unit.empty()) {
+      TermRef head = clause;
+      if (is(head, ":-", 2)) head = head.Arg(0);
+      if (is(head, "test", 1) || is(head, "test", 2)) {
+        run_goal(
+            OwnedTerm::Compound("$plunit_add", {OwnedTerm::Atom(unit), OwnedTerm::Copy(clause)}),
+            rt.line, rt.column);
+        continue;
+      }
+    }
+    internal::ClauseError e = program_->AddClause(*clause.store(), clause.cell(), true, true, &st);
+    if (!e.ok())
+      add(Diagnostic::Severity::kError, e.line, e.column,
+          ClauseErrorText(e, *clause.store(), clause.cell()));
+  }
+  if (!conds.empty())
+    add(Diagnostic::Severity::kError, 0, 0,
+        std::to_string(conds.size()) + " :- if(Cond) without :- endif; close each with :- endif");
+  if (!st.replaced_foreign.empty()) {
+    std::string names;
+    for (const internal::Predicate* p : st.replaced_foreign)
+      names += (names.empty() ? "" : ", ") + std::string(internal::Name(p->name)) + "/" +
+               std::to_string(p->arity);
+    add(Diagnostic::Severity::kWarning, 0, 0,
+        "redefines somkb's native " + names + "; this file's definitions are used from now on");
   }
   for (const auto& [goal, pos] : init_goals) run_goal(goal, pos.first, pos.second);
 

@@ -315,10 +315,20 @@ ClauseError Program::AddClause(
     return e;
   };
   term = Deref(s, term);
+  // One flat predicate space: a module qualifier (user:Head, M:(H :- B)) names
+  // where SWI-Prolog would put the clause, and is dropped.
+  const AtomId colon = Intern(":");
+  auto unqualify = [&](Cell c) {
+    while (c.tag == kStr && AtomOf(s[c.value]) == colon && s[c.value].aux == 2 &&
+           Deref(s, s[c.value + 1]).tag == kAtom)
+      c = Deref(s, s[c.value + 2]);
+    return c;
+  };
+  term = unqualify(term);
   Cell head = term;
   Cell body = MakeAtomCell(A.true_);
   if (term.tag == kStr && AtomOf(s[term.value]) == Intern(":-") && s[term.value].aux == 2) {
-    head = Deref(s, s[term.value + 1]);
+    head = unqualify(Deref(s, s[term.value + 1]));
     body = Deref(s, s[term.value + 2]);
   }
   if (head.tag == kRef) return refuse(ClauseError::Kind::kInstantiation, head, nullptr);
@@ -334,6 +344,14 @@ ClauseError Program::AddClause(
   AtomId name = head.tag == kAtom ? AtomOf(head) : AtomOf(s[head.value]);
   uint32_t arity = head.tag == kAtom ? 0 : s[head.value].aux;
   Predicate* p = Lookup(name, arity);
+  if (from_consult && consult != nullptr && p->foreign.load() && !p->system.load() &&
+      p->control.load() == 0) {
+    // A consulted definition of an embedder's native (KnowRob's owl_has/3 in
+    // owl.pl) takes its place. det/nondet stay set: a running call may still
+    // hold them; `foreign` alone decides how a new call runs.
+    std::lock_guard<std::mutex> lock(db_mutex_);
+    if (p->foreign.exchange(false)) consult->replaced_foreign.push_back(p);
+  }
   if (p->foreign.load() || p->control.load() != 0) {
     return refuse(ClauseError::Kind::kStaticProcedure, head, p);
   }

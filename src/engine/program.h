@@ -180,6 +180,11 @@ struct Predicate {
   DetFn det;                         // foreign deterministic
   NondetFn nondet;                   // foreign nondeterministic
   std::atomic<bool> foreign{false};
+  // An engine builtin (core, library, consult...): never replaced by consulted
+  // clauses. A foreign predicate an embedder registers later (KnowRob-named
+  // ones such as owl_has/3) is not, and a consulted definition replaces it,
+  // so KnowRob's own modules load unmodified.
+  std::atomic<bool> system{false};
   // The core is/2 (1) or arithmetic comparison (2 + op: =:= =\= < > =< >=):
   // the solver evaluates such body goals from the clause template. Set once
   // when the core builtins are installed; 0 again if the embedder replaces it.
@@ -216,6 +221,7 @@ struct ConsultState {
   std::vector<std::pair<int, int>> initialization_pos;
   std::unordered_map<Predicate*, bool> seen;  // predicates defined in this text
   Predicate* last_pred = nullptr;
+  std::vector<Predicate*> replaced_foreign;  // natives this text redefined (for a warning)
 };
 
 class Program {
@@ -266,6 +272,9 @@ class Program {
 
   // Source files consulted, for reconsult.
   std::map<std::string, std::vector<Predicate*>> file_preds;
+  // Files loaded by use_module/ensure_loaded (absolute paths): loaded once.
+  std::mutex loaded_mu;
+  std::set<std::string> loaded_once;
 
  private:
   void Retire(ClauseArray* arr, std::vector<Clause*> clauses);
