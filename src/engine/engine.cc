@@ -138,7 +138,11 @@ void RegisterEngineBuiltins(Engine* engine) {
         if (!prog.loaded_once.insert(src.path).second) continue;
       }
       std::vector<Diagnostic> diags;
+      // The file's directives run with the caller's context (its KB).
+      const std::any* saved = internal::ConsultContext();
+      internal::ConsultContext() = &c.user_context();
       Status st = engine->ConsultFile(src.path, &diags);
+      internal::ConsultContext() = saved;
       for (const Diagnostic& d : diags) {
         std::cerr << (d.severity == Diagnostic::Severity::kError ? "ERROR: " : "Warning: ")
                   << d.location.file << ":" << d.location.line << ":" << d.location.column << ": "
@@ -363,8 +367,13 @@ Status Engine::ConsultText(std::string_view text,
   // Indexes in diags of the warnings for failed directives: they make the
   // consult fail like errors do.
   std::set<size_t> failed_directives;
+  auto directive_options = [] {
+    QueryOptions o;
+    if (const std::any* ctx = internal::ConsultContext()) o.user_context = *ctx;
+    return o;
+  };
   auto run_goal = [&](const OwnedTerm& goal, int line, int col) {
-    auto q = StartQuery(goal);
+    auto q = StartQuery(goal, directive_options());
     if (!q.ok()) {
       add(Diagnostic::Severity::kError, line, col, q.status().message());
       return;
@@ -386,7 +395,7 @@ Status Engine::ConsultText(std::string_view text,
   // Runs `goal` and returns its first solution's value of variable `var`
   // (the goal's last argument), or nullopt when it fails or raises.
   auto solve = [&](const OwnedTerm& goal, int line, int col) -> std::optional<OwnedTerm> {
-    auto q = StartQuery(goal);
+    auto q = StartQuery(goal, directive_options());
     if (!q.ok()) return std::nullopt;
     Result<bool> r = q->Next();
     if (!r.ok()) {
@@ -477,6 +486,7 @@ Status Engine::ConsultText(std::string_view text,
       if (!taking()) continue;
       if (is(gr, "module", 2)) {
         swi_code = true;
+        st.module_file = true;
         // Exported operators are global, as in the user module of SWI-Prolog.
         for (TermRef e = gr.Arg(1); e.IsListCell(); e = e.Arg(1))
           if (is(e.Arg(0), "op", 3)) run_goal(OwnedTerm::Copy(e.Arg(0)), rt.line, rt.column);
@@ -546,6 +556,14 @@ Status Engine::ConsultText(std::string_view text,
   if (!conds.empty())
     add(Diagnostic::Severity::kError, 0, 0,
         std::to_string(conds.size()) + " :- if(Cond) without :- endif; close each with :- endif");
+  if (!st.replaced_static.empty()) {
+    std::string names;
+    for (const internal::Predicate* p : st.replaced_static)
+      names += (names.empty() ? "" : ", ") + std::string(internal::Name(p->name)) + "/" +
+               std::to_string(p->arity);
+    add(Diagnostic::Severity::kWarning, 0, 0,
+        "module redefines " + names + " that another file defined; its definitions are used");
+  }
   if (!st.replaced_foreign.empty()) {
     std::string names;
     for (const internal::Predicate* p : st.replaced_foreign)

@@ -57,11 +57,17 @@ std::vector<std::string>& ConsultStack() {
   return stack;
 }
 
+const std::any*& ConsultContext() {
+  thread_local const std::any* context = nullptr;
+  return context;
+}
+
 bool IsBuiltinLibrary(std::string_view name) {
+  if (name.size() > 3 && name.substr(name.size() - 3) == ".pl") name.remove_suffix(3);
   if (name.rfind("semweb/", 0) == 0 || name.rfind("http/", 0) == 0 ||
       name.rfind("dialect/", 0) == 0 || name.rfind("clp/", 0) == 0)
     return true;
-  static constexpr std::array<std::string_view, 44> kNames = {"lists",        "apply",
+  static constexpr std::array<std::string_view, 47> kNames = {"lists",        "apply",
                                                               "plunit",       "readutil",
                                                               "debug",        "error",
                                                               "option",       "pairs",
@@ -82,7 +88,9 @@ bool IsBuiltinLibrary(std::string_view name) {
                                                               "ctypes",       "edinburgh",
                                                               "when",         "nb_set",
                                                               "shell",        "quintus",
-                                                              "filesex",      "statistics"};
+                                                              "filesex",      "statistics",
+                                                              "crypt",        "md5",
+                                                              "base64"};
   for (std::string_view n : kNames)
     if (n == name) return true;
   return false;

@@ -7,6 +7,7 @@
 // plain paths relative to the file being consulted.
 #pragma once
 
+#include <any>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -29,5 +30,8 @@ ResolvedSource ResolveSource(Engine* engine, TermRef spec);
 
 // The files being consulted by this thread, innermost last.
 std::vector<std::string>& ConsultStack();
+// The user context of the query that called consult/use_module (nullptr when
+// the embedder consults): the consulted file's directives run with it.
+const std::any*& ConsultContext();
 
 }  // namespace somkb::engine::internal

@@ -265,6 +265,13 @@ void Program::InstallClause(
       p->library.store(false);
     }
     if (consult->file.rfind("library/", 0) == 0) p->library.store(true);
+    if (consult->module_file && !consult->seen.count(p) && !p->dynamic.load() && !p->multifile) {
+      ClauseArray* old = p->clauses.load(std::memory_order_acquire);
+      if (old != nullptr && old->live > 0) {
+        EraseAll(p);
+        consult->replaced_static.push_back(p);
+      }
+    }
     if (!consult->seen.count(p)) {
       consult->seen[p] = true;
       file_preds[consult->file].push_back(p);

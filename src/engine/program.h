@@ -222,6 +222,11 @@ struct ConsultState {
   std::unordered_map<Predicate*, bool> seen;  // predicates defined in this text
   Predicate* last_pred = nullptr;
   std::vector<Predicate*> replaced_foreign;  // natives this text redefined (for a warning)
+  // The text is a module (module/2): its definition of a static predicate
+  // that another file defined replaces that one, as SWI-Prolog's module-local
+  // definition would hide it (KnowRob's rdf_triple/3 over somkb's kb/rdf.pl).
+  bool module_file = false;
+  std::vector<Predicate*> replaced_static;
 };
 
 class Program {

@@ -48,6 +48,7 @@ if(TARGET somkb_engine AND TARGET somkb_store)
     derived.cc
     knowledge_base.cc
     rdf_builtins.cc
+    semweb_builtins.cc
     spatial_builtins.cc
     value.cc
     "${_somkb_bundled_cc}")

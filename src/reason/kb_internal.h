@@ -129,6 +129,8 @@ class Prefixes {
 // Registers the RDF predicates (rdf/3,4, rdf_has/3, ...) and the perception,
 // spatial and unit predicates into `engine`.
 void RegisterRdfBuiltins(engine::Engine& engine);
+// rdf_load/1,2, rdf_register_ns/3 and the other semweb predicates needing C++.
+void RegisterSemwebBuiltins(engine::Engine& engine);
 void RegisterSpatialBuiltins(engine::Engine& engine);
 
 // Text of an RDF resource argument: an atom (IRI), or prefix:local expanded.

@@ -190,6 +190,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     store_ = std::move(st);
     SOMKB_ASSIGN_OR_RETURN(engine_, engine::Engine::Create());
     internal::RegisterRdfBuiltins(*engine_);
+    internal::RegisterSemwebBuiltins(*engine_);
     internal::RegisterSpatialBuiltins(*engine_);
     std::vector<Extension> extensions;
     {

@@ -139,3 +139,9 @@ rdf_meta(Spec) :-
 '$rdfm_term'(A, B) :- A =.. [F|As], '$rdfm_terms'(As, Bs), B =.. [F|Bs].
 '$rdfm_terms'([], []).
 '$rdfm_terms'([A|As], [B|Bs]) :- '$rdfm_term'(A, B), '$rdfm_terms'(As, Bs).
+
+% expand_term(+Term, -Expanded): no term_expansion hooks here; a DCG rule is
+% translated as consult translates it.
+expand_term(T, X) :- var(T), !, X = T.
+expand_term((H --> B), X) :- catch(dcg_translate_rule((H --> B), X0), _, fail), !, X = X0.
+expand_term(T, T).

@@ -139,3 +139,8 @@ run_tests(Spec) :-
     aggregate_all(count, '$plunit_result'(_, _, fixme(_)), Fixme),
     format(user_error, "% ~w passed, ~w failed, ~w blocked, ~w fixme~n",
            [Passed, Failed, Blocked, Fixme]).
+
+% SWI-Prolog's plunit settings: accepted, no effect here (tests always run
+% when run_tests is called; .plt files are loaded by whoever runs them).
+set_test_options(Options) :- must_be(list, Options).
+load_test_files(_).
