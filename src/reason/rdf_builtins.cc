@@ -141,7 +141,11 @@ bool Accepts(const ObjectPattern& pat, const store::Snapshot& snap, TermId o) {
       if (pat.lexical && v.value != *pat.lexical) return false;
       const bool has_lang = !v.language.empty();
       if (pat.want_lang && !has_lang) return false;
-      if (pat.want_type && (has_lang || v.datatype == kXsdString)) return false;
+      // An xsd:string literal matches type(T, V) too: KnowRob's OWL files type
+      // their strings explicitly (computable:command) and SWI then returns
+      // literal(type(xsd:string, V)); the store does not keep whether the
+      // type was written, so a plain literal matches as well.
+      if (pat.want_type && has_lang) return false;
       if (pat.language && v.language != *pat.language) return false;
       if (pat.datatype && v.datatype != *pat.datatype) return false;
       return true;
@@ -156,6 +160,7 @@ struct Rows {
   std::vector<std::array<TermId, 4>> rows;
   std::array<int, 4> arg{-1, -1, -1, -1};
   size_t pos = 0;
+  int typed_col = -1;  // an xsd:string in this column is given as literal(type(xsd:string, V))
 };
 
 Outcome Emit(CallContext& ctx, Rows& r) {
@@ -165,7 +170,13 @@ Outcome Emit(CallContext& ctx, Rows& r) {
     if (r.arg[c] < 0) continue;
     // Candidates were checked in C++ first, so this fails only for a
     // variable repeated inside a literal pattern; the solution then fails.
-    if (!ctx.UnifyArg(static_cast<uint32_t>(r.arg[c]), ToProlog(ctx, row[c]))) {
+    TermRef value = ToProlog(ctx, row[c]);
+    if (c == r.typed_col && value.IsCompound() && value.Arg(0).IsAtom()) {
+      TermRef args[2] = {ctx.MakeAtom(kXsdString), value.Arg(0)};
+      TermRef one[1] = {ctx.MakeCompound("type", args)};
+      value = ctx.MakeCompound("literal", one);
+    }
+    if (!ctx.UnifyArg(static_cast<uint32_t>(r.arg[c]), value)) {
       return r.pos < r.rows.size() ? Outcome::kFail : Outcome::kFail;
     }
   }
@@ -215,6 +226,7 @@ Outcome Rdf(CallContext& ctx, bool with_graph) {
   // Without the graph a triple stored in two graphs is one solution, as in semweb.
   if (!with_graph) SortUnique(&rows.rows);
   rows.arg = {s ? -1 : 0, p ? -1 : 1, op.unify ? 2 : -1, (with_graph && !g) ? 3 : -1};
+  if (op.want_type) rows.typed_col = 2;
   return Start(ctx, std::move(rows));
 }
 
@@ -315,6 +327,7 @@ Outcome Has(CallContext& ctx, bool owl) {
   }
   SortUnique(&rows.rows);
   rows.arg = {s ? -1 : 0, op.unify ? 2 : -1, -1, -1};
+  if (op.want_type) rows.typed_col = 1;
   return Start(ctx, std::move(rows));
 }
 

@@ -145,3 +145,19 @@ rdf_meta(Spec) :-
 expand_term(T, X) :- var(T), !, X = T.
 expand_term((H --> B), X) :- catch(dcg_translate_rule((H --> B), X0), _, fail), !, X = X0.
 expand_term(T, T).
+
+% current_predicate(?Name, ?Head): Head is a defined predicate's most
+% general goal (SWI-Prolog's current_predicate/2; a module qualifier is dropped).
+current_predicate(Name, _:Head) :- !, current_predicate(Name, Head).
+current_predicate(Name, Head) :-
+    nonvar(Head), !,
+    functor(Head, Name, Arity),
+    current_predicate(Name/Arity).
+current_predicate(Name, Head) :-
+    current_predicate(Name/Arity),
+    functor(Head, Name, Arity).
+
+% SWI-Prolog flags that KnowRob sets; accepted and kept (they change nothing here).
+:- create_prolog_flag(float_format, '', []).
+:- create_prolog_flag(toplevel_print_anon, true, []).
+:- create_prolog_flag(toplevel_print_options, [], []).
