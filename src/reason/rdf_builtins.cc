@@ -598,6 +598,10 @@ std::optional<std::string> ResourceArg(CallContext& ctx, TermRef t) {
     if (!ns) ctx.ThrowExistenceError("rdf_prefix", prefix);
     return *ns + AtomicText(ctx, local);
   }
+  // A literal where a resource is expected matches nothing, as in SWI's
+  // rdf/3 (KnowRob's owl_has/3 tries inverse properties with a literal value).
+  // No IRI holds a NUL byte, so this never names a term of the store.
+  if (t.IsCompound() && t.Name() == "literal" && t.Arity() == 1) return std::string("\0literal", 8);
   ctx.ThrowTypeError("rdf_resource", t);
 }
 

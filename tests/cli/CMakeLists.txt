@@ -8,3 +8,13 @@ if(TARGET somkb AND TARGET somkb_reason AND TARGET somkb_store)
   target_compile_definitions(somkb_cli_test PRIVATE SOMKB_EXE="$<TARGET_FILE:somkb>")
   add_dependencies(somkb_cli_test somkb)
 endif()
+
+# KnowRob hydro's plunit suites on somkb (tools/knowrob-tests); skips when
+# ../shared/knowrob-prolog is absent.
+if(TARGET somkb)
+  add_test(NAME somkb_knowrob_tests
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/knowrob_tests_test.sh $<TARGET_FILE:somkb>
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(somkb_knowrob_tests PROPERTIES SKIP_RETURN_CODE 77 LABELS "cli;knowrob"
+                       TIMEOUT 900)
+endif()

@@ -25,7 +25,13 @@
     ;   Head = test(Name, Options0),
         ( is_list(Options0) -> Options = Options0 ; Options = [Options0] )
     ),
-    assertz('$plunit_test'(Unit, Name, Options, Body)).
+    maplist('$plunit_option', Options, Options1),
+    assertz('$plunit_test'(Unit, Name, Options1, Body)).
+
+% Bare fixme and blocked, as some suites write them.
+'$plunit_option'(O, O1) :- O == fixme, !, O1 = fixme(fixme).
+'$plunit_option'(O, O1) :- O == blocked, !, O1 = blocked(blocked).
+'$plunit_option'(O, O).
 
 begin_tests(Unit) :- '$plunit_begin'(Unit, []).
 begin_tests(Unit, Options) :- '$plunit_begin'(Unit, Options).
