@@ -28,10 +28,12 @@ rdf_split_url(Prefix, Local, URL) :- atom_concat(Prefix, Local, URL).
 %% rdfs_subproperty_of(?Sub, ?Super): reflexive-transitive rdfs:subPropertyOf.
 rdfs_subproperty_of(Sub, Super) :-
     nonvar(Sub), !,
-    '$semweb_closure'(Sub, 'http://www.w3.org/2000/01/rdf-schema#subPropertyOf', up, Super).
+    '$semweb_iri'(Super, Super1),
+    '$semweb_closure'(Sub, 'http://www.w3.org/2000/01/rdf-schema#subPropertyOf', up, Super1).
 rdfs_subproperty_of(Sub, Super) :-
     nonvar(Super), !,
-    '$semweb_closure'(Super, 'http://www.w3.org/2000/01/rdf-schema#subPropertyOf', down, Sub).
+    '$semweb_iri'(Sub, Sub1),
+    '$semweb_closure'(Super, 'http://www.w3.org/2000/01/rdf-schema#subPropertyOf', down, Sub1).
 rdfs_subproperty_of(Sub, Super) :-
     rdf_current_predicate(Sub),
     rdfs_subproperty_of(Sub, Super).
@@ -59,12 +61,14 @@ rdf_reachable(S, P, O) :-
     nonvar(S), !,
     '$semweb_iri'(S, S1), '$semweb_iri'(P, P1),
     '$semweb_reach_has'([S1], P1, up, [S1], All),
-    member(O, All).
+    '$semweb_iri'(O, O1),
+    member(O1, All).
 rdf_reachable(S, P, O) :-
     nonvar(O), !,
     '$semweb_iri'(O, O1), '$semweb_iri'(P, P1),
     '$semweb_reach_has'([O1], P1, down, [O1], All),
-    member(S, All).
+    '$semweb_iri'(S, S1),
+    member(S1, All).
 rdf_reachable(S, P, O) :-
     rdf_has(S, P, _), rdf_reachable(S, P, O).
 '$semweb_reach_has'([], _, _, Seen, All) :- reverse(Seen, All).

@@ -9,7 +9,7 @@ set(SOMKB_REASON_TEST_SRCS
 get_target_property(_somkb_engine_srcs somkb_engine SOURCES)
 list(FILTER _somkb_engine_srcs INCLUDE REGEX "machine\\.cc$")
 if(_somkb_engine_srcs)
-  list(APPEND SOMKB_REASON_TEST_SRCS extension_test.cc knowledge_base_test.cc)
+  list(APPEND SOMKB_REASON_TEST_SRCS extension_test.cc knowledge_base_test.cc semweb_test.cc)
 endif()
 somkb_add_test(somkb_reason_test
   SRCS ${SOMKB_REASON_TEST_SRCS}
