@@ -18,6 +18,8 @@ namespace {
 constexpr uint32_t kChunk0Bits = 10;
 constexpr int kMaxChunks = 23;
 
+thread_local uint64_t tls_atom_bytes = 0;
+
 class AtomTable {
  public:
   AtomId Intern(std::string_view name) {
@@ -33,6 +35,8 @@ class AtomTable {
     slot.assign(name.data(), name.size());
     ids_.emplace(std::string_view(slot), id);
     size_.store(id + 1, std::memory_order_release);
+    // The name, its slot and its hash-map node.
+    tls_atom_bytes += name.size() + sizeof(std::string) + 48;
     return id;
   }
   std::string_view Name(AtomId id) const {
@@ -62,6 +66,7 @@ AtomTable& Table() {
 
 AtomId Intern(std::string_view name) { return Table().Intern(name); }
 std::string_view Name(AtomId id) { return Table().Name(id); }
+uint64_t ThreadAtomBytes() { return tls_atom_bytes; }
 
 const WellKnownAtoms& Atoms() {
   static const WellKnownAtoms atoms = [] {

@@ -15,6 +15,9 @@ namespace somkb::engine::internal {
 
 AtomId Intern(std::string_view name);
 std::string_view Name(AtomId id);
+// Bytes of the atoms this thread has added to the table so far (atoms are
+// never freed: the queries that make them are charged for them).
+uint64_t ThreadAtomBytes();
 
 // Atoms known at compile time; Atoms() interns them on first use.
 struct WellKnownAtoms {

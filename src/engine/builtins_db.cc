@@ -53,8 +53,35 @@ bool BodyCallable(const Machine& m, Cell body) {
   return true;
 }
 
+// Cells of term t, counting no further than `cap` (so a cyclic term, which
+// AddClause refuses, stops the walk too).
+size_t TermCells(const Machine& m, Cell t, size_t cap) {
+  const Store& h = m.heap();
+  std::vector<Cell> stack{t};
+  size_t n = 0;
+  while (!stack.empty() && n <= cap) {
+    Cell x = Deref(h, stack.back());
+    stack.pop_back();
+    ++n;
+    PollWork();
+    if (x.tag == kString) {
+      n += StringBlockSize(h[x.value].aux);
+    } else if (x.tag == kStr) {
+      const uint32_t arity = h[x.value].aux;
+      for (uint32_t i = 0; i < arity; ++i) stack.push_back(h[x.value + 1 + i]);
+    }
+  }
+  return n;
+}
+
 bool Assert(Ctx& c, bool at_end) {
   Machine& m = M(c);
+  // The clause store is shared and outlives the query: what a query adds is
+  // charged to its memory budget (compiled, a clause takes about twice its cells).
+  if (!IsAcyclic(m.heap(), m.args()[0])) ReprErr(c, "cyclic_term");
+  const size_t cap = m.options().limits.max_memory_bytes / (2 * sizeof(Cell)) + 1;
+  const size_t clause_bytes = 2 * sizeof(Cell) * TermCells(m, m.args()[0], cap) + 256;
+  m.Charge(clause_bytes);
   Cell head, body;
   ClauseParts(c, m.args()[0], &head, &body);
   if (!BodyCallable(m, body)) TypeErr(c, "callable", body);
@@ -67,6 +94,7 @@ bool Assert(Ctx& c, bool at_end) {
   const ClauseError err = m.program()->AddClause(m.heap(), m.args()[0], at_end, false);
   switch (err.kind) {
     case ClauseError::Kind::kNone:
+      m.AddProgramBytes(clause_bytes);
       return true;
     case ClauseError::Kind::kInstantiation:
       InstErr(c);
@@ -298,14 +326,14 @@ Outcome PredicateProperty(Ctx& c) {
 void RegisterDbBuiltins(BuiltinRegistry& r) {
   FamilyTable t{r};
   // Database.
-  t.det("assert", 1, [](Ctx& c) { return Assert(c, true); });
-  t.det("assertz", 1, [](Ctx& c) { return Assert(c, true); });
-  t.det("asserta", 1, [](Ctx& c) { return Assert(c, false); });
-  t.nondet("retract", 1, [](Ctx& c) { return ClauseStep(c, true); });
+  t.change_det("assert", 1, [](Ctx& c) { return Assert(c, true); });
+  t.change_det("assertz", 1, [](Ctx& c) { return Assert(c, true); });
+  t.change_det("asserta", 1, [](Ctx& c) { return Assert(c, false); });
+  t.change_nondet("retract", 1, [](Ctx& c) { return ClauseStep(c, true); });
   t.nondet("clause", 2, [](Ctx& c) { return ClauseStep(c, false); });
-  t.det("retractall", 1, RetractAll);
-  t.det("abolish", 1, Abolish);
-  t.det("dynamic", 1, [](Ctx& c) {
+  t.change_det("retractall", 1, RetractAll);
+  t.change_det("abolish", 1, Abolish);
+  t.change_det("dynamic", 1, [](Ctx& c) {
     ForEachPI(c, M(c).args()[0], [&](Predicate* p) {
       if (p->control.load() != 0 || p->foreign.load())
         PermErr(c, "modify", "static_procedure", PI(M(c), p));
@@ -314,15 +342,15 @@ void RegisterDbBuiltins(BuiltinRegistry& r) {
     });
     return true;
   });
-  t.det("discontiguous", 1, [](Ctx& c) {
+  t.change_det("discontiguous", 1, [](Ctx& c) {
     ForEachPI(c, M(c).args()[0], [](Predicate* p) { p->discontiguous = true; });
     return true;
   });
-  t.det("multifile", 1, [](Ctx& c) {
+  t.change_det("multifile", 1, [](Ctx& c) {
     ForEachPI(c, M(c).args()[0], [](Predicate* p) { p->multifile = true; });
     return true;
   });
-  t.det("table", 1, [](Ctx& c) {
+  t.change_det("table", 1, [](Ctx& c) {
     ForEachPI(c, M(c).args()[0], [](Predicate* p) { p->tabled.store(true); });
     return true;
   });

@@ -19,6 +19,11 @@ bool NbSetval(Ctx& c) {
   AtomId key = NeedAtom(c, ArgCell(c, 0));
   OwnedTerm value = OwnedTerm::Copy(TermRef(&m.heap(), m.args()[1]));
   m.bglobals().erase(key);
+  if (m.options().isolated) {
+    // An isolated query's globals are its own (QueryOptions::isolated).
+    m.local_globals().insert_or_assign(key, std::move(value));
+    return true;
+  }
   std::lock_guard<std::mutex> lock(m.program()->globals_mu);
   m.program()->globals.insert_or_assign(key, std::move(value));
   return true;
@@ -45,7 +50,9 @@ bool GetVal(Ctx& c) {
   auto it = m.bglobals().find(key);
   if (it != m.bglobals().end()) return UnifyArg(c, 1, m.heap()[it->second]);
   OwnedTerm value;
-  {
+  if (auto local = m.local_globals().find(key); local != m.local_globals().end()) {
+    value = local->second;
+  } else {
     std::lock_guard<std::mutex> lock(m.program()->globals_mu);
     auto g = m.program()->globals.find(key);
     if (g == m.program()->globals.end()) ExistErr(c, "variable", k);
@@ -305,15 +312,15 @@ void RegisterFlagBuiltins(BuiltinRegistry& r) {
   t.det("b_getval", 2, GetVal);
   // Flags and operators.
   t.nondet("current_prolog_flag", 2, CurrentFlag);
-  t.det("set_prolog_flag", 2, SetFlag);
-  t.det("create_prolog_flag", 3, [](Ctx& c) {
+  t.change_det("set_prolog_flag", 2, SetFlag);
+  t.change_det("create_prolog_flag", 3, [](Ctx& c) {
     Machine& m = M(c);
     AtomId f = NeedAtom(c, ArgCell(c, 0));
     std::lock_guard<std::mutex> lock(m.program()->flag_mu);
     m.program()->user_flags.insert_or_assign(f, OwnedTerm::Copy(TermRef(&m.heap(), m.args()[1])));
     return true;
   });
-  t.det("op", 3, Op);
+  t.change_det("op", 3, Op);
   t.nondet("current_op", 3, CurrentOp);
   t.det("statistics", 2, Statistics);
 }

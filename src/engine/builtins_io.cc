@@ -242,6 +242,7 @@ void RegisterWriters(FamilyTable& t) {
   t.det("tab", 1, [](Ctx& c) {
     Num n = Eval(M(c), M(c).args()[0]);
     if (!n.is_int) TypeErr(c, "integer", NumCell(n));
+    M(c).Charge(static_cast<size_t>(n.i < 0 ? 0 : n.i));
     Emit(c, false, std::string(static_cast<size_t>(n.i < 0 ? 0 : n.i), ' '));
     return true;
   });
@@ -249,6 +250,7 @@ void RegisterWriters(FamilyTable& t) {
     bool err = ToStderr(c, 0);
     Num n = Eval(M(c), M(c).args()[1]);
     if (!n.is_int) TypeErr(c, "integer", NumCell(n));
+    M(c).Charge(static_cast<size_t>(n.i < 0 ? 0 : n.i));
     Emit(c, err, std::string(static_cast<size_t>(n.i < 0 ? 0 : n.i), ' '));
     return true;
   });

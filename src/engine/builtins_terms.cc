@@ -217,9 +217,10 @@ Outcome Length(Ctx& c) {
     if (n.tag == kInt) {
       int64_t extra = IntOf(n) - static_cast<int64_t>(items.size());
       if (extra < 0) return Outcome::kFail;
-      if (static_cast<size_t>(extra) * 3 * sizeof(Cell) > m.options().limits.max_memory_bytes) {
+      // Three cells per element and its variable in `fresh`, on top of what the query holds.
+      if (static_cast<uint64_t>(extra) > m.options().limits.max_memory_bytes / sizeof(Cell))
         m.ThrowResource(Atoms().memory);
-      }
+      m.Charge(static_cast<size_t>(extra) * 4 * sizeof(Cell));
       std::vector<Cell> fresh;
       for (int64_t i = 0; i < extra; ++i) fresh.push_back(m.NewVar());
       return m.Unify(tail, m.NewList(fresh, MakeAtomCell(Atoms().nil))) ? Outcome::kTrue
@@ -233,6 +234,8 @@ Outcome Length(Ctx& c) {
   std::vector<Cell> items;
   Cell tail;
   ListToVector(m, m.args()[0], items, &tail);
+  // Each answer builds k cells: polled, as no inference is made in here.
+  PollWork(static_cast<uint64_t>(k) / 4);
   std::vector<Cell> fresh;
   for (int64_t i = 0; i < k; ++i) fresh.push_back(m.NewVar());
   if (!m.Unify(tail, m.NewList(fresh, MakeAtomCell(Atoms().nil)))) return Outcome::kFail;

@@ -80,13 +80,35 @@ inline bool ListToVector(const Machine& m, Cell l, std::vector<Cell>& out, Cell*
   return l.tag == kAtom && AtomOf(l) == Atoms().nil;
 }
 
+// In an isolated query (QueryOptions::isolated): permission_error(modify,
+// program, Name/Arity) for a builtin that would change the shared program.
+inline void RefuseInIsolatedQuery(Ctx& c, const char* name, uint32_t arity) {
+  Machine& m = M(c);
+  if (!m.options().isolated) return;
+  PermErr(c, "modify", "program",
+          m.NewCompound(Atoms().slash, {AtomC(name), MakeIntCell(static_cast<int64_t>(arity))}));
+}
+
 // Adds a deterministic or nondeterministic builtin to a registry (the
-// families' tables read as rows of name, arity, function).
+// families' tables read as rows of name, arity, function). The change_*
+// rows are builtins that change the program: refused in isolated queries.
 struct FamilyTable {
   BuiltinRegistry& r;
   void det(const char* name, uint32_t arity, DetFn fn) { r.AddDet(name, arity, std::move(fn)); }
   void nondet(const char* name, uint32_t arity, NondetFn fn) {
     r.AddNondet(name, arity, std::move(fn));
+  }
+  void change_det(const char* name, uint32_t arity, DetFn fn) {
+    r.AddDet(name, arity, [name, arity, fn = std::move(fn)](Ctx& c) {
+      RefuseInIsolatedQuery(c, name, arity);
+      return fn(c);
+    });
+  }
+  void change_nondet(const char* name, uint32_t arity, NondetFn fn) {
+    r.AddNondet(name, arity, [name, arity, fn = std::move(fn)](Ctx& c) {
+      if (c.first_call()) RefuseInIsolatedQuery(c, name, arity);
+      return fn(c);
+    });
   }
 };
 

@@ -22,6 +22,8 @@ bool CallContext::Unify(TermRef a, TermRef b) { return m_->Unify(a.cell(), b.cel
 
 TermRef CallContext::MakeVar() { return TermRef(&m_->heap(), m_->NewVar()); }
 TermRef CallContext::MakeAtom(std::string_view name) {
+  // An atom is never freed: a long one is charged before it exists.
+  if (name.size() > 4096) m_->Charge(name.size() * 2);
   return TermRef(&m_->heap(), internal::MakeAtomCell(internal::Intern(name)));
 }
 TermRef CallContext::MakeAtom(AtomId atom) {
@@ -35,6 +37,7 @@ TermRef CallContext::MakeFloat(double value) {
   return TermRef(&m_->heap(), internal::MakeFloatCell(value));
 }
 TermRef CallContext::MakeString(std::string_view text) {
+  if (text.size() > 4096) m_->Charge(text.size());
   return TermRef(&m_->heap(), internal::PushString(m_->heap(), text));
 }
 TermRef CallContext::MakeCompound(std::string_view name, std::span<const TermRef> args) {

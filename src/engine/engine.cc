@@ -142,8 +142,18 @@ void RegisterEngineBuiltins(Engine* engine) {
     }
     return true;
   };
-  r.AddDet("consult", 1, consult);
-  r.AddDet("ensure_loaded", 1, consult);
+  // Consulting changes the shared program: refused in an isolated query.
+  auto refuse = [consult](const char* name) {
+    return [consult, name](CallContext& c) {
+      if (c.machine()->options().isolated) {
+        TermRef pi[2] = {c.MakeAtom(name), c.MakeInt(1)};
+        c.ThrowPermissionError("modify", "program", c.MakeCompound("/", pi));
+      }
+      return consult(c);
+    };
+  };
+  r.AddDet("consult", 1, refuse("consult"));
+  r.AddDet("ensure_loaded", 1, refuse("ensure_loaded"));
   r.AddDet("use_module", 1, [](CallContext&) { return true; });
   r.AddDet("use_module", 2, [](CallContext&) { return true; });
   r.AddDet("module", 2, [](CallContext&) { return true; });

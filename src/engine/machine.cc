@@ -330,7 +330,21 @@ void Machine::PollLimits() {
     ThrowResource(A.cancelled);
   }
   if (has_deadline_ && std::chrono::steady_clock::now() > deadline_) ThrowResource(A.time);
-  if (heap_.size() * sizeof(Cell) > options_.limits.max_memory_bytes) ThrowResource(A.memory);
+  if (UsedBytes() > options_.limits.max_memory_bytes) ThrowResource(A.memory);
+}
+
+size_t Machine::UsedBytes() const {
+  size_t bytes = heap_.size() * sizeof(Cell) + trail_.size() * sizeof(TrailEntry) +
+                 cps_.size() * sizeof(ChoicePoint) + program_bytes_ + table_bytes_ +
+                 static_cast<size_t>(ThreadAtomBytes() - atom_bytes_mark_);
+  for (const Collector& c : collectors_) bytes += c.store.size() * sizeof(Cell);
+  for (const std::string& s : captures_) bytes += s.size();
+  return bytes;
+}
+
+void Machine::Charge(size_t bytes) {
+  const size_t limit = options_.limits.max_memory_bytes;
+  if (bytes > limit || UsedBytes() > limit - bytes) ThrowResource(Atoms().memory);
 }
 
 bool Machine::UnifyWithOccursCheck(Cell a, Cell b) {
@@ -1109,6 +1123,8 @@ bool Machine::CallForeign(Predicate* p, uint32_t n) {
   ctx.set_redo(true, cp.state.get());
   Outcome o = p->nondet(ctx);
   while (o == Outcome::kNext) {
+    // Candidates that do not unify take no inference (sub_atom/5 on a long atom).
+    PollWork(16);
     UndoTrail(cps_[index].trail_top);
     heap_.resize(cps_[index].heap_top);
     RestoreArgs(block, n);
@@ -1130,6 +1146,7 @@ bool Machine::RetryForeign(ChoicePoint& cp) {
   Predicate* p = cp.pred;
   Outcome o = p->nondet(ctx);
   while (o == Outcome::kNext) {
+    PollWork(16);
     UndoTrail(cps_[index].trail_top);
     heap_.resize(cps_[index].heap_top);
     RestoreArgs(cps_[index].args, cps_[index].nargs);
@@ -1341,8 +1358,7 @@ bool Machine::CollectSolution() {
   size_t id = static_cast<size_t>(IntOf(Deref(args_[0])));
   Collector& col = collectors_[id];
   col.roots.push_back(CopyTermInto(heap_, args_[1], col.store));
-  if (col.store.size() * sizeof(Cell) > options_.limits.max_memory_bytes)
-    ThrowResource(Atoms().memory);
+  if (UsedBytes() > options_.limits.max_memory_bytes) ThrowResource(Atoms().memory);
   return false;  // on to the next solution
 }
 
@@ -1352,8 +1368,12 @@ bool Machine::AddTableAnswer() {
   variant_key_.clear();
   VariantKey(heap_, args_[1], variant_key_);
   if (t.seen.try_emplace(variant_key_, true).second) {
+    const size_t before = t.store.size();
     t.answers.push_back(CopyTermInto(heap_, args_[1], t.store));
     ++table_answers_;
+    // The cells, the key and its map node.
+    table_bytes_ += (t.store.size() - before + 1) * sizeof(Cell) + variant_key_.size() + 64;
+    if (UsedBytes() > options_.limits.max_memory_bytes) ThrowResource(Atoms().memory);
   }
   return false;  // on to the next answer
 }
@@ -1554,6 +1574,8 @@ bool Machine::NextTableAnswer(ChoicePoint& cp) {
   } else {
     cp.pos = i + 1;
   }
+  // A fixpoint iteration returns every answer so far without an inference of its own.
+  PollWork(8);
   Cell answer = CopyTermInto(t.store, t.answers[i], heap_);
   return Unify(heap_[block + 1], answer);
 }
@@ -1620,9 +1642,7 @@ void Machine::CheckLimits() {
   }
   if (has_deadline_ && std::chrono::steady_clock::now() > deadline_) ThrowResource(A.time);
   // Over the memory budget: collect (and maybe raise) at the next goal boundary.
-  size_t bytes = heap_.size() * sizeof(Cell) + trail_.size() * sizeof(TrailEntry) +
-                 cps_.size() * sizeof(ChoicePoint);
-  if (bytes > options_.limits.max_memory_bytes) gc_threshold_ = 0;
+  if (UsedBytes() > options_.limits.max_memory_bytes) gc_threshold_ = 0;
 }
 
 void Machine::CheckMemory() {
@@ -1632,9 +1652,7 @@ void Machine::CheckMemory() {
   // towards it collect every few thousand inferences (each collection scans
   // every live cell), so it would run into its time limit instead.
   const size_t limit = options_.limits.max_memory_bytes;
-  const size_t bytes = heap_.size() * sizeof(Cell) + trail_.size() * sizeof(TrailEntry) +
-                       cps_.size() * sizeof(ChoicePoint);
-  if (bytes > limit - limit / 4) ThrowResource(Atoms().memory);
+  if (UsedBytes() > limit - limit / 4) ThrowResource(Atoms().memory);
 }
 
 Machine::RunResult Machine::Run() {
@@ -1642,10 +1660,19 @@ Machine::RunResult Machine::Run() {
   // Long copies (copy_term, findall, assert, balls) poll this query's limits.
   struct PollScope {
     LimitPoll saved;
-    explicit PollScope(Machine* m) : saved(ThreadLimitPoll()) {
-      ThreadLimitPoll() = {[](void* ctx) { static_cast<Machine*>(ctx)->PollLimits(); }, m};
+    Machine* m;
+    explicit PollScope(Machine* machine) : saved(ThreadLimitPoll()), m(machine) {
+      ThreadLimitPoll() = {
+          [](void* ctx) { static_cast<Machine*>(ctx)->PollLimits(); }, m,
+          [](void* ctx, size_t bytes) { static_cast<Machine*>(ctx)->Charge(bytes); }, 0};
+      m->atom_bytes_mark_ = ThreadAtomBytes();
     }
-    ~PollScope() { ThreadLimitPoll() = saved; }
+    ~PollScope() {
+      ThreadLimitPoll() = saved;
+      // Atoms made in this Run() stay charged (a later Next() may run on another thread).
+      m->program_bytes_ += static_cast<size_t>(ThreadAtomBytes() - m->atom_bytes_mark_);
+      m->atom_bytes_mark_ = ThreadAtomBytes();
+    }
   } poll_scope(this);
   bool backtrack = started_;
   started_ = true;
@@ -1667,6 +1694,8 @@ Machine::RunResult Machine::Run() {
         if (heap_.size() > gc_threshold_) {
           Collect();
           CheckMemory();
+          // A collection of a large heap takes a while: the deadline may have passed in it.
+          PollLimits();
         }
         if (!Step()) {
           if (!Backtrack()) {
@@ -1711,6 +1740,8 @@ bool Machine::RaiseInternal(AtomId formal, AtomId what) {
 
 void Machine::Write(std::string_view text) {
   if (!captures_.empty()) {
+    // A capture (with_output_to, format/3) holds what it got: a budget item.
+    Charge(text.size());
     captures_.back().append(text);
     return;
   }

@@ -198,6 +198,14 @@ class Machine {
   // Raises resource_error(time/cancelled/memory) if the query is past its
   // deadline, cancelled or over its memory budget; for loops inside builtins.
   void PollLimits();
+  // What counts against the memory budget: heap, trail, choicepoints,
+  // findall and table stores, output captures, and what the query added to
+  // the shared program (clauses asserted, atoms made).
+  size_t UsedBytes() const;
+  // resource_error(memory) if `bytes` more would pass the budget.
+  void Charge(size_t bytes);
+  // Clauses this query added to the program (assert): counted until it ends.
+  void AddProgramBytes(size_t bytes) { program_bytes_ += bytes; }
   // Binds the unbound variable at heap index v to value (trailed if needed).
   void Bind(uint64_t v, Cell value) {
     if (!cps_.empty() && v < cps_.back().heap_top) trail_.push_back({v, heap_[v]});
@@ -233,6 +241,8 @@ class Machine {
 
   // Backtrackable globals (b_setval).
   std::unordered_map<AtomId, uint64_t>& bglobals() { return bglobals_; }
+  // nb_setval globals of an isolated query (QueryOptions::isolated).
+  std::unordered_map<AtomId, OwnedTerm>& local_globals() { return local_globals_; }
 
   // The predicate being called (for error contexts).
   Predicate* current_pred() const { return current_pred_; }
@@ -407,6 +417,10 @@ class Machine {
   PredCacheEntry pred_cache_[kPredCacheSize];
   std::set<std::pair<uint64_t, uint64_t>> entered_pairs_;  // EnterPair
   bool occurs_check_call_ = false;                         // inside UnifyWithOccursCheck
+  size_t program_bytes_ = 0;      // clauses asserted and atoms made by earlier Run()s
+  uint64_t atom_bytes_mark_ = 0;  // ThreadAtomBytes() when this Run() began
+  size_t table_bytes_ = 0;        // cells of all tables' answer stores, in bytes
+  std::unordered_map<AtomId, OwnedTerm> local_globals_;
 };
 
 }  // namespace somkb::engine::internal

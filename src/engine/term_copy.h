@@ -4,6 +4,7 @@
 // tables) without C++ recursion.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <unordered_map>
 #include <vector>
@@ -42,7 +43,35 @@ Cell FactorCycles(const Store& s, Cell t, Store& dst, std::vector<std::pair<Cell
 struct LimitPoll {
   void (*fn)(void* ctx) = nullptr;
   void* ctx = nullptr;
+  // Raises resource_error(memory) if `bytes` more, held outside the heap (a
+  // text being built, a sort's index), would pass the query's budget.
+  void (*charge)(void* ctx, size_t bytes) = nullptr;
+  uint64_t work = 0;  // units since the last poll (PollWork)
 };
 LimitPoll& ThreadLimitPoll();
+
+// Units of work between two polls: a comparison, a character or a written
+// node costs well under a microsecond, so a poll comes every few ms at most.
+inline constexpr uint64_t kWorkPerPoll = 4096;
+
+// Counts `units` of work done inside one builtin call (a sort's comparisons,
+// the characters of an atom being built, the nodes written): one call can
+// run for seconds without an inference, so the deadline, the cancel flag and
+// the memory budget are polled from here.
+inline void PollWork(uint64_t units = 1) {
+  LimitPoll& p = ThreadLimitPoll();
+  p.work += units;
+  if (p.work >= kWorkPerPoll) {
+    p.work = 0;
+    if (p.fn != nullptr) p.fn(p.ctx);
+  }
+}
+
+// Before a builtin allocates `bytes` outside the heap: resource_error(memory)
+// when that would pass the running query's budget (no query: no check).
+inline void ChargeBytes(size_t bytes) {
+  LimitPoll& p = ThreadLimitPoll();
+  if (p.charge != nullptr) p.charge(p.ctx, bytes);
+}
 
 }  // namespace somkb::engine::internal

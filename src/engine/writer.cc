@@ -97,7 +97,15 @@ class Writer {
   int64_t budget_ = -1;  // compound terms left before CycleSuspect; -1: no budget
   void Spend() {
     if (budget_ >= 0 && budget_-- == 0) throw CycleSuspect{};
+    // A term with much sharing is written in full, exponentially long: the
+    // text counts against the query's memory budget, and the writing polls its limits.
+    PollWork();
+    if (out_.size() >= next_charge_) {
+      ChargeBytes(out_.size());
+      next_charge_ = out_.size() + (size_t{1} << 16);
+    }
   }
+  size_t next_charge_ = 0;
 };
 
 void Writer::WriteAtomic(Cell t) {

@@ -5,6 +5,7 @@ set(SOMKB_ENGINE_TEST_SRCS
   reader_writer_test.cc
   solver_test.cc
   cyclic_test.cc
+  limits_test.cc
 )
 include(${CMAKE_CURRENT_SOURCE_DIR}/library.cmake OPTIONAL)
 somkb_add_test(somkb_engine_test SRCS ${SOMKB_ENGINE_TEST_SRCS} DEPS somkb::engine)

@@ -68,6 +68,13 @@ struct QueryOptions {
   std::ostream* output = nullptr;  // write/format output; nullptr: std::cout
   // Variables of the goal text bound before it runs, e.g. {"T", OwnedTerm::Float(12.5)}.
   std::vector<std::pair<std::string, OwnedTerm>> bindings;
+  // An isolated query changes nothing that other queries see: the builtins
+  // that change the program (assert/asserta/assertz, retract/retractall,
+  // abolish, dynamic, discontiguous, multifile, table, op/3,
+  // set_prolog_flag/2, create_prolog_flag/3, consult/1, ensure_loaded/1)
+  // raise error(permission_error(modify, program, Name/Arity), _), and its
+  // nb_setval/2 globals are its own. Servers run their asks isolated.
+  bool isolated = false;
 };
 
 struct EngineOptions {

@@ -15,6 +15,7 @@
 
 #include "engine/library/library_internal.h"
 #include "engine/library/text.h"
+#include "engine/term_copy.h"
 
 namespace somkb::engine::library {
 namespace {
@@ -348,6 +349,7 @@ Outcome SubText(CallContext& c, bool make_string) {
       size_t pos = st->text.find(st->sub, static_cast<size_t>(st->b));
       if (pos == std::u32string::npos) return Outcome::kFail;
       int64_t start = static_cast<int64_t>(pos);
+      internal::PollWork(1 + (pos - static_cast<size_t>(st->b)) / 64);
       st->b = start + 1;
       bool ok = c.UnifyArg(1, c.MakeInt(start)) && c.UnifyArg(2, c.MakeInt(sl)) &&
                 c.UnifyArg(3, c.MakeInt(n - start - sl));
@@ -375,6 +377,8 @@ Outcome SubText(CallContext& c, bool make_string) {
         ++st->l;
       }
     }
+    // Each answer makes an atom of its sub-text (charged when new): polled.
+    internal::PollWork(1 + static_cast<uint64_t>(std::max<int64_t>(len, 0)) / 64);
     if (len < 0 || b + len > n) continue;
     bool ok = c.UnifyArg(1, c.MakeInt(b)) && c.UnifyArg(2, c.MakeInt(len)) &&
               c.UnifyArg(3, c.MakeInt(n - b - len)) &&
@@ -478,7 +482,7 @@ std::string AtomicText(CallContext& c, TermRef e) {
 bool AtomicListConcat2(CallContext& c) {
   std::vector<TermRef> items = ProperList(c, c.Arg(0));
   std::string out;
-  for (TermRef e : items) out += AtomicText(c, e);
+  for (TermRef e : items) AppendCharged(out, AtomicText(c, e));
   return c.UnifyArg(1, c.MakeAtom(out));
 }
 
@@ -494,8 +498,8 @@ bool AtomicListConcat3(CallContext& c) {
   if (joinable) {
     std::string out;
     for (size_t i = 0; i < items.size(); ++i) {
-      if (i > 0) out += sep;
-      out += AtomicText(c, items[i]);
+      if (i > 0) AppendCharged(out, sep);
+      AppendCharged(out, AtomicText(c, items[i]));
     }
     return c.UnifyArg(2, c.MakeAtom(out));
   }

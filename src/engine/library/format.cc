@@ -15,6 +15,7 @@
 
 #include "engine/library/library_internal.h"
 #include "engine/library/text.h"
+#include "engine/term_copy.h"
 
 namespace somkb::engine::library {
 namespace {
@@ -33,6 +34,8 @@ namespace {
 // Column, repeat count and precision arguments are capped so that a typo such
 // as ~99999999999c gives an error instead of exhausting memory.
 constexpr int64_t kMaxNumericArgument = 1'000'000;
+// PollWork units per 64 KiB of formatted text.
+constexpr uint64_t kWorkPerCheck = 1024;
 
 class Formatter {
  public:
@@ -40,7 +43,16 @@ class Formatter {
 
   std::string Run(std::string_view fmt) {
     std::u32string f = DecodeUtf8(fmt);
+    size_t next_check = 0;
     for (size_t i = 0; i < f.size(); ++i) {
+      // Each directive is capped, but many of them (~*c in a long format,
+      // ~p of huge terms) can still build gigabytes: the text held counts
+      // against the query's memory budget, and its building polls the limits.
+      if (out_.size() >= next_check) {
+        internal::ChargeBytes(out_.size());
+        internal::PollWork(kWorkPerCheck);
+        next_check = out_.size() + (size_t{1} << 16);
+      }
       char32_t ch = f[i];
       if (ch != '~') {
         AppendUtf8(ch, &out_);

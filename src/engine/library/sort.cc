@@ -9,6 +9,7 @@
 
 #include "engine/library/library_internal.h"
 #include "engine/library/text.h"
+#include "engine/term_copy.h"
 
 namespace somkb::engine::library {
 namespace {
@@ -23,6 +24,8 @@ void CheckOutputList(CallContext& c, TermRef out) {
 // integers, the common case in knowledge-base queries, sort on their values
 // without the general comparison.
 std::vector<size_t> SortedOrder(CallContext& c, const std::vector<TermRef>& keys, bool descending) {
+  // The index, a stable sort's buffer and the output list's cells.
+  internal::ChargeBytes(keys.size() * (2 * sizeof(size_t) + sizeof(TermRef) + 48));
   std::vector<size_t> idx(keys.size());
   for (size_t i = 0; i < idx.size(); ++i) idx[i] = i;
   const bool ints =
@@ -34,14 +37,19 @@ std::vector<size_t> SortedOrder(CallContext& c, const std::vector<TermRef>& keys
     for (size_t i = 0; i < v.size(); ++i) v[i] = {keys[i].IntValue(), i};
     if (descending) {
       std::sort(v.begin(), v.end(), [](const auto& a, const auto& b) {
+        internal::PollWork();
         return a.first != b.first ? a.first > b.first : a.second < b.second;
       });
     } else {
-      std::sort(v.begin(), v.end());
+      std::sort(v.begin(), v.end(), [](const auto& a, const auto& b) {
+        internal::PollWork();
+        return a < b;
+      });
     }
     for (size_t i = 0; i < v.size(); ++i) idx[i] = v[i].second;
   } else {
     std::stable_sort(idx.begin(), idx.end(), [&](size_t a, size_t b) {
+      internal::PollWork(4);
       const int r = c.Compare(keys[a], keys[b]);
       return descending ? r > 0 : r < 0;
     });

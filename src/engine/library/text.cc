@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <limits>
 
+#include "engine/term_copy.h"
+
 namespace somkb::engine::library {
 
 std::u32string DecodeUtf8(std::string_view s) {
@@ -80,7 +82,19 @@ size_t Utf8Length(std::string_view s) {
 
 ListShape WalkList(TermRef list, std::vector<TermRef>* items) {
   TermRef t = list;
+  // Brent's cycle detection: L = [a|L] is not a list (and must not be
+  // walked until memory runs out). A list cell is identified by its heap index.
+  uint64_t saved = ~uint64_t{0};
+  uint64_t power = 1, steps = 0;
   while (t.IsListCell()) {
+    const uint64_t at = t.cell().value;
+    if (at == saved) return ListShape::kNotList;
+    if (++steps == power) {
+      saved = at;
+      power *= 2;
+      steps = 0;
+    }
+    internal::PollWork();
     if (items != nullptr) items->push_back(t.Arg(0));
     t = t.Arg(1);
   }
@@ -138,6 +152,9 @@ std::optional<std::string> ListText(TermRef list, unsigned kinds) {
 
 std::optional<std::string> TextOf(CallContext& c, TermRef t, unsigned kinds) {
   if (t.IsAtom()) {
+    // Every text builtin copies (and often decodes) its input: on a long
+    // atom each call is long work without an inference.
+    internal::PollWork(t.AtomText().size() / 64);
     if (t.IsNil() && (kinds & (kTextCodes | kTextChars)) && !(kinds & kTextAtom)) {
       return std::string();
     }
@@ -172,15 +189,34 @@ std::string TextOrThrow(CallContext& c, TermRef t, std::string_view type, unsign
   c.ThrowTypeError(type, t);
 }
 
+void AppendCharged(std::string& out, std::string_view part) {
+  const size_t before = out.size();
+  out.append(part);
+  internal::PollWork();
+  if ((before >> 16) != (out.size() >> 16)) internal::ChargeBytes(out.size());
+}
+
+namespace {
+// A list of n codes or chars: the decoded text, the items and 3 cells each.
+void ChargeList(size_t n) { internal::ChargeBytes(n * (4 + sizeof(TermRef) + 3 * 16)); }
+}  // namespace
+
 TermRef MakeCodes(CallContext& c, std::string_view text) {
+  ChargeList(text.size());
+  internal::PollWork(text.size() / 64);
   std::u32string cps = DecodeUtf8(text);
   std::vector<TermRef> items;
   items.reserve(cps.size());
-  for (char32_t cp : cps) items.push_back(c.MakeInt(static_cast<int64_t>(cp)));
+  for (char32_t cp : cps) {
+    internal::PollWork();
+    items.push_back(c.MakeInt(static_cast<int64_t>(cp)));
+  }
   return c.MakeList(items);
 }
 
 TermRef MakeChars(CallContext& c, std::string_view text) {
+  ChargeList(text.size());
+  internal::PollWork(text.size() / 64);
   std::u32string cps = DecodeUtf8(text);
   std::vector<TermRef> items;
   items.reserve(cps.size());

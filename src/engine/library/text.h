@@ -60,6 +60,10 @@ std::string TextOrThrow(CallContext& c,
 std::string NumberText(CallContext& c, TermRef number);
 
 // A code list, char list, atom or string built from UTF-8 text.
+// out += part, charging the text held against the query's memory budget
+// (every 64 KiB) and polling its limits: for texts built from many parts.
+void AppendCharged(std::string& out, std::string_view part);
+
 TermRef MakeCodes(CallContext& c, std::string_view text);
 TermRef MakeChars(CallContext& c, std::string_view text);
 

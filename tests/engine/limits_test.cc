@@ -1,0 +1,291 @@
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// Limits inside long builtins (issue 13 item 2): one call of sort, format,
+// atom building, write, assert or tabling can run for seconds without an
+// inference, so the wall-time, cancel and memory budgets are polled from
+// inside them; the memory budget also counts what a query adds to the
+// shared program (clauses, atoms) and what it holds outside the heap
+// (findall and table stores, output captures, texts being built).
+//
+// Each case runs a goal that would run (or grow) far past its limit and
+// checks the resource error it gets and how long it took. The figure the
+// issue asks for (within 100 ms of the limit) is printed; the assertion
+// leaves slack for a loaded machine and the sanitizer build.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <thread>
+
+#include "engine_test_util.h"
+
+namespace somkb::engine {
+namespace {
+
+using testing::EngineFixture;
+
+struct LimitCase {
+  const char* name;
+  const char* goal;
+  const char* error;  // the resource_error(...) expected
+  int timeout_ms = 0;
+  size_t memory_mb = 0;
+  uint64_t inferences = 0;
+};
+
+// The generous bound of the assertions: limit + this (figures printed are the real overshoot).
+constexpr int kSlackMs = 1500;
+
+class LimitsTest : public EngineFixture {
+ protected:
+  void SetUp() override {
+    EngineFixture::SetUp();
+    Load(R"(
+      cmp(O, A, B) :- compare(O, A, B).
+      % f(f(...f(a, a)...)) with both arguments shared: 2^N nodes written out.
+      shared(0, T, T).
+      shared(N, T0, T) :- N > 0, N1 is N - 1, shared(N1, f(T0, T0), T).
+      :- table nat/1.
+      nat(0).
+      nat(N) :- nat(M), N is M + 1.
+      :- dynamic big/2.
+    )");
+  }
+
+  // Runs the case; returns the elapsed milliseconds.
+  int64_t Run(const LimitCase& k) {
+    QueryOptions o;
+    if (k.timeout_ms > 0) o.limits.timeout = std::chrono::milliseconds(k.timeout_ms);
+    if (k.memory_mb > 0) o.limits.max_memory_bytes = k.memory_mb << 20;
+    o.limits.max_inferences = k.inferences;
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::string answer = Once(k.goal, std::move(o));
+    const int64_t ms =
+        std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0)
+            .count();
+    EXPECT_NE(answer.find(std::string("resource_error(") + k.error + ")"), std::string::npos)
+        << k.name << ": " << answer;
+    if (k.timeout_ms > 0 && std::string(k.error) == "time") {
+      std::printf("[ limit ] %-28s limit %4d ms, stopped after %5lld ms (over by %lld ms)\n",
+                  k.name, k.timeout_ms, static_cast<long long>(ms),
+                  static_cast<long long>(ms - k.timeout_ms));
+    } else {
+      std::printf("[ limit ] %-28s %s error after %lld ms\n", k.name, k.error,
+                  static_cast<long long>(ms));
+    }
+    return ms;
+  }
+};
+
+// Without polls inside these builtins each goal ran thousands of calls (a
+// sort, a write of a long list, ...) between two checks: seconds to minutes.
+TEST_F(LimitsTest, TimeLimitHoldsInsideLongBuiltins) {
+  const LimitCase cases[] = {
+      {"msort of integers",
+       "numlist(1, 300000, L0), reverse(L0, L), between(1, inf, _), "
+       "msort(L, _), fail",
+       "time", 300},
+      {"msort of compounds",
+       "findall(f(X), between(1, 100000, X), L0), reverse(L0, L), "
+       "between(1, inf, _), msort(L, _), fail",
+       "time", 300},
+      {"sort/4 descending",
+       "findall(k(X, Y), (between(1, 60000, X), Y is -X), L), "
+       "between(1, inf, _), sort(2, @>=, L, _), fail",
+       "time", 300},
+      {"sort/2", "findall(g(X), between(1, 100000, X), L), between(1, inf, _), sort(L, _), fail",
+       "time", 300},
+      {"keysort",
+       "findall(X-a, between(1, 100000, X), L0), reverse(L0, L), between(1, inf, _), "
+       "keysort(L, _), fail",
+       "time", 300},
+      {"predsort", "numlist(1, 3000, L), between(1, inf, _), predsort(cmp, L, _), fail", "time",
+       300},
+      {"findall without end", "findall(X, between(1, inf, X), _)", "time", 300},
+      {"setof without end", "setof(X, between(1, inf, X), _)", "time", 300},
+      {"aggregate_all count", "aggregate_all(count, between(1, inf, _), _)", "time", 300},
+      {"atom_codes of a long atom",
+       "length(L, 1000000), maplist(=(0'a), L), atom_codes(A, L), "
+       "between(1, inf, _), atom_codes(A, _), fail",
+       "time", 300},
+      {"atomic_list_concat",
+       "length(L, 200000), maplist(=(abc), L), between(1, inf, _), "
+       "atomic_list_concat(L, ',', _), fail",
+       "time", 300},
+      {"format with huge widths",
+       "between(1, inf, _), format(atom(_), '~*c~t~999999|', "
+       "[999999, 0'x]), fail",
+       "time", 300},
+      {"sub_atom enumeration",
+       "length(L, 2000), maplist(=(0'a), L), atom_codes(A, L), "
+       "sub_atom(A, _, _, _, S), S == b",
+       "time", 300},
+      {"sub_atom search",
+       "length(L, 3000000), maplist(=(0'a), L), atom_codes(A, L), "
+       "between(1, inf, _), sub_atom(A, _, _, _, b), fail",
+       "time", 300},
+      {"write of a long list",
+       "numlist(1, 300000, L), between(1, inf, _), "
+       "with_output_to(string(_), write(L)), fail",
+       "time", 300},
+      {"print of a shared term", "shared(40, a, T), with_output_to(string(_), print(T))", "time",
+       300},
+      {"assert of huge clauses",
+       "numlist(1, 200000, L), between(1, inf, I), assertz(big(I, L)), "
+       "retract(big(I, _)), fail",
+       "time", 300},
+      {"tabling without end", "nat(_), fail", "time", 300},
+      {"between loop", "between(1, inf, _), fail", "time", 300},
+      {"length enumeration", "length(L, N), N > 100000000", "time", 300},
+      {"copy_term of a long list",
+       "numlist(1, 300000, L), between(1, inf, _), "
+       "copy_term(L-_, _), fail",
+       "time", 300},
+      {"term_to_atom of a long list",
+       "numlist(1, 200000, L), between(1, inf, _), "
+       "term_to_atom(L, _), fail",
+       "time", 300},
+  };
+  for (const LimitCase& k : cases) {
+    SCOPED_TRACE(k.name);
+    const int64_t ms = Run(k);
+    EXPECT_LT(ms, k.timeout_ms + kSlackMs) << k.name;
+  }
+}
+
+// The memory budget counts the heap and also: findall and table stores,
+// output captures, texts built outside the heap, and what the query adds
+// to the program (clauses) and the atom table. Before, each of these grew
+// until the time limit (or the machine's memory) ran out.
+TEST_F(LimitsTest, MemoryBudgetCountsEveryStore) {
+  const LimitCase cases[] = {
+      {"asserted clauses", "numlist(1, 1000, L), between(1, inf, I), assertz(big(I, L)), fail",
+       "memory", 20000, 16},
+      {"new atoms", "between(1, inf, I), atom_concat(atom_, I, _), fail", "memory", 20000, 8},
+      {"findall store", "findall(f(X, a, b), between(1, inf, X), _)", "memory", 20000, 16},
+      {"table store", "nat(_), fail", "memory", 20000, 16},
+      {"output capture",
+       "with_output_to(string(_), (between(1, inf, _), write(abcdefgh), fail ; true))", "memory",
+       20000, 8},
+      {"atomic_list_concat text",
+       "length(C, 5000), maplist(=(0'x), C), atom_codes(A, C), "
+       "length(As, 20000), maplist(=(A), As), atomic_list_concat(As, _)",
+       "memory", 20000, 16},
+      {"format text",
+       "length(As, 400), maplist(=(999999), As), atomic_list_concat(As, _), "
+       "format(atom(_), '~*c~*c~*c~*c~*c~*c~*c~*c~*c~*c~*c~*c', "
+       "[999999, 0'x, 999999, 0'x, 999999, 0'x, 999999, 0'x, 999999, 0'x, "
+       "999999, 0'x, 999999, 0'x, 999999, 0'x, 999999, 0'x, 999999, 0'x, "
+       "999999, 0'x, 999999, 0'x])",
+       "memory", 20000, 4},
+      {"tab into a capture", "with_output_to(string(_), tab(100000000000))", "memory", 20000, 16},
+      {"length of a huge list", "length(_, 1000000000)", "memory", 20000, 64},
+      {"write of a shared term", "shared(40, a, T), with_output_to(string(_), write(T))", "memory",
+       60000, 16},
+      {"sort index", "numlist(1, 400000, L), msort(L, _)", "memory", 20000, 24},
+  };
+  for (const LimitCase& k : cases) {
+    SCOPED_TRACE(k.name);
+    const int64_t ms = Run(k);
+    EXPECT_LT(ms, 15000) << k.name;
+  }
+  // A memory error leaves the engine working: the next query runs normally.
+  EXPECT_EQ(Once("X = ok"), "X = ok");
+}
+
+TEST_F(LimitsTest, InferenceAndCancelInsideLongBuiltins) {
+  Run({"inferences", "between(1, inf, _), fail", "inferences", 0, 0, 100000});
+  // Cancel is polled inside a sort too, not only between calls.
+  std::atomic<bool> cancel{false};
+  std::thread canceller([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    cancel.store(true);
+  });
+  QueryOptions o;
+  o.limits.cancel = &cancel;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string answer = Once(
+      "findall(f(X), between(1, 100000, X), L0), reverse(L0, L), between(1, inf, _), "
+      "msort(L, _), fail",
+      std::move(o));
+  canceller.join();
+  const auto ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0)
+          .count();
+  EXPECT_NE(answer.find("resource_error(cancelled)"), std::string::npos) << answer;
+  EXPECT_LT(ms, 200 + kSlackMs);
+}
+
+// A cyclic list is not a list: list builtins raise at once instead of
+// walking it until memory runs out.
+TEST_F(LimitsTest, CyclicListsAreNotLists) {
+  EXPECT_EQ(Once("L = [a|L], catch(msort(L, _), error(E, _), true), E = type_error(list, _)"),
+            Once("L = [a|L], E = type_error(list, L), true"));
+  EXPECT_NE(Once("L = [0'a|L], catch(atom_codes(_, L), error(E, _), true), nonvar(E)"), "false");
+  EXPECT_NE(Once("L = [a|L], catch(atomic_list_concat(L, _), error(E, _), true), nonvar(E)"),
+            "false");
+}
+
+}  // namespace
+}  // namespace somkb::engine
+
+namespace somkb::engine {
+namespace {
+
+// QueryOptions::isolated (server asks): builtins that change the shared
+// program raise permission_error(modify, program, PI); globals are private.
+class IsolatedQueryTest : public testing::EngineFixture {
+ protected:
+  std::string Isolated(std::string_view goal) {
+    QueryOptions o;
+    o.isolated = true;
+    return Once(goal, std::move(o));
+  }
+};
+
+TEST_F(IsolatedQueryTest, ProgramChangesAreRefused) {
+  Load(":- dynamic fact/1.\nfact(1).");
+  const char* goals[] = {
+      "assertz(fact(2))",
+      "asserta(fact(0))",
+      "assert(other)",
+      "retract(fact(1))",
+      "retractall(fact(_))",
+      "abolish(fact/1)",
+      "op(700, xfx, ===>)",
+      "set_prolog_flag(double_quotes, atom)",
+      "create_prolog_flag(x, 1, [])",
+      "dynamic(d/1)",
+      "discontiguous(d/1)",
+      "multifile(d/1)",
+      "table(d/1)",
+      "consult('/nonexistent.pl')",
+  };
+  for (const char* goal : goals) {
+    SCOPED_TRACE(goal);
+    std::string answer = Isolated(goal);
+    EXPECT_NE(answer.find("permission_error(modify,program,"), std::string::npos) << answer;
+  }
+  EXPECT_EQ(Once("findall(X, fact(X), L)"), "L = [1]");
+  EXPECT_EQ(Once("X = (a ===> b)").rfind("syntax:", 0), 0u);  // no such operator
+  // Reading the program still works in an isolated query.
+  EXPECT_EQ(Isolated("clause(fact(X), true)"), "X = 1");
+  EXPECT_EQ(Isolated("current_op(P, xfx, is)"), "P = 700");
+  // Without isolation (the consulting side, `somkb prolog`) changes work.
+  EXPECT_EQ(Once("assertz(fact(2)), findall(X, fact(X), L)"), "L = [1,2]");
+}
+
+TEST_F(IsolatedQueryTest, GlobalsArePrivate) {
+  EXPECT_EQ(Isolated("nb_setval(k, f(1)), nb_getval(k, V)"), "V = f(1)");
+  EXPECT_NE(Once("catch(nb_getval(k, _), error(E, _), true)").find("existence_error"),
+            std::string::npos);
+  Once("nb_setval(shared, 1)");
+  EXPECT_EQ(Isolated("nb_getval(shared, V)"), "V = 1");  // shared ones are readable
+  EXPECT_EQ(Isolated("nb_setval(shared, 2), nb_getval(shared, V)"), "V = 2");
+  EXPECT_EQ(Once("nb_getval(shared, V)"), "V = 1");  // and stay unchanged
+}
+
+}  // namespace
+}  // namespace somkb::engine
