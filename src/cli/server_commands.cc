@@ -85,6 +85,7 @@ struct ServeArgs {
   double timeout_s = 10;
   double max_timeout_s = 600;
   uint64_t max_memory_mib = 0;  // 0: the KB's default budget per ask
+  bool read_only = false;
 };
 
 int RunServe(const CliContext& ctx, const ServeArgs& a) {
@@ -105,6 +106,7 @@ int RunServe(const CliContext& ctx, const ServeArgs& a) {
   o.default_timeout_ms = static_cast<uint32_t>(std::max(1.0, a.timeout_s * 1000));
   o.max_timeout_ms = static_cast<uint32_t>(std::max(1.0, a.max_timeout_s * 1000));
   o.max_memory_bytes = a.max_memory_mib << 20;
+  o.read_only = a.read_only;
   auto server = server::Server::Start(&backend, o);
   if (!server.ok()) return Fail(server.status().message());
   server::Server::InstallSignalHandlers(server->get());
@@ -294,6 +296,8 @@ void RegisterServerCommands(CLI::App& app, CliContext& ctx) {
         ->required();
     cmd->add_flag("--allow-other-users", a->allow_other_users,
                   "Accept clients running as other uids");
+    cmd->add_flag("--read-only", a->read_only,
+                  "Refuse tells, forgets, perceives, loads and imports; asks may not write the KB");
     cmd->add_option("--workers", a->workers, "Ask worker threads (default: number of cores)");
     cmd->add_option("--max-line-bytes", a->max_line_bytes, "Longest request line (default 16 MiB)");
     cmd->add_option("--timeout", a->timeout_s, "Default ask time limit in seconds (default 10)");

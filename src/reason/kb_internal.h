@@ -89,8 +89,12 @@ struct QueryState final : KbAccess {
   std::shared_ptr<const Derived> derived;
   double now = 0;  // the query's reference time (AskOptions::time or wall clock)
   geometry::Semantics semantics = geometry::Semantics::kOriented;
+  bool isolated = false;   // AskOptions::isolated
+  bool read_only = false;  // AskOptions::read_only
   // After the query's own rdf_assert/perceive: see the new store state.
   void Refresh();
+  // permission_error(modify, knowledge_base, Name/Arity) for a read-only ask.
+  void RefuseWrite(engine::CallContext& ctx, const char* name, int arity) const;
 
   const store::Snapshot& snapshot() const override { return snap; }
   double reference_time() const override { return now; }
@@ -119,6 +123,9 @@ class Prefixes {
  public:
   Prefixes();
   std::optional<std::string> Expand(std::string_view prefix) const;
+  // "prefix:local" with a known prefix expanded; other text (an IRI such as
+  // http://..., an unknown prefix) unchanged.
+  std::string ExpandIri(std::string_view text) const;
   void Register(std::string prefix, std::string ns);
 
  private:

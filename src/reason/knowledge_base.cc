@@ -265,6 +265,9 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     qo.limits.timeout = options.timeout;
     qo.limits.max_memory_bytes = options.max_memory_bytes;
     qo.limits.cancel = options.cancel;
+    qo.isolated = options.isolated;
+    state->isolated = options.isolated;
+    state->read_only = options.read_only;
     qo.user_context = state;
     qo.output = out.get();
     std::string text = StripFinalDot(goal);
@@ -409,6 +412,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
   }
 
   store::TripleStore& store() override { return *store_; }
+  std::string ExpandIri(std::string_view text) const override { return prefixes_.ExpandIri(text); }
 
   // --- internal::KbImpl ----------------------------------------------------
 

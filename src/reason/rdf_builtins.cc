@@ -409,6 +409,7 @@ std::string GraphText(CallContext& ctx, TermRef g) {
 
 bool Assert(CallContext& ctx, bool with_graph) {
   QueryState& qs = State(ctx);
+  qs.RefuseWrite(ctx, "rdf_assert", with_graph ? 4 : 3);
   store::Term s = ToStoreTerm(ctx, ctx.Arg(0));
   store::Term p = ToStoreTerm(ctx, ctx.Arg(1));
   store::Term o = ToStoreTerm(ctx, ctx.Arg(2));
@@ -425,6 +426,7 @@ bool Assert(CallContext& ctx, bool with_graph) {
 
 bool RetractAll(CallContext& ctx, bool with_graph) {
   QueryState& qs = State(ctx);
+  qs.RefuseWrite(ctx, "rdf_retractall", with_graph ? 4 : 3);
   bool unknown = false;
   auto s = ResourceId(ctx, ctx.Arg(0), &unknown);
   auto p = ResourceId(ctx, ctx.Arg(1), &unknown);
@@ -453,6 +455,11 @@ bool RegisterPrefix(CallContext& ctx) {
   TermRef ns = ctx.Arg(1);
   if (prefix.IsVar() || ns.IsVar()) ctx.ThrowInstantiationError();
   if (!prefix.IsAtom()) ctx.ThrowTypeError("atom", prefix);
+  // The prefix table is shared by every ask and tell.
+  if (State(ctx).isolated) {
+    TermRef pi[2] = {ctx.MakeAtom("rdf_register_prefix"), ctx.MakeInt(2)};
+    ctx.ThrowPermissionError("modify", "program", ctx.MakeCompound("/", pi));
+  }
   State(ctx).kb->prefixes().Register(std::string(prefix.AtomText()), AtomicText(ctx, ns));
   return true;
 }
@@ -543,6 +550,12 @@ QueryState& State(CallContext& ctx) {
                            ctx.MakeAtom("no KB attached to this query"));
 }
 
+void QueryState::RefuseWrite(CallContext& ctx, const char* name, int arity) const {
+  if (!read_only) return;
+  TermRef pi[2] = {ctx.MakeAtom(name), ctx.MakeInt(arity)};
+  ctx.ThrowPermissionError("modify", "knowledge_base", ctx.MakeCompound("/", pi));
+}
+
 void QueryState::Refresh() {
   snap = kb->store_ref().GetSnapshot();
   derived = kb->DerivedFor(snap);
@@ -566,6 +579,17 @@ std::optional<std::string> Prefixes::Expand(std::string_view prefix) const {
   auto it = map_.find(std::string(prefix));
   if (it == map_.end()) return std::nullopt;
   return it->second;
+}
+
+std::string Prefixes::ExpandIri(std::string_view text) const {
+  const size_t colon = text.find(':');
+  // "http://..." has a scheme, not a prefix.
+  if (colon == std::string_view::npos || colon == 0 || colon + 1 >= text.size() ||
+      text.compare(colon + 1, 2, "//") == 0)
+    return std::string(text);
+  auto ns = Expand(text.substr(0, colon));
+  if (!ns) return std::string(text);
+  return *ns + std::string(text.substr(colon + 1));
 }
 
 void Prefixes::Register(std::string prefix, std::string ns) {

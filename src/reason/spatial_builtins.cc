@@ -270,6 +270,7 @@ std::array<double, 16> PoseArg(CallContext& ctx, TermRef pose) {
 
 bool Perceive(CallContext& ctx) {
   QueryState& qs = State(ctx);
+  qs.RefuseWrite(ctx, "perceive", 3);
   auto obj = ResourceArg(ctx, ctx.Arg(0));
   if (!obj) ctx.ThrowInstantiationError();
   const std::array<double, 16> pose = PoseArg(ctx, ctx.Arg(1));

@@ -39,15 +39,17 @@ class KbCursor : public AskCursor {
   bool text_;
 };
 
-Result<store::Term> ToTerm(const RdfNode& n) {
+// Prefixed names are expanded with the KB's own prefix table, the one the
+// rules' rdf predicates use: a tell stores what an ask of the same text finds.
+Result<store::Term> ToTerm(const reason::KnowledgeBase& kb, const RdfNode& n) {
   switch (n.kind) {
     case RdfNode::Kind::kIri:
       if (n.text.rfind("_:", 0) == 0) return store::Term::Blank(n.text.substr(2));
-      return store::Term::Iri(ExpandIri(n.text));
+      return store::Term::Iri(kb.ExpandIri(n.text));
     case RdfNode::Kind::kLiteral:
       if (!n.lang.empty()) return store::Term::LangLiteral(n.text, n.lang);
       return store::Term::Literal(n.text,
-                                  n.datatype.empty() ? std::string() : ExpandIri(n.datatype));
+                                  n.datatype.empty() ? std::string() : kb.ExpandIri(n.datatype));
     case RdfNode::Kind::kAny:
       break;
   }
@@ -59,22 +61,6 @@ double Now() {
 }
 
 }  // namespace
-
-std::string ExpandIri(const std::string& text) {
-  static const std::pair<std::string_view, std::string_view> kPrefixes[] = {
-      {"rdf:", "http://www.w3.org/1999/02/22-rdf-syntax-ns#"},
-      {"rdfs:", "http://www.w3.org/2000/01/rdf-schema#"},
-      {"owl:", "http://www.w3.org/2002/07/owl#"},
-      {"xsd:", "http://www.w3.org/2001/XMLSchema#"},
-      {"knowrob:", "http://knowrob.org/kb/knowrob.owl#"},
-  };
-  for (const auto& [prefix, ns] : kPrefixes) {
-    if (text.size() > prefix.size() && text.compare(0, prefix.size(), prefix) == 0 &&
-        text.compare(prefix.size(), 2, "//") != 0)
-      return std::string(ns) + text.substr(prefix.size());
-  }
-  return text;
-}
 
 json ValueToJson(const reason::Value& v) {
   using K = reason::Value::Kind;
@@ -122,6 +108,8 @@ Result<std::unique_ptr<AskCursor>> KbBackend::Ask(const AskSpec& spec) {
   o.timeout = std::max(left, std::chrono::milliseconds(1));
   o.time = spec.time;
   o.cancel = spec.cancel;
+  o.isolated = true;  // no ask changes the rules other clients see
+  o.read_only = spec.read_only;
   if (spec.max_inferences != 0) o.max_inferences = spec.max_inferences;
   if (spec.max_memory_bytes != 0) o.max_memory_bytes = spec.max_memory_bytes;
   SOMKB_ASSIGN_OR_RETURN(std::unique_ptr<reason::Answers> answers, kb_->Ask(spec.query, o));
@@ -138,7 +126,7 @@ Result<WriteResult> KbBackend::Tell(const TellRequest& r) {
   triples.reserve(r.triples.size());
   for (size_t i = 0; i < r.triples.size(); ++i) {
     const RdfTriple& t = r.triples[i];
-    auto s = ToTerm(t.subject), p = ToTerm(t.predicate), o = ToTerm(t.object);
+    auto s = ToTerm(*kb_, t.subject), p = ToTerm(*kb_, t.predicate), o = ToTerm(*kb_, t.object);
     for (auto* x : {&s, &p, &o})
       if (!x->ok()) return x->status().WithContext("triples[" + std::to_string(i) + "]");
     triples.push_back({std::move(s).value(), std::move(p).value(), std::move(o).value()});
@@ -154,7 +142,7 @@ Result<WriteResult> KbBackend::Forget(const ForgetRequest& r) {
     std::optional<store::Term> s, p, o;
     auto fill = [&](const RdfNode& n, std::optional<store::Term>* out) -> Status {
       if (n.kind == RdfNode::Kind::kAny) return Status::Ok();
-      SOMKB_ASSIGN_OR_RETURN(*out, ToTerm(n));
+      SOMKB_ASSIGN_OR_RETURN(*out, ToTerm(*kb_, n));
       return Status::Ok();
     };
     SOMKB_RETURN_IF_ERROR(fill(t.subject, &s));
@@ -168,7 +156,7 @@ Result<WriteResult> KbBackend::Forget(const ForgetRequest& r) {
 
 Result<WriteResult> KbBackend::Perceive(const PerceiveRequest& r) {
   SOMKB_ASSIGN_OR_RETURN(std::string iri,
-                         kb_->Perceive(ExpandIri(r.object), r.pose, r.time.value_or(Now())));
+                         kb_->Perceive(kb_->ExpandIri(r.object), r.pose, r.time.value_or(Now())));
   return WriteResult{1, json{{"perception", iri}}};
 }
 

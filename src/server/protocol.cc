@@ -12,9 +12,9 @@ namespace {
 using nlohmann::json;
 
 constexpr std::string_view kCodeNames[] = {
-    "bad_json",          "unknown_op", "bad_field",     "too_large", "syntax_error",
-    "exception",         "timeout",    "resource",      "not_found", "io_error",
-    "permission_denied", "busy",       "shutting_down", "cancelled", "internal",
+    "bad_json",      "unknown_op", "bad_field", "too_large", "syntax_error",      "exception",
+    "timeout",       "resource",   "not_found", "io_error",  "permission_denied", "busy",
+    "shutting_down", "cancelled",  "internal",  "read_only",
 };
 
 std::string TypeName(const json& v) {
@@ -198,6 +198,10 @@ std::variant<Request, DecodeError> DecodeBody(const RequestId& id, const json& o
         return FieldError(id, "format", "\"json\" or \"text\"", f);
       ask.text_format = *f == "text";
     }
+    if (const json* r = Find(obj, "read_only"); r != nullptr && !r->is_null()) {
+      if (!r->is_boolean()) return FieldError(id, "read_only", "true or false", r);
+      ask.read_only = r->get<bool>();
+    }
     req.body = std::move(ask);
     return req;
   }
@@ -375,6 +379,8 @@ Status StatusFromError(ErrorCode code, const std::string& message) {
       return CancelledError(m);
     case ErrorCode::kInternal:
       return InternalError(m);
+    case ErrorCode::kReadOnly:
+      return PermissionDeniedError(m);
   }
   return InternalError(m);
 }
@@ -477,6 +483,7 @@ std::string EncodeAsk(const RequestId& id, const AskRequest& ask) {
   if (ask.timeout_ms) j["timeout_ms"] = *ask.timeout_ms;
   if (ask.time) j["time"] = *ask.time;
   if (ask.text_format) j["format"] = "text";
+  if (ask.read_only) j["read_only"] = true;
   std::string s;
   AppendLine(j, &s);
   return s;

@@ -772,6 +772,12 @@ void Server::Impl::Pump(const ConnPtr& c) {
       continue;
     }
     Request& req = std::get<Request>(decoded);
+    if (req.IsWrite() && opt_.read_only) {
+      ReplyError(c.get(), req.id, ErrorCode::kReadOnly,
+                 "this server is read-only (serve --read-only): it refuses tell, forget, "
+                 "perceive, load and import; send writes to a server started without it");
+      continue;
+    }
     if (req.IsWrite()) {
       {
         std::lock_guard<std::mutex> lock(work_mu_);
@@ -814,6 +820,7 @@ void Server::Impl::StartAsk(const ConnPtr& c, const RequestId& id, AskRequest as
   spec.deadline = Clock::now() + std::chrono::milliseconds(timeout);
   spec.time = ask.time;
   spec.text_format = ask.text_format;
+  spec.read_only = ask.read_only || opt_.read_only;
   spec.max_inferences = opt_.max_inferences;
   spec.max_memory_bytes = opt_.max_memory_bytes;
   spec.cancel = &c->cancel;

@@ -1,5 +1,5 @@
 somkb_add_test(somkb_server_test
-  SRCS protocol_test.cc server_test.cc kb_server_test.cc
+  SRCS protocol_test.cc server_test.cc kb_server_test.cc isolation_test.cc faults_test.cc
   DEPS somkb::server)
 
 # somkb serve/ask/tell through the real binary (output as `somkb query`).

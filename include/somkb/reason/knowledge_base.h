@@ -105,6 +105,17 @@ struct AskOptions {
   const std::atomic<bool>* cancel = nullptr;
   // Receives what the goal prints (write/1, format/2 ...); unset = discarded.
   std::function<void(std::string_view)> output;
+  // The ask changes no rule program or setting that other asks see:
+  // assert/retract, op/3, set_prolog_flag/2, consult/1, rdf_register_prefix/2
+  // ... raise permission_error(modify, program, Name/Arity); nb_setval/2 is
+  // private to it (engine::QueryOptions::isolated). KB writes are not
+  // affected: they are durable tells (see read_only).
+  bool isolated = true;
+  // A read-only client: rdf_assert/3,4, rdf_retractall/3,4 and perceive/3
+  // raise permission_error(modify, knowledge_base, Name/Arity). Otherwise
+  // each is one durable store transaction, serialised with the tells, done
+  // when the call succeeds (a failed commit raises resource_error).
+  bool read_only = false;
 };
 
 // The solutions of a running query, pulled one at a time. Owns the query's
@@ -203,6 +214,10 @@ class KnowledgeBase {
   virtual Result<LoadSummary> Load(const std::filesystem::path& path,
                                    std::string_view graph = {}) = 0;
   virtual KbStats Stats() const = 0;
+  // prefix:Local expanded with the prefix table the rules use (rdf, rdfs, owl,
+  // xsd, knowrob, qudt, unit, ... and rdf_register_prefix/2's), so that a
+  // tell stores what an ask of the same text finds; other text unchanged.
+  virtual std::string ExpandIri(std::string_view text) const = 0;
 
   // The underlying store (for export and statistics); do not write to it directly.
   virtual store::TripleStore& store() = 0;

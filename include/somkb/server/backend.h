@@ -34,6 +34,7 @@ struct AskSpec {
   bool text_format = false;                        // bindings as Prolog text strings
   uint64_t max_inferences = 0;                     // 0: the backend's default
   uint64_t max_memory_bytes = 0;                   // 0: the backend's default
+  bool read_only = false;                          // the ask may not write the KB
   // Set when the client went away or the server stops: stop as soon as possible.
   const std::atomic<bool>* cancel = nullptr;
 };

@@ -3,8 +3,8 @@
 // KbBackend: the server's Backend over a reason::KnowledgeBase (the product
 // path of `somkb serve` and the local `somkb repl`). Asks run on the KB's
 // snapshots in parallel; writes go to the KB, durable when they return.
-// Prefixed IRIs in tells (knowrob:Cup67, rdf:type, xsd:double ...) are
-// expanded with the prefixes rdf, rdfs, owl, xsd and knowrob.
+// Prefixed IRIs in tells (knowrob:Cup67, rdf:type, unit:Centimeter ...) are
+// expanded with the KB's prefix table, the one asks use (KnowledgeBase::ExpandIri).
 #pragma once
 
 #include <functional>
@@ -44,9 +44,5 @@ class KbBackend : public Backend {
 
 // A solution value as protocol JSON (protocol.h "Values in solutions").
 nlohmann::json ValueToJson(const reason::Value& value);
-
-// Expands a known prefix (knowrob:Cup67 -> http://knowrob.org/kb/knowrob.owl#Cup67);
-// other text is returned unchanged.
-std::string ExpandIri(const std::string& text);
 
 }  // namespace somkb::server

@@ -31,13 +31,22 @@
 //       variables are left out, as swipl's top level shows them. Solutions
 //       are sent while the search goes on; an error after some solutions
 //       ends the ask with an error line instead of the done line.
+//       Asks are isolated: an ask cannot change the rules or settings other
+//       clients see (assert/retract, op/3, set_prolog_flag/2, consult/1,
+//       rdf_register_prefix/2 raise permission_error(modify, program, PI);
+//       nb_setval/2 is private to the ask). Its KB writes (rdf_assert/3,4,
+//       rdf_retractall/3,4, perceive/3) are durable, serialised store
+//       transactions like a tell, done when the call succeeds; with
+//       "read_only":true (or on a server started with --read-only) they raise
+//       permission_error(modify, knowledge_base, PI) instead.
 //   {"id":2,"op":"tell","triples":[[S,P,O],...],"graph":"A"}
 //   {"id":3,"op":"tell","clauses":"fact(a). rule(X) :- fact(X).","name":"told.pl"}
 //       Triples: S and P are IRIs; O is an IRI (a JSON string), a number
 //       (xsd:integer or xsd:double), a boolean (xsd:boolean) or a literal
 //       object {"literal":"text","type":IRI} / {"literal":"text","lang":"en"}.
-//       IRIs may be prefixed (knowrob:Cup67) with the prefixes rdf, rdfs,
-//       owl, xsd, knowrob. graph defaults to "A". Acknowledged with
+//       IRIs may be prefixed (knowrob:Cup67, unit:Centimeter) with the KB's
+//       prefix table, the one asks use (rdf, rdfs, owl, xsd, knowrob, qudt,
+//       unit, computable, comp_spatial, somkb). graph defaults to "A". Acknowledged with
 //       {"id":2,"done":true,"count":n} only once the change is durable.
 //   {"id":4,"op":"forget","triples":[[S,P,O],...],"graph":G}
 //       Removes matching triples; null in any position matches anything;
@@ -106,6 +115,7 @@
 //   shutting_down   the server is stopping; reconnect after restart
 //   cancelled       the ask was cancelled (its client went away, or the server stopped)
 //   internal        a bug: please report it with the request
+//   read_only       a write to a read-only server (serve --read-only): use a writable one
 #pragma once
 
 #include <array>
@@ -140,6 +150,7 @@ enum class ErrorCode {
   kShuttingDown,
   kCancelled,
   kInternal,
+  kReadOnly,
 };
 
 // The wire name of a code ("bad_json").
@@ -179,6 +190,9 @@ struct AskRequest {
   std::optional<uint32_t> timeout_ms;  // unset: the server's default
   std::optional<double> time;          // reference time, seconds since epoch
   bool text_format = false;            // "format":"text"
+  // "read_only":true: the ask may not write the KB (rdf_assert, rdf_retractall
+  // and perceive raise permission_error(modify, knowledge_base, _)).
+  bool read_only = false;
 };
 
 // {"op":"tell",...}: either triples or clauses.

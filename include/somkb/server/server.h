@@ -44,6 +44,9 @@ struct ServerOptions {
   uint32_t max_timeout_ms = 600'000;     // ceiling for timeout_ms
   uint64_t max_inferences = 0;           // passed to the backend; 0: its default
   uint64_t max_memory_bytes = 0;         // passed to the backend; 0: its default
+  // Refuse every write (tell, forget, perceive, load, import: error code
+  // read_only) and run every ask read-only (AskRequest::read_only).
+  bool read_only = false;
   std::chrono::milliseconds write_stall_timeout{30'000};
   std::chrono::milliseconds drain_timeout{10'000};  // on stop, for in-flight requests
 
