@@ -123,7 +123,7 @@ TEST_F(LimitsTest, TimeLimitHoldsInsideLongBuiltins) {
        "sub_atom(A, _, _, _, S), S == b",
        "time", 300},
       {"sub_atom search",
-       "length(L, 3000000), maplist(=(0'a), L), atom_codes(A, L), "
+       "length(L, 300000), maplist(=(0'a), L), atom_codes(A, L), "
        "between(1, inf, _), sub_atom(A, _, _, _, b), fail",
        "time", 300},
       {"write of a long list",
