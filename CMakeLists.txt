@@ -9,6 +9,8 @@ option(SOMKB_BUILD_BENCHMARKS "Google Benchmark suite and figure drivers" ON)
 option(SOMKB_WITH_MAPPING "PCL/OpenCV/CGAL capture pipeline and simulator" ON)
 option(SOMKB_WERROR "Treat warnings as errors" OFF)
 set(SOMKB_SANITIZERS "" CACHE STRING "Sanitizers to build with, e.g. address;undefined")
+# libFuzzer harnesses (tests/fuzz) with clang; use its own build folder (tools/fuzz).
+option(SOMKB_FUZZ "Build the fuzz harnesses with -fsanitize=fuzzer,address,undefined (clang)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -329,9 +329,11 @@ void Writer::Write(Cell t, int prio, int depth, bool operand) {
         if (arg.tag == kStr) {
           OpDef ad = ops_.Lookup(AtomOf(s_[arg.value]));
           uint32_t aa = s_[arg.value].aux;
-          if ((aa == 2 && ad.infix > ap) || (aa == 1 && ad.prefix > ap)) {
-            // operand will be parenthesized; keep "-(a+b)" glued as SWI does
-          }
+          const int op_prio = aa == 2 ? ad.infix : aa == 1 ? ad.prefix : 0;
+          // The operand will be parenthesized. "-(a+b)" stays glued as SWI
+          // writes it, but glued "\+(a,b)" would read back as \+/2 (and
+          // "-(a:-b)" not at all): an operand above 999 needs the space.
+          if (op_prio > ap && op_prio > 999) Raw(" ");
         }
         if (paren) closers.insert(closers.begin(), ')');
         t = s_[t.value + 1];

@@ -16,6 +16,18 @@ if(SOMKB_SANITIZERS)
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
+if(SOMKB_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SOMKB_FUZZ needs clang: configure build-fuzz/ with "
+                        "-DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14 (tools/fuzz does)")
+  endif()
+  # Every library is instrumented for coverage; only the harnesses link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1 SOMKB_FUZZING=1)
+endif()
+
 # somkb_add_library(NAME SRCS a.cc b.cc DEPS public... PRIVATE_DEPS private...)
 # Defines target somkb_NAME with alias somkb::NAME.
 function(somkb_add_library name)
