@@ -50,6 +50,10 @@ int RunQuery(const CliContext& ctx, const QueryArgs& args) {
     if (!st.ok()) return Fail(st.message());
   }
   reason::AskOptions options;
+  // The query runs in a process of its own: its program changes (assert,
+  // consult, op/3) are seen by no other client and end with it, as in swipl
+  // -g. The server isolates every ask instead.
+  options.isolated = false;
   options.limit = args.limit;
   options.timeout = std::chrono::milliseconds(static_cast<int64_t>(args.timeout_s * 1000));
   if (!args.time.empty()) {

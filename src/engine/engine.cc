@@ -151,11 +151,21 @@ void RegisterEngineBuiltins(Engine* engine) {
     }
     return true;
   };
-  r.AddDet("consult", 1, [load](CallContext& c) { return load(c, false); });
-  r.AddDet("load_files", 2, [load](CallContext& c) { return load(c, false); });
-  r.AddDet("ensure_loaded", 1, [load](CallContext& c) { return load(c, true); });
-  r.AddDet("use_module", 1, [load](CallContext& c) { return load(c, true); });
-  r.AddDet("use_module", 2, [load](CallContext& c) { return load(c, true); });
+  // Consulting changes the shared program: refused in an isolated query.
+  auto refuse = [load](const char* name, int arity, bool once) {
+    return [load, name, arity, once](CallContext& c) {
+      if (c.machine()->options().isolated) {
+        TermRef pi[2] = {c.MakeAtom(name), c.MakeInt(arity)};
+        c.ThrowPermissionError("modify", "program", c.MakeCompound("/", pi));
+      }
+      return load(c, once);
+    };
+  };
+  r.AddDet("consult", 1, refuse("consult", 1, false));
+  r.AddDet("load_files", 2, refuse("load_files", 2, false));
+  r.AddDet("ensure_loaded", 1, refuse("ensure_loaded", 1, true));
+  r.AddDet("use_module", 1, refuse("use_module", 1, true));
+  r.AddDet("use_module", 2, refuse("use_module", 2, true));
   r.AddDet("module", 2, [](CallContext&) { return true; });
   // '$unforeign'(Name/Arity): a declaration (dynamic, ...) of a consulted
   // file for an embedder's native takes its place, as a clause would.

@@ -261,7 +261,6 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     state->now = options.time.value_or(
         std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
     state->semantics = options.semantics;
-    state->read_only = options.read_only;
     auto buf = std::make_unique<FunctionBuf>(options.output);
     auto out = std::make_unique<std::ostream>(buf.get());
     engine::QueryOptions qo;
@@ -269,6 +268,9 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     qo.limits.timeout = options.timeout;
     qo.limits.max_memory_bytes = options.max_memory_bytes;
     qo.limits.cancel = options.cancel;
+    qo.isolated = options.isolated;
+    state->isolated = options.isolated;
+    state->read_only = options.read_only;
     qo.user_context = state;
     qo.output = out.get();
     std::string text = StripFinalDot(goal);
@@ -415,6 +417,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
   }
 
   store::TripleStore& store() override { return *store_; }
+  std::string ExpandIri(std::string_view text) const override { return prefixes_.ExpandIri(text); }
 
   // --- internal::KbImpl ----------------------------------------------------
 

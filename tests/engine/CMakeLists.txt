@@ -6,6 +6,7 @@ set(SOMKB_ENGINE_TEST_SRCS
   solver_test.cc
   cyclic_test.cc
   modules_test.cc
+  limits_test.cc
 )
 include(${CMAKE_CURRENT_SOURCE_DIR}/library.cmake OPTIONAL)
 somkb_add_test(somkb_engine_test SRCS ${SOMKB_ENGINE_TEST_SRCS} DEPS somkb::engine)
