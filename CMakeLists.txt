@@ -47,6 +47,8 @@ if(SOMKB_WITH_MAPPING)
   find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search features filters registration surface segmentation sample_consensus)
   find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d)
   find_package(CGAL REQUIRED)
+  # Mesh export (glb, OBJ, PLY) of the mesh stage, inside src/mapping only.
+  find_package(assimp REQUIRED)
 endif()
 
 configure_file(include/somkb/config.h.in "${PROJECT_BINARY_DIR}/include/somkb/config.h")

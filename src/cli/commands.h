@@ -35,6 +35,7 @@ void RegisterQueryCommand(CLI::App& app, CliContext& ctx);         // query
 void RegisterServerCommands(CLI::App& app, CliContext& ctx);       // serve, ask, tell, repl
 void RegisterSimulateCommand(CLI::App& app, CliContext& ctx);      // simulate (mapping builds only)
 void RegisterImportCommand(CLI::App& app, CliContext& ctx);        // import (mapping builds only)
+void RegisterMeshCommand(CLI::App& app, CliContext& ctx);          // mesh (mapping builds only)
 void RegisterArticulationCommand(CLI::App& app, CliContext& ctx);  // articulation (mapping builds)
 // `somkb --kb DB observe-opening EPISODE_DIR`: one opening episode into the map.
 void RegisterObserveOpeningCommand(CLI::App& app, CliContext& ctx);

@@ -23,6 +23,7 @@
 #include "somkb/mapping/import.h"
 #include "somkb/mapping/import_kb.h"
 #include "somkb/mapping/interpret_kb.h"
+#include "somkb/mapping/mesh_kb.h"
 #include "somkb/reason/knowledge_base.h"
 #include "somkb/server/client.h"
 #include "somkb/server/kb_backend.h"
@@ -58,16 +59,19 @@ mapping::ImportOptions OptionsOf(const ImportArgs& a) {
   opt.loop_closure = !a.no_loops;
   opt.use_pose_guess = !a.no_pose_guess;
   opt.interpret = a.stages == "all" || a.stages.find("interpret") != std::string::npos;
+  opt.mesh = a.stages == "all" || a.stages.find("mesh") != std::string::npos;
   return opt;
 }
 
 struct ImportOutcome {
   mapping::ImportReport report;
-  bool recorded = false;                          // a KB was given and the import recorded in it
-  mapping::ImportRecord record;                   // what was recorded
-  bool map_recorded = false;                      // the interpreted map was asserted too
-  mapping::MapRecord map;                         // what it asserted
-  std::vector<mapping::EpisodeOutcome> episodes;  // CAPTURE/interactions, when that stage runs
+  bool recorded = false;                           // a KB was given and the import recorded in it
+  mapping::ImportRecord record;                    // what was recorded
+  bool map_recorded = false;                       // the interpreted map was asserted too
+  mapping::MapRecord map;                          // what it asserted
+  std::vector<mapping::EpisodeOutcome> episodes;   // CAPTURE/interactions, when that stage runs
+  bool mesh_recorded = false;                      // the map's mesh was recorded too
+  std::vector<mapping::ObjectMesh> object_meshes;  // fronts' and cabinets' own meshes
 };
 
 // Adds what the KB received to the import's import.json (written before the
@@ -154,6 +158,20 @@ Result<ImportOutcome> ImportInto(reason::KnowledgeBase* kb,
       out.map_recorded = true;
       SOMKB_RETURN_IF_ERROR(NoteMapInImportJson(out.report, out.map));
     }
+    if (out.report.mesh) {
+      // Each interpreted front and cabinet gets its own mesh cut from the map's.
+      if (out.map_recorded && !a.out.empty()) {
+        auto objects =
+            mapping::WriteObjectMeshes(*out.report.map, out.map, out.report.mesh->mesh,
+                                       (std::filesystem::path(a.out) / "objects").string());
+        if (!objects.ok()) return objects.status().WithContext("writing the objects' meshes");
+        out.object_meshes = std::move(objects).value();
+      }
+      auto st = mapping::RecordMapMesh(*kb, out.record.map_iri, out.record.capture_iri,
+                                       *out.report.mesh, out.object_meshes);
+      if (!st.ok()) return st.WithContext("recording the map's mesh in the KB");
+      out.mesh_recorded = true;
+    }
   }
   const std::string interactions = (std::filesystem::path(a.capture) / "interactions").string();
   if (RunsEpisodes(a.stages) && std::filesystem::is_directory(interactions)) {
@@ -210,15 +228,18 @@ int RunImport(ImportArgs& a, const CliContext& ctx) {
     while (from <= a.stages.size()) {
       const std::size_t comma = std::min(a.stages.find(',', from), a.stages.size());
       const std::string stage = a.stages.substr(from, comma - from);
-      if (stage != "register" && stage != "interpret" && stage != "episodes")
+      if (stage != "register" && stage != "interpret" && stage != "episodes" && stage != "mesh")
         return Fail("import: --stages " + a.stages + ": unknown stage '" + stage +
-                    "'; use a comma list of register, interpret, episodes "
+                    "'; use a comma list of register, interpret, episodes, mesh "
                     "(default register,interpret,episodes) or all");
       has_register = has_register || stage == "register";
       from = comma + 1;
     }
     if (!has_register) return Fail("import: --stages " + a.stages + ": must include register");
   }
+  if ((a.stages == "all" || a.stages.find("mesh") != std::string::npos) && a.out.empty() &&
+      a.socket.empty())
+    return Fail("import: the mesh stage writes mesh.glb, mesh.obj and mesh.ply; give --out DIR");
   if (!a.socket.empty()) return RunRemoteImport(a, ctx);
   if (auto camera = mapping::ParseTumCamera(a.tum_camera); !camera.ok())
     return Fail(camera.status().message());
@@ -291,6 +312,24 @@ int RunImport(ImportArgs& a, const CliContext& ctx) {
           "cabinets\n",
           m.seconds, m.planes.size(), m.floor_found ? "found" : "not found", m.fronts.size(),
           m.handles.size(), specular, m.cabinets.size());
+    }
+    if (report->mesh) {
+      const auto& m = *report->mesh;
+      std::printf(
+          "meshed in %.1f s: %zu triangles (Poisson %zu; trimmed %zu far from the points, %zu "
+          "seen through), %s\n",
+          m.seconds, m.mesh.mesh.faces.size(), m.surface.poisson_triangles,
+          m.surface.density_trimmed, m.surface.carved,
+          m.textured ? ("atlas " + std::to_string(m.mesh.atlas_width) + "x" +
+                        std::to_string(m.mesh.atlas_height) + ", fill " +
+                        std::to_string(static_cast<int>(m.texture.fill * 100)) + "%")
+                           .c_str()
+                     : "vertex colours (no colour views)");
+      std::printf("mesh: %s%s\n", m.files.glb.c_str(),
+                  outcome->mesh_recorded ? " (the map's knowrob:pathToCadModel)" : "");
+      if (!outcome->object_meshes.empty())
+        std::printf("object meshes: %zu fronts and cabinets in %s/objects\n",
+                    outcome->object_meshes.size(), a.out.c_str());
     }
     for (const auto& e : outcome->episodes) {
       if (!e.status.ok())
@@ -410,8 +449,14 @@ void RegisterImportCommand(CLI::App& app, CliContext& ctx) {
       ->capture_default_str();
   cmd->add_option("--stages", args->stages,
                   "Stages after reading, a comma list: register, interpret (planes, fronts, "
-                  "handles, cabinets), episodes (CAPTURE/interactions: joints, trajectories); "
-                  "or all")
+                  "handles, cabinets), episodes (CAPTURE/interactions: joints, trajectories), "
+                  "mesh (textured surface: mesh.glb/.obj/.ply); or all")
+      ->capture_default_str();
+  cmd->add_option("--mesh-triangles", o.meshing.surface.target_triangles,
+                  "Mesh stage: decimate to at most this many triangles (0 = keep Poisson's)")
+      ->capture_default_str();
+  cmd->add_option("--mesh-depth", o.meshing.surface.poisson_depth,
+                  "Mesh stage: Poisson octree depth (cell = extent / 2^depth)")
       ->capture_default_str();
   cmd->add_flag("--no-loops", args->no_loops,
                 "Only chain consecutive views (no loop edges, no pose graph)");

@@ -549,9 +549,32 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
     }
   }
 
+  // 5c. The map's mesh from the merged cloud and the views at their poses (mesh.h).
+  if (options.mesh) {
+    std::vector<PosedImage> images;
+    for (std::size_t i = 0; i < n; ++i) {
+      SOMKB_ASSIGN_OR_RETURN(View v, capture.LoadView(kept[i]));
+      if (!v.organised()) break;  // PCD folders without images: untextured, uncarved
+      SOMKB_ASSIGN_OR_RETURN(PosedImage img, MakePosedImage(v, capture.intrinsics(), poses[i]));
+      images.push_back(std::move(img));
+      report_progress("mesh views", i + 1, n);
+    }
+    if (images.size() != n) images.clear();
+    SOMKB_ASSIGN_OR_RETURN(
+        report.mesh, BuildMapMesh(merged, images, options.meshing,
+                                  [&](const std::string& stage, std::size_t d, std::size_t t) {
+                                    report_progress(("mesh " + stage).c_str(), d, t);
+                                  }));
+  }
+
   // 6. Write, only now that everything succeeded.
   if (!options.out_dir.empty()) {
     const fs::path out(options.out_dir);
+    std::vector<std::string> mesh_files;
+    if (report.mesh) {
+      SOMKB_RETURN_IF_ERROR(WriteMapMesh(*report.mesh, options.out_dir));
+      mesh_files = report.mesh->files.all();
+    }
     std::vector<StampedPose> traj;
     for (std::size_t i = 0; i < n; ++i) traj.push_back({report.frames[i].timestamp, poses[i]});
     const std::string files[] = {(out / "trajectory.txt").string(), (out / "cloud.ply").string(),
@@ -600,11 +623,25 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
                             {"overlap", p.quality.overlap},
                             {"iterations", p.quality.iterations}});
     }
+    if (report.mesh) {
+      const MeshOutcome& m = *report.mesh;
+      j["mesh"] = {{"glb", m.files.glb},
+                   {"triangles", m.mesh.mesh.faces.size()},
+                   {"poisson_triangles", m.surface.poisson_triangles},
+                   {"textured", m.textured},
+                   {"atlas", {m.mesh.atlas_width, m.mesh.atlas_height}},
+                   {"atlas_fill", m.texture.fill},
+                   {"texel_size_m", m.texture.texel_size},
+                   {"bounds_min", {m.bounds.min().x(), m.bounds.min().y(), m.bounds.min().z()}},
+                   {"bounds_max", {m.bounds.max().x(), m.bounds.max().y(), m.bounds.max().z()}},
+                   {"seconds", m.seconds}};
+    }
     std::ofstream js(files[3]);
     js << j.dump(1) << "\n";
     js.close();
     if (!js) return IOError(files[3] + ": write failed (disk full?)");
     report.written.assign(std::begin(files), std::end(files));
+    report.written.insert(report.written.end(), mesh_files.begin(), mesh_files.end());
     report_progress("write", 1, 1);
   }
   report.seconds = Seconds(start);

@@ -11,3 +11,6 @@ if(TARGET somkb)
   add_dependencies(somkb_mapping_test somkb)
   target_compile_definitions(somkb_mapping_test PRIVATE SOMKB_CLI_BINARY="$<TARGET_FILE:somkb>")
 endif()
+# The mesh stage (issue 18): surface, texture, export, on rendered box scenes.
+somkb_add_test(somkb_mesh_test SRCS surface_test.cc texture_test.cc mesh_export_test.cc mesh_kb_test.cc
+  DEPS somkb::mapping somkb::sim)

@@ -15,6 +15,7 @@
 #include "somkb/base/result.h"
 #include "somkb/mapping/capture.h"
 #include "somkb/mapping/interpret.h"
+#include "somkb/mapping/mesh.h"
 #include "somkb/mapping/preprocess.h"
 #include "somkb/mapping/registration.h"
 
@@ -22,8 +23,8 @@ namespace somkb::mapping {
 
 // Progress of an import: called after every unit of work of a stage.
 struct ImportProgress {
-  std::string
-      stage;  // "preprocess", "odometry", "loops", "pose graph", "merge", "interpret", "write"
+  std::string stage;  // "preprocess", "odometry", "loops", "pose graph", "merge", "interpret",
+                      // "mesh ...", "write"
   std::size_t done = 0;
   std::size_t total = 0;
   double elapsed_s = 0.0;  // since the import started
@@ -74,6 +75,11 @@ struct ImportOptions {
   // (PCD folders' views are organised too and are interpreted as well).
   bool interpret = true;
   InterpretOptions interpretation;
+  // The mesh stage after registration (mesh.h): Poisson surface of the merged
+  // cloud trimmed by the views' depth, decimated, textured from their colour,
+  // written as mesh.glb, mesh.obj (+ .mtl, mesh_atlas.png) and mesh.ply.
+  bool mesh = false;
+  MeshOptions meshing;
   std::string out_dir;        // where files go; empty = nothing written
   ProgressCallback progress;  // optional
 };
@@ -104,6 +110,8 @@ struct ImportReport {
   double seconds = 0.0;
   // The interpreted map when options.interpret (world = the trajectory's frame).
   std::optional<SemanticMap> map;
+  // The map's mesh when options.mesh (files in mesh->files when written).
+  std::optional<MeshOutcome> mesh;
   // ATE of the estimate and of the pose guess against the truth, when both exist (m; < 0 = n/a).
   double ate_rmse = -1.0;
   double guess_ate_rmse = -1.0;

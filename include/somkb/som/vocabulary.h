@@ -142,6 +142,20 @@ inline constexpr std::string_view kSomkbRegistrationInlierRmse = SOMKB_SO("regis
 inline constexpr std::string_view kSomkbRegistrationOverlap = SOMKB_SO("registrationOverlap");
 inline constexpr std::string_view kSomkbRegistrationAccepted = SOMKB_SO("registrationAccepted");
 
+// The map's mesh, as the import's mesh stage records it (the glb itself is
+// knowrob:pathToCadModel of the map).
+inline constexpr std::string_view kSomkbMeshFile = SOMKB_SO("meshFile");  // OBJ, PLY copies
+inline constexpr std::string_view kSomkbTriangleCount = SOMKB_SO("triangleCount");
+inline constexpr std::string_view kSomkbMeshFromCapture = SOMKB_SO("meshFromCapture");
+inline constexpr std::string_view kSomkbTextured = SOMKB_SO("textured");
+// Axis-aligned bounds of the mesh in the map frame (m, xsd:double).
+inline constexpr std::string_view kSomkbBoundsMinX = SOMKB_SO("boundsMinX");
+inline constexpr std::string_view kSomkbBoundsMinY = SOMKB_SO("boundsMinY");
+inline constexpr std::string_view kSomkbBoundsMinZ = SOMKB_SO("boundsMinZ");
+inline constexpr std::string_view kSomkbBoundsMaxX = SOMKB_SO("boundsMaxX");
+inline constexpr std::string_view kSomkbBoundsMaxY = SOMKB_SO("boundsMaxY");
+inline constexpr std::string_view kSomkbBoundsMaxZ = SOMKB_SO("boundsMaxZ");
+
 // The 16 matrix elements of a RotationMatrix3D, row-major: m00, m01, ..., m33.
 inline constexpr std::array<std::string_view, 16> kMatrixElements = {
     SOMKB_KR("m00"), SOMKB_KR("m01"), SOMKB_KR("m02"), SOMKB_KR("m03"),

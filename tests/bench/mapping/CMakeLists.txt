@@ -21,3 +21,8 @@ somkb_add_tool(interpret_figures SRCS interpret_figures.cc
 add_test(NAME bench.mapping.interpret_figures
   COMMAND interpret_figures --smoke --work ${CMAKE_CURRENT_BINARY_DIR}/interpret_figures_smoke)
 set_tests_properties(bench.mapping.interpret_figures PROPERTIES LABELS bench TIMEOUT 120)
+# Mesh figures (issue 18): surface, trimming, decimation, texture against PCL Poisson d9.
+somkb_add_tool(mesh_figures SRCS mesh_figures.cc DEPS somkb::mapping somkb::sim)
+add_test(NAME bench.mapping.mesh_figures
+  COMMAND mesh_figures --smoke --work ${CMAKE_CURRENT_BINARY_DIR}/mesh_figures_smoke)
+set_tests_properties(bench.mapping.mesh_figures PROPERTIES LABELS bench TIMEOUT 300)
