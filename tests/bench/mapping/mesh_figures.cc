@@ -205,14 +205,22 @@ int main(int argc, char** argv) {
   if (!cap.ok()) return 1;
   const std::size_t n = report->poses.size();
 
-  // Map -> truth alignment from the camera centres (the map's frame is the
-  // first odometry pose, not exactly the truth's).
-  Eigen::Matrix3Xd est(3, n), tru(3, n);
+  // Map -> truth alignment: the mean of truth_i * estimate_i^-1 over the
+  // views (the map's frame is the first odometry pose, not the truth's). The
+  // camera centres alone do not fix the rotation: a head sweep turns about
+  // nearly fixed points.
+  Eigen::Vector3d mean_t = Eigen::Vector3d::Zero();
+  Eigen::Vector4d mean_q = Eigen::Vector4d::Zero();
   for (std::size_t i = 0; i < n; ++i) {
-    est.col(static_cast<Eigen::Index>(i)) = report->poses[i].translation();
-    tru.col(static_cast<Eigen::Index>(i)) = report->frames[i].truth->translation();
+    const Eigen::Isometry3d d = *report->frames[i].truth * report->poses[i].inverse();
+    mean_t += d.translation();
+    Eigen::Vector4d q = Eigen::Quaterniond(d.linear()).coeffs();
+    if (q.dot(mean_q) < 0) q = -q;
+    mean_q += q;
   }
-  Eigen::Isometry3d T_truth_map(Eigen::umeyama(est, tru, false));
+  Eigen::Isometry3d T_truth_map = Eigen::Isometry3d::Identity();
+  T_truth_map.linear() = Eigen::Quaterniond(mean_q.normalized()).toRotationMatrix();
+  T_truth_map.translation() = mean_t / static_cast<double>(n);
 
   // Views at the registered poses, with exposure changes; the truth they saw.
   t = Clock::now();
