@@ -304,6 +304,16 @@ int RunImport(ImportArgs& a, const CliContext& ctx) {
                     mapping::JointModelTypeName(e.result->joint.type));
     }
     for (const auto& s : report->skipped) std::printf("skipped: %s\n", s.c_str());
+    for (std::size_t v : report->unregistered) {
+      std::printf(
+          "unregistered: view %zu (%s): no step or loop registered it; left out of the "
+          "cloud and the map\n",
+          v + 1, report->frames[v].depth_path.c_str());
+    }
+    for (const auto& d : report->pose_graph.dropped) {
+      std::printf("dropped loop %zu-%zu (%s): off by %.0f mm, %.1f deg\n", d.i + 1, d.j + 1,
+                  d.reason, d.translation_error * 1000, d.rotation_error_deg);
+    }
     for (const auto& f : report->written) std::printf("wrote %s\n", f.c_str());
     std::printf("%s\n", kb_note.c_str());
   }

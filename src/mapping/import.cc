@@ -105,6 +105,7 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
   if (views.empty()) return InvalidArgumentError("import: no views to register");
   report.frames.clear();
   report.pairs.clear();
+  report.unregistered.clear();
   report.pose_graph = {};
   report.ate_rmse = report.guess_ate_rmse = -1.0;
   for (const auto& v : views) report.frames.push_back(v.info);
@@ -133,11 +134,55 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
   // Odometry variance accumulated along the chain (m^2, deg^2): a loop may
   // correct its chained guess by a few of these sigmas (loop_gate_sigmas).
   std::vector<double> chain_var_t(n, 0.0), chain_var_deg(n, 0.0);
-  // Each step's ICP starts from the pose guess or from features of the two
-  // views, never from the previous step's result, so the steps run on the
-  // workers in parallel; only chaining them below is sequential.
+  const bool robust = options.feature_hypotheses;
+  // A result that a pose guess `guess_rel` (when given) makes plausible and
+  // whose quality is trusted.
+  auto acceptable = [&](const PairResult& r, const Eigen::Isometry3d* guess_rel, double scale) {
+    if (!Trusted(r.quality, options)) return false;
+    if (!guess_rel) return true;
+    const Eigen::Isometry3d corr = guess_rel->inverse() * r.target_from_source;
+    return corr.translation().norm() < options.max_guess_correction * scale &&
+           AngleDeg(corr) < options.max_guess_correction_deg * scale;
+  };
+  // Hypotheses are ranked acceptable first, then by fitness, then by RMSE.
+  auto better = [&](const PairResult& a, bool a_ok, const PairResult& b, bool b_ok) {
+    if (a_ok != b_ok) return a_ok;
+    if (std::abs(a.quality.fitness - b.quality.fitness) > 0.05)
+      return a.quality.fitness > b.quality.fitness;
+    return a.quality.inlier_rmse < b.quality.inlier_rmse;
+  };
+  // ICP of source onto target from each hypothesis in turn, stopping at the
+  // first acceptable one; the best result and whether it is acceptable.
+  auto register_pair =
+      [&](std::size_t src, std::size_t tgt, const std::vector<Eigen::Isometry3d>& inits,
+          const Eigen::Isometry3d* guess_rel, double scale, std::optional<PairResult>& best) {
+        bool best_ok = false;
+        for (const auto& init : inits) {
+          auto r =
+              RegisterPointToPlane(views[src].levels, views[tgt].levels, voxels, init, options.icp);
+          if (!r.ok()) continue;
+          const bool ok = acceptable(*r, guess_rel, scale);
+          if (!best || better(*r, ok, *best, best_ok)) {
+            best = *r;
+            best_ok = ok;
+          }
+          if (best_ok) break;
+        }
+        return best_ok;
+      };
+  auto feature_init = [&](std::size_t src, std::size_t tgt,
+                          int min_inliers) -> std::optional<Eigen::Isometry3d> {
+    auto f = FeatureGuess(views[src].features, views[tgt].features, min_inliers);
+    if (f && f->translation().norm() < 1.0 && AngleDeg(*f) < 60) return f;
+    return std::nullopt;
+  };
+  // Each step's ICP starts from the pose guess, features of the two views or
+  // no motion, never from the previous step's result, so the steps run on the
+  // workers in parallel; chaining them (and the fallbacks that need the
+  // chain) below is sequential.
   std::vector<std::vector<Eigen::Isometry3d>> step_inits(n);
   std::vector<std::optional<PairResult>> step_best(n);
+  std::vector<char> step_ok(n, 0);
   {
     std::atomic<std::size_t> snext{1}, sdone{0};
     auto step_work = [&](bool main_thread) {
@@ -145,19 +190,39 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
         const std::size_t i = snext.fetch_add(1);
         if (i >= n) break;
         std::vector<Eigen::Isometry3d>& inits = step_inits[i];
-        if (guess) {
-          inits.push_back(views[i - 1].info.pose_guess->inverse() * *views[i].info.pose_guess);
-        } else {
-          auto f = FeatureGuess(views[i].features, views[i - 1].features);
-          if (f && f->translation().norm() < 0.5 && AngleDeg(*f) < 30) inits.push_back(*f);
-          inits.push_back(Eigen::Isometry3d::Identity());
-        }
         std::optional<PairResult>& best = step_best[i];
-        for (const auto& init : inits) {
-          auto r =
-              RegisterPointToPlane(views[i].levels, views[i - 1].levels, voxels, init, options.icp);
-          if (r.ok() && (!best || r->quality.fitness > best->quality.fitness)) best = *r;
-          if (best && Trusted(best->quality, options)) break;
+        if (!robust) {
+          // The single-hypothesis chain of before.
+          if (guess) {
+            inits.push_back(views[i - 1].info.pose_guess->inverse() * *views[i].info.pose_guess);
+          } else {
+            auto f = FeatureGuess(views[i].features, views[i - 1].features);
+            if (f && f->translation().norm() < 0.5 && AngleDeg(*f) < 30) inits.push_back(*f);
+            inits.push_back(Eigen::Isometry3d::Identity());
+          }
+          for (const auto& init : inits) {
+            auto r = RegisterPointToPlane(views[i].levels, views[i - 1].levels, voxels, init,
+                                          options.icp);
+            if (r.ok() && (!best || r->quality.fitness > best->quality.fitness)) best = *r;
+            if (best && Trusted(best->quality, options)) break;
+          }
+        } else {
+          std::optional<Eigen::Isometry3d> g;
+          if (guess) {
+            g = views[i - 1].info.pose_guess->inverse() * *views[i].info.pose_guess;
+            inits.push_back(*g);
+          }
+          const Eigen::Isometry3d* gp = g ? &*g : nullptr;
+          step_ok[i] = register_pair(i, i - 1, inits, gp, 1.0, best);
+          if (!step_ok[i]) {
+            // The guess (if any) was unconvincing: features, then no motion.
+            std::vector<Eigen::Isometry3d> more;
+            if (auto f = feature_init(i, i - 1, 15)) more.push_back(*f);
+            if (!guess) more.push_back(Eigen::Isometry3d::Identity());
+            inits.insert(inits.end(), more.begin(), more.end());
+            step_ok[i] = register_pair(i, i - 1, more, gp, 1.0, best);
+          }
+          if (inits.empty()) inits.push_back(Eigen::Isometry3d::Identity());
         }
         const std::size_t d = sdone.fetch_add(1) + 1;
         // The last step is reported once, after the join, whichever thread did it.
@@ -171,6 +236,21 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
     for (auto& t : pool) t.join();
     if (n > 1) report_progress("odometry", n - 1, n - 1);
   }
+  // Views reached by an accepted ICP edge (or odometry), by component: a view
+  // outside view 0's component has only a predicted pose.
+  std::vector<std::size_t> component(n);
+  for (std::size_t i = 0; i < n; ++i) component[i] = i;
+  auto find = [&](std::size_t v) {
+    while (component[v] != v) v = component[v] = component[component[v]];
+    return v;
+  };
+  auto unite = [&](std::size_t a, std::size_t b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) component[std::max(a, b)] = std::min(a, b);
+  };
+  std::vector<char> has_icp_edge(n, 0);
+  std::vector<Eigen::Isometry3d> step_motion(n, Eigen::Isometry3d::Identity());
   for (std::size_t i = 1; i < n; ++i) {
     const std::vector<Eigen::Isometry3d>& inits = step_inits[i];
     std::optional<PairResult>& best = step_best[i];
@@ -178,26 +258,80 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
     PoseEdge edge;
     edge.i = i - 1;
     edge.j = i;
+    bool accepted = false;
+    std::optional<Eigen::Isometry3d> g;
+    if (guess) g = views[i - 1].info.pose_guess->inverse() * *views[i].info.pose_guess;
+    if (!robust) {
+      // With a pose guess, ICP may only correct it by what odometry can drift per
+      // step: larger jumps are slides along repeated structure (cabinet fronts).
+      bool plausible = best.has_value();
+      if (best && guess) {
+        const Eigen::Isometry3d corr = inits.front().inverse() * best->target_from_source;
+        plausible = corr.translation().norm() < options.max_guess_correction &&
+                    AngleDeg(corr) < options.max_guess_correction_deg;
+      }
+      accepted = best && plausible && Trusted(best->quality, options);
+    } else {
+      accepted = step_ok[i];
+      // Constant velocity: the previous step's motion, when it was registered.
+      if (!accepted && i >= 2 && edges.size() > 0 && has_icp_edge[i - 1] &&
+          find(i - 1) == find(0)) {
+        const Eigen::Isometry3d* gp = g ? &*g : nullptr;
+        accepted = register_pair(i, i - 1, {step_motion[i - 1]}, gp, 1.0, best);
+      }
+    }
     if (best) {
       best->quality.overlap =
           FrustumOverlap(views[i].levels.front(), best->target_from_source, intrinsics,
                          options.preprocess.min_depth, options.preprocess.max_depth);
       pair.quality = best->quality;
     }
-    // With a pose guess, ICP may only correct it by what odometry can drift per
-    // step: larger jumps are slides along repeated structure (cabinet fronts).
-    bool plausible = best.has_value();
-    if (best && guess) {
-      const Eigen::Isometry3d corr = inits.front().inverse() * best->target_from_source;
-      plausible = corr.translation().norm() < options.max_guess_correction &&
-                  AngleDeg(corr) < options.max_guess_correction_deg;
-    }
-    if (best && plausible && Trusted(best->quality, options)) {
+    // The motion this step predicts, for the fallbacks: the guess, else
+    // constant velocity.
+    const Eigen::Isometry3d predicted = g ? *g : step_motion[i - 1];
+    bool chained = false;
+    if (accepted) {
       pair.accepted = true;
       edge.i_from_j = best->target_from_source;
       edge.information = EdgeInformation(*best, views[i].levels.back().size());
-    } else {
-      // Keep the chain connected with the pose guess (or no motion). A pose
+      chained = true;
+      has_icp_edge[i] = has_icp_edge[i - 1] = 1;
+      unite(i, i - 1);
+    } else if (robust) {
+      // Skip: register onto an earlier view (a blank or blurred view between).
+      for (int back = 2; back <= options.max_skip && static_cast<std::size_t>(back) <= i; ++back) {
+        const std::size_t t = i - static_cast<std::size_t>(back);
+        if (find(t) != find(0)) continue;
+        const Eigen::Isometry3d pred = poses[i - 1] * predicted;
+        std::vector<Eigen::Isometry3d> hyp;
+        std::optional<Eigen::Isometry3d> gt;
+        if (guess) {
+          gt = views[t].info.pose_guess->inverse() * *views[i].info.pose_guess;
+          hyp.push_back(*gt);
+        } else {
+          hyp.push_back(poses[t].inverse() * pred);
+        }
+        if (auto f = feature_init(i, t, 15)) hyp.push_back(*f);
+        std::optional<PairResult> sk;
+        if (register_pair(i, t, hyp, gt ? &*gt : nullptr, 1.0 + 0.5 * back, sk)) {
+          ImportPair sp{i, t, false, true, sk->quality};
+          sp.quality.overlap =
+              FrustumOverlap(views[i].levels.front(), sk->target_from_source, intrinsics,
+                             options.preprocess.min_depth, options.preprocess.max_depth);
+          report.pairs.push_back(pair);  // the failed step, then the skip that replaced it
+          pair = sp;
+          edge.i = t;
+          edge.i_from_j = sk->target_from_source;
+          edge.information = EdgeInformation(*sk, views[i].levels.back().size());
+          chained = true;
+          has_icp_edge[i] = has_icp_edge[t] = 1;
+          unite(i, t);
+          break;
+        }
+      }
+    }
+    if (!chained && (guess || !robust)) {
+      // Keep the chain connected with the pose guess (or, before, no motion). A pose
       // guess is odometry, as good here as on the steps ICP accepted, so it
       // gets the same per-step weight: a near-nothing edge would leave the
       // views after a rejected step (a sweep's base move) free to slide.
@@ -205,10 +339,19 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
       edge.information = guess ? OdometryInformation(*views[i - 1].info.pose_guess,
                                                      *views[i].info.pose_guess, options)
                                : Mat6::Identity();
+      chained = true;
+      unite(i, i - 1);
     }
     report.pairs.push_back(pair);
-    edges.push_back(edge);
-    poses[i] = poses[i - 1] * edge.i_from_j;
+    if (chained) {
+      edges.push_back(edge);
+      poses[i] = poses[edge.i] * edge.i_from_j;
+    } else {
+      // Nothing registered this view: a predicted pose, no edge. It starts a
+      // component of its own, which a loop may attach later.
+      poses[i] = poses[i - 1] * predicted;
+    }
+    step_motion[i] = poses[i - 1].inverse() * poses[i];
     if (guess) {
       const double travel =
           (views[i].info.pose_guess->translation() - views[i - 1].info.pose_guess->translation())
@@ -222,27 +365,32 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
       PoseEdge prior;
       prior.i = i - 1;
       prior.j = i;
-      prior.i_from_j = inits.front();
+      prior.i_from_j = *g;
       prior.information =
           OdometryInformation(*views[i - 1].info.pose_guess, *views[i].info.pose_guess, options);
       edges.push_back(prior);
     }
   }
 
-  // 3. Loop edges between overlapping non-neighbours, then the pose graph.
+  // 3. Loop edges between overlapping non-neighbours (and, by appearance,
+  // between any views), then the pose graph.
   if (options.loop_closure && n > 2) {
     struct Cand {
       std::size_t src, tgt;
       double overlap;
+      bool appearance = false;
+      std::optional<Eigen::Isometry3d> init;
     };
     std::vector<Cand> cands;
     for (std::size_t i = 2; i < n; ++i) {
       std::vector<Cand> mine;
       for (std::size_t j = 0; j + 1 < i; ++j) {
+        // Chained poses only compare within a component.
+        if (robust && find(i) != find(j)) continue;
         const double ov =
             FrustumOverlap(views[i].levels.front(), poses[j].inverse() * poses[i], intrinsics,
                            options.preprocess.min_depth, options.preprocess.max_depth);
-        if (ov >= options.min_loop_overlap) mine.push_back({i, j, ov});
+        if (ov >= options.min_loop_overlap) mine.push_back({i, j, ov, false, std::nullopt});
       }
       std::sort(mine.begin(), mine.end(),
                 [](const Cand& a, const Cand& b) { return a.overlap > b.overlap; });
@@ -257,18 +405,76 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
         cands.push_back(c);
       }
     }
+    // Appearance candidates: scored over all earlier non-neighbours on the
+    // workers, the best few per view kept unless frustum overlap chose them.
+    std::vector<Cand> appearance;
+    if (robust && options.appearance_loops) {
+      std::vector<std::vector<int>> score(n);
+      std::atomic<std::size_t> anext{2};
+      auto score_work = [&]() {
+        for (;;) {
+          const std::size_t i = anext.fetch_add(1);
+          if (i >= n) break;
+          score[i].assign(i, 0);
+          if (views[i].features.points.empty()) continue;
+          for (std::size_t j = 0; j + 1 < i; ++j)
+            score[i][j] = AppearanceMatches(views[i].features, views[j].features, 300);
+        }
+      };
+      {
+        std::vector<std::thread> pool;
+        for (int w = 1; w < workers; ++w) pool.emplace_back(score_work);
+        score_work();
+        for (auto& t : pool) t.join();
+      }
+      for (std::size_t i = 2; i < n; ++i) {
+        std::vector<std::size_t> order;
+        for (std::size_t j = 0; j + 1 < i; ++j)
+          if (score[i][j] >= options.min_appearance_matches) order.push_back(j);
+        std::sort(order.begin(), order.end(),
+                  [&](std::size_t a, std::size_t b) { return score[i][a] > score[i][b]; });
+        int taken = 0;
+        for (std::size_t j : order) {
+          if (taken >= options.appearance_candidates) break;
+          const bool dup = std::any_of(cands.begin(), cands.end(),
+                                       [&](const Cand& c) { return c.src == i && c.tgt == j; });
+          if (dup) continue;
+          Cand c{i, j, 0.0, true, std::nullopt};
+          appearance.push_back(c);
+          ++taken;
+        }
+      }
+    }
+    const std::size_t n_frustum = cands.size();
+    cands.insert(cands.end(), appearance.begin(), appearance.end());
     std::vector<std::optional<PairResult>> results(cands.size());
     std::atomic<std::size_t> cnext{0}, cdone{0};
     auto loop_work = [&](bool main_thread) {
       for (;;) {
         const std::size_t k = cnext.fetch_add(1);
         if (k >= cands.size()) break;
-        const auto& c = cands[k];
-        const Eigen::Isometry3d init = poses[c.tgt].inverse() * poses[c.src];
+        auto& c = cands[k];
+        Eigen::Isometry3d init = poses[c.tgt].inverse() * poses[c.src];
+        if (c.appearance) {
+          // Verified by features first: ICP starts from their fit.
+          auto f = FitFeatures(views[c.src].features, views[c.tgt].features,
+                               options.min_loop_feature_inliers);
+          if (!f) {
+            const std::size_t d = cdone.fetch_add(1) + 1;
+            if (main_thread && d < cands.size()) report_progress("loops", d, cands.size());
+            continue;
+          }
+          init = f->target_from_source;
+          c.init = init;
+        }
         auto r = RegisterPointToPlane(views[c.src].levels, views[c.tgt].levels, voxels, init,
                                       options.icp);
         if (r.ok()) {
-          r->quality.overlap = c.overlap;
+          r->quality.overlap =
+              c.appearance
+                  ? FrustumOverlap(views[c.src].levels.front(), r->target_from_source, intrinsics,
+                                   options.preprocess.min_depth, options.preprocess.max_depth)
+                  : c.overlap;
           results[k] = *r;
         }
         const std::size_t d = cdone.fetch_add(1) + 1;
@@ -298,8 +504,17 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
           max_r = std::max(
               max_r, options.loop_gate_sigmas * std::sqrt(chain_var_deg[b] - chain_var_deg[a]));
         }
-        if (Trusted(pair.quality, options) && corr.translation().norm() < max_t &&
-            AngleDeg(corr) < max_r) {
+        // Without a pose guess an appearance loop is not held to the chain
+        // (the chain may be what is wrong); the back end's cycle check is.
+        const bool gated = !(k >= n_frustum && !guess);
+        const bool within = !gated || (corr.translation().norm() < max_t && AngleDeg(corr) < max_r);
+        // The ICP of an appearance loop must stay near its feature fit.
+        bool near_fit = true;
+        if (cands[k].init) {
+          const Eigen::Isometry3d moved = cands[k].init->inverse() * results[k]->target_from_source;
+          near_fit = moved.translation().norm() < 0.1 && AngleDeg(moved) < 5.0;
+        }
+        if (Trusted(pair.quality, options) && within && near_fit) {
           pair.accepted = true;
           PoseEdge e;
           e.i = cands[k].tgt;
@@ -313,20 +528,54 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
       }
       report.pairs.push_back(pair);
     }
+    // Attach detached components through their loops: re-pose the component
+    // so the loop holds, then let the pose graph settle it.
+    if (robust) {
+      for (bool changed = true; changed;) {
+        changed = false;
+        for (const auto& e : edges) {
+          if (!e.loop) continue;
+          const std::size_t ci = find(e.i), cj = find(e.j), c0 = find(0);
+          if (ci == cj || (ci != c0 && cj != c0)) continue;
+          const std::size_t inner = ci == c0 ? e.i : e.j, outer = ci == c0 ? e.j : e.i;
+          const Eigen::Isometry3d want =
+              ci == c0 ? poses[e.i] * e.i_from_j : poses[e.j] * e.i_from_j.inverse();
+          const Eigen::Isometry3d fix = want * poses[outer].inverse();
+          const std::size_t co = find(outer);
+          for (std::size_t v = 0; v < n; ++v)
+            if (find(v) == co) poses[v] = fix * poses[v];
+          unite(inner, outer);
+          has_icp_edge[inner] = has_icp_edge[outer] = 1;
+          changed = true;
+        }
+      }
+      for (const auto& e : edges)
+        if (e.loop && find(e.i) == find(0) && find(e.j) == find(0))
+          has_icp_edge[e.i] = has_icp_edge[e.j] = 1;
+    }
     if (loops > 0 || guess) {
+      // Views still detached stay out of the graph (their edges would only
+      // hold them to each other).
+      std::vector<PoseEdge> kept_edges;
+      for (const auto& e : edges)
+        if (!robust || (find(e.i) == find(0) && find(e.j) == find(0))) kept_edges.push_back(e);
       report_progress("pose graph", 0, 1);
       SOMKB_ASSIGN_OR_RETURN(report.pose_graph,
-                             OptimisePoseGraph(poses, edges, options.pose_graph));
+                             OptimisePoseGraph(poses, kept_edges, options.pose_graph));
       // Mark pruned loops as not accepted in the report.
       for (auto& p : report.pairs) {
         if (!p.loop || !p.accepted) continue;
-        const bool kept = std::any_of(edges.begin(), edges.end(), [&](const PoseEdge& e) {
+        const bool kept = std::any_of(kept_edges.begin(), kept_edges.end(), [&](const PoseEdge& e) {
           return e.loop && e.i == p.target && e.j == p.source;
         });
         p.accepted = kept;
       }
       report_progress("pose graph", 1, 1);
     }
+  }
+  if (robust) {
+    for (std::size_t v = 0; v < n; ++v)
+      if (find(v) != find(0) || (n > 1 && !has_icp_edge[v])) report.unregistered.push_back(v);
   }
   report.poses = poses;
 
@@ -505,9 +754,16 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
   const std::size_t n = views.size();
   const std::vector<Eigen::Isometry3d>& poses = report.poses;
 
-  // 5. Merge: views moved into the world, voxelised in chunks so memory stays bounded.
+  // 5. Merge: views moved into the world, voxelised in chunks so memory stays
+  // bounded; a view nothing registered has no pose to be merged at.
+  std::vector<char> registered(n, 1);
+  for (std::size_t v : report.unregistered) registered[v] = 0;
   PointSet merged;
   for (std::size_t i = 0; i < n; ++i) {
+    if (!registered[i]) {
+      report_progress("merge", i + 1, n);
+      continue;
+    }
     const PointSet& f = views[i].fine;
     const Eigen::Matrix3f r = poses[i].linear().cast<float>();
     const Eigen::Vector3f t = poses[i].translation().cast<float>();
@@ -532,12 +788,14 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
   // it needs the organised depth images that preprocessing reduced).
   if (options.interpret) {
     std::vector<PosedView> posed;
-    for (std::size_t i = 0; i < n; ++i) {
+    bool organised = true;
+    for (std::size_t i = 0; i < n && organised; ++i) {
+      if (!registered[i]) continue;
       SOMKB_ASSIGN_OR_RETURN(View v, capture.LoadView(kept[i]));
-      if (!v.organised()) break;
-      posed.push_back({std::move(v), capture.intrinsics(), poses[i]});
+      organised = v.organised();
+      if (organised) posed.push_back({std::move(v), capture.intrinsics(), poses[i]});
     }
-    if (posed.size() == n) {
+    if (organised && !posed.empty()) {
       InterpretOptions io = options.interpretation;
       io.progress = [&](const std::string& stage, std::size_t d, std::size_t t) {
         report_progress(("interpret " + stage).c_str(), d, t);
@@ -564,6 +822,14 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
     j["kind"] = CaptureKindName(report.kind);
     j["views"] = n;
     j["skipped"] = report.skipped;
+    j["unregistered_views"] = report.unregistered;
+    for (const DroppedEdge& d : report.pose_graph.dropped) {
+      j["dropped_loops"].push_back({{"i", d.i},
+                                    {"j", d.j},
+                                    {"reason", d.reason},
+                                    {"translation_error_m", d.translation_error},
+                                    {"rotation_error_deg", d.rotation_error_deg}});
+    }
     j["merged_points"] = report.merged_points;
     j["raw_points"] = report.raw_points;
     if (report.ate_rmse >= 0) j["ate_rmse_m"] = report.ate_rmse;

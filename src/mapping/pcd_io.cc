@@ -86,6 +86,15 @@ Result<View> LoadPcdView(const std::string& path) {
                      static_cast<std::uint8_t>(rgba & 0xff)};
     }
   }
+  // An organised coloured cloud is an RGB-D frame: its grey image gives the
+  // views features (wide baselines, appearance loops) as PNG frames do.
+  if (oc >= 0 && v.organised()) {
+    v.gray.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto& c = v.colors[i];
+      v.gray[i] = static_cast<std::uint8_t>((299 * c[0] + 587 * c[1] + 114 * c[2] + 500) / 1000);
+    }
+  }
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.linear() = orientation.normalized().toRotationMatrix().cast<double>();
   pose.translation() = origin.head<3>().cast<double>();

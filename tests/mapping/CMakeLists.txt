@@ -1,6 +1,7 @@
 # Pipeline tests: capture readers, preprocessing, registration, import. They
 # generate their captures with the simulator, so they link somkb_sim too.
 set(_somkb_mapping_test_srcs capture_test.cc registration_test.cc import_test.cc articulation_test.cc
+  robust_registration_test.cc
   episode_test.cc interpret_test.cc interpret_kb_test.cc episode_kb_test.cc)
 # The CLI tests run the real somkb executable (simulate, import) on temp folders.
 if(TARGET somkb)

@@ -68,6 +68,23 @@ struct ImportOptions {
   // Off by default: it also admits loops ICP slid along repeated fronts (sim60 seed 1
   // ATE 6.1 -> 9.4 mm, seed 2 27.3 -> 9.6 mm).
   double loop_gate_sigmas = 0.0;
+  // Robust registration (issue 15). A step whose ICP is unconvincing tries
+  // more hypotheses (ORB features with RANSAC, constant velocity, the
+  // previous pose; the best by fitness and RMSE is kept), then registers onto
+  // up to max_skip views back; a view nothing registers is reported in
+  // ImportReport::unregistered (attached later by a loop if one verifies),
+  // never chained on as if it had not moved. Off = the single-hypothesis
+  // chain of before (for comparison).
+  bool feature_hypotheses = true;
+  int max_skip = 3;
+  // Loops by appearance as well as frustum overlap: each view's best
+  // appearance_candidates earlier views by ORB matches (at least
+  // min_appearance_matches among their first 300 descriptors), verified by a
+  // feature fit with min_loop_feature_inliers, then ICP.
+  bool appearance_loops = true;
+  int appearance_candidates = 2;
+  int min_appearance_matches = 25;
+  int min_loop_feature_inliers = 25;
   double merge_voxel = 0.01;  // m; voxel of the merged cloud
   // Interpretation after registration (interpret.h): planes, room frame,
   // fronts, handles, cabinets at the registered poses. RGB-D captures only
@@ -97,6 +114,9 @@ struct ImportReport {
   std::vector<Eigen::Isometry3d> poses;  // estimated world_from_camera, one per kept frame
   std::vector<ImportPair> pairs;
   std::vector<std::string> skipped;  // "file: reason" of views skipped by --skip-bad
+  // Views no step or loop registered (index into frames): their poses are
+  // only a prediction, and they are left out of the merged cloud and the map.
+  std::vector<std::size_t> unregistered;
   PoseGraphSummary pose_graph;
   std::size_t raw_points = 0;
   std::size_t merged_points = 0;

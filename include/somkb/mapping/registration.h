@@ -61,12 +61,29 @@ double FrustumOverlap(const PointSet& source,
                       double min_depth,
                       double max_depth);
 
-// Initial guess from ORB matches with depth (3-point RANSAC + Kabsch); nullopt
-// when fewer than min_inliers matches agree.
+// A rigid fit of ORB matches with depth: the motion and how many matches agree.
+struct FeatureFit {
+  Eigen::Isometry3d target_from_source = Eigen::Isometry3d::Identity();
+  int inliers = 0;
+  int matches = 0;  // mutual ratio-test matches RANSAC chose from
+};
+
+// Mutual ratio-test ORB matches (3-point RANSAC + Umeyama on the inliers);
+// nullopt when fewer than min_inliers matches agree.
+std::optional<FeatureFit> FitFeatures(const ViewFeatures& source,
+                                      const ViewFeatures& target,
+                                      int min_inliers = 20,
+                                      double inlier_distance = 0.03);
+
+// FitFeatures' motion alone: the initial guess for ICP.
 std::optional<Eigen::Isometry3d> FeatureGuess(const ViewFeatures& source,
                                               const ViewFeatures& target,
                                               int min_inliers = 20,
                                               double inlier_distance = 0.03);
+
+// Appearance similarity of two views: mutual ratio-test matches among the
+// first max_features descriptors of each (cheap enough to score all pairs).
+int AppearanceMatches(const ViewFeatures& a, const ViewFeatures& b, std::size_t max_features);
 
 // One relative-pose measurement between views i and j: T_j ~ T_i * i_from_j.
 struct PoseEdge {
@@ -84,16 +101,40 @@ struct PoseGraphOptions {
   // dropped and the graph solved again (wrong loop closures do not bend the map).
   double prune_translation = 0.05;  // m
   double prune_rotation_deg = 3.0;  // deg
+  // Cycle check before solving: a loop must agree with the chain of non-loop
+  // edges between its views (when one exists) within a tolerance that grows
+  // with the chain's length, as drift does. A loop between two identical
+  // cabinets is off by a cabinet's width and fails it whatever its weight.
+  bool cycle_check = true;
+  double cycle_translation = 0.08;           // m
+  double cycle_translation_per_view = 0.01;  // m per chain edge
+  double cycle_rotation_deg = 4.0;           // deg
+  double cycle_rotation_deg_per_view = 0.4;  // deg per chain edge
+  // While solving, a loop whose residual exceeds the prune thresholds is
+  // down-weighted (Cauchy-like, 1/s^2 at s times the threshold) so one wrong
+  // loop cannot drag the others before it is pruned.
+  bool robust_loops = true;
+};
+// A loop edge the back end removed, and why ("cycle": disagrees with the
+// chain between its views; "residual": disagrees with the optimised poses).
+struct DroppedEdge {
+  std::size_t i = 0;
+  std::size_t j = 0;
+  const char* reason = "";
+  double translation_error = 0.0;  // m, of the edge against the chain / the solution
+  double rotation_error_deg = 0.0;
 };
 struct PoseGraphSummary {
   int iterations = 0;
   double initial_cost = 0.0;
   double final_cost = 0.0;
-  int pruned_edges = 0;
+  int pruned_edges = 0;  // == dropped.size()
+  std::vector<DroppedEdge> dropped;
 };
 
 // Optimises world_from_view poses (the first stays fixed) against the edges by
-// Gauss-Newton on SE(3) with a Huber-robust cost; prunes inconsistent loops.
+// Gauss-Newton on SE(3); wrong loops are removed by the cycle check, weighted
+// down by the robust kernel and pruned by their residual (all reported).
 Result<PoseGraphSummary> OptimisePoseGraph(std::vector<Eigen::Isometry3d>& poses,
                                            std::vector<PoseEdge>& edges,
                                            const PoseGraphOptions& options = {});

@@ -10,6 +10,9 @@
 // [--sim-only]
 //   --variants CAPTURE [--verbose] preprocesses CAPTURE once and prints the ATE of registration
 //   variants.
+//   --seed-sweep WORKDIR [--seeds LIST] [--frames N] renders simulator captures (cached in
+//   WORKDIR) over seeds and both paths and prints median/worst ATE with the pose guess and as
+//   wide baselines (every 4th view, no pose guess), then tum_fr1_desk and mrpt_pbmap (issue 15).
 //   --make-sim DIR renders a 60-frame kitchen sweep there first (the simulator's
 //   defaults: 5 cm / 5 deg odometry drift) unless DIR already holds a capture.
 #include <pcl/point_cloud.h>
@@ -322,6 +325,237 @@ void RegistrationVariants(const std::string& dir, bool verbose) {
   }
 }
 
+// Per-view registration figures of one RegisterViews run.
+struct SweepRun {
+  double ate_mm = -1;
+  double seconds = 0;
+  std::size_t views = 0, unregistered = 0, rejected_steps = 0, loops_kept = 0, loops = 0;
+  int dropped = 0;
+};
+
+SweepRun RunRegistration(const std::vector<ProcessedView>& views,
+                         const CameraIntrinsics& k,
+                         const ImportOptions& opt) {
+  SweepRun out;
+  ImportReport r;
+  const auto t0 = Clock::now();
+  const Status st = RegisterViews(views, k, opt, r);
+  out.seconds = Since(t0);
+  out.views = views.size();
+  if (!st.ok()) {
+    std::printf("sweep:   registration failed: %s\n", st.ToString().c_str());
+    return out;
+  }
+  out.ate_mm = r.ate_rmse * 1000;
+  out.unregistered = r.unregistered.size();
+  out.dropped = r.pose_graph.pruned_edges;
+  for (const auto& p : r.pairs) {
+    if (p.loop) {
+      ++out.loops;
+      out.loops_kept += p.accepted;
+    } else if (!p.accepted) {
+      ++out.rejected_steps;
+    }
+  }
+  return out;
+}
+
+// The registration of before issue 15, as the peer in the same run: one
+// hypothesis per step, frustum loops only, no cycle check or robust kernel.
+ImportOptions Legacy(ImportOptions o) {
+  o.feature_hypotheses = false;
+  o.appearance_loops = false;
+  o.pose_graph.cycle_check = false;
+  o.pose_graph.robust_loops = false;
+  return o;
+}
+
+// Every k-th view of a preprocessed capture (what --stride k reads).
+std::vector<ProcessedView> Strided(const std::vector<ProcessedView>& views, std::size_t k) {
+  std::vector<ProcessedView> out;
+  for (std::size_t i = 0; i < views.size(); i += k) out.push_back(views[i]);
+  return out;
+}
+
+void PrintSummary(const char* name,
+                  std::vector<double> ate,
+                  std::size_t unregistered,
+                  std::vector<double> secs) {
+  if (ate.empty()) return;
+  std::sort(ate.begin(), ate.end());
+  std::printf(
+      "sweep: %-34s median ATE %.1f mm, worst %.1f mm over %zu captures, %zu views "
+      "unregistered; median wall %.1f s\n",
+      name, Median(ate), ate.back(), ate.size(), unregistered, Median(secs));
+}
+
+// The seed sweep of issue 15: simulator captures (rendered once into `work`,
+// reused when present) over seeds and both camera paths, imported with the
+// pose guess and as wide baselines (every 4th view, no pose guess); then the
+// real captures. Figures only: median and worst ATE and wall times.
+int SeedSweep(const std::string& work,
+              const std::vector<std::uint64_t>& seeds,
+              int frames,
+              const std::string& shared) {
+  struct Row {
+    std::string name;
+    std::vector<double> ate, secs;
+    std::size_t unregistered = 0;
+  };
+  // Rows 0-3 as imported now, 4-7 the same with the registration of before.
+  Row rows[8] = {{"sweep (pose guess)", {}, {}},
+                 {"handheld (pose guess)", {}, {}},
+                 {"sweep --stride 4 --no-pose-guess", {}, {}},
+                 {"handheld --stride 4 --no-pose-guess", {}, {}},
+                 {"before: sweep (pose guess)", {}, {}},
+                 {"before: handheld (pose guess)", {}, {}},
+                 {"before: sweep --stride 4 --no-pose-guess", {}, {}},
+                 {"before: handheld --stride 4 --no-pose-guess", {}, {}}};
+  for (int path = 0; path < 2; ++path) {
+    for (const std::uint64_t seed : seeds) {
+      const std::string tag = std::string(path == 0 ? "sweep" : "handheld") + "_" +
+                              std::to_string(seed) + "_" + std::to_string(frames);
+      const std::string dir = (fs::path(work) / tag).string();
+      if (!fs::exists(fs::path(dir) / "rgb.txt")) {
+        SimulatorOptions so;
+        so.out = dir;
+        so.frames = frames;
+        so.kitchen.seed = seed;
+        so.interactions = 0;
+        so.overwrite = true;
+        so.path = path == 0 ? CameraPathKind::kSweep : CameraPathKind::kHandheld;
+        auto made = SimulateCapture(so);
+        if (!made.ok()) {
+          std::printf("sweep: %s: simulate failed: %s\n", tag.c_str(),
+                      made.status().ToString().c_str());
+          continue;
+        }
+      }
+      ImportOptions opt;
+      CameraIntrinsics k;
+      const auto t0 = Clock::now();
+      auto views = PreprocessAll(dir, opt, &k);
+      const double pre_s = Since(t0);
+      if (!views.ok()) {
+        std::printf("sweep: %s: %s\n", tag.c_str(), views.status().ToString().c_str());
+        continue;
+      }
+      const SweepRun full = RunRegistration(*views, k, opt);
+      ImportOptions wide = opt;
+      wide.use_pose_guess = false;
+      const std::vector<ProcessedView> strided = Strided(*views, 4);
+      const SweepRun w = RunRegistration(strided, k, wide);
+      const SweepRun old_full = RunRegistration(*views, k, Legacy(opt));
+      const SweepRun old_w = RunRegistration(strided, k, Legacy(wide));
+      std::printf(
+          "sweep: %-16s %zu views: ATE %6.1f mm (preprocess %.1f s + register %.1f s), %zu "
+          "rejected steps, %zu/%zu loops, %d dropped, %zu unregistered | stride 4 no guess: %zu "
+          "views ATE %6.1f mm (%.1f s), %zu rejected steps, %zu/%zu loops, %d dropped, %zu "
+          "unregistered\n",
+          tag.c_str(), full.views, full.ate_mm, pre_s, full.seconds, full.rejected_steps,
+          full.loops_kept, full.loops, full.dropped, full.unregistered, w.views, w.ate_mm,
+          w.seconds, w.rejected_steps, w.loops_kept, w.loops, w.dropped, w.unregistered);
+      std::printf(
+          "sweep: %-16s before: ATE %6.1f mm (%.1f s) | stride 4 no guess: ATE %6.1f mm "
+          "(%.1f s)\n",
+          tag.c_str(), old_full.ate_mm, old_full.seconds, old_w.ate_mm, old_w.seconds);
+      std::fflush(stdout);
+      rows[4 + path].ate.push_back(old_full.ate_mm);
+      rows[4 + path].secs.push_back(pre_s + old_full.seconds);
+      rows[6 + path].ate.push_back(old_w.ate_mm);
+      rows[6 + path].secs.push_back(old_w.seconds);
+      rows[path].ate.push_back(full.ate_mm);
+      rows[path].secs.push_back(pre_s + full.seconds);
+      rows[path].unregistered += full.unregistered;
+      rows[2 + path].ate.push_back(w.ate_mm);
+      rows[2 + path].secs.push_back(w.seconds);
+      rows[2 + path].unregistered += w.unregistered;
+    }
+  }
+  for (const Row& r : rows) PrintSummary(r.name.c_str(), r.ate, r.unregistered, r.secs);
+  // Real captures.
+  const std::string data = shared + "/data";
+  const std::string tum = data + "/tum_fr1_desk";
+  if (fs::exists(tum)) {
+    ImportOptions opt;
+    CameraIntrinsics k;
+    const auto t0 = Clock::now();
+    auto views = PreprocessAll(tum, opt, &k);
+    if (views.ok()) {
+      const SweepRun r = RunRegistration(*views, k, opt);
+      const SweepRun old = RunRegistration(*views, k, Legacy(opt));
+      std::printf(
+          "sweep: tum_fr1_desk %zu views: ATE %.1f mm (goal <= 5; before %.1f mm), %zu "
+          "unregistered, %.1f s\n",
+          r.views, r.ate_mm, old.ate_mm, r.unregistered, Since(t0));
+    }
+  } else {
+    std::printf("sweep: tum_fr1_desk skipped, %s not found\n", tum.c_str());
+  }
+  const std::string mrpt = data + "/mrpt_pbmap";
+  if (fs::exists(fs::path(mrpt) / "poses.txt")) {
+    std::vector<Eigen::Isometry3d> ref;
+    std::FILE* f = std::fopen((mrpt + "/poses.txt").c_str(), "r");
+    char line[1024];
+    while (f && std::fgets(line, sizeof line, f)) {
+      if (line[0] == '#') continue;
+      double v[17];
+      int got = 0;
+      char* p = line;
+      for (; got < 17; ++got) {
+        char* end = nullptr;
+        v[got] = std::strtod(p, &end);
+        if (end == p) break;
+        p = end;
+      }
+      if (got != 17) continue;
+      Eigen::Matrix4d m;
+      for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) m(r, c) = v[1 + 4 * r + c];
+      Eigen::Isometry3d t;
+      t.matrix() = m;
+      ref.push_back(t);
+    }
+    if (f) std::fclose(f);
+    ImportOptions opt;
+    CameraIntrinsics k;
+    const auto t0 = Clock::now();
+    auto views = PreprocessAll(mrpt, opt, &k);
+    for (int variant = 0; variant < 2 && views.ok() && views->size() == ref.size(); ++variant) {
+      ImportReport r;
+      const Status st = RegisterViews(*views, k, variant == 0 ? opt : Legacy(opt), r);
+      const char* label = variant == 0 ? "mrpt_pbmap" : "mrpt_pbmap before";
+      if (!st.ok()) {
+        std::printf("sweep: %s: %s\n", label, st.ToString().c_str());
+      } else {
+        std::printf(
+            "sweep: %s %zu views (%.1f s), %zu unregistered; error per view "
+            "against poses.txt (relative to view 0; goal <= 2 deg, <= 30 mm):",
+            label, r.poses.size(), Since(t0), r.unregistered.size());
+        for (std::size_t i = 1; i < r.poses.size(); ++i) {
+          double mm = 0, deg = 0;
+          PoseError(r.poses[0].inverse() * r.poses[i], ref[0].inverse() * ref[i], mm, deg);
+          std::printf(" %zu: %.1f deg %.0f mm;", i, deg, mm);
+        }
+        std::printf("\n");
+        for (const auto& p : r.pairs) {
+          if (variant != 0) break;
+          std::printf("sweep:   mrpt %zu -> %zu%s fitness %.3f rmse %.1f mm %s\n", p.source,
+                      p.target, p.loop ? " (loop)" : "", p.quality.fitness,
+                      p.quality.inlier_rmse * 1000, p.accepted ? "accepted" : "rejected");
+        }
+      }
+    }
+    if (!views.ok() || views->size() != ref.size()) {
+      std::printf("sweep: mrpt_pbmap: %s\n", views.ok() ? "view count differs from poses.txt"
+                                                        : views.status().ToString().c_str());
+    }
+  } else {
+    std::printf("sweep: mrpt_pbmap skipped, %s not found\n", mrpt.c_str());
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -332,6 +566,9 @@ int main(int argc, char** argv) {
   bool sim_only = false;
   std::string variants;
   bool verbose = false;
+  std::string sweep_dir;
+  std::vector<std::uint64_t> seeds = {1, 2, 3, 4, 5, 11, 17, 23, 37, 42};
+  int sweep_frames = 60;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--shared" && i + 1 < argc)
@@ -350,16 +587,33 @@ int main(int argc, char** argv) {
       variants = argv[++i];
     else if (a == "--verbose")
       verbose = true;
+    else if (a == "--seed-sweep" && i + 1 < argc)
+      sweep_dir = argv[++i];
+    else if (a == "--seeds" && i + 1 < argc) {
+      seeds.clear();
+      for (std::string list = argv[++i]; !list.empty();) {
+        const std::size_t comma = list.find(',');
+        seeds.push_back(std::strtoull(list.substr(0, comma).c_str(), nullptr, 10));
+        list = comma == std::string::npos ? "" : list.substr(comma + 1);
+      }
+    } else if (a == "--frames" && i + 1 < argc)
+      sweep_frames = std::max(4, std::atoi(argv[++i]));
     else {
       std::fprintf(stderr,
                    "usage: import_figures [--shared DIR] [--sim CAPTURE] [--make-sim DIR] "
-                   "[--repeat N] [--smoke] [--sim-only] [--variants CAPTURE [--verbose]]\n");
+                   "[--repeat N] [--smoke] [--sim-only] [--variants CAPTURE [--verbose]] "
+                   "[--seed-sweep WORKDIR [--seeds 1,2,..] [--frames N]]\n");
       return 2;
     }
   }
   if (smoke) repeat = 1;
   std::printf("load average at start: %s (%ld cores online)\n", LoadAverage().c_str(),
               sysconf(_SC_NPROCESSORS_ONLN));
+  if (!sweep_dir.empty()) {
+    const int rc = SeedSweep(sweep_dir, seeds, sweep_frames, shared);
+    std::printf("load average at end: %s\n", LoadAverage().c_str());
+    return rc;
+  }
   if (!variants.empty()) {
     RegistrationVariants(variants, verbose);
     std::printf("load average at end: %s\n", LoadAverage().c_str());
