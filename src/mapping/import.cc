@@ -809,15 +809,21 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
 
   // 5c. The map's mesh from the merged cloud and the views at their poses (mesh.h).
   if (options.mesh) {
+    // Only registered views texture and carve: an unregistered view has no pose.
     std::vector<PosedImage> images;
-    for (std::size_t i = 0; i < n; ++i) {
+    std::size_t wanted = 0;
+    bool organised = true;
+    for (std::size_t i = 0; i < n && organised; ++i) {
+      report_progress("mesh views", i + 1, n);
+      if (!registered[i]) continue;
+      ++wanted;
       SOMKB_ASSIGN_OR_RETURN(View v, capture.LoadView(kept[i]));
-      if (!v.organised()) break;  // PCD folders without images: untextured, uncarved
+      organised = v.organised();  // PCD folders without images: untextured, uncarved
+      if (!organised) break;
       SOMKB_ASSIGN_OR_RETURN(PosedImage img, MakePosedImage(v, capture.intrinsics(), poses[i]));
       images.push_back(std::move(img));
-      report_progress("mesh views", i + 1, n);
     }
-    if (images.size() != n) images.clear();
+    if (!organised || images.size() != wanted) images.clear();
     SOMKB_ASSIGN_OR_RETURN(
         report.mesh, BuildMapMesh(merged, images, options.meshing,
                                   [&](const std::string& stage, std::size_t d, std::size_t t) {
