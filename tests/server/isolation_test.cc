@@ -271,7 +271,9 @@ TEST_F(IsolationTest, BadAsksFailAloneWhileAnotherClientIsServed) {
       {"X = f(X), copy_term(X, Y)", ""},
       {"X = f(X), assertz(p(X))", "exception:"},
       {"X = f(X), with_output_to(string(S), write(X))", ""},
-      {"numlist(1, 300000, L), between(1, inf, _), msort(L, _), fail", "timeout:"},
+      // Time or the 32 MB budget, whichever comes first (the sort's buffers
+      // are charged before they are made): on an idle machine, memory.
+      {"numlist(1, 300000, L), between(1, inf, _), msort(L, _), fail", "limit"},
       {"between(1, inf, I), atom_concat(a, I, _), fail", "limit"},
       {"length(L, 2000), maplist(=(0'a), L), atom_codes(A, L), sub_atom(A, _, _, _, S), S == b",
        "timeout:"},
