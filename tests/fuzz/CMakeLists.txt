@@ -59,6 +59,10 @@ foreach(name ${_fuzz_targets})
       endif()
     endforeach()
     add_test(NAME fuzz_replay_${name} COMMAND ${_exe} ${_inputs})
-    set_tests_properties(fuzz_replay_${name} PROPERTIES LABELS fuzz TIMEOUT 300)
+    # Under ASan the replay meets libraptor2's own leak (lsan.supp says which).
+    set_tests_properties(
+      fuzz_replay_${name}
+      PROPERTIES LABELS fuzz TIMEOUT 300 ENVIRONMENT
+                 "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
   endif()
 endforeach()
