@@ -125,7 +125,7 @@ try {
   // The artefact: the page after the paper's query, at "now".
   await page.fill('#query', PAPER_QUERY);
   await page.click('#run');
-  await page.waitForFunction(() => window.somkb.state.lastAnswer.highlighted.length > 0);
+  await page.waitForFunction(() => (window.somkb.state.lastAnswer?.highlighted?.length ?? 0) > 0);
   await page.screenshot({ path: path.join(out, 'map_page.png') });
   console.log('screenshot: ' + path.join(out, 'map_page.png'));
 } finally {
