@@ -24,6 +24,7 @@
 #include <thread>
 #include <vector>
 
+#include "server/kb_test_util.h"
 #include "server/test_util.h"
 #include "somkb/reason/knowledge_base.h"
 #include "somkb/server/client.h"
@@ -35,42 +36,10 @@ namespace {
 
 using nlohmann::json;
 using nlohmann::ordered_json;
+using testing::ConnectWhileAlive;
+using testing::ForkKbServer;
 using testing::TempDir;
 namespace fs = std::filesystem;
-
-// A server over `db` in a child process; with max_file_bytes > 0 it may not
-// write a file past that size (EFBIG, as ENOSPC on a full disk).
-pid_t ForkServer(const std::string& db, const std::string& sock, uint64_t max_file_bytes = 0) {
-  pid_t pid = fork();
-  if (pid != 0) return pid;
-  if (max_file_bytes > 0) {
-    signal(SIGXFSZ, SIG_IGN);  // a write past the limit fails instead of killing
-    rlimit rl{max_file_bytes, max_file_bytes};
-    setrlimit(RLIMIT_FSIZE, &rl);
-  }
-  auto kb = reason::KnowledgeBase::Open(db);
-  if (!kb.ok()) _exit(3);
-  KbBackend backend(kb->get());
-  ServerOptions o;
-  o.socket_path = sock;
-  o.workers = 2;
-  auto s = Server::Start(&backend, o);
-  if (!s.ok()) _exit(4);
-  Server::InstallSignalHandlers(s->get());
-  Status st = (*s)->Wait();
-  _exit(st.ok() ? 0 : 5);
-}
-
-std::unique_ptr<Client> ConnectTo(const std::string& path, pid_t pid) {
-  auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (std::chrono::steady_clock::now() < end) {
-    auto c = Client::Connect(path);
-    if (c.ok()) return std::move(c).value();
-    if (waitpid(pid, nullptr, WNOHANG) == pid) return nullptr;
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  return nullptr;
-}
 
 json Triples(const std::string& subject, int n) {
   json t = json::array();
@@ -104,8 +73,8 @@ TEST(FaultsTest, FullDiskRefusesTellsKeepsAsksAndLosesNothingAcknowledged) {
   ASSERT_TRUE(reason::KnowledgeBase::Open(db).ok());  // created with the ontology
   // Room for a few hundred KiB of tells in the write-ahead log and the file.
   const uint64_t limit = fs::file_size(db) + (256u << 10);
-  pid_t pid = ForkServer(db, sock, limit);
-  auto c = ConnectTo(sock, pid);
+  pid_t pid = ForkKbServer(db, sock, limit);
+  auto c = ConnectWhileAlive(sock, pid);
   ASSERT_TRUE(c) << "the server did not start";
   int acked = 0;
   Status refused;
@@ -150,9 +119,9 @@ TEST(FaultsTest, KillDuringEightTellStreamsLosesNoAcknowledgedTell) {
   std::vector<std::string> acked;
   constexpr int kRounds = 3, kStreams = 8;
   for (int round = 0; round < kRounds; ++round) {
-    pid_t pid = ForkServer(db, sock);
+    pid_t pid = ForkKbServer(db, sock);
     {
-      auto probe = ConnectTo(sock, pid);
+      auto probe = ConnectWhileAlive(sock, pid);
       ASSERT_TRUE(probe) << "round " << round << ": the server did not start";
       std::set<std::string> seen;
       AskRequest a;
@@ -168,7 +137,7 @@ TEST(FaultsTest, KillDuringEightTellStreamsLosesNoAcknowledgedTell) {
     std::vector<std::thread> streams;
     for (int k = 0; k < kStreams; ++k) {
       streams.emplace_back([&, k] {
-        auto c = ConnectTo(sock, pid);
+        auto c = ConnectWhileAlive(sock, pid);
         if (!c) return;
         for (int i = 0;; ++i) {
           const std::string s = "http://knowrob.org/kb/knowrob.owl#Kill_" + std::to_string(round) +

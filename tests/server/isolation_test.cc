@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "server/kb_test_util.h"
 #include "server/test_util.h"
 #include "somkb/reason/knowledge_base.h"
 #include "somkb/server/client.h"
@@ -60,20 +61,11 @@ class IsolationTest : public ::testing::Test {
                                Status* err = nullptr,
                                bool read_only = false,
                                uint32_t timeout_ms = 5000) {
-    std::vector<json> out;
     AskRequest a;
     a.query = goal;
     a.timeout_ms = timeout_ms;
     a.read_only = read_only;
-    auto r = c.Ask(a, [&](const ordered_json& s) {
-      out.push_back(json(s));
-      return true;
-    });
-    if (err != nullptr)
-      *err = r.ok() ? Status::Ok() : r.status();
-    else
-      EXPECT_TRUE(r.ok()) << goal << ": " << r.status();
-    return out;
+    return testing::AskAll(c, a, err);
   }
 
   TempDir dir_;

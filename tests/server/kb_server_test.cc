@@ -13,6 +13,7 @@
 #include <sstream>
 #include <thread>
 
+#include "server/kb_test_util.h"
 #include "server/test_util.h"
 #include "somkb/reason/knowledge_base.h"
 #include "somkb/server/client.h"
@@ -25,6 +26,8 @@ namespace {
 
 using nlohmann::json;
 using nlohmann::ordered_json;
+using testing::ConnectWhileAlive;
+using testing::ForkKbServer;
 using testing::TempDir;
 
 constexpr const char* kPaperQuery =
@@ -57,20 +60,11 @@ class KbServerTest : public ::testing::Test {
                         Status* err = nullptr,
                         bool text = false,
                         uint32_t timeout_ms = 5000) {
-    std::vector<json> out;
     AskRequest a;
     a.query = goal;
     a.text_format = text;
     a.timeout_ms = timeout_ms;
-    auto r = client_->Ask(a, [&](const ordered_json& s) {
-      out.push_back(json(s));
-      return true;
-    });
-    if (err != nullptr)
-      *err = r.ok() ? Status::Ok() : r.status();
-    else
-      EXPECT_TRUE(r.ok()) << goal << ": " << r.status();
-    return out;
+    return testing::AskAll(*client_, a, err);
   }
   TempDir dir_;
   std::unique_ptr<reason::KnowledgeBase> kb_;
@@ -200,34 +194,6 @@ TEST(ReplTest, ClauseComplete) {
   EXPECT_TRUE(ClauseComplete("X = 0'a."));
 }
 
-// A child process serving a file KB; killed or stopped by the caller.
-pid_t ForkKbServer(const std::string& db, const std::string& sock) {
-  pid_t pid = fork();
-  if (pid != 0) return pid;
-  auto kb = reason::KnowledgeBase::Open(db);
-  if (!kb.ok()) _exit(3);
-  KbBackend backend(kb->get());
-  ServerOptions o;
-  o.socket_path = sock;
-  o.workers = 2;
-  auto s = Server::Start(&backend, o);
-  if (!s.ok()) _exit(4);
-  Server::InstallSignalHandlers(s->get());
-  Status st = (*s)->Wait();
-  _exit(st.ok() ? 0 : 5);
-}
-
-std::unique_ptr<Client> ConnectRetry(const std::string& path, pid_t pid) {
-  auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (std::chrono::steady_clock::now() < end) {
-    auto c = Client::Connect(path);
-    if (c.ok()) return std::move(c).value();
-    if (waitpid(pid, nullptr, WNOHANG) == pid) return nullptr;
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  return nullptr;
-}
-
 TEST(KbServerProcessTest, KillDuringTellStormLosesNoAcknowledgedTell) {
   TempDir d;
   std::string db = d.Sub("kb.db"), sock = d.Sub("kb.sock");
@@ -236,7 +202,7 @@ TEST(KbServerProcessTest, KillDuringTellStormLosesNoAcknowledgedTell) {
   auto t_start = std::chrono::steady_clock::now();
   for (int round = 0; round < 20; ++round) {
     pid_t pid = ForkKbServer(db, sock);
-    auto c = ConnectRetry(sock, pid);
+    auto c = ConnectWhileAlive(sock, pid, 30);
     ASSERT_TRUE(c) << "round " << round << ": the server did not start";
     // Every tell acknowledged so far is there.
     std::set<std::string> seen;
