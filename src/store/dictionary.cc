@@ -12,10 +12,12 @@ namespace {
 // they get a 4-byte header; literals a 9-byte one (about 1 MB less per 300k
 // IRIs than one 8-byte header for all).
 //   short: [u32: value_len (24 bits) | kind << 24]                 (bit 31 clear)
-//   long:  [u32: value_len | 1 << 31][u32: kind << 30 | datatype id][u8: lang_len]
+//   long:  [u32: value_len | typed << 30 | 1 << 31][u32: kind << 30 | datatype id][u8: lang_len]
+// where `typed` marks a literal written "x"^^xsd:string (TermView::typed_string).
 constexpr std::size_t kShortHeaderBytes = 4;
 constexpr std::size_t kLongHeaderBytes = 9;
 constexpr std::uint32_t kLongBit = 1u << 31;
+constexpr std::uint32_t kTypedStringBit = 1u << 30;
 constexpr std::size_t kBlockBytes = 1 << 20;
 
 struct Header {
@@ -24,6 +26,7 @@ struct Header {
   std::uint8_t kind;
   std::uint16_t lang_len;
   std::uint8_t bytes;  // header size: where the value starts
+  bool typed_string;
 };
 
 Header ReadHeader(const char* rec) {
@@ -36,6 +39,7 @@ Header ReadHeader(const char* rec) {
     h.datatype = 0;
     h.lang_len = 0;
     h.bytes = kShortHeaderBytes;
+    h.typed_string = false;
     return h;
   }
   std::uint32_t w1;
@@ -44,6 +48,7 @@ Header ReadHeader(const char* rec) {
   h.datatype = w1 & 0x3FFFFFFFu;
   h.lang_len = static_cast<std::uint8_t>(rec[8]);
   h.bytes = kLongHeaderBytes;
+  h.typed_string = (w0 & kTypedStringBit) != 0;
   return h;
 }
 
@@ -80,6 +85,7 @@ TermView Dictionary::Get(TermId id) const {
   TermView v;
   v.kind = static_cast<TermKind>(h.kind);
   v.value = std::string_view(rec + h.bytes, h.value_len);
+  v.typed_string = h.typed_string;
   if (h.lang_len != 0) v.language = std::string_view(rec + h.bytes + h.value_len, h.lang_len);
   if (h.datatype != 0) {
     const char* dt = Record(h.datatype);
@@ -168,6 +174,7 @@ TermId Dictionary::Append(TermKind kind,
                           std::string_view value,
                           TermId datatype,
                           std::string_view lang,
+                          bool typed_string,
                           std::size_t hash) {
   TermId id = size() + 1;
   SOMKB_CHECK(id <= kMaxTerms);
@@ -179,6 +186,7 @@ TermId Dictionary::Append(TermKind kind,
   std::uint32_t w0 = static_cast<std::uint32_t>(value.size());
   if (long_form) {
     w0 |= kLongBit;
+    if (typed_string) w0 |= kTypedStringBit;
     std::uint32_t w1 = static_cast<std::uint32_t>(kind) << 30 | datatype;
     std::memcpy(rec + 4, &w1, 4);
     rec[8] = static_cast<char>(static_cast<std::uint8_t>(lang.size()));
@@ -218,11 +226,15 @@ TermId Dictionary::Intern(const TermView& t, std::size_t hash) {
   if (auto id = LookupHashed(t, hash)) return *id;
   TermId dt = 0;
   if (t.kind == TermKind::kLiteral) dt = Intern(TermView(TermKind::kIri, t.datatype));
-  return Append(t.kind, t.value, dt, t.language, hash);
+  return Append(t.kind, t.value, dt, t.language, t.typed_string, hash);
 }
 
-bool Dictionary::AppendLoaded(
-    TermId id, TermKind kind, std::string_view value, TermId datatype, std::string_view language) {
+bool Dictionary::AppendLoaded(TermId id,
+                              TermKind kind,
+                              std::string_view value,
+                              TermId datatype,
+                              std::string_view language,
+                              bool typed_string) {
   if (id != size() + 1) return false;
   if (kind != TermKind::kIri && kind != TermKind::kBlank && kind != TermKind::kLiteral)
     return false;
@@ -236,13 +248,15 @@ bool Dictionary::AppendLoaded(
   if (language.size() > kMaxLanguageBytes || value.size() > kMaxValueBytes) return false;
   if (!HasRoom(value.size() + language.size() + kLongHeaderBytes)) return false;
   TermView v(kind, value, {}, language);
+  v.typed_string = typed_string;
   if (datatype != 0) {
     const char* dt = Record(datatype);
     Header dh = ReadHeader(dt);
     v.datatype = std::string_view(dt + dh.bytes, dh.value_len);
   }
+  if (typed_string && Canonical(v) != v) return false;
   if (Lookup(v)) return false;  // the same term twice: the file is damaged
-  Append(kind, value, datatype, language, HashTerm(v));
+  Append(kind, value, datatype, language, typed_string, HashTerm(v));
   return true;
 }
 

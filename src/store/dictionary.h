@@ -13,7 +13,8 @@
 // text): each term is one unaligned arena record, a 4-byte header
 //   [u32: value_len (24 bits) | kind << 24][value]
 // for an IRI or blank node, a 9-byte one
-//   [u32: value_len | 1 << 31][u32: kind << 30 | datatype id][u8: lang_len][value][lang]
+//   [u32: value_len | typed_string << 30 | 1 << 31][u32: kind << 30 | datatype id][u8:
+//   lang_len][value][lang]
 // for a literal (its datatype is itself a dictionary IRI, so "xsd:double" is
 // stored once, not per literal); a 4-byte arena reference (block << 20 |
 // offset) in a chunked id table; and a 4-byte slot in an open-addressing hash table.
@@ -54,8 +55,12 @@ class Dictionary {
   TermId Intern(const TermView& term, std::size_t hash);
   // Appends a term read back from disk; its id must be size()+1 and its
   // datatype (if any) an existing IRI id. Returns false when it is not.
-  bool AppendLoaded(
-      TermId id, TermKind kind, std::string_view value, TermId datatype, std::string_view language);
+  bool AppendLoaded(TermId id,
+                    TermKind kind,
+                    std::string_view value,
+                    TermId datatype,
+                    std::string_view language,
+                    bool typed_string = false);
   // Reserves room for `n` more terms (avoids rehashing during bulk loads).
   void Reserve(std::size_t n);
 
@@ -80,6 +85,7 @@ class Dictionary {
                 std::string_view value,
                 TermId datatype,
                 std::string_view lang,
+                bool typed_string,
                 std::size_t hash);
   void InsertSlot(Table* table, TermId id, std::size_t hash);
   void Grow(std::uint32_t min_capacity);

@@ -336,6 +336,7 @@ class NTriplesParser {
       TermView dt;
       SOMKB_RETURN_IF_ERROR(Iri(&dt_buf_, &dt));
       lit.datatype = dt.value;
+      lit.typed_string = dt.value == vocab::kXsdString;
     } else if (p_ < end_ && *p_ == '@') {
       const char* ls = ++p_;
       while (p_ < end_ && ((*p_ >= 'a' && *p_ <= 'z') || (*p_ >= 'A' && *p_ <= 'Z') ||
@@ -415,6 +416,7 @@ TermView FromRaptor(raptor_term* t, std::string* buf, std::string* dt_buf) {
         unsigned char* s = raptor_uri_as_counted_string(lit.datatype, &len);
         dt_buf->assign(reinterpret_cast<const char*>(s), len);
         v.datatype = *dt_buf;
+        v.typed_string = v.datatype == vocab::kXsdString;
       }
       return v;
     }

@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 //
-// Turtle and N-Triples writers. Blank nodes are written as _:b<id> (their
-// dictionary id), so labels are always valid and stable within one export.
+// Turtle, N-Triples and RDF/XML writers. Blank nodes are written as _:b<id>
+// (rdf:nodeID="b<id>" in RDF/XML: their dictionary id), so labels are always
+// valid and stable within one export.
 #include <algorithm>
+#include <map>
+#include <set>
 #include <vector>
 
 #include "somkb/store/rdf_io.h"
@@ -26,6 +29,56 @@ bool IsLocalName(std::string_view s) {
   if (!ok(s[0], true)) return false;
   for (std::size_t i = 1; i < s.size(); ++i)
     if (!ok(s[i], false)) return false;
+  return true;
+}
+
+// XML text or attribute value: the five specials and the control characters
+// XML 1.0 cannot hold (dropped: they have no representation).
+void AppendXml(std::string_view s, std::string* out) {
+  for (char c : s) {
+    switch (c) {
+      case '&':
+        out->append("&amp;");
+        break;
+      case '<':
+        out->append("&lt;");
+        break;
+      case '>':
+        out->append("&gt;");
+        break;
+      case '"':
+        out->append("&quot;");
+        break;
+      case '\n':
+        out->append("&#10;");
+        break;
+      case '\r':
+        out->append("&#13;");
+        break;
+      case '\t':
+        out->append("&#9;");
+        break;
+      default:
+        if (static_cast<unsigned char>(c) >= 0x20) out->push_back(c);
+    }
+  }
+}
+
+// An RDF/XML property element needs the predicate as namespace + NCName:
+// the split is after the last '#' or '/' with an NCName after it.
+bool SplitForXml(std::string_view iri, std::string_view* ns, std::string_view* local) {
+  std::size_t cut = iri.find_last_of("#/");
+  if (cut == std::string_view::npos) return false;
+  *ns = iri.substr(0, cut + 1);
+  *local = iri.substr(cut + 1);
+  if (local->empty()) return false;
+  auto letter = [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_' ||
+           static_cast<unsigned char>(c) >= 0x80;
+  };
+  if (!letter((*local)[0])) return false;
+  for (char c : *local)
+    if (!letter(c) && !(c >= '0' && c <= '9') && c != '-' && c != '.') return false;
   return true;
 }
 
@@ -77,7 +130,7 @@ class Writer {
       case TermKind::kLiteral: {
         TermView plain(TermKind::kLiteral, t.value, vocab::kXsdString, t.language);
         out->append(plain.ToNTriples());
-        if (t.language.empty() && t.datatype != vocab::kXsdString) {
+        if (t.language.empty() && (t.datatype != vocab::kXsdString || t.typed_string)) {
           out->append("^^");
           Iri(t.datatype, out);
         }
@@ -104,7 +157,9 @@ class Writer {
       out_->write(buf.data(), static_cast<std::streamsize>(buf.size()));
       buf.clear();
     };
-    if (options_.format == RdfFormat::kNTriples) {
+    if (options_.format == RdfFormat::kRdfXml) {
+      SOMKB_RETURN_IF_ERROR(RdfXml(triples, &buf, flush));
+    } else if (options_.format == RdfFormat::kNTriples) {
       for (const auto& t : triples) {
         Node(t.a, &buf);
         buf.push_back(' ');
@@ -153,6 +208,100 @@ class Writer {
   }
 
  private:
+  template <typename Flush>
+  Status RdfXml(const std::vector<internal::Key>& triples, std::string* buf, Flush& flush) {
+    // Namespaces of the predicates, known prefixes first, others ns1, ns2, ...
+    std::map<std::string, std::string, std::less<>> ns_prefix;
+    std::map<std::string, std::string> known = {{std::string(vocab::kRdf), "rdf"},
+                                                {std::string(vocab::kRdfs), "rdfs"},
+                                                {std::string(vocab::kOwl), "owl"},
+                                                {std::string(vocab::kXsd), "xsd"},
+                                                {std::string(vocab::kKnowrob), "knowrob"}};
+    std::set<std::string> used_names = {"rdf", "rdfs", "owl", "xsd", "knowrob", "xml"};
+    for (const auto& [k, v] : snap_.MetaWithPrefix("prefix.")) {
+      std::string name = k.substr(7);
+      if (IsLocalName(name) && !v.empty() && !known.count(v) && !used_names.count(name) &&
+          name.find('.') == std::string::npos) {
+        known[v] = name;
+        used_names.insert(name);
+      }
+    }
+    ns_prefix[std::string(vocab::kRdf)] = "rdf";
+    int next = 1;
+    for (const auto& t : triples) {
+      std::string_view ns, local;
+      TermView p = snap_.Get(t.b);
+      if (!SplitForXml(p.value, &ns, &local)) {
+        return InvalidArgumentError("RDF/XML cannot write the property <" + std::string(p.value) +
+                                    "> (its IRI does not end in an XML name); save as Turtle "
+                                    "(.ttl) instead");
+      }
+      if (ns_prefix.find(ns) != ns_prefix.end()) continue;
+      auto k = known.find(std::string(ns));
+      if (k != known.end()) {
+        ns_prefix[std::string(ns)] = k->second;
+      } else {
+        std::string name;
+        do name = "ns" + std::to_string(next++);
+        while (used_names.count(name));
+        used_names.insert(name);
+        ns_prefix[std::string(ns)] = name;
+      }
+    }
+    buf->append("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<rdf:RDF");
+    for (const auto& [ns, name] : ns_prefix) {
+      buf->append("\n    xmlns:" + name + "=\"");
+      AppendXml(ns, buf);
+      buf->push_back('"');
+    }
+    buf->append(">\n");
+    auto node_attr = [&](TermId id, const char* about) {
+      TermView v = snap_.Get(id);
+      if (v.is_blank()) {
+        buf->append(" rdf:nodeID=\"b").append(std::to_string(id)).append("\"");
+      } else {
+        buf->append(" ").append(about).append("=\"");
+        AppendXml(v.value, buf);
+        buf->push_back('"');
+      }
+    };
+    for (std::size_t i = 0; i < triples.size();) {
+      TermId s = triples[i].a;
+      buf->append("\n  <rdf:Description");
+      node_attr(s, "rdf:about");
+      buf->append(">\n");
+      for (; i < triples.size() && triples[i].a == s; ++i) {
+        std::string_view ns, local;
+        TermView p = snap_.Get(triples[i].b);
+        SplitForXml(p.value, &ns, &local);
+        const std::string qname = ns_prefix.find(ns)->second + ":" + std::string(local);
+        buf->append("    <" + qname);
+        TermView o = snap_.Get(triples[i].c);
+        if (!o.is_literal()) {
+          node_attr(triples[i].c, "rdf:resource");
+          buf->append("/>\n");
+          continue;
+        }
+        if (!o.language.empty()) {
+          buf->append(" xml:lang=\"");
+          AppendXml(o.language, buf);
+          buf->push_back('"');
+        } else if (o.datatype != vocab::kXsdString || o.typed_string) {
+          buf->append(" rdf:datatype=\"");
+          AppendXml(o.datatype, buf);
+          buf->push_back('"');
+        }
+        buf->push_back('>');
+        AppendXml(o.value, buf);
+        buf->append("</" + qname + ">\n");
+      }
+      buf->append("  </rdf:Description>\n");
+      if (buf->size() > (1 << 20)) flush();
+    }
+    buf->append("</rdf:RDF>\n");
+    return Status::Ok();
+  }
+
   const Snapshot& snap_;
   const WriteOptions& options_;
   std::ostream* out_;
@@ -162,8 +311,8 @@ class Writer {
 }  // namespace
 
 Status WriteRdf(const Snapshot& snapshot, const WriteOptions& options, std::ostream* out) {
-  if (options.format != RdfFormat::kTurtle && options.format != RdfFormat::kNTriples) {
-    return InvalidArgumentError("export writes turtle or ntriples; choose one of them");
+  if (options.format == RdfFormat::kAuto) {
+    return InvalidArgumentError("export writes turtle, ntriples or rdfxml; choose one of them");
   }
   try {
     Writer w(snapshot, options, out);

@@ -24,6 +24,11 @@ CREATE TABLE IF NOT EXISTS quads(g INTEGER NOT NULL, s INTEGER NOT NULL, p INTEG
 CREATE TABLE IF NOT EXISTS rules(name TEXT PRIMARY KEY, text TEXT NOT NULL) WITHOUT ROWID;
 )sql";
 
+// terms.kind is the TermKind, plus this bit for a literal written
+// "x"^^xsd:string. Files written before the bit existed never have it, so they
+// read as they always did (every xsd:string plain).
+constexpr int kTypedStringKindBit = 8;
+
 // A prepared statement that finalizes itself.
 class Stmt {
  public:
@@ -249,7 +254,9 @@ Status SqliteBackend::Load(Dictionary* dict, LoadedData* out) {
   while ((rc = sqlite3_step(terms.get())) == SQLITE_ROW) {
     sqlite3_stmt* s = terms.get();
     auto id = static_cast<TermId>(sqlite3_column_int64(s, 0));
-    auto kind = static_cast<TermKind>(sqlite3_column_int(s, 1));
+    const int kind_code = sqlite3_column_int(s, 1);
+    auto kind = static_cast<TermKind>(kind_code & ~kTypedStringKindBit);
+    const bool typed_string = (kind_code & kTypedStringKindBit) != 0;
     const void* v = sqlite3_column_blob(s, 2);
     int vlen = sqlite3_column_bytes(s, 2);
     auto dt = static_cast<TermId>(sqlite3_column_int64(s, 3));
@@ -258,7 +265,7 @@ Status SqliteBackend::Load(Dictionary* dict, LoadedData* out) {
     std::string_view value(v ? static_cast<const char*>(v) : "", static_cast<std::size_t>(vlen));
     std::string_view language(lang ? reinterpret_cast<const char*>(lang) : "",
                               static_cast<std::size_t>(llen));
-    if (!dict->AppendLoaded(id, kind, value, dt, language)) {
+    if (!dict->AppendLoaded(id, kind, value, dt, language, typed_string)) {
       return CorruptionError(path_.string() + ": term " + std::to_string(id) +
                              " is damaged; restore the file from a backup");
     }
@@ -331,7 +338,7 @@ Status SqliteBackend::CommitLocked(const CommitData& data) {
     for (TermId id = data.first_new_term; id <= data.last_term; ++id) {
       TermView t = data.dict->Get(id);
       sqlite3_bind_int64(s, 1, id);
-      sqlite3_bind_int(s, 2, static_cast<int>(t.kind));
+      sqlite3_bind_int(s, 2, static_cast<int>(t.kind) | (t.typed_string ? kTypedStringKindBit : 0));
       // Never bind a null pointer: SQLite would store NULL instead of "".
       sqlite3_bind_blob(s, 3, t.value.empty() ? "" : t.value.data(),
                         static_cast<int>(t.value.size()), SQLITE_STATIC);

@@ -73,7 +73,7 @@ std::string NTriples(const TermView& t) {
       if (!t.language.empty()) {
         out.push_back('@');
         out.append(t.language);
-      } else if (!t.datatype.empty() && t.datatype != vocab::kXsdString) {
+      } else if (!t.datatype.empty() && (t.datatype != vocab::kXsdString || t.typed_string)) {
         out.append("^^");
         AppendIri(t.datatype, &out);
       }
@@ -84,15 +84,22 @@ std::string NTriples(const TermView& t) {
 
 }  // namespace
 
-Term Term::Iri(std::string iri) { return Term{TermKind::kIri, std::move(iri), {}, {}}; }
-Term Term::Blank(std::string label) { return Term{TermKind::kBlank, std::move(label), {}, {}}; }
+Term Term::Iri(std::string iri) { return Term{TermKind::kIri, std::move(iri), {}, {}, false}; }
+Term Term::Blank(std::string label) {
+  return Term{TermKind::kBlank, std::move(label), {}, {}, false};
+}
 Term Term::Literal(std::string lexical, std::string datatype) {
   if (datatype.empty()) datatype = std::string(vocab::kXsdString);
-  return Term{TermKind::kLiteral, std::move(lexical), std::move(datatype), {}};
+  return Term{TermKind::kLiteral, std::move(lexical), std::move(datatype), {}, false};
+}
+Term Term::TypedString(std::string lexical) {
+  Term t = Literal(std::move(lexical));
+  t.typed_string = true;
+  return t;
 }
 Term Term::LangLiteral(std::string lexical, std::string language) {
   return Term{TermKind::kLiteral, std::move(lexical), std::string(vocab::kRdfLangString),
-              std::move(language)};
+              std::move(language), false};
 }
 Term Term::Integer(std::int64_t v) {
   return Literal(std::to_string(v), std::string(vocab::kXsdInteger));
@@ -113,7 +120,7 @@ Term Term::Boolean(bool v) {
 std::string Term::ToNTriples() const { return NTriples(TermView(*this)); }
 
 Term TermView::ToTerm() const {
-  return Term{kind, std::string(value), std::string(datatype), std::string(language)};
+  return Term{kind, std::string(value), std::string(datatype), std::string(language), typed_string};
 }
 std::string TermView::ToNTriples() const { return NTriples(*this); }
 
@@ -147,6 +154,10 @@ TermView Canonical(const TermView& t) {
     v.datatype = {};
     v.language = {};
   }
+  if (v.typed_string &&
+      (v.kind != TermKind::kLiteral || v.datatype != vocab::kXsdString || !v.language.empty())) {
+    v.typed_string = false;
+  }
   return v;
 }
 
@@ -175,6 +186,7 @@ std::size_t HashTerm(const TermView& t) {
   if (t.kind == TermKind::kLiteral) {
     mix(t.datatype);
     mix(t.language);
+    if (t.typed_string) h = (h ^ 0x5A5A5A5Au) * kMul;
   }
   h *= kMul;
   h ^= h >> 32;

@@ -17,7 +17,8 @@ TermView WriteBatch::local_term(std::size_t i) const {
   std::memcpy(&dt, rec + 6, 4);
   auto lang_len = static_cast<unsigned char>(rec[1]);
   TermView v;
-  v.kind = static_cast<TermKind>(rec[0]);
+  v.kind = static_cast<TermKind>(rec[0] & 7);
+  v.typed_string = (rec[0] & 8) != 0;
   v.value = std::string_view(rec + kHeader, vlen);
   if (lang_len != 0) v.language = std::string_view(rec + kHeader + vlen, lang_len);
   if (v.kind == TermKind::kLiteral) v.datatype = local_term(dt).value;
@@ -53,7 +54,8 @@ WriteBatch::Ref WriteBatch::Append(const TermView& term, std::size_t hash) {
   std::uint32_t vlen = static_cast<std::uint32_t>(term.value.size());
   std::string_view lang = term.language.substr(0, 255);
   char header[kHeader];
-  header[0] = static_cast<char>(term.kind);
+  // Bit 3 of the kind byte: a literal written "x"^^xsd:string.
+  header[0] = static_cast<char>(static_cast<int>(term.kind) | (term.typed_string ? 8 : 0));
   header[1] = static_cast<char>(lang.size());
   std::memcpy(header + 2, &vlen, 4);
   std::memcpy(header + 6, &dt, 4);

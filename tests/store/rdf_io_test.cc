@@ -111,7 +111,7 @@ TEST(RdfIoTest, TurtleRoundTripIsIsomorphic) {
   EXPECT_TRUE(sa.Lookup(Term::Literal("3.50", std::string(vocab::kXsdDecimal))));
   EXPECT_TRUE(sa.Lookup(Term::Literal("0.7")));
 
-  for (RdfFormat fmt : {RdfFormat::kTurtle, RdfFormat::kNTriples}) {
+  for (RdfFormat fmt : {RdfFormat::kTurtle, RdfFormat::kNTriples, RdfFormat::kRdfXml}) {
     std::ostringstream out;
     WriteOptions wo;
     wo.format = fmt;
@@ -123,7 +123,18 @@ TEST(RdfIoTest, TurtleRoundTripIsIsomorphic) {
       EXPECT_NE(out.str().find("map:Cupboard3"), std::string::npos);
       EXPECT_NE(out.str().find("\"12.5\"^^unit:Liter"), std::string::npos);
     }
-    auto back = Write(dir, fmt == RdfFormat::kTurtle ? "back.ttl" : "back.nt", out.str());
+    if (fmt == RdfFormat::kRdfXml) {
+      EXPECT_NE(out.str().find("xmlns:knowrob=\"http://knowrob.org/kb/knowrob.owl#\""),
+                std::string::npos);
+      EXPECT_NE(out.str().find("<knowrob:volume rdf:datatype=\"http://qudt.org/vocab/unit#Liter\">"
+                               "12.5</knowrob:volume>"),
+                std::string::npos);
+    }
+    auto back = Write(dir,
+                      fmt == RdfFormat::kTurtle   ? "back.ttl"
+                      : fmt == RdfFormat::kRdfXml ? "back.owl"
+                                                  : "back.nt",
+                      out.str());
     auto b = TripleStore::OpenMemory();
     auto r2 = LoadRdfFile(b.get(), back);
     ASSERT_TRUE(r2.ok()) << r2.status() << "\n" << out.str();
@@ -131,6 +142,62 @@ TEST(RdfIoTest, TurtleRoundTripIsIsomorphic) {
     ASSERT_TRUE(ca.colours_unique);
     EXPECT_EQ(ca.triples, cb.triples) << out.str();
   }
+}
+
+// SWI-Prolog keeps "x"^^xsd:string apart from "x" (KnowRob's code matches
+// literal(type(xsd:string, X))): two terms, each read back and written as given.
+TEST(RdfIoTest, ExplicitXsdStringStaysApartFromAPlainLiteral) {
+  TempDir dir;
+  auto src = Write(dir, "s.ttl",
+                   "@prefix xsd: <http://www.w3.org/2001/XMLSchema#> .\n"
+                   "<http://e.org/a> <http://e.org/p> \"Counter\"^^xsd:string , \"Counter\" .\n");
+  auto xml = Write(dir, "s.owl",
+                   "<?xml version=\"1.0\"?>\n<rdf:RDF "
+                   "xmlns:rdf=\"http://www.w3.org/1999/02/22-rdf-syntax-ns#\" "
+                   "xmlns:e=\"http://e.org/\">\n"
+                   "<rdf:Description rdf:about=\"http://e.org/b\">\n"
+                   "<e:p rdf:datatype=\"http://www.w3.org/2001/XMLSchema#string\">Island</e:p>\n"
+                   "<e:q>Island</e:q>\n"
+                   "</rdf:Description>\n</rdf:RDF>\n");
+  const auto db = dir.path() / "kb.db";
+  {
+    auto kb = TripleStore::Open(db);
+    ASSERT_TRUE(kb.ok()) << kb.status();
+    ASSERT_TRUE(LoadRdfFile(kb->get(), src).ok());
+    ASSERT_TRUE(LoadRdfFile(kb->get(), xml).ok());
+    Snapshot s = (*kb)->GetSnapshot();
+    EXPECT_EQ(s.size(), 4u);
+    auto typed = s.Lookup(Term::TypedString("Counter"));
+    auto plain = s.Lookup(Term::Literal("Counter"));
+    ASSERT_TRUE(typed && plain);
+    EXPECT_NE(*typed, *plain);
+    EXPECT_TRUE(s.Get(*typed).typed_string);
+    EXPECT_FALSE(s.Get(*plain).typed_string);
+    EXPECT_TRUE(s.Lookup(Term::TypedString("Island")));
+    EXPECT_TRUE(s.Lookup(Term::Literal("Island")));
+    EXPECT_EQ(Term::TypedString("Counter").ToNTriples(),
+              "\"Counter\"^^<http://www.w3.org/2001/XMLSchema#string>");
+    std::ostringstream ttl;
+    ASSERT_TRUE(WriteRdf(s, WriteOptions{}, &ttl).ok());
+    EXPECT_NE(ttl.str().find("\"Counter\"^^xsd:string"), std::string::npos) << ttl.str();
+    auto count = [&](const std::string& needle) {
+      std::size_t n = 0;
+      for (auto at = ttl.str().find(needle); at != std::string::npos;
+           at = ttl.str().find(needle, at + 1))
+        ++n;
+      return n;
+    };
+    EXPECT_EQ(count("\"Counter\""), 2u) << ttl.str();  // one typed, one plain
+    EXPECT_EQ(count("\"Counter\"^^"), 1u) << ttl.str();
+  }
+  // The distinction survives a reopen (SQLite keeps it in terms.kind).
+  auto kb = TripleStore::Open(db);
+  ASSERT_TRUE(kb.ok()) << kb.status();
+  Snapshot s = (*kb)->GetSnapshot();
+  auto typed = s.Lookup(Term::TypedString("Island"));
+  ASSERT_TRUE(typed);
+  EXPECT_TRUE(s.Get(*typed).typed_string);
+  EXPECT_TRUE(s.Lookup(Term::Literal("Island")));
 }
 
 TEST(RdfIoTest, NTriplesReaderHandlesEscapesCommentsAndBlankScopes) {

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 //
 // Reading RDF (N-Triples, Turtle, RDF/XML) into a store and writing it back
-// (Turtle with prefixes, N-Triples). Loading is lenient where SWI-Prolog's
+// (Turtle with prefixes, N-Triples, RDF/XML). Loading is lenient where SWI-Prolog's
 // semweb is (KnowRob OWL files load as published) and reports what it skipped;
 // a file with a syntax error is rejected as a whole, naming file, line and
 // reason, and the store is left exactly as before (a load is one commit).
@@ -68,7 +68,7 @@ Result<LoadReport> LoadRdfFile(TripleStore* store,
                                const LoadOptions& options = {});
 
 struct WriteOptions {
-  RdfFormat format = RdfFormat::kTurtle;  // kTurtle or kNTriples
+  RdfFormat format = RdfFormat::kTurtle;  // kTurtle, kNTriples or kRdfXml
   TermId graph = kAny;                    // kAny: every graph, merged
   // Extra prefixes for Turtle (rdf, rdfs, owl, xsd, knowrob are always offered,
   // and so are those recorded by loads; these override both).

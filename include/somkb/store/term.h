@@ -46,31 +46,39 @@ struct TermView;
 // An owned RDF term. For literals `datatype` is never empty: a plain literal
 // has xsd:string, a language-tagged one rdf:langString (RDF 1.1). The lexical
 // form is kept exactly as written ("1.0"^^xsd:float stays "1.0").
+//
+// `typed_string` marks a literal written "x"^^xsd:string. RDF 1.1 makes it the
+// same term as "x", but SWI-Prolog's semweb (and so KnowRob's code) keeps the
+// two apart: literal(type(xsd:string, x)) against literal(x). The store keeps
+// them as two terms so that both read back as written.
 struct Term {
   TermKind kind = TermKind::kIri;
-  std::string value;     // IRI, blank-node label (without "_:"), or lexical form
-  std::string datatype;  // literals only: datatype IRI
-  std::string language;  // literals only: language tag, lower case as given; else empty
+  std::string value;          // IRI, blank-node label (without "_:"), or lexical form
+  std::string datatype;       // literals only: datatype IRI
+  std::string language;       // literals only: language tag, lower case as given; else empty
+  bool typed_string = false;  // literals only: xsd:string written explicitly
 
   static Term Iri(std::string iri);
   static Term Blank(std::string label);
   // A typed literal; an empty datatype means xsd:string.
   static Term Literal(std::string lexical, std::string datatype = {});
   static Term LangLiteral(std::string lexical, std::string language);
-  static Term Integer(std::int64_t v);  // xsd:integer
-  static Term Double(double v);         // xsd:double, shortest round-trip form
-  static Term Boolean(bool v);          // xsd:boolean
+  static Term TypedString(std::string lexical);  // "lexical"^^xsd:string, as written
+  static Term Integer(std::int64_t v);           // xsd:integer
+  static Term Double(double v);                  // xsd:double, shortest round-trip form
+  static Term Boolean(bool v);                   // xsd:boolean
 
   bool is_iri() const { return kind == TermKind::kIri; }
   bool is_blank() const { return kind == TermKind::kBlank; }
   bool is_literal() const { return kind == TermKind::kLiteral; }
 
-  // N-Triples form: <iri>, _:label, "lex"^^<dt>, "lex"@lang, "lex" (xsd:string).
+  // N-Triples form: <iri>, _:label, "lex"^^<dt>, "lex"@lang, "lex" (xsd:string;
+  // "lex"^^<xsd:string> when typed_string).
   std::string ToNTriples() const;
 
   friend bool operator==(const Term& a, const Term& b) {
     return a.kind == b.kind && a.value == b.value && a.datatype == b.datatype &&
-           a.language == b.language;
+           a.language == b.language && a.typed_string == b.typed_string;
   }
 };
 
@@ -80,10 +88,15 @@ struct TermView {
   std::string_view value;
   std::string_view datatype;
   std::string_view language;
+  bool typed_string = false;
 
   TermView() = default;
   TermView(const Term& t)  // NOLINT(google-explicit-constructor): views are cheap
-      : kind(t.kind), value(t.value), datatype(t.datatype), language(t.language) {}
+      : kind(t.kind),
+        value(t.value),
+        datatype(t.datatype),
+        language(t.language),
+        typed_string(t.typed_string) {}
   TermView(TermKind k, std::string_view v, std::string_view dt = {}, std::string_view lang = {})
       : kind(k), value(v), datatype(dt), language(lang) {}
 
@@ -99,13 +112,13 @@ struct TermView {
 
   friend bool operator==(const TermView& a, const TermView& b) {
     return a.kind == b.kind && a.value == b.value && a.datatype == b.datatype &&
-           a.language == b.language;
+           a.language == b.language && a.typed_string == b.typed_string;
   }
 };
 
 // The form the store keys a term by: a literal with no datatype gets
 // xsd:string (rdf:langString with a language); an IRI or blank node drops any
-// datatype or language.
+// datatype or language; typed_string stays only on an xsd:string literal.
 TermView Canonical(const TermView& t);
 
 // Hash of a term's content, equal for a Term and a TermView of it.
