@@ -146,3 +146,60 @@ concat_atom(L, Sep, A) :- atomic_list_concat(L, Sep, A).
 %% errors and warnings go to user_error.
 print_message(Kind, _) :- memberchk(Kind, [silent, informational, banner, help]), !.
 print_message(Kind, Term) :- format(user_error, "~w: ~q~n", [Kind, Term]).
+
+%% rdfs_list_to_prolog_list(+RDFList, -List): the members of an RDF
+%% collection, in order (rdf:first / rdf:rest down to rdf:nil).
+rdfs_list_to_prolog_list(L0, List) :-
+    '$semweb_iri'(L0, L),
+    '$semweb_rdf_list'(L, List).
+'$semweb_rdf_list'('http://www.w3.org/1999/02/22-rdf-syntax-ns#nil', []) :- !.
+'$semweb_rdf_list'(L, [H|T]) :-
+    rdf(L, 'http://www.w3.org/1999/02/22-rdf-syntax-ns#first', H), !,
+    rdf(L, 'http://www.w3.org/1999/02/22-rdf-syntax-ns#rest', R),
+    '$semweb_rdf_list'(R, T).
+
+%% rdf_bnode(-Id), rdf_node(-Id): a new blank-node identifier ('_:...'),
+%% unique across asks (time-stamped).
+rdf_bnode(Id) :-
+    get_time(T), S is round(T * 1000000), R is random(1000000000),
+    atomic_list_concat(['_:somkb_bnode', S, '_', R], Id).
+rdf_node(Id) :- rdf_bnode(Id).
+
+%% rdf_match_label(+How, +Search, +Label): SWI's text match, case-insensitive;
+%% How is exact, icase, prefix, substring or word.
+rdf_match_label(How, Search, Label) :-
+    downcase_atom(Search, S), downcase_atom(Label, L),
+    (   ( How == exact ; How == icase ) -> S == L
+    ;   How == prefix -> sub_atom(L, 0, _, _, S)
+    ;   How == substring -> sub_atom(L, _, _, _, S)
+    ;   How == word -> atomic_list_concat(Words, ' ', L), memberchk(S, Words)
+    ;   throw(error(domain_error(match_type, How), rdf_match_label/3))
+    ).
+
+%% string_to_list(?String, ?Codes): the old name of string_codes/2.
+string_to_list(S, L) :- string_codes(S, L).
+
+%% ugraphs (V-Neighbours pairs, sorted): vertices/2, neighbors/3,
+%% neighbours/3, del_vertices/3, transitive_closure/2.
+vertices(Graph, Vertices) :- findall(V, member(V-_, Graph), Vertices).
+neighbors(V, Graph, Neighbors) :- member(V0-Neighbors, Graph), V0 == V, !.
+neighbours(V, Graph, Neighbors) :- neighbors(V, Graph, Neighbors).
+del_vertices(Graph, Vertices, NewGraph) :-
+    sort(Vertices, Del),
+    findall(V-Ns, ( member(V-Ns0, Graph), \+ memberchk(V, Del),
+                    '$ug_without'(Ns0, Del, Ns) ), NewGraph).
+'$ug_without'([], _, []).
+'$ug_without'([X|Xs], Del, Ys) :-
+    (   memberchk(X, Del) -> Ys = Ys1 ; Ys = [X|Ys1] ),
+    '$ug_without'(Xs, Del, Ys1).
+% Warshall: for each vertex V, every vertex that reaches V also reaches V's neighbours.
+transitive_closure(Graph, Closure) :- '$ug_warshall'(Graph, Graph, Closure).
+'$ug_warshall'([], Closure, Closure).
+'$ug_warshall'([V-_|Vs], Graph0, Closure) :-
+    memberchk(V-Y, Graph0),
+    '$ug_warshall_step'(Graph0, V, Y, Graph1),
+    '$ug_warshall'(Vs, Graph1, Closure).
+'$ug_warshall_step'([], _, _, []).
+'$ug_warshall_step'([X-N|G], V, Y, [X-N1|G1]) :-
+    (   memberchk(V, N) -> append(N, Y, N2), sort(N2, N1) ; N1 = N ),
+    '$ug_warshall_step'(G, V, Y, G1).

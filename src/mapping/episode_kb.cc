@@ -62,7 +62,7 @@ Result<std::optional<Existing>> FindExisting(const reason::KnowledgeBase& kb,
   SOMKB_ASSIGN_OR_RETURN(
       auto solutions,
       kb.AskAll("findall(X, rdf_has(_, knowrob:objectActedOn, X), Xs), sort(Xs, Os), "
-                "member(O, Os), object_dimensions(O, D, W, H), current_object_pose(O, P), "
+                "member(O, Os), object_extents(O, D, W, H), current_object_pose(O, P), "
                 "\\+ rdfs_individual_of(O, knowrob:'Cupboard'), "
                 "\\+ rdfs_individual_of(O, knowrob:'Cabinet-PieceOfFurniture')"));
   std::optional<Existing> best;

@@ -2,7 +2,7 @@
 //
 // The interpreted map asserted through the KB's writer (one transaction).
 // Objects already in the KB are found with the KB's own predicates
-// (rdfs_individual_of/2, object_dimensions/4, current_object_pose/2), so a
+// (rdfs_individual_of/2, object_extents/4, current_object_pose/2), so a
 // re-import matches against exactly what queries see.
 #include "somkb/mapping/interpret_kb.h"
 
@@ -85,7 +85,7 @@ Result<std::vector<Known>> KnownOf(const reason::KnowledgeBase& kb, const std::s
   // Far future: the latest perception counts, whatever clock the captures used.
   ask.time = 1e15;
   const std::string goal = "rdfs_individual_of(O, '" + klass +
-                           "'), object_dimensions(O, D, W, H), current_object_pose(O, P)";
+                           "'), object_extents(O, D, W, H), current_object_pose(O, P)";
   auto sols = kb.AskAll(goal, ask);
   if (!sols.ok()) return sols.status().WithContext("finding the KB's " + klass + " objects");
   std::vector<Known> out;

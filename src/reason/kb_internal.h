@@ -131,8 +131,11 @@ struct QueryState final : KbAccess {
   std::shared_ptr<const Derived> derived;
   double now = 0;  // the query's reference time (AskOptions::time or wall clock)
   geometry::Semantics semantics = geometry::Semantics::kOriented;
-  bool isolated = false;   // AskOptions::isolated
-  bool read_only = false;  // AskOptions::read_only
+  bool isolated = false;    // AskOptions::isolated
+  bool read_only = false;   // AskOptions::read_only
+  bool file_access = true;  // AskOptions::file_access
+  // permission_error(access, source_sink, File) when the ask may not touch files.
+  void RefuseFileAccess(engine::CallContext& ctx, const char* name, int arity) const;
   // After the query's own rdf_assert/perceive: see the new store state.
   void Refresh();
   // permission_error(modify, knowledge_base, Name/Arity) for a read-only ask.

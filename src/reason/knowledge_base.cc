@@ -271,6 +271,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     qo.isolated = options.isolated;
     state->isolated = options.isolated;
     state->read_only = options.read_only;
+    state->file_access = options.file_access;
     qo.user_context = state;
     qo.output = out.get();
     std::string text = StripFinalDot(goal);

@@ -103,6 +103,9 @@ ObjectPattern ParseObject(CallContext& ctx, TermRef o) {
       return pat;
     }
     pat.lexical = AtomicText(ctx, v);
+    // Ground, so nothing to bind; and literal(V) matches "V"^^xsd:string too
+    // (which reads back as literal(type(xsd:string, V)), not unifiable with it).
+    pat.unify = false;
     return pat;
   }
   bool unknown = false;
@@ -141,10 +144,9 @@ bool Accepts(const ObjectPattern& pat, const store::Snapshot& snap, TermId o) {
       if (pat.lexical && v.value != *pat.lexical) return false;
       const bool has_lang = !v.language.empty();
       if (pat.want_lang && !has_lang) return false;
-      // An xsd:string literal matches type(T, V) too: KnowRob's OWL files type
-      // their strings explicitly (computable:command) and SWI then returns
-      // literal(type(xsd:string, V)); the store does not keep whether the
-      // type was written, so a plain literal matches as well.
+      // A plain xsd:string literal matches type(T, V) too (it is given as
+      // literal(type(xsd:string, V)) then): somkb's own writers add strings
+      // untyped where KnowRob's OWL files type them (computable:command).
       if (pat.want_type && has_lang) return false;
       if (pat.language && v.language != *pat.language) return false;
       if (pat.datatype && v.datatype != *pat.datatype) return false;
@@ -399,6 +401,8 @@ store::Term ToStoreTerm(CallContext& ctx, TermRef t) {
     if (v.IsCompound() && v.Arity() == 2 && v.Name() == "type") {
       auto dt = ResourceArg(ctx, v.Arg(0));
       if (!dt) ctx.ThrowInstantiationError();
+      // literal(type(xsd:string, V)) stays typed, as SWI keeps it apart from literal(V).
+      if (*dt == kXsdString) return store::Term::TypedString(AtomicText(ctx, v.Arg(1)));
       return store::Term::Literal(AtomicText(ctx, v.Arg(1)), *dt);
     }
     if (v.IsCompound() && v.Arity() == 2 && v.Name() == "lang") {
@@ -660,7 +664,7 @@ TermRef ToProlog(CallContext& ctx, TermId id) {
   if (!v.language.empty()) {
     TermRef args[2] = {ctx.MakeAtom(v.language), ctx.MakeAtom(v.value)};
     inner = ctx.MakeCompound("lang", args);
-  } else if (v.datatype == kXsdString || v.datatype.empty()) {
+  } else if ((v.datatype == kXsdString && !v.typed_string) || v.datatype.empty()) {
     inner = ctx.MakeAtom(v.value);
   } else {
     TermRef args[2] = {ctx.MakeAtom(v.datatype), ctx.MakeAtom(v.value)};

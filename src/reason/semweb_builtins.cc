@@ -2,14 +2,19 @@
 //
 // The parts of SWI-Prolog's semweb API that need C++ (the rest is Prolog in
 // kb/semweb.pl): rdf_load/1,2 into a graph named by the file's URL, as SWI's
-// rdf_load does, loading a file once; rdf_register_ns/3 (options accepted);
+// rdf_load does, loading a file once (and its owl:imports on request);
+// rdf_save/1,2; rdf_register_ns/3 (options accepted);
 // '$somkb_rdf_graphs'/1 and '$somkb_rdf_triples'/1 behind rdf_graph/1 and
 // rdf_statistics/1; rdf_generation/1; get_time/1.
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <optional>
 #include <set>
 
 #include "reason/kb_internal.h"
+#include "somkb/store/owl_imports.h"
 #include "somkb/store/rdf_io.h"
 
 namespace somkb::reason::internal {
@@ -25,29 +30,41 @@ std::string FileText(CallContext& ctx, TermRef t) {
   ctx.ThrowTypeError("atom", t);
 }
 
-// rdf_load(+File, +Options): File a path or file:// URL. graph(G) names the
-// graph (default: the file's file:// URL); a graph that already holds
-// triples is not loaded again (SWI reloads only a modified file).
-bool RdfLoad(CallContext& ctx, bool with_options) {
-  std::string file = FileText(ctx, ctx.Arg(0));
+// The file an rdf_load/rdf_save argument names: a path or a file:// URL.
+std::string FilePath(CallContext& ctx, TermRef t) {
+  std::string file = FileText(ctx, t);
   if (file.rfind("file://", 0) == 0) file = file.substr(7);
-  std::error_code ec;
-  std::filesystem::path abs = std::filesystem::weakly_canonical(file, ec);
-  if (ec || !std::filesystem::is_regular_file(abs, ec))
-    ctx.ThrowExistenceError("source_sink", ctx.Arg(0));
-  store::LoadOptions lo;
-  lo.graph = "file://" + abs.string();
-  if (with_options) {
-    for (TermRef o = ctx.Arg(1); o.IsListCell(); o = o.Arg(1)) {
-      TermRef opt = o.Arg(0);
-      if (opt.IsCompound() && opt.Name() == "graph" && opt.Arity() == 1 && opt.Arg(0).IsAtom())
-        lo.graph = std::string(opt.Arg(0).AtomText());
-    }
-  }
-  QueryState& qs = State(ctx);
-  if (auto g = qs.snap.LookupIri(lo.graph);
-      g && qs.snap.Count(store::QuadPattern{store::kAny, store::kAny, store::kAny, *g}) > 0)
+  return file;
+}
+
+// The owl:imports targets stated in `graph`.
+std::vector<std::string> GraphImports(const store::Snapshot& snap, const std::string& graph) {
+  std::vector<std::string> out;
+  auto g = snap.LookupIri(graph);
+  auto p = snap.LookupIri("http://www.w3.org/2002/07/owl#imports");
+  if (!g || !p) return out;
+  snap.Scan(store::QuadPattern{store::kAny, *p, store::kAny, *g}, [&](const store::Quad& q) {
+    store::TermView o = snap.Get(q.o);
+    if (o.is_iri()) out.emplace_back(o.value);
     return true;
+  });
+  return out;
+}
+
+// Loads `abs` into `graph` unless that graph already holds triples. Returns
+// the owl:imports the graph states.
+std::vector<std::string> LoadOne(CallContext& ctx,
+                                 const std::filesystem::path& abs,
+                                 const std::string& graph,
+                                 TermRef culprit) {
+  QueryState& qs = State(ctx);
+  if (auto g = qs.snap.LookupIri(graph);
+      g && qs.snap.Count(store::QuadPattern{store::kAny, store::kAny, store::kAny, *g}) > 0)
+    return GraphImports(qs.snap, graph);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(abs, ec)) ctx.ThrowExistenceError("source_sink", culprit);
+  store::LoadOptions lo;
+  lo.graph = graph;
   store::WriteBatch batch;
   auto report = store::ParseRdfFile(abs, lo, &batch);
   if (!report.ok()) {
@@ -58,6 +75,98 @@ bool RdfLoad(CallContext& ctx, bool with_options) {
   Status st = qs.kb->CommitBatch(batch);
   if (!st.ok()) ctx.ThrowResourceError("rdf_store: " + st.message());
   qs.Refresh();
+  return GraphImports(qs.snap, graph);
+}
+
+// rdf_load(+File, +Options): File a path or file:// URL. graph(G) names the
+// graph (default: the file's file:// URL); a graph that already holds
+// triples is not loaded again (SWI reloads only a modified file).
+// imports(true) also loads the owl:imports, recursively, each into its own
+// file:// graph (store::ResolveImport on owl_path(Dirs), then SOMKB_OWL_PATH
+// and ROS_PACKAGE_PATH); missing(-List) gives the imports not found (else
+// they are named on stderr).
+bool RdfLoad(CallContext& ctx, bool with_options) {
+  QueryState& qs = State(ctx);
+  qs.RefuseFileAccess(ctx, "rdf_load", with_options ? 2 : 1);
+  qs.RefuseWrite(ctx, "rdf_load", with_options ? 2 : 1);
+  std::string file = FilePath(ctx, ctx.Arg(0));
+  std::error_code ec;
+  std::filesystem::path abs = std::filesystem::weakly_canonical(file, ec);
+  if (ec || !std::filesystem::is_regular_file(abs, ec))
+    ctx.ThrowExistenceError("source_sink", ctx.Arg(0));
+  std::string graph = "file://" + abs.string();
+  bool imports = false;
+  store::OwlPath path;
+  std::optional<TermRef> missing_out;
+  if (with_options) {
+    for (TermRef o = ctx.Arg(1); o.IsListCell(); o = o.Arg(1)) {
+      TermRef opt = o.Arg(0);
+      if (!opt.IsCompound() || opt.Arity() != 1) continue;
+      TermRef v = opt.Arg(0);
+      if (opt.Name() == "graph" && v.IsAtom()) graph = std::string(v.AtomText());
+      if (opt.Name() == "imports" && v.IsAtom()) imports = v.AtomText() == "true";
+      if (opt.Name() == "missing") missing_out = v;
+      if (opt.Name() == "owl_path") {
+        if (v.IsAtom() || v.IsString()) path.Append(FileText(ctx, v));
+        for (TermRef d = v; d.IsListCell(); d = d.Arg(1)) path.Append(FileText(ctx, d.Arg(0)));
+      }
+    }
+  }
+  std::vector<std::string> todo = LoadOne(ctx, abs, graph, ctx.Arg(0));
+  std::vector<TermRef> missing;
+  if (imports) {
+    store::OwlPath env = store::OwlPath::FromEnvironment();
+    path.dirs.insert(path.dirs.end(), env.dirs.begin(), env.dirs.end());
+    std::vector<std::pair<std::string, std::filesystem::path>> queue;
+    for (auto& iri : todo) queue.emplace_back(std::move(iri), abs);
+    std::set<std::string> seen{abs.string()};
+    for (std::size_t i = 0; i < queue.size(); ++i) {
+      const auto [iri, from] = queue[i];
+      auto found = store::ResolveImport(iri, from, path);
+      if (!found) {
+        missing.push_back(ctx.MakeAtom(iri));
+        if (!missing_out) {
+          std::cerr << "Warning: " << from.string() << ": owl:imports <" << iri
+                    << "> not found; give its folder in owl_path(Dirs) or SOMKB_OWL_PATH\n";
+        }
+        continue;
+      }
+      if (!seen.insert(found->string()).second) continue;
+      TermRef name = ctx.MakeAtom(found->string());
+      for (auto& next : LoadOne(ctx, *found, "file://" + found->string(), name))
+        queue.emplace_back(std::move(next), *found);
+    }
+  }
+  if (missing_out) return ctx.Unify(*missing_out, ctx.MakeList(missing));
+  return true;
+}
+
+// rdf_save(+File), rdf_save(+File, +Options): writes the triples (all, or
+// graph(G)'s) as Turtle for .ttl, N-Triples for .nt, RDF/XML otherwise (SWI's
+// rdf_save writes RDF/XML).
+bool RdfSave(CallContext& ctx, bool with_options) {
+  QueryState& qs = State(ctx);
+  qs.RefuseFileAccess(ctx, "rdf_save", with_options ? 2 : 1);
+  const std::string file = FilePath(ctx, ctx.Arg(0));
+  store::WriteOptions wo;
+  wo.format = store::FormatFromPath(file);
+  if (wo.format == store::RdfFormat::kAuto) wo.format = store::RdfFormat::kRdfXml;
+  if (with_options) {
+    for (TermRef o = ctx.Arg(1); o.IsListCell(); o = o.Arg(1)) {
+      TermRef opt = o.Arg(0);
+      if (opt.IsCompound() && opt.Name() == "graph" && opt.Arity() == 1) {
+        auto g = ResourceArg(ctx, opt.Arg(0));
+        if (!g) ctx.ThrowInstantiationError();
+        auto id = qs.snap.LookupIri(*g);
+        if (!id) ctx.ThrowExistenceError("rdf_graph", opt.Arg(0));
+        wo.graph = *id;
+      }
+    }
+  }
+  std::ofstream out(file, std::ios::binary);
+  if (!out) ctx.ThrowPermissionError("open", "source_sink", ctx.Arg(0));
+  Status st = store::WriteRdf(qs.snap, wo, &out);
+  if (!st.ok()) ctx.ThrowResourceError("rdf_save: " + st.message());
   return true;
 }
 
@@ -101,9 +210,26 @@ bool GetTime(CallContext& ctx) {
 
 }  // namespace
 
+void QueryState::RefuseFileAccess(CallContext& ctx, const char* name, int arity) const {
+  if (file_access) return;
+  // error(permission_error(access, source_sink, File), context(Name/Arity, Why)):
+  // the message says how a server lets asks touch files.
+  TermRef pi[2] = {ctx.MakeAtom(name), ctx.MakeInt(arity)};
+  TermRef formal_args[3] = {ctx.MakeAtom("access"), ctx.MakeAtom("source_sink"), ctx.Arg(0)};
+  TermRef ctx_args[2] = {
+      ctx.MakeCompound("/", pi),
+      ctx.MakeAtom("this server does not let asks read or write files; start it with "
+                   "'somkb serve --allow-file-access' to allow it")};
+  TermRef err[2] = {ctx.MakeCompound("permission_error", formal_args),
+                    ctx.MakeCompound("context", ctx_args)};
+  ctx.Throw(ctx.MakeCompound("error", err));
+}
+
 void RegisterSemwebBuiltins(engine::Engine& e) {
   e.RegisterDet("rdf_load", 1, [](CallContext& c) { return RdfLoad(c, false); });
   e.RegisterDet("rdf_load", 2, [](CallContext& c) { return RdfLoad(c, true); });
+  e.RegisterDet("rdf_save", 1, [](CallContext& c) { return RdfSave(c, false); });
+  e.RegisterDet("rdf_save", 2, [](CallContext& c) { return RdfSave(c, true); });
   e.RegisterDet("rdf_register_ns", 3, RegisterNs3);
   e.RegisterDet("rdf_register_prefix", 3, RegisterNs3);
   e.RegisterDet("$somkb_rdf_graphs", 1, Graphs);

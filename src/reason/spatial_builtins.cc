@@ -8,7 +8,9 @@
 //                                      start(D) =< T < start(next perception)
 //   latest_detection_of_instance(+Obj, -D)
 //   object_pose_at_time(?Obj, +T, -Pose)   Pose: 16 numbers, row-major
-//   object_dimensions(+Obj, -Depth, -Width, -Height)  metres (x, y, z extents)
+//   object_extents(+Obj, -Depth, -Width, -Height)  numbers in metres (x, y, z
+//                                      extents); KnowRob's object_dimensions/4
+//                                      (kb/objects.pl) gives the literals' atoms
 //   somkb_si_value(+Literal, -Number)  a literal read as a number in SI units
 //   convert_to_unit(+Literal, +Unit, -Value)  Literal in another unit (QUDT IRI)
 //   perceive(+Obj, +Pose, +T)          records a perception (Pose: 16 numbers,
@@ -293,7 +295,7 @@ void RegisterSpatialBuiltins(engine::Engine& e) {
   e.RegisterNondet("object_detection", 3, [](CallContext& c) { return DetectionAt(c, false); });
   e.RegisterNondet("object_pose_at_time", 3, [](CallContext& c) { return DetectionAt(c, true); });
   e.RegisterDet("latest_detection_of_instance", 2, LatestDetection);
-  e.RegisterDet("object_dimensions", 4, Dimensions);
+  e.RegisterDet("object_extents", 4, Dimensions);
   e.RegisterDet("somkb_si_value", 2, SiValue);
   e.RegisterDet("convert_to_unit", 3, ConvertToUnit);
   e.RegisterDet("perceive", 3, Perceive);

@@ -83,9 +83,9 @@ const std::string kObjectsQuery =
     "Os0), sort(Os0, Os), member(O, Os), "
     "findall(C, map_object_type(O, C), Cs), "
     "findall(L, map_object_label(O, L), Ls), "
-    "findall([D, W, H], object_dimensions(O, D, W, H), Dims), "
+    "findall([D, W, H], object_extents(O, D, W, H), Dims), "
     "somkb_now(T), findall(Pose, object_pose_at_time(O, T, Pose), Poses), "
-    "map_child_objects(O, Parts), "
+    "map_direct_parts(O, Parts), "
     "findall(Tr, opening_trajectory(O, Tr), Trs)";
 
 // Joints as objects.pl and the articulation writer state them (knowrob's

@@ -120,20 +120,20 @@ TEST_F(InterpretKbTest, MapPredicatesAnswerWithTheInterpretationsCounts) {
   EXPECT_EQ(ListLength(*kb, "map_root_objects('" + map_iri + "', L)"),
             m.cabinets.size() + supports + orphan_fronts + orphan_handles);
   for (std::size_t c = 0; c < m.cabinets.size(); ++c)
-    EXPECT_EQ(ListLength(*kb, "map_child_objects('" + rec->cabinets[c] + "', L)"),
+    EXPECT_EQ(ListLength(*kb, "map_direct_parts('" + rec->cabinets[c] + "', L)"),
               m.cabinets[c].fronts.size());
   for (std::size_t f = 0; f < m.fronts.size(); ++f) {
     // A front's children are its handles and its joint hypothesis (object_joint/3).
     const std::size_t joints = Count(*kb, "rdf_has('" + rec->fronts[f] + "', '" + kKr +
                                               "properPhysicalParts', J), rdfs_individual_of(J, '" +
                                               kKr + "Joint-Physical')");
-    EXPECT_EQ(ListLength(*kb, "map_child_objects('" + rec->fronts[f] + "', L)"),
+    EXPECT_EQ(ListLength(*kb, "map_direct_parts('" + rec->fronts[f] + "', L)"),
               m.fronts[f].handles.size() + joints);
   }
   EXPECT_EQ(Count(*kb, "rdfs_individual_of(X, knowrob:'Drawer')"), drawers);
   EXPECT_EQ(Count(*kb, "rdfs_individual_of(X, '" + kKr + "Handle')"), m.handles.size());
   EXPECT_EQ(Count(*kb, "rdf_has(X, '" + kKr + "describedInMap', '" + map_iri +
-                           "'), object_dimensions(X, D, W, H)"),
+                           "'), object_extents(X, D, W, H)"),
             rec->created);
   // Every drawer and (hinge-known) door has its joint hypothesis.
   EXPECT_EQ(Count(*kb, "rdf_has(X, '" + kKr + "prismaticallyConnectedTo', C)"), drawers);

@@ -235,7 +235,7 @@ TEST(UnitsKbTest, ConvertsUnitTypedLiterals) {
   ASSERT_TRUE(kb->TellRdf("<" + kKo + "Door9> <" + kKo +
                           "widthOfObject> \"60.0\"^^<http://qudt.org/vocab/unit#Centimeter> .")
                   .ok());
-  auto w = Values(*kb, "object_dimensions(knowrob:'Door9', _, W, _)", "W");
+  auto w = Values(*kb, "object_extents(knowrob:'Door9', _, W, _)", "W");
   // Door9 has only a width: no dimensions triple (all three are needed).
   EXPECT_TRUE(w.empty());
   auto si = Values(*kb, "rdf_has_value(knowrob:'Door9', knowrob:widthOfObject, W)", "W");
@@ -415,23 +415,37 @@ TEST(MapToolsTest, RootsChildrenDimensionsTypesLabelsArticulation) {
   EXPECT_FALSE(has(roots, kKo + "Door1"));    // part of Cupboard1
   EXPECT_FALSE(has(roots, kKo + "Handle1"));  // part of Door1
   EXPECT_FALSE(has(roots, kKo + "Drawer3"));  // part of Cabinet1
+  // KnowRob's map_child_objects/2: parts of parts, joints left out;
+  // map_direct_parts/2: direct parts, joints included.
   auto children = kb->AskAll("map_child_objects(knowrob:'Door1', Cs)");
   ASSERT_TRUE(children.ok() && children->size() == 1u);
-  EXPECT_EQ(children->at(0).bindings[0].value.ToText(),
+  EXPECT_EQ(children->at(0).bindings[0].value.ToText(), "['" + kKo + "Handle1']");
+  auto direct = kb->AskAll("map_direct_parts(knowrob:'Door1', Cs)");
+  ASSERT_TRUE(direct.ok() && direct->size() == 1u);
+  EXPECT_EQ(direct->at(0).bindings[0].value.ToText(),
             "['" + kKo + "Handle1', '" + kKo + "Hinge1']");
-  auto cab = kb->AskAll("map_child_objects(knowrob:'Cabinet1', Cs)");
+  EXPECT_EQ(Values(*kb, "map_child_objects(knowrob:'Cabinet1', Cs)", "Cs"),
+            std::vector<std::string>{"['" + kKo + "Drawer1', '" + kKo + "Drawer2', '" + kKo +
+                                     "Drawer3', '" + kKo + "Handle2', '" + kKo + "Handle3', '" +
+                                     kKo + "Handle4']"});
+  auto cab = kb->AskAll("map_direct_parts(knowrob:'Cabinet1', Cs)");
   ASSERT_TRUE(cab.ok() && cab->size() == 1u);
   EXPECT_EQ(cab->at(0).bindings[0].value.args.size(), 3u);  // Drawer1..3, not their handles
+  EXPECT_FALSE(True(*kb, "map_child_objects(knowrob:'Handle1', _)"));  // setof: no parts, no answer
   // Width (y), depth (x), height (z): Handle2 is 0.04 deep, 0.20 wide, 0.02 high.
   auto dims = kb->AskAll("map_object_dimensions(knowrob:'Handle2', W, D, H)");
   ASSERT_TRUE(dims.ok() && dims->size() == 1u) << dims.status();
   EXPECT_NEAR(dims->at(0).bindings[0].value.real, 0.20, 1e-6);
   EXPECT_NEAR(dims->at(0).bindings[1].value.real, 0.04, 1e-6);
   EXPECT_NEAR(dims->at(0).bindings[2].value.real, 0.02, 1e-6);
-  auto od = kb->AskAll("object_dimensions(knowrob:'Handle2', D, W, H)");
+  auto od = kb->AskAll("object_extents(knowrob:'Handle2', D, W, H)");
   ASSERT_TRUE(od.ok() && od->size() == 1u);
   EXPECT_NEAR(od->at(0).bindings[0].value.real, 0.04, 1e-6);  // depth = x extent
   EXPECT_NEAR(od->at(0).bindings[1].value.real, 0.20, 1e-6);  // width = y extent
+  // KnowRob's object_dimensions/4: the literals' lexical forms, as atoms.
+  EXPECT_EQ(Values(*kb, "object_dimensions(knowrob:'Handle2', D, W, H), atom(D)", "W"),
+            std::vector<std::string>{"0.2"});
+  EXPECT_TRUE(True(*kb, "object_dimensions(knowrob:'Handle2', '0.04', '0.2', '0.02')"));
   EXPECT_EQ(Values(*kb, "map_object_type(knowrob:'Drawer1', C)", "C"),
             std::vector<std::string>{kKo + "Drawer"});
   EXPECT_EQ(Values(*kb, "map_object_label(knowrob:'Cupboard1', L)", "L"),

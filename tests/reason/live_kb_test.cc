@@ -86,7 +86,7 @@ TEST(LiveKbTest, AnswersAsARebuiltKbAfterEveryTellAndForget) {
     }
     q.push_back("findall(B, holds(in_ContGeneric('" + objects[1] + "', B)), L0), sort(L0, L)");
     q.push_back(
-        "findall(O-W, (object_detection(O, now, _), object_dimensions(O, _, W, _)), L0), "
+        "findall(O-W, (object_detection(O, now, _), object_extents(O, _, W, _)), L0), "
         "sort(L0, L)");
     return q;
   };

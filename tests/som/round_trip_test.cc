@@ -138,9 +138,9 @@ TEST_F(RoundTripTest, DetectionChainIsStatedInTimeOrder) {
 }
 
 TEST_F(RoundTripTest, DimensionsPartsAndMap) {
-  EXPECT_EQ(Values(*kb_, "object_dimensions(" + Q(kCupboard) + ", D, W, H)", "D"),
+  EXPECT_EQ(Values(*kb_, "object_extents(" + Q(kCupboard) + ", D, W, H)", "D"),
             std::vector<std::string>{"0.6"});
-  EXPECT_EQ(Values(*kb_, "object_dimensions(" + Q(kCupboard) + ", D, W, H)", "W"),
+  EXPECT_EQ(Values(*kb_, "object_extents(" + Q(kCupboard) + ", D, W, H)", "W"),
             std::vector<std::string>{"0.8"});
   EXPECT_EQ(Values(*kb_, "map_object_dimensions(" + Q(kCup) + ", W, D, H)", "H"),
             std::vector<std::string>{"0.1"});

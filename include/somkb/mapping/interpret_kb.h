@@ -2,7 +2,7 @@
 //
 // The interpreted Semantic Object Map (interpret.h) asserted into the KB in
 // KnowRob's semantic-map form, so map_root_objects/2, map_child_objects/2,
-// object_dimensions/4, rdfs_individual_of/2 and the spatial relations read
+// object_extents/4, rdfs_individual_of/2 and the spatial relations read
 // it unchanged: cabinets (knowrob:Cupboard or Cabinet-PieceOfFurniture),
 // their fronts (knowrob:Drawer / knowrob:Door) as properPhysicalParts, the
 // fronts' knowrob:Handle parts, hinged / prismatic joint hypotheses, support

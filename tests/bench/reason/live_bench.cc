@@ -239,7 +239,7 @@ int main(int argc, char** argv) {
         return 2;
       }
       auto objs = (*kb)->AskAll(
-          "findall(O, (object_detection(O, 1.0e12, _), object_dimensions(O, _, _, _)), L)");
+          "findall(O, (object_detection(O, 1.0e12, _), object_extents(O, _, _, _)), L)");
       if (!objs.ok() || objs->empty()) {
         std::fprintf(stderr, "listing the objects failed: %s\n",
                      objs.ok() ? "no solution" : objs.status().ToString().c_str());

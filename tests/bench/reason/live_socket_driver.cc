@@ -104,7 +104,7 @@ int main(int argc, char** argv) {
       return 2;
     }
     auto listed = (*kb)->AskAll(
-        "findall(O, (object_detection(O, 1.0e12, _), object_dimensions(O, _, _, _)), L)");
+        "findall(O, (object_detection(O, 1.0e12, _), object_extents(O, _, _, _)), L)");
     if (!listed.ok() || listed->empty()) return 2;
     std::vector<std::string> objects;
     for (const auto& v : listed->at(0).bindings.back().value.args) objects.push_back(v.text);
