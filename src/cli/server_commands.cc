@@ -95,6 +95,7 @@ struct ServeArgs {
   std::string http_token_file;
   bool http_allow_tell = false;
   bool read_only = false;
+  bool allow_file_access = false;
 };
 
 // HOST:PORT, [V6]:PORT or PORT (loopback).
@@ -190,6 +191,7 @@ int RunServe(const CliContext& ctx, const ServeArgs& a) {
   o.max_timeout_ms = static_cast<uint32_t>(std::max(1.0, a.max_timeout_s * 1000));
   o.max_memory_bytes = a.max_memory_mib << 20;
   o.read_only = a.read_only;
+  o.allow_file_access = a.allow_file_access;
   auto server = server::Server::Start(&backend, o);
   if (!server.ok()) return Fail(server.status().message());
   server::Server::InstallSignalHandlers(server->get());
@@ -393,6 +395,8 @@ void RegisterServerCommands(CLI::App& app, CliContext& ctx) {
                   "Accept clients running as other uids");
     cmd->add_flag("--read-only", a->read_only,
                   "Refuse tells, forgets, perceives, loads and imports; asks may not write the KB");
+    cmd->add_flag("--allow-file-access", a->allow_file_access,
+                  "Let asks read and write files on this machine (rdf_load/1,2, rdf_save/1,2)");
     cmd->add_option("--workers", a->workers, "Ask worker threads (default: number of cores)");
     cmd->add_option("--max-line-bytes", a->max_line_bytes, "Longest request line (default 16 MiB)");
     cmd->add_option("--timeout", a->timeout_s, "Default ask time limit in seconds (default 10)");

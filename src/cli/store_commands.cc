@@ -15,6 +15,7 @@
 
 #include "cli/commands.h"
 #include "somkb/reason/knowledge_base.h"
+#include "somkb/store/owl_imports.h"
 #include "somkb/store/rdf_io.h"
 #include "somkb/store/triple_store.h"
 
@@ -82,20 +83,56 @@ int RepairRuleSource(const CliContext& ctx, const std::string& file, const std::
 // file's syntax is checked, it is consulted (so a failing directive is caught
 // now, not at the next open) and only then persisted under its file name, so
 // that every later query on this KB sees the rules.
+//
+// With follow_imports, each RDF file's owl:imports are resolved on `owl_path`
+// (store::ResolveImport) and loaded after it, each file once; an import not
+// found is named on stderr and the rest still loads.
 int RunLoadThroughKb(const CliContext& ctx,
-                     const std::vector<std::string>& files,
-                     const std::string& graph) {
+                     const std::vector<std::string>& files_in,
+                     const std::string& graph,
+                     bool follow_imports,
+                     const store::OwlPath& owl_path) {
   auto kb = reason::KnowledgeBase::Open(ctx.kb_path);
-  if (!kb.ok() && kb.status().code() == StatusCode::kInvalidArgument && files.size() == 1) {
+  if (!kb.ok() && kb.status().code() == StatusCode::kInvalidArgument && files_in.size() == 1) {
     // A stored rule source does not load (written by an older somkb): let a
     // fixed file of that name replace it, checked for syntax only.
-    return RepairRuleSource(ctx, files[0], kb.status().message());
+    return RepairRuleSource(ctx, files_in[0], kb.status().message());
   }
   if (!kb.ok()) return Fail(ctx.kb_path + ": " + kb.status().message());
-  for (const std::string& file : files) {
+  std::vector<std::string> files = files_in;
+  std::vector<std::string> loaded;  // canonical paths, so that each file loads once
+  auto canonical = [](const std::string& f) {
+    std::error_code ec;
+    auto c = std::filesystem::weakly_canonical(f, ec);
+    return ec ? f : c.string();
+  };
+  int missing = 0;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const std::string file = files[i];
+    if (std::find(loaded.begin(), loaded.end(), canonical(file)) != loaded.end()) continue;
+    loaded.push_back(canonical(file));
     auto summary = (*kb)->Load(file, IsRuleFile(file) ? std::string() : graph);
     if (!summary.ok())
       return Fail(summary.status().message() + " (nothing of " + file + " was stored)");
+    if (follow_imports && summary->kind == "rdf") {
+      auto& skipped = summary->rdf.skipped;  // "recorded, not fetched": fetched here
+      skipped.erase(std::remove_if(skipped.begin(), skipped.end(),
+                                   [](const store::SkippedItem& s) {
+                                     return s.reason.rfind("owl:imports <", 0) == 0;
+                                   }),
+                    skipped.end());
+      for (const std::string& iri : summary->rdf.imports) {
+        auto found = store::ResolveImport(iri, file, owl_path);
+        if (found) {
+          files.push_back(found->string());
+        } else {
+          ++missing;
+          std::cerr << file << ": owl:imports <" << iri
+                    << "> not found; add the folder holding it with --owl-path DIR (or "
+                       "SOMKB_OWL_PATH)\n";
+        }
+      }
+    }
     if (ctx.quiet) continue;
     if (summary->kind == "rules") {
       fmt::print("{}: rules stored as '{}', consulted by every query on this KB\n", file,
@@ -105,17 +142,24 @@ int RunLoadThroughKb(const CliContext& ctx,
                      graph.empty() ? std::string(store::kAssertionGraph) : graph);
     }
   }
+  if (missing > 0 && !ctx.quiet) fmt::print("{} owl:imports not found (named above)\n", missing);
   return 0;
 }
 
 int RunLoad(const CliContext& ctx,
             const std::vector<std::string>& files,
-            const std::string& graph_arg) {
+            const std::string& graph_arg,
+            bool follow_imports,
+            const std::vector<std::string>& owl_dirs) {
   const std::string graph = GraphIri(graph_arg);
   if (ctx.kb_path.empty()) {
     return Fail("no knowledge base given; pass --kb FILE.db before the command");
   }
-  return RunLoadThroughKb(ctx, files, graph);
+  store::OwlPath path;
+  for (const std::string& d : owl_dirs) path.Append(d);
+  store::OwlPath env = store::OwlPath::FromEnvironment();
+  path.dirs.insert(path.dirs.end(), env.dirs.begin(), env.dirs.end());
+  return RunLoadThroughKb(ctx, files, graph, follow_imports, path);
 }
 
 int RunExport(const CliContext& ctx,
@@ -123,8 +167,9 @@ int RunExport(const CliContext& ctx,
               const std::string& out_path,
               const std::string& graph) {
   auto format = store::ParseFormatName(format_name);
-  if (!format || (*format != store::RdfFormat::kTurtle && *format != store::RdfFormat::kNTriples)) {
-    return Fail("unknown export format '" + format_name + "'; use --format turtle or ntriples");
+  if (!format || *format == store::RdfFormat::kAuto) {
+    return Fail("unknown export format '" + format_name +
+                "'; use --format turtle, ntriples or rdfxml");
   }
   auto kb = OpenKb(ctx, /*read_only=*/true);
   if (!kb.ok()) return Fail(kb.status().message());
@@ -174,6 +219,8 @@ void RegisterStoreCommands(CLI::App& app, CliContext& ctx) {
     std::string format = "turtle";
     std::string out;
     std::string export_graph;
+    bool follow_imports = false;
+    std::vector<std::string> owl_dirs;
   };
   auto args = std::make_shared<Args>();
 
@@ -182,11 +229,21 @@ void RegisterStoreCommands(CLI::App& app, CliContext& ctx) {
   load->add_option("files", args->files, "Files to load, each as one transaction")->required();
   load->add_option("--graph", args->graph,
                    "Graph IRI to load into, or T / A / S (default A: assertions)");
-  load->callback(
-      [&ctx, args] { ctx.run = [&ctx, args] { return RunLoad(ctx, args->files, args->graph); }; });
+  load->add_flag("--follow-imports", args->follow_imports,
+                 "Also load the owl:imports of each RDF file (package://PKG/path, relative "
+                 "and file:// IRIs, ontology IRIs by file name), each file once");
+  load->add_option("--owl-path", args->owl_dirs,
+                   "Folder (or DIR:DIR...) searched for imports: packages as DIR/PKG, or a "
+                   "package itself; then SOMKB_OWL_PATH and ROS_PACKAGE_PATH");
+  load->callback([&ctx, args] {
+    ctx.run = [&ctx, args] {
+      return RunLoad(ctx, args->files, args->graph, args->follow_imports, args->owl_dirs);
+    };
+  });
 
-  CLI::App* exp = app.add_subcommand("export", "Write the knowledge base as Turtle or N-Triples");
-  exp->add_option("--format", args->format, "turtle (default) or ntriples");
+  CLI::App* exp =
+      app.add_subcommand("export", "Write the knowledge base as Turtle, N-Triples or RDF/XML");
+  exp->add_option("--format", args->format, "turtle (default), ntriples or rdfxml");
   exp->add_option("--graph", args->export_graph, "Only this graph (IRI, or T / A / S)");
   exp->add_option("out", args->out, "Output file (default: standard output)");
   exp->callback([&ctx, args] {

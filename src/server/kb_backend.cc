@@ -110,6 +110,7 @@ Result<std::unique_ptr<AskCursor>> KbBackend::Ask(const AskSpec& spec) {
   o.cancel = spec.cancel;
   o.isolated = true;  // no ask changes the rules other clients see
   o.read_only = spec.read_only;
+  o.file_access = spec.file_access;
   if (spec.max_inferences != 0) o.max_inferences = spec.max_inferences;
   if (spec.max_memory_bytes != 0) o.max_memory_bytes = spec.max_memory_bytes;
   SOMKB_ASSIGN_OR_RETURN(std::unique_ptr<reason::Answers> answers, kb_->Ask(spec.query, o));

@@ -821,6 +821,7 @@ void Server::Impl::StartAsk(const ConnPtr& c, const RequestId& id, AskRequest as
   spec.time = ask.time;
   spec.text_format = ask.text_format;
   spec.read_only = ask.read_only || opt_.read_only;
+  spec.file_access = opt_.allow_file_access;
   spec.max_inferences = opt_.max_inferences;
   spec.max_memory_bytes = opt_.max_memory_bytes;
   spec.cancel = &c->cancel;

@@ -207,8 +207,12 @@ TEST_F(CliTest, ExportsTurtleAndNTriplesThatLoadBack) {
   ASSERT_EQ(ttl.code, 0) << ttl.err;
   const std::string text = ReadFile(dir_ / "kitchen_out.ttl");
   EXPECT_NE(text.find("@prefix"), std::string::npos);
-  // Both exports load back into a new KB with every triple.
-  for (const char* file : {"kitchen_out.ttl", "kitchen_out.nt"}) {
+  Outcome xml =
+      Somkb({"--kb", db_, "export", "--format", "rdfxml", "--graph", "A", "kitchen_out.owl"});
+  ASSERT_EQ(xml.code, 0) << xml.err;
+  EXPECT_NE(ReadFile(dir_ / "kitchen_out.owl").find("<rdf:RDF"), std::string::npos);
+  // The three exports load back into a new KB with every triple.
+  for (const char* file : {"kitchen_out.ttl", "kitchen_out.nt", "kitchen_out.owl"}) {
     if (std::string(file) == "kitchen_out.nt") WriteFile(dir_ / file, nt.out);
     const std::string db2 = (dir_ / (std::string(file) + ".db")).string();
     Outcome back = Somkb({"--kb", db2, "load", file});
@@ -216,12 +220,60 @@ TEST_F(CliTest, ExportsTurtleAndNTriplesThatLoadBack) {
     EXPECT_NE(back.out.find("2312 triples read, 2312 new"), std::string::npos)
         << file << ": " << back.out;
   }
-  Outcome bad = Somkb({"--kb", db_, "export", "--format", "rdfxml"});
+  Outcome bad = Somkb({"--kb", db_, "export", "--format", "jsonld"});
   EXPECT_EQ(bad.code, 2);
-  EXPECT_NE(bad.err.find("turtle or ntriples"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("turtle, ntriples or rdfxml"), std::string::npos) << bad.err;
   Outcome no_graph = Somkb({"--kb", db_, "export", "--graph", "http://example.org/none"});
   EXPECT_EQ(no_graph.code, 2);
   EXPECT_NE(no_graph.err.find("somkb stats"), std::string::npos) << no_graph.err;
+}
+
+// owl:imports on request: package://PKG/path through --owl-path (a folder of
+// packages), a relative import next to the importing file, each file once
+// (a cycle included), and a missing import named with what to do.
+TEST_F(CliTest, FollowImportsResolvesPackageUrlsAndNamesWhatIsMissing) {
+  const fs::path pkgs = dir_ / "pkgs";
+  fs::create_directories(pkgs / "base_pkg" / "owl");
+  fs::create_directories(dir_ / "maps");
+  auto owl = [](const std::string& about, const std::string& body) {
+    return "<?xml version=\"1.0\"?>\n<rdf:RDF "
+           "xmlns:rdf=\"http://www.w3.org/1999/02/22-rdf-syntax-ns#\" "
+           "xmlns:owl=\"http://www.w3.org/2002/07/owl#\" xmlns:e=\"http://e.org/\">\n"
+           "<owl:Ontology rdf:about=\"" +
+           about + "\">\n" + body + "</owl:Ontology>\n</rdf:RDF>\n";
+  };
+  WriteFile(dir_ / "maps" / "map.owl",
+            owl("http://e.org/map",
+                "<owl:imports rdf:resource=\"package://base_pkg/owl/base.owl\"/>\n"
+                "<owl:imports rdf:resource=\"addon.owl\"/>\n"
+                "<owl:imports rdf:resource=\"package://nowhere_pkg/owl/gone.owl\"/>\n"));
+  WriteFile(dir_ / "maps" / "addon.owl",
+            owl("http://e.org/addon",
+                "<owl:imports rdf:resource=\"package://base_pkg/owl/base.owl\"/>\n"
+                "<e:tag>addon</e:tag>\n"));
+  WriteFile(pkgs / "base_pkg" / "owl" / "base.owl",
+            owl("http://e.org/base", "<owl:imports rdf:resource=\"file://" +
+                                         (dir_ / "maps" / "map.owl").string() +
+                                         "\"/>\n<e:tag>base</e:tag>\n"));
+  Outcome r = Somkb({"--kb", db_, "load", "--follow-imports", "--owl-path", pkgs.string(),
+                     (dir_ / "maps" / "map.owl").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("base.owl: 3 triples read"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("addon.owl: 3 triples read"), std::string::npos) << r.out;
+  EXPECT_EQ(Lines(r.out).size(), 4u) << r.out;  // map, base, addon (once each), the summary
+  EXPECT_NE(r.err.find("owl:imports <package://nowhere_pkg/owl/gone.owl> not found; add the "
+                       "folder holding it with --owl-path DIR"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.out.find("1 owl:imports not found"), std::string::npos) << r.out;
+  Outcome q = Query({"findall(T, rdf('http://e.org/base', 'http://e.org/tag', literal(T)), L)"});
+  EXPECT_NE(q.out.find("L = [base]"), std::string::npos) << q.out << q.err;
+  // Without the flag nothing but the named file is loaded; the imports are only recorded.
+  const std::string db2 = (dir_ / "plain.db").string();
+  Outcome p = Somkb({"--kb", db2, "load", (dir_ / "maps" / "map.owl").string()});
+  ASSERT_EQ(p.code, 0) << p.err;
+  EXPECT_NE(p.out.find("recorded, not fetched"), std::string::npos) << p.out;
+  EXPECT_EQ(p.out.find("base.owl: "), std::string::npos) << p.out;
 }
 
 TEST_F(CliTest, QueryTextAndJson) {

@@ -4,9 +4,12 @@
 // SWI-Prolog's documented behaviour, on knowrob.owl and the ias kitchen map
 // (rdf_load/2 of the published files, as KnowRob's owl_parse does).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <map>
 
 #include "somkb/reason/knowledge_base.h"
 
@@ -115,6 +118,152 @@ TEST_F(SemwebTest, SchemaPredicatesOnKnowrobOwl) {
                   "'http://ex.org/c'), rdf_generation(G1), (G1 > G0 -> X = changed ; X = same)",
                   "X"),
             "changed");
+}
+
+// Small fixtures in a temp dir: rdf_load's imports(true), rdf_save/1,2, the
+// literal forms SWI gives typed and plain strings, and file access refused.
+class SemwebFilesTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("somkb_semweb_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "pkgs" / "lib_pkg" / "owl");
+    auto kb = KnowledgeBase::OpenMemory();
+    ASSERT_TRUE(kb.ok()) << kb.status();
+    kb_ = std::move(kb).value();
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  void Write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+  std::string First(const std::string& goal, const std::string& var, AskOptions o = {}) {
+    o.limit = 1;
+    auto sols = kb_->AskAll(goal, o);
+    if (!sols.ok()) return "error: " + sols.status().message();
+    if (sols->empty()) return "false";
+    for (const auto& b : (*sols)[0].bindings)
+      if (b.name == var) return b.value.ToText();
+    return "unbound";
+  }
+  fs::path dir_;
+  std::unique_ptr<KnowledgeBase> kb_;
+};
+
+const char* kTtlHead =
+    "@prefix owl: <http://www.w3.org/2002/07/owl#> .\n"
+    "@prefix xsd: <http://www.w3.org/2001/XMLSchema#> .\n@prefix e: <http://e.org/> .\n";
+
+TEST_F(SemwebFilesTest, LoadFollowsImportsOnRequestAndNamesTheMissingOnes) {
+  Write(dir_ / "map.ttl", std::string(kTtlHead) +
+                              "<http://e.org/map> owl:imports <package://lib_pkg/owl/lib.ttl>, "
+                              "<package://gone_pkg/owl/x.owl> .\n");
+  Write(dir_ / "pkgs" / "lib_pkg" / "owl" / "lib.ttl",
+        std::string(kTtlHead) +
+            "<http://e.org/lib> owl:imports <../../../map.ttl> .\n"
+            "e:Cup e:label \"lib\" .\n");
+  const std::string map = (dir_ / "map.ttl").string();
+  // Without imports(true) only the file itself.
+  EXPECT_EQ(
+      First("rdf_load('" + map + "'), (rdf('http://e.org/Cup', _, _) -> X = yes ; X = no)", "X"),
+      "no");
+  EXPECT_EQ(First("rdf_load('" + map + "', [imports(true), owl_path(['" + (dir_ / "pkgs").string() +
+                      "']), missing(M)])",
+                  "M"),
+            "['package://gone_pkg/owl/x.owl']");
+  EXPECT_EQ(First("rdf('http://e.org/Cup', 'http://e.org/label', L)", "L"), "literal(lib)");
+  // Each file went into its own graph, once (the import back to map.ttl included).
+  EXPECT_EQ(
+      First("findall(G, (rdf_graph(G), sub_atom(G, 0, _, _, 'file://')), Gs), length(Gs, N)", "N"),
+      "2");
+}
+
+TEST_F(SemwebFilesTest, TypedStringsReadAsSwiGivesThemAndSaveRoundTrips) {
+  Write(dir_ / "s.ttl", std::string(kTtlHead) +
+                            "e:Counter e:label \"Counter\"^^xsd:string ; e:note \"plain\" ;\n"
+                            "    e:width \"0.5\"^^xsd:float ; e:name \"Theke\"@de .\n");
+  ASSERT_EQ(First("rdf_load('" + (dir_ / "s.ttl").string() + "'), X = ok", "X"), "ok");
+  EXPECT_EQ(First("rdf('http://e.org/Counter', 'http://e.org/label', L)", "L"),
+            "literal(type('http://www.w3.org/2001/XMLSchema#string', 'Counter'))");
+  EXPECT_EQ(First("rdf('http://e.org/Counter', 'http://e.org/note', L)", "L"), "literal(plain)");
+  // Bound patterns match either form: literal(V) a typed string, type(T, V) a plain one.
+  EXPECT_EQ(
+      First(
+          "rdf('http://e.org/Counter', 'http://e.org/label', literal('Counter')) -> X = y ; X = n",
+          "X"),
+      "y");
+  EXPECT_EQ(First("rdf('http://e.org/Counter', 'http://e.org/note', literal(type(T, plain)))", "T"),
+            "'http://www.w3.org/2001/XMLSchema#string'");
+  // rdf_assert keeps literal(type(xsd:string, V)) typed.
+  EXPECT_EQ(First("rdf_assert('http://e.org/A', 'http://e.org/p', literal(type(xsd:string, q))), "
+                  "rdf('http://e.org/A', 'http://e.org/p', L)",
+                  "L"),
+            "literal(type('http://www.w3.org/2001/XMLSchema#string', q))");
+  for (const char* name : {"out.ttl", "out.owl", "out.nt"}) {
+    const std::string out = (dir_ / name).string();
+    ASSERT_EQ(First("rdf_save('" + out + "', [graph('file://" + (dir_ / "s.ttl").string() +
+                        "')]), X = ok",
+                    "X"),
+              "ok")
+        << name;
+    auto kb2 = KnowledgeBase::OpenMemory();
+    ASSERT_TRUE(kb2.ok());
+    auto sols = (*kb2)->AskAll(
+        "rdf_load('" + out +
+        "'), findall(P-O, (rdf(S, P, O), sub_atom(S, 0, _, _, 'http://e.org/')), L), "
+        "length(L, N), "
+        "rdf('http://e.org/Counter', 'http://e.org/label', Lab)");
+    ASSERT_TRUE(sols.ok() && sols->size() == 1u) << name << ": " << sols.status();
+    std::map<std::string, std::string> b;
+    for (const auto& v : (*sols)[0].bindings) b[v.name] = v.value.ToText();
+    EXPECT_EQ(b["N"], "4") << name;
+    EXPECT_EQ(b["Lab"], "literal(type('http://www.w3.org/2001/XMLSchema#string', 'Counter'))")
+        << name;
+  }
+  // Everything (no graph option) as RDF/XML, the format SWI's rdf_save writes.
+  EXPECT_EQ(First("rdf_save('" + (dir_ / "all").string() + "'), X = ok", "X"), "ok");
+  std::ifstream all(dir_ / "all");
+  std::string head;
+  std::getline(all, head);
+  std::getline(all, head);
+  EXPECT_EQ(head, "<rdf:RDF");
+}
+
+TEST_F(SemwebFilesTest, FileAccessOffRefusesLoadAndSaveNamingTheServerFlag) {
+  Write(dir_ / "s.ttl", std::string(kTtlHead) + "e:a e:b e:c .\n");
+  AskOptions off;
+  off.file_access = false;
+  for (const std::string& goal : {"rdf_load('" + (dir_ / "s.ttl").string() + "')",
+                                  "rdf_save('" + (dir_ / "x.owl").string() + "')"}) {
+    const std::string e =
+        First("catch(" + goal + ", error(E, context(_, M)), true), X = E-M", "X", off);
+    EXPECT_NE(e.find("permission_error(access, source_sink, "), std::string::npos) << e;
+    EXPECT_NE(e.find("somkb serve --allow-file-access"), std::string::npos) << e;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "x.owl"));
+  EXPECT_EQ(First("rdf_load('" + (dir_ / "s.ttl").string() + "'), X = ok", "X"),
+            "ok");  // default on
+}
+
+// The library predicates KnowRob calls that SWI has in rdfs, rdf_db,
+// backcomp and ugraphs, against SWI's documented answers.
+TEST_F(SemwebFilesTest, CollectionsLabelsBlankNodesAndUgraphs) {
+  Write(dir_ / "l.ttl", std::string(kTtlHead) + "e:s e:list (e:a e:b e:c) .\n");
+  ASSERT_EQ(First("rdf_load('" + (dir_ / "l.ttl").string() + "'), X = ok", "X"), "ok");
+  EXPECT_EQ(
+      First("rdf('http://e.org/s', 'http://e.org/list', L), rdfs_list_to_prolog_list(L, Xs)", "Xs"),
+      "['http://e.org/a', 'http://e.org/b', 'http://e.org/c']");
+  EXPECT_EQ(First("rdf_match_label(word, cup, 'Red Cup'), rdf_match_label(prefix, re, 'Red Cup'), "
+                  "rdf_match_label(exact, 'red cup', 'Red Cup'), "
+                  "\\+ rdf_match_label(substring, blue, 'Red Cup'), X = y",
+                  "X"),
+            "y");
+  EXPECT_EQ(First("rdf_bnode(A), rdf_bnode(B), A \\== B, sub_atom(A, 0, 2, _, '_:'), X = y", "X"),
+            "y");
+  EXPECT_EQ(First("transitive_closure([1-[2], 2-[3], 3-[]], C)", "C"), "[1-[2, 3], 2-[3], 3-[]]");
+  EXPECT_EQ(First("del_vertices([1-[2], 2-[3], 3-[]], [2], G)", "G"), "[1-[], 3-[]]");
+  EXPECT_EQ(First("vertices([1-[2], 2-[]], V), neighbors(1, [1-[2], 2-[]], N), X = V-N", "X"),
+            "[1, 2]-[2]");
+  EXPECT_EQ(First("string_to_list(S, [0'a, 0'b])", "S"), "\"ab\"");
 }
 
 }  // namespace

@@ -10,6 +10,8 @@
 
 #include <atomic>
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -29,7 +31,7 @@ using testing::TempDir;
 
 class IsolationTest : public ::testing::Test {
  protected:
-  void StartServer(bool read_only) {
+  void StartServer(bool read_only, bool allow_file_access = false) {
     if (!kb_) {
       auto kb = reason::KnowledgeBase::Open(dir_.Sub("kb.db"));
       ASSERT_TRUE(kb.ok()) << kb.status();
@@ -41,6 +43,7 @@ class IsolationTest : public ::testing::Test {
     o.socket_path = dir_.Sub(read_only ? "ro.sock" : "kb.sock");
     o.max_memory_bytes = 32u << 20;
     o.read_only = read_only;
+    o.allow_file_access = allow_file_access;
     auto s = Server::Start(backend_.get(), o);
     ASSERT_TRUE(s.ok()) << s.status();
     server_ = std::move(s).value();
@@ -213,6 +216,36 @@ TEST_F(IsolationTest, KbWritesFromAsksAreDurableTellsAndRefusableWhenReadOnly) {
   auto more = (*answers)->Next(&sol);
   ASSERT_TRUE(more.ok()) << more.status();
   EXPECT_TRUE(*more);
+}
+
+// Asks touch the server's files only when it was started with
+// --allow-file-access: without it rdf_load/rdf_save raise a permission_error
+// that names the flag; with it they work (consult stays refused: isolation).
+TEST_F(IsolationTest, FileAccessOnlyWhereTheServerAllowsIt) {
+  const std::string ttl = dir_.Sub("a.ttl");
+  std::ofstream(ttl) << "<http://e.org/a> <http://e.org/b> <http://e.org/c> .\n";
+  const std::string out = dir_.Sub("saved.owl");
+  auto c = Connect();
+  ASSERT_TRUE(c);
+  for (const std::string& goal : {"rdf_load('" + ttl + "')", "rdf_save('" + out + "')"}) {
+    Status err;
+    Ask(*c, goal, &err);
+    EXPECT_NE(err.message().find("permission_error(access,source_sink"), std::string::npos)
+        << goal << ": " << err;
+    EXPECT_NE(err.message().find("--allow-file-access"), std::string::npos) << goal << ": " << err;
+  }
+  EXPECT_FALSE(std::filesystem::exists(out));
+  c.reset();
+  StartServer(false, /*allow_file_access=*/true);
+  auto d = Connect();
+  ASSERT_TRUE(d);
+  EXPECT_EQ(Ask(*d, "rdf_load('" + ttl + "'), rdf('http://e.org/a', P, _)").size(), 1u);
+  EXPECT_EQ(Ask(*d, "rdf_save('" + out + "')").size(), 1u);
+  EXPECT_TRUE(std::filesystem::exists(out));
+  Status err;
+  Ask(*d, "consult('" + ttl + "')", &err);
+  EXPECT_NE(err.message().find("permission_error(modify,program,consult/1)"), std::string::npos)
+      << err;
 }
 
 // One prefix table: a tell of unit:Centimeter (and qudt:, computable:, ...)

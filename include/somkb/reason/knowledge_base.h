@@ -117,6 +117,10 @@ struct AskOptions {
   // each is one durable store transaction, serialised with the tells, done
   // when the call succeeds (a failed commit raises resource_error).
   bool read_only = false;
+  // Whether the ask may read and write files (rdf_load/1,2, rdf_save/1,2).
+  // Without it they raise permission_error(access, source_sink, File): a
+  // server turns it on only with serve --allow-file-access.
+  bool file_access = true;
 };
 
 // The solutions of a running query, pulled one at a time. Owns the query's

@@ -35,6 +35,7 @@ struct AskSpec {
   uint64_t max_inferences = 0;                     // 0: the backend's default
   uint64_t max_memory_bytes = 0;                   // 0: the backend's default
   bool read_only = false;                          // the ask may not write the KB
+  bool file_access = false;  // the ask may read/write files (serve --allow-file-access)
   // Set when the client went away or the server stops: stop as soon as possible.
   const std::atomic<bool>* cancel = nullptr;
 };

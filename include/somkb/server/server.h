@@ -47,6 +47,9 @@ struct ServerOptions {
   // Refuse every write (tell, forget, perceive, load, import: error code
   // read_only) and run every ask read-only (AskRequest::read_only).
   bool read_only = false;
+  // Let asks read and write files on the server's machine (rdf_load/1,2,
+  // rdf_save/1,2); off, they raise a permission_error naming this flag.
+  bool allow_file_access = false;
   std::chrono::milliseconds write_stall_timeout{30'000};
   std::chrono::milliseconds drain_timeout{10'000};  // on stop, for in-flight requests
 
