@@ -3,10 +3,12 @@
 // The parts of SWI-Prolog's semweb API that need C++ (the rest is Prolog in
 // kb/semweb.pl): rdf_load/1,2 into a graph named by the file's URL, as SWI's
 // rdf_load does, loading a file once (and its owl:imports on request);
-// rdf_save/1,2; rdf_register_ns/3 (options accepted);
+// rdf_save/1,2; exists_file/1 and getenv/2 (refused, like the file
+// predicates, in asks without file access); rdf_register_ns/3 (options accepted);
 // '$somkb_rdf_graphs'/1 and '$somkb_rdf_triples'/1 behind rdf_graph/1 and
 // rdf_statistics/1; rdf_generation/1; get_time/1.
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -170,6 +172,22 @@ bool RdfSave(CallContext& ctx, bool with_options) {
   return true;
 }
 
+// exists_file(+File): File names a regular file (SWI's system predicate; a
+// file access like rdf_load's).
+bool ExistsFile(CallContext& ctx) {
+  State(ctx).RefuseFileAccess(ctx, "exists_file", 1);
+  std::error_code ec;
+  return std::filesystem::is_regular_file(FilePath(ctx, ctx.Arg(0)), ec);
+}
+
+// getenv(+Name, -Value): fails when Name is unset. The server's environment
+// is its own business: refused where files are.
+bool GetEnv(CallContext& ctx) {
+  State(ctx).RefuseFileAccess(ctx, "getenv", 2);
+  const char* v = std::getenv(FileText(ctx, ctx.Arg(0)).c_str());
+  return v != nullptr && ctx.UnifyArg(1, ctx.MakeAtom(v));
+}
+
 bool RegisterNs3(CallContext& ctx) {
   TermRef prefix = ctx.Arg(0);
   TermRef ns = ctx.Arg(1);
@@ -230,6 +248,8 @@ void RegisterSemwebBuiltins(engine::Engine& e) {
   e.RegisterDet("rdf_load", 2, [](CallContext& c) { return RdfLoad(c, true); });
   e.RegisterDet("rdf_save", 1, [](CallContext& c) { return RdfSave(c, false); });
   e.RegisterDet("rdf_save", 2, [](CallContext& c) { return RdfSave(c, true); });
+  e.RegisterDet("exists_file", 1, ExistsFile);
+  e.RegisterDet("getenv", 2, GetEnv);
   e.RegisterDet("rdf_register_ns", 3, RegisterNs3);
   e.RegisterDet("rdf_register_prefix", 3, RegisterNs3);
   e.RegisterDet("$somkb_rdf_graphs", 1, Graphs);

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -240,8 +241,21 @@ TEST_F(SemwebFilesTest, FileAccessOffRefusesLoadAndSaveNamingTheServerFlag) {
     EXPECT_NE(e.find("somkb serve --allow-file-access"), std::string::npos) << e;
   }
   EXPECT_FALSE(fs::exists(dir_ / "x.owl"));
-  EXPECT_EQ(First("rdf_load('" + (dir_ / "s.ttl").string() + "'), X = ok", "X"),
-            "ok");  // default on
+  for (const std::string& goal :
+       {"exists_file('" + (dir_ / "s.ttl").string() + "')", std::string("getenv('HOME', _)")}) {
+    const std::string e = First("catch(" + goal + ", error(E, _), true), X = E", "X", off);
+    EXPECT_NE(e.find("permission_error(access, source_sink, "), std::string::npos) << e;
+  }
+  // File access is on by default (the CLI, an embedding program).
+  EXPECT_EQ(First("rdf_load('" + (dir_ / "s.ttl").string() + "'), X = ok", "X"), "ok");
+  EXPECT_EQ(First("exists_file('" + (dir_ / "s.ttl").string() + "'), \\+ exists_file('" +
+                      (dir_ / "none.ttl").string() + "'), \\+ exists_file('" + dir_.string() +
+                      "'), X = ok",
+                  "X"),
+            "ok");
+  ::setenv("SOMKB_SEMWEB_TEST_VAR", "v1", 1);
+  EXPECT_EQ(First("getenv('SOMKB_SEMWEB_TEST_VAR', V)", "V"), "v1");
+  EXPECT_EQ(First("getenv('SOMKB_NO_SUCH_VARIABLE_X', V)", "V"), "false");
 }
 
 // The library predicates KnowRob calls that SWI has in rdfs, rdf_db,
