@@ -13,7 +13,11 @@ namespace somkb::store::internal {
 namespace {
 
 constexpr int kApplicationId = 0x534f4d4b;  // "SOMK"
-constexpr const char* kSchemaVersion = "1";
+// Version 2 marks literals typed xsd:string explicitly (kTypedStringKindBit);
+// version 1 files read unchanged and are upgraded when opened for writing, so
+// an older somkb refuses a file that may hold the bit rather than misread it.
+constexpr const char* kSchemaVersion = "2";
+constexpr const char* kOldestReadableVersion = "1";
 
 constexpr const char* kSchemaSql = R"sql(
 CREATE TABLE IF NOT EXISTS meta(key TEXT PRIMARY KEY, value TEXT NOT NULL) WITHOUT ROWID;
@@ -152,6 +156,11 @@ Result<std::unique_ptr<SqliteBackend>> SqliteBackend::Open(const std::filesystem
       (void)b->Exec("ROLLBACK");
       return st;
     }
+  } else {
+    std::string sql = std::string("UPDATE meta SET value='") + kSchemaVersion +
+                      "' WHERE key='somkb.schema_version' AND value='" + kOldestReadableVersion +
+                      "'";
+    SOMKB_RETURN_IF_ERROR(b->Exec(sql.c_str()));
   }
   return b;
 }
@@ -232,10 +241,12 @@ Status SqliteBackend::Load(Dictionary* dict, LoadedData* out) {
   }
   if (rc != SQLITE_DONE) return Error(rc, "cannot read");
   auto sv = out->meta.find("somkb.schema_version");
-  if (sv == out->meta.end() || sv->second != kSchemaVersion) {
+  if (sv == out->meta.end() ||
+      (sv->second != kSchemaVersion && sv->second != kOldestReadableVersion)) {
     return FailedPreconditionError(path_.string() + " has schema version " +
                                    (sv == out->meta.end() ? std::string("(none)") : sv->second) +
-                                   ", this somkb reads version " + kSchemaVersion +
+                                   ", this somkb reads versions " + kOldestReadableVersion +
+                                   " to " + kSchemaVersion +
                                    "; export it with the somkb that wrote it and load it again");
   }
   out->version = std::strtoull(out->meta["somkb.commit_seq"].c_str(), nullptr, 10);

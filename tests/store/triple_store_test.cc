@@ -2,6 +2,7 @@
 #include "somkb/store/triple_store.h"
 
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include <algorithm>
 #include <atomic>
@@ -374,6 +375,56 @@ TEST_F(SqliteStoreTest, ReopenKeepsEverything) {
   EXPECT_EQ(st.quads, 3u);
   EXPECT_GT(st.file_bytes, 0u);
   EXPECT_EQ(st.per_graph.at(std::string(kSpatialGraph)), 1u);
+}
+
+// A file of schema version 1 (before typed strings) still reads, read-only
+// as it is, and becomes version 2 once opened for writing.
+TEST_F(SqliteStoreTest, VersionOneFileReadsAndIsUpgradedForWriting) {
+  {
+    auto kb = TripleStore::Open(db());
+    ASSERT_TRUE(kb.ok()) << kb.status();
+    WriteBatch b;
+    b.Add(Iri("Cup67"), Iri("label"), Term::Literal("cup"), kA);
+    ASSERT_TRUE((*kb)->Commit(b).ok());
+  }
+  auto version = [&]() {
+    sqlite3* h = nullptr;
+    std::string v;
+    if (sqlite3_open_v2(db().c_str(), &h, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+      sqlite3_exec(
+          h, "SELECT value FROM meta WHERE key='somkb.schema_version'",
+          [](void* out, int, char** vals, char**) {
+            *static_cast<std::string*>(out) = vals[0] ? vals[0] : "";
+            return 0;
+          },
+          &v, nullptr);
+    }
+    sqlite3_close(h);
+    return v;
+  };
+  EXPECT_EQ(version(), "2");
+  {
+    sqlite3* h = nullptr;
+    ASSERT_EQ(sqlite3_open(db().c_str(), &h), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(h, "UPDATE meta SET value='1' WHERE key='somkb.schema_version'", nullptr,
+                           nullptr, nullptr),
+              SQLITE_OK);
+    sqlite3_close(h);
+  }
+  StoreOptions ro;
+  ro.read_only = true;
+  {
+    auto kb = TripleStore::Open(db(), ro);
+    ASSERT_TRUE(kb.ok()) << kb.status();
+    EXPECT_EQ((*kb)->GetSnapshot().size(), 1u);
+  }
+  EXPECT_EQ(version(), "1");
+  {
+    auto kb = TripleStore::Open(db());
+    ASSERT_TRUE(kb.ok()) << kb.status();
+    EXPECT_TRUE((*kb)->GetSnapshot().Lookup(Term::Literal("cup")));
+  }
+  EXPECT_EQ(version(), "2");
 }
 
 TEST_F(SqliteStoreTest, NotADatabaseIsACorruptionError) {

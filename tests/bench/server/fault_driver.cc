@@ -353,7 +353,7 @@ int FilesPhase(const Args& a) {
   const std::string newer = a.dir + "/newer.db";
   fs::copy_file(good, newer, fs::copy_options::overwrite_existing);
   const std::string cmd =
-      "sqlite3 '" + newer + "' \"INSERT OR REPLACE INTO meta VALUES('somkb.schema_version','2')\"";
+      "sqlite3 '" + newer + "' \"INSERT OR REPLACE INTO meta VALUES('somkb.schema_version','99')\"";
   if (std::system(cmd.c_str()) == 0) {
     auto kb = reason::KnowledgeBase::Open(newer);
     bad += !kb.ok() && kb.status().message().find(newer) != std::string::npos ? 0 : 1;
