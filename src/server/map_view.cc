@@ -265,6 +265,36 @@ Result<json> MapSummary(Backend& backend,
     }
   }
   for (double t : ts) out["times"].push_back(t);
+
+  // Where the capture's camera stood and looked (its optical z axis): the
+  // page frames the map from there, the room's open side that the fronts face.
+  const std::string views_query =
+      "rdfs_individual_of(C, knowrob:'Camera'), "
+      "findall([X, Y, Z, FX, FY, FZ], (rdf_has(P, knowrob:objectActedOn, C), "
+      "rdf_has(P, knowrob:eventOccursAt, M), "
+      "rdf_has_value(M, knowrob:m03, X), rdf_has_value(M, knowrob:m13, Y), "
+      "rdf_has_value(M, knowrob:m23, Z), rdf_has_value(M, knowrob:m02, FX), "
+      "rdf_has_value(M, knowrob:m12, FY), rdf_has_value(M, knowrob:m22, FZ)), Vs)";
+  SOMKB_ASSIGN_OR_RETURN(auto cams, AskAll(backend, views_query, std::nullopt, limits));
+  std::vector<json> views;
+  for (auto& c : cams) {
+    if (!c["Vs"].is_array()) continue;
+    for (const auto& v : c["Vs"]) {
+      if (!v.is_array() || v.size() != 6) continue;
+      json view = json::array();
+      for (const auto& e : v)
+        if (auto d = Number(e)) view.push_back(*d);
+      if (view.size() == 6)
+        views.push_back(
+            {{"position", {view[0], view[1], view[2]}}, {"forward", {view[3], view[4], view[5]}}});
+    }
+  }
+  // A long capture has thousands: an even subset says the same to the page.
+  constexpr size_t kMaxViews = 200;
+  const size_t step = (views.size() + kMaxViews - 1) / kMaxViews;
+  out["views"] = json::array();
+  for (size_t i = 0; i < views.size(); i += std::max<size_t>(step, 1))
+    out["views"].push_back(std::move(views[i]));
   return out;
 }
 

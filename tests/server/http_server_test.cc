@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <sstream>
@@ -168,6 +169,7 @@ TEST_F(HttpServerTest, MapSummaryAndTheFilesTheKbNames) {
   EXPECT_EQ(map["maps"][0]["iri"], Kr("DemoKitchenMap"));
   EXPECT_EQ(map["maps"][0]["label"], "demo kitchen");
   EXPECT_TRUE(map["files"].empty());
+  EXPECT_EQ(map["views"], json::array());  // the hand-written map has no capture
   ASSERT_GE(map["times"].size(), 2u);
   EXPECT_EQ(map["times"][0], 1700000000.0);
   EXPECT_NE(std::find(map["times"].begin(), map["times"].end(), json(1700000600.0)),
@@ -212,6 +214,29 @@ TEST_F(HttpServerTest, MapSummaryAndTheFilesTheKbNames) {
   ASSERT_TRUE(f);
   EXPECT_EQ(f->status, 404);
   EXPECT_NE(f->body.find("re-run the import"), std::string::npos) << f->body;
+}
+
+TEST_F(HttpServerTest, MapSummaryHasTheCapturesCameraViews) {
+  // Two views as `somkb import` records them: the camera's perceptions, its
+  // optical frame (z forward) in the map. The first looks along +y from
+  // (1, -2, 1.5), the second along -x from (3, 0, 1.2).
+  auto told = kb_->AskAll(
+      "rdf_assert(knowrob:'Camera_test', rdf:type, knowrob:'Camera'), "
+      "perceive(knowrob:'Camera_test', [1,0,0,1, 0,0,1,-2, 0,-1,0,1.5, 0,0,0,1], 1800000000), "
+      "perceive(knowrob:'Camera_test', [0,0,-1,3, 1,0,0,0, 0,-1,0,1.2, 0,0,0,1], 1800000001)");
+  ASSERT_TRUE(told.ok()) << told.status();
+  StartServer();
+  auto r = client_->Get("/api/map");
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body;
+  json views = json::parse(r->body)["views"];
+  ASSERT_EQ(views.size(), 2u) << views.dump();
+  std::vector<json> got(views.begin(), views.end());
+  std::sort(got.begin(), got.end(), [](const json& a, const json& b) {
+    return a["position"][0].get<double>() < b["position"][0].get<double>();
+  });
+  EXPECT_EQ(got[0], json({{"position", {1.0, -2.0, 1.5}}, {"forward", {0.0, 1.0, 0.0}}}));
+  EXPECT_EQ(got[1], json({{"position", {3.0, 0.0, 1.2}}, {"forward", {-1.0, 0.0, 0.0}}}));
 }
 
 TEST_F(HttpServerTest, AskAnswersWithTheSocketProtocolsLines) {

@@ -122,7 +122,8 @@ export function stop(child) {
   });
 }
 
-// Loads the page and waits for its first frame with the map and objects.
+// Loads the page and waits for its first frame with the objects and then for
+// one with the map file in it too (the page draws the boxes first).
 export async function openPage(browser, url, viewport = { width: 1280, height: 800 }) {
   const page = await browser.newPage({ viewport });
   const errors = [];
@@ -130,8 +131,9 @@ export async function openPage(browser, url, viewport = { width: 1280, height: 8
   page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
   const t0 = Date.now();
   await page.goto(url, { timeout: 120000 });
-  await page.waitForFunction(() => window.somkb && window.somkb.state.firstFrameMs !== null, null,
-    { timeout: 120000 });
+  await page.waitForFunction(() => window.somkb && window.somkb.state.firstFrameMs !== null &&
+    window.somkb.state.mapReady && (!window.somkb.state.mapFile || window.somkb.state.mapFrameMs !== null),
+  null, { timeout: 120000 });
   return { page, errors, wallMs: Date.now() - t0 };
 }
 

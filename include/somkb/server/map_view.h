@@ -46,8 +46,10 @@ Result<nlohmann::json> MapObjects(Backend& backend,
                                   std::optional<double> time,
                                   const MapViewLimits& limits);
 
-// The maps, their files and the perception times:
-//   {"maps":[{"iri","label"}], "files":[{"map","kind","url","name"}], "times":[s...]}
+// The maps, their files, the perception times and the capture camera's views
+// (at most 200, evenly spaced; the optical axis as "forward"):
+//   {"maps":[{"iri","label"}], "files":[{"map","kind","url","name"}], "times":[s...],
+//    "views":[{"position":[x,y,z],"forward":[x,y,z]}...]}
 // `files` receives the files in the order their URLs (/map/files/N) number them.
 Result<nlohmann::json> MapSummary(Backend& backend,
                                   const MapViewLimits& limits,

@@ -53,6 +53,21 @@ try {
     assert.equal(kind, 'cloud');
   });
 
+  check('the first view faces the fronts: their handles are nearer the camera than they are', async () => {
+    const at = (o) => [o.pose[3], o.pose[7], o.pose[11]];
+    const byIri = new Map(objects.map((o) => [o.iri, o]));
+    const pairs = [];
+    for (const o of objects) for (const p of o.parts) {
+      const h = byIri.get(p);
+      if (o.pose && h && h.pose && /Handle/.test(h.class || '')) pairs.push([at(o), at(h)]);
+    }
+    assert.ok(pairs.length >= 5, `${pairs.length} fronts with handles`);
+    const { position } = await page.evaluate(() => window.somkb.camera());
+    const d = (a) => Math.hypot(a[0] - position[0], a[1] - position[1], a[2] - position[2]);
+    const facing = pairs.filter(([front, handle]) => d(handle) < d(front)).length;
+    assert.equal(facing, pairs.length, `${facing} of ${pairs.length} handles face the camera`);
+  });
+
   check('one box per object with a box and a pose now', async () => {
     const expected = objects.filter((o) => o.box && o.pose).length;
     assert.ok(expected >= 20, `the kitchen has ${expected} boxes`);

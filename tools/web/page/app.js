@@ -28,6 +28,7 @@ const state = {
   time: null,          // null: now
   frames: 0,
   mapFile: null,
+  mapFrameMs: null,    // the first frame with the mesh or cloud in it
   errors: [],
 };
 
@@ -85,6 +86,7 @@ function renderNow() {
   labels.render(scene, camera);
   state.frames++;
   if (state.ready && state.firstFrameMs === null) state.firstFrameMs = performance.now();
+  if (state.mapFrameMs === null && mapRoot.children.length) state.mapFrameMs = performance.now();
 }
 controls.addEventListener('change', requestRender);
 
@@ -132,10 +134,16 @@ function iriStrings(v, out) {
   }
   return out;
 }
-async function getJson(url) {
-  const r = await fetch(url);
+async function getJson(url, reply = null) {
+  const r = await (reply || fetch(url));
   if (!r.ok) throw new Error(url + ': ' + (await r.text()));
   return r.json();
+}
+// The reply index.html asked for before the modules loaded (once), else a fresh one.
+function prefetched(key, url) {
+  const early = window.somkbPrefetch && window.somkbPrefetch[key];
+  if (early) delete window.somkbPrefetch[key];
+  return getJson(url, early);
 }
 
 // Streams an ask's JSON lines (POST /api/ask), calling onLine for each.
@@ -170,6 +178,16 @@ async function loadMapFile(files) {
   state.mapFile = file;
   if (file.name.endsWith('.glb') || file.name.endsWith('.gltf')) {
     const gltf = await new GLTFLoader().loadAsync(file.url);
+    // The atlas is made of photographs, lit as they were taken: unlit drawing
+    // shows them as they are and costs a texture lookup per pixel, not PBR.
+    gltf.scene.traverse((m) => {
+      if (!m.isMesh || !m.material || m.material.isMeshBasicMaterial) return;
+      const old = m.material;
+      const colours = !!m.geometry.attributes.color;
+      if (!old.map && !colours) return;
+      m.material = new THREE.MeshBasicMaterial({ map: old.map, vertexColors: colours, side: old.side });
+      old.dispose();
+    });
     mapRoot.add(gltf.scene);
     return;
   }
@@ -287,9 +305,9 @@ function drawJointsAndTrajectories() {
   }
 }
 
-async function loadObjects() {
+async function loadObjects(list = null) {
   const url = state.time === null ? '/api/objects' : '/api/objects?time=' + state.time;
-  const list = await getJson(url);
+  if (!list) list = await getJson(url);
   partOf.clear();
   for (const o of list) for (const p of o.parts) partOf.add(p);
   const seen = new Set();
@@ -322,7 +340,38 @@ function drawLegend() {
   }
 }
 
-function frameScene() {
+// The horizontal direction from the map's centre `c` towards where the
+// viewer should stand: the open side of the room, that the fronts face.
+// From the capture's camera views when the KB has them (they saw the fronts);
+// else from each front's centre to its handle (a handle stands out of its
+// front into the room); else a fixed corner.
+function viewSide(c, views) {
+  const flat = (v) => new THREE.Vector3(v.x, v.y, 0);
+  if (views && views.length) {
+    const pos = new THREE.Vector3(), fwd = new THREE.Vector3();
+    for (const v of views) { pos.add(new THREE.Vector3(...v.position)); fwd.add(new THREE.Vector3(...v.forward)); }
+    pos.divideScalar(views.length);
+    const away = flat(pos.sub(c));
+    if (away.length() > 0.3) return away.normalize();
+    const back = flat(fwd.negate());
+    if (back.length() > 1e-3) return back.normalize();
+  }
+  const out = new THREE.Vector3();
+  for (const e of state.objects.values()) {
+    if (!e.group.visible || !e.mesh) continue;
+    const at = new THREE.Vector3().setFromMatrixPosition(e.group.matrix);
+    for (const p of e.data.parts) {
+      const h = state.objects.get(p);
+      if (!h || !h.group.visible || !h.mesh || !/handle/i.test(h.data.class || '')) continue;
+      const d = flat(new THREE.Vector3().setFromMatrixPosition(h.group.matrix).sub(at));
+      if (d.length() > 1e-3) out.add(d.normalize());
+    }
+  }
+  if (out.length() > 1e-3) return out.normalize();
+  return new THREE.Vector3(0.8, -1.1, 0).normalize();
+}
+
+function frameScene(views) {
   // The furniture and what is in it, not the room's walls (nor a cloud of
   // the whole room), so that the objects fill the view.
   const box = new THREE.Box3();
@@ -330,11 +379,19 @@ function frameScene() {
   if (box.isEmpty()) box.expandByObject(mapRoot);
   if (box.isEmpty()) return;
   const c = box.getCenter(new THREE.Vector3());
-  const size = box.getSize(new THREE.Vector3()).length();
+  const radius = box.getSize(new THREE.Vector3()).length() / 2;
+  // Far enough for the bounding sphere to fit the narrower field of view,
+  // from 30 degrees above the horizon.
+  const vfov = THREE.MathUtils.degToRad(camera.fov);
+  const hfov = 2 * Math.atan(Math.tan(vfov / 2) * camera.aspect);
+  const dist = radius / Math.sin(Math.min(vfov, hfov) / 2);
+  const side = viewSide(c, views);
+  const elev = THREE.MathUtils.degToRad(30);
+  state.viewSide = side.toArray();
   controls.target.copy(c);
-  camera.position.copy(c).add(new THREE.Vector3(0.8, -1.1, 0.7).multiplyScalar(size * 0.8));
-  camera.near = size / 500;
-  camera.far = size * 20;
+  camera.position.copy(c).addScaledVector(side, dist * Math.cos(elev)).add(new THREE.Vector3(0, 0, dist * Math.sin(elev)));
+  camera.near = radius / 250;
+  camera.far = radius * 40;
   camera.updateProjectionMatrix();
   controls.update();
 }
@@ -493,20 +550,33 @@ $('query').addEventListener('keydown', (e) => {
 async function start() {
   resize();
   state.marks = { start: performance.now() };
-  const summary = await getJson('/api/map');
-  state.marks.summary = performance.now();
-  if (summary.maps.length) $('title').textContent = summary.maps.map((m) => m.label).join(', ');
+  const [summary, list] = await Promise.all([
+    prefetched('map', '/api/map').then((x) => { state.marks.summary = performance.now(); return x; }),
+    prefetched('objects', '/api/objects').then((x) => { state.marks.objectsReply = performance.now(); return x; }),
+  ]);
+  if (summary.maps.length) $('title').textContent = summary.maps.map((m) => (m.label === m.iri ? localName(m.iri) : m.label)).join(', ');
   state.times = summary.times;
   const slider = $('time');
   slider.max = String(state.times.length);  // the last position is "now"
   slider.value = slider.max;
-  await Promise.all([loadMapFile(summary.files).then(() => { state.marks.mapFile = performance.now(); }),
-    loadObjects().then(() => { state.marks.objects = performance.now(); })]);
-  frameScene();
+  await loadObjects(list);
+  state.marks.objects = performance.now();
+  // The boxes are drawn first; the mesh (megabytes to fetch, parse and
+  // upload) joins them when it is in, so the first view never waits for it.
+  const mapLoaded = loadMapFile(summary.files).then(() => {
+    state.marks.mapFile = performance.now();
+    requestRender();
+  });
+  const shown = () => [...state.objects.values()].filter((e) => e.group.visible && e.mesh).length;
+  if (!shown()) await mapLoaded;  // nothing else to frame
+  frameScene(summary.views);
   state.ready = true;
-  const shown = [...state.objects.values()].filter((e) => e.group.visible && e.mesh).length;
-  $('status').textContent = shown + ' objects' + (state.mapFile ? ', ' + state.mapFile.kind + ' ' + state.mapFile.name : '');
+  const status = () => shown() + ' objects' + (state.mapFile ? ', ' + state.mapFile.kind + ' ' + state.mapFile.name : '');
+  $('status').textContent = status() + (state.mapFile && state.marks.mapFile === undefined ? ' (loading)' : '');
   requestRender();
+  await mapLoaded;
+  state.mapReady = true;
+  $('status').textContent = status();
 }
 start().catch((e) => {
   state.errors.push(String(e));
@@ -548,6 +618,7 @@ window.somkb = {
     return { nonBackground: n, total: w * h };
   },
   triangles: () => renderer.info.render.triangles,
+  camera: () => ({ position: camera.position.toArray(), target: controls.target.toArray() }),
   // Orbits the camera by `frames` steps, one rendered frame per animation
   // frame; returns each frame's render time and the frame-to-frame intervals (ms).
   orbit: (frames) => new Promise((resolve) => {
