@@ -148,6 +148,9 @@ class HttpServer::Impl {
     http_.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
     http_.set_payload_max_length(opt_.max_body_bytes);
     http_.set_keep_alive_timeout(2);
+    // httplib closes a keep-alive connection after 5 requests by default: a
+    // console asking in a loop would pay a new connection every fifth ask.
+    http_.set_keep_alive_max_count(1000);
     http_.set_tcp_nodelay(true);
     http_.set_pre_routing_handler(
         [this](const httplib::Request& req, httplib::Response& res) { return Guard(req, res); });

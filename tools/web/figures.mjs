@@ -4,9 +4,12 @@
 // on this GPU-less machine): page load to first frame, frame time while
 // orbiting a 60k-triangle mesh (median, p99), and asks over HTTP against the
 // socket's in the same run (p50/p99 of the paper's query), on the demo
-// kitchen (data/kitchen.ttl) with a generated mesh as its map's CAD model.
-// node tools/web/figures.mjs SOMKB_EXE OUT_DIR [--loads N] [--frames N] [--asks N]
+// kitchen (data/kitchen.ttl) with a generated mesh as its map's CAD model, or
+// on a KB given by --kb (e.g. tools/demo's built.db with its textured mesh.glb).
+// Each load prints where its time went (ms since navigation start).
+// node tools/web/figures.mjs SOMKB_EXE OUT_DIR [--kb DB] [--loads N] [--frames N] [--asks N]
 import fs from 'node:fs';
+import http from 'node:http';
 import net from 'node:net';
 import path from 'node:path';
 import {
@@ -20,7 +23,7 @@ const opt = (name, def) => {
   return i >= 0 ? Number(args[i + 1]) : def;
 };
 if (!somkb || !out) {
-  console.error('usage: node tools/web/figures.mjs SOMKB_EXE OUT_DIR [--loads N] [--frames N] [--asks N]');
+  console.error('usage: node tools/web/figures.mjs SOMKB_EXE OUT_DIR [--kb DB] [--loads N] [--frames N] [--asks N]');
   process.exit(2);
 }
 const loads = opt('--loads', 5), frames = opt('--frames', 300), asks = opt('--asks', 200);
@@ -31,9 +34,15 @@ if (reason) {
 }
 
 fs.mkdirSync(out, { recursive: true });
-const mesh = path.join(out, 'mesh_60k.ply');
-writePly(mesh, { triangles: 60000 });
-const db = makeKitchenKb(somkb, path.join(out, 'kb'), { mesh });
+const kbIndex = args.indexOf('--kb');
+let db;
+if (kbIndex >= 0) {
+  db = path.resolve(args[kbIndex + 1]);
+} else {
+  const mesh = path.join(out, 'mesh_60k.ply');
+  writePly(mesh, { triangles: 60000 });
+  db = makeKitchenKb(somkb, path.join(out, 'kb'), { mesh });
+}
 const socket = path.join(out, 'figures.sock');
 const { url, child } = await serve(somkb, db, ['--socket', socket]);
 const ms = (x) => x.toFixed(1);
@@ -66,19 +75,36 @@ const browser = await launch(chromium, chromiumPath);
 console.log(`load average at start: ${fs.readFileSync('/proc/loadavg', 'utf8').split(' ').slice(0, 3).join(' ')} (2 cores)`);
 try {
   // Page load to first frame: fresh page each time (nothing cached).
-  const firstFrame = [], wall = [];
+  const firstFrame = [], mapFrame = [], wall = [];
   let triangles = 0;
   for (let i = 0; i < loads; i++) {
     const ctx = await browser.newContext({ viewport: { width: 1280, height: 800 } });
     const { page, wallMs } = await openPage(ctx, url);
-    firstFrame.push(await page.evaluate(() => window.somkb.state.firstFrameMs));
-    console.log('load ' + i + ': ' + JSON.stringify(await page.evaluate(() => ({ ...window.somkb.state.marks, firstFrame: window.somkb.state.firstFrameMs }))));
+    const t = await page.evaluate(() => {
+      const s = window.somkb.state, r = (x) => (x === undefined || x === null ? x : Math.round(x));
+      const nav = performance.getEntriesByType('navigation')[0];
+      const res = {};
+      for (const e of performance.getEntriesByType('resource')) {
+        res[e.name.replace(/^https?:\/\/[^/]+/, '').replace(/\?.*$/, '')] = [r(e.startTime), r(e.responseEnd)];
+      }
+      const marks = {};
+      for (const [k, v] of Object.entries(s.marks)) marks[k] = Array.isArray(v) ? v.map(r) : r(v);
+      return { html: r(nav.responseEnd), domContentLoaded: r(nav.domContentLoadedEventEnd), ...marks,
+        firstFrame: r(s.firstFrameMs), mapFrame: r(s.mapFrameMs), fetched: res, firstFrameMs: s.firstFrameMs, mapFrameMs: s.mapFrameMs };
+    });
+    firstFrame.push(t.firstFrameMs);
+    mapFrame.push(t.mapFrameMs ?? NaN);
+    delete t.firstFrameMs;
+    delete t.mapFrameMs;
+    console.log('load ' + i + ': ' + JSON.stringify(t));
     wall.push(wallMs);
     triangles = await page.evaluate(() => window.somkb.triangles());
     if (i < loads - 1) await ctx.close();
     else {
-      console.log(`page: ${triangles} triangles drawn (60k-triangle mesh + ${await page.evaluate(() => window.somkb.boxCount())} boxes), 1280x800, headless chromium ${browser.version()} (SwiftShader)`);
-      console.log(`page load to first frame: median ${ms(percentile(firstFrame, 50))} ms over ${loads} loads (max ${ms(Math.max(...firstFrame))}); goto-to-ready wall median ${ms(percentile(wall, 50))} ms`);
+      const file = await page.evaluate(() => window.somkb.state.mapFile && window.somkb.state.mapFile.name);
+      console.log(`page: ${triangles} triangles drawn (map ${file} + ${await page.evaluate(() => window.somkb.boxCount())} boxes), 1280x800, headless chromium ${browser.version()} (SwiftShader)`);
+      console.log(`page load to first frame (objects): median ${ms(percentile(firstFrame, 50))} ms over ${loads} loads (max ${ms(Math.max(...firstFrame))}); ` +
+        `to the first frame with the map file: median ${ms(percentile(mapFrame, 50))} ms (max ${ms(Math.max(...mapFrame))}); goto-to-both wall median ${ms(percentile(wall, 50))} ms`);
       // Orbit the mesh: one rendered frame per animation frame.
       await page.evaluate(() => window.somkb.orbit(5));  // warm-up (shader compile)
       const o = await page.evaluate((n) => window.somkb.orbit(n), frames);
@@ -101,22 +127,43 @@ try {
     const text = await r.text();
     if (!text.includes('"done":true')) throw new Error('HTTP ask failed: ' + text);
   };
-  for (let i = 0; i < 20; i++) { await httpAsk(); await sock.ask(PAPER_QUERY); }
-  const th = [], ts = [];
+  // The same over node's http module on one kept-alive connection: what the
+  // server costs, without fetch's own (undici's) per-request overhead.
+  const agent = new http.Agent({ keepAlive: true, maxSockets: 1 });
+  const body = JSON.stringify({ query: PAPER_QUERY });
+  const u = new URL('/api/ask', url);
+  const agentAsk = () => new Promise((resolve, reject) => {
+    const req = http.request({ host: u.hostname, port: u.port, path: u.pathname, method: 'POST', agent,
+      headers: { 'Content-Type': 'application/json', 'Content-Length': Buffer.byteLength(body) } }, (res) => {
+      let text = '';
+      res.on('data', (d) => { text += d; });
+      res.on('end', () => (text.includes('"done":true') ? resolve() : reject(new Error('HTTP ask failed: ' + text))));
+    });
+    req.on('error', reject);
+    req.end(body);
+  });
+  for (let i = 0; i < 20; i++) { await httpAsk(); await agentAsk(); await sock.ask(PAPER_QUERY); }
+  const th = [], ta = [], ts = [];
   for (let i = 0; i < asks; i++) {
     let t0 = performance.now();
     await httpAsk();
     th.push(performance.now() - t0);
+    t0 = performance.now();
+    await agentAsk();
+    ta.push(performance.now() - t0);
     t0 = performance.now();
     const line = await sock.ask(PAPER_QUERY);
     ts.push(performance.now() - t0);
     if (!line.done) throw new Error('socket ask failed: ' + JSON.stringify(line));
   }
   sock.close();
+  agent.destroy();
   const r = (a, b) => (a / b).toFixed(2);
-  console.log(`ask (paper query) over HTTP: p50 ${ms(percentile(th, 50))} ms, p99 ${ms(percentile(th, 99))} ms; ` +
+  console.log(`ask (paper query) over HTTP with fetch: p50 ${ms(percentile(th, 50))} ms, p99 ${ms(percentile(th, 99))} ms; ` +
+    `with node:http keep-alive: p50 ${ms(percentile(ta, 50))} ms, p99 ${ms(percentile(ta, 99))} ms; ` +
     `socket: p50 ${ms(percentile(ts, 50))} ms, p99 ${ms(percentile(ts, 99))} ms; ` +
-    `HTTP/socket p50 ${r(percentile(th, 50), percentile(ts, 50))}x, p99 ${r(percentile(th, 99), percentile(ts, 99))}x (${asks} each, interleaved)`);
+    `fetch/socket p50 ${r(percentile(th, 50), percentile(ts, 50))}x, p99 ${r(percentile(th, 99), percentile(ts, 99))}x; ` +
+    `node:http/socket p50 ${r(percentile(ta, 50), percentile(ts, 50))}x, p99 ${r(percentile(ta, 99), percentile(ts, 99))}x (${asks} each, interleaved)`);
 } finally {
   await browser.close();
   await stop(child);

@@ -20,6 +20,7 @@ const HIGHLIGHT = new THREE.Color(0xffd400);
 const $ = (id) => document.getElementById(id);
 const view = $('view');
 const state = {
+  marks: { module: performance.now() },  // ms since navigation: where a load's time went
   ready: false,
   firstFrameMs: null,
   objects: new Map(),  // IRI -> {data, group, mesh, edges, label}
@@ -36,7 +37,10 @@ const state = {
 
 // No MSAA: on a machine without a GPU (SwiftShader) it multiplies the
 // cost of every frame; the boxes' edges are lines anyway.
-const renderer = new THREE.WebGLRenderer({ antialias: false, powerPreference: 'high-performance' });
+const early = window.somkbPrefetch || {};
+const renderer = new THREE.WebGLRenderer(early.gl
+  ? { canvas: early.canvas, context: early.gl, antialias: false }
+  : { antialias: false, powerPreference: 'high-performance' });
 renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
 renderer.setClearColor(0xf4f5f7);
 view.appendChild(renderer.domElement);
@@ -45,6 +49,7 @@ labels.domElement.style.position = 'absolute';
 labels.domElement.style.top = '0';
 labels.domElement.style.pointerEvents = 'none';
 view.appendChild(labels.domElement);
+state.marks.renderer = performance.now();
 
 const scene = new THREE.Scene();
 THREE.Object3D.DEFAULT_UP.set(0, 0, 1);  // KnowRob's maps are z-up
@@ -82,10 +87,16 @@ function requestRender() {
   requestAnimationFrame(() => { renderQueued = false; renderNow(); });
 }
 function renderNow() {
+  const t0 = performance.now();
   renderer.render(scene, camera);
   labels.render(scene, camera);
   state.frames++;
-  if (state.ready && state.firstFrameMs === null) state.firstFrameMs = performance.now();
+  if (state.frames <= 3) state.marks['render' + state.frames] = [t0, performance.now()];
+  if (state.ready && state.firstFrameMs === null) {
+    state.firstFrameMs = performance.now();
+    // After this frame is shown, not within it.
+    if (state.onFirstFrame) setTimeout(state.onFirstFrame, 0);
+  }
   if (state.mapFrameMs === null && mapRoot.children.length) state.mapFrameMs = performance.now();
 }
 controls.addEventListener('change', requestRender);
@@ -172,12 +183,23 @@ async function ask(query, onLine, extra = {}) {
 
 // --------------------------------------------------------------- map file
 
-async function loadMapFile(files) {
+// Fetched at once, parsed only after `drawn` (the first frame with the
+// objects): parsing megabytes on the main thread would hold that frame back.
+async function loadMapFile(files, drawn) {
   const file = files.find((f) => f.kind === 'mesh') || files.find((f) => f.kind === 'cloud');
   if (!file) return;
   state.mapFile = file;
+  const bytes = fetch(file.url).then(async (r) => {
+    if (!r.ok) throw new Error(file.url + ': ' + (await r.text()));
+    return r.arrayBuffer();
+  });
+  const data = await bytes;
+  state.marks.mapBytes = performance.now();
+  await drawn;
   if (file.name.endsWith('.glb') || file.name.endsWith('.gltf')) {
-    const gltf = await new GLTFLoader().loadAsync(file.url);
+    // A .gltf's other files are relative to its URL.
+    const base = file.url.slice(0, file.url.lastIndexOf('/') + 1);
+    const gltf = await new GLTFLoader().parseAsync(file.name.endsWith('.glb') ? data : new TextDecoder().decode(data), base);
     // The atlas is made of photographs, lit as they were taken: unlit drawing
     // shows them as they are and costs a texture lookup per pixel, not PBR.
     gltf.scene.traverse((m) => {
@@ -191,7 +213,7 @@ async function loadMapFile(files) {
     mapRoot.add(gltf.scene);
     return;
   }
-  const geom = await new PLYLoader().loadAsync(file.url);
+  const geom = new PLYLoader().parse(data);
   if (geom.index) {
     geom.computeVertexNormals();
     const mat = new THREE.MeshLambertMaterial({
@@ -220,7 +242,9 @@ function buildObject(o) {
     // room stays visible through them.
     entry.slab = Math.max(x, y, z) > 1.5 && Math.min(x, y, z) < 0.15;
     const geom = new THREE.BoxGeometry(x, y, z);
-    entry.mesh = new THREE.Mesh(geom, new THREE.MeshLambertMaterial({
+    // Unlit: one shader program fewer to compile before the first frame
+    // (seconds on SwiftShader), and the edges show the shape anyway.
+    entry.mesh = new THREE.Mesh(geom, new THREE.MeshBasicMaterial({
       color: colour, transparent: true, opacity: 0.35, depthWrite: false,
     }));
     entry.mesh.userData.iri = o.iri;
@@ -549,7 +573,7 @@ $('query').addEventListener('keydown', (e) => {
 
 async function start() {
   resize();
-  state.marks = { start: performance.now() };
+  state.marks.start = performance.now();
   const [summary, list] = await Promise.all([
     prefetched('map', '/api/map').then((x) => { state.marks.summary = performance.now(); return x; }),
     prefetched('objects', '/api/objects').then((x) => { state.marks.objectsReply = performance.now(); return x; }),
@@ -563,12 +587,15 @@ async function start() {
   state.marks.objects = performance.now();
   // The boxes are drawn first; the mesh (megabytes to fetch, parse and
   // upload) joins them when it is in, so the first view never waits for it.
-  const mapLoaded = loadMapFile(summary.files).then(() => {
+  let frameDrawn;
+  const drawn = new Promise((resolve) => { frameDrawn = resolve; });
+  state.onFirstFrame = frameDrawn;
+  const mapLoaded = loadMapFile(summary.files, drawn).then(() => {
     state.marks.mapFile = performance.now();
     requestRender();
   });
   const shown = () => [...state.objects.values()].filter((e) => e.group.visible && e.mesh).length;
-  if (!shown()) await mapLoaded;  // nothing else to frame
+  if (!shown()) { frameDrawn(); await mapLoaded; }  // nothing else to frame
   frameScene(summary.views);
   state.ready = true;
   const status = () => shown() + ' objects' + (state.mapFile ? ', ' + state.mapFile.kind + ' ' + state.mapFile.name : '');
