@@ -47,6 +47,35 @@ const socket = path.join(out, 'figures.sock');
 const { url, child } = await serve(somkb, db, ['--socket', socket]);
 const ms = (x) => x.toFixed(1);
 
+// CPU seconds used so far by this script's descendants: chromium's processes
+// (with the children they reaped) and the server apart. On a loaded machine
+// the wall times above mostly wait for a core; this is the work a load is.
+function cpuSeconds() {
+  const procs = new Map();
+  for (const d of fs.readdirSync('/proc')) {
+    if (!/^\d+$/.test(d)) continue;
+    try {
+      const stat = fs.readFileSync(`/proc/${d}/stat`, 'utf8');
+      const f = stat.slice(stat.lastIndexOf(')') + 2).split(' ');
+      // fields from the state on: ppid is 2nd; utime, stime, cutime, cstime 12th-15th
+      procs.set(Number(d), { ppid: Number(f[1]), ticks: Number(f[11]) + Number(f[12]) + Number(f[13]) + Number(f[14]) });
+    } catch { /* gone meanwhile */ }
+  }
+  const mine = new Set([process.pid]);
+  let grew = true;
+  while (grew) {
+    grew = false;
+    for (const [pid, p] of procs) if (!mine.has(pid) && mine.has(p.ppid)) { mine.add(pid); grew = true; }
+  }
+  let browserTicks = 0, serverTicks = 0;
+  for (const pid of mine) {
+    if (pid === process.pid) continue;
+    if (pid === child.pid) serverTicks += procs.get(pid).ticks;
+    else browserTicks += procs.get(pid).ticks;
+  }
+  return { browser: browserTicks / 100, server: serverTicks / 100 };
+}
+
 // One ask on the Unix socket: the time to its done line.
 function socketAsker() {
   const conn = net.createConnection(socket);
@@ -75,11 +104,30 @@ const browser = await launch(chromium, chromiumPath);
 console.log(`load average at start: ${fs.readFileSync('/proc/loadavg', 'utf8').split(' ').slice(0, 3).join(' ')} (2 cores)`);
 try {
   // Page load to first frame: fresh page each time (nothing cached).
-  const firstFrame = [], mapFrame = [], wall = [];
+  const firstFrame = [], mapFrame = [], wall = [], cpuBrowser = [], cpuServer = [];
+  // The floor under any page's figure in the same run: a fresh context that
+  // makes a WebGL context and clears it once (SwiftShader starting up).
+  const bareWall = [], bareCpu = [];
+  for (let i = 0; i < loads; i++) {
+    const ctx = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+    const cpu0 = cpuSeconds(), t0 = Date.now();
+    const page = await ctx.newPage();
+    await page.setContent('<canvas id="c" width="880" height="800"></canvas><script>' +
+      'const gl = document.getElementById("c").getContext("webgl2"); gl.clearColor(1, 0, 0, 1);' +
+      'gl.clear(gl.COLOR_BUFFER_BIT); requestAnimationFrame(() => { window.done = performance.now(); });</script>');
+    await page.waitForFunction(() => window.done !== undefined, null, { timeout: 120000 });
+    bareWall.push(Date.now() - t0);
+    bareCpu.push((cpuSeconds().browser - cpu0.browser) * 1000);
+    await ctx.close();
+  }
   let triangles = 0;
   for (let i = 0; i < loads; i++) {
     const ctx = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+    const cpu0 = cpuSeconds();
     const { page, wallMs } = await openPage(ctx, url);
+    const cpu1 = cpuSeconds();
+    cpuBrowser.push((cpu1.browser - cpu0.browser) * 1000);
+    cpuServer.push((cpu1.server - cpu0.server) * 1000);
     const t = await page.evaluate(() => {
       const s = window.somkb.state, r = (x) => (x === undefined || x === null ? x : Math.round(x));
       const nav = performance.getEntriesByType('navigation')[0];
@@ -105,6 +153,8 @@ try {
       console.log(`page: ${triangles} triangles drawn (map ${file} + ${await page.evaluate(() => window.somkb.boxCount())} boxes), 1280x800, headless chromium ${browser.version()} (SwiftShader)`);
       console.log(`page load to first frame (objects): median ${ms(percentile(firstFrame, 50))} ms over ${loads} loads (max ${ms(Math.max(...firstFrame))}); ` +
         `to the first frame with the map file: median ${ms(percentile(mapFrame, 50))} ms (max ${ms(Math.max(...mapFrame))}); goto-to-both wall median ${ms(percentile(wall, 50))} ms`);
+      console.log(`CPU per load (goto to the frame with the map file): chromium median ${ms(percentile(cpuBrowser, 50))} ms, server median ${ms(percentile(cpuServer, 50))} ms; ` +
+        `a bare WebGL page in a fresh context (same run): wall median ${ms(percentile(bareWall, 50))} ms, chromium CPU median ${ms(percentile(bareCpu, 50))} ms`);
       // Orbit the mesh: one rendered frame per animation frame.
       await page.evaluate(() => window.somkb.orbit(5));  // warm-up (shader compile)
       const o = await page.evaluate((n) => window.somkb.orbit(n), frames);
