@@ -4,8 +4,9 @@
 // and an opened RGB-D view from one viewpoint and the handle's trajectory.
 // The joint is learnt from the trajectory; the opened view is registered to
 // the closed one on the static scene (temporal difference registration); the
-// points that moved and that the inverse of the learnt motion brings back
-// onto the closed scene form the front, measured from their extent.
+// closed view's points that are gone in the opened view and that the learnt
+// motion carries onto the opened scene form the front, measured from their
+// extent in the front plane.
 // Thread safety: ProcessEpisode is pure and may run concurrently.
 #pragma once
 
@@ -26,9 +27,16 @@ struct EpisodeOptions {
   double back_projection_m =
       0.03;  // moved back by the joint, a front point lies this close to
              // the closed scene (a door's inner face is its thickness behind)
-  double cluster_distance_m = 0.02;  // moving points closer than this are one cluster
-  int pixel_stride = 2;              // every k-th pixel of each view is used
-  bool register_views = true;        // ICP of opened onto closed (false: trust the camera poses)
+  double cluster_distance_m = 0.02;        // moving points closer than this are one cluster
+  int pixel_stride = 1;                    // every k-th pixel of the opened view is differenced
+  double registration_voxel_m = 0.02;      // finest ICP level of the two views
+  int registration_iterations = 10;        // ICP iterations per level
+  double max_registration_step_m = 0.05;   // ICP's correction of the camera poses is kept
+  double max_registration_step_deg = 3.0;  //   up to these (larger: ICP followed the part)
+  int front_pixel_stride = 1;              // every k-th pixel of the closed view, for the front
+  double front_layer_m = 0.01;      // front points lie this close to the front's median plane
+  double hinge_tolerance_m = 0.01;  // a door's front reaches at most this far past its hinge
+  bool register_views = true;       // ICP of opened onto closed (false: trust the camera poses)
   ArticulationOptions articulation;
   // Returns an error naming the first bad field.
   Status Validate() const;
@@ -61,10 +69,12 @@ struct EpisodeResult {
   std::vector<StampedPose> trajectory;  // the handle trajectory as read
   MeasuredFront front;
   Eigen::Isometry3d T_closed_opened = Eigen::Isometry3d::Identity();  // registration result
-  double registration_fitness = 0.0;  // ICP inlier fraction (0 when not registered)
-  int moved_points = 0;               // points of the opened view that moved
-  int cluster_points = 0;             // of them, in the largest cluster
-  double seconds = 0.0;               // wall time of ProcessEpisode
+  double registration_fitness = 0.0;   // ICP inlier fraction (0 when not registered)
+  bool registration_rejected = false;  // ICP moved the camera too far; the poses were kept
+  int moved_points = 0;                // points of the opened view that moved
+  int cluster_points = 0;              // of them, in the largest cluster
+  double seconds = 0.0;                // wall time of ProcessEpisode
+  double register_seconds = 0.0;       // of it, preprocessing and ICP of the two views
 };
 
 // Reads an episode folder (rgb/, depth/, rgb.txt, depth.txt, groundtruth.txt

@@ -66,7 +66,7 @@ std::vector<TrajectorySample> Door50() {
 struct Row {
   std::string id, type_truth, type_learnt;
   double axis_deg = 0, hinge_m = std::nan(""), range_err = 0, width_err = std::nan(""),
-         height_err = std::nan(""), seconds = 0;
+         height_err = std::nan(""), seconds = 0, register_seconds = 0;
   bool ok = false;
   bool complete = false;
   std::string error;
@@ -150,6 +150,7 @@ int main(int argc, char** argv) {
       }
       row.ok = true;
       row.seconds = r->seconds;
+      row.register_seconds = r->register_seconds;
       row.complete = r->front.complete;
       const ArticulationModel& m = r->joint;
       row.type_learnt = JointModelTypeName(m.type);
@@ -189,7 +190,7 @@ int main(int argc, char** argv) {
   std::printf("%-22s %-9s %-9s %8s %8s %9s %9s %9s %7s\n", "episode", "truth", "learnt", "axis_deg",
               "hinge_mm", "range_err", "width_mm", "height_mm", "time_s");
   int right = 0, ok = 0, cut = 0;
-  std::vector<double> axis, hinge, range_m, range_deg, width, height, secs;
+  std::vector<double> axis, hinge, range_m, range_deg, width, height, secs, reg_secs;
   for (const Row& r : rows) {
     if (!r.ok) {
       std::printf("%-22s %-9s FAILED: %s\n", r.id.c_str(), r.type_truth.c_str(), r.error.c_str());
@@ -207,6 +208,7 @@ int main(int argc, char** argv) {
     if (r.complete && std::isfinite(r.height_err)) height.push_back(std::fabs(r.height_err));
     cut += !r.complete;
     secs.push_back(r.seconds);
+    reg_secs.push_back(r.register_seconds);
   }
   std::printf("\nepisodes %zu (processed %d), joint type right %d (%.1f%%)\n", rows.size(), ok,
               right, rows.empty() ? 0.0 : 100.0 * right / static_cast<double>(rows.size()));
@@ -221,14 +223,14 @@ int main(int argc, char** argv) {
       Quantile(range_deg, 1.0));
   std::printf(
       "front |error| mm over %zu whole fronts (%d cut by the image border): width median %.1f "
-      "(95th %.1f), height median %.1f (95th %.1f) (goal median <= 5)\n",
-      width.size(), cut, Quantile(width, 0.5), Quantile(width, 0.95), Quantile(height, 0.5),
-      Quantile(height, 0.95));
+      "(95th %.1f, max %.1f), height median %.1f (95th %.1f, max %.1f) (goal median <= 5)\n",
+      width.size(), cut, Quantile(width, 0.5), Quantile(width, 0.95), Quantile(width, 1.0),
+      Quantile(height, 0.5), Quantile(height, 0.95), Quantile(height, 1.0));
   std::printf("learn one 50-point trajectory: median %.3f ms over %zu runs (goal <= 1 ms)\n",
               Quantile(learn_ms, 0.5), learn_ms.size());
   std::printf(
       "one episode (read, register, difference, front, learn): median %.2f s, max %.2f s "
-      "(goal <= 2 s)\n",
-      Quantile(secs, 0.5), Quantile(secs, 1.0));
+      "(goal <= 2 s); of it registration median %.2f s, max %.2f s\n",
+      Quantile(secs, 0.5), Quantile(secs, 1.0), Quantile(reg_secs, 0.5), Quantile(reg_secs, 1.0));
   return ok == static_cast<int>(rows.size()) ? 0 : 1;
 }
