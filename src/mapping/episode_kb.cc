@@ -10,6 +10,7 @@
 #include "somkb/reason/knowledge_base.h"
 #include "somkb/som/vocabulary.h"
 #include "somkb/som/writer.h"
+#include "somkb/store/triple_store.h"
 
 namespace somkb::mapping {
 namespace {
@@ -27,6 +28,18 @@ const reason::Value* Binding(const reason::Solution& s, std::string_view name) {
   return nullptr;
 }
 
+// The measured front as a box `depth` deep behind its face.
+geometry::OrientedBox FrontSlab(const MeasuredFront& f, double depth) {
+  geometry::OrientedBox box;
+  box.pose.linear().col(0) = -f.normal;
+  box.pose.linear().col(1) = f.width_axis;
+  box.pose.linear().col(2) = f.height_axis;
+  box.pose.translation() = f.centre - f.normal * (depth / 2.0);
+  box.size = Eigen::Vector3d(depth, f.width_m, f.height_m);
+  box.has_size = true;
+  return box;
+}
+
 // The part's box, closed, in KnowRob's axes: x into the cupboard (depth),
 // y along the front's width, z up the front (x = -normal makes it right-handed
 // because width_axis = normal x height_axis).
@@ -34,18 +47,8 @@ geometry::OrientedBox PartBox(const EpisodeResult& r,
                               bool drawer,
                               const EpisodeRecordOptions& options) {
   const MeasuredFront& f = r.front;
-  const double depth =
-      drawer ? (f.depth_m > 0.0 ? f.depth_m : options.drawer_depth_m) : options.door_thickness_m;
-  geometry::OrientedBox box;
-  Eigen::Matrix3d R;
-  R.col(0) = -f.normal;
-  R.col(1) = f.width_axis;
-  R.col(2) = f.height_axis;
-  box.pose.linear() = R;
-  box.pose.translation() = f.centre - f.normal * (depth / 2.0);
-  box.size = Eigen::Vector3d(depth, f.width_m, f.height_m);
-  box.has_size = true;
-  return box;
+  return FrontSlab(f, drawer ? (f.depth_m > 0.0 ? f.depth_m : options.drawer_depth_m)
+                             : options.door_thickness_m);
 }
 
 struct Existing {
@@ -54,10 +57,14 @@ struct Existing {
   std::string container;
 };
 
-// The map's object whose box overlaps `box` most, above `min_iou`; containers
-// (cupboards) are not candidates: a drawer's box lies inside its cupboard's.
+// The map's object whose box overlaps the measured front most, above
+// `min_iou`. Each candidate is compared with the front made as deep as the
+// candidate is along the front's normal, so that a front the map took for a
+// door (a thin board) still matches the drawer the episode found, and the
+// other way round. Containers are not candidates: a drawer's box lies inside
+// its cupboard's.
 Result<std::optional<Existing>> FindExisting(const reason::KnowledgeBase& kb,
-                                             const geometry::OrientedBox& box,
+                                             const MeasuredFront& front,
                                              double min_iou) {
   SOMKB_ASSIGN_OR_RETURN(
       auto solutions,
@@ -88,17 +95,83 @@ Result<std::optional<Existing>> FindExisting(const reason::KnowledgeBase& kb,
       size(k) = x.value_or(0.0);
     }
     if (!ok || !(size.prod() > 0.0)) continue;
-    const double iou = geometry::IoU(geometry::OrientedBox::FromRowMajor(m, size), box);
+    const geometry::OrientedBox theirs = geometry::OrientedBox::FromRowMajor(m, size);
+    double depth = 0.0;
+    for (int k = 0; k < 3; ++k)
+      depth += std::fabs(theirs.pose.linear().col(k).dot(front.normal)) * size(k);
+    const double iou = geometry::IoU(theirs, FrontSlab(front, std::max(depth, 1e-3)));
     if (iou > min_iou && (!best || iou > best->iou)) best = Existing{o->text, iou, {}};
   }
   if (best) {
-    SOMKB_ASSIGN_OR_RETURN(auto wholes,
-                           kb.AskAll("rdf_has(C, knowrob:properPhysicalParts, '" + best->iri +
-                                     "'), rdfs_individual_of(C, knowrob:'Cupboard')"));
+    // The interpretation calls a body with doors a Cupboard, one holding only
+    // drawers a Cabinet-PieceOfFurniture; either contains the part.
+    SOMKB_ASSIGN_OR_RETURN(
+        auto wholes, kb.AskAll("rdf_has(C, knowrob:properPhysicalParts, '" + best->iri +
+                               "'), once((rdfs_individual_of(C, knowrob:'Cupboard') ; "
+                               "rdfs_individual_of(C, knowrob:'Cabinet-PieceOfFurniture')))"));
     if (!wholes.empty())
       if (const reason::Value* c = Binding(wholes.front(), "C")) best->container = c->text;
   }
   return best;
+}
+
+// What the KB states of a part's joints (object_joint/3): every statement
+// about each joint and its direction and origin, the statements naming the
+// joint, and the part's hingedTo / prismaticallyConnectedTo; and the part's
+// dimensions and openingTrajectory link. The episode's replace them rather
+// than standing beside them.
+struct OldJoints {
+  std::vector<som::Statement> statements;
+  int count = 0;
+};
+
+Result<OldJoints> OldJointsOf(reason::KnowledgeBase& kb, const std::string& part) {
+  SOMKB_ASSIGN_OR_RETURN(auto solutions, kb.AskAll("object_joint('" + part + "', J, _)"));
+  OldJoints out;
+  const store::Snapshot snap = kb.store().GetSnapshot();
+  auto take = [&](const store::QuadPattern& pattern, std::vector<store::TermId>* objects) {
+    snap.Scan(pattern, [&](const store::Quad& q) {
+      out.statements.push_back(
+          {snap.Get(q.s).ToTerm(), snap.Get(q.p).ToTerm(), snap.Get(q.o).ToTerm()});
+      if (objects != nullptr) objects->push_back(q.o);
+      return true;
+    });
+  };
+  auto id = [&](std::string_view iri) { return snap.LookupIri(iri); };
+  for (const auto& s : solutions) {
+    const reason::Value* j = Binding(s, "J");
+    if (j == nullptr) continue;
+    const auto joint = id(j->text);
+    if (!joint) continue;
+    ++out.count;
+    for (std::string_view p : {v::kDirection, v::kOrigin}) {
+      const auto pid = id(p);
+      if (!pid) continue;
+      std::vector<store::TermId> hung;
+      take({.s = *joint, .p = *pid}, &hung);
+      for (store::TermId x : hung)
+        if (snap.Get(x).kind == store::TermKind::kIri) take({.s = x}, nullptr);
+    }
+    take({.s = *joint}, nullptr);
+    take({.o = *joint}, nullptr);
+  }
+  const auto part_id = id(part);
+  if (!part_id) return out;
+  if (out.count > 0)
+    for (std::string_view p : {v::kHingedTo, v::kPrismaticallyConnectedTo})
+      if (const auto pid = id(p)) take({.s = *part_id, .p = *pid}, nullptr);
+  // The episode's measurement and trajectory replace the map's: one size and
+  // one openingTrajectory per part (an earlier trajectory stays, unlinked).
+  for (std::string_view p :
+       {v::kDepthOfObject, v::kWidthOfObject, v::kHeightOfObject, v::kOpeningTrajectory})
+    if (const auto pid = id(p)) take({.s = *part_id, .p = *pid}, nullptr);
+  return out;
+}
+
+// The container's box where the map has none: the front's rectangle, as deep
+// behind it as a cupboard (or the drawer's box, when deeper).
+geometry::OrientedBox ContainerBox(const EpisodeResult& r, const EpisodeRecordOptions& options) {
+  return FrontSlab(r.front, std::max(options.container_depth_m, r.front.depth_m));
 }
 
 }  // namespace
@@ -110,6 +183,8 @@ Status EpisodeRecordOptions::Validate() const {
     return InvalidArgumentError("episode_kb: drawer_depth_m must be positive");
   if (!(door_thickness_m > 0.0))
     return InvalidArgumentError("episode_kb: door_thickness_m must be positive");
+  if (!(container_depth_m > 0.0))
+    return InvalidArgumentError("episode_kb: container_depth_m must be positive");
   return Status::Ok();
 }
 
@@ -125,7 +200,11 @@ Result<EpisodeRecord> RecordEpisode(reason::KnowledgeBase& kb,
   if (!(box.size.prod() > 0.0) || !box.pose.matrix().allFinite())
     return InvalidArgumentError("episode_kb: episode " + r.dir +
                                 " measured no front (width or height 0); nothing to record");
-  SOMKB_ASSIGN_OR_RETURN(auto existing, FindExisting(kb, box, options.reuse_iou));
+  SOMKB_ASSIGN_OR_RETURN(auto existing, FindExisting(kb, r.front, options.reuse_iou));
+  OldJoints old;
+  if (existing) {
+    SOMKB_ASSIGN_OR_RETURN(old, OldJointsOf(kb, existing->iri));
+  }
 
   double closed_time = r.trajectory.front().timestamp;
   for (const auto& p : r.trajectory) closed_time = std::min(closed_time, p.timestamp);
@@ -138,6 +217,15 @@ Result<EpisodeRecord> RecordEpisode(reason::KnowledgeBase& kb,
       record.reused = true;
       record.reuse_iou = existing->iou;
       record.container_iri = existing->container;
+      record.replaced_joints = old.count;
+      for (som::Statement& st : old.statements) w.Retract(std::move(st));
+      // The episode corrects the class the map guessed: what slides is a
+      // Drawer, what turns a Door.
+      const std::string right = drawer ? v::Knowrob("Drawer") : v::Knowrob("Door");
+      const std::string wrong = drawer ? v::Knowrob("Door") : v::Knowrob("Drawer");
+      w.Retract({store::Term::Iri(record.part_iri), store::Term::Iri(std::string(v::kRdfType)),
+                 store::Term::Iri(wrong)});
+      w.Relation(record.part_iri, v::kRdfType, right);
     } else {
       record.part_iri = w.FreshIri(v::kKnowrob, (drawer ? "Drawer_" : "Door_") + label);
       w.Individual(record.part_iri, drawer ? v::Knowrob("Drawer") : v::Knowrob("Door"), label);
@@ -146,6 +234,9 @@ Result<EpisodeRecord> RecordEpisode(reason::KnowledgeBase& kb,
       record.container_iri = w.FreshIri(v::kKnowrob, "Cupboard_" + label);
       w.Individual(record.container_iri, v::Knowrob("Cupboard"), "cupboard of " + label);
       w.Part(record.container_iri, record.part_iri);
+      const geometry::OrientedBox cbox = ContainerBox(r, options);
+      SOMKB_RETURN_IF_ERROR(w.Dimensions(record.container_iri, cbox.size));
+      SOMKB_RETURN_IF_ERROR(w.Perception(record.container_iri, cbox.pose, closed_time).status());
     }
     if (!options.map_iri.empty()) {
       w.InMap(record.part_iri, options.map_iri);

@@ -176,6 +176,8 @@ void Writer::InMap(std::string_view object, std::string_view map) {
   Relation(object, vocab::kDescribedInMap, map);
 }
 
+void Writer::Retract(Statement statement) { changes_.remove.push_back(std::move(statement)); }
+
 void Writer::Part(std::string_view whole, std::string_view part) {
   Relation(whole, vocab::kProperPhysicalParts, part);
 }

@@ -3,7 +3,8 @@
 // Opening episodes recorded in the KB: the drawer, its cupboard, joint and
 // trajectory as KnowRob's maps encode them; a cup perceived at the drawer's
 // centre is in_ContGeneric of it; a second observation of the same part
-// confirms it instead of minting a new one.
+// confirms it instead of minting a new one; an interpreted front is reused
+// and its hypothesis joint replaced by the learnt one.
 #include "somkb/mapping/episode_kb.h"
 
 #include <gtest/gtest.h>
@@ -12,6 +13,8 @@
 
 #include "mapping/test_util.h"
 #include "somkb/mapping/articulation_kb.h"
+#include "somkb/mapping/interpret.h"
+#include "somkb/mapping/interpret_kb.h"
 #include "somkb/reason/knowledge_base.h"
 #include "somkb/sim/simulator.h"
 #include "somkb/som/writer.h"
@@ -22,6 +25,12 @@ namespace fs = std::filesystem;
 using test_support::TempDir;
 
 std::string Quoted(const std::string& iri) { return "'" + iri + "'"; }
+
+std::size_t Count(const reason::KnowledgeBase& kb, const std::string& goal) {
+  auto s = kb.AskAll(goal);
+  EXPECT_TRUE(s.ok()) << goal << ": " << s.status();
+  return s.ok() ? s->size() : 0;
+}
 
 // The first complete drawer episode of a small simulated kitchen.
 struct DrawerEpisode {
@@ -128,6 +137,100 @@ TEST(EpisodeKbTest, SecondObservationConfirmsThePart) {
   auto drawers = (*kb)->AskAll("rdfs_individual_of(D, knowrob:'Drawer')");
   ASSERT_TRUE(drawers.ok()) << drawers.status();
   EXPECT_EQ(drawers->size(), 1u);
+}
+
+// An interpretation's front where the episode's drawer is, 1 cm off and
+// taken for a left-hinged door (so its box is a thin board and its joint a
+// hinge hypothesis), in a drawer cabinet: the episode reuses the front and
+// the cabinet, corrects the class, and its learnt prismatic joint replaces
+// the hypothesis: the part has one joint, one size and one trajectory.
+TEST(EpisodeKbTest, InterpretedFrontGetsTheLearntJointInsteadOfItsHypothesis) {
+  const DrawerEpisode& ep = Episode();
+  ASSERT_TRUE(ep.result.has_value()) << ep.error;
+  const MeasuredFront& f = ep.result->front;
+  SemanticMap map;
+  Front front;
+  // The interpretation's front axes: x to the viewer's right, y up, z out.
+  Eigen::Matrix3d R;
+  R.col(0) = -f.width_axis;
+  R.col(1) = f.height_axis;
+  R.col(2) = f.normal;
+  front.T_world_front.linear() = R;
+  front.T_world_front.translation() = f.centre + 0.01 * f.width_axis;
+  front.width = f.width_m - 0.02;
+  front.height = f.height_m;
+  front.klass = FrontClass::kDoor;
+  front.hinge = HingeSide::kLeft;
+  front.confidence = 0.6;
+  map.fronts.push_back(front);
+  Cabinet cabinet;
+  cabinet.T_world_box.linear() = R;
+  cabinet.T_world_box.translation() = f.centre - 0.29 * f.normal;
+  cabinet.size = Eigen::Vector3d(f.width_m + 0.04, f.height_m + 0.3, 0.58);
+  cabinet.fronts = {0};
+  map.cabinets.push_back(cabinet);
+  auto kb = reason::KnowledgeBase::OpenMemory();
+  ASSERT_TRUE(kb.ok()) << kb.status();
+  auto interpreted = RecordSemanticMap(**kb, map, "http://knowrob.org/kb/knowrob.owl#Map1", 50.0);
+  ASSERT_TRUE(interpreted.ok()) << interpreted.status();
+  ASSERT_EQ(interpreted->joints.size(), 1u);
+  const std::string part = Quoted(interpreted->fronts[0]);
+  ASSERT_EQ(Count(**kb, "object_joint(" + part + ", _, hinged)"), 1u);
+
+  auto rec = RecordEpisode(**kb, *ep.result);
+  ASSERT_TRUE(rec.ok()) << rec.status();
+  EXPECT_TRUE(rec->reused);
+  EXPECT_EQ(rec->part_iri, interpreted->fronts[0]);
+  EXPECT_EQ(rec->container_iri, interpreted->cabinets[0]);
+  EXPECT_EQ(rec->replaced_joints, 1);
+  auto joints = (*kb)->AskAll("object_joint(" + part + ", J, T)");
+  ASSERT_TRUE(joints.ok()) << joints.status();
+  ASSERT_EQ(joints->size(), 1u);
+  EXPECT_EQ(joints->front().bindings[0].value.text, rec->joint_iri);
+  EXPECT_EQ(joints->front().bindings[1].value.text, "prismatic");
+  EXPECT_EQ(Count(**kb, "rdf_has(" + Quoted(interpreted->joints[0]) + ", _, _)"), 0u)
+      << "the hypothesis is gone";
+  EXPECT_EQ(Count(**kb, "rdf_has(" + part + ", knowrob:hingedTo, _)"), 0u);
+  EXPECT_EQ(Count(**kb, "rdf_has(" + part + ", knowrob:prismaticallyConnectedTo, " +
+                            Quoted(rec->container_iri) + ")"),
+            1u);
+  EXPECT_EQ(Count(**kb, "rdfs_individual_of(" + part + ", knowrob:'Drawer')"), 1u);
+  EXPECT_EQ(Count(**kb, "rdf_has(" + part + ", rdf:type, knowrob:'Door')"), 0u);
+  EXPECT_EQ(Count(**kb, "rdf_has(" + part + ", knowrob:widthOfObject, _)"), 1u);
+  EXPECT_EQ(Count(**kb, "rdf_has(" + part + ", knowrob:openingTrajectory, _)"), 1u);
+
+  // A second opening of the same part replaces the first's joint again.
+  auto again = RecordEpisode(**kb, *ep.result);
+  ASSERT_TRUE(again.ok()) << again.status();
+  EXPECT_EQ(again->replaced_joints, 1);
+  EXPECT_EQ(Count(**kb, "object_joint(" + part + ", _, _)"), 1u);
+  EXPECT_EQ(Count(**kb, "rdf_has(" + part + ", knowrob:openingTrajectory, _)"), 1u);
+}
+
+// Where the map has no container, the episode's cupboard gets a box behind
+// the front, so that what lies in the drawer is in the cupboard too.
+TEST(EpisodeKbTest, MintedCupboardHasABoxBehindTheFront) {
+  const DrawerEpisode& ep = Episode();
+  ASSERT_TRUE(ep.result.has_value()) << ep.error;
+  auto kb = reason::KnowledgeBase::OpenMemory();
+  ASSERT_TRUE(kb.ok()) << kb.status();
+  auto rec = RecordEpisode(**kb, *ep.result);
+  ASSERT_TRUE(rec.ok()) << rec.status();
+  auto dims =
+      (*kb)->AskAll("object_dimensions(" + Quoted(rec->container_iri) +
+                    ", D, W, H), current_object_pose(" + Quoted(rec->container_iri) + ", P)");
+  ASSERT_TRUE(dims.ok()) << dims.status();
+  ASSERT_EQ(dims->size(), 1u);
+  const auto& b = dims->front().bindings;
+  EXPECT_GE(b[0].value.real, 0.55 - 1e-9);
+  EXPECT_NEAR(b[1].value.real, ep.result->front.width_m, 1e-9);
+  EXPECT_NEAR(b[2].value.real, ep.result->front.height_m, 1e-9);
+  ASSERT_EQ(b[3].value.args.size(), 16u);
+  const Eigen::Vector3d centre(b[3].value.args[3].real, b[3].value.args[7].real,
+                               b[3].value.args[11].real);
+  // Its centre is half its depth behind the front, straight back.
+  EXPECT_NEAR((ep.result->front.centre - centre).dot(ep.result->front.normal),
+              0.5 * b[0].value.real, 1e-6);
 }
 
 TEST(EpisodeKbTest, EpisodeWithoutTrajectoryIsRefused) {

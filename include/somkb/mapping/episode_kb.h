@@ -5,7 +5,10 @@
 // Door) with its box at the episode's closed time, its container (a
 // Cupboard) with properPhysicalParts, the learnt joint and the handle's
 // openingTrajectory. A part the map already holds (a front whose box
-// overlaps the measured one) is confirmed rather than minted again.
+// overlaps the measured one) is confirmed rather than minted again: the
+// learnt joint replaces the joints the map stated for it (an interpretation's
+// hypothesis) and its class is corrected (Drawer / Door). A minted container
+// gets a box behind the front.
 // Thread safety: RecordEpisode serializes through KnowledgeBase::Record.
 #pragma once
 
@@ -28,7 +31,8 @@ struct EpisodeRecordOptions {
   std::string map_iri;           // the part and its container go describedInMap this (empty: none)
   double reuse_iou = 0.3;        // an existing object's box above this IoU is the part
   double drawer_depth_m = 0.40;  // a drawer's depth when the episode did not see it
-  double door_thickness_m = 0.02;  // a door's box depth
+  double door_thickness_m = 0.02;   // a door's box depth
+  double container_depth_m = 0.55;  // a minted container's box depth behind the front
   // Returns an error naming the first bad field.
   Status Validate() const;
 };
@@ -38,6 +42,7 @@ struct EpisodeRecord {
   std::string part_iri;        // the Drawer / Door
   bool reused = false;         // true when part_iri was already in the map (confirmed)
   double reuse_iou = 0.0;      // IoU of the reused object's box with the measured one
+  int replaced_joints = 0;     // joints the map stated for the reused part, replaced
   std::string container_iri;   // the Cupboard the part belongs to
   std::string joint_iri;       // HingedJoint / PrismaticJoint; empty for a rigid model
   std::string trajectory_iri;  // the openingTrajectory

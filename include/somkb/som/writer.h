@@ -175,6 +175,10 @@ class Writer {
   Result<std::string> OpeningTrajectory(std::string_view object,
                                         const std::vector<TrajectoryPoint>& points);
 
+  // Removes a statement the KB holds (from whichever graph), in the same
+  // transaction as what is written: a joint replaced by a learnt one.
+  void Retract(Statement statement);
+
   // somkb:confidence (0..1) of a hypothesis (a class, a joint, a front).
   Status Confidence(std::string_view subject, double confidence);
   // somkb:evidence: what supports subject (a view's perception, a capture).
