@@ -217,7 +217,7 @@ TEST(EpisodeKbTest, MintedCupboardHasABoxBehindTheFront) {
   auto rec = RecordEpisode(**kb, *ep.result);
   ASSERT_TRUE(rec.ok()) << rec.status();
   auto dims =
-      (*kb)->AskAll("object_dimensions(" + Quoted(rec->container_iri) +
+      (*kb)->AskAll("object_extents(" + Quoted(rec->container_iri) +
                     ", D, W, H), current_object_pose(" + Quoted(rec->container_iri) + ", P)");
   ASSERT_TRUE(dims.ok()) << dims.status();
   ASSERT_EQ(dims->size(), 1u);
