@@ -309,9 +309,9 @@ int RunImport(ImportArgs& a, const CliContext& ctx) {
       std::printf(
           "interpreted in %.1f s: %zu planes (floor %s), %zu fronts, %zu handles (%d specular), "
           "%zu "
-          "cabinets\n",
+          "cabinets, %zu objects on supports\n",
           m.seconds, m.planes.size(), m.floor_found ? "found" : "not found", m.fronts.size(),
-          m.handles.size(), specular, m.cabinets.size());
+          m.handles.size(), specular, m.cabinets.size(), m.objects.size());
     }
     if (report->mesh) {
       const auto& m = *report->mesh;

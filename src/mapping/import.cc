@@ -877,6 +877,9 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
       in["handles"] = m.handles.size();
       in["specular_handles"] = specular;
       in["cabinets"] = m.cabinets.size();
+      std::map<std::string, int> objects;
+      for (const SurfaceObject& o : m.objects) ++objects[SurfaceObjectClassName(o.klass)];
+      in["objects"] = objects;
       in["floor_found"] = m.floor_found;
       std::vector<double> room;
       for (int r = 0; r < 4; ++r)

@@ -386,6 +386,10 @@ Result<SemanticMap> Interpret(const std::vector<PosedView>& views,
 
   // 4. Fronts, handles, cabinets.
   SOMKB_RETURN_IF_ERROR(internal::FindFrontsAndHandles(views, o, map));
+  // 5. Objects on the supports.
+  progress("objects", 0, 1);
+  SOMKB_ASSIGN_OR_RETURN(map.objects, FindSurfaceObjects(views, map, o.objects));
+  progress("objects", 1, 1);
   map.seconds = Seconds(start);
   return map;
 }

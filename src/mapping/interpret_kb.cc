@@ -210,6 +210,21 @@ Result<MapRecord> RecordSemanticMap(reason::KnowledgeBase& kb,
     support_planes.push_back(static_cast<int>(i));
   }
 
+  // Objects on the supports: gravity-aligned boxes (KnowRob x = the box's x).
+  std::vector<Planned> items(map.objects.size());
+  for (std::size_t i = 0; i < map.objects.size(); ++i) {
+    const SurfaceObject& so = map.objects[i];
+    Planned& p = items[i];
+    p.klass = v::Knowrob(SurfaceObjectClassName(so.klass));
+    p.label = so.klass == SurfaceObjectClass::kOther ? "object"
+              : so.klass == SurfaceObjectClass::kDinnerPlate
+                  ? "plate"
+                  : (so.klass == SurfaceObjectClass::kCup ? "cup" : "bottle");
+    p.box = Box(so.T_world_box.linear(), so.T_world_box.translation(), so.size);
+    p.views = so.views;
+    p.confidence = so.confidence;
+  }
+
   // Objects already in the KB, per class, matched greedily by IoU.
   std::vector<Known> known;
   for (const std::string* klass :
@@ -241,6 +256,31 @@ Result<MapRecord> RecordSemanticMap(reason::KnowledgeBase& kb,
   };
   for (auto* group : {&cabinets, &fronts, &handles, &supports})
     for (Planned& p : *group) match(p);
+  // Small objects: a few centimetres of error already cut a cup's IoU, so
+  // the same class standing within half its footprint is the same object.
+  std::vector<Known> known_items;
+  for (const std::string& klass : {v::Knowrob("Cup"), v::Knowrob("Bottle"),
+                                   v::Knowrob("DinnerPlate"), v::Knowrob("HumanScaleObject")}) {
+    SOMKB_ASSIGN_OR_RETURN(auto k, KnownOf(kb, klass));
+    for (auto& x : k) known_items.push_back(std::move(x));
+  }
+  for (Planned& p : items) {
+    Known* best = nullptr;
+    double best_d = std::max(options.object_match_distance, 0.5 * p.box.size.head<2>().minCoeff());
+    for (Known& k : known_items) {
+      if (k.taken || k.klass != p.klass) continue;
+      const double d = (k.box.pose.translation() - p.box.pose.translation()).norm();
+      if (d <= best_d) {
+        best_d = d;
+        best = &k;
+      }
+    }
+    if (best) {
+      best->taken = true;
+      p.iri = best->iri;
+      p.existing = true;
+    }
+  }
 
   MapRecord rec;
   rec.map_iri = std::string(map_iri);
@@ -321,6 +361,8 @@ Result<MapRecord> RecordSemanticMap(reason::KnowledgeBase& kb,
     }
     for (std::size_t i = 0; i < supports.size(); ++i)
       SOMKB_RETURN_IF_ERROR(write(supports[i], std::to_string(i)));
+    for (std::size_t i = 0; i < items.size(); ++i)
+      SOMKB_RETURN_IF_ERROR(write(items[i], std::to_string(i)));
     return Status::Ok();
   });
   if (!st.ok()) return st.WithContext("recording the semantic map " + std::string(map_iri));
@@ -331,6 +373,13 @@ Result<MapRecord> RecordSemanticMap(reason::KnowledgeBase& kb,
   iris(fronts, &rec.fronts);
   iris(handles, &rec.handles);
   iris(supports, &rec.supports);
+  iris(items, &rec.surface_objects);
+  // The support each object stands on (empty when it was not recorded).
+  for (const SurfaceObject& so : map.objects) {
+    const auto it = std::find(support_planes.begin(), support_planes.end(), so.support);
+    rec.surface_object_supports.push_back(
+        it == support_planes.end() ? std::string() : rec.supports[it - support_planes.begin()]);
+  }
   return rec;
 }
 

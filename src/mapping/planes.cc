@@ -77,6 +77,21 @@ struct Cell {
   bool planar = false;
 };
 
+// FitPlane with the closed-form 3x3 eigen solver: a cell's covariance is
+// well conditioned enough in double, and it is several times faster than
+// the iterative solver on the thousands of cells of a view.
+PlaneFit FitPlaneDirect(const PointMoments& m) {
+  PlaneFit f;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(m.Covariance());
+  f.normal = es.eigenvectors().col(0);
+  const Eigen::Vector3d ev = es.eigenvalues().cwiseMax(0.0);
+  f.d = -f.normal.dot(m.Mean());
+  f.mse = ev(0);
+  f.curvature = ev.sum() > 0 ? ev(0) / ev.sum() : 0.0;
+  return f;
+}
+
 int Find(std::vector<int>& parent, int i) {
   while (parent[i] != i) i = parent[i] = parent[parent[i]];
   return i;
@@ -94,31 +109,59 @@ Result<PlaneSegmentation> SegmentPlanes(const View& view, const PlaneSegmentOpti
   const int W = view.width, H = view.height, C = o.cell;
   const int cw = W / C, ch = H / C;
   const auto sigma = [&](double z) { return o.sigma_coefficient * z * z + o.sigma_floor; };
-  const auto valid = [&](const Eigen::Vector3f& p) {
-    return std::isfinite(p.z()) && p.z() > 0 && p.z() < o.max_depth;
-  };
   const double cos_max = std::cos(o.max_angle_deg * M_PI / 180.0);
 
-  // 1. Cell moments and fits.
+  // 1. Cell moments and fits. The sums are scalar (six distinct products)
+  // and the 3x3 eigen problems closed-form: this and step 4 are the
+  // per-pixel work, the rest is per cell.
   std::vector<Cell> cells(static_cast<std::size_t>(cw) * ch);
   const int min_valid = static_cast<int>(std::ceil(o.min_valid_fraction * C * C));
+  const float max_depth = static_cast<float>(o.max_depth);
   for (int cy = 0; cy < ch; ++cy) {
     for (int cx = 0; cx < cw; ++cx) {
       Cell& c = cells[cy * cw + cx];
+      // Float sums of the points relative to the cell's first point (a few
+      // cm: no cancellation), moved back to absolute moments in double.
+      float n = 0, sx = 0, sy = 0, sz = 0, xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+      Eigen::Vector3f p0(0, 0, 0);
+      bool have_p0 = false;
       for (int v = cy * C; v < (cy + 1) * C; ++v) {
         const Eigen::Vector3f* row = view.points.data() + static_cast<std::size_t>(v) * W;
-        for (int u = cx * C; u < (cx + 1) * C; ++u)
-          if (valid(row[u])) c.m.Add(row[u].cast<double>());
+        for (int u = cx * C; u < (cx + 1) * C; ++u) {
+          const float fz = row[u].z();
+          if (!(fz > 0 && fz < max_depth)) continue;  // also NaN
+          if (!have_p0) {
+            p0 = row[u];
+            have_p0 = true;
+          }
+          const float x = row[u].x() - p0.x(), y = row[u].y() - p0.y(), z = fz - p0.z();
+          n += 1;
+          sx += x;
+          sy += y;
+          sz += z;
+          xx += x * x;
+          xy += x * y;
+          xz += x * z;
+          yy += y * y;
+          yz += y * z;
+          zz += z * z;
+        }
       }
-      if (c.m.n < min_valid) continue;
-      c.fit = FitPlane(c.m);
+      if (n < min_valid) continue;
+      const Eigen::Vector3d q(sx, sy, sz), o0 = p0.cast<double>();
+      Eigen::Matrix3d qq;
+      qq << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+      c.m.n = n;
+      c.m.sum = q + n * o0;
+      c.m.outer = qq + o0 * q.transpose() + q * o0.transpose() + n * o0 * o0.transpose();
+      c.fit = FitPlaneDirect(c.m);
       c.z = c.m.Mean().z();
       if (c.fit.normal.dot(c.m.Mean()) > 0) {
         c.fit.normal = -c.fit.normal;
         c.fit.d = -c.fit.d;
       }
-      const double s = o.max_cell_sigmas * sigma(c.z);
-      c.planar = c.fit.mse < s * s;
+      const double sg = o.max_cell_sigmas * sigma(c.z);
+      c.planar = c.fit.mse < sg * sg;
     }
   }
 
@@ -233,7 +276,14 @@ Result<PlaneSegmentation> SegmentPlanes(const View& view, const PlaneSegmentOpti
 
   // 4. Pixels: a planar cell's pixels on its plane, and the pixels of the
   // other cells on the plane of a neighbouring cell (region borders, edges).
+  // Moments are summed per plane in scalars and stored once at the end.
   out.labels.assign(static_cast<std::size_t>(W) * H, -1);
+  struct Sums {
+    double n = 0, sx = 0, sy = 0, sz = 0, xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+  };
+  std::vector<Sums> sums(out.planes.size());
+  const double tol_a = o.max_offset_sigmas * o.sigma_coefficient;
+  const double tol_b = o.max_offset_sigmas * o.sigma_floor;
   for (int cy = 0; cy < ch; ++cy) {
     for (int cx = 0; cx < cw; ++cx) {
       const int own = cell_plane[cy * cw + cx];
@@ -251,30 +301,56 @@ Result<PlaneSegmentation> SegmentPlanes(const View& view, const PlaneSegmentOpti
           }
       }
       if (nc == 0) continue;
+      double pn[9][4];
+      for (int k = 0; k < nc; ++k) {
+        const PlaneFit& f = out.planes[cand[k]].fit;
+        pn[k][0] = f.normal.x();
+        pn[k][1] = f.normal.y();
+        pn[k][2] = f.normal.z();
+        pn[k][3] = f.d;
+      }
       for (int v = cy * C; v < (cy + 1) * C; ++v) {
+        const std::size_t row = static_cast<std::size_t>(v) * W;
         for (int u = cx * C; u < (cx + 1) * C; ++u) {
-          const std::size_t i = static_cast<std::size_t>(v) * W + u;
+          const std::size_t i = row + u;
           const Eigen::Vector3f& pf = view.points[i];
-          if (!valid(pf)) continue;
-          const Eigen::Vector3d p = pf.cast<double>();
-          const double tol = o.max_offset_sigmas * sigma(p.z());
+          const float fz = pf.z();
+          if (!(fz > 0 && fz < max_depth)) continue;
+          const double x = pf.x(), y = pf.y(), z = fz;
+          double best_d = tol_a * z * z + tol_b;
           int best = -1;
-          double best_d = tol;
           for (int k = 0; k < nc; ++k) {
-            const PlaneFit& f = out.planes[cand[k]].fit;
-            const double dist = std::abs(f.normal.dot(p) + f.d);
+            const double dist = std::abs(pn[k][0] * x + pn[k][1] * y + pn[k][2] * z + pn[k][3]);
             if (dist < best_d) {
               best_d = dist;
-              best = cand[k];
+              best = k;
             }
           }
           if (best < 0) continue;
-          out.labels[i] = best;
-          out.planes[best].moments.Add(p);
-          ++out.planes[best].pixels;
+          const int pl = cand[best];
+          out.labels[i] = pl;
+          Sums& s = sums[pl];
+          s.n += 1;
+          s.sx += x;
+          s.sy += y;
+          s.sz += z;
+          s.xx += x * x;
+          s.xy += x * y;
+          s.xz += x * z;
+          s.yy += y * y;
+          s.yz += y * z;
+          s.zz += z * z;
         }
       }
     }
+  }
+  for (std::size_t k = 0; k < out.planes.size(); ++k) {
+    const Sums& s = sums[k];
+    PointMoments& m = out.planes[k].moments;
+    m.n = s.n;
+    m.sum = Eigen::Vector3d(s.sx, s.sy, s.sz);
+    m.outer << s.xx, s.xy, s.xz, s.xy, s.yy, s.yz, s.xz, s.yz, s.zz;
+    out.planes[k].pixels = static_cast<int>(s.n);
   }
   for (ViewPlane& p : out.planes) {
     if (p.moments.n < 3) continue;

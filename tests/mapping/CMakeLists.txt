@@ -2,7 +2,8 @@
 # generate their captures with the simulator, so they link somkb_sim too.
 set(_somkb_mapping_test_srcs capture_test.cc registration_test.cc import_test.cc articulation_test.cc
   robust_registration_test.cc
-  episode_test.cc interpret_test.cc interpret_kb_test.cc episode_kb_test.cc)
+  episode_test.cc interpret_test.cc interpret_kb_test.cc episode_kb_test.cc
+  surface_objects_test.cc planes_reference.cc real_frames_test.cc)
 # The CLI tests run the real somkb executable (simulate, import) on temp folders.
 if(TARGET somkb)
   list(APPEND _somkb_mapping_test_srcs cli_test.cc articulation_cli_test.cc)

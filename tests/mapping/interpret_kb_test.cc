@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -113,12 +114,13 @@ TEST_F(InterpretKbTest, MapPredicatesAnswerWithTheInterpretationsCounts) {
   auto rec = RecordSemanticMap(*kb, m, map_iri, 100.0, Named("test"));
   ASSERT_TRUE(rec.ok()) << rec.status();
   EXPECT_EQ(rec->reperceived, 0u);
-  EXPECT_EQ(rec->created, m.cabinets.size() + m.fronts.size() + m.handles.size() + supports);
+  EXPECT_EQ(rec->created,
+            m.cabinets.size() + m.fronts.size() + m.handles.size() + supports + m.objects.size());
   EXPECT_EQ(rec->supports.size(), supports);
   EXPECT_FALSE(rec->room_transform.empty());
 
   EXPECT_EQ(ListLength(*kb, "map_root_objects('" + map_iri + "', L)"),
-            m.cabinets.size() + supports + orphan_fronts + orphan_handles);
+            m.cabinets.size() + supports + orphan_fronts + orphan_handles + m.objects.size());
   for (std::size_t c = 0; c < m.cabinets.size(); ++c)
     EXPECT_EQ(ListLength(*kb, "map_child_objects('" + rec->cabinets[c] + "', L)"),
               m.cabinets[c].fronts.size());
@@ -181,9 +183,47 @@ TEST_F(InterpretKbTest, ReimportPerceivesTheSameDrawersAgain) {
   for (auto& f : moved.fronts) f.T_world_front.translation().x() += 5.0;
   for (auto& h : moved.handles) h.position.x() += 5.0;
   for (auto& p : moved.planes) p.T_world_plane.translation().x() += 5.0;
+  for (auto& o : moved.objects) o.T_world_box.translation().x() += 5.0;
   auto third = RecordSemanticMap(*kb, moved, map_iri, 300.0, Named("test"));
   ASSERT_TRUE(third.ok()) << third.status();
   EXPECT_EQ(Count(*kb, "rdfs_individual_of(X, knowrob:'Drawer')"), 2 * drawers);
+}
+
+// The objects on the counter and the table: their KnowRob classes, standing
+// on_Physical of the support they were found on, and perceived again (not
+// duplicated) when the same kitchen is recorded a second time.
+TEST_F(InterpretKbTest, ObjectsOnSupportsStandOnThemAndAreReperceived) {
+  ASSERT_TRUE(map_);
+  const SemanticMap& m = *map_;
+  ASSERT_GE(m.objects.size(), 2u) << "the small kitchen has items on its counter and table";
+  const std::string map_iri = kKr + "SemanticEnvironmentMap_test";
+  auto kb = KbWithMap(map_iri);
+  auto first = RecordSemanticMap(*kb, m, map_iri, 100.0, Named("test"));
+  ASSERT_TRUE(first.ok()) << first.status();
+  ASSERT_EQ(first->surface_objects.size(), m.objects.size());
+  ASSERT_EQ(first->surface_object_supports.size(), m.objects.size());
+  std::map<std::string, std::size_t> per_class;
+  for (const auto& o : m.objects) ++per_class[SurfaceObjectClassName(o.klass)];
+  for (const auto& [klass, n] : per_class)
+    EXPECT_EQ(Count(*kb, "rdfs_individual_of(X, '" + kKr + klass + "')"), n) << klass;
+  std::size_t on = 0;
+  for (std::size_t i = 0; i < m.objects.size(); ++i) {
+    ASSERT_FALSE(first->surface_object_supports[i].empty()) << "object " << i << " has no support";
+    on += Count(*kb, "on_Physical('" + first->surface_objects[i] + "', '" +
+                         first->surface_object_supports[i] + "')");
+    EXPECT_EQ(Count(*kb, "rdf_has('" + first->surface_objects[i] + "', '" + kKr +
+                             "describedInMap', '" + map_iri + "')"),
+              1u);
+  }
+  EXPECT_EQ(on, m.objects.size());
+  auto second = RecordSemanticMap(*kb, m, map_iri, 200.0, Named("test"));
+  ASSERT_TRUE(second.ok()) << second.status();
+  EXPECT_EQ(second->surface_objects, first->surface_objects);
+  EXPECT_EQ(second->created, 0u);
+  for (const auto& [klass, n] : per_class)
+    EXPECT_EQ(Count(*kb, "rdfs_individual_of(X, '" + kKr + klass + "')"), n) << klass;
+  for (const std::string& o : first->surface_objects)
+    EXPECT_EQ(Count(*kb, "rdf_has(P, '" + kKr + "objectActedOn', '" + o + "')"), 2u) << o;
 }
 
 TEST(InterpretKbArgs, RefusesAnEmptyMapAndATimeThatIsNotFinite) {

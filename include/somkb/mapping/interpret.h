@@ -23,6 +23,7 @@
 #include "somkb/base/result.h"
 #include "somkb/mapping/capture.h"
 #include "somkb/mapping/planes.h"
+#include "somkb/mapping/surface_objects.h"
 
 namespace somkb::mapping {
 
@@ -99,6 +100,7 @@ struct InterpretOptions {
   double handle_min_proud = 0.01;  // m; handle points are this far in front of a front
   double handle_max_proud = 0.06;  //   and at most this far (a counter edge stands out 6+ cm)
   int max_views = 0;               // 0 = all; else every k-th view so at most this many
+  SurfaceObjectOptions objects;    // objects on counters, tables and shelves
   std::function<void(const std::string& stage, std::size_t done, std::size_t total)> progress;
   Status Validate() const;
 };
@@ -112,6 +114,8 @@ struct SemanticMap {
   std::vector<Front> fronts;
   std::vector<Handle3d> handles;
   std::vector<Cabinet> cabinets;
+  // Objects standing on the support planes.
+  std::vector<SurfaceObject> objects;
   double segment_seconds = 0.0;  // total time in SegmentPlanes
   double seconds = 0.0;          // total wall time
   std::size_t views = 0;

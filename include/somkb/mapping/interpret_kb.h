@@ -6,8 +6,10 @@
 // it unchanged: cabinets (knowrob:Cupboard or Cabinet-PieceOfFurniture),
 // their fronts (knowrob:Drawer / knowrob:Door) as properPhysicalParts, the
 // fronts' knowrob:Handle parts, hinged / prismatic joint hypotheses, support
-// planes (knowrob:CounterTop / Table-PieceOfFurniture), the room frame as a
-// map transform, and somkb:confidence / somkb:evidence (which views).
+// planes (knowrob:CounterTop / Table-PieceOfFurniture), the objects standing
+// on them (knowrob:Cup / Bottle / DinnerPlate / HumanScaleObject; on_Physical
+// of their support follows from the boxes), the room frame as a map
+// transform, and somkb:confidence / somkb:evidence (which views).
 //
 // Boxes use KnowRob's object axes: x = depth (out of the front), y = width,
 // z = height. A drawer's box reaches behind its front by the cabinet's depth,
@@ -15,7 +17,8 @@
 //
 // Re-recording the same kitchen: an object whose box overlaps an object of
 // the same class already in the KB (IoU above RecordMapOptions::match_iou)
-// gets a new timed perception instead of a second individual.
+// gets a new timed perception instead of a second individual; objects on
+// supports are matched by class and centre distance (object_match_distance).
 #pragma once
 
 #include <cstddef>
@@ -38,6 +41,9 @@ struct RecordMapOptions {
   double drawer_depth = 0.45;    // m; a drawer's box depth when its cabinet is unknown
   double door_thickness = 0.02;  // m; a door is a board on the cabinet's face
   double top_thickness = 0.03;   // m; a counter top / table top box under its plane
+  // m; an object on a support is the existing one of its class within this
+  // distance (or half its footprint, whichever is larger)
+  double object_match_distance = 0.04;
   // Evidence of each view (e.g. ImportRecord::perceptions, in view order):
   // an object's somkb:evidence are the views that saw its plane. When empty,
   // `capture` (if set) is the evidence of every object.
@@ -55,9 +61,12 @@ struct MapRecord {
   std::vector<std::string> fronts;    // SemanticMap::fronts
   std::vector<std::string> handles;   // SemanticMap::handles
   std::vector<std::string> supports;  // one per support plane, in plane order
-  std::vector<std::string> joints;    // joints asserted for new fronts
-  std::size_t created = 0;            // new individuals
-  std::size_t reperceived = 0;        // existing individuals given a new perception
+  // SemanticMap::objects, and the support IRI each of them stands on.
+  std::vector<std::string> surface_objects;
+  std::vector<std::string> surface_object_supports;
+  std::vector<std::string> joints;  // joints asserted for new fronts
+  std::size_t created = 0;          // new individuals
+  std::size_t reperceived = 0;      // existing individuals given a new perception
   std::size_t objects() const { return created + reperceived; }
 };
 
