@@ -40,6 +40,7 @@ Status SurfaceObjectOptions::Validate() const {
   if (min_voxel_points < 1) return bad("min_voxel_points", ">= 1");
   if (min_cluster_voxels < 1) return bad("min_cluster_voxels", ">= 1");
   if (min_views < 1) return bad("min_views", ">= 1");
+  if (!(min_footprint >= 0)) return bad("min_footprint", ">= 0 m");
   if (pixel_stride < 1 || pixel_stride > 16) return bad("pixel_stride", "1..16");
   if (!(max_support_area >= 0)) return bad("max_support_area", ">= 0 m^2");
   return Status::Ok();
@@ -346,6 +347,9 @@ Result<std::vector<SurfaceObject>> FindSurfaceObjects(const std::vector<PosedVie
       hi = hi.cwiseMax(q);
     }
     Eigen::Vector2d extent = (hi - lo).array() + o.voxel;
+    // A real Kinect's vertical surfaces (stair risers, shelf sides, the
+    // edges of planes) leave sheets one voxel thin above a support.
+    if (extent.minCoeff() < o.min_footprint) continue;
     Eigen::Vector2d centre = ax * (lo.x() + hi.x()) / 2 + ay * (lo.y() + hi.y()) / 2;
     SurfaceObject obj;
     // A round footprint: centre and diameter from the circle through its hull.

@@ -49,6 +49,7 @@ struct SurfaceObjectOptions {
   int min_voxel_points = 2;        // points a voxel needs (lone points are noise)
   int min_cluster_voxels = 12;     // smaller clusters are noise
   int min_views = 2;               // an object is seen in this many views (fewer views: all)
+  double min_footprint = 0.02;     // m; narrower clusters are slices of walls, risers, edges
   int pixel_stride = 1;            // every k-th pixel and row of each view
   double max_support_area = 0.15;  // m^2; a support smaller than this standing on a
                                    // larger one is an object's top (a plate), not a support

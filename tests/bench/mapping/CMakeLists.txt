@@ -26,3 +26,11 @@ somkb_add_tool(mesh_figures SRCS mesh_figures.cc DEPS somkb::mapping somkb::sim)
 add_test(NAME bench.mapping.mesh_figures
   COMMAND mesh_figures --smoke --work ${CMAKE_CURRENT_BINARY_DIR}/mesh_figures_smoke)
 set_tests_properties(bench.mapping.mesh_figures PROPERTIES LABELS bench TIMEOUT 300)
+# Objects on supports and plane segmentation speed (issue 16 items 7 and 2):
+# times the tests' reference segmentation and PCL's OMPS beside ours.
+somkb_add_tool(objects_figures SRCS objects_figures.cc ${PROJECT_SOURCE_DIR}/tests/mapping/planes_reference.cc
+  DEPS somkb::mapping somkb::sim pcl_common pcl_features pcl_segmentation)
+target_include_directories(objects_figures PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+add_test(NAME bench.mapping.objects_figures
+  COMMAND objects_figures --smoke --work ${CMAKE_CURRENT_BINARY_DIR}/objects_figures_smoke)
+set_tests_properties(bench.mapping.objects_figures PROPERTIES LABELS bench TIMEOUT 120)
