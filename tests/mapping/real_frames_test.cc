@@ -102,3 +102,36 @@ TEST(RealFramesTest, EveryRealFrameInterpretsWithSanePlanesAndNothingInvented) {
 
 }  // namespace
 }  // namespace somkb::mapping
+
+namespace somkb::mapping {
+namespace {
+
+// The TUM fr1 desk frames at their mocap poses: a desk, no cabinet, so no
+// front or handle; the interpretation finds planes there.
+TEST(RealFramesTest, TumDeskFramesGiveNoInventedFronts) {
+  const fs::path data = SharedData();
+  if (data.empty() || !fs::exists(data / "tum_fr1_desk"))
+    GTEST_SKIP() << "../shared/data/tum_fr1_desk is absent";
+  auto capture = Capture::Open((data / "tum_fr1_desk").string());
+  ASSERT_TRUE(capture.ok()) << capture.status().ToString();
+  std::vector<Eigen::Isometry3d> poses;
+  for (const auto& f : capture->frames()) {
+    if (!f.truth) GTEST_SKIP() << "tum_fr1_desk frame without ground truth";
+    poses.push_back(*f.truth);
+  }
+  auto map = InterpretCapture(*capture, poses);
+  ASSERT_TRUE(map.ok()) << map.status().ToString();
+  int supports = 0;
+  for (const MapPlane& m : map->planes) supports += m.klass == PlaneClass::kSupport;
+  std::printf(
+      "tum_fr1_desk (%zu views): %zu planes, %d supports, %zu fronts, %zu handles, %zu "
+      "objects\n",
+      map->views, map->planes.size(), supports, map->fronts.size(), map->handles.size(),
+      map->objects.size());
+  EXPECT_GE(map->planes.size(), 2u);
+  EXPECT_TRUE(map->fronts.empty()) << map->fronts.size() << " fronts on a desk";
+  EXPECT_TRUE(map->handles.empty()) << map->handles.size() << " handles on a desk";
+}
+
+}  // namespace
+}  // namespace somkb::mapping
