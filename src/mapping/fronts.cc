@@ -45,7 +45,30 @@ float Gray(const View& v, std::size_t i) {
   return 0.f;
 }
 
-void Vote(const PosedView& pv, const MapPlane& plane, const InterpretOptions& o, Raster& r) {
+// A view's registration correction on one front plane: an in-plane shift
+// and the plane as that view sees it, s = a + b x + c y (m) from the map's.
+struct ViewFix {
+  Eigen::Vector2d shift = Eigen::Vector2d::Zero();
+  Eigen::Vector3d tilt = Eigen::Vector3d::Zero();  // a, b, c
+  double Offset(const Eigen::Vector3d& q) const {
+    return tilt.x() + tilt.y() * q.x() + tilt.z() * q.y();
+  }
+};
+
+// What a pixel of a view says about a front plane.
+enum class Ray { kOn, kProud, kThrough, kHole };
+
+// Visits the pixels of a view that say something about `plane`: f(kind, q,
+// s, i, dl) with q the in-plane position and s the signed distance of the
+// point from the plane (0 for holes), both corrected by the view's `fix`, i
+// the pixel and dl the ray direction in the plane's frame.
+template <class F>
+void Visit(const PosedView& pv,
+           const MapPlane& plane,
+           const InterpretOptions& o,
+           const ViewFix& fix,
+           int stride,
+           F&& f) {
   const View& v = pv.view;
   const Eigen::Isometry3d& T = pv.T_world_camera;
   const Eigen::Vector3d n = plane.fit.normal;
@@ -57,9 +80,8 @@ void Vote(const PosedView& pv, const MapPlane& plane, const InterpretOptions& o,
   const Eigen::Matrix3d R = T.linear();
   const CameraIntrinsics& K = pv.intrinsics;
   const double coef = o.segment.sigma_coefficient;
-  int x, y;
-  for (int row = 0; row < v.height; ++row) {
-    for (int col = 0; col < v.width; ++col) {
+  for (int row = 0; row < v.height; row += stride) {
+    for (int col = 0; col < v.width; col += stride) {
       const std::size_t i = static_cast<std::size_t>(row) * v.width + col;
       const Eigen::Vector3f& pc = v.points[i];
       if (!std::isfinite(pc.z()) || pc.z() <= 0) {
@@ -67,43 +89,240 @@ void Vote(const PosedView& pv, const MapPlane& plane, const InterpretOptions& o,
             R * Eigen::Vector3d((col - K.cx) / K.fx, (row - K.cy) / K.fy, 1.0);
         const double den = n.dot(dir);
         if (den >= -1e-6) continue;
-        const double lambda = -sc / den;
-        if (lambda > 5.0) continue;
+        const Eigen::Vector3d q0 = to_plane * (C + (-sc / den) * dir);
+        const double lambda = -(sc - fix.Offset(q0)) / den;
+        if (lambda > 5.0 || lambda <= 0) continue;
         const Eigen::Vector3d q = to_plane * (C + lambda * dir);
-        if (!r.Cell(q.head<2>(), x, y)) continue;
-        const std::size_t k = r.Index(x, y);
-        r.hole[k] += 1;
-        r.hole_gray[k] += Gray(v, i);
-        const Eigen::Vector3d dl = to_plane.linear() * dir;
-        r.hole_sx[k] += static_cast<float>(dl.x() / -dl.z());
-        r.hole_sy[k] += static_cast<float>(dl.y() / -dl.z());
+        f(Ray::kHole, Eigen::Vector2d(q.head<2>() + fix.shift), 0.0, i,
+          Eigen::Vector3d(to_plane.linear() * dir));
         continue;
       }
       const Eigen::Vector3d pw = T * pc.cast<double>();
-      const double s = n.dot(pw) + d;
+      const double raw = n.dot(pw) + d;
+      const Eigen::Vector3d qp = to_plane * pw;
+      const double corr = fix.Offset(qp);
+      const double s = raw - corr;
       const double z = pc.z();
       const double sz = coef * z * z + 0.001;
       const double tol = std::max(0.006, 2.5 * sz);
       if (s <= tol && s >= -std::max(0.005, 1.5 * sz)) {
-        const Eigen::Vector3d q = to_plane * pw;
-        if (!r.Cell(q.head<2>(), x, y)) continue;
-        const std::size_t k = r.Index(x, y);
-        r.on[k] += 1;
-        r.on_gray[k] += Gray(v, i);
+        f(Ray::kOn, Eigen::Vector2d(qp.head<2>() + fix.shift), s, i, Eigen::Vector3d::Zero());
       } else if (s > std::max(o.handle_min_proud, tol) && s < o.handle_max_proud) {
-        const Eigen::Vector3d q = to_plane * pw;
-        if (!r.Cell(q.head<2>(), x, y)) continue;
-        const std::size_t k = r.Index(x, y);
-        r.proud[k] += 1;
-        r.proud_max[k] = std::max(r.proud_max[k], static_cast<float>(s));
+        f(Ray::kProud, Eigen::Vector2d(qp.head<2>() + fix.shift), s, i, Eigen::Vector3d::Zero());
       } else if (s < -std::max(0.005, 1.5 * sz)) {
-        const double lambda = sc / (sc - s);  // where the ray C -> pw crosses the plane
+        // Where the ray C -> pw crosses the plane as this view sees it.
+        const double lambda = (sc - corr) / (sc - raw);
         const Eigen::Vector3d q = to_plane * (C + lambda * (pw - C));
-        if (!r.Cell(q.head<2>(), x, y)) continue;
-        r.through[r.Index(x, y)] += 1;
+        f(Ray::kThrough, Eigen::Vector2d(q.head<2>() + fix.shift), s, i, Eigen::Vector3d::Zero());
       }
     }
   }
+}
+
+// The plane as one view sees it, s = a + b x + c y from the map plane (a
+// registration error of a few mm and a tenth of a degree puts a whole front
+// 1 cm in front of the map's plane in some views, where every point of it
+// would look proud, a handle): a robust least-squares fit of the view's
+// points near the plane, trimmed twice. Zero for a view with few points.
+Eigen::Vector3d FitViewTilt(const PosedView& pv,
+                            const MapPlane& plane,
+                            const Eigen::Vector2d& lo,
+                            const Eigen::Vector2d& hi) {
+  const View& v = pv.view;
+  const Eigen::Isometry3d to_plane = plane.T_world_plane.inverse() * pv.T_world_camera;
+  if (plane.fit.normal.dot(pv.T_world_camera.translation()) + plane.fit.d < 0.2)
+    return Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> pts;
+  for (int row = 0; row < v.height; row += 3)
+    for (int col = 0; col < v.width; col += 3) {
+      const Eigen::Vector3f& pc = v.points[static_cast<std::size_t>(row) * v.width + col];
+      if (!std::isfinite(pc.z()) || pc.z() <= 0) continue;
+      const Eigen::Vector3d q = to_plane * pc.cast<double>();
+      if (std::abs(q.z()) > 0.025 || q.x() < lo.x() || q.y() < lo.y() || q.x() >= hi.x() ||
+          q.y() >= hi.y())
+        continue;
+      pts.push_back(q);
+    }
+  if (pts.size() < 200) return Eigen::Vector3d::Zero();
+  std::vector<double> zs;
+  for (const auto& q : pts) zs.push_back(q.z());
+  std::nth_element(zs.begin(), zs.begin() + zs.size() / 2, zs.end());
+  Eigen::Vector3d t(zs[zs.size() / 2], 0, 0);
+  for (double band : {0.008, 0.004}) {
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    std::size_t used = 0;
+    for (const auto& q : pts) {
+      if (std::abs(q.z() - (t.x() + t.y() * q.x() + t.z() * q.y())) > band) continue;
+      const Eigen::Vector3d row(1, q.x(), q.y());
+      A += row * row.transpose();
+      b += row * q.z();
+      ++used;
+    }
+    if (used < 100) break;
+    // A view that sees a sliver of the plane cannot tilt it: then only the offset.
+    const Eigen::Vector3d cand = A.ldlt().solve(b);
+    if (!cand.allFinite()) break;
+    if (std::abs(cand.y()) < 0.02 && std::abs(cand.z()) < 0.02)
+      t = cand;
+    else
+      t = Eigen::Vector3d(b.x() / A(0, 0), 0, 0);
+  }
+  // More than 2 cm is another surface, not registration error.
+  if (std::abs(t.x()) > 0.02) return Eigen::Vector3d::Zero();
+  return t;
+}
+
+void Vote(const PosedView& pv,
+          const MapPlane& plane,
+          const InterpretOptions& o,
+          const ViewFix& fix,
+          Raster& r) {
+  const View& v = pv.view;
+  int x, y;
+  Visit(
+      pv, plane, o, fix, 1,
+      [&](Ray kind, const Eigen::Vector2d& q, double s, std::size_t i, const Eigen::Vector3d& dl) {
+        if (!r.Cell(q, x, y)) return;
+        const std::size_t k = r.Index(x, y);
+        switch (kind) {
+          case Ray::kHole:
+            r.hole[k] += 1;
+            r.hole_gray[k] += Gray(v, i);
+            r.hole_sx[k] += static_cast<float>(dl.x() / -dl.z());
+            r.hole_sy[k] += static_cast<float>(dl.y() / -dl.z());
+            break;
+          case Ray::kOn:
+            r.on[k] += 1;
+            r.on_gray[k] += Gray(v, i);
+            break;
+          case Ray::kProud:
+            r.proud[k] += 1;
+            r.proud_max[k] = std::max(r.proud_max[k], static_cast<float>(s));
+            break;
+          case Ray::kThrough:
+            r.through[k] += 1;
+            break;
+        }
+      });
+}
+
+// Registration error of a few mm blurs the 6 mm gaps between fronts when
+// every view votes into one raster, yet within one view they are crisp. So
+// each view is shifted in the plane onto the others before voting: its gap
+// and handle samples (rays through the plane, points proud of it) are
+// correlated with everyone else's, splatted into a fine raster, over a grid
+// of shifts (groupwise, a few rounds; the median shift is removed so that
+// the consensus stays where the poses put it). Views with few such samples
+// keep their pose. Returns one shift per view; `sees` says which views have
+// any sample on the plane's raster at all.
+std::vector<ViewFix> AlignViewsOnPlane(const std::vector<PosedView>& views,
+                                       const MapPlane& plane,
+                                       const InterpretOptions& o,
+                                       const Raster& r,
+                                       std::vector<bool>& sees) {
+  const std::size_t nv = views.size();
+  std::vector<ViewFix> fix(nv);
+  sees.assign(nv, false);
+  constexpr double kCell = 0.002;     // m; the alignment raster
+  constexpr int kReach = 6;           // cells searched each way (12 mm)
+  constexpr std::size_t kMax = 2500;  // samples per view kept for the search
+  constexpr std::size_t kMin = 60;    // fewer: the view keeps its pose
+  const Eigen::Vector2d lo = r.origin;
+  const int ax = static_cast<int>(std::ceil(r.nx * r.cell / kCell));
+  const int ay = static_cast<int>(std::ceil(r.ny * r.cell / kCell));
+  std::vector<std::vector<Eigen::Vector2f>> feat(nv);
+  const Eigen::Vector2d hi = r.origin + Eigen::Vector2d(r.nx * r.cell, r.ny * r.cell);
+  for (std::size_t v = 0; v < nv; ++v) {
+    std::size_t on = 0;
+    fix[v].tilt = FitViewTilt(views[v], plane, lo, hi);
+    Visit(views[v], plane, o, fix[v], 2,
+          [&](Ray kind, const Eigen::Vector2d& q, double, std::size_t, const Eigen::Vector3d&) {
+            if (q.x() < lo.x() || q.y() < lo.y() || q.x() >= hi.x() || q.y() >= hi.y()) return;
+            if (kind == Ray::kOn) ++on;
+            if (kind == Ray::kThrough || kind == Ray::kProud)
+              feat[v].push_back(((q - lo) / kCell).cast<float>());
+          });
+    sees[v] = on > 0 || !feat[v].empty();
+    if (feat[v].size() > kMax) {
+      // An even thinning keeps the pattern's shape.
+      std::vector<Eigen::Vector2f> kept;
+      const double step = static_cast<double>(feat[v].size()) / kMax;
+      for (double k = 0; k < static_cast<double>(feat[v].size()); k += step)
+        kept.push_back(feat[v][static_cast<std::size_t>(k)]);
+      feat[v] = std::move(kept);
+    }
+  }
+  std::vector<float> acc(static_cast<std::size_t>(ax) * ay, 0.f);
+  // A tent of radius 2 cells: a view off by a few mm still feels the pull.
+  auto splat = [&](std::size_t v, float sign) {
+    const Eigen::Vector2f sh = (fix[v].shift / kCell).cast<float>();
+    for (const auto& p : feat[v]) {
+      const int cx = static_cast<int>(std::floor(p.x() + sh.x()));
+      const int cy = static_cast<int>(std::floor(p.y() + sh.y()));
+      for (int dy = -2; dy <= 2; ++dy)
+        for (int dx = -2; dx <= 2; ++dx) {
+          const int x = cx + dx, y = cy + dy;
+          if (x < 0 || y < 0 || x >= ax || y >= ay) continue;
+          acc[static_cast<std::size_t>(y) * ax + x] +=
+              sign * static_cast<float>((3 - std::abs(dx)) * (3 - std::abs(dy)));
+        }
+    }
+  };
+  for (std::size_t v = 0; v < nv; ++v) splat(v, 1.f);
+  auto score = [&](std::size_t v, int sx, int sy) {
+    double sum = 0;
+    for (const auto& p : feat[v]) {
+      const int x = static_cast<int>(std::floor(p.x())) + sx;
+      const int y = static_cast<int>(std::floor(p.y())) + sy;
+      if (x < 0 || y < 0 || x >= ax || y >= ay) continue;
+      sum += acc[static_cast<std::size_t>(y) * ax + x];
+    }
+    return sum;
+  };
+  for (int round = 0; round < 3; ++round) {
+    bool moved = false;
+    for (std::size_t v = 0; v < nv; ++v) {
+      if (feat[v].size() < kMin) continue;
+      splat(v, -1.f);
+      const int cx = static_cast<int>(std::lround(fix[v].shift.x() / kCell));
+      const int cy = static_cast<int>(std::lround(fix[v].shift.y() / kCell));
+      const double here = score(v, cx, cy);
+      double best = here;
+      int bx = cx, by = cy;
+      for (int sy = cy - kReach; sy <= cy + kReach; ++sy)
+        for (int sx = cx - kReach; sx <= cx + kReach; ++sx) {
+          if (std::abs(sx) > 2 * kReach || std::abs(sy) > 2 * kReach) continue;
+          const double sc = score(v, sx, sy);
+          if (sc > best) {
+            best = sc;
+            bx = sx;
+            by = sy;
+          }
+        }
+      // Only a clear gain moves a view: flat scores are no evidence.
+      if (best > 1.05 * here && (bx != cx || by != cy)) {
+        fix[v].shift = Eigen::Vector2d(bx, by) * kCell;
+        moved = true;
+      }
+      splat(v, 1.f);
+    }
+    if (!moved) break;
+  }
+  std::vector<double> mx, my;
+  for (std::size_t v = 0; v < nv; ++v)
+    if (feat[v].size() >= kMin) {
+      mx.push_back(fix[v].shift.x());
+      my.push_back(fix[v].shift.y());
+    }
+  if (!mx.empty()) {
+    std::nth_element(mx.begin(), mx.begin() + mx.size() / 2, mx.end());
+    std::nth_element(my.begin(), my.begin() + my.size() / 2, my.end());
+    const Eigen::Vector2d m(mx[mx.size() / 2], my[my.size() / 2]);
+    for (std::size_t v = 0; v < nv; ++v)
+      if (feat[v].size() >= kMin) fix[v].shift -= m;
+  }
+  return fix;
 }
 
 struct Box2 {
@@ -167,7 +386,12 @@ Status FindFrontsAndHandles(const std::vector<PosedView>& views,
       for (auto* a : {&r.on, &r.through, &r.proud, &r.hole, &r.proud_max, &r.on_gray, &r.hole_gray,
                       &r.hole_sx, &r.hole_sy})
         a->assign(cells, 0.f);
-      for (const PosedView& pv : views) Vote(pv, plane, o, r);
+      std::vector<bool> sees;
+      const std::vector<ViewFix> fix = o.align_views_on_fronts
+                                           ? AlignViewsOnPlane(views, plane, o, r, sees)
+                                           : std::vector<ViewFix>(views.size());
+      for (std::size_t v = 0; v < views.size(); ++v)
+        if (sees.empty() || sees[v]) Vote(views[v], plane, o, fix[v], r);
 
       // Masks.
       cv::Mat surf(r.ny, r.nx, CV_8U), gap(r.ny, r.nx, CV_8U), proud(r.ny, r.nx, CV_8U),

@@ -99,6 +99,9 @@ struct InterpretOptions {
   double handle_min_proud = 0.01;  // m; handle points are this far in front of a front
   double handle_max_proud = 0.06;  //   and at most this far (a counter edge stands out 6+ cm)
   int max_views = 0;               // 0 = all; else every k-th view so at most this many
+  // Shift each view in a front's plane onto the others' gaps and handles
+  // before voting (registration error of a few mm blurs 6 mm gaps).
+  bool align_views_on_fronts = true;
   std::function<void(const std::string& stage, std::size_t done, std::size_t total)> progress;
   Status Validate() const;
 };

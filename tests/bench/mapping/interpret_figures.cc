@@ -7,10 +7,13 @@
 // OrganizedMultiPlaneSegmentation on the same views, and the interpretation
 // time. Figures are printed, never asserted.
 // Usage: interpret_figures [--seeds N] [--frames F] [--work DIR] [--path sweep|handheld|both]
-//                          [--truth-poses] [--smoke]
+//                          [--truth-poses] [--fresh-import] [--no-align] [--verbose]
+//                          [--smoke]
 //   Each seed is simulated into WORK/<path>_<seed>, imported (registration),
 //   interpreted at the import's poses (--truth-poses: at the true ones) and
-//   scored against its truth.json through the trajectory alignment.
+//   scored against its truth.json through the trajectory alignment. The import's
+//   poses are cached in WORK/<path>_<seed>/import_poses.txt (--fresh-import ignores it).
+//   --no-align: fronts voted at the poses as they are (no per-view shift on fronts).
 #include <pcl/features/integral_image_normal.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -21,6 +24,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -74,6 +78,32 @@ double PclOmpsSeconds(const View& v, std::size_t* planes) {
   mps.segment(regions);
   *planes = regions.size();
   return Since(t0);
+}
+
+// The import's poses are cached beside the capture (WORK/<path>_<seed>/import_poses.txt,
+// one 3x4 world_from_camera per line) so that reruns of the interpretation skip the
+// registration; delete the file (or pass --fresh-import) to register again.
+bool ReadPoses(const std::string& file, std::size_t n, std::vector<Eigen::Isometry3d>& poses) {
+  std::ifstream in(file);
+  if (!in) return false;
+  poses.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c)
+        if (!(in >> T.matrix()(r, c))) return false;
+    poses.push_back(T);
+  }
+  return true;
+}
+
+void WritePoses(const std::string& file, const std::vector<Eigen::Isometry3d>& poses) {
+  std::ofstream out(file);
+  out.precision(17);
+  for (const auto& T : poses) {
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) out << T.matrix()(r, c) << (r == 2 && c == 3 ? '\n' : ' ');
+  }
 }
 
 struct Totals {
@@ -131,7 +161,7 @@ void PrintScore(const char* name,
 int main(int argc, char** argv) {
   int seeds = 5, frames = 60;
   std::string work = "/tmp/interpret_figures", path_arg = "both";
-  bool smoke = false, truth_poses = false, verbose = false;
+  bool smoke = false, truth_poses = false, verbose = false, fresh_import = false, align = true;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -155,6 +185,10 @@ int main(int argc, char** argv) {
       smoke = true;
     else if (a == "--verbose")
       verbose = true;
+    else if (a == "--fresh-import")
+      fresh_import = true;
+    else if (a == "--no-align")
+      align = false;
     else {
       std::fprintf(stderr, "interpret_figures: unknown option %s (see the file's header)\n",
                    a.c_str());
@@ -196,8 +230,11 @@ int main(int argc, char** argv) {
       std::vector<Eigen::Isometry3d> poses, truth;
       for (const auto& f : capture->frames()) truth.push_back(*f.truth);
       double import_s = 0;
+      const std::string pose_cache = dir + "/import_poses.txt";
       if (truth_poses) {
         poses = truth;
+      } else if (!fresh_import && ReadPoses(pose_cache, truth.size(), poses)) {
+        std::printf("%s: import's poses from %s\n", dir.c_str(), pose_cache.c_str());
       } else {
         ImportOptions io;
         if (path == sim::CameraPathKind::kHandheld)
@@ -210,9 +247,12 @@ int main(int argc, char** argv) {
           continue;
         }
         poses = imp->poses;
+        if (poses.size() == truth.size()) WritePoses(pose_cache, poses);
       }
       const auto t0 = Clock::now();
-      auto map = InterpretCapture(*capture, poses);
+      InterpretOptions iopt;
+      iopt.align_views_on_fronts = align;
+      auto map = InterpretCapture(*capture, poses, iopt);
       const double interp_s = Since(t0);
       if (!map.ok()) {
         std::printf("%s: interpret failed: %s\n", dir.c_str(), map.status().ToString().c_str());
@@ -220,6 +260,17 @@ int main(int argc, char** argv) {
       }
       auto T = AlignTrajectory(poses, truth);
       if (verbose) {
+        // How far the aligned import poses are from the truth: what blurs the fronts.
+        std::vector<double> dt, dr;
+        for (std::size_t i = 0; i < poses.size(); ++i) {
+          const Eigen::Isometry3d e = truth[i].inverse() * (*T * poses[i]);
+          dt.push_back(e.translation().norm());
+          dr.push_back(Eigen::AngleAxisd(e.linear()).angle() * 180.0 / M_PI);
+        }
+        std::printf(
+            "  poses vs truth: position median %.1f mm max %.1f mm, rotation median %.2f deg "
+            "max %.2f deg\n",
+            1000 * MedianOf(dt), 1000 * MaxOf(dt), MedianOf(dr), MaxOf(dr));
         for (const MapPlane& m : map->planes) {
           const Eigen::Vector3d c = *T * m.moments.Mean();
           std::printf("  plane %-7s n=(%.2f %.2f %.2f) c=(%.2f %.2f %.2f) %.2fx%.2f area %.2f\n",
