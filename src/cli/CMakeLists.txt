@@ -11,7 +11,7 @@ if(TARGET somkb_cogmap)
 endif()
 if(SOMKB_WITH_MAPPING)
   list(APPEND SOMKB_CLI_SRCS simulate_command.cc import_command.cc articulation_command.cc
-    mesh_command.cc)
+    mesh_command.cc evaluate_command.cc)
   foreach(module mapping sim)
     if(TARGET somkb_${module})
       list(APPEND SOMKB_CLI_DEPS somkb::${module})

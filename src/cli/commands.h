@@ -36,6 +36,7 @@ void RegisterServerCommands(CLI::App& app, CliContext& ctx);       // serve, ask
 void RegisterSimulateCommand(CLI::App& app, CliContext& ctx);      // simulate (mapping builds only)
 void RegisterImportCommand(CLI::App& app, CliContext& ctx);        // import (mapping builds only)
 void RegisterMeshCommand(CLI::App& app, CliContext& ctx);          // mesh (mapping builds only)
+void RegisterEvaluateCommand(CLI::App& app, CliContext& ctx);      // evaluate (mapping builds only)
 void RegisterArticulationCommand(CLI::App& app, CliContext& ctx);  // articulation (mapping builds)
 // `somkb --kb DB observe-opening EPISODE_DIR`: one opening episode into the map.
 void RegisterObserveOpeningCommand(CLI::App& app, CliContext& ctx);

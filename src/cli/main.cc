@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
   somkb::cli::RegisterSimulateCommand(app, ctx);
   somkb::cli::RegisterImportCommand(app, ctx);
   somkb::cli::RegisterMeshCommand(app, ctx);
+  somkb::cli::RegisterEvaluateCommand(app, ctx);
   somkb::cli::RegisterArticulationCommand(app, ctx);
   somkb::cli::RegisterObserveOpeningCommand(app, ctx);
   // articulation_model/2 and opening_pose/3 in every KB this process opens.

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <optional>
 #include <set>
@@ -332,6 +333,110 @@ Result<MapRecord> RecordSemanticMap(reason::KnowledgeBase& kb,
   iris(handles, &rec.handles);
   iris(supports, &rec.supports);
   return rec;
+}
+
+Result<SemanticMap> ReadSemanticMap(const reason::KnowledgeBase& kb) {
+  SemanticMap map;
+  // Interpretation labels an appliance front "appliance front" (its class is knowrob:Door).
+  std::set<std::string> appliance;
+  {
+    reason::AskOptions ask;
+    auto sols = kb.AskAll("rdfs_individual_of(O, '" + kDoor +
+                              "'), rdf_has(O, 'http://www.w3.org/2000/01/rdf-schema#label', L)",
+                          ask);
+    if (!sols.ok()) return sols.status().WithContext("reading the KB's door labels");
+    for (const auto& s : *sols)
+      if (s.bindings.size() == 2 &&
+          s.bindings[1].value.ToText().find("appliance front") != std::string::npos)
+        appliance.insert(s.bindings[0].value.text);
+  }
+  // KnowRob box axes (x depth out of the face, y width, z height) back to a
+  // front frame (x width, y up, z out); a front's box reaches behind its face.
+  auto front_frame = [](const OrientedBox& b) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    const Eigen::Matrix3d R = b.pose.linear();
+    T.linear().col(0) = R.col(1);
+    T.linear().col(1) = R.col(2);
+    T.linear().col(2) = R.col(0);
+    T.translation() = b.pose.translation() + R.col(0) * (b.size.x() / 2);
+    return T;
+  };
+  for (const std::string* klass : {&kDrawer, &kDoor}) {
+    SOMKB_ASSIGN_OR_RETURN(auto known, KnownOf(kb, *klass));
+    for (const Known& k : known) {
+      Front f;
+      f.T_world_front = front_frame(k.box);
+      f.width = k.box.size.y();
+      f.height = k.box.size.z();
+      f.klass = klass == &kDrawer        ? FrontClass::kDrawer
+                : appliance.count(k.iri) ? FrontClass::kAppliance
+                                         : FrontClass::kDoor;
+      map.fronts.push_back(f);
+    }
+  }
+  SOMKB_ASSIGN_OR_RETURN(auto handles, KnownOf(kb, kHandle));
+  for (const Known& k : handles) {
+    Handle3d h;
+    h.position = k.box.pose.translation();
+    h.size = Eigen::Vector3d(k.box.size.y(), k.box.size.z(), k.box.size.x());
+    map.handles.push_back(h);
+  }
+  for (const std::string* klass : {&kCupboard, &kCabinet}) {
+    SOMKB_ASSIGN_OR_RETURN(auto known, KnownOf(kb, *klass));
+    for (const Known& k : known) {
+      Cabinet c;
+      c.T_world_box = front_frame(k.box);
+      c.T_world_box.translation() = k.box.pose.translation();
+      c.size = Eigen::Vector3d(k.box.size.y(), k.box.size.z(), k.box.size.x());
+      map.cabinets.push_back(c);
+    }
+  }
+  for (const std::string* klass : {&kCounterTop, &kTable}) {
+    SOMKB_ASSIGN_OR_RETURN(auto known, KnownOf(kb, *klass));
+    for (const Known& k : known) {
+      MapPlane p;
+      p.klass = PlaneClass::kSupport;
+      p.T_world_plane = k.box.pose;
+      p.min = -k.box.size.head<2>() / 2;
+      p.max = k.box.size.head<2>() / 2;
+      p.area = k.box.size.x() * k.box.size.y();
+      map.planes.push_back(p);
+    }
+  }
+  return map;
+}
+
+Result<std::vector<std::pair<double, Eigen::Isometry3d>>> ReadCameraTrajectory(
+    const reason::KnowledgeBase& kb) {
+  reason::AskOptions ask;
+  const std::string kr = "http://knowrob.org/kb/knowrob.owl#";
+  auto sols = kb.AskAll("rdf_has(_, '" + std::string(v::kSomkbUsedCamera) + "', C), rdf_has(P, '" +
+                            kr + "objectActedOn', C), rdf_has(P, '" + kr + "startTime', T)",
+                        ask);
+  if (!sols.ok()) return sols.status().WithContext("reading the camera's perceptions");
+  std::vector<std::pair<double, Eigen::Isometry3d>> out;
+  for (const auto& s : *sols) {
+    if (s.bindings.size() != 3) continue;
+    const std::string& camera = s.bindings[0].value.text;
+    const auto t = v::SecondsOfTimePoint(s.bindings[2].value.text);
+    if (!t) continue;
+    // The pose valid just after the perception's start is that perception's.
+    char goal_time[64];
+    std::snprintf(goal_time, sizeof goal_time, "%.9f", *t + 1e-6);
+    auto pose = kb.AskAll("object_pose_at_time('" + camera + "', " + goal_time + ", Pose)", ask);
+    if (!pose.ok())
+      return pose.status().WithContext("reading the camera pose at " + std::string(goal_time));
+    if (pose->empty() || pose->front().bindings.empty()) continue;
+    const auto& m = pose->front().bindings[0].value;
+    if (m.kind != reason::Value::Kind::kList || m.args.size() != 16) continue;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) T.matrix()(r, c) = Number(m.args[4 * r + c]);
+    if (!T.matrix().allFinite()) continue;
+    out.emplace_back(*t, T);
+  }
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  return out;
 }
 
 }  // namespace somkb::mapping

@@ -11,6 +11,7 @@
 #include <cerrno>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -325,6 +326,65 @@ TEST(SomkbCli, ImportRecordsEpisodesAndAnswersThePaperQuery) {
   EXPECT_NE(paper.out.find("B = '" + drawer + "'"), std::string::npos) << drawer << "\n"
                                                                        << paper.out;
   EXPECT_NE(paper.out.find("OpeningTrajectory_"), std::string::npos) << paper.out;
+}
+
+// `somkb evaluate` scores the map the import built in the KB (read back as
+// queries see it) against the capture's truth, aligned through the camera
+// poses the import recorded; its JSON agrees with the truth's counts and the
+// import's own, and a capture without groundtruth.txt is refused by name.
+TEST(SomkbCli, EvaluateScoresTheMapInTheKbAgainstTheTruth) {
+  TempDir dir("evaluate");
+  SimulatorOptions o = test_support::SmallSimOptions(dir.path() / "cap", 320, 12, 3, 0);
+  ASSERT_TRUE(SimulateCapture(o).ok());
+  const fs::path out = dir.path() / "out";
+  const fs::path kb = dir.path() / "kb.db";
+  const CmdResult imp = Somkb({"--quiet", "--kb", kb.string(), "import", o.out, "--out",
+                               out.string(), "--stages", "register,interpret"});
+  ASSERT_EQ(imp.exit_code, 0) << imp.out;
+  const CmdResult r = Somkb(
+      {"--kb", kb.string(), "evaluate", "--truth", o.out + "/truth.json", "--format", "json"});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  std::ifstream tin(o.out + "/truth.json");
+  const nlohmann::json truth = nlohmann::json::parse(tin);
+  int truth_fronts = 0;
+  for (const auto& ob : truth.at("objects"))
+    truth_fronts += ob.at("class") == "Door" || ob.at("class") == "Drawer";
+  // Every recorded camera pose has a true one; views the import could not
+  // register may be left out of the alignment.
+  EXPECT_GE(j.at("poses_aligned").get<int>(), 6);
+  EXPECT_LE(j.at("poses_aligned").get<int>(), 12);
+  EXPECT_EQ(j.at("fronts").at("truth").get<int>(), truth_fronts);
+  EXPECT_EQ(j.at("handles").at("truth").get<int>(), static_cast<int>(truth.at("handles").size()));
+  std::ifstream iin(out / "import.json");
+  const nlohmann::json report = nlohmann::json::parse(iin);
+  int built_fronts = 0;
+  for (const auto& [klass, n] : report.at("interpretation").at("fronts").items())
+    built_fronts += n.get<int>();
+  EXPECT_EQ(j.at("built").at("fronts").get<int>(), built_fronts) << r.out;
+  EXPECT_EQ(j.at("built").at("handles").get<int>(),
+            report.at("interpretation").at("handles").get<int>());
+  // Matches are counted once: never more than built or true.
+  for (const char* what : {"fronts", "handles"}) {
+    EXPECT_LE(j.at(what).at("matched").get<int>(), j.at(what).at("truth").get<int>()) << what;
+    EXPECT_LE(j.at(what).at("matched").get<int>(), j.at("built").at(what).get<int>()) << what;
+  }
+  // What the interpretation reaches on this small capture (12 views at
+  // 320x240, several unregistered, at the import's poses): some handles
+  // within 5 cm of the truth's, each class right where a front matched.
+  EXPECT_GE(j.at("handles").at("matched").get<int>(), 1) << r.out;
+  EXPECT_LE(j.at("handles").at("position_error_median_m").get<double>(), 0.05) << r.out;
+  EXPECT_EQ(j.at("classes").at("right").get<int>(), j.at("classes").at("of").get<int>()) << r.out;
+  // The text form names the figures.
+  const CmdResult text = Somkb({"--kb", kb.string(), "evaluate", "--truth", o.out + "/truth.json"});
+  ASSERT_EQ(text.exit_code, 0) << text.out;
+  EXPECT_NE(text.out.find("fronts: recall"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("confusion"), std::string::npos) << text.out;
+  // Without groundtruth.txt there is no alignment: refused, naming the file.
+  fs::remove(fs::path(o.out) / "groundtruth.txt");
+  const CmdResult bad = Somkb({"--kb", kb.string(), "evaluate", "--truth", o.out + "/truth.json"});
+  EXPECT_EQ(bad.exit_code, 2) << bad.out;
+  EXPECT_NE(bad.out.find("groundtruth.txt"), std::string::npos) << bad.out;
 }
 
 }  // namespace

@@ -21,6 +21,7 @@
 #include <cstddef>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "somkb/base/result.h"
@@ -69,5 +70,16 @@ Result<MapRecord> RecordSemanticMap(reason::KnowledgeBase& kb,
                                     std::string_view map_iri,
                                     double time,
                                     const RecordMapOptions& options = {});
+
+// The built map as the KB holds it (what queries see, for the evaluator):
+// fronts (knowrob:Drawer / knowrob:Door; an appliance front by its label),
+// handles and cabinets at their latest perception, in the map frame. The
+// KB keeps no planes and no specular flag, so those stay empty / false.
+Result<SemanticMap> ReadSemanticMap(const reason::KnowledgeBase& kb);
+
+// The camera poses RecordImport wrote (every camera of every recorded
+// capture), as (time s, world_from_camera) in time order.
+Result<std::vector<std::pair<double, Eigen::Isometry3d>>> ReadCameraTrajectory(
+    const reason::KnowledgeBase& kb);
 
 }  // namespace somkb::mapping
