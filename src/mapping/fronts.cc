@@ -516,6 +516,17 @@ Status FindFrontsAndHandles(const std::vector<PosedView>& views,
       auto add_handles = [&](const cv::Mat& mask, bool specular) {
         cv::Mat m, hl, hs, hc;
         cv::morphologyEx(mask, m, cv::MORPH_CLOSE, k3);
+        // Runs longer than any handle (a counter top's edge along the fronts)
+        // come out first: blurred by poses a few mm off, they would join the
+        // handles beside them into one component too big to be a handle.
+        const int run = static_cast<int>(std::ceil(0.4 / r.cell));
+        for (const cv::Size ks : {cv::Size(run, 1), cv::Size(1, run)}) {
+          cv::Mat longest;
+          cv::morphologyEx(m, longest, cv::MORPH_OPEN,
+                           cv::getStructuringElement(cv::MORPH_RECT, ks));
+          cv::dilate(longest, longest, k3);
+          m.setTo(0, longest);
+        }
         const int nh = cv::connectedComponentsWithStats(m, hl, hs, hc, 8, CV_32S);
         for (int h = 1; h < nh; ++h) {
           const cv::Rect bb(hs.at<int>(h, 0), hs.at<int>(h, 1), hs.at<int>(h, 2), hs.at<int>(h, 3));

@@ -321,6 +321,11 @@ int main(int argc, char** argv) {
     }
   }
   PrintScore("ALL", all.sum, all.size_err, all.handle_err);
+  std::printf(
+      "goals (issue 16): handles recall >= 99.5%% (specular included), precision 100%%, median "
+      "position error <= 5 mm (SOM+: 95%%); fronts recall and precision >= 99%%, w/h error median "
+      "<= 5 mm, max <= 10 mm; classes >= 98%% right; segmentation <= 5 ms per view; "
+      "interpretation <= 10 s per 60-view capture, peak memory <= 1.5 GB\n");
   std::printf("front position error median %.1f mm max %.1f mm\n", 1000 * MedianOf(all.pos_err),
               1000 * MaxOf(all.pos_err));
   std::printf("confusion [truth Drawer/Door/Appliance][built Drawer/Door/Appliance]:");
