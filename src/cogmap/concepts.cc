@@ -95,7 +95,13 @@ void PlaceClassifier::Reset() {
   beliefs_.clear();
   seen_.clear();
   const std::vector<std::string> categories = concepts_->Categories();
-  for (const std::string& c : categories) beliefs_[c] = 1.0 / categories.size();
+  int total = 0;
+  for (const std::string& c : categories) total += concepts_->Places(c);
+  for (const std::string& c : categories) {
+    beliefs_[c] = options_.prior_from_counts ? (concepts_->Places(c) + 1.0) /
+                                                   (total + static_cast<double>(categories.size()))
+                                             : 1.0 / categories.size();
+  }
 }
 
 void PlaceClassifier::Observe(const std::string& type, double existence) {

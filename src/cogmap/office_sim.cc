@@ -53,45 +53,6 @@ const TypeSpec& Spec(const std::string& type) {
   return Types()[3];
 }
 
-// P(type present | category) used to draw a place's objects.
-const std::map<std::string, std::map<std::string, double>>& Occurrence() {
-  static const std::map<std::string, std::map<std::string, double>> occ = {{"office",
-                                                                            {{"table", 0.95},
-                                                                             {"chair", 0.9},
-                                                                             {"shelf", 0.8},
-                                                                             {"logitech", 0.7},
-                                                                             {"book", 0.6},
-                                                                             {"carton", 0.4},
-                                                                             {"copier", 0.25},
-                                                                             {"cartridge", 0.25},
-                                                                             {"xerox", 0.2},
-                                                                             {"mug", 0.3}}},
-                                                                           {"printer_room",
-                                                                            {{"copier", 0.95},
-                                                                             {"xerox", 0.9},
-                                                                             {"cartridge", 0.85},
-                                                                             {"carton", 0.7},
-                                                                             {"shelf", 0.6},
-                                                                             {"table", 0.3},
-                                                                             {"book", 0.2}}},
-                                                                           {"kitchen",
-                                                                            {{"mug", 0.95},
-                                                                             {"tea", 0.9},
-                                                                             {"table", 0.9},
-                                                                             {"chair", 0.85},
-                                                                             {"carton", 0.3},
-                                                                             {"shelf", 0.3}}},
-                                                                           {"corridor",
-                                                                            {{"elrob", 0.8},
-                                                                             {"book", 0.6},
-                                                                             {"cartridge", 0.5},
-                                                                             {"tea", 0.5},
-                                                                             {"mug", 0.4},
-                                                                             {"xerox", 0.3},
-                                                                             {"carton", 0.3}}}};
-  return occ;
-}
-
 void AddBox(std::vector<Segment2>* walls, const Eigen::Vector2d& c, double sx, double sy) {
   const Eigen::Vector2d p[4] = {
       c + Eigen::Vector2d(-sx / 2, -sy / 2), c + Eigen::Vector2d(sx / 2, -sy / 2),
@@ -279,6 +240,50 @@ double CastRay(const std::vector<Segment2>& walls,
   return best;
 }
 
+const std::map<std::string, std::map<std::string, double>>& SimOccurrence() {
+  static const std::map<std::string, std::map<std::string, double>> occ = {{"office",
+                                                                            {{"table", 0.95},
+                                                                             {"chair", 0.9},
+                                                                             {"shelf", 0.8},
+                                                                             {"logitech", 0.7},
+                                                                             {"book", 0.6},
+                                                                             {"carton", 0.4},
+                                                                             {"copier", 0.25},
+                                                                             {"cartridge", 0.25},
+                                                                             {"xerox", 0.2},
+                                                                             {"mug", 0.3}}},
+                                                                           {"printer_room",
+                                                                            {{"copier", 0.95},
+                                                                             {"xerox", 0.9},
+                                                                             {"cartridge", 0.85},
+                                                                             {"carton", 0.7},
+                                                                             {"shelf", 0.6},
+                                                                             {"table", 0.3},
+                                                                             {"book", 0.2}}},
+                                                                           {"kitchen",
+                                                                            {{"mug", 0.95},
+                                                                             {"tea", 0.9},
+                                                                             {"table", 0.9},
+                                                                             {"chair", 0.85},
+                                                                             {"carton", 0.3},
+                                                                             {"shelf", 0.3}}},
+                                                                           {"corridor",
+                                                                            {{"elrob", 0.8},
+                                                                             {"book", 0.6},
+                                                                             {"cartridge", 0.5},
+                                                                             {"tea", 0.5},
+                                                                             {"mug", 0.4},
+                                                                             {"xerox", 0.3},
+                                                                             {"carton", 0.3}}}};
+  return occ;
+}
+
+const std::map<std::string, double>& SimRoomCategoryShare() {
+  static const std::map<std::string, double> share = {
+      {"office", 0.5}, {"printer_room", 0.25}, {"kitchen", 0.25}};
+  return share;
+}
+
 OfficeFloor MakeOfficeFloor(unsigned seed, int rooms) {
   std::mt19937 rng(seed * 7919u + 17u);
   std::uniform_real_distribution<double> u(0, 1);
@@ -293,7 +298,7 @@ OfficeFloor MakeOfficeFloor(unsigned seed, int rooms) {
   OfficeFloor f = Layout(widths, 4.0 + u(rng), categories, rng);
   for (size_t pi = 0; pi < f.places.size(); ++pi) {
     std::vector<std::string> types;
-    const auto& occurrence = Occurrence().at(f.places[pi].category);
+    const auto& occurrence = SimOccurrence().at(f.places[pi].category);
     for (const auto& [type, p] : occurrence) {
       if (u(rng) < p) types.push_back(type);
     }

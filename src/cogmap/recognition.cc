@@ -146,9 +146,20 @@ PlaceMatch MatchPlaces(const Place& observed, const Place& known, const MatchOpt
     if (worst_ratio <= options.gate_sigma) break;
     m.pairs.erase(m.pairs.begin() + worst);
   }
+  if (m.pairs.size() >= 2) {
+    Eigen::Matrix2d R;
+    Eigen::Vector2d t;
+    FitPlanar(observed, known, m.pairs, &R, &t);
+    m.frame_offset = t.norm();
+    m.frame_rotation = std::atan2(R(1, 0), R(0, 0));
+  }
   m.matches = static_cast<int>(m.pairs.size());
   const size_t n = std::max(observed.objects.size(), known.objects.size());
   m.score = n == 0 ? 0.0 : static_cast<double>(m.matches) / n;
+  m.anchored = m.matches >= options.min_matches &&
+               m.frame_offset <= options.gate_sigma * options.frame_sigma_xy &&
+               std::abs(m.frame_rotation) <= options.gate_sigma * options.frame_sigma_theta;
+  m.evidence = m.score + (m.anchored ? options.anchor_bonus : 0.0);
   return m;
 }
 
@@ -162,12 +173,13 @@ Recognition RecognisePlace(const Place& observed,
     if (p.id == exclude || (!category.empty() && p.category != category)) continue;
     r.candidates.push_back(MatchPlaces(observed, p, options));
   }
-  std::stable_sort(r.candidates.begin(), r.candidates.end(),
-                   [](const PlaceMatch& a, const PlaceMatch& b) { return a.score > b.score; });
+  std::stable_sort(
+      r.candidates.begin(), r.candidates.end(),
+      [](const PlaceMatch& a, const PlaceMatch& b) { return a.evidence > b.evidence; });
   if (r.candidates.empty()) return r;
   r.best = r.candidates[0];
-  r.margin = r.best.score - (r.candidates.size() > 1 ? r.candidates[1].score : 0.0);
-  r.recognised = r.best.matches >= options.min_matches && r.best.score >= options.threshold &&
+  r.margin = r.best.evidence - (r.candidates.size() > 1 ? r.candidates[1].evidence : 0.0);
+  r.recognised = r.best.matches >= options.min_matches && r.best.evidence >= options.threshold &&
                  r.margin >= options.distinctiveness;
   return r;
 }

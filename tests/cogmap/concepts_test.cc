@@ -42,7 +42,9 @@ TEST(PlaceConceptsTest, SerializeRoundTripsAndBadLinesNameTheLine) {
 
 TEST(PlaceClassifierTest, BayesUpdateByHand) {
   const PlaceConcepts c = OfficesAndACorridor();
-  PlaceClassifier cls(&c);
+  ClassifierOptions uniform;
+  uniform.prior_from_counts = false;
+  PlaceClassifier cls(&c, uniform);
   EXPECT_DOUBLE_EQ(cls.beliefs().at("office"), 0.5);
   cls.Observe("shelf", 1.0);
   // 0.6 * 0.5 / (0.6 * 0.5 + 1/3 * 0.5)
@@ -54,6 +56,20 @@ TEST(PlaceClassifierTest, BayesUpdateByHand) {
   cls.Observe("book", 0.5);
   const double po = after_shelf * 0.2, pc = (1 - after_shelf) * 2.0 / 3.0;
   EXPECT_NEAR(cls.beliefs().at("office"), 0.5 * po / (po + pc) + 0.5 * after_shelf, 1e-12);
+}
+
+TEST(PlaceClassifierTest, PriorFromPlaceCountsByHand) {
+  // Three offices and a corridor: P(office) = (3 + 1) / (4 + 2), P(corridor) = 2 / 6.
+  const PlaceConcepts c = OfficesAndACorridor();
+  PlaceClassifier cls(&c);
+  EXPECT_NEAR(cls.beliefs().at("office"), 4.0 / 6.0, 1e-12);
+  EXPECT_NEAR(cls.beliefs().at("corridor"), 2.0 / 6.0, 1e-12);
+  // A book: office 1/5 x 4/6 against corridor 2/3 x 2/6.
+  cls.Observe("book", 1.0);
+  const double po = 0.2 * 4 / 6, pc = 2.0 / 3 * 2 / 6;
+  EXPECT_NEAR(cls.beliefs().at("office"), po / (po + pc), 1e-12);
+  cls.Reset();
+  EXPECT_NEAR(cls.beliefs().at("office"), 4.0 / 6.0, 1e-12);
 }
 
 TEST(PlaceClassifierTest, DecidesOnlyWhenDistinctAndAboveThreshold) {
@@ -103,19 +119,24 @@ std::vector<std::pair<std::string, Eigen::Vector3d>> SimilarOffice() {
           {"logitech", {1.1, 2.7, 0.8}}, {"cartridge", {0.3, 3.6, 0.1}}};
 }
 
+// `same_frame`: entered through the same door (the place frame sits at its
+// end), so only noise separates the frames; otherwise the revisit is seen
+// from a reference 30 degrees turned and 2 m away (another door, say).
 Place Revisit(int id,
               std::vector<std::pair<std::string, Eigen::Vector3d>> objects,
               const std::vector<int>& moved,
-              unsigned seed) {
+              unsigned seed,
+              bool same_frame = false) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0, 0.02);
   for (int m : moved) objects[m].second += Eigen::Vector3d(1.6, -1.3, 0);
-  // Seen from a reference 30 degrees turned and 2 m away.
-  const double a = 0.5;
+  const double a = same_frame ? 0.0 : 0.5;
+  const Eigen::Vector3d offset =
+      same_frame ? Eigen::Vector3d::Zero() : Eigen::Vector3d(2.0, -1.0, 0);
   Eigen::Matrix3d R;
   R << std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a), 0, 0, 0, 1;
   for (auto& [type, p] : objects) {
-    p = R * p + Eigen::Vector3d(2.0, -1.0, 0);
+    p = R * p + offset;
     p += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
   }
   return MakePlace(id, objects);
@@ -123,20 +144,45 @@ Place Revisit(int id,
 
 TEST(PlaceRecognitionTest, RecognisedAfterTwoObjectsMovedAndNotConfused) {
   const std::vector<Place> known = {MakePlace(1, SvOffice()), MakePlace(2, SimilarOffice())};
-  const Place observed = Revisit(9, SvOffice(), {2, 4}, 7);  // carton and logitech moved
+  // Carton and logitech moved; entered through the same door as before.
+  const Place observed = Revisit(9, SvOffice(), {2, 4}, 7, true);
   const Recognition r = RecognisePlace(observed, known, "office", MatchOptions{});
   ASSERT_TRUE(r.recognised) << "score " << r.best.score << " margin " << r.margin;
   EXPECT_EQ(r.best.place, 1);
   EXPECT_EQ(r.best.matches, 4);
   EXPECT_NEAR(r.best.score, 4.0 / 6.0, 1e-12);
+  EXPECT_TRUE(r.best.anchored);
+  EXPECT_NEAR(r.best.evidence, 4.0 / 6.0 + MatchOptions{}.anchor_bonus, 1e-12);
   for (const auto& [i, j] : r.best.pairs) EXPECT_EQ(i, j);  // the unmoved four
+  // The similar office matches only up to a rotation, if at all.
+  ASSERT_EQ(r.candidates.size(), 2u);
+  EXPECT_FALSE(r.candidates[1].anchored);
   // The similar office, revisited with its own two objects moved, is itself.
-  const Place other = Revisit(10, SimilarOffice(), {0, 5}, 8);
+  const Place other = Revisit(10, SimilarOffice(), {0, 5}, 8, true);
   const Recognition r2 = RecognisePlace(other, known, "office", MatchOptions{});
   ASSERT_TRUE(r2.recognised);
   EXPECT_EQ(r2.best.place, 2);
   // Only places of the chosen category are considered.
   EXPECT_FALSE(RecognisePlace(observed, known, "corridor", MatchOptions{}).recognised);
+}
+
+TEST(PlaceRecognitionTest, InAnotherFrameOneMovedObjectIsRecognisedTwoAreNotEnough) {
+  const std::vector<Place> known = {MakePlace(1, SvOffice()), MakePlace(2, SimilarOffice())};
+  // Seen from a turned frame, the four unmoved objects agree only up to the
+  // rotation: 4 / 6 is below the threshold without the frame's agreement.
+  const Recognition two =
+      RecognisePlace(Revisit(9, SvOffice(), {2, 4}, 7), known, "office", MatchOptions{});
+  EXPECT_EQ(two.best.place, 1);
+  EXPECT_EQ(two.best.matches, 4);
+  EXPECT_FALSE(two.best.anchored);
+  EXPECT_NEAR(two.best.frame_rotation, -0.5, 0.05);  // observed -> known undoes the turn
+  EXPECT_FALSE(two.recognised);
+  // One moved: 5 / 6 is enough on its own.
+  const Recognition one =
+      RecognisePlace(Revisit(9, SvOffice(), {4}, 7), known, "office", MatchOptions{});
+  ASSERT_TRUE(one.recognised) << "evidence " << one.best.evidence << " margin " << one.margin;
+  EXPECT_EQ(one.best.place, 1);
+  EXPECT_NEAR(one.best.evidence, 5.0 / 6.0, 1e-12);
 }
 
 TEST(PlaceRecognitionTest, NovelPlaceWithTheSameTypesIsNotRecognised) {

@@ -57,10 +57,15 @@ struct ClassifierOptions {
   // ahead; the threshold only asks it to beat the uniform prior by a factor.
   double threshold_over_prior = 1.5;  // belief >= this x 1 / #categories
   double distinctiveness = 0.3;       // belief margin over the runner-up
+  // The prior P(p): the share of mapped places of each category, by
+  // Laplace's rule like the likelihoods ((N_p + 1) / (N + #categories)); false:
+  // uniform. Offices outnumber kitchens on a floor, and a table seen first
+  // should say so.
+  bool prior_from_counts = true;
 };
 
 // Online Bayesian place classification: P(p | o) = P(o | p) P(p) / P(o),
-// starting from a uniform prior, one perceived object at a time.
+// from the prior (see ClassifierOptions), one perceived object at a time.
 class PlaceClassifier {
  public:
   struct Decision {
@@ -73,7 +78,7 @@ class PlaceClassifier {
   // `concepts` must outlive the classifier.
   explicit PlaceClassifier(const PlaceConcepts* concepts, ClassifierOptions options = {});
 
-  // Back to the uniform prior.
+  // Back to the prior.
   void Reset();
   // Folds in one object of `type` perceived with existence belief `existence`:
   // the posterior is the existence-weighted mix of the Bayes update and the
@@ -95,9 +100,17 @@ struct MatchOptions {
   double relation_floor = 0.05;  // m, added in quadrature to each relation's sigma
   int min_matches = 3;           // fewer node matches never recognise a place
   // Recognition weighs the threshold most: the aim is the largest common set
-  // of identically configured objects.
-  double threshold = 0.55;        // matches / max(#known, #observed); half is not enough
-  double distinctiveness = 0.15;  // score margin over the runner-up
+  // of identically configured objects. The evidence is the score, plus
+  // anchor_bonus when the matched nodes also agree in the place frame itself
+  // (the fit is the identity within frame_sigma_*, gate_sigma of them): the
+  // frame sits at a door end, so that is the same place entered through the
+  // same door, its objects at the same distances and angles from the door.
+  // A match that only agrees up to a rotation needs the higher score.
+  double threshold = 0.7;         // on the evidence
+  double distinctiveness = 0.15;  // evidence margin over the runner-up
+  double anchor_bonus = 0.25;
+  double frame_sigma_xy = 0.03;     // m, a door end as the laser finds it
+  double frame_sigma_theta = 0.01;  // rad, the door's direction
 };
 
 // The largest set of node correspondences between two place graphs whose
@@ -107,6 +120,13 @@ struct PlaceMatch {
   int matches = 0;
   double score = 0;                        // matches / max(#known, #observed)
   std::vector<std::pair<int, int>> pairs;  // (observed object index, known object index)
+  // The planar rigid fit of the matched nodes (observed -> known frame): its
+  // offset (m) and rotation (rad). Place frames sit at the door end met
+  // first, so the same place entered through the same door has both near 0.
+  double frame_offset = 0;
+  double frame_rotation = 0;
+  bool anchored = false;  // the fit is the identity within the frame's uncertainty
+  double evidence = 0;    // score (+ anchor_bonus when anchored): what recognition ranks by
 };
 
 // Matches `observed` against `known`: nodes pair when their types are equal;
@@ -118,7 +138,7 @@ PlaceMatch MatchPlaces(const Place& observed, const Place& known, const MatchOpt
 struct Recognition {
   bool recognised = false;
   PlaceMatch best;
-  double margin = 0;                   // best score minus the runner-up's
+  double margin = 0;                   // best evidence minus the runner-up's
   std::vector<PlaceMatch> candidates;  // every place considered, best first
 };
 

@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -100,6 +101,13 @@ struct SimRun {
   std::vector<SimObject> objects_second_pass;  // after the moves
   Eigen::Isometry3d mount = Eigen::Isometry3d::Identity();
 };
+
+// P(type present | category) the simulator draws each place's objects from
+// (exposed so that the figures can compare a classifier with the one that
+// knows the truth).
+const std::map<std::string, std::map<std::string, double>>& SimOccurrence();
+// The share of each category among the simulated rooms (the corridor aside).
+const std::map<std::string, double>& SimRoomCategoryShare();
 
 // A random floor of the given seed (rooms == 0: 5 to 8).
 OfficeFloor MakeOfficeFloor(unsigned seed, int rooms);
