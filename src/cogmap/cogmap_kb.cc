@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <string>
+#include <vector>
 
 #include "somkb/reason/extension.h"
 #include "somkb/som/vocabulary.h"
@@ -57,9 +59,17 @@ recognised_place(V, K, S) :-
 somkb_door_of(D, P) :-
     rdf_has(D, 'http://somkb.org/ontology#connectsPlace', P).
 
+% A kitchen place and the SOM+ map describing it are one room: the door into
+% it connects both, but does not join them to each other.
+somkb_same_place(P, M) :-
+    rdf_has(P, 'http://somkb.org/ontology#describedBy', M).
+somkb_same_place(M, P) :-
+    rdf_has(P, 'http://somkb.org/ontology#describedBy', M).
+
 doors_between(P1, P2, Doors) :-
-    ( nonvar(P1) -> true ; somkb_cogmap_place(P1) ),
-    findall(D-P, ( somkb_door_of(D, P1), somkb_door_of(D, P), P \== P1 ), Links),
+    ( nonvar(P1) -> true ; ( somkb_cogmap_place(P1) ; somkb_kitchen_map(P1) ) ),
+    findall(D-P, ( somkb_door_of(D, P1), somkb_door_of(D, P), P \== P1,
+                   \+ somkb_same_place(P1, P) ), Links),
     findall(P, member(_-P, Links), Ps0),
     sort(Ps0, Ps),
     member(P2, Ps),
@@ -147,10 +157,50 @@ std::string PlaceClass(const std::string& category) {
   return std::string(v::kRoomInAConstruction);
 }
 
+namespace {
+
+// The SOM+ map to join (see RecordOptions); "" when none applies.
+Result<std::string> KitchenMap(const reason::KnowledgeBase& kb, const RecordOptions& options) {
+  if (!options.kitchen_map.empty()) return options.kitchen_map;
+  auto maps = kb.AskAll("rdf_has(M, '" + std::string(v::kRdfType) + "', '" +
+                        std::string(v::kSemanticEnvironmentMap) + "')");
+  if (!maps.ok()) return maps.status();
+  std::vector<std::string> iris;
+  for (const reason::Solution& s : *maps) {
+    for (const reason::Binding& b : s.bindings) {
+      if (b.name == "M") iris.push_back(b.value.text);
+    }
+  }
+  std::sort(iris.begin(), iris.end());
+  iris.erase(std::unique(iris.begin(), iris.end()), iris.end());
+  return iris.size() == 1 ? iris[0] : std::string();
+}
+
+// The kitchen place the SOM+ map describes: the strongest kitchen belief
+// among the kitchen places with a door; null when there is none.
+const Place* KitchenPlace(const CogMapper& mapper) {
+  const Place* best = nullptr;
+  for (const Place& p : mapper.places()) {
+    if (p.category != "kitchen" || p.doors.empty()) continue;
+    if (best == nullptr || p.category_belief > best->category_belief) best = &p;
+  }
+  return best;
+}
+
+}  // namespace
+
 Result<CogMapRecord> RecordCogMap(reason::KnowledgeBase& kb,
                                   const CogMapper& mapper,
-                                  const std::string& label) {
+                                  const std::string& label,
+                                  const RecordOptions& options) {
   CogMapRecord rec;
+  const Place* kitchen = KitchenPlace(mapper);
+  std::string kitchen_map;
+  if (kitchen != nullptr) {
+    Result<std::string> m = KitchenMap(kb, options);
+    if (!m.ok()) return m.status();
+    kitchen_map = *m;
+  }
   // Poses are perceptions at the time the map was complete (the last scan).
   double time = 0;
   for (const VisitRecord& vr : mapper.visits()) time = std::max(time, vr.t_end);
@@ -197,12 +247,22 @@ Result<CogMapRecord> RecordCogMap(reason::KnowledgeBase& kb,
         w.Relation(iri, v::kSomkbConnectsPlace, it->second);
         w.Relation(iri, side == 0 ? v::kSomkbPlaceLeftOfDoor : v::kSomkbPlaceRightOfDoor,
                    it->second);
+        if (!kitchen_map.empty() && kitchen != nullptr && d.places[side] == kitchen->id) {
+          w.Relation(iri, v::kSomkbConnectsPlace, kitchen_map);
+        }
       }
       ++rec.doors;
     }
+    if (!kitchen_map.empty() && kitchen != nullptr) {
+      w.Relation(place_iri[kitchen->id], v::kSomkbDescribedBy, kitchen_map);
+      rec.kitchen_map = kitchen_map;
+      rec.kitchen_place = place_iri[kitchen->id];
+    }
     for (const Place& p : mapper.places()) {
       const Eigen::Isometry3d T = Pose3(p.reference);
-      for (const ObjectNode& o : p.objects) {
+      std::vector<std::string> object_iri(p.objects.size());
+      for (size_t k = 0; k < p.objects.size(); ++k) {
+        const ObjectNode& o = p.objects[k];
         // The graph's door nodes are the Doors above (connectsPlace), not objects.
         if (o.type == "door") continue;
         const std::string iri =
@@ -220,7 +280,24 @@ Result<CogMapRecord> RecordCogMap(reason::KnowledgeBase& kb,
                 store::Term::Literal(
                     CovarianceText(T.linear() * o.covariance * T.linear().transpose())));
         w.Value(iri, v::kSomkbObservationCount, store::Term::Integer(o.observations));
+        object_iri[k] = iri;
         ++rec.objects;
+      }
+      for (const Relation& r : p.relations) {
+        if (object_iri[r.a].empty() || object_iri[r.b].empty()) continue;  // a door node
+        const std::string iri = w.FreshIri(v::kSomkb, "Relation_P" + std::to_string(p.id) + "_" +
+                                                          std::to_string(p.objects[r.a].id) + "_" +
+                                                          std::to_string(p.objects[r.b].id));
+        w.Individual(iri, v::kSomkbObjectRelation);
+        w.Relation(iri, v::kSomkbRelationFrom, object_iri[r.a]);
+        w.Relation(iri, v::kSomkbRelationTo, object_iri[r.b]);
+        w.Value(iri, v::kSomkbRelationDistance, store::Term::Double(r.f.x()));
+        w.Value(iri, v::kSomkbRelationAzimuth, store::Term::Double(r.f.y()));
+        w.Value(iri, v::kSomkbRelationElevation, store::Term::Double(r.f.z()));
+        w.Value(iri, v::kSomkbRelationCovariance,
+                store::Term::Literal(CovarianceText(r.covariance)));
+        if (Status s = w.Confidence(iri, std::clamp(r.existence, 0.0, 1.0)); !s.ok()) return s;
+        ++rec.relations;
       }
     }
     int index = 0;

@@ -40,13 +40,30 @@ struct CogMapRecord {
   int doors = 0;
   int objects = 0;
   int visits = 0;
+  int relations = 0;          // somkb:ObjectRelation individuals (pairs of objects)
+  std::string kitchen_map;    // the SOM+ map joined to the floor ("" none)
+  std::string kitchen_place;  // the kitchen place it describes ("" none)
+};
+
+struct RecordOptions {
+  // The SOM+ map (knowrob:SemanticEnvironmentMap) to join to the floor when
+  // the run has a door into a kitchen place: "" takes the KB's only one (none
+  // is joined when the KB holds several; name one). The kitchen place with
+  // the strongest kitchen belief among those with a door is the one.
+  std::string kitchen_map;
 };
 
 // Asserts `mapper`'s map as one transaction; `label` names the map (e.g. the
 // log's file name). Each call records a new CognitiveMap (fresh IRIs).
+// Relations between the objects of a place become somkb:ObjectRelation
+// individuals (distance, azimuth, elevation, their covariance, Bel2 as
+// somkb:confidence). The kitchen place's doors also connect the SOM+ map
+// (see RecordOptions), which becomes somkb:describedBy of that place, so
+// doors_between/3 leads from the corridor into the SOM+ kitchen.
 Result<CogMapRecord> RecordCogMap(reason::KnowledgeBase& kb,
                                   const CogMapper& mapper,
-                                  const std::string& label);
+                                  const std::string& label,
+                                  const RecordOptions& options = {});
 
 // The KnowRob class of a recogniser's object type ("mug" -> knowrob:DrinkingMug);
 // types KnowRob has no class for get one in somkb's namespace (somkb:Copier).

@@ -177,6 +177,19 @@ inline constexpr std::string_view kSomkbBestMatch = SOMKB_SO("bestMatch");  // p
 inline constexpr std::string_view kSomkbMatchScore = SOMKB_SO("matchScore");
 inline constexpr std::string_view kSomkbMatchMargin = SOMKB_SO("matchMargin");
 inline constexpr std::string_view kSomkbRecognised = SOMKB_SO("recognised");  // xsd:boolean
+// Relations between two objects of a place (3-D distance, azimuth and
+// elevation in the place frame) with their covariance Bel1 and existence Bel2.
+inline constexpr std::string_view kSomkbObjectRelation = SOMKB_SO("ObjectRelation");
+inline constexpr std::string_view kSomkbRelationFrom = SOMKB_SO("relationFrom");          // object
+inline constexpr std::string_view kSomkbRelationTo = SOMKB_SO("relationTo");              // object
+inline constexpr std::string_view kSomkbRelationDistance = SOMKB_SO("relationDistance");  // m
+inline constexpr std::string_view kSomkbRelationAzimuth = SOMKB_SO("relationAzimuth");    // rad
+inline constexpr std::string_view kSomkbRelationElevation = SOMKB_SO("relationElevation");
+inline constexpr std::string_view kSomkbRelationCovariance =
+    SOMKB_SO("relationCovariance");  // "dd da de aa ae ee" over (distance, azimuth, elevation)
+// The cognitive map's place that a SOM+ map (knowrob:SemanticEnvironmentMap)
+// describes: place -> map.
+inline constexpr std::string_view kSomkbDescribedBy = SOMKB_SO("describedBy");
 // The map's mesh, as the import's mesh stage records it (the glb itself is
 // knowrob:pathToCadModel of the map).
 inline constexpr std::string_view kSomkbMeshFile = SOMKB_SO("meshFile");  // OBJ, PLY copies
