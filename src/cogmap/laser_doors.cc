@@ -296,6 +296,8 @@ void DoorTracker::Update(const LaserScan& scan, const std::vector<DoorCandidate>
       t.width = cand.width;
       t.log_odds = options_.hit;
       t.hits = 1;
+      t.passes = 1;
+      t.last_seen = scan.timestamp;
       tracks_.push_back(t);
       seen.push_back(true);
       continue;
@@ -311,6 +313,8 @@ void DoorTracker::Update(const LaserScan& scan, const std::vector<DoorCandidate>
     t.width = (t.b - t.a).norm();
     t.log_odds += options_.hit;
     ++t.hits;
+    if (scan.timestamp - t.last_seen > options_.new_pass_after) ++t.passes;
+    t.last_seen = scan.timestamp;
   }
   for (size_t t = 0; t < seen.size(); ++t) {
     if (seen[t] || !ShouldSee(scan, tracks_[t])) continue;
@@ -333,6 +337,13 @@ void DoorTracker::Update(const LaserScan& scan, const std::vector<DoorCandidate>
       DoorTrack& keep = tracks_[i].hits >= tracks_[j].hits ? tracks_[i] : tracks_[j];
       DoorTrack& drop = &keep == &tracks_[i] ? tracks_[j] : tracks_[i];
       keep.hits += drop.hits;
+      // Seen from its two sides on different passes: those are passes of one door.
+      if (std::abs(keep.last_seen - drop.last_seen) > options_.new_pass_after) {
+        keep.passes += drop.passes;
+      } else {
+        keep.passes = std::max(keep.passes, drop.passes);
+      }
+      keep.last_seen = std::max(keep.last_seen, drop.last_seen);
       keep.log_odds = std::max(keep.log_odds, drop.log_odds);
       drop.confirmed = false;
       drop.log_odds = -1e9;

@@ -129,6 +129,35 @@ TEST(DoorTrackerTest, ConfirmsADoorSeenOverScansWithItsTwoEnds) {
   EXPECT_NEAR(xb, 1.4, 0.05);
 }
 
+TEST(DoorTrackerTest, TheSameDoorPassedTwiceIsKeptAsOneWithTwoPasses) {
+  DoorTracker tracker;
+  double t = 0;
+  auto pass = [&](unsigned seed) {
+    for (int k = 0; k < 6; ++k) {
+      LaserScan scan =
+          Cast(WallWithDoor(), Pose2{-1.0 + 0.3 * k, 0.2 * k, kPi / 2}, 0.01, seed + k);
+      scan.timestamp = t;
+      t += 0.2;
+      tracker.Update(scan, DetectDoors(scan, DoorDetectorOptions{}));
+    }
+  };
+  pass(1);
+  // Away for two minutes (the door behind the robot: not expected, no misses),
+  // then back past it.
+  for (int k = 0; k < 10; ++k) {
+    LaserScan away = Cast(WallWithDoor(), Pose2{0.8, 1.0, -kPi / 2}, 0.01, 50 + k);
+    away.timestamp = t;
+    t += 12;
+    tracker.Update(away, DetectDoors(away, DoorDetectorOptions{}));
+  }
+  pass(100);
+  const std::vector<DoorTrack> doors = tracker.Confirmed();
+  ASSERT_EQ(doors.size(), 1u);
+  EXPECT_EQ(doors[0].passes, 2);
+  EXPECT_GE(doors[0].hits, 8);
+  EXPECT_NEAR(doors[0].width, 0.9, 0.06);
+}
+
 TEST(DoorTrackerTest, OneOffGapIsDroppedWhenNotSeenAgain) {
   DoorTracker tracker;
   const LaserScan with_door = Cast(WallWithDoor(), Pose2{0.8, 0, kPi / 2}, 0.005, 1);

@@ -82,6 +82,7 @@ struct DoorTrackerOptions {
   double visible_range = 5.0;      // m, farther doors are not expected to be seen
   double max_view_angle_deg = 60;  // from the door's normal; more oblique views are not expected
   double merge_distance = 0.5;     // m, confirmed doors whose centres are this close are one
+  double new_pass_after = 30;      // s without a sighting: the next one is another pass
 };
 
 // A door hypothesis tracked over scans.
@@ -94,6 +95,10 @@ struct DoorTrack {
   int hits = 0;
   int misses = 0;
   bool confirmed = false;
+  // Passes by the door: runs of sightings apart by more than new_pass_after.
+  // A door kept as one over a log that comes back to it has passes > 1.
+  int passes = 0;
+  double last_seen = 0;  // s, scan timestamp of the latest sighting
   Eigen::Vector2d Centre() const { return 0.5 * (a + b); }
 };
 
