@@ -6,11 +6,18 @@
 //      beliefs (office 0.74, corridor 0.83), and the recognition of the
 //      revisited office SV after two of its objects moved (paper 0.60);
 //   2. over N simulated floors (default 20): category right after three
-//      objects, recognition of revisited rooms, false matches, place update
+//      object types (with the confusions, and beside a classifier that knows
+//      the simulator's true occurrence probabilities: what the objects
+//      allow), recognition of revisited rooms, false matches, place update
 //      time, door recall / false doors / time per scan (paper 14/15, 3 false);
 //   2b. the map recorded in a KB: place_category/3 through the query path;
-//   3. doors found in each shared CARMEN log.
+//   3. doors found in each shared CARMEN log, and those kept as one door
+//      over several passes.
 // Usage: cogmap_figures [--floors N] [--first-seed S] [--no-real] [--verbose]
+//                       [--uniform-prior]
+// --verbose prints each classification error, missed or false recognition
+// and each door of the real logs; --uniform-prior starts the classifier from
+// a uniform prior instead of the place counts (the earlier behaviour).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -35,8 +42,15 @@ namespace cm = somkb::cogmap;
 
 namespace {
 
-bool g_verbose = false;     // --verbose: print each missed or wrong recognition
-unsigned g_first_seed = 1;  // --first-seed: floors first_seed .. first_seed + N - 1
+bool g_verbose = false;        // --verbose: print each missed or wrong recognition
+unsigned g_first_seed = 1;     // --first-seed: floors first_seed .. first_seed + N - 1
+bool g_uniform_prior = false;  // --uniform-prior: the classifier starts from a uniform prior
+
+cm::MapperOptions Options() {
+  cm::MapperOptions o;
+  o.classifier.prior_from_counts = !g_uniform_prior;
+  return o;
+}
 
 void Drive(const cm::SimRun& run, cm::CogMapper* mapper) {
   size_t k = 0;
@@ -80,6 +94,26 @@ double Median(std::vector<double> v) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
+}
+
+// The category a naive Bayes classifier that knows the simulator's truth (its
+// occurrence table and category shares) would lead with after `types`.
+std::string OracleCategory(const std::vector<std::string>& types) {
+  std::string best;
+  double best_p = -1;
+  for (const auto& [category, share] : cm::SimRoomCategoryShare()) {
+    double p = share;
+    const auto& occ = cm::SimOccurrence().at(category);
+    for (const std::string& t : types) {
+      auto it = occ.find(t);
+      p *= it == occ.end() ? 0.0 : it->second;
+    }
+    if (p > best_p) {
+      best_p = p;
+      best = category;
+    }
+  }
+  return best;
 }
 
 void PaperExperiment() {
@@ -126,7 +160,7 @@ void PaperExperiment() {
        0.83,
        6}};
   for (const Sequence& s : sequences) {
-    cm::PlaceClassifier cls(&concepts);
+    cm::PlaceClassifier cls(&concepts, Options().classifier);
     std::printf("%s (paper: %s, belief %.2f after %d objects):\n", s.name, s.expected, s.paper,
                 s.paper_after);
     for (size_t k = 0; k < s.objects.size(); ++k) {
@@ -140,17 +174,20 @@ void PaperExperiment() {
   // Recognition: the full run, second pass with two objects of each room moved.
   o.second_pass = true;
   const cm::SimRun run = cm::SimulateRun(floor, o);
-  cm::CogMapper mapper2(cm::MapperOptions{}, &concepts);
+  cm::CogMapper mapper2(Options(), &concepts);
   Drive(run, &mapper2);
   for (const cm::VisitRecord& v : mapper2.visits()) {
     const int tv = TruthVisit(run, v);
     if (tv < 0 || run.visits[tv].first || floor.places[run.visits[tv].place].id != "SV") continue;
     std::printf(
         "SV revisited after 2 objects moved: classified %s %.2f; recognised %s as P%d "
-        "with %d of %d nodes matched, score %.2f, margin %.2f (paper: SV, 0.60)\n",
+        "with %d of %d nodes matched, score %.2f (paper: SV, 0.60), %s, evidence %.2f, "
+        "margin %.2f\n",
         v.category.empty() ? "(undecided)" : v.category.c_str(), v.belief,
         v.recognition.recognised ? "yes" : "no", v.recognition.best.place,
-        v.recognition.best.matches, v.objects, v.recognition.best.score, v.recognition.margin);
+        v.recognition.best.matches, v.objects, v.recognition.best.score,
+        v.recognition.best.anchored ? "in the same door-anchored frame" : "up to a rotation",
+        v.recognition.best.evidence, v.recognition.margin);
   }
 }
 
@@ -161,7 +198,10 @@ void Floors(int n) {
       n, g_first_seed, g_first_seed + n - 1);
   const cm::PlaceConcepts concepts = cm::LearnConcepts(1000000, 10);
   int cat_total = 0, cat_right = 0, cat_decided = 0, cat_decided_right = 0;
+  int node_total = 0, node_right = 0, oracle_right = 0;
+  std::map<std::string, std::map<std::string, int>> confusion;  // truth -> leading -> n
   int end_total = 0, end_decided = 0, end_right = 0;
+  int corridor_total = 0, corridor_right = 0;
   int rec_total = 0, rec_right = 0, false_match = 0, novel_visits = 0;
   int doors_total = 0, doors_found = 0, false_doors = 0;
   double door_us = 0;
@@ -173,7 +213,7 @@ void Floors(int n) {
     cm::SimOptions o;
     o.seed = seed;
     const cm::SimRun run = cm::SimulateRun(floor, o);
-    cm::CogMapper mapper(cm::MapperOptions{}, &concepts);
+    cm::CogMapper mapper(Options(), &concepts);
     Drive(run, &mapper);
     scans += mapper.scans();
     door_us += mapper.door_detection_us();
@@ -185,13 +225,43 @@ void Floors(int n) {
       const cm::SimVisit& t = run.visits[tv];
       update_us.push_back(v.update_us);
       if (t.place != 0 && v.classification.size() >= 3) {
+        ++node_total;
+        node_right += v.classification[2].leading == floor.places[t.place].category;
+      }
+      // The third distinct object type perceived (the door crossed is evidence
+      // before them; a second chair adds nothing to presence statistics).
+      std::vector<std::string> first_types;
+      const cm::VisitRecord::Step* third = nullptr;
+      for (const cm::VisitRecord::Step& step : v.classification) {
+        if (std::find(first_types.begin(), first_types.end(), step.type) != first_types.end()) {
+          continue;
+        }
+        first_types.push_back(step.type);
+        if (first_types.size() == 3) {
+          third = &step;
+          break;
+        }
+      }
+      if (t.place != 0 && third != nullptr) {
+        const std::string& truth = floor.places[t.place].category;
         ++cat_total;
-        // The third perceived object (the door crossed is evidence before them).
-        const cm::VisitRecord::Step& third = v.classification[2];
-        const bool right = third.leading == floor.places[t.place].category;
+        const bool right = third->leading == truth;
         cat_right += right;
-        cat_decided += third.decided;
-        cat_decided_right += third.decided && right;
+        cat_decided += third->decided;
+        cat_decided_right += third->decided && right;
+        ++confusion[truth][third->leading];
+        const std::string oracle = OracleCategory(first_types);
+        oracle_right += oracle == truth;
+        if (g_verbose && !right) {
+          std::printf("  seed %d room %s (%s) after %s, %s, %s: leading %s %.2f%s (oracle %s)\n",
+                      seed, floor.places[t.place].id.c_str(), truth.c_str(), first_types[0].c_str(),
+                      first_types[1].c_str(), first_types[2].c_str(), third->leading.c_str(),
+                      third->belief, third->decided ? " [selected]" : "", oracle.c_str());
+        }
+      }
+      if (t.place == 0) {
+        ++corridor_total;
+        corridor_right += v.category == "corridor";
       }
       if (t.place != 0) {
         ++end_total;
@@ -204,7 +274,17 @@ void Floors(int n) {
         ++novel_visits;
         // A place seen for the first time matched to a known one: a false match
         // (it merges two rooms), whichever pass it happens on.
-        if (v.recognition.recognised) ++false_match;
+        if (v.recognition.recognised) {
+          ++false_match;
+          if (g_verbose) {
+            std::printf(
+                "  seed %d room %s (%s) first seen, visit %d nodes: falsely matched P%d with "
+                "%d matches, score %.2f, margin %.2f\n",
+                seed, floor.places[t.place].id.c_str(), floor.places[t.place].category.c_str(),
+                v.objects, v.recognition.best.place, v.recognition.best.matches,
+                v.recognition.best.score, v.recognition.margin);
+          }
+        }
         continue;
       }
       ++rec_total;
@@ -224,18 +304,23 @@ void Floors(int n) {
                     known_types.c_str());
         std::printf(
             "  seed %d room %s (%s): classified '%s', visit %d nodes, known P%d with %zu "
-            "nodes ('%s'); best P%d %d matches score %.2f margin %.2f, %s\n",
+            "nodes ('%s'); best P%d %d matches score %.2f evidence %.2f margin %.2f, %s\n",
             seed, floor.places[t.place].id.c_str(), floor.places[t.place].category.c_str(),
             v.category.c_str(), v.objects, place_of_room[t.place],
             known ? known->objects.size() : 0, known ? known->category.c_str() : "?",
             v.recognition.best.place, v.recognition.best.matches, v.recognition.best.score,
-            v.recognition.margin, v.outcome.c_str());
+            v.recognition.best.evidence, v.recognition.margin, v.outcome.c_str());
       }
       if (v.recognition.recognised) {
         if (v.recognition.best.place == place_of_room[t.place]) {
           ++rec_right;
         } else {
           ++false_match;
+          if (g_verbose) {
+            std::printf("  seed %d room %s revisited: matched the wrong place P%d (score %.2f)\n",
+                        seed, floor.places[t.place].id.c_str(), v.recognition.best.place,
+                        v.recognition.best.score);
+          }
         }
       }
     }
@@ -273,17 +358,32 @@ void Floors(int n) {
         (reps * seq.size()));
   }
   std::printf(
-      "category after 3 objects (rooms): leading hypothesis right %d/%d = %.1f%%; selected "
+      "category after 3 object types (rooms): leading hypothesis right %d/%d = %.1f%%; selected "
       "(threshold and distinctiveness met) in %d = %.1f%%, right in %d/%d = %.1f%% of them "
       "(goal >= 95%%)\n",
       cat_right, cat_total, 100.0 * cat_right / std::max(1, cat_total), cat_decided,
       100.0 * cat_decided / std::max(1, cat_total), cat_decided_right, cat_decided,
       100.0 * cat_decided_right / std::max(1, cat_decided));
   std::printf(
+      "  the same after the third object node (a repeated type counts): %d/%d = %.1f%%; a "
+      "classifier knowing the simulator's true occurrence probabilities and category shares: "
+      "%d/%d = %.1f%% (what the objects allow)\n",
+      node_right, node_total, 100.0 * node_right / std::max(1, node_total), oracle_right, cat_total,
+      100.0 * oracle_right / std::max(1, cat_total));
+  std::printf("  confusion after 3 types (truth -> leading):");
+  for (const auto& [truth, row] : confusion) {
+    for (const auto& [leading, count] : row) {
+      if (leading != truth) std::printf(" %s->%s %d", truth.c_str(), leading.c_str(), count);
+    }
+  }
+  std::printf("\n");
+  std::printf(
       "category at the end of the visit (rooms): selected in %d/%d = %.1f%%, right in %d = "
       "%.1f%% of the visits\n",
       end_decided, end_total, 100.0 * end_decided / std::max(1, end_total), end_right,
       100.0 * end_right / std::max(1, end_total));
+  std::printf("corridor visits classified corridor at their end: %d/%d = %.1f%%\n", corridor_right,
+              corridor_total, 100.0 * corridor_right / std::max(1, corridor_total));
   std::printf(
       "recognition of revisited rooms (2 objects moved): %d/%d = %.1f%% (goal >= 95%%; "
       "paper 0.60 belief), false matches %d over %d revisits and %d first visits\n",
@@ -384,13 +484,38 @@ void RealLogs() {
       mapper.AddScan(s);
     }
     mapper.Finish();
+    const std::vector<cm::DoorTrack> doors = mapper.tracker().Confirmed();
+    // Kept as one: a door the log comes back to is the same hypothesis on its
+    // later passes (passes > 1), not a second door beside the first.
+    int revisited = 0, max_passes = 0, near_pairs = 0;
+    for (size_t i = 0; i < doors.size(); ++i) {
+      revisited += doors[i].passes > 1;
+      max_passes = std::max(max_passes, doors[i].passes);
+      for (size_t j = i + 1; j < doors.size(); ++j) {
+        const Eigen::Vector2d di = (doors[i].b - doors[i].a).normalized();
+        const Eigen::Vector2d dj = (doors[j].b - doors[j].a).normalized();
+        near_pairs += (doors[i].Centre() - doors[j].Centre()).norm() < 1.0 &&
+                      std::abs(di.dot(dj)) > std::cos(20 * 3.14159265358979 / 180);
+      }
+    }
     std::printf(
-        "%-30s %5zu scans: %5zu door candidates, %3zu doors confirmed, %2zu crossed "
-        "(place links), %2zu places, %.1f us (thread CPU) per scan\n",
-        name, log->scans.size(), candidates, mapper.tracker().Confirmed().size(),
+        "%-30s %5zu scans: %5zu door candidates, %3zu doors confirmed, %3d of them passed "
+        "more than once and kept as one (up to %d passes), %d pairs of parallel doors within "
+        "1 m (a door split in two would show here), %2zu crossed (place links), %2zu places, "
+        "%.1f us (thread CPU) per scan\n",
+        name, log->scans.size(), candidates, doors.size(), revisited, max_passes, near_pairs,
         mapper.doors().size(), mapper.places().size(),
         mapper.door_detection_us() / std::max<size_t>(1, log->scans.size()));
+    if (g_verbose) {
+      for (const cm::DoorTrack& d : doors) {
+        std::printf("    door %d at (%.2f, %.2f) width %.2f m, %d sightings, %d passes\n", d.id,
+                    d.Centre().x(), d.Centre().y(), d.width, d.hits, d.passes);
+      }
+    }
   }
+  std::printf(
+      "(the shared logs come without doors marked by hand: recall and false doors on them "
+      "are not measured; --verbose lists each door for checking against the maps)\n");
 }
 
 }  // namespace
@@ -407,9 +532,12 @@ int main(int argc, char** argv) {
       g_first_seed = static_cast<unsigned>(std::atoi(argv[++i]));
     } else if (!std::strcmp(argv[i], "--verbose")) {
       g_verbose = true;
+    } else if (!std::strcmp(argv[i], "--uniform-prior")) {
+      g_uniform_prior = true;
     } else {
       std::fprintf(stderr,
-                   "usage: cogmap_figures [--floors N] [--first-seed S] [--no-real] [--verbose]\n");
+                   "usage: cogmap_figures [--floors N] [--first-seed S] [--no-real] [--verbose] "
+                   "[--uniform-prior]\n");
       return 2;
     }
   }
