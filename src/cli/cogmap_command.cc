@@ -181,6 +181,10 @@ int RunCommand(const CliContext& ctx,
                    "recognised_place/3)\n",
                    rec->map.c_str(), ctx.kb_path.c_str(), rec->places, rec->doors, rec->objects,
                    rec->visits);
+      std::fprintf(stderr, "cogmap: %d object relations%s%s%s%s\n", rec->relations,
+                   rec->kitchen_map.empty() ? "" : "; the SOM+ map ", rec->kitchen_map.c_str(),
+                   rec->kitchen_map.empty() ? "" : " joined to the floor as kitchen place ",
+                   rec->kitchen_place.c_str());
     }
   }
   if (!ctx.quiet) {

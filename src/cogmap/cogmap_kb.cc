@@ -66,7 +66,14 @@ somkb_same_place(P, M) :-
 somkb_same_place(M, P) :-
     rdf_has(P, 'http://somkb.org/ontology#describedBy', M).
 
-doors_between(P1, P2, Doors) :-
+% knowrob:'X' written in a query is a term, not the IRI atom the doors
+% connect: compare the expanded form.
+somkb_iri(X, X) :- var(X), !.
+somkb_iri(X, I) :- rdf_global_id(X, I).
+
+doors_between(P1In, P2In, Doors) :-
+    somkb_iri(P1In, P1),
+    somkb_iri(P2In, P2),
     ( nonvar(P1) -> true ; ( somkb_cogmap_place(P1) ; somkb_kitchen_map(P1) ) ),
     findall(D-P, ( somkb_door_of(D, P1), somkb_door_of(D, P), P \== P1,
                    \+ somkb_same_place(P1, P) ), Links),

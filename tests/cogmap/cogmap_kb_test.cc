@@ -323,6 +323,11 @@ TEST_F(CogmapKbTest, TheSomKitchenIsJoinedToTheFloorThroughTheKitchenPlacesDoor)
   ASSERT_EQ(ds.size(), kitchen->doors.size());
   const auto back = Ask("doors_between(P, " + Q(map) + ", " + "_)");
   EXPECT_EQ(back.size(), 1u);
+  // The same written with KnowRob's prefix, as `somkb query` users do.
+  const auto prefixed = Ask("doors_between(knowrob:'DemoKitchenMap', P, Ds)");
+  ASSERT_EQ(prefixed.size(), 1u);
+  EXPECT_EQ(Bound(prefixed[0], "P").text, Bound(from_map[0], "P").text);
+  EXPECT_EQ(Ask("doors_between(P, knowrob:'DemoKitchenMap', _)").size(), 1u);
   const auto kitchen_doors = Ask("rdf_has(D, somkb:connectsPlace, " + Q(rec->kitchen_place) +
                                  "), rdf_has(D, somkb:connectsPlace, " + Q(map) + ")");
   EXPECT_EQ(kitchen_doors.size(), kitchen->doors.size());
