@@ -47,8 +47,8 @@ rdfs_subproperty_of(Sub, Super) :-
 '$semweb_reach'([X|Xs], P, Dir, Seen, All) :-
     (   Dir == up -> findall(Y, rdf(X, P, Y), Ys) ; findall(Y, rdf(Y, P, X), Ys) ),
     '$semweb_new'(Ys, Seen, New, Seen1),
-    append(Xs, New, Todo),
-    '$semweb_reach'(Todo, P, Dir, Seen1, All).
+    append(Xs, New, Frontier),
+    '$semweb_reach'(Frontier, P, Dir, Seen1, All).
 '$semweb_new'([], S, [], S).
 '$semweb_new'([Y|Ys], S, New, S1) :-
     (   memberchk(Y, S) -> '$semweb_new'(Ys, S, New, S1)
@@ -75,8 +75,8 @@ rdf_reachable(S, P, O) :-
 '$semweb_reach_has'([X|Xs], P, Dir, Seen, All) :-
     (   Dir == up -> findall(Y, rdf_has(X, P, Y), Ys) ; findall(Y, rdf_has(Y, P, X), Ys) ),
     '$semweb_new'(Ys, Seen, New, Seen1),
-    append(Xs, New, Todo),
-    '$semweb_reach_has'(Todo, P, Dir, Seen1, All).
+    append(Xs, New, Frontier),
+    '$semweb_reach_has'(Frontier, P, Dir, Seen1, All).
 
 %% rdf_has(?S, ?P, ?O, -RealP): as rdf_has/3; RealP the property of the triple.
 rdf_has(S, P, O, RealP) :-
