@@ -68,29 +68,6 @@ Eigen::Isometry3d PlaneFrame(const Eigen::Vector3d& normal,
   return T;
 }
 
-// Andrew's monotone chain.
-std::vector<Eigen::Vector2d> ConvexHull(std::vector<Eigen::Vector2d> p) {
-  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  if (p.size() < 3) return p;
-  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
-  };
-  std::vector<Eigen::Vector2d> h(2 * p.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
-    h[k++] = p[i - 1];
-  }
-  h.resize(k - 1);
-  return h;
-}
-
 }  // namespace
 
 const char* PlaneClassName(PlaneClass c) {
@@ -327,7 +304,7 @@ Result<SemanticMap> Interpret(const std::vector<PosedView>& views,
       m.min = m.min.cwiseMin(c - Eigen::Vector2d::Constant(0.5 * cell));
       m.max = m.max.cwiseMax(c + Eigen::Vector2d::Constant(0.5 * cell));
     }
-    m.hull = ConvexHull(std::move(centres));
+    m.hull = internal::ConvexHull2d(std::move(centres));
   }
 
   // Classes. A wall bounds the room: almost every map point is on its front side.
@@ -415,5 +392,33 @@ Result<SemanticMap> InterpretCapture(const Capture& capture,
                                  : (poses.front().linear() * -Eigen::Vector3d::UnitY()).eval();
   return Interpret(views, up, options);
 }
+
+namespace internal {
+
+// Andrew's monotone chain.
+std::vector<Eigen::Vector2d> ConvexHull2d(std::vector<Eigen::Vector2d> p) {
+  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  p.erase(std::unique(p.begin(), p.end()), p.end());
+  if (p.size() < 3) return p;
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  std::vector<Eigen::Vector2d> h(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+    h[k++] = p[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+}  // namespace internal
 
 }  // namespace somkb::mapping

@@ -1,7 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 //
-// Stages of Interpret shared between interpret.cc and fronts.cc.
+// Stages of Interpret shared between interpret.cc, fronts.cc and
+// surface_objects.cc.
 #pragma once
+
+#include <Eigen/Core>
+#include <vector>
 
 #include "somkb/mapping/interpret.h"
 
@@ -13,5 +17,9 @@ namespace somkb::mapping::internal {
 Status FindFrontsAndHandles(const std::vector<PosedView>& views,
                             const InterpretOptions& options,
                             SemanticMap& map);
+
+// The convex hull of 2-D points, anticlockwise, without repeated points
+// (fewer than 3 distinct points come back as they are, sorted).
+std::vector<Eigen::Vector2d> ConvexHull2d(std::vector<Eigen::Vector2d> points);
 
 }  // namespace somkb::mapping::internal

@@ -10,6 +10,7 @@
 #include <string>
 #include <unordered_map>
 
+#include "interpret_internal.h"
 #include "somkb/mapping/interpret.h"
 
 namespace somkb::mapping {
@@ -92,29 +93,6 @@ double InsideBy(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d&
     inside = std::min(inside, (e.x() * (p - a).y() - e.y() * (p - a).x()) / len);
   }
   return inside;
-}
-
-std::vector<Eigen::Vector2d> Hull2d(std::vector<Eigen::Vector2d> p) {
-  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  p.erase(std::unique(p.begin(), p.end()), p.end());
-  if (p.size() < 3) return p;
-  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
-  };
-  std::vector<Eigen::Vector2d> h(2 * p.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
-    h[k++] = p[i - 1];
-  }
-  h.resize(k - 1);
-  return h;
 }
 
 // Circle through the footprint's hull vertices: a view of a cylinder shows
@@ -355,7 +333,7 @@ Result<std::vector<SurfaceObject>> FindSurfaceObjects(const std::vector<PosedVie
     // A round footprint: centre and diameter from the circle through its hull.
     Eigen::Vector2d cc;
     double r = 0, rms = 0;
-    const std::vector<Eigen::Vector2d> hull = Hull2d(foot);
+    const std::vector<Eigen::Vector2d> hull = internal::ConvexHull2d(foot);
     if (FitCircle(hull, &cc, &r, &rms) && r > 0.015 && r < 0.2 && rms < 0.15 * r + 0.5 * o.voxel &&
         r < 0.75 * extent.maxCoeff() && (cc - centre).norm() < 0.5 * extent.maxCoeff()) {
       obj.round = true;
