@@ -114,13 +114,13 @@ bool RdfLoad(CallContext& ctx, bool with_options) {
       }
     }
   }
-  std::vector<std::string> todo = LoadOne(ctx, abs, graph, ctx.Arg(0));
+  std::vector<std::string> imports_named = LoadOne(ctx, abs, graph, ctx.Arg(0));
   std::vector<TermRef> missing;
   if (imports) {
     store::OwlPath env = store::OwlPath::FromEnvironment();
     path.dirs.insert(path.dirs.end(), env.dirs.begin(), env.dirs.end());
     std::vector<std::pair<std::string, std::filesystem::path>> queue;
-    for (auto& iri : todo) queue.emplace_back(std::move(iri), abs);
+    for (auto& iri : imports_named) queue.emplace_back(std::move(iri), abs);
     std::set<std::string> seen{abs.string()};
     for (std::size_t i = 0; i < queue.size(); ++i) {
       const auto [iri, from] = queue[i];
