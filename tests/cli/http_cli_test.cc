@@ -11,10 +11,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -80,9 +80,13 @@ class HttpCliTest : public ::testing::Test {
       out.append(buf, static_cast<size_t>(n));
     }
     close(fds[0]);
-    std::smatch m;
-    if (!std::regex_search(out, m, std::regex("map page: (http://\\S+)"))) return "";
-    return m[1];
+    // std::regex is avoided here: GCC 12 warns inside it under ASan (-Werror).
+    const std::string key = "map page: ";
+    const auto at = out.find(key);
+    if (at == std::string::npos) return "";
+    const auto start = at + key.size();
+    const std::string url = out.substr(start, out.find_first_of(" \t\r\n", start) - start);
+    return url.rfind("http://", 0) == 0 ? url : "";
   }
 
   // SIGTERM, as Ctrl-C would; the exit status (-1 when it did not exit).
@@ -97,9 +101,16 @@ class HttpCliTest : public ::testing::Test {
 
   // The port of a printed URL (http://HOST:PORT/...).
   static int PortOf(const std::string& url) {
-    std::smatch m;
-    if (!std::regex_search(url, m, std::regex(":(\\d+)/"))) return -1;
-    return std::stoi(m[1]);
+    const auto host = url.find("://");
+    const auto colon = url.find(':', host == std::string::npos ? 0 : host + 3);
+    if (colon == std::string::npos) return -1;
+    std::size_t digits = 0;
+    while (colon + 1 + digits < url.size() &&
+           std::isdigit(static_cast<unsigned char>(url[colon + 1 + digits])))
+      ++digits;
+    if (digits == 0 || colon + 1 + digits >= url.size() || url[colon + 1 + digits] != '/')
+      return -1;
+    return std::stoi(url.substr(colon + 1, digits));
   }
 
   fs::path dir_;
@@ -138,9 +149,11 @@ TEST_F(HttpCliTest, RemoteNeedsTheFlagAndThenTheToken) {
 
   const std::string url = StartServer({"--http", "0.0.0.0:0", "--http-allow-remote"});
   ASSERT_NE(url, "");
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(url, m, std::regex("\\?token=([0-9a-f]{32})$"))) << url;
-  const std::string token = m[1];
+  const auto q = url.rfind("?token=");
+  ASSERT_NE(q, std::string::npos) << url;
+  const std::string token = url.substr(q + 7);
+  ASSERT_EQ(token.size(), 32u) << url;
+  ASSERT_EQ(token.find_first_not_of("0123456789abcdef"), std::string::npos) << url;
   httplib::Client c("127.0.0.1", PortOf(url));
   c.set_read_timeout(30, 0);
   auto none = c.Get("/api/stats");
