@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 //
-// Output (write/print/nl & co on user_output or user_error), output capture
+// Output (write/print/nl & co on the current output or a stream), output capture
 // for with_output_to/2, and read_term/2 from standard input.
 #include <iostream>
 #include <mutex>
@@ -8,6 +8,7 @@
 
 #include "engine/arith.h"
 #include "engine/builtins_util.h"
+#include "engine/library/streams.h"
 #include "engine/reader.h"
 #include "engine/writer.h"
 
@@ -16,26 +17,12 @@ namespace {
 
 // --- output ------------------------------------------------------------------------
 
-// The stream argument of write/2 & co: user_output (the query sink) or user_error.
-bool ToStderr(Ctx& c, uint32_t i) {
-  Cell s = ArgCell(c, i);
-  if (s.tag == kRef) InstErr(c);
-  if (s.tag == kAtom) {
-    std::string_view n = Name(AtomOf(s));
-    if (n == "user_error") return true;
-    if (n == "user_output" || n == "current_output") return false;
-  }
-  ExistErr(c, "stream", s);
-}
+void Emit(Ctx& c, std::string_view text) { M(c).Write(text); }
 
-void Emit(Ctx& c, bool err, std::string_view text) {
-  if (err) {
-    M(c).Flush();
-    std::cerr << text;
-    std::cerr.flush();
-  } else {
-    M(c).Write(text);
-  }
+// write/2 & co to their stream argument i: an alias or a '$stream'(N) handle
+// (library/streams.cc raises the ISO errors for anything else).
+void EmitTo(Ctx& c, uint32_t i, std::string_view text) {
+  library::WriteToStream(c, c.Arg(i), text);
 }
 
 WriteOptions ParseWriteOptions(Ctx& c, Cell opts) {
@@ -198,14 +185,13 @@ void RegisterWriters(FamilyTable& t) {
     t.det(name, 1, [o, newline](Ctx& c) {
       std::string s = M(c).TermText(M(c).args()[0], o);
       if (newline) s.push_back('\n');
-      Emit(c, false, s);
+      Emit(c, s);
       return true;
     });
     t.det(name, 2, [o, newline](Ctx& c) {
-      bool err = ToStderr(c, 0);
       std::string s = M(c).TermText(M(c).args()[1], o);
       if (newline) s.push_back('\n');
-      Emit(c, err, s);
+      EmitTo(c, 0, s);
       return true;
     });
   };
@@ -222,43 +208,41 @@ void RegisterWriters(FamilyTable& t) {
   writer("write_canonical", canonical, false);
   t.det("write_term", 2, [](Ctx& c) {
     WriteOptions o = ParseWriteOptions(c, M(c).args()[1]);
-    Emit(c, false, M(c).TermText(M(c).args()[0], o));
+    Emit(c, M(c).TermText(M(c).args()[0], o));
     return true;
   });
   t.det("write_term", 3, [](Ctx& c) {
-    bool err = ToStderr(c, 0);
     WriteOptions o = ParseWriteOptions(c, M(c).args()[2]);
-    Emit(c, err, M(c).TermText(M(c).args()[1], o));
+    EmitTo(c, 0, M(c).TermText(M(c).args()[1], o));
     return true;
   });
   t.det("nl", 0, [](Ctx& c) {
-    Emit(c, false, "\n");
+    Emit(c, "\n");
     return true;
   });
   t.det("nl", 1, [](Ctx& c) {
-    Emit(c, ToStderr(c, 0), "\n");
+    EmitTo(c, 0, "\n");
     return true;
   });
   t.det("tab", 1, [](Ctx& c) {
     Num n = Eval(M(c), M(c).args()[0]);
     if (!n.is_int) TypeErr(c, "integer", NumCell(n));
     M(c).Charge(static_cast<size_t>(n.i < 0 ? 0 : n.i));
-    Emit(c, false, std::string(static_cast<size_t>(n.i < 0 ? 0 : n.i), ' '));
+    Emit(c, std::string(static_cast<size_t>(n.i < 0 ? 0 : n.i), ' '));
     return true;
   });
   t.det("tab", 2, [](Ctx& c) {
-    bool err = ToStderr(c, 0);
     Num n = Eval(M(c), M(c).args()[1]);
     if (!n.is_int) TypeErr(c, "integer", NumCell(n));
     M(c).Charge(static_cast<size_t>(n.i < 0 ? 0 : n.i));
-    Emit(c, err, std::string(static_cast<size_t>(n.i < 0 ? 0 : n.i), ' '));
+    EmitTo(c, 0, std::string(static_cast<size_t>(n.i < 0 ? 0 : n.i), ' '));
     return true;
   });
   t.det("put_char", 1, [](Ctx& c) {
     Cell a = ArgCell(c, 0);
     if (a.tag == kRef) InstErr(c);
     if (a.tag != kAtom) TypeErr(c, "character", a);
-    Emit(c, false, Name(AtomOf(a)));
+    Emit(c, Name(AtomOf(a)));
     return true;
   });
   t.det("flush_output", 0, [](Ctx& c) {
@@ -266,7 +250,7 @@ void RegisterWriters(FamilyTable& t) {
     return true;
   });
   t.det("flush_output", 1, [](Ctx& c) {
-    M(c).Flush();
+    library::FlushStream(c, c.Arg(0));
     return true;
   });
 }

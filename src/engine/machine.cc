@@ -114,6 +114,8 @@ Machine::Machine(Program* program, Engine* engine, QueryOptions options)
 
 Machine::~Machine() {
   Flush();
+  redirect_ = nullptr;
+  stream_table_.reset();  // flushes and closes the query's streams
   cps_.clear();
   program_->UnregisterQuery(query_gen_);
   GiveCached(heap_, tls_buffers.heap);
@@ -1739,6 +1741,14 @@ bool Machine::RaiseInternal(AtomId formal, AtomId what) {
 // --- output -----------------------------------------------------------------------
 
 void Machine::Write(std::string_view text) {
+  if (captures_.empty() && redirect_) {
+    redirect_(text);
+    return;
+  }
+  WriteUser(text);
+}
+
+void Machine::WriteUser(std::string_view text) {
   if (!captures_.empty()) {
     // A capture (with_output_to, format/3) holds what it got: a budget item.
     Charge(text.size());
@@ -1747,6 +1757,18 @@ void Machine::Write(std::string_view text) {
   }
   out_buf_.append(text);
   if (out_buf_.size() > 8192) Flush();
+}
+
+std::vector<std::pair<const Clause*, uint64_t>> Machine::ClauseFrames() const {
+  std::vector<std::pair<const Clause*, uint64_t>> out;
+  for (uint64_t f = cont_; f != kNone && f < heap_.size();) {
+    if (heap_[f].value == kFrameBody) {
+      const auto* c = reinterpret_cast<const Clause*>(heap_[f + 1].value);
+      out.emplace_back(c, heap_[f + 3].tag == kRef ? heap_[f + 3].value : kNone);
+    }
+    f = heap_[f + 4].tag == kRef ? heap_[f + 4].value : kNone;
+  }
+  return out;
 }
 
 void Machine::Flush() {

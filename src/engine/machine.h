@@ -232,6 +232,12 @@ class Machine {
 
   // Output.
   void Write(std::string_view text);
+  // Write, bypassing set_output/1: user_output named explicitly.
+  void WriteUser(std::string_view text);
+  // The streams this query opened (library/streams.cc): closed when it ends.
+  std::shared_ptr<void>& stream_table() { return stream_table_; }
+  // set/clear set_output/1's target (a stream other than user_output).
+  void set_output_redirect(std::function<void(std::string_view)> f) { redirect_ = std::move(f); }
   std::vector<std::string>& captures() { return captures_; }
   void Flush();
 
@@ -255,6 +261,10 @@ class Machine {
   // pushed as the next goal to run after the builtin returns true.
   void PushGoal(Cell goal, uint64_t cut_barrier);
   uint64_t CpHeight() const { return cps_.size(); }
+  // The clause activations that still have goals to run, innermost first,
+  // as (clause, environment) pairs (prolog_current_frame/1). A clause whose
+  // last goal is running has no frame left (last-call optimisation).
+  std::vector<std::pair<const Clause*, uint64_t>> ClauseFrames() const;
   void SetHalt(int code) { halt_code_ = code; }
   int halt_code() const { return halt_code_; }
   bool halted() const { return halt_code_ >= 0; }
@@ -389,6 +399,8 @@ class Machine {
   std::vector<uint64_t> query_vars_;
   std::vector<std::string> captures_;
   std::string out_buf_;
+  std::function<void(std::string_view)> redirect_;
+  std::shared_ptr<void> stream_table_;
 
   Predicate* current_pred_ = nullptr;
   uint64_t inferences_ = 0;

@@ -272,6 +272,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     state->isolated = options.isolated;
     state->read_only = options.read_only;
     state->file_access = options.file_access;
+    qo.file_access = options.file_access;
     qo.user_context = state;
     qo.output = out.get();
     std::string text = StripFinalDot(goal);

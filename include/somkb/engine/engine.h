@@ -75,6 +75,9 @@ struct QueryOptions {
   // raise error(permission_error(modify, program, Name/Arity), _), and its
   // nb_setval/2 globals are its own. Servers run their asks isolated.
   bool isolated = false;
+  // Whether the query may open files and URLs (open/3,4, http_open/3); without
+  // it they raise error(permission_error(access, source_sink, F), _).
+  bool file_access = true;
 };
 
 struct EngineOptions {

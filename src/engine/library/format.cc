@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "engine/library/library_internal.h"
+#include "engine/library/streams.h"
 #include "engine/library/text.h"
 #include "engine/term_copy.h"
 
@@ -363,13 +364,9 @@ bool Format3(CallContext& c) {
       return c.Unify(sink.Arg(0), value);
     }
   }
-  if (sink.IsAtom() && (sink.AtomText() == "user_output" || sink.AtomText() == "current_output")) {
-    c.Write(FormatText(c, c.Arg(1), c.Arg(2)));
-    return true;
-  }
-  if (sink.IsAtom() && sink.AtomText() == "user_error") {
+  if (sink.IsAtom() || (sink.IsCompound() && sink.Name() == "$stream" && sink.Arity() == 1)) {
     std::string text = FormatText(c, c.Arg(1), c.Arg(2));
-    std::cerr << text << std::flush;
+    WriteToStream(c, sink, text);
     return true;
   }
   c.ThrowDomainError("output_sink", sink);
