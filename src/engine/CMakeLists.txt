@@ -9,6 +9,9 @@ set(SOMKB_ENGINE_LIBRARY_SRCS library.cc)
 set(SOMKB_ENGINE_LIBRARY_PL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/library/library.cmake OPTIONAL)
 
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SOMKB_ENGINE_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+
 set(_somkb_pl_cc "${CMAKE_CURRENT_BINARY_DIR}/library_text.cc")
 set(_somkb_pl_body "")
 foreach(_pl ${SOMKB_ENGINE_LIBRARY_PL})
@@ -58,4 +61,6 @@ somkb_add_library(engine
     registry.cc
     ${_lib_srcs}
     "${_somkb_pl_cc}"
-  DEPS somkb::base Threads::Threads)
+  DEPS somkb::base Threads::Threads
+  # http_open/3's client (library/http_open.cc) and crypt/2 (libcrypt).
+  PRIVATE_DEPS PkgConfig::SOMKB_ENGINE_HTTPLIB crypt)

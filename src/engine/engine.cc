@@ -547,6 +547,18 @@ Status Engine::ConsultText(std::string_view text,
                                            {OwnedTerm::Copy(TermRef(&store, t)), OwnedTerm::Var()}),
                        rt.line, rt.column);
     }
+    if (is(TermRef(&store, t), "-->", 2)) {
+      // A DCG rule: library/dcg.pl translates it (after any rdf_meta expansion).
+      OwnedTerm rule = expanded ? std::move(*expanded) : OwnedTerm::Copy(TermRef(&store, t));
+      expanded =
+          solve(OwnedTerm::Compound("dcg_translate_rule", {std::move(rule), OwnedTerm::Var()}),
+                rt.line, rt.column);
+      if (!expanded) {
+        add(Diagnostic::Severity::kError, rt.line, rt.column,
+            "cannot translate this DCG rule (Head --> Body); check its head and body");
+        continue;
+      }
+    }
     TermRef clause = expanded ? expanded->ref() : TermRef(&store, t);
     if (!unit.empty()) {
       TermRef head = clause;

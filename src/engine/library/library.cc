@@ -13,6 +13,10 @@ void RegisterLibraryBuiltins(BuiltinRegistry& registry) {
   library::RegisterSortBuiltins(registry);
   library::RegisterListBuiltins(registry);
   library::RegisterFormatBuiltins(registry);
+  library::RegisterStreamBuiltins(registry);
+  library::RegisterSystemBuiltins(registry);
+  library::RegisterHttpOpenBuiltins(registry);
+  library::RegisterFrameBuiltins(registry);
 }
 
 }  // namespace somkb::engine

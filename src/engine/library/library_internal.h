@@ -16,5 +16,13 @@ void RegisterSortBuiltins(BuiltinRegistry& registry);
 void RegisterListBuiltins(BuiltinRegistry& registry);
 // format/1,2,3 (format.cc).
 void RegisterFormatBuiltins(BuiltinRegistry& registry);
+// open/3,4, close/1,2, read_term/3, read_line_to_codes/2,3 & co (streams.cc).
+void RegisterStreamBuiltins(BuiltinRegistry& registry);
+// setenv/2, unsetenv/1, crypt/2, process_create/3, process_wait/2,3 (system.cc).
+void RegisterSystemBuiltins(BuiltinRegistry& registry);
+// prolog_current_frame/1, prolog_frame_attribute/3 (frames.cc).
+void RegisterFrameBuiltins(BuiltinRegistry& registry);
+// http_open/3 (http_open.cc).
+void RegisterHttpOpenBuiltins(BuiltinRegistry& registry);
 
 }  // namespace somkb::engine::library
