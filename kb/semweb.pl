@@ -203,3 +203,28 @@ transitive_closure(Graph, Closure) :- '$ug_warshall'(Graph, Graph, Closure).
 '$ug_warshall_step'([X-N|G], V, Y, [X-N1|G1]) :-
     (   memberchk(V, N) -> append(N, Y, N2), sort(N2, N1) ; N1 = N ),
     '$ug_warshall_step'(G, V, Y, G1).
+
+%% rdf_save_header(+Out, +Options), rdf_save_subject(+Out, +Subject, +Options),
+%% rdf_save_footer(+Out): an RDF/XML document written in pieces on an open
+%% stream (SWI's rdf_db). The header declares the known prefixes (and
+%% xml:base from base_uri(B) unless write_xml_base(false)); Options of
+%% rdf_save_subject/3 is graph(G) in a list, a graph name, or unbound (all).
+rdf_save_header(Out, Options) :-
+    must_be(list, Options),
+    (   memberchk(write_xml_base(false), Options) -> Base = ''
+    ;   memberchk(base_uri(B), Options), atom(B) -> Base = B
+    ;   Base = ''
+    ),
+    '$somkb_rdf_xml_header'(Base, Text),
+    write(Out, Text).
+
+rdf_save_subject(Out, Subject, Options) :-
+    (   var(Options) -> true
+    ;   is_list(Options) -> ( memberchk(graph(G0), Options) -> G = G0 ; true )
+    ;   G = Options
+    ),
+    '$somkb_rdf_xml_subject'(Subject, G, Text),
+    write(Out, Text).
+
+rdf_save_footer(Out) :-
+    write(Out, '</rdf:RDF>\n').

@@ -467,6 +467,54 @@ bool RetractAll(CallContext& ctx, bool with_graph) {
   return true;
 }
 
+// rdf_update(+S, +P, +O, [+G,] +Action): every matching triple has its
+// subject, predicate, object or graph replaced, as Action = subject(S1),
+// predicate(P1), object(O1) or graph(G1) says (SWI-Prolog's rdf_db); one
+// transaction.
+bool Update(CallContext& ctx, bool with_graph) {
+  QueryState& qs = State(ctx);
+  qs.RefuseWrite(ctx, "rdf_update", with_graph ? 5 : 4);
+  TermRef action = ctx.Arg(with_graph ? 4 : 3);
+  if (action.IsVar()) ctx.ThrowInstantiationError();
+  if (!action.IsCompound() || action.Arity() != 1) ctx.ThrowDomainError("rdf_action", action);
+  std::string_view what = action.Name();
+  if (what != "subject" && what != "predicate" && what != "object" && what != "graph")
+    ctx.ThrowDomainError("rdf_action", action);
+  store::Term repl = what == "graph" ? store::Term::Iri(GraphText(ctx, action.Arg(0)))
+                                     : ToStoreTerm(ctx, action.Arg(0));
+  if (what == "subject" && repl.is_literal()) ctx.ThrowTypeError("rdf_resource", action.Arg(0));
+  if (what == "predicate" && !repl.is_iri()) ctx.ThrowTypeError("rdf_property", action.Arg(0));
+  bool unknown = false;
+  auto s = ResourceId(ctx, ctx.Arg(0), &unknown);
+  auto p = ResourceId(ctx, ctx.Arg(1), &unknown);
+  ObjectPattern op = ParseObject(ctx, ctx.Arg(2));
+  std::optional<TermId> g;
+  if (with_graph) g = ResourceId(ctx, ctx.Arg(3), &unknown);
+  if (unknown || op.impossible) return true;
+  store::WriteBatch batch;
+  const store::WriteBatch::Ref r = batch.Intern(repl);
+  QuadPattern pat{.s = s.value_or(store::kAny),
+                  .p = p.value_or(store::kAny),
+                  .o = op.kind == ObjectPattern::Kind::kId ? op.id : store::kAny,
+                  .g = g.value_or(store::kAny)};
+  std::vector<Quad> hits;
+  qs.snap.Scan(pat, [&](const Quad& q) {
+    if (Accepts(op, qs.snap, q.o)) hits.push_back(q);
+    return true;
+  });
+  for (const Quad& q : hits) batch.Remove(q);
+  for (const Quad& q : hits) {
+    using W = store::WriteBatch;
+    batch.Add(what == "subject" ? r : W::FromId(q.s), what == "predicate" ? r : W::FromId(q.p),
+              what == "object" ? r : W::FromId(q.o), what == "graph" ? r : W::FromId(q.g));
+  }
+  if (hits.empty()) return true;
+  Status st = qs.kb->CommitBatch(batch);
+  if (!st.ok()) ctx.ThrowResourceError("rdf_store: " + st.message());
+  qs.Refresh();
+  return true;
+}
+
 bool RegisterPrefix(CallContext& ctx) {
   TermRef prefix = ctx.Arg(0);
   TermRef ns = ctx.Arg(1);
@@ -700,6 +748,8 @@ void RegisterRdfBuiltins(engine::Engine& e) {
   e.RegisterDet("rdf_assert", 4, [](CallContext& c) { return Assert(c, true); });
   e.RegisterDet("rdf_retractall", 3, [](CallContext& c) { return RetractAll(c, false); });
   e.RegisterDet("rdf_retractall", 4, [](CallContext& c) { return RetractAll(c, true); });
+  e.RegisterDet("rdf_update", 4, [](CallContext& c) { return Update(c, false); });
+  e.RegisterDet("rdf_update", 5, [](CallContext& c) { return Update(c, true); });
   e.RegisterDet("rdf_register_prefix", 2, RegisterPrefix);
   e.RegisterDet("rdf_register_ns", 2, RegisterPrefix);
   e.RegisterDet("rdf_global_id", 2, GlobalId);

@@ -18,6 +18,7 @@
 #include "reason/kb_internal.h"
 #include "somkb/store/owl_imports.h"
 #include "somkb/store/rdf_io.h"
+#include "somkb/store/rdf_xml_pieces.h"
 
 namespace somkb::reason::internal {
 namespace {
@@ -226,6 +227,30 @@ bool GetTime(CallContext& ctx) {
   return ctx.UnifyArg(0, ctx.MakeFloat(now));
 }
 
+// '$somkb_rdf_xml_header'(+XmlBase, -Text) and '$somkb_rdf_xml_subject'(+S,
+// ?Graph, -Text): the pieces of rdf_save_header/2 and rdf_save_subject/3
+// (kb/semweb.pl writes them to the stream).
+bool XmlHeader(CallContext& ctx) {
+  std::string base = ctx.Arg(0).IsAtom() ? std::string(ctx.Arg(0).AtomText()) : std::string();
+  return ctx.UnifyArg(1, ctx.MakeString(store::RdfXmlHeader(State(ctx).snap, base)));
+}
+
+bool XmlSubject(CallContext& ctx) {
+  QueryState& qs = State(ctx);
+  bool unknown = false;
+  auto s = ResourceId(ctx, ctx.Arg(0), &unknown);
+  if (!s && !unknown) ctx.ThrowInstantiationError();
+  std::optional<store::TermId> g;
+  if (!ctx.Arg(1).IsVar()) g = ResourceId(ctx, ctx.Arg(1), &unknown);
+  if (unknown) return ctx.UnifyArg(2, ctx.MakeString(""));
+  Result<std::string> text = store::RdfXmlSubject(qs.snap, *s, g.value_or(store::kAny));
+  if (!text.ok()) {
+    TermRef a[2] = {ctx.MakeAtom("rdf_xml_property"), ctx.Arg(0)};
+    ctx.ThrowError(ctx.MakeCompound("domain_error", a));
+  }
+  return ctx.UnifyArg(2, ctx.MakeString(*text));
+}
+
 }  // namespace
 
 void QueryState::RefuseFileAccess(CallContext& ctx, const char* name, int arity) const {
@@ -256,6 +281,8 @@ void RegisterSemwebBuiltins(engine::Engine& e) {
   e.RegisterDet("$somkb_rdf_triples", 1, Triples);
   e.RegisterDet("get_time", 1, GetTime);
   e.RegisterDet("rdf_generation", 1, Generation);
+  e.RegisterDet("$somkb_rdf_xml_header", 2, XmlHeader);
+  e.RegisterDet("$somkb_rdf_xml_subject", 3, XmlSubject);
 }
 
 }  // namespace somkb::reason::internal

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "somkb/store/rdf_io.h"
+#include "somkb/store/rdf_xml_pieces.h"
 #include "store/index.h"
 
 namespace somkb::store {
@@ -321,5 +322,113 @@ Status WriteRdf(const Snapshot& snapshot, const WriteOptions& options, std::ostr
     return ResourceExhaustedError("out of memory while exporting; export one graph at a time");
   }
 }
+
+namespace {
+
+// Namespace -> prefix for the pieces' header: the fixed five and the
+// prefixes loads recorded (metadata "prefix.NAME").
+std::map<std::string, std::string> PieceNamespaces(const Snapshot& snap) {
+  std::map<std::string, std::string> known = {{std::string(vocab::kRdf), "rdf"},
+                                              {std::string(vocab::kRdfs), "rdfs"},
+                                              {std::string(vocab::kOwl), "owl"},
+                                              {std::string(vocab::kXsd), "xsd"},
+                                              {std::string(vocab::kKnowrob), "knowrob"}};
+  std::set<std::string> used = {"rdf", "rdfs", "owl", "xsd", "knowrob", "xml", "ns0"};
+  for (const auto& [k, v] : snap.MetaWithPrefix("prefix.")) {
+    std::string name = k.substr(7);
+    if (IsLocalName(name) && !v.empty() && !known.count(v) && !used.count(name) &&
+        name.find('.') == std::string::npos) {
+      known[v] = name;
+      used.insert(name);
+    }
+  }
+  return known;
+}
+
+}  // namespace
+
+std::string RdfXmlHeader(const Snapshot& snapshot, std::string_view xml_base) {
+  std::string out = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<rdf:RDF";
+  for (const auto& [ns, name] : PieceNamespaces(snapshot)) {
+    out.append("\n    xmlns:" + name + "=\"");
+    AppendXml(ns, &out);
+    out.push_back('"');
+  }
+  if (!xml_base.empty()) {
+    out.append("\n    xml:base=\"");
+    AppendXml(xml_base, &out);
+    out.push_back('"');
+  }
+  out.append(">\n");
+  return out;
+}
+
+Result<std::string> RdfXmlSubject(const Snapshot& snapshot, TermId subject, TermId graph) {
+  std::vector<internal::Key> triples;
+  QuadPattern pat;
+  pat.s = subject;
+  pat.g = graph;
+  snapshot.Scan(pat, [&](const Quad& q) {
+    triples.push_back(internal::Key{q.s, q.p, q.o});
+    return true;
+  });
+  std::sort(triples.begin(), triples.end());
+  triples.erase(std::unique(triples.begin(), triples.end()), triples.end());
+  std::string out;
+  if (triples.empty()) return out;
+  const std::map<std::string, std::string> known = PieceNamespaces(snapshot);
+  auto node_attr = [&](TermId id, const char* about) {
+    TermView v = snapshot.Get(id);
+    if (v.is_blank()) {
+      out.append(" rdf:nodeID=\"b").append(std::to_string(id)).append("\"");
+    } else {
+      out.append(" ").append(about).append("=\"");
+      AppendXml(v.value, &out);
+      out.push_back('"');
+    }
+  };
+  out.append("\n  <rdf:Description");
+  node_attr(subject, "rdf:about");
+  out.append(">\n");
+  for (const auto& t : triples) {
+    std::string_view ns, local;
+    TermView p = snapshot.Get(t.b);
+    if (!SplitForXml(p.value, &ns, &local)) {
+      return InvalidArgumentError("RDF/XML cannot write the property <" + std::string(p.value) +
+                                  "> (its IRI does not end in an XML name); save as Turtle "
+                                  "(.ttl) instead");
+    }
+    auto k = known.find(std::string(ns));
+    const std::string qname = (k != known.end() ? k->second : "ns0") + ":" + std::string(local);
+    out.append("    <" + qname);
+    if (k == known.end()) {
+      out.append(" xmlns:ns0=\"");
+      AppendXml(ns, &out);
+      out.push_back('"');
+    }
+    TermView o = snapshot.Get(t.c);
+    if (!o.is_literal()) {
+      node_attr(t.c, "rdf:resource");
+      out.append("/>\n");
+      continue;
+    }
+    if (!o.language.empty()) {
+      out.append(" xml:lang=\"");
+      AppendXml(o.language, &out);
+      out.push_back('"');
+    } else if (o.datatype != vocab::kXsdString || o.typed_string) {
+      out.append(" rdf:datatype=\"");
+      AppendXml(o.datatype, &out);
+      out.push_back('"');
+    }
+    out.push_back('>');
+    AppendXml(o.value, &out);
+    out.append("</" + qname + ">\n");
+  }
+  out.append("  </rdf:Description>\n");
+  return out;
+}
+
+std::string RdfXmlFooter() { return "</rdf:RDF>\n"; }
 
 }  // namespace somkb::store
