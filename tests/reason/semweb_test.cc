@@ -67,6 +67,58 @@ TEST_F(SemwebTest, LoadIsOncePerFileIntoTheFilesGraph) {
             "existence_error(source_sink, '/no/such/file.owl')");
 }
 
+// rdf_update/4,5 (SWI's actions) and the RDF/XML pieces that KnowRob's
+// export_to_owl/2 writes on an open stream; the written file reads back.
+TEST_F(SemwebTest, UpdateAndSaveSubjectsInPieces) {
+  const std::string rm = "'http://knowrob.org/kb/ias_semantic_map.owl#rotationmatrix3d_98'";
+  const std::string m00 = "'http://knowrob.org/kb/knowrob.owl#m00'";
+  const std::string before = First("rdf(" + rm + ", " + m00 + ", O)", "O");
+  ASSERT_NE(before, "false");
+  EXPECT_EQ(First("rdf_update(" + rm + ", " + m00 +
+                      ", _, object(literal(type(xsd:double, '0.5')))), "
+                      "findall(O, rdf(" +
+                      rm + ", " + m00 + ", O), Os)",
+                  "Os"),
+            "[literal(type('http://www.w3.org/2001/XMLSchema#double', '0.5'))]");
+  EXPECT_EQ(First("rdf_update(" + rm + ", " + m00 +
+                      ", _, predicate(knowrob:m00b)), "
+                      "(rdf(" +
+                      rm + ", " + m00 + ", _) -> R = old ; rdf(" + rm +
+                      ", knowrob:m00b, _) -> R = moved ; R = lost)",
+                  "R"),
+            "moved");
+  EXPECT_EQ(First("rdf_update(" + rm +
+                      ", knowrob:m00b, _, graph(scratch)), "
+                      "rdf(" +
+                      rm + ", knowrob:m00b, _, G)",
+                  "G"),
+            "scratch");
+  EXPECT_EQ(
+      First("catch(rdf_update(" + rm + ", knowrob:m00b, _, colour(red)), error(E, _), true)", "E"),
+      "domain_error(rdf_action, colour(red))");
+  const fs::path out =
+      fs::temp_directory_path() / ("somkb_pieces_" + std::to_string(getpid()) + ".owl");
+  EXPECT_EQ(First("open('" + out.string() +
+                      "', write, S, [encoding(ascii)]), "
+                      "rdf_save_header(S, [write_xml_base(true)]), "
+                      "forall(member(A, [" +
+                      rm +
+                      ", knowrob:'Cupboard']), rdf_save_subject(S, A, _)), "
+                      "rdf_save_footer(S), close(S), X = ok",
+                  "X"),
+            "ok");
+  auto fresh = KnowledgeBase::OpenMemory();
+  ASSERT_TRUE(fresh.ok());
+  auto sols = (*fresh)->AskAll("rdf_load('" + out.string() + "'), findall(P-O, rdf(" + rm +
+                               ", P, O), L), length(L, N)");
+  ASSERT_TRUE(sols.ok()) << sols.status();
+  ASSERT_EQ(sols->size(), 1u);
+  const std::string n_back = (*sols)[0].bindings.back().value.ToText();
+  EXPECT_EQ(n_back, First("findall(P-O, rdf(" + rm + ", P, O), L), length(L, N)", "N"));
+  EXPECT_NE(n_back, "0");
+  fs::remove(out);
+}
+
 TEST_F(SemwebTest, PrefixesAndIris) {
   EXPECT_EQ(First("rdf_register_ns(ias, 'http://knowrob.org/kb/ias_semantic_map.owl#', "
                   "[keep(true)]), rdf_global_id(ias:closet0, X)",

@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -238,6 +239,45 @@ TEST_F(IsolationTest, FileAccessOnlyWhereTheServerAllowsIt) {
   Ask(*d, "consult('" + ttl + "')", &err);
   EXPECT_NE(err.message().find("permission_error(modify,program,consult/1)"), std::string::npos)
       << err;
+}
+
+// Streams, the environment and processes in served asks: open/3,4 and
+// http_open/3 only with --allow-file-access; setenv/2, unsetenv/1 and
+// process_create/3 never (every served ask is isolated).
+TEST_F(IsolationTest, StreamsEnvironmentAndProcessesInServedAsks) {
+  const std::string file = dir_.Sub("notes.txt");
+  std::ofstream(file) << "first\n";
+  auto c = Connect();
+  ASSERT_TRUE(c);
+  for (const std::string& goal : {"open('" + file + "', read, S), read_line_to_string(S, L)",
+                                  "open('" + file + "', write, _, [])",
+                                  std::string("http_open('http://127.0.0.1:9/', _, [])")}) {
+    Status err;
+    Ask(*c, goal, &err);
+    EXPECT_NE(err.message().find("permission_error(access,source_sink"), std::string::npos)
+        << goal << ": " << err;
+    EXPECT_NE(err.message().find("--allow-file-access"), std::string::npos) << goal << ": " << err;
+  }
+  for (const std::string& goal :
+       {std::string("setenv(somkb_iso_var, 1)"), std::string("unsetenv('PATH')"),
+        std::string("process_create(path(touch), ['" + dir_.Sub("made") + "'], [])")}) {
+    Status err;
+    Ask(*c, goal, &err);
+    EXPECT_NE(err.message().find("permission_error("), std::string::npos) << goal << ": " << err;
+  }
+  EXPECT_EQ(std::getenv("somkb_iso_var"), nullptr);
+  EXPECT_NE(std::getenv("PATH"), nullptr);
+  EXPECT_FALSE(std::filesystem::exists(dir_.Sub("made")));
+  c.reset();
+  StartServer(false, /*allow_file_access=*/true);
+  auto d = Connect();
+  ASSERT_TRUE(d);
+  auto r = Ask(*d, "open('" + file + "', read, S), read_line_to_string(S, L), close(S)");
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0]["L"], "first");
+  Status err;
+  Ask(*d, "process_create(path(true), [], [])", &err);
+  EXPECT_NE(err.message().find("permission_error(create,process"), std::string::npos) << err;
 }
 
 // One prefix table: a tell of unit:Centimeter (and qudt:, computable:, ...)
