@@ -9,28 +9,38 @@ somkb_add_library(server_core
   DEPS somkb::base nlohmann_json::nlohmann_json Threads::Threads)
 
 # The map page: tools/web/page and three.js (npm, tools/bootstrap installs it
-# in tools/web/node_modules), embedded into the binary at build time.
+# in tools/web/node_modules), bundled into one minified script by esbuild
+# (npm, tools/web's devDependency) with only the parts of three.js the page
+# imports, and embedded into the binary at build time.
 option(SOMKB_WITH_WEB_PAGE "Embed the map page (needs tools/web/node_modules: run tools/bootstrap)" ON)
 set(_web "${PROJECT_SOURCE_DIR}/tools/web")
 set(_three "${_web}/node_modules/three")
+set(_esbuild "${_web}/node_modules/.bin/esbuild")
 set(_web_manifest "${CMAKE_CURRENT_BINARY_DIR}/web_assets.txt")
+set(_web_bundle "${CMAKE_CURRENT_BINARY_DIR}/web/app.js")
 set(_web_files "")
 if(SOMKB_WITH_WEB_PAGE)
-  if(NOT EXISTS "${_three}/build/three.module.min.js")
-    message(FATAL_ERROR "three.js is missing from ${_web}/node_modules: run tools/bootstrap "
+  if(NOT EXISTS "${_three}/build/three.module.js" OR NOT EXISTS "${_esbuild}")
+    message(FATAL_ERROR "three.js or esbuild is missing from ${_web}/node_modules: run tools/bootstrap "
       "(it runs npm ci in tools/web), or configure with -DSOMKB_WITH_WEB_PAGE=OFF to build "
       "somkb without its map page")
   endif()
+  # The page's module with what it imports from three.js and its addons,
+  # tree-shaken; the licence comments stay (at the end of the file).
+  file(GLOB _three_addons "${_three}/examples/jsm/controls/*.js" "${_three}/examples/jsm/loaders/*.js"
+       "${_three}/examples/jsm/renderers/*.js" "${_three}/examples/jsm/utils/*.js")
+  add_custom_command(
+    OUTPUT "${_web_bundle}"
+    COMMAND "${_esbuild}" "${_web}/page/app.js" --bundle --minify --format=esm --target=es2020
+            --log-level=warning "--outfile=${_web_bundle}"
+    WORKING_DIRECTORY "${_web}"
+    DEPENDS "${_web}/page/app.js" "${_three}/build/three.module.js" ${_three_addons} "${_web}/package-lock.json"
+    COMMENT "Bundling the map page with three.js (esbuild)"
+    VERBATIM)
   set(_web_assets
     "/|text/html|${_web}/page/index.html"
-    "/assets/app.js|application/javascript|${_web}/page/app.js"
-    "/assets/style.css|text/css|${_web}/page/style.css"
-    "/assets/three.module.min.js|application/javascript|${_three}/build/three.module.min.js"
-    "/assets/jsm/controls/OrbitControls.js|application/javascript|${_three}/examples/jsm/controls/OrbitControls.js"
-    "/assets/jsm/loaders/GLTFLoader.js|application/javascript|${_three}/examples/jsm/loaders/GLTFLoader.js"
-    "/assets/jsm/loaders/PLYLoader.js|application/javascript|${_three}/examples/jsm/loaders/PLYLoader.js"
-    "/assets/jsm/renderers/CSS2DRenderer.js|application/javascript|${_three}/examples/jsm/renderers/CSS2DRenderer.js"
-    "/assets/jsm/utils/BufferGeometryUtils.js|application/javascript|${_three}/examples/jsm/utils/BufferGeometryUtils.js")
+    "/assets/app.js|application/javascript|${_web_bundle}"
+    "/assets/style.css|text/css|${_web}/page/style.css")
   string(REPLACE ";" "\n" _lines "${_web_assets}")
   file(WRITE "${_web_manifest}.in" "${_lines}\n")
   foreach(a IN LISTS _web_assets)

@@ -492,28 +492,29 @@ TEST_F(HttpServerTest, ServesThePageAndThreeFromTheBinary) {
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 200);
   EXPECT_NE(r->get_header_value("Content-Type").find("text/html"), std::string::npos);
-  EXPECT_NE(r->body.find("importmap"), std::string::npos);
-  for (const char* path :
-       {"/assets/app.js", "/assets/three.module.min.js", "/assets/jsm/loaders/GLTFLoader.js",
-        "/assets/jsm/loaders/PLYLoader.js", "/assets/jsm/controls/OrbitControls.js"}) {
-    auto a = client_->Get(path);
-    ASSERT_TRUE(a) << path;
-    EXPECT_EQ(a->status, 200) << path;
-    EXPECT_EQ(a->get_header_value("Content-Type"), "application/javascript; charset=utf-8") << path;
-    EXPECT_GT(a->body.size(), 1000u) << path;
-  }
+  EXPECT_NE(r->body.find("src=\"/assets/app.js\""), std::string::npos);
+  // One script, bundled at build time: no import map, no module graph to fetch.
+  EXPECT_EQ(r->body.find("importmap"), std::string::npos);
   // Served as it is even to a browser that accepts brotli (httplib would
   // otherwise compress it at its slowest setting on every load).
-  auto three = client_->Get("/assets/three.module.min.js",
-                            httplib::Headers{{"Accept-Encoding", "gzip, deflate, br"}});
-  ASSERT_TRUE(three);
-  EXPECT_EQ(three->get_header_value("Content-Encoding"), "");
+  auto app =
+      client_->Get("/assets/app.js", httplib::Headers{{"Accept-Encoding", "gzip, deflate, br"}});
+  ASSERT_TRUE(app);
+  EXPECT_EQ(app->status, 200);
+  EXPECT_EQ(app->get_header_value("Content-Type"), "application/javascript; charset=utf-8");
+  EXPECT_EQ(app->get_header_value("Content-Encoding"), "");
+  // The page's own code (its glTF texture plugin), three.js (its revision
+  // constant and licence) and an addon (GLTFLoader's extension names) in it.
+  EXPECT_NE(app->body.find("somkb_fitted_textures"), std::string::npos);
+  EXPECT_NE(app->body.find("\"160\""), std::string::npos);
+  EXPECT_NE(app->body.find("Three.js Authors"), std::string::npos);
+  EXPECT_NE(app->body.find("KHR_materials_volume"), std::string::npos);
+  // Minified and tree-shaken: smaller than three.js's own minified module was.
+  EXPECT_LT(app->body.size(), 670000u);
+  EXPECT_EQ(client_->Get("/assets/three.module.min.js")->status, 404);
   auto objects = client_->Get("/api/objects", httplib::Headers{{"Accept-Encoding", "br"}});
   ASSERT_TRUE(objects);
   EXPECT_EQ(objects->get_header_value("Content-Encoding"), "");
-  // three.js itself: its revision constant is in the embedded module.
-  ASSERT_TRUE(three);
-  EXPECT_NE(three->body.find("160"), std::string::npos);
 }
 
 }  // namespace

@@ -23,7 +23,7 @@ const state = {
   marks: { module: performance.now() },  // ms since navigation: where a load's time went
   ready: false,
   firstFrameMs: null,
-  objects: new Map(),  // IRI -> {data, group, mesh, edges, label}
+  objects: new Map(),  // IRI -> {data, matrix, visible, colour, label, slab}
   highlighted: new Set(),
   times: [],
   time: null,          // null: now
@@ -31,6 +31,7 @@ const state = {
   mapFile: null,
   mapFrameMs: null,    // the first frame with the mesh or cloud in it
   errors: [],
+  textures: [],        // each glTF texture's size in its file and as drawn
 };
 
 // --------------------------------------------------------------- scene
@@ -40,15 +41,10 @@ const state = {
 const early = window.somkbPrefetch || {};
 const renderer = new THREE.WebGLRenderer(early.gl
   ? { canvas: early.canvas, context: early.gl, antialias: false }
-  : { antialias: false, powerPreference: 'high-performance' });
+  : { antialias: false, stencil: false, powerPreference: 'high-performance' });
 renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
 renderer.setClearColor(0xf4f5f7);
 view.appendChild(renderer.domElement);
-const labels = new CSS2DRenderer();
-labels.domElement.style.position = 'absolute';
-labels.domElement.style.top = '0';
-labels.domElement.style.pointerEvents = 'none';
-view.appendChild(labels.domElement);
 state.marks.renderer = performance.now();
 
 const scene = new THREE.Scene();
@@ -58,22 +54,24 @@ camera.up.set(0, 0, 1);
 camera.position.set(4, -4, 3);
 const controls = new OrbitControls(camera, renderer.domElement);
 controls.target.set(1, 1, 0.8);
-scene.add(new THREE.HemisphereLight(0xffffff, 0x8890a0, 2.2));
-const sun = new THREE.DirectionalLight(0xffffff, 1.2);
-sun.position.set(3, -2, 6);
-scene.add(sun);
+// Every line (the grid, the boxes' edges, joints, trajectories) has its
+// colour per vertex and shares this material: each shader program costs a
+// compile of a large part of a second on SwiftShader before its first draw.
+// Nothing is lit (no lights, no normals): boxes and lines have flat colours,
+// and the mesh's atlas is made of photographs, lit as they were taken.
+const lineMaterial = new THREE.LineBasicMaterial({ vertexColors: true });
 const grid = new THREE.GridHelper(10, 20, 0xc8ccd4, 0xdde0e6);
+grid.material.dispose();
+grid.material = lineMaterial;
 grid.rotation.x = Math.PI / 2;
 scene.add(grid);
 const mapRoot = new THREE.Group();
-const objectRoot = new THREE.Group();
-const jointRoot = new THREE.Group();
-scene.add(mapRoot, objectRoot, jointRoot);
+scene.add(mapRoot);
 
 function resize() {
   const w = view.clientWidth, h = view.clientHeight;
   renderer.setSize(w, h);
-  labels.setSize(w, h);
+  if (labels) labels.setSize(w, h);
   camera.aspect = w / Math.max(h, 1);
   camera.updateProjectionMatrix();
   requestRender();
@@ -89,7 +87,6 @@ function requestRender() {
 function renderNow() {
   const t0 = performance.now();
   renderer.render(scene, camera);
-  labels.render(scene, camera);
   state.frames++;
   if (state.frames <= 3) state.marks['render' + state.frames] = [t0, performance.now()];
   if (state.ready && state.firstFrameMs === null) {
@@ -98,8 +95,57 @@ function renderNow() {
     if (state.onFirstFrame) setTimeout(state.onFirstFrame, 0);
   }
   if (state.mapFrameMs === null && mapRoot.children.length) state.mapFrameMs = performance.now();
+  labelsAfter();
 }
 controls.addEventListener('change', requestRender);
+
+// ---------------------------------------------------------------- labels
+
+// The objects' names as HTML elements over the canvas (CSS2DRenderer), made
+// after the first frame and placed only when the view rests: moving them on
+// every frame of an orbit costs the page a style and layout pass per frame.
+let labels = null;
+const labelScene = new THREE.Scene();
+const labelCamera = new THREE.Matrix4();
+let labelsDirty = true, labelTimer = null;
+function labelsAfter() {
+  if (!state.ready) return;
+  const moved = !labelCamera.equals(camera.matrixWorld);
+  if (!moved && !labelsDirty) return;
+  if (moved && labels) labels.domElement.style.visibility = 'hidden';
+  clearTimeout(labelTimer);
+  labelTimer = setTimeout(drawLabels, moved ? 150 : 0);
+}
+function drawLabels() {
+  if (!labels) {
+    labels = new CSS2DRenderer();
+    labels.domElement.style.position = 'absolute';
+    labels.domElement.style.top = '0';
+    labels.domElement.style.pointerEvents = 'none';
+    labels.setSize(view.clientWidth, view.clientHeight);
+    view.appendChild(labels.domElement);
+  }
+  for (const e of state.objects.values()) {
+    if (!e.data.box) continue;
+    if (!e.label) {
+      const div = document.createElement('div');
+      div.className = 'label';
+      div.textContent = e.data.label;
+      e.label = new CSS2DObject(div);
+      labelScene.add(e.label);
+    }
+    // CSS2D labels ignore their parents' flags: each is placed in the world.
+    e.label.visible = showLabel(e);
+    if (e.label.visible) {
+      e.label.position.set(0, 0, e.data.box.size[2] / 2 + 0.03).applyMatrix4(e.matrix);
+      e.label.element.classList.toggle('hit', state.highlighted.has(e.data.iri));
+    }
+  }
+  labels.render(labelScene, camera);
+  labels.domElement.style.visibility = '';
+  labelCamera.copy(camera.matrixWorld);
+  labelsDirty = false;
+}
 
 // --------------------------------------------------------------- helpers
 
@@ -183,6 +229,67 @@ async function ask(query, onLine, extra = {}) {
 
 // --------------------------------------------------------------- map file
 
+// Width and height from a PNG's or JPEG's header (null for another format).
+function imageSize(b) {
+  const be = (i, n) => { let v = 0; for (let k = 0; k < n; k++) v = v * 256 + b[i + k]; return v; };
+  if (b.length > 24 && b[0] === 0x89 && b[1] === 0x50 && b[2] === 0x4e && b[3] === 0x47) return [be(16, 4), be(20, 4)];
+  if (b.length > 4 && b[0] === 0xff && b[1] === 0xd8) {
+    for (let i = 2; i + 9 < b.length && b[i] === 0xff;) {
+      const m = b[i + 1];
+      if (m >= 0xc0 && m <= 0xcf && m !== 0xc4 && m !== 0xc8 && m !== 0xcc) return [be(i + 7, 2), be(i + 5, 2)];
+      i += 2 + be(i + 2, 2);
+    }
+  }
+  return null;
+}
+
+// A GLTFLoader plugin: textures decoded at the size the view can show (two
+// texels per pixel of the drawing buffer at most), by the browser's image
+// decoder off the main thread. The capture's atlas has ten times the pixels
+// of the view, and SwiftShader uploads and mipmaps every one on the CPU.
+function fittedTextures(parser) {
+  const loader = {
+    isImageBitmapLoader: true,  // hands loadImageSource an ImageBitmap
+    load(url, onLoad, onProgress, onError) {
+      fetch(url).then((r) => r.blob()).then(async (blob) => {
+        const size = imageSize(new Uint8Array(await blob.slice(0, 65536).arrayBuffer()));
+        const options = { premultiplyAlpha: 'none', colorSpaceConversion: 'none' };
+        const budget = 2 * renderer.domElement.width * renderer.domElement.height;
+        if (size && size[0] * size[1] > budget) {
+          const k = Math.sqrt(budget / (size[0] * size[1]));
+          options.resizeWidth = Math.max(1, Math.round(size[0] * k));
+          options.resizeHeight = Math.max(1, Math.round(size[1] * k));
+          options.resizeQuality = 'medium';
+        }
+        const bitmap = await createImageBitmap(blob, options);
+        state.textures.push({ source: size, drawn: [bitmap.width, bitmap.height] });
+        return bitmap;
+      }).then(onLoad, onError);
+    },
+  };
+  return {
+    name: 'somkb_fitted_textures',
+    loadTexture(index) {
+      const def = parser.json.textures[index];
+      // Others (a basisu or webp extension, no createImageBitmap) as GLTFLoader does.
+      if (def.source === undefined || typeof createImageBitmap === 'undefined') return null;
+      return parser.loadTextureImage(index, def.source, loader);
+    },
+  };
+}
+
+// Lights only for a map file whose material is lit (a PLY mesh, a glb
+// without texture or colours): the boxes and lines do without.
+let lit = false;
+function light() {
+  if (lit) return;
+  lit = true;
+  scene.add(new THREE.HemisphereLight(0xffffff, 0x8890a0, 2.2));
+  const sun = new THREE.DirectionalLight(0xffffff, 1.2);
+  sun.position.set(3, -2, 6);
+  scene.add(sun);
+}
+
 // Fetched at once, parsed only after `drawn` (the first frame with the
 // objects): parsing megabytes on the main thread would hold that frame back.
 async function loadMapFile(files, drawn) {
@@ -199,15 +306,18 @@ async function loadMapFile(files, drawn) {
   if (file.name.endsWith('.glb') || file.name.endsWith('.gltf')) {
     // A .gltf's other files are relative to its URL.
     const base = file.url.slice(0, file.url.lastIndexOf('/') + 1);
-    const gltf = await new GLTFLoader().parseAsync(file.name.endsWith('.glb') ? data : new TextDecoder().decode(data), base);
+    const gltf = await new GLTFLoader().register(fittedTextures)
+      .parseAsync(file.name.endsWith('.glb') ? data : new TextDecoder().decode(data), base);
     // The atlas is made of photographs, lit as they were taken: unlit drawing
-    // shows them as they are and costs a texture lookup per pixel, not PBR.
+    // shows them as they are and costs a texture lookup per pixel, not PBR
+    // (and no normals to upload).
     gltf.scene.traverse((m) => {
       if (!m.isMesh || !m.material || m.material.isMeshBasicMaterial) return;
       const old = m.material;
       const colours = !!m.geometry.attributes.color;
-      if (!old.map && !colours) return;
+      if (!old.map && !colours) { light(); return; }
       m.material = new THREE.MeshBasicMaterial({ map: old.map, vertexColors: colours, side: old.side });
+      m.geometry.deleteAttribute('normal');
       old.dispose();
     });
     mapRoot.add(gltf.scene);
@@ -216,6 +326,7 @@ async function loadMapFile(files, drawn) {
   const geom = new PLYLoader().parse(data);
   if (geom.index) {
     geom.computeVertexNormals();
+    light();
     const mat = new THREE.MeshLambertMaterial({
       vertexColors: !!geom.attributes.color, color: geom.attributes.color ? 0xffffff : 0xb0b4bc,
       side: THREE.DoubleSide,
@@ -231,35 +342,38 @@ async function loadMapFile(files, drawn) {
 
 // --------------------------------------------------------------- objects
 
+// All boxes are instances of one unit cube, in three layers of one program
+// (faint walls and floors, the rest, what an answer names): three draw calls
+// whatever the number of objects. Their edges, the joints and trajectories
+// are segments of one vertex-coloured geometry, rebuilt when anything changes.
+const OPACITY = { slab: 0.06, box: 0.35, hit: 0.75 };
+const unitBox = new THREE.BoxGeometry(1, 1, 1);
+const boxLayers = {};
+for (const [name, opacity] of Object.entries(OPACITY)) {
+  const layer = new THREE.InstancedMesh(unitBox, new THREE.MeshBasicMaterial({
+    transparent: true, opacity, depthWrite: false,
+  }), 1);
+  layer.setColorAt(0, HIGHLIGHT);  // the colour attribute is there from the start: one program
+  layer.count = 0;
+  layer.visible = false;
+  layer.frustumCulled = false;  // its instances move; one bounding sphere would go stale
+  layer.renderOrder = name === 'slab' ? 1 : name === 'box' ? 2 : 3;
+  layer.userData.iris = [];
+  boxLayers[name] = layer;
+  scene.add(layer);
+}
+const overlay = new THREE.LineSegments(new THREE.BufferGeometry(), lineMaterial);
+overlay.frustumCulled = false;
+scene.add(overlay);
+
 function buildObject(o) {
-  const colour = classColour(o.class);
-  const group = new THREE.Group();
-  group.matrixAutoUpdate = false;
-  const entry = { data: o, group, mesh: null, edges: null, label: null, colour, slab: false };
+  const entry = { data: o, matrix: new THREE.Matrix4(), visible: false, colour: classColour(o.class), label: null, slab: false };
   if (o.box) {
     const [x, y, z] = o.box.size;
     // Walls and floors: thin and large; drawn faintly so that what is in the
     // room stays visible through them.
     entry.slab = Math.max(x, y, z) > 1.5 && Math.min(x, y, z) < 0.15;
-    const geom = new THREE.BoxGeometry(x, y, z);
-    // Unlit: one shader program fewer to compile before the first frame
-    // (seconds on SwiftShader), and the edges show the shape anyway.
-    entry.mesh = new THREE.Mesh(geom, new THREE.MeshBasicMaterial({
-      color: colour, transparent: true, opacity: 0.35, depthWrite: false,
-    }));
-    entry.mesh.userData.iri = o.iri;
-    entry.edges = new THREE.LineSegments(new THREE.EdgesGeometry(geom),
-      new THREE.LineBasicMaterial({ color: colour.clone().multiplyScalar(0.7) }));
-    group.add(entry.mesh, entry.edges);
-    const div = document.createElement('div');
-    div.className = 'label';
-    div.textContent = o.label;
-    entry.label = new CSS2DObject(div);
-    entry.label.position.set(0, 0, z / 2 + 0.03);
-    group.add(entry.label);
-    if (entry.slab) entry.mesh.material.opacity = 0.06;
   }
-  objectRoot.add(group);
   state.objects.set(o.iri, entry);
   return entry;
 }
@@ -269,31 +383,79 @@ function buildObject(o) {
 const partOf = new Set();
 function showLabel(entry) {
   const iri = entry.data.iri;
-  return entry.group.visible && (state.highlighted.has(iri) || state.selected === iri ||
+  return entry.visible && (state.highlighted.has(iri) || state.selected === iri ||
     (!entry.slab && !partOf.has(iri)));
 }
 function placeObject(entry, o) {
   entry.data = o;
-  const visible = !!(o.pose && o.box);
-  entry.group.visible = visible;
-  if (entry.label) entry.label.visible = showLabel(entry);  // CSS2D labels ignore the parent's flag
-  if (o.pose) {
-    entry.group.matrix.copy(matrixOf(o.pose));
-    entry.group.matrixWorldNeedsUpdate = true;
-  }
+  entry.visible = !!(o.pose && o.box);
+  if (o.pose) entry.matrix.copy(matrixOf(o.pose));
 }
 
-// Joints as arrows along their axis (and the arc a hinge opens through);
-// opening trajectories as polylines.
-function drawJointsAndTrajectories() {
-  jointRoot.clear();
+// Fills the box layers and the overlay's segments from the objects' state.
+const scratch = new THREE.Matrix4(), corner = new THREE.Vector3(), tint = new THREE.Color();
+const EDGE_HIT = new THREE.Color(0x806000);
+function drawScene() {
+  const members = { slab: [], box: [], hit: [] };
+  for (const [iri, e] of state.objects) {
+    if (!e.visible) continue;
+    members[state.highlighted.has(iri) ? 'hit' : e.slab ? 'slab' : 'box'].push(e);
+  }
+  for (const [name, list] of Object.entries(members)) {
+    let layer = boxLayers[name];
+    if (layer.instanceMatrix.count < list.length) {
+      // Grown: a new InstancedMesh of the size needed (same geometry, same material).
+      const bigger = new THREE.InstancedMesh(unitBox, layer.material, list.length);
+      Object.assign(bigger, { frustumCulled: false, renderOrder: layer.renderOrder });
+      bigger.userData.iris = [];
+      scene.remove(layer);
+      layer.dispose();
+      scene.add(bigger);
+      layer = boxLayers[name] = bigger;
+    }
+    layer.count = list.length;
+    layer.visible = list.length > 0;
+    layer.userData.iris = list.map((e) => e.data.iri);
+    list.forEach((e, i) => {
+      const [x, y, z] = e.data.box.size;
+      layer.setMatrixAt(i, scratch.copy(e.matrix).multiply(new THREE.Matrix4().makeScale(x, y, z)));
+      layer.setColorAt(i, name === 'hit' ? HIGHLIGHT : e.colour);
+    });
+    layer.instanceMatrix.needsUpdate = true;
+    if (layer.instanceColor) layer.instanceColor.needsUpdate = true;
+    layer.boundingSphere = null;  // the raycaster's first test: from these instances
+    layer.boundingBox = null;
+  }
+
+  const pos = [], col = [];
+  const segment = (a, b, c) => { pos.push(a.x, a.y, a.z, b.x, b.y, b.z); col.push(c.r, c.g, c.b, c.r, c.g, c.b); };
+  // The boxes' 12 edges: corners i and j differ in one coordinate's sign.
+  for (const name of ['slab', 'box', 'hit']) for (const e of members[name]) {
+    const [x, y, z] = e.data.box.size;
+    const c = name === 'hit' ? EDGE_HIT : tint.copy(e.colour).multiplyScalar(0.7);
+    const at = (i) => corner.set((i & 1 ? 0.5 : -0.5) * x, (i & 2 ? 0.5 : -0.5) * y, (i & 4 ? 0.5 : -0.5) * z)
+      .applyMatrix4(e.matrix).clone();
+    const p = [0, 1, 2, 3, 4, 5, 6, 7].map(at);
+    for (let i = 0; i < 8; i++) for (const bit of [1, 2, 4]) if (!(i & bit)) segment(p[i], p[i | bit], c);
+  }
+  drawJointsAndTrajectories(segment);
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.Float32BufferAttribute(pos, 3));
+  g.setAttribute('color', new THREE.Float32BufferAttribute(col, 3));
+  overlay.geometry.dispose();
+  overlay.geometry = g;
+  labelsDirty = true;
+  requestRender();
+}
+
+// Joints as arrows along their axis (and the arc a hinge opens through,
+// dashed); opening trajectories as polylines.
+const TRAJECTORY = new THREE.Color(0xd03070), HINGED = new THREE.Color(0x2060e0), PRISMATIC = new THREE.Color(0x20a040);
+function drawJointsAndTrajectories(segment) {
   for (const { data: o } of state.objects.values()) {
     if (o.trajectory && o.trajectory.length > 1) {
       const pts = o.trajectory.map(([x, y, z]) => new THREE.Vector3(x, y, z));
-      const line = new THREE.Line(new THREE.BufferGeometry().setFromPoints(pts),
-        new THREE.LineBasicMaterial({ color: 0xd03070 }));
-      line.userData.trajectoryOf = o.iri;
-      jointRoot.add(line);
+      for (let i = 1; i < pts.length; i++) segment(pts[i - 1], pts[i], TRAJECTORY);
     }
     const j = o.joint;
     if (!j || !j.axis) continue;
@@ -301,11 +463,19 @@ function drawJointsAndTrajectories() {
     let origin = j.origin ? new THREE.Vector3(...j.origin) : null;
     if (!origin && o.pose) origin = new THREE.Vector3(o.pose[3], o.pose[7], o.pose[11]);
     if (!origin) continue;
-    const colour = j.type === 'hinged' ? 0x2060e0 : 0x20a040;
+    const colour = j.type === 'hinged' ? HINGED : PRISMATIC;
     const len = j.type === 'prismatic' ? Math.max(j.max || 0.3, 0.15) : 0.6;
-    const arrow = new THREE.ArrowHelper(axis, origin, len, colour, 0.06, 0.035);
-    arrow.userData.jointOf = o.iri;
-    jointRoot.add(arrow);
+    // The arrow: its shaft and a head of four barbs.
+    const tip = origin.clone().addScaledVector(axis, len);
+    segment(origin, tip, colour);
+    const side = new THREE.Vector3(1, 0, 0);
+    if (Math.abs(side.dot(axis)) > 0.9) side.set(0, 1, 0);
+    side.sub(axis.clone().multiplyScalar(side.dot(axis))).normalize();
+    const other = axis.clone().cross(side);
+    const back = tip.clone().addScaledVector(axis, -0.06);
+    for (const d of [side, side.clone().negate(), other, other.clone().negate()]) {
+      segment(tip, back.clone().addScaledVector(d, 0.035), colour);
+    }
     if (j.type === 'hinged' && o.pose) {
       // The arc the object's centre sweeps about the axis from min to max.
       const centre = new THREE.Vector3(o.pose[3], o.pose[7], o.pose[11]);
@@ -314,16 +484,9 @@ function drawJointsAndTrajectories() {
       const radius = j.radius || r0.length();
       if (radius > 1e-3) {
         r0.setLength(radius);
-        const pts = [];
         const lo = j.min || 0, hi = j.max === null || j.max === undefined ? Math.PI / 2 : j.max;
-        for (let i = 0; i <= 32; i++) {
-          const a = lo + (hi - lo) * i / 32;
-          pts.push(r0.clone().applyAxisAngle(axis, a).add(origin));
-        }
-        const arc = new THREE.Line(new THREE.BufferGeometry().setFromPoints(pts),
-          new THREE.LineDashedMaterial({ color: colour, dashSize: 0.04, gapSize: 0.02 }));
-        arc.computeLineDistances();
-        jointRoot.add(arc);
+        const at = (i) => r0.clone().applyAxisAngle(axis, lo + (hi - lo) * i / 32).add(origin);
+        for (let i = 0; i < 32; i += 2) segment(at(i), at(i + 1), colour);
       }
     }
   }
@@ -340,13 +503,9 @@ async function loadObjects(list = null) {
     const entry = state.objects.get(o.iri) || buildObject(o);
     placeObject(entry, o);
   }
-  for (const [iri, entry] of state.objects) {
-    if (!seen.has(iri)) { entry.group.visible = false; if (entry.label) entry.label.visible = false; }
-  }
-  drawJointsAndTrajectories();
-  applyHighlight();
+  for (const [iri, entry] of state.objects) if (!seen.has(iri)) entry.visible = false;
+  drawScene();
   drawLegend();
-  requestRender();
 }
 
 function drawLegend() {
@@ -382,12 +541,12 @@ function viewSide(c, views) {
   }
   const out = new THREE.Vector3();
   for (const e of state.objects.values()) {
-    if (!e.group.visible || !e.mesh) continue;
-    const at = new THREE.Vector3().setFromMatrixPosition(e.group.matrix);
+    if (!e.visible) continue;
+    const at = new THREE.Vector3().setFromMatrixPosition(e.matrix);
     for (const p of e.data.parts) {
       const h = state.objects.get(p);
-      if (!h || !h.group.visible || !h.mesh || !/handle/i.test(h.data.class || '')) continue;
-      const d = flat(new THREE.Vector3().setFromMatrixPosition(h.group.matrix).sub(at));
+      if (!h || !h.visible || !/handle/i.test(h.data.class || '')) continue;
+      const d = flat(new THREE.Vector3().setFromMatrixPosition(h.matrix).sub(at));
       if (d.length() > 1e-3) out.add(d.normalize());
     }
   }
@@ -399,7 +558,11 @@ function frameScene(views) {
   // The furniture and what is in it, not the room's walls (nor a cloud of
   // the whole room), so that the objects fill the view.
   const box = new THREE.Box3();
-  for (const e of state.objects.values()) if (e.group.visible && !e.slab) box.expandByObject(e.group);
+  for (const e of state.objects.values()) {
+    if (!e.visible || e.slab) continue;
+    const [x, y, z] = e.data.box.size;
+    box.union(new THREE.Box3(new THREE.Vector3(-x / 2, -y / 2, -z / 2), new THREE.Vector3(x / 2, y / 2, z / 2)).applyMatrix4(e.matrix));
+  }
   if (box.isEmpty()) box.expandByObject(mapRoot);
   if (box.isEmpty()) return;
   const c = box.getCenter(new THREE.Vector3());
@@ -423,16 +586,7 @@ function frameScene(views) {
 // --------------------------------------------------------------- highlight
 
 function applyHighlight() {
-  for (const [iri, e] of state.objects) {
-    if (!e.mesh) continue;
-    const hit = state.highlighted.has(iri);
-    e.mesh.material.color.copy(hit ? HIGHLIGHT : e.colour);
-    e.mesh.material.opacity = hit ? 0.75 : e.slab ? 0.06 : 0.35;
-    e.label.visible = showLabel(e);
-    e.edges.material.color.copy(hit ? new THREE.Color(0x806000) : e.colour.clone().multiplyScalar(0.7));
-    e.label.element.classList.toggle('hit', hit);
-  }
-  requestRender();
+  drawScene();
 }
 
 // --------------------------------------------------------------- console
@@ -476,7 +630,7 @@ async function runQuery() {
   }
   const hits = new Set();
   for (const row of rows) for (const v of vars) for (const s of iriStrings(row[v], new Set())) {
-    if (state.objects.has(s) && state.objects.get(s).mesh) hits.add(s);
+    if (state.objects.has(s) && state.objects.get(s).data.box) hits.add(s);
   }
   state.highlighted = hits;
   applyHighlight();
@@ -536,15 +690,15 @@ renderer.domElement.addEventListener('pointerup', (e) => {
   const r = renderer.domElement.getBoundingClientRect();
   const p = new THREE.Vector2(((e.clientX - r.left) / r.width) * 2 - 1, -((e.clientY - r.top) / r.height) * 2 + 1);
   raycaster.setFromCamera(p, camera);
-  const meshes = [...state.objects.values()].filter((x) => x.mesh && x.group.visible).map((x) => x.mesh);
-  const hit = raycaster.intersectObjects(meshes, false);
+  const hits = raycaster.intersectObjects(Object.values(boxLayers).filter((l) => l.visible), false)
+    .map((h) => h.object.userData.iris[h.instanceId]);
   // The smallest box under the cursor: a handle rather than the cupboard around it.
-  hit.sort((a, b) => volume(a.object) - volume(b.object));
-  if (hit.length) showObject(hit[0].object.userData.iri);
+  hits.sort((a, b) => volume(a) - volume(b));
+  if (hits.length) showObject(hits[0]);
 });
-function volume(mesh) {
-  const p = mesh.geometry.parameters;
-  return p.width * p.height * p.depth;
+function volume(iri) {
+  const [x, y, z] = state.objects.get(iri).data.box.size;
+  return x * y * z;
 }
 
 // --------------------------------------------------------------- time
@@ -594,7 +748,7 @@ async function start() {
     state.marks.mapFile = performance.now();
     requestRender();
   });
-  const shown = () => [...state.objects.values()].filter((e) => e.group.visible && e.mesh).length;
+  const shown = () => [...state.objects.values()].filter((e) => e.visible).length;
   if (!shown()) { frameDrawn(); await mapLoaded; }  // nothing else to frame
   frameScene(summary.views);
   state.ready = true;
@@ -614,18 +768,19 @@ start().catch((e) => {
 
 window.somkb = {
   state,
-  boxCount: () => [...state.objects.values()].filter((e) => e.mesh && e.group.visible).length,
+  // The boxes drawn: the instances of the box layers.
+  boxCount: () => Object.values(boxLayers).reduce((n, l) => n + (l.visible ? l.count : 0), 0),
   boxPosition: (iri) => {
     const e = state.objects.get(iri);
-    if (!e || !e.group.visible) return null;
-    return new THREE.Vector3().setFromMatrixPosition(e.group.matrix).toArray();
+    if (!e || !e.visible) return null;
+    return new THREE.Vector3().setFromMatrixPosition(e.matrix).toArray();
   },
   highlighted: () => [...state.highlighted],
   // The page coordinates of an object's centre (null when hidden or off screen).
   screenPoint: (iri) => {
     const e = state.objects.get(iri);
-    if (!e || !e.group.visible) return null;
-    const p = new THREE.Vector3().setFromMatrixPosition(e.group.matrix).project(camera);
+    if (!e || !e.visible) return null;
+    const p = new THREE.Vector3().setFromMatrixPosition(e.matrix).project(camera);
     if (Math.abs(p.x) > 1 || Math.abs(p.y) > 1 || p.z > 1) return null;
     const r = renderer.domElement.getBoundingClientRect();
     return [r.left + (p.x + 1) / 2 * r.width, r.top + (1 - p.y) / 2 * r.height];
@@ -650,14 +805,14 @@ window.somkb = {
   // frame; returns each frame's render time and the frame-to-frame intervals (ms).
   orbit: (frames) => new Promise((resolve) => {
     const render = [], interval = [];
+    const off = new THREE.Vector3(), up = new THREE.Vector3(0, 0, 1);
     let last = null, i = 0;
     const step = () => {
       const now = performance.now();
       if (last !== null) interval.push(now - last);
       last = now;
       if (i++ >= frames) { resolve({ render, interval }); return; }
-      const off = camera.position.clone().sub(controls.target);
-      off.applyAxisAngle(new THREE.Vector3(0, 0, 1), 2 * Math.PI / frames);
+      off.copy(camera.position).sub(controls.target).applyAxisAngle(up, 2 * Math.PI / frames);
       camera.position.copy(controls.target).add(off);
       camera.lookAt(controls.target);
       const t0 = performance.now();
