@@ -11,7 +11,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import {
-  browserOrReason, launch, makeKitchenKb, openPage, PAPER_QUERY, serve, SKIP, stop, writePly,
+  browserOrReason, glb, launch, makeKitchenKb, openPage, PAPER_QUERY, serve, SKIP, stop, writePly,
 } from '../../../tools/web/harness.mjs';
 
 const [somkb, out] = process.argv.slice(2);
@@ -126,6 +126,17 @@ try {
     const rows = await page.locator('#info table tr').count();
     assert.ok(rows >= 5, `${rows} triples shown`);
     assert.match(await page.locator('#info').textContent(), /cup 67/);
+  });
+
+  check("a glb's atlas is decoded at most two texels per drawn pixel, its aspect kept; a small one as it is", async () => {
+    const big = await page.evaluate((b) => window.somkb.gltfTextureSizes(b), glb(2600, 2000).toString('base64'));
+    assert.equal(big.sizes.length, 1);
+    const [w, h] = big.sizes[0];
+    const budget = 2 * big.canvas[0] * big.canvas[1];
+    assert.ok(w * h <= budget * 1.01 && w * h > budget * 0.95, `${w}x${h} for a ${big.canvas.join('x')} canvas`);
+    assert.ok(Math.abs(w / h - 1.3) < 0.01, `${w}x${h} keeps 2600x2000's aspect`);
+    const small = await page.evaluate((b) => window.somkb.gltfTextureSizes(b), glb(64, 32).toString('base64'));
+    assert.deepEqual(small.sizes, [[64, 32]]);
   });
 
   for (const [name, fn] of checks) {

@@ -39,9 +39,21 @@ const state = {
 // No MSAA: on a machine without a GPU (SwiftShader) it multiplies the
 // cost of every frame; the boxes' edges are lines anyway.
 const early = window.somkbPrefetch || {};
-const renderer = new THREE.WebGLRenderer(early.gl
-  ? { canvas: early.canvas, context: early.gl, antialias: false }
-  : { antialias: false, stencil: false, powerPreference: 'high-performance' });
+const canvas = early.gl ? early.canvas : document.createElement('canvas');
+const gl = early.gl || canvas.getContext('webgl2', { antialias: false, stencil: false, powerPreference: 'high-performance' });
+// three.js enables every extension it might use as it starts (float colour
+// buffers and filtering, clip distances, multisampled textures) and
+// anisotropic filtering at the first texture. The page uses none of them;
+// in Chrome enabling one is two synchronous round trips to the GPU process
+// (a chromium trace of a load here: four such pairs, 0.6-1.6 s each on
+// SwiftShader at load 20, the page's script waiting), so three.js is told
+// they are missing.
+const UNUSED_EXTENSIONS = new Set(['EXT_color_buffer_float', 'WEBGL_clip_cull_distance', 'OES_texture_float_linear',
+  'EXT_color_buffer_half_float', 'WEBGL_multisampled_render_to_texture', 'WEBGL_render_shared_exponent',
+  'EXT_texture_filter_anisotropic', 'MOZ_EXT_texture_filter_anisotropic', 'WEBKIT_EXT_texture_filter_anisotropic']);
+const getExtension = gl.getExtension.bind(gl);
+gl.getExtension = (name) => (UNUSED_EXTENSIONS.has(name) ? null : getExtension(name));
+const renderer = new THREE.WebGLRenderer({ canvas, context: gl, antialias: false });
 renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
 renderer.setClearColor(0xf4f5f7);
 view.appendChild(renderer.domElement);
@@ -278,6 +290,23 @@ function fittedTextures(parser) {
   };
 }
 
+async function parseGltf(data, base) {
+  const gltf = await new GLTFLoader().register(fittedTextures).parseAsync(data, base);
+  // The atlas is made of photographs, lit as they were taken: unlit drawing
+  // shows them as they are and costs a texture lookup per pixel, not PBR
+  // (and no normals to upload).
+  gltf.scene.traverse((m) => {
+    if (!m.isMesh || !m.material || m.material.isMeshBasicMaterial) return;
+    const old = m.material;
+    const colours = !!m.geometry.attributes.color;
+    if (!old.map && !colours) { light(); return; }
+    m.material = new THREE.MeshBasicMaterial({ map: old.map, vertexColors: colours, side: old.side });
+    m.geometry.deleteAttribute('normal');
+    old.dispose();
+  });
+  return gltf;
+}
+
 // Lights only for a map file whose material is lit (a PLY mesh, a glb
 // without texture or colours): the boxes and lines do without.
 let lit = false;
@@ -306,20 +335,7 @@ async function loadMapFile(files, drawn) {
   if (file.name.endsWith('.glb') || file.name.endsWith('.gltf')) {
     // A .gltf's other files are relative to its URL.
     const base = file.url.slice(0, file.url.lastIndexOf('/') + 1);
-    const gltf = await new GLTFLoader().register(fittedTextures)
-      .parseAsync(file.name.endsWith('.glb') ? data : new TextDecoder().decode(data), base);
-    // The atlas is made of photographs, lit as they were taken: unlit drawing
-    // shows them as they are and costs a texture lookup per pixel, not PBR
-    // (and no normals to upload).
-    gltf.scene.traverse((m) => {
-      if (!m.isMesh || !m.material || m.material.isMeshBasicMaterial) return;
-      const old = m.material;
-      const colours = !!m.geometry.attributes.color;
-      if (!old.map && !colours) { light(); return; }
-      m.material = new THREE.MeshBasicMaterial({ map: old.map, vertexColors: colours, side: old.side });
-      m.geometry.deleteAttribute('normal');
-      old.dispose();
-    });
+    const gltf = await parseGltf(file.name.endsWith('.glb') ? data : new TextDecoder().decode(data), base);
     mapRoot.add(gltf.scene);
     return;
   }
@@ -823,6 +839,14 @@ window.somkb = {
     };
     requestAnimationFrame(step);
   }),
+  // The sizes of a glb's textures as the page would draw them (base64 bytes).
+  gltfTextureSizes: async (base64) => {
+    const bytes = Uint8Array.from(atob(base64), (c) => c.charCodeAt(0));
+    const gltf = await parseGltf(bytes.buffer, '');
+    const sizes = [];
+    gltf.scene.traverse((m) => { if (m.material && m.material.map) sizes.push([m.material.map.image.width, m.material.map.image.height]); });
+    return { sizes, canvas: [renderer.domElement.width, renderer.domElement.height] };
+  },
   setTimeIndex,
   runQuery,
   showObject,
