@@ -6,7 +6,7 @@
 # depends on this one's capture types, never the other way round.
 set(_somkb_mapping_srcs
   camera.cc capture.cc pcd_io.cc preprocess.cc features.cc icp.cc pose_graph.cc import.cc
-  articulation.cc episode.cc planes.cc interpret.cc fronts.cc evaluate.cc surface_objects.cc evaluate_objects.cc
+  articulation.cc episode.cc planes.cc interpret.cc fronts.cc evaluate.cc surface_objects.cc evaluate_objects.cc truth.cc
   surface.cc poisson.cc texture.cc mesh_export.cc mesh.cc)
 set(_somkb_mapping_deps somkb::base Eigen3::Eigen)
 set(_somkb_mapping_private_deps

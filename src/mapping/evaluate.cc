@@ -6,9 +6,9 @@
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <algorithm>
-#include <fstream>
-#include <map>
-#include <nlohmann/json.hpp>
+#include <set>
+
+#include "mapping/truth.h"
 
 namespace somkb::mapping {
 namespace {
@@ -24,10 +24,6 @@ struct TruthHandle {
   Eigen::Vector3d position;
   bool specular = false;
 };
-
-Eigen::Vector3d Vec(const nlohmann::json& j) {
-  return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()};
-}
 
 int ClassIndex(FrontClass c) { return static_cast<int>(c); }
 
@@ -74,48 +70,40 @@ Result<Eigen::Isometry3d> AlignTrajectory(const std::vector<Eigen::Isometry3d>& 
 Result<InterpretScore> EvaluateInterpretation(const SemanticMap& map,
                                               const std::string& truth_path,
                                               const Eigen::Isometry3d& T) {
-  std::ifstream in(truth_path);
-  if (!in) return IOError(truth_path + ": cannot read the truth; pass CAPTURE/truth.json");
+  SOMKB_ASSIGN_OR_RETURN(const truth::SimTruth doc, truth::ReadSimTruth(truth_path));
   std::vector<TruthFront> fronts;
   std::vector<TruthHandle> handles;
-  try {
-    const nlohmann::json j = nlohmann::json::parse(in);
-    std::map<std::string, std::string> klass;
-    for (const auto& o : j.at("objects")) klass[o.at("id")] = o.at("class");
-    for (const auto& o : j.at("objects")) {
-      const std::string c = o.at("class");
-      if (c != "Door" && c != "Drawer") continue;
-      TruthFront f;
-      const auto& q = o.at("pose").at("orientation");
-      const Eigen::Quaterniond rot(q.at(3).get<double>(), q.at(0).get<double>(),
-                                   q.at(1).get<double>(), q.at(2).get<double>());
-      const Eigen::Vector3d dims = Vec(o.at("dimensions"));
-      // The simulator's fronts face +y of their box.
-      f.centre = Vec(o.at("pose").at("position")) + rot * Eigen::Vector3d(0, 0.5 * dims.y(), 0);
-      f.x_axis = rot * Eigen::Vector3d::UnitX();
-      f.y_axis = rot * Eigen::Vector3d::UnitZ();
-      f.width = dims.x();
-      f.height = dims.z();
-      const std::string parent = o.value("parent", nlohmann::json()).is_string()
-                                     ? klass[o.at("parent").get<std::string>()]
-                                     : "";
-      f.klass = c == "Drawer" ? FrontClass::kDrawer
-                : (parent == "Oven" || parent == "Dishwasher" || parent == "Refrigerator")
-                    ? FrontClass::kAppliance
-                    : FrontClass::kDoor;
-      fronts.push_back(f);
-    }
-    for (const auto& h : j.at("handles"))
-      handles.push_back({Vec(h.at("pose").at("position")), h.value("specular", false)});
-  } catch (const std::exception& e) {
-    return CorruptionError(truth_path + ": not a simulator truth.json (" + e.what() + ")");
+  std::vector<const truth::Object*> cabinets;
+  std::set<std::string> front_parents;
+  for (const truth::Object& o : doc.objects) {
+    if (o.klass != "Door" && o.klass != "Drawer") continue;
+    TruthFront f;
+    const Eigen::Matrix3d rot = o.pose.linear();
+    // The simulator's fronts face +y of their box.
+    f.centre = o.pose.translation() + rot * Eigen::Vector3d(0, 0.5 * o.dimensions.y(), 0);
+    f.x_axis = rot * Eigen::Vector3d::UnitX();
+    f.y_axis = rot * Eigen::Vector3d::UnitZ();
+    f.width = o.dimensions.x();
+    f.height = o.dimensions.z();
+    const std::string& parent = o.parent_class;
+    f.klass = o.klass == "Drawer" ? FrontClass::kDrawer
+              : (parent == "Oven" || parent == "Dishwasher" || parent == "Refrigerator")
+                  ? FrontClass::kAppliance
+                  : FrontClass::kDoor;
+    fronts.push_back(f);
+    if (!o.parent.empty()) front_parents.insert(o.parent);
   }
+  // Cabinets: the bodies that hold fronts (cupboards and appliances).
+  for (const truth::Object& o : doc.objects)
+    if (front_parents.count(o.id)) cabinets.push_back(&o);
+  for (const truth::Handle& h : doc.handles) handles.push_back({h.position, h.specular});
   InterpretScore s;
   s.truth_fronts = static_cast<int>(fronts.size());
   s.built_fronts = static_cast<int>(map.fronts.size());
   s.truth_handles = static_cast<int>(handles.size());
   s.built_handles = static_cast<int>(map.handles.size());
   s.cabinets = static_cast<int>(map.cabinets.size());
+  s.truth_cabinets = static_cast<int>(cabinets.size());
   for (const auto& h : handles) s.truth_specular += h.specular;
   for (const auto& h : map.handles) s.built_specular += h.specular;
 
@@ -174,6 +162,44 @@ Result<InterpretScore> EvaluateInterpretation(const SemanticMap& map,
     ++s.matched_handles;
     s.matched_specular += handles[best].specular;
     s.handle_position_errors.push_back(best_d);
+  }
+  // Cabinets: a built box matches the truth body that holds its centre
+  // (nearest centre first); its width, height and depth are compared with
+  // the truth box's extent along the built box's own axes, so that a body
+  // turned in the map is not scored by the wrong sides.
+  struct Pair {
+    double dist;
+    std::size_t built, truth;
+  };
+  std::vector<Pair> pairs;
+  for (std::size_t b = 0; b < map.cabinets.size(); ++b) {
+    const Cabinet& c = map.cabinets[b];
+    if (!c.size.allFinite()) continue;
+    const Eigen::Vector3d centre = T * c.T_world_box.translation();
+    for (std::size_t t = 0; t < cabinets.size(); ++t) {
+      const truth::Object& o = *cabinets[t];
+      const Eigen::Vector3d local = o.pose.inverse() * centre;
+      if ((local.cwiseAbs() - 0.5 * o.dimensions).maxCoeff() > 0) continue;
+      pairs.push_back({(centre - o.pose.translation()).norm(), b, t});
+    }
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
+    return a.dist < b.dist ||
+           (a.dist == b.dist && (a.built < b.built || (a.built == b.built && a.truth < b.truth)));
+  });
+  std::vector<bool> btaken(map.cabinets.size(), false), ctaken(cabinets.size(), false);
+  for (const Pair& p : pairs) {
+    if (btaken[p.built] || ctaken[p.truth]) continue;
+    btaken[p.built] = ctaken[p.truth] = true;
+    const Cabinet& c = map.cabinets[p.built];
+    const truth::Object& o = *cabinets[p.truth];
+    const Eigen::Matrix3d axes = o.pose.linear().transpose() * T.linear() * c.T_world_box.linear();
+    ++s.matched_cabinets;
+    s.cabinet_position_errors.push_back(p.dist);
+    for (int i = 0; i < 3; ++i) {
+      const double extent = axes.col(i).cwiseAbs().dot(o.dimensions);
+      s.cabinet_size_errors[i].push_back(std::abs(c.size[i] - extent));
+    }
   }
   return s;
 }

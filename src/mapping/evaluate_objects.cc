@@ -5,8 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <nlohmann/json.hpp>
+
+#include "mapping/truth.h"
 
 namespace somkb::mapping {
 namespace {
@@ -18,38 +18,23 @@ struct TruthItem {
   bool taken = false;
 };
 
-Eigen::Vector3d Vec3(const nlohmann::json& j) {
-  return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()};
-}
-
 }  // namespace
 
 Result<ObjectScore> EvaluateObjects(const SemanticMap& map,
                                     const std::string& truth_path,
                                     const Eigen::Isometry3d& T,
                                     double max_distance) {
-  std::ifstream in(truth_path);
-  if (!in) return IOError(truth_path + ": cannot read the truth; pass CAPTURE/truth.json");
+  SOMKB_ASSIGN_OR_RETURN(const truth::SimTruth doc, truth::ReadSimTruth(truth_path));
   std::vector<TruthItem> items;
-  try {
-    const nlohmann::json j = nlohmann::json::parse(in);
-    std::map<std::string, std::string> klass;
-    for (const auto& o : j.at("objects")) klass[o.at("id")] = o.at("class");
-    for (const auto& o : j.at("objects")) {
-      const std::string c = o.at("class");
-      if (c != "Cup" && c != "Bottle" && c != "DinnerPlate") continue;
-      if (!o.value("parent", nlohmann::json()).is_string()) continue;
-      const std::string parent = klass[o.at("parent").get<std::string>()];
-      // Items inside cupboards are out of sight; those on counters and tables are the truth.
-      if (parent != "CounterTop" && parent != "KitchenTable") continue;
-      TruthItem t;
-      t.klass = c;
-      t.centre = Vec3(o.at("pose").at("position"));
-      t.height = Vec3(o.at("dimensions")).z();
-      items.push_back(t);
-    }
-  } catch (const std::exception& e) {
-    return CorruptionError(truth_path + ": not a simulator truth.json (" + e.what() + ")");
+  for (const truth::Object& o : doc.objects) {
+    if (o.klass != "Cup" && o.klass != "Bottle" && o.klass != "DinnerPlate") continue;
+    // Items inside cupboards are out of sight; those on counters and tables are the truth.
+    if (o.parent_class != "CounterTop" && o.parent_class != "KitchenTable") continue;
+    TruthItem t;
+    t.klass = o.klass;
+    t.centre = o.pose.translation();
+    t.height = o.dimensions.z();
+    items.push_back(t);
   }
   ObjectScore s;
   s.truth = static_cast<int>(items.size());

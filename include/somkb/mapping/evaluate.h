@@ -29,7 +29,14 @@ struct InterpretScore {
   std::vector<double> front_position_errors;   // m; centre distance of matched fronts
   std::vector<double> handle_position_errors;  // m; of matched handles
   int confusion[3][3] = {};                    // [truth class][built class], FrontClass order
-  int cabinets = 0;
+  int cabinets = 0;                            // built cabinet boxes
+  int truth_cabinets = 0;  // truth bodies that hold fronts (cupboards, appliances)
+  int matched_cabinets = 0;
+  // m; |built - true| width, height and depth of matched cabinets, the truth
+  // box measured along the built box's axes (the built box spans its fronts
+  // and reaches back to the wall; the truth's includes plinth and carcass).
+  std::vector<double> cabinet_size_errors[3];
+  std::vector<double> cabinet_position_errors;  // m; box-centre distance of matched cabinets
 };
 
 // The rigid motion that best maps the estimated camera poses onto the
@@ -38,7 +45,8 @@ Result<Eigen::Isometry3d> AlignTrajectory(const std::vector<Eigen::Isometry3d>& 
                                           const std::vector<Eigen::Isometry3d>& truth);
 
 // Scores `map` (its world frame mapped into the truth's by T_truth_world)
-// against truth.json at `truth_path` (IOError/Corruption naming the file).
+// against truth.json at `truth_path`: fronts, handles and cabinet boxes
+// (IOError/Corruption naming the file and the field).
 Result<InterpretScore> EvaluateInterpretation(const SemanticMap& map,
                                               const std::string& truth_path,
                                               const Eigen::Isometry3d& T_truth_world);
