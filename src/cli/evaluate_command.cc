@@ -18,6 +18,7 @@
 
 #include "cli/commands.h"
 #include "somkb/mapping/evaluate.h"
+#include "somkb/mapping/evaluate_objects.h"
 #include "somkb/mapping/interpret_kb.h"
 #include "somkb/reason/knowledge_base.h"
 
@@ -116,6 +117,10 @@ int RunEvaluate(const EvaluateArgs& a, const CliContext& ctx) {
   }
   auto s = mapping::EvaluateInterpretation(*map, a.truth, *T);
   if (!s.ok()) return Fail(s.status().message());
+  auto objects = mapping::EvaluateObjects(*map, a.truth, *T);
+  if (!objects.ok()) return Fail(objects.status().message());
+  const mapping::ObjectScore& o = *objects;
+  const char* axes[3] = {"width", "height", "depth"};
   int cupboards = 0, supports = static_cast<int>(map->planes.size());
   for (const auto& c : map->cabinets) cupboards += c.size.allFinite();
   const char* names[3] = {"Drawer", "Door", "ApplianceFront"};
@@ -149,6 +154,36 @@ int RunEvaluate(const EvaluateArgs& a, const CliContext& ctx) {
     for (int t = 0; t < 3; ++t)
       for (int b = 0; b < 3; ++b) conf[names[t]][names[b]] = s->confusion[t][b];
     j["confusion"] = conf;  // [truth class][built class]
+    j["cabinets"] = {{"truth", s->truth_cabinets},
+                     {"built", cupboards},
+                     {"matched", s->matched_cabinets},
+                     {"recall", Pct(s->matched_cabinets, s->truth_cabinets) / 100},
+                     {"position_error_median_m", mapping::MedianOf(s->cabinet_position_errors)},
+                     {"position_error_max_m", mapping::MaxOf(s->cabinet_position_errors)}};
+    for (int i = 0; i < 3; ++i) {
+      j["cabinets"][std::string(axes[i]) + "_error_median_m"] =
+          mapping::MedianOf(s->cabinet_size_errors[i]);
+      j["cabinets"][std::string(axes[i]) + "_error_max_m"] =
+          mapping::MaxOf(s->cabinet_size_errors[i]);
+    }
+    nlohmann::json by_class = nlohmann::json::object();
+    for (const auto& [klass, c] : o.classes)
+      by_class[klass] = {{"truth", c.truth},
+                         {"found", c.found},
+                         {"right", c.right},
+                         {"built", c.built},
+                         {"recall", Pct(c.found, c.truth) / 100}};
+    j["objects"] = {{"truth", o.truth},
+                    {"built", o.built},
+                    {"matched", o.matched},
+                    {"right_class", o.right},
+                    {"recall", Pct(o.matched, o.truth) / 100},
+                    {"precision", Pct(o.matched, o.built) / 100},
+                    {"class_accuracy", Pct(o.right, o.matched) / 100},
+                    {"position_error_median_m", mapping::MedianOf(o.position_errors)},
+                    {"position_error_max_m", mapping::MaxOf(o.position_errors)},
+                    {"height_error_median_m", mapping::MedianOf(o.height_errors)},
+                    {"by_class", by_class}};
     std::printf("%s\n", j.dump(2).c_str());
     return 0;
   }
@@ -176,6 +211,24 @@ int RunEvaluate(const EvaluateArgs& a, const CliContext& ctx) {
   for (int t = 0; t < 3; ++t)
     std::printf(" [%d %d %d]", s->confusion[t][0], s->confusion[t][1], s->confusion[t][2]);
   std::printf("\n");
+  std::printf("cabinets: %d/%d matched (%d built); position error median %.1f mm max %.1f mm",
+              s->matched_cabinets, s->truth_cabinets, cupboards,
+              1000 * mapping::MedianOf(s->cabinet_position_errors),
+              1000 * mapping::MaxOf(s->cabinet_position_errors));
+  for (int i = 0; i < 3; ++i)
+    std::printf("; %s error median %.1f mm max %.1f mm", axes[i],
+                1000 * mapping::MedianOf(s->cabinet_size_errors[i]),
+                1000 * mapping::MaxOf(s->cabinet_size_errors[i]));
+  std::printf("\n");
+  std::printf(
+      "objects on supports: recall %.1f%% (%d/%d), right class %.1f%% (%d/%d), precision "
+      "%.1f%% (%d built); position error median %.1f mm max %.1f mm\n",
+      Pct(o.matched, o.truth), o.matched, o.truth, Pct(o.right, o.matched), o.right, o.matched,
+      Pct(o.matched, o.built), o.built, 1000 * mapping::MedianOf(o.position_errors),
+      1000 * mapping::MaxOf(o.position_errors));
+  for (const auto& [klass, c] : o.classes)
+    std::printf("  %s: truth %d found %d right class %d built %d\n", klass.c_str(), c.truth,
+                c.found, c.right, c.built);
   return 0;
 }
 

@@ -80,13 +80,19 @@ double Number(const reason::Value& x) {
   return std::numeric_limits<double>::quiet_NaN();
 }
 
-// Every individual of `klass` with dimensions and a pose, at its latest perception.
-Result<std::vector<Known>> KnownOf(const reason::KnowledgeBase& kb, const std::string& klass) {
+// Every individual of `klass` with dimensions and a pose, at its latest
+// perception; `direct`: only those typed `klass` itself, not a subclass (a
+// generic knowrob:HumanScaleObject is not every cup and cupboard).
+Result<std::vector<Known>> KnownOf(const reason::KnowledgeBase& kb,
+                                   const std::string& klass,
+                                   bool direct = false) {
   reason::AskOptions ask;
   // Far future: the latest perception counts, whatever clock the captures used.
   ask.time = 1e15;
-  const std::string goal = "rdfs_individual_of(O, '" + klass +
-                           "'), object_extents(O, D, W, H), current_object_pose(O, P)";
+  const std::string typed =
+      direct ? "rdf_has(O, 'http://www.w3.org/1999/02/22-rdf-syntax-ns#type', '" + klass + "')"
+             : "rdfs_individual_of(O, '" + klass + "')";
+  const std::string goal = typed + ", object_extents(O, D, W, H), current_object_pose(O, P)";
   auto sols = kb.AskAll(goal, ask);
   if (!sols.ok()) return sols.status().WithContext("finding the KB's " + klass + " objects");
   std::vector<Known> out;
@@ -438,6 +444,18 @@ Result<SemanticMap> ReadSemanticMap(const reason::KnowledgeBase& kb) {
       c.T_world_box.translation() = k.box.pose.translation();
       c.size = Eigen::Vector3d(k.box.size.y(), k.box.size.z(), k.box.size.x());
       map.cabinets.push_back(c);
+    }
+  }
+  // Objects on supports, by the class interpretation gave them (surface_objects.h).
+  for (SurfaceObjectClass c : {SurfaceObjectClass::kCup, SurfaceObjectClass::kBottle,
+                               SurfaceObjectClass::kDinnerPlate, SurfaceObjectClass::kOther}) {
+    SOMKB_ASSIGN_OR_RETURN(auto known, KnownOf(kb, v::Knowrob(SurfaceObjectClassName(c)), true));
+    for (const Known& k : known) {
+      SurfaceObject o;
+      o.klass = c;
+      o.T_world_box = k.box.pose;
+      o.size = k.box.size;
+      map.objects.push_back(o);
     }
   }
   for (const std::string* klass : {&kCounterTop, &kTable}) {

@@ -8,10 +8,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -375,11 +378,63 @@ TEST(SomkbCli, EvaluateScoresTheMapInTheKbAgainstTheTruth) {
   EXPECT_GE(j.at("handles").at("matched").get<int>(), 1) << r.out;
   EXPECT_LE(j.at("handles").at("position_error_median_m").get<double>(), 0.05) << r.out;
   EXPECT_EQ(j.at("classes").at("right").get<int>(), j.at("classes").at("of").get<int>()) << r.out;
+  // Objects on supports and cabinets are read back from the KB as the
+  // fronts are: the truth's counts are the file's, the built ones the import's.
+  std::map<std::string, std::string> klass;
+  std::set<std::string> front_bodies;
+  for (const auto& ob : truth.at("objects")) klass[ob.at("id")] = ob.at("class");
+  int truth_items = 0;
+  for (const auto& ob : truth.at("objects")) {
+    const std::string c = ob.at("class");
+    const std::string parent = ob.at("parent").is_string() ? klass[ob.at("parent")] : "";
+    truth_items += (c == "Cup" || c == "Bottle" || c == "DinnerPlate") &&
+                   (parent == "CounterTop" || parent == "KitchenTable");
+    if ((c == "Door" || c == "Drawer") && ob.at("parent").is_string())
+      front_bodies.insert(ob.at("parent").get<std::string>());
+  }
+  int built_items = 0;
+  for (const auto& [k, n] : report.at("interpretation").at("objects").items())
+    built_items += n.get<int>();
+  const auto& objects = j.at("objects");
+  EXPECT_EQ(objects.at("truth").get<int>(), truth_items) << r.out;
+  EXPECT_EQ(objects.at("built").get<int>(), built_items) << r.out;
+  EXPECT_LE(objects.at("matched").get<int>(), std::min(truth_items, built_items)) << r.out;
+  EXPECT_LE(objects.at("right_class").get<int>(), objects.at("matched").get<int>()) << r.out;
+  int by_class_truth = 0;
+  for (const auto& [k, c] : objects.at("by_class").items())
+    by_class_truth += c.at("truth").get<int>();
+  EXPECT_EQ(by_class_truth, truth_items) << r.out;
+  const auto& cabinets = j.at("cabinets");
+  EXPECT_EQ(cabinets.at("truth").get<int>(), static_cast<int>(front_bodies.size())) << r.out;
+  EXPECT_EQ(cabinets.at("built").get<int>(), report.at("interpretation").at("cabinets").get<int>())
+      << r.out;
+  EXPECT_LE(cabinets.at("matched").get<int>(),
+            std::min(cabinets.at("truth").get<int>(), cabinets.at("built").get<int>()))
+      << r.out;
+  // On this small capture the import finds objects and cabinets where the
+  // truth has them (a matched box holds its centre inside the true body).
+  EXPECT_GE(objects.at("matched").get<int>(), 1) << r.out;
+  EXPECT_LE(objects.at("position_error_median_m").get<double>(), 0.06) << r.out;
+  EXPECT_GE(cabinets.at("matched").get<int>(), 1) << r.out;
+  EXPECT_LE(cabinets.at("width_error_median_m").get<double>(), 0.05) << r.out;
   // The text form names the figures.
   const CmdResult text = Somkb({"--kb", kb.string(), "evaluate", "--truth", o.out + "/truth.json"});
   ASSERT_EQ(text.exit_code, 0) << text.out;
   EXPECT_NE(text.out.find("fronts: recall"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("confusion"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("cabinets: "), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("objects on supports: recall"), std::string::npos) << text.out;
+  // A truth with a bad field is refused by the file and the field's name.
+  {
+    nlohmann::json broken = truth;
+    broken["objects"][1]["pose"]["position"] = "here";
+    const fs::path bad_truth = fs::path(o.out) / "broken_truth.json";
+    std::ofstream(bad_truth) << broken.dump();
+    const CmdResult bad = Somkb({"--kb", kb.string(), "evaluate", "--truth", bad_truth.string()});
+    EXPECT_EQ(bad.exit_code, 2) << bad.out;
+    EXPECT_NE(bad.out.find("broken_truth.json: field objects[1].pose.position"), std::string::npos)
+        << bad.out;
+  }
   // Without groundtruth.txt there is no alignment: refused, naming the file.
   fs::remove(fs::path(o.out) / "groundtruth.txt");
   const CmdResult bad = Somkb({"--kb", kb.string(), "evaluate", "--truth", o.out + "/truth.json"});

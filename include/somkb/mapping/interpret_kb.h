@@ -82,8 +82,9 @@ Result<MapRecord> RecordSemanticMap(reason::KnowledgeBase& kb,
 
 // The built map as the KB holds it (what queries see, for the evaluator):
 // fronts (knowrob:Drawer / knowrob:Door; an appliance front by its label),
-// handles and cabinets at their latest perception, in the map frame. The
-// KB keeps no planes and no specular flag, so those stay empty / false.
+// handles, cabinets and the objects on supports (by their asserted class)
+// at their latest perception, in the map frame; support planes as boxes.
+// The KB keeps no other planes and no specular flag.
 Result<SemanticMap> ReadSemanticMap(const reason::KnowledgeBase& kb);
 
 // The camera poses RecordImport wrote (every camera of every recorded
