@@ -55,13 +55,7 @@ class InterpretKbTest : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new test_support::TempDir("interpret_kb");
     options_ = test_support::SmallSimOptions(dir_->path() / "cap", 640, 16, 1, 0);
-    auto made = sim::SimulateCapture(options_);
-    ASSERT_TRUE(made.ok()) << made.status();
-    auto capture = Capture::Open(options_.out);
-    ASSERT_TRUE(capture.ok()) << capture.status();
-    std::vector<Eigen::Isometry3d> poses;
-    for (const auto& f : capture->frames()) poses.push_back(*f.truth);
-    auto map = InterpretCapture(*capture, poses);
+    auto map = test_support::SimulateAndInterpret(options_);
     ASSERT_TRUE(map.ok()) << map.status();
     map_ = new SemanticMap(std::move(map).value());
   }

@@ -85,13 +85,7 @@ TEST(PointMomentsTest, TransformedEqualsMomentsOfMovedPoints) {
 TEST(InterpretTest, SmallKitchenFrontsAndHandlesMatchTheTruth) {
   test_support::TempDir dir("interpret_small");
   sim::SimulatorOptions so = test_support::SmallSimOptions(dir.path() / "cap", 640, 16, 3, 0);
-  auto made = sim::SimulateCapture(so);
-  ASSERT_TRUE(made.ok()) << made.status().ToString();
-  auto capture = Capture::Open(so.out);
-  ASSERT_TRUE(capture.ok()) << capture.status().ToString();
-  std::vector<Eigen::Isometry3d> poses;
-  for (const auto& f : capture->frames()) poses.push_back(*f.truth);
-  auto map = InterpretCapture(*capture, poses);
+  auto map = test_support::SimulateAndInterpret(so);
   ASSERT_TRUE(map.ok()) << map.status().ToString();
   EXPECT_TRUE(map->floor_found);
   EXPECT_GT(map->up.z(), 0.999);
@@ -106,14 +100,7 @@ TEST(InterpretTest, SmallKitchenFrontsAndHandlesMatchTheTruth) {
   EXPECT_EQ(score->class_right, score->matched_fronts);
 }
 
-fs::path SharedData() {
-  for (fs::path p = fs::current_path(); p.has_parent_path() && p != p.root_path();
-       p = p.parent_path()) {
-    if (fs::exists(p / "shared" / "data")) return p / "shared" / "data";
-    if (fs::exists(p / ".." / "shared" / "data")) return p / ".." / "shared" / "data";
-  }
-  return {};
-}
+using test_support::SharedData;
 
 // Real Kinect frames: no crash, a floor where one is visible, no handles invented.
 TEST(InterpretTest, RealPcdFramesGiveAFloorAndNoInventedHandles) {
@@ -127,11 +114,7 @@ TEST(InterpretTest, RealPcdFramesGiveAFloorAndNoInventedHandles) {
   for (const Case& c : cases) {
     const fs::path p = data / c.file;
     if (!fs::exists(p)) GTEST_SKIP() << p << " is absent";
-    auto view = LoadPcdView(p.string());
-    ASSERT_TRUE(view.ok()) << view.status().ToString();
-    std::vector<PosedView> views(1);
-    views[0].view = std::move(*view);
-    auto map = Interpret(views, Eigen::Vector3d(0, -1, 0));
+    auto map = test_support::InterpretPcdFrame(p);
     ASSERT_TRUE(map.ok()) << c.file << ": " << map.status().ToString();
     if (c.floor_visible) {
       EXPECT_TRUE(map->floor_found) << c.file;
@@ -141,9 +124,31 @@ TEST(InterpretTest, RealPcdFramesGiveAFloorAndNoInventedHandles) {
   }
 }
 
+// PCL's region-growing tutorial frame: a floor, an office chair, a pack of
+// bottles, a door far behind, and a drawer cabinet at the left edge whose
+// fronts face the room. Fronts and handles may be found on that cabinet
+// only (left of image column 110, above row 235: its drawers and their two
+// visible bars), never on the chair, the bottles, the door or the walls. The
+// camera looks 32 degrees down onto the floor, so the floor's normal is the up.
 TEST(InterpretTest, RealRegionGrowingFrameGivesNoInventedHandles) {
-  GTEST_SKIP() << "known gap (issue 16): pcl_data/region_growing_rgb_tutorial.pcd gives 3 invented "
-                  "handles on a front plane; fronts are not yet required to face open space";
+  const fs::path data = SharedData();
+  const fs::path p = data / "pcl_data" / "region_growing_rgb_tutorial.pcd";
+  if (data.empty() || !fs::exists(p)) GTEST_SKIP() << p << " is absent (real Kinect frame)";
+  auto map = test_support::InterpretPcdFrame(p);
+  ASSERT_TRUE(map.ok()) << map.status().ToString();
+  EXPECT_TRUE(map->floor_found);
+  const CameraIntrinsics K;  // the frame is a Kinect's at its default intrinsics
+  auto on_cabinet = [&](const Eigen::Vector3d& c) {
+    return c.z() > 0 && K.fx * c.x() / c.z() + K.cx < 110 && K.fy * c.y() / c.z() + K.cy < 235;
+  };
+  for (const Handle3d& h : map->handles) {
+    EXPECT_TRUE(on_cabinet(h.position))
+        << "a handle off the drawer cabinet at " << h.position.transpose();
+    EXPECT_GE(h.front, 0);
+  }
+  for (const Front& f : map->fronts)
+    EXPECT_TRUE(on_cabinet(f.T_world_front.translation()))
+        << "a front off the drawer cabinet at " << f.T_world_front.translation().transpose();
 }
 
 TEST(InterpretTest, RealTumDeskFramesGiveNoInventedHandles) {
@@ -155,12 +160,9 @@ TEST(InterpretTest, RealTumDeskFramesGiveNoInventedHandles) {
   co.frame_stride = 5;
   auto capture = Capture::Open((data / "tum_fr1_desk").string(), co);
   ASSERT_TRUE(capture.ok()) << capture.status().ToString();
-  std::vector<Eigen::Isometry3d> poses;
-  for (const auto& f : capture->frames()) {
-    if (!f.truth) GTEST_SKIP() << "tum_fr1_desk frame without ground truth";
-    poses.push_back(*f.truth);
-  }
-  auto map = InterpretCapture(*capture, poses);
+  const auto poses = test_support::TruePoses(*capture);
+  if (!poses) GTEST_SKIP() << "tum_fr1_desk frame without ground truth";
+  auto map = InterpretCapture(*capture, *poses);
   ASSERT_TRUE(map.ok()) << map.status().ToString();
   EXPECT_FALSE(map->planes.empty());
   EXPECT_TRUE(map->handles.empty()) << map->handles.size() << " handles on a desk";

@@ -14,20 +14,14 @@
 
 #include "somkb/mapping/capture.h"
 #include "somkb/mapping/interpret.h"
+#include "test_util.h"
 
 namespace somkb::mapping {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path SharedData() {
-  for (fs::path p = fs::current_path(); p.has_parent_path() && p != p.root_path();
-       p = p.parent_path()) {
-    if (fs::exists(p / "shared" / "data")) return p / "shared" / "data";
-    if (fs::exists(p / ".." / "shared" / "data")) return p / ".." / "shared" / "data";
-  }
-  return {};
-}
+using test_support::SharedData;
 
 struct RealFrame {
   const char* file;
@@ -68,11 +62,7 @@ TEST(RealFramesTest, EveryRealFrameInterpretsWithSanePlanesAndNothingInvented) {
       continue;
     }
     ++tried;
-    auto view = LoadPcdView(p.string());
-    ASSERT_TRUE(view.ok()) << c.file << ": " << view.status().ToString();
-    std::vector<PosedView> views(1);
-    views[0].view = std::move(*view);
-    auto map = Interpret(views, Eigen::Vector3d(0, -1, 0));
+    auto map = test_support::InterpretPcdFrame(p);
     ASSERT_TRUE(map.ok()) << c.file << ": " << map.status().ToString();
     int walls = 0, supports = 0;
     for (const MapPlane& m : map->planes) {
@@ -100,12 +90,6 @@ TEST(RealFramesTest, EveryRealFrameInterpretsWithSanePlanesAndNothingInvented) {
   if (tried == 0) GTEST_SKIP() << "no real frame of the list is in " << data;
 }
 
-}  // namespace
-}  // namespace somkb::mapping
-
-namespace somkb::mapping {
-namespace {
-
 // The TUM fr1 desk frames at their mocap poses: a desk, no cabinet, so no
 // front or handle; the interpretation finds planes there.
 TEST(RealFramesTest, TumDeskFramesGiveNoInventedFronts) {
@@ -114,12 +98,9 @@ TEST(RealFramesTest, TumDeskFramesGiveNoInventedFronts) {
     GTEST_SKIP() << "../shared/data/tum_fr1_desk is absent";
   auto capture = Capture::Open((data / "tum_fr1_desk").string());
   ASSERT_TRUE(capture.ok()) << capture.status().ToString();
-  std::vector<Eigen::Isometry3d> poses;
-  for (const auto& f : capture->frames()) {
-    if (!f.truth) GTEST_SKIP() << "tum_fr1_desk frame without ground truth";
-    poses.push_back(*f.truth);
-  }
-  auto map = InterpretCapture(*capture, poses);
+  const auto poses = test_support::TruePoses(*capture);
+  if (!poses) GTEST_SKIP() << "tum_fr1_desk frame without ground truth";
+  auto map = InterpretCapture(*capture, *poses);
   ASSERT_TRUE(map.ok()) << map.status().ToString();
   int supports = 0;
   for (const MapPlane& m : map->planes) supports += m.klass == PlaneClass::kSupport;

@@ -23,13 +23,7 @@ namespace {
 TEST(SurfaceObjectsTest, SmallKitchenItemsOnCounterAndTableHaveTheirClassWithinAFewCm) {
   test_support::TempDir dir("surface_objects");
   sim::SimulatorOptions so = test_support::SmallSimOptions(dir.path() / "cap", 640, 16, 2, 0);
-  auto made = sim::SimulateCapture(so);
-  ASSERT_TRUE(made.ok()) << made.status().ToString();
-  auto capture = Capture::Open(so.out);
-  ASSERT_TRUE(capture.ok()) << capture.status().ToString();
-  std::vector<Eigen::Isometry3d> poses;
-  for (const auto& f : capture->frames()) poses.push_back(*f.truth);
-  auto map = InterpretCapture(*capture, poses);
+  auto map = test_support::SimulateAndInterpret(so);
   ASSERT_TRUE(map.ok()) << map.status().ToString();
   auto score = EvaluateObjects(*map, so.out + "/truth.json", Eigen::Isometry3d::Identity());
   ASSERT_TRUE(score.ok()) << score.status().ToString();
@@ -72,9 +66,7 @@ TEST(SurfaceObjectsTest, RefusesBadOptions) {
 TEST(SegmentPlanesTest, SameSegmentationAsTheReferenceOnSimulatedViews) {
   test_support::TempDir dir("planes_reference");
   sim::SimulatorOptions so = test_support::SmallSimOptions(dir.path() / "cap", 640, 3, 4, 0);
-  auto made = sim::SimulateCapture(so);
-  ASSERT_TRUE(made.ok()) << made.status().ToString();
-  auto capture = Capture::Open(so.out);
+  auto capture = test_support::SimulateAndOpen(so);
   ASSERT_TRUE(capture.ok()) << capture.status().ToString();
   for (std::size_t i = 0; i < capture->size(); ++i) {
     auto view = capture->LoadView(i);

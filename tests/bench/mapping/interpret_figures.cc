@@ -14,10 +14,6 @@
 //   scored against its truth.json through the trajectory alignment. The import's
 //   poses are cached in WORK/<path>_<seed>/import_poses.txt (--fresh-import ignores it).
 //   --no-align: fronts voted at the poses as they are (no per-view shift on fronts).
-#include <pcl/features/integral_image_normal.h>
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-#include <pcl/segmentation/organized_multi_plane_segmentation.h>
 #include <sys/resource.h>
 
 #include <chrono>
@@ -28,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "figures_util.h"
 #include "somkb/mapping/capture.h"
 #include "somkb/mapping/evaluate.h"
 #include "somkb/mapping/import.h"
@@ -36,6 +33,7 @@
 
 namespace fs = std::filesystem;
 using namespace somkb::mapping;  // NOLINT: a driver program
+using somkb::mapping::figures::Pct;
 namespace sim = somkb::sim;
 using Clock = std::chrono::steady_clock;
 
@@ -43,41 +41,6 @@ namespace {
 
 double Since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
-// PCL's organised pipeline on one view: integral-image normals + OMPS.
-double PclOmpsSeconds(const View& v, std::size_t* planes) {
-  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
-  cloud->width = v.width;
-  cloud->height = v.height;
-  cloud->is_dense = false;
-  cloud->points.resize(v.points.size());
-  for (std::size_t i = 0; i < v.points.size(); ++i) {
-    const auto& p = v.points[i];
-    cloud->points[i].x = p.x();
-    cloud->points[i].y = p.y();
-    cloud->points[i].z = p.z();
-  }
-  const auto t0 = Clock::now();
-  pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
-  pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
-  ne.setNormalEstimationMethod(ne.COVARIANCE_MATRIX);
-  ne.setMaxDepthChangeFactor(0.02f);
-  ne.setNormalSmoothingSize(10.0f);
-  ne.setInputCloud(cloud);
-  ne.compute(*normals);
-  pcl::OrganizedMultiPlaneSegmentation<pcl::PointXYZ, pcl::Normal, pcl::Label> mps;
-  mps.setMinInliers(600);
-  mps.setAngularThreshold(12.0 * M_PI / 180.0);
-  mps.setDistanceThreshold(0.02);
-  mps.setInputNormals(normals);
-  mps.setInputCloud(cloud);
-  std::vector<pcl::PlanarRegion<pcl::PointXYZ>,
-              Eigen::aligned_allocator<pcl::PlanarRegion<pcl::PointXYZ>>>
-      regions;
-  mps.segment(regions);
-  *planes = regions.size();
-  return Since(t0);
 }
 
 // The import's poses are cached beside the capture (WORK/<path>_<seed>/import_poses.txt,
@@ -108,7 +71,7 @@ void WritePoses(const std::string& file, const std::vector<Eigen::Isometry3d>& p
 
 struct Totals {
   InterpretScore sum;
-  std::vector<double> size_err, pos_err, handle_err;
+  std::vector<double> size_err, pos_err, handle_err, cab_size_err[3], cab_pos_err;
   double seg_ms = 0, pcl_ms = 0, interp_s = 0;
   int seg_views = 0, pcl_views = 0;
   std::size_t ours_planes = 0, pcl_planes = 0;
@@ -128,6 +91,13 @@ void Add(Totals& t, const InterpretScore& s) {
   a.false_specular += s.false_specular;
   a.class_right += s.class_right;
   a.cabinets += s.cabinets;
+  a.truth_cabinets += s.truth_cabinets;
+  a.matched_cabinets += s.matched_cabinets;
+  for (int i = 0; i < 3; ++i)
+    t.cab_size_err[i].insert(t.cab_size_err[i].end(), s.cabinet_size_errors[i].begin(),
+                             s.cabinet_size_errors[i].end());
+  t.cab_pos_err.insert(t.cab_pos_err.end(), s.cabinet_position_errors.begin(),
+                       s.cabinet_position_errors.end());
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) a.confusion[i][j] += s.confusion[i][j];
   t.size_err.insert(t.size_err.end(), s.front_size_errors.begin(), s.front_size_errors.end());
@@ -135,8 +105,6 @@ void Add(Totals& t, const InterpretScore& s) {
   t.handle_err.insert(t.handle_err.end(), s.handle_position_errors.begin(),
                       s.handle_position_errors.end());
 }
-
-double Pct(int a, int b) { return b > 0 ? 100.0 * a / b : 0.0; }
 
 void PrintScore(const char* name,
                 const InterpretScore& s,
@@ -200,29 +168,16 @@ int main(int argc, char** argv) {
     frames = 6;
     path_arg = "sweep";
   }
-  std::vector<sim::CameraPathKind> paths;
-  if (path_arg == "sweep" || path_arg == "both") paths.push_back(sim::CameraPathKind::kSweep);
-  if (path_arg == "handheld" || path_arg == "both") paths.push_back(sim::CameraPathKind::kHandheld);
+  const std::vector<sim::CameraPathKind> paths = figures::PathsOf(path_arg);
+  if (paths.empty()) {
+    std::fprintf(stderr, "interpret_figures: --path must be sweep, handheld or both\n");
+    return 2;
+  }
   Totals all;
   for (sim::CameraPathKind path : paths) {
-    const char* pname = path == sim::CameraPathKind::kSweep ? "sweep" : "handheld";
     for (int seed = 1; seed <= seeds; ++seed) {
-      const std::string dir = work + "/" + pname + "_" + std::to_string(seed);
-      if (!fs::exists(dir + "/truth.json")) {
-        sim::SimulatorOptions so;
-        so.kitchen.seed = seed;
-        so.frames = frames;
-        so.path = path;
-        so.out = dir;
-        so.overwrite = true;
-        so.interactions = 0;
-        auto made = sim::SimulateCapture(so);
-        if (!made.ok()) {
-          std::printf("%s: simulate failed: %s\n", dir.c_str(), made.status().ToString().c_str());
-          return 1;
-        }
-      }
-      auto capture = Capture::Open(dir);
+      const std::string dir = work + "/" + figures::PathName(path) + "_" + std::to_string(seed);
+      auto capture = figures::SeedCapture(dir, seed, frames, path);
       if (!capture.ok()) {
         std::printf("%s: %s\n", dir.c_str(), capture.status().ToString().c_str());
         return 1;
@@ -236,9 +191,7 @@ int main(int argc, char** argv) {
       } else if (!fresh_import && ReadPoses(pose_cache, truth.size(), poses)) {
         std::printf("%s: import's poses from %s\n", dir.c_str(), pose_cache.c_str());
       } else {
-        ImportOptions io;
-        if (path == sim::CameraPathKind::kHandheld)
-          io.odom_vertical_sigma = io.odom_tilt_sigma_deg = 0;
+        const ImportOptions io = figures::ImportOptionsFor(path);
         const auto t0 = Clock::now();
         auto imp = ImportCapture(dir, io);
         import_s = Since(t0);
@@ -305,7 +258,7 @@ int main(int argc, char** argv) {
         auto v = capture->LoadView(i);
         if (!v.ok()) continue;
         std::size_t np = 0;
-        all.pcl_ms += 1000 * PclOmpsSeconds(*v, &np);
+        all.pcl_ms += 1000 * figures::PclOmpsSeconds(*v, &np);
         all.pcl_planes += np;
         auto seg = SegmentPlanes(*v);
         if (seg.ok()) all.ours_planes += seg->planes.size();
@@ -328,6 +281,12 @@ int main(int argc, char** argv) {
       "interpretation <= 10 s per 60-view capture, peak memory <= 1.5 GB\n");
   std::printf("front position error median %.1f mm max %.1f mm\n", 1000 * MedianOf(all.pos_err),
               1000 * MaxOf(all.pos_err));
+  std::printf(
+      "cabinets: %d/%d truth bodies matched (%d built); width/height/depth error median %.1f / "
+      "%.1f / %.1f mm; position error median %.1f mm\n",
+      all.sum.matched_cabinets, all.sum.truth_cabinets, all.sum.cabinets,
+      1000 * MedianOf(all.cab_size_err[0]), 1000 * MedianOf(all.cab_size_err[1]),
+      1000 * MedianOf(all.cab_size_err[2]), 1000 * MedianOf(all.cab_pos_err));
   std::printf("confusion [truth Drawer/Door/Appliance][built Drawer/Door/Appliance]:");
   for (int i = 0; i < 3; ++i)
     std::printf(" [%d %d %d]", all.sum.confusion[i][0], all.sum.confusion[i][1],

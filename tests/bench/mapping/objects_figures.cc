@@ -12,11 +12,6 @@
 //   Each seed is simulated into WORK/<path>_<seed> (reused when present) and
 //   interpreted at the true poses (--import: at the registered ones, scored
 //   through the trajectory alignment).
-#include <pcl/features/integral_image_normal.h>
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-#include <pcl/segmentation/organized_multi_plane_segmentation.h>
-#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -26,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "figures_util.h"
 #include "mapping/planes_reference.h"
 #include "somkb/mapping/capture.h"
 #include "somkb/mapping/evaluate.h"
@@ -36,53 +32,13 @@
 
 namespace fs = std::filesystem;
 using namespace somkb::mapping;  // NOLINT: a driver program
+using somkb::mapping::figures::CpuSeconds;
+using somkb::mapping::figures::Pct;
 namespace sim = somkb::sim;
 
 namespace {
 
-// Thread CPU time: the figure is per core, and the machine may be shared.
-double CpuSeconds() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return t.tv_sec + 1e-9 * t.tv_nsec;
-}
-
-double PclOmpsSeconds(const View& v, std::size_t* planes) {
-  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
-  cloud->width = v.width;
-  cloud->height = v.height;
-  cloud->is_dense = false;
-  cloud->points.resize(v.points.size());
-  for (std::size_t i = 0; i < v.points.size(); ++i) {
-    cloud->points[i].x = v.points[i].x();
-    cloud->points[i].y = v.points[i].y();
-    cloud->points[i].z = v.points[i].z();
-  }
-  const double t0 = CpuSeconds();
-  pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
-  pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
-  ne.setNormalEstimationMethod(ne.COVARIANCE_MATRIX);
-  ne.setMaxDepthChangeFactor(0.02f);
-  ne.setNormalSmoothingSize(10.0f);
-  ne.setInputCloud(cloud);
-  ne.compute(*normals);
-  pcl::OrganizedMultiPlaneSegmentation<pcl::PointXYZ, pcl::Normal, pcl::Label> mps;
-  mps.setMinInliers(600);
-  mps.setAngularThreshold(12.0 * M_PI / 180.0);
-  mps.setDistanceThreshold(0.02);
-  mps.setInputNormals(normals);
-  mps.setInputCloud(cloud);
-  std::vector<pcl::PlanarRegion<pcl::PointXYZ>,
-              Eigen::aligned_allocator<pcl::PlanarRegion<pcl::PointXYZ>>>
-      regions;
-  mps.segment(regions);
-  *planes = regions.size();
-  return CpuSeconds() - t0;
-}
-
 double Median(std::vector<double> v) { return MedianOf(std::move(v)); }
-
-double Pct(int a, int b) { return b > 0 ? 100.0 * a / b : 0.0; }
 
 }  // namespace
 
@@ -122,9 +78,7 @@ int main(int argc, char** argv) {
     frames = 6;
     path_arg = "sweep";
   }
-  std::vector<sim::CameraPathKind> paths;
-  if (path_arg == "sweep" || path_arg == "both") paths.push_back(sim::CameraPathKind::kSweep);
-  if (path_arg == "handheld" || path_arg == "both") paths.push_back(sim::CameraPathKind::kHandheld);
+  const std::vector<sim::CameraPathKind> paths = figures::PathsOf(path_arg);
   if (paths.empty()) {
     std::fprintf(stderr, "objects_figures: --path must be sweep, handheld or both\n");
     return 2;
@@ -134,25 +88,10 @@ int main(int argc, char** argv) {
   std::size_t ours_planes = 0, ref_planes = 0, pcl_planes = 0, same_label = 0, labels = 0;
   int plane_count_equal = 0, timed_views = 0;
   for (sim::CameraPathKind path : paths) {
-    const char* pname = path == sim::CameraPathKind::kSweep ? "sweep" : "handheld";
     for (int seed = 1; seed <= seeds; ++seed) {
-      const std::string dir =
-          work + "/" + pname + "_" + std::to_string(seed) + "_f" + std::to_string(frames);
-      if (!fs::exists(dir + "/truth.json")) {
-        sim::SimulatorOptions so;
-        so.kitchen.seed = seed;
-        so.frames = frames;
-        so.path = path;
-        so.out = dir;
-        so.overwrite = true;
-        so.interactions = 0;
-        auto made = sim::SimulateCapture(so);
-        if (!made.ok()) {
-          std::printf("%s: simulate failed: %s\n", dir.c_str(), made.status().ToString().c_str());
-          return 1;
-        }
-      }
-      auto capture = Capture::Open(dir);
+      const std::string dir = work + "/" + figures::PathName(path) + "_" + std::to_string(seed) +
+                              "_f" + std::to_string(frames);
+      auto capture = figures::SeedCapture(dir, seed, frames, path);
       if (!capture.ok()) {
         std::printf("%s: %s\n", dir.c_str(), capture.status().ToString().c_str());
         return 1;
@@ -161,9 +100,7 @@ int main(int argc, char** argv) {
       for (const auto& f : capture->frames()) truth.push_back(*f.truth);
       poses = truth;
       if (use_import) {
-        ImportOptions io;
-        if (path == sim::CameraPathKind::kHandheld)
-          io.odom_vertical_sigma = io.odom_tilt_sigma_deg = 0;
+        ImportOptions io = figures::ImportOptionsFor(path);
         io.interpret = false;
         auto imp = ImportCapture(dir, io);
         if (!imp.ok()) {
@@ -223,7 +160,7 @@ int main(int argc, char** argv) {
         auto ref = somkb::mapping::test_support::SegmentPlanesReference(*v);
         ref_ms.push_back(1000 * (CpuSeconds() - t0));
         std::size_t np = 0;
-        pcl_ms.push_back(1000 * PclOmpsSeconds(*v, &np));
+        pcl_ms.push_back(1000 * figures::PclOmpsSeconds(*v, &np));
         if (!ours.ok() || !ref.ok()) continue;
         ++timed_views;
         ours_planes += ours->planes.size();
