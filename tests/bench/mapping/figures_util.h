@@ -12,7 +12,10 @@
 #include <time.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -76,6 +79,64 @@ inline std::vector<sim::CameraPathKind> PathsOf(const std::string& arg) {
 
 inline const char* PathName(sim::CameraPathKind path) {
   return path == sim::CameraPathKind::kSweep ? "sweep" : "handheld";
+}
+
+// The options both drivers take: --seeds N --frames F --work DIR
+// --path sweep|handheld|both --smoke (1 seed, 6 frames, sweep).
+struct SweepArgs {
+  int seeds = 5, frames = 60;
+  std::string work;
+  std::vector<sim::CameraPathKind> paths;
+};
+
+// Parses argv into `a` (work: its default); a flag of the driver's own goes
+// to `flag`, which says whether it knew it. False after printing why, for
+// exit status 2.
+inline bool ParseSweepArgs(int argc,
+                           char** argv,
+                           const char* driver,
+                           SweepArgs& a,
+                           const std::function<bool(const std::string&)>& flag) {
+  std::string path_arg = "both";
+  bool smoke = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string f = argv[i];
+    const bool valued = f == "--seeds" || f == "--frames" || f == "--work" || f == "--path";
+    if (valued && i + 1 >= argc) {
+      std::fprintf(stderr, "%s: %s needs a value\n", driver, f.c_str());
+      return false;
+    }
+    try {
+      if (f == "--seeds")
+        a.seeds = std::stoi(argv[++i]);
+      else if (f == "--frames")
+        a.frames = std::stoi(argv[++i]);
+      else if (f == "--work")
+        a.work = argv[++i];
+      else if (f == "--path")
+        path_arg = argv[++i];
+      else if (f == "--smoke")
+        smoke = true;
+      else if (!flag(f)) {
+        std::fprintf(stderr, "%s: unknown option %s (see the file's header)\n", driver, f.c_str());
+        return false;
+      }
+    } catch (const std::exception&) {
+      std::fprintf(stderr, "%s: %s needs a whole number (got '%s')\n", driver, f.c_str(), argv[i]);
+      return false;
+    }
+  }
+  if (smoke) {
+    a.seeds = 1;
+    a.frames = 6;
+    path_arg = "sweep";
+  }
+  a.paths = PathsOf(path_arg);
+  if (a.paths.empty()) {
+    std::fprintf(stderr, "%s: --path must be sweep, handheld or both\n", driver);
+    return false;
+  }
+  return true;
 }
 
 // The capture of one seed of the sweep in `dir`: simulated there first

@@ -127,52 +127,27 @@ void PrintScore(const char* name,
 }  // namespace
 
 int main(int argc, char** argv) {
-  int seeds = 5, frames = 60;
-  std::string work = "/tmp/interpret_figures", path_arg = "both";
-  bool smoke = false, truth_poses = false, verbose = false, fresh_import = false, align = true;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "interpret_figures: %s needs a value\n", a.c_str());
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--seeds")
-      seeds = std::stoi(next());
-    else if (a == "--frames")
-      frames = std::stoi(next());
-    else if (a == "--work")
-      work = next();
-    else if (a == "--path")
-      path_arg = next();
-    else if (a == "--truth-poses")
-      truth_poses = true;
-    else if (a == "--smoke")
-      smoke = true;
-    else if (a == "--verbose")
-      verbose = true;
-    else if (a == "--fresh-import")
-      fresh_import = true;
-    else if (a == "--no-align")
-      align = false;
-    else {
-      std::fprintf(stderr, "interpret_figures: unknown option %s (see the file's header)\n",
-                   a.c_str());
-      return 2;
-    }
-  }
-  if (smoke) {
-    seeds = 1;
-    frames = 6;
-    path_arg = "sweep";
-  }
-  const std::vector<sim::CameraPathKind> paths = figures::PathsOf(path_arg);
-  if (paths.empty()) {
-    std::fprintf(stderr, "interpret_figures: --path must be sweep, handheld or both\n");
-    return 2;
-  }
+  figures::SweepArgs args;
+  args.work = "/tmp/interpret_figures";
+  bool truth_poses = false, verbose = false, fresh_import = false, align = true;
+  const bool parsed =
+      figures::ParseSweepArgs(argc, argv, "interpret_figures", args, [&](const std::string& f) {
+        if (f == "--truth-poses")
+          truth_poses = true;
+        else if (f == "--verbose")
+          verbose = true;
+        else if (f == "--fresh-import")
+          fresh_import = true;
+        else if (f == "--no-align")
+          align = false;
+        else
+          return false;
+        return true;
+      });
+  if (!parsed) return 2;
+  const int seeds = args.seeds, frames = args.frames;
+  const std::string& work = args.work;
+  const std::vector<sim::CameraPathKind>& paths = args.paths;
   Totals all;
   for (sim::CameraPathKind path : paths) {
     for (int seed = 1; seed <= seeds; ++seed) {

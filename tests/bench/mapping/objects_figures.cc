@@ -43,46 +43,19 @@ double Median(std::vector<double> v) { return MedianOf(std::move(v)); }
 }  // namespace
 
 int main(int argc, char** argv) {
-  int seeds = 5, frames = 60;
-  std::string work = "/tmp/objects_figures", path_arg = "both";
-  bool smoke = false, use_import = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "objects_figures: %s needs a value\n", a.c_str());
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--seeds")
-      seeds = std::stoi(next());
-    else if (a == "--frames")
-      frames = std::stoi(next());
-    else if (a == "--work")
-      work = next();
-    else if (a == "--path")
-      path_arg = next();
-    else if (a == "--import")
-      use_import = true;
-    else if (a == "--smoke")
-      smoke = true;
-    else {
-      std::fprintf(stderr, "objects_figures: unknown option %s (see the file's header)\n",
-                   a.c_str());
-      return 2;
-    }
-  }
-  if (smoke) {
-    seeds = 1;
-    frames = 6;
-    path_arg = "sweep";
-  }
-  const std::vector<sim::CameraPathKind> paths = figures::PathsOf(path_arg);
-  if (paths.empty()) {
-    std::fprintf(stderr, "objects_figures: --path must be sweep, handheld or both\n");
-    return 2;
-  }
+  figures::SweepArgs args;
+  args.work = "/tmp/objects_figures";
+  bool use_import = false;
+  const bool parsed =
+      figures::ParseSweepArgs(argc, argv, "objects_figures", args, [&](const std::string& f) {
+        if (f != "--import") return false;
+        use_import = true;
+        return true;
+      });
+  if (!parsed) return 2;
+  const int seeds = args.seeds, frames = args.frames;
+  const std::string& work = args.work;
+  const std::vector<sim::CameraPathKind>& paths = args.paths;
   ObjectScore all;
   std::vector<double> ours_ms, ref_ms, pcl_ms;
   std::size_t ours_planes = 0, ref_planes = 0, pcl_planes = 0, same_label = 0, labels = 0;
