@@ -16,6 +16,7 @@
 #include "cli/commands.h"
 #include "somkb/cogmap/carmen_log.h"
 #include "somkb/cogmap/cogmap_kb.h"
+#include "somkb/cogmap/concept_learning.h"
 #include "somkb/cogmap/map_image.h"
 #include "somkb/cogmap/mapper.h"
 #include "somkb/cogmap/office_sim.h"
@@ -207,6 +208,7 @@ void RegisterCogmapCommands(CLI::App& app, CliContext& ctx) {
     std::string out;
     bool single_pass = false;
     int training_floors = 10;
+    int structure_floors = 4;
   };
   auto sim = std::make_shared<SimArgs>();
   CLI::App* s = cmd->add_subcommand(
@@ -224,7 +226,10 @@ void RegisterCogmapCommands(CLI::App& app, CliContext& ctx) {
       ->capture_default_str();
   s->add_flag("--single-pass", sim->single_pass, "No second pass");
   s->add_option("--training-floors", sim->training_floors,
-                "Labelled floors (other seeds) the concepts.txt statistics come from")
+                "Labelled floors (other seeds) the concepts.txt object statistics come from")
+      ->capture_default_str();
+  s->add_option("--structure-floors", sim->structure_floors,
+                "Of those, the floors mapped (simulated runs) for the laser-structure statistics")
       ->capture_default_str();
   s->callback([&ctx, sim]() {
     ctx.run = [&ctx, sim]() {
@@ -234,7 +239,8 @@ void RegisterCogmapCommands(CLI::App& app, CliContext& ctx) {
       const cogmap::SimRun run = cogmap::SimulateRun(floor, o);
       // Training floors use seeds far from any test seed.
       const cogmap::PlaceConcepts concepts =
-          cogmap::LearnConcepts(1000000u + o.seed * 100u, sim->training_floors);
+          cogmap::LearnConceptsWhileMapping(1000000u + o.seed * 100u, sim->training_floors,
+                                            std::min(sim->structure_floors, sim->training_floors));
       const Status st = cogmap::WriteRun(run, concepts, sim->out);
       if (!st.ok()) return Fail(st.message());
       if (!ctx.quiet) {

@@ -7,7 +7,7 @@
 find_package(ZLIB REQUIRED)
 set(_somkb_cogmap_srcs
   place_graph.cc concepts.cc recognition.cc laser_doors.cc carmen_log.cc office_sim.cc mapper.cc
-  map_image.cc)
+  map_image.cc place_structure.cc concept_learning.cc)
 set(_somkb_cogmap_deps somkb::base Eigen3::Eigen)
 if(TARGET somkb_reason)
   list(APPEND _somkb_cogmap_srcs cogmap_kb.cc)

@@ -60,7 +60,8 @@ CogMapper::CogMapper(MapperOptions options, const PlaceConcepts* concepts)
     : options_(std::move(options)),
       concepts_(concepts != nullptr ? concepts : &NoConcepts()),
       tracker_(options_.tracker),
-      classifier_(concepts_, options_.classifier) {}
+      classifier_(concepts_, options_.classifier),
+      structure_(options_.structure) {}
 
 Place* CogMapper::FindPlace(int id) {
   for (Place& p : places_) {
@@ -122,6 +123,7 @@ void CogMapper::AddScan(const LaserScan& scan) {
       BeginVisit(PlaceReferenceAtDoor(d.a, d.b, to - from), di, d.places[side_to]);
     }
   }
+  structure_.AddScan(scan, tracker_.tracks());
   visit_sum_ += Eigen::Vector2d(pose_.x, pose_.y);
   visit_path_.push_back(pose_);
   ++visit_poses_;
@@ -133,6 +135,7 @@ void CogMapper::BeginVisit(const Pose2& reference, int door, int topological) {
   observed_ = Place{};
   observed_.reference = reference;
   classifier_.Reset();
+  structure_.Reset();
   VisitRecord v;
   v.door = door;
   v.topological = topological;
@@ -196,8 +199,12 @@ void CogMapper::AddDetection(const ObjectDetection& det) {
   const bool had = classifier_.beliefs().empty();
   classifier_.Observe(det.type, det.existence);
   if (!had) {
+    // The structure as the laser has seen the place so far.
+    if (structure_.scans() > 0) classifier_.SetStructure(structure_.Bins(tracker_.tracks()));
     const PlaceClassifier::Decision d = classifier_.Decide();
-    visits_.back().classification.push_back({det.type, d.category, d.belief, d.decided});
+    const PlaceClassifier::Decision o = classifier_.DecideObjectsOnly();
+    visits_.back().classification.push_back(
+        {det.type, d.category, d.belief, d.decided, o.category, o.decided});
   }
 }
 
@@ -208,11 +215,20 @@ void CogMapper::EndVisit() {
   const double t0 = CpuMicros();
   observed_.RebuildRelations();
   v.objects = static_cast<int>(observed_.objects.size());
+  v.width = structure_.Width();
+  v.elongation = structure_.Elongation();
+  v.doors_sighted = structure_.Doors(tracker_.tracks());
+  v.structure = structure_.Bins(tracker_.tracks());
+  if (structure_.scans() > 0) classifier_.SetStructure(v.structure);
   const PlaceClassifier::Decision d = classifier_.Decide();
   if (d.decided) {
     v.category = d.category;
     v.belief = d.belief;
   }
+  v.leading = d.category;
+  const PlaceClassifier::Decision o = classifier_.DecideObjectsOnly();
+  if (o.decided) v.category_objects = o.category;
+  v.leading_objects = o.category;
   if (static_cast<int>(observed_.objects.size()) >= options_.match.min_matches) {
     v.recognition = RecognisePlace(observed_, places_, v.category, options_.match);
     if (!v.recognition.recognised && !v.category.empty()) {

@@ -145,6 +145,48 @@ TEST_F(CogmapKbTest, PlaceCategoryGivesTheHypothesesBestFirst) {
   EXPECT_EQ(Ask("place_category(P, C, B)").size(), all);
 }
 
+// place_category/3 reads the classifier's posterior: with the laser
+// structure in the concepts it is the objects-and-structure one, which makes
+// the corridor a corridor where its objects alone do not.
+TEST_F(CogmapKbTest, PlaceCategoryAgreesWithTheObjectsAndStructureClassifier) {
+  PlaceConcepts concepts = *concepts_;
+  // Shaped like the training floors' counts (cogmap_figures --structure):
+  // corridors about 2 m wide (width bin 1), rooms narrower or wider.
+  for (int k = 0; k < 40; ++k) concepts.AddStructure("corridor", {k % 3, 1, k % 3});
+  for (int k = 0; k < 40; ++k) {
+    concepts.AddStructure("office", {k % 4 == 0 ? 1 : 0, k % 4 == 0 ? 0 : 2, 1 + k % 2});
+  }
+  CogMapper mapper(MapperOptions{}, &concepts);
+  Drive(*run_, &mapper);
+  ASSERT_TRUE(RecordCogMap(*kb_, mapper, "floor4s").ok());
+  int corridors = 0;
+  for (const Place& p : mapper.places()) {
+    const auto sols = Ask("place_category(" + Q(PlaceIri(p.id)) + ", C, B)");
+    ASSERT_EQ(sols.size(), p.category_beliefs.size()) << "P" << p.id;
+    for (const reason::Solution& s : sols) {
+      EXPECT_NEAR(Number(Bound(s, "B")), p.category_beliefs.at(Bound(s, "C").text), 1e-9);
+    }
+    if (p.category == "corridor") {
+      ++corridors;
+      EXPECT_EQ(Bound(sols.front(), "C").text, "corridor");
+      EXPECT_GT(Number(Bound(sols.front(), "B")), 0.5);
+    }
+  }
+  EXPECT_EQ(corridors, 1);
+  // The place the corridor's visits went to: every one of them classified a
+  // corridor with the structure, as the KB says.
+  for (const VisitRecord& v : mapper.visits()) {
+    const Place* p = nullptr;
+    for (const Place& q : mapper.places()) {
+      if (q.id == v.place) p = &q;
+    }
+    ASSERT_NE(p, nullptr);
+    if (p->category == "corridor") {
+      EXPECT_EQ(v.leading, "corridor");
+    }
+  }
+}
+
 TEST_F(CogmapKbTest, DoorsObjectsAndPlacesOfObjects) {
   ASSERT_TRUE(RecordCogMap(*kb_, *mapper_, "floor4").ok());
   int linked = 0;

@@ -17,6 +17,7 @@
 
 #include "somkb/base/result.h"
 #include "somkb/cogmap/place_graph.h"
+#include "somkb/cogmap/place_structure.h"
 
 namespace somkb::cogmap {
 
@@ -30,12 +31,26 @@ class PlaceConcepts {
   // P(type | category) by Laplace's rule of succession: (N_obj + 1) / (N_places + 2).
   double Likelihood(const std::string& type, const std::string& category) const;
 
+  // Counts one visit of a place of `category` whose laser structure fell in
+  // `bins`, under the category's StructureGroup.
+  void AddStructure(const std::string& category, const StructureBins& bins);
+  // P(bin | category) of a structural feature by Laplace's rule over its K
+  // bins, from the counts of the category's group: (N_bin + 1) / (N_visits + K)
+  // (K = 2 is the rule of succession).
+  double StructureLikelihood(int feature, int bin, const std::string& category) const;
+
   std::vector<std::string> Categories() const;  // sorted
   int Places(const std::string& category) const;
   int Occurrences(const std::string& type, const std::string& category) const;
+  // Counts of the category's structure group.
+  int StructureVisits(const std::string& category) const;
+  int StructureCount(int feature, int bin, const std::string& category) const;
   bool empty() const { return places_.empty(); }
+  bool has_structure() const { return !visits_.empty(); }
 
-  // Text form: "PLACES <category> <n>" and "OBJECT <category> <type> <n>" lines.
+  // Text form: "PLACES <category> <n>" and "OBJECT <category> <type> <n>"
+  // lines, and for the structure "VISITS <group> <n>" and "STRUCTURE
+  // <group> <feature> <bin> <n>" (group: corridor or room).
   std::string Serialize() const;
   // Reads Serialize()'s form; a bad line gives an error naming `source`:line.
   static Result<PlaceConcepts> Parse(const std::string& text, const std::string& source);
@@ -43,6 +58,9 @@ class PlaceConcepts {
  private:
   std::map<std::string, int> places_;
   std::map<std::string, std::map<std::string, int>> objects_;  // category -> type -> n
+  std::map<std::string, int> visits_;                          // structure group -> visits
+  // structure group -> (feature, bin) -> visits
+  std::map<std::string, std::map<std::pair<int, int>, int>> structure_;
 };
 
 // Hypothesis selection: a hypothesis wins when its belief is at least
@@ -62,10 +80,15 @@ struct ClassifierOptions {
   // uniform. Offices outnumber kitchens on a floor, and a table seen first
   // should say so.
   bool prior_from_counts = true;
+  // Naive Bayes with the place's laser structure (SetStructure) beside the
+  // objects when the concepts have structure statistics; false: objects only.
+  bool use_structure = true;
 };
 
 // Online Bayesian place classification: P(p | o) = P(o | p) P(p) / P(o),
-// from the prior (see ClassifierOptions), one perceived object at a time.
+// from the prior (see ClassifierOptions), one perceived object at a time;
+// with the structure, P(p | o, s) is proportional to P(p | o) prod_f P(s_f | p)
+// (the structural features taken as independent of the objects given p).
 class PlaceClassifier {
  public:
   struct Decision {
@@ -78,20 +101,35 @@ class PlaceClassifier {
   // `concepts` must outlive the classifier.
   explicit PlaceClassifier(const PlaceConcepts* concepts, ClassifierOptions options = {});
 
-  // Back to the prior.
+  // Back to the prior (and no structure).
   void Reset();
   // Folds in one object of `type` perceived with existence belief `existence`:
   // the posterior is the existence-weighted mix of the Bayes update and the
   // prior. A type already seen in this place adds nothing (the concepts count
   // presence per place). Unknown types change nothing.
   void Observe(const std::string& type, double existence);
+  // The place's structure so far: replaces the previous one (it is one
+  // observation of the place, refined as the laser sees more of it).
+  void SetStructure(const StructureBins& bins);
+  // The posterior: objects and structure (objects only when the options or
+  // the concepts leave the structure out, or none was set).
   const std::map<std::string, double>& beliefs() const { return beliefs_; }
+  // The posterior from the objects alone.
+  const std::map<std::string, double>& object_beliefs() const { return object_beliefs_; }
+  bool uses_structure() const { return have_structure_; }
   Decision Decide() const;
+  Decision DecideObjectsOnly() const;
 
  private:
+  void Combine();
+  Decision DecideOn(const std::map<std::string, double>& beliefs) const;
+
   const PlaceConcepts* concepts_;
   ClassifierOptions options_;
+  std::map<std::string, double> object_beliefs_;
   std::map<std::string, double> beliefs_;
+  bool have_structure_ = false;
+  StructureBins structure_{};
   std::set<std::string> seen_;
 };
 

@@ -21,6 +21,7 @@
 #include "somkb/cogmap/laser_doors.h"
 #include "somkb/cogmap/office_sim.h"
 #include "somkb/cogmap/place_graph.h"
+#include "somkb/cogmap/place_structure.h"
 
 namespace somkb::cogmap {
 
@@ -37,6 +38,7 @@ struct MapperOptions {
   double camera_range = 4.5;        // m, objects farther are not expected to be seen
   double camera_half_fov_deg = 30;
   int crossing_min_hits = 2;  // a door hypothesis with fewer sightings is not crossed
+  PlaceStructure::Options structure;
 };
 
 // What happened in one visit of a place.
@@ -47,12 +49,24 @@ struct VisitRecord {
   int topological = -1;  // place the door already led to; -1 none
   std::string category;  // decided category ("" undecided)
   double belief = 0;
+  // The same from the objects alone (what the classifier says without the
+  // structure; equal to the above when it does not use it).
+  std::string category_objects;
+  std::string leading;          // the leading category at the end, decided or not
+  std::string leading_objects;  // the same from the objects alone
+  // The laser structure of the visit at its end (PlaceStructure).
+  double width = 0;  // m
+  double elongation = 1;
+  int doors_sighted = 0;
+  StructureBins structure{};
   // After each new object type: the classifier's state.
   struct Step {
-    std::string type;      // the object perceived
-    std::string leading;   // the leading category
-    double belief = 0;     // its belief
-    bool decided = false;  // selected (threshold and distinctiveness met)
+    std::string type;             // the object perceived
+    std::string leading;          // the leading category
+    double belief = 0;            // its belief
+    bool decided = false;         // selected (threshold and distinctiveness met)
+    std::string leading_objects;  // the leading category from the objects alone
+    bool decided_objects = false;
   };
   std::vector<Step> classification;
   Recognition recognition;  // of the visit's graph among the known places
@@ -98,6 +112,7 @@ class CogMapper {
   std::vector<std::pair<Eigen::Vector2d, int>> centre_sums_;  // by place id
   Place observed_;                                            // the graph of the current visit
   PlaceClassifier classifier_;
+  PlaceStructure structure_;  // of the current visit
   int current_door_side_ = 0;
   bool in_visit_ = false;
   bool have_pose_ = false;

@@ -14,10 +14,13 @@
 //   3. doors found in each shared CARMEN log, and those kept as one door
 //      over several passes.
 // Usage: cogmap_figures [--floors N] [--first-seed S] [--no-real] [--verbose]
-//                       [--uniform-prior]
+//                       [--uniform-prior] [--objects-only] [--structure]
 // --verbose prints each classification error, missed or false recognition
 // and each door of the real logs; --uniform-prior starts the classifier from
-// a uniform prior instead of the place counts (the earlier behaviour).
+// a uniform prior instead of the place counts (the earlier behaviour);
+// --objects-only runs the mapper without the laser structure (the figures
+// then show the objects-only classifier in both columns); --structure prints
+// the spread of the training visits' structural features per category.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -29,6 +32,7 @@
 #include <vector>
 
 #include "somkb/cogmap/carmen_log.h"
+#include "somkb/cogmap/concept_learning.h"
 #if SOMKB_FIGURES_HAVE_KB
 #include <time.h>
 
@@ -45,11 +49,54 @@ namespace {
 bool g_verbose = false;        // --verbose: print each missed or wrong recognition
 unsigned g_first_seed = 1;     // --first-seed: floors first_seed .. first_seed + N - 1
 bool g_uniform_prior = false;  // --uniform-prior: the classifier starts from a uniform prior
+bool g_objects_only = false;   // --objects-only: no laser structure in the classifier
+bool g_structure = false;      // --structure: print the training visits' features
 
 cm::MapperOptions Options() {
   cm::MapperOptions o;
   o.classifier.prior_from_counts = !g_uniform_prior;
+  o.classifier.use_structure = !g_objects_only;
   return o;
+}
+
+// The concepts of the floors' figures: 10 labelled training floors far from
+// any test seed, mapped (objects from the truth, structure from the mapper).
+const cm::PlaceConcepts& TrainedConcepts() {
+  static std::vector<cm::StructureSample> samples;
+  static const cm::PlaceConcepts concepts =
+      cm::LearnConceptsWhileMapping(1000000, 10, 10, cm::MapperOptions{}, &samples);
+  if (g_structure && !samples.empty()) {
+    std::printf("training visits' structure (the walls their scans hit), per category:\n");
+    std::map<std::string, std::vector<const cm::StructureSample*>> by;
+    for (const cm::StructureSample& s : samples) by[s.category].push_back(&s);
+    for (const auto& [c, v] : by) {
+      std::vector<double> a, e, d;
+      for (const cm::StructureSample* s : v) {
+        a.push_back(s->width);
+        e.push_back(s->elongation);
+        d.push_back(s->doors);
+      }
+      auto q = [](std::vector<double> x, double f) {
+        std::sort(x.begin(), x.end());
+        return x[static_cast<size_t>(f * (x.size() - 1))];
+      };
+      std::printf(
+          "  %-12s %3zu visits: width %.1f/%.1f/%.1f m, elongation %.2f/%.2f/%.2f, doors "
+          "%.0f/%.0f/%.0f (5%%/median/95%%)\n",
+          c.c_str(), v.size(), q(a, 0.05), q(a, 0.5), q(a, 0.95), q(e, 0.05), q(e, 0.5), q(e, 0.95),
+          q(d, 0.05), q(d, 0.5), q(d, 0.95));
+      std::printf("  %-12s counts per bin of its group (%s):", "", cm::StructureGroup(c).c_str());
+      for (int f = 0; f < cm::kStructureFeatures; ++f) {
+        std::printf(" %s", cm::StructureFeatureName(f));
+        for (int b = 0; b < cm::StructureBinCount(f); ++b) {
+          std::printf(" %d", concepts.StructureCount(f, b, c));
+        }
+      }
+      std::printf("\n");
+    }
+    samples.clear();
+  }
+  return concepts;
 }
 
 void Drive(const cm::SimRun& run, cm::CogMapper* mapper) {
@@ -115,6 +162,57 @@ std::string OracleCategory(const std::vector<std::string>& types) {
   }
   return best;
 }
+
+// The Bayes classifier of the simulator's generative model for the evidence
+// "the first three distinct types seen are T": rooms drawn as
+// MakeOfficeFloor draws them (occurrence table, then the fill-up to five
+// objects, which the table alone does not show), the order of first sight
+// taken as uniform over the room's types, so P(T | c) = E_S[ [T in S] /
+// C(|S|, 3) ]; estimated over many floors (seeds far from the test seeds).
+class GenerativeOracle {
+ public:
+  GenerativeOracle() {
+    for (unsigned seed = 3000000; seed < 3000000 + 4000; ++seed) {
+      const cm::OfficeFloor f = cm::MakeOfficeFloor(seed, 0);
+      for (size_t pi = 1; pi < f.places.size(); ++pi) {
+        std::set<std::string> types;
+        for (const cm::SimObject& o : f.objects) {
+          if (o.place == static_cast<int>(pi)) types.insert(o.type);
+        }
+        rooms_[f.places[pi].category].push_back(types);
+      }
+    }
+  }
+  std::string Category(const std::vector<std::string>& first) const {
+    std::string best;
+    double best_p = -1;
+    for (const auto& [c, rooms] : rooms_) {
+      double sum = 0;
+      for (const std::set<std::string>& s : rooms) {
+        bool all = true;
+        for (const std::string& t : first) all = all && s.count(t);
+        if (!all) continue;
+        const double n = static_cast<double>(s.size());
+        sum += 6.0 / (n * (n - 1) * (n - 2));
+      }
+      // The share of rooms of c times P(T | c): proportional to the joint.
+      const double p = sum / total();
+      if (p > best_p) {
+        best_p = p;
+        best = c;
+      }
+    }
+    return best;
+  }
+
+ private:
+  double total() const {
+    double n = 0;
+    for (const auto& [c, r] : rooms_) n += static_cast<double>(r.size());
+    return n;
+  }
+  std::map<std::string, std::vector<std::set<std::string>>> rooms_;
+};
 
 void PaperExperiment() {
   std::printf("== 1. The paper's experiment on a simulated five-room run ==\n");
@@ -196,9 +294,13 @@ void Floors(int n) {
       "\n== 2. %d simulated floors (seeds %u..%u; concepts from 10 labelled training "
       "floors) ==\n",
       n, g_first_seed, g_first_seed + n - 1);
-  const cm::PlaceConcepts concepts = cm::LearnConcepts(1000000, 10);
+  const cm::PlaceConcepts& concepts = TrainedConcepts();
+  const GenerativeOracle generative;
   int cat_total = 0, cat_right = 0, cat_decided = 0, cat_decided_right = 0;
-  int node_total = 0, node_right = 0, oracle_right = 0;
+  int node_total = 0, node_right = 0, oracle_right = 0, generative_right = 0;
+  int obj_right = 0, obj_decided = 0, obj_decided_right = 0, as_corridor = 0, obj_as_corridor = 0;
+  int cor3_total = 0, cor3_right = 0, cor3_obj_right = 0;
+  int end_obj_right = 0, corridor_obj_right = 0, corridor_leading = 0, corridor_obj_leading = 0;
   std::map<std::string, std::map<std::string, int>> confusion;  // truth -> leading -> n
   int end_total = 0, end_decided = 0, end_right = 0;
   int corridor_total = 0, corridor_right = 0;
@@ -242,6 +344,11 @@ void Floors(int n) {
           break;
         }
       }
+      if (t.place == 0 && third != nullptr) {
+        ++cor3_total;
+        cor3_right += third->leading == "corridor";
+        cor3_obj_right += third->leading_objects == "corridor";
+      }
       if (t.place != 0 && third != nullptr) {
         const std::string& truth = floor.places[t.place].category;
         ++cat_total;
@@ -249,9 +356,15 @@ void Floors(int n) {
         cat_right += right;
         cat_decided += third->decided;
         cat_decided_right += third->decided && right;
+        as_corridor += third->leading == "corridor";
+        obj_right += third->leading_objects == truth;
+        obj_decided += third->decided_objects;
+        obj_decided_right += third->decided_objects && third->leading_objects == truth;
+        obj_as_corridor += third->leading_objects == "corridor";
         ++confusion[truth][third->leading];
         const std::string oracle = OracleCategory(first_types);
         oracle_right += oracle == truth;
+        generative_right += generative.Category(first_types) == truth;
         if (g_verbose && !right) {
           std::printf("  seed %d room %s (%s) after %s, %s, %s: leading %s %.2f%s (oracle %s)\n",
                       seed, floor.places[t.place].id.c_str(), truth.c_str(), first_types[0].c_str(),
@@ -262,11 +375,15 @@ void Floors(int n) {
       if (t.place == 0) {
         ++corridor_total;
         corridor_right += v.category == "corridor";
+        corridor_obj_right += v.category_objects == "corridor";
+        corridor_leading += v.leading == "corridor";
+        corridor_obj_leading += v.leading_objects == "corridor";
       }
       if (t.place != 0) {
         ++end_total;
         end_decided += !v.category.empty();
         end_right += v.category == floor.places[t.place].category;
+        end_obj_right += v.category_objects == floor.places[t.place].category;
       }
       if (t.place == 0) continue;
       if (t.first) {
@@ -357,20 +474,28 @@ void Floors(int n) {
         std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() /
         (reps * seq.size()));
   }
+  auto pct = [](int a, int b) { return 100.0 * a / std::max(1, b); };
   std::printf(
-      "category after 3 object types (rooms): leading hypothesis right %d/%d = %.1f%%; selected "
-      "(threshold and distinctiveness met) in %d = %.1f%%, right in %d/%d = %.1f%% of them "
-      "(goal >= 95%%)\n",
-      cat_right, cat_total, 100.0 * cat_right / std::max(1, cat_total), cat_decided,
-      100.0 * cat_decided / std::max(1, cat_total), cat_decided_right, cat_decided,
-      100.0 * cat_decided_right / std::max(1, cat_decided));
+      "category after 3 object types (rooms, %d visits; goal >= 95%%), leading hypothesis right:\n"
+      "  objects only:             %d = %5.1f%% (selected in %d = %.1f%%, right in %d = %.1f%% of "
+      "them; led as corridor %d)\n"
+      "  objects + structure:      %d = %5.1f%% (selected in %d = %.1f%%, right in %d = %.1f%% of "
+      "them; led as corridor %d)%s\n"
+      "  oracle, the simulator's occurrence table and room shares (knows it is a room): "
+      "%d = %.1f%%\n"
+      "  oracle, the simulator's generative model (fill-up to five objects; first-sight order "
+      "uniform; knows it is a room): %d = %.1f%%\n",
+      cat_total, obj_right, pct(obj_right, cat_total), obj_decided, pct(obj_decided, cat_total),
+      obj_decided_right, pct(obj_decided_right, obj_decided), obj_as_corridor, cat_right,
+      pct(cat_right, cat_total), cat_decided, pct(cat_decided, cat_total), cat_decided_right,
+      pct(cat_decided_right, cat_decided), as_corridor,
+      g_objects_only ? " [--objects-only: structure off]" : "", oracle_right,
+      pct(oracle_right, cat_total), generative_right, pct(generative_right, cat_total));
   std::printf(
-      "  the same after the third object node (a repeated type counts): %d/%d = %.1f%%; a "
-      "classifier knowing the simulator's true occurrence probabilities and category shares: "
-      "%d/%d = %.1f%% (what the objects allow)\n",
-      node_right, node_total, 100.0 * node_right / std::max(1, node_total), oracle_right, cat_total,
-      100.0 * oracle_right / std::max(1, cat_total));
-  std::printf("  confusion after 3 types (truth -> leading):");
+      "  after the third object node (a repeated type counts), objects + structure: %d/%d = "
+      "%.1f%%\n",
+      node_right, node_total, pct(node_right, node_total));
+  std::printf("  confusion after 3 types (truth -> leading, objects + structure):");
   for (const auto& [truth, row] : confusion) {
     for (const auto& [leading, count] : row) {
       if (leading != truth) std::printf(" %s->%s %d", truth.c_str(), leading.c_str(), count);
@@ -378,12 +503,25 @@ void Floors(int n) {
   }
   std::printf("\n");
   std::printf(
+      "  corridor visits with 3 object types: leading corridor after the third %d/%d = %.1f%% "
+      "(objects only %d = %.1f%%); all places after 3 types: %d/%d = %.1f%% (objects only %d = "
+      "%.1f%%)\n",
+      cor3_right, cor3_total, pct(cor3_right, cor3_total), cor3_obj_right,
+      pct(cor3_obj_right, cor3_total), cat_right + cor3_right, cat_total + cor3_total,
+      pct(cat_right + cor3_right, cat_total + cor3_total), obj_right + cor3_obj_right,
+      pct(obj_right + cor3_obj_right, cat_total + cor3_total));
+  std::printf(
       "category at the end of the visit (rooms): selected in %d/%d = %.1f%%, right in %d = "
-      "%.1f%% of the visits\n",
-      end_decided, end_total, 100.0 * end_decided / std::max(1, end_total), end_right,
-      100.0 * end_right / std::max(1, end_total));
-  std::printf("corridor visits classified corridor at their end: %d/%d = %.1f%%\n", corridor_right,
-              corridor_total, 100.0 * corridor_right / std::max(1, corridor_total));
+      "%.1f%% of the visits (objects only: right in %d = %.1f%%)\n",
+      end_decided, end_total, pct(end_decided, end_total), end_right, pct(end_right, end_total),
+      end_obj_right, pct(end_obj_right, end_total));
+  std::printf(
+      "corridor visits at their end: selected corridor %d/%d = %.1f%% (objects only %d = %.1f%%); "
+      "leading corridor %d = %.1f%% (objects only %d = %.1f%%)\n",
+      corridor_right, corridor_total, pct(corridor_right, corridor_total), corridor_obj_right,
+      pct(corridor_obj_right, corridor_total), corridor_leading,
+      pct(corridor_leading, corridor_total), corridor_obj_leading,
+      pct(corridor_obj_leading, corridor_total));
   std::printf(
       "recognition of revisited rooms (2 objects moved): %d/%d = %.1f%% (goal >= 95%%; "
       "paper 0.60 belief), false matches %d over %d revisits and %d first visits\n",
@@ -534,17 +672,21 @@ int main(int argc, char** argv) {
       g_verbose = true;
     } else if (!std::strcmp(argv[i], "--uniform-prior")) {
       g_uniform_prior = true;
+    } else if (!std::strcmp(argv[i], "--objects-only")) {
+      g_objects_only = true;
+    } else if (!std::strcmp(argv[i], "--structure")) {
+      g_structure = true;
     } else {
       std::fprintf(stderr,
                    "usage: cogmap_figures [--floors N] [--first-seed S] [--no-real] [--verbose] "
-                   "[--uniform-prior]\n");
+                   "[--uniform-prior] [--objects-only] [--structure]\n");
       return 2;
     }
   }
   PaperExperiment();
   Floors(floors);
 #if SOMKB_FIGURES_HAVE_KB
-  KbFigures(cm::LearnConcepts(1000000, 10));
+  KbFigures(TrainedConcepts());
 #endif
   if (real) RealLogs();
   return 0;
