@@ -48,7 +48,8 @@ class CogmapCliTest : public ::testing::Test {
 };
 
 TEST_F(CogmapCliTest, RunRecordsTheMapAndThePredicatesAnswer) {
-  Outcome sim = Somkb({"-q", "cogmap", "simulate", "--seed", "6", "--rooms", "3", "--out", "run"});
+  Outcome sim = Somkb({"-q", "cogmap", "simulate", "--seed", "6", "--rooms", "3", "--out", "run",
+                       "--structure-floors", "2"});
   ASSERT_EQ(sim.code, 0) << sim.err;
   Outcome run =
       Somkb({"--kb", db_, "cogmap", "run", "run/log.carmen", "--objects", "run/detections.txt",
@@ -65,9 +66,10 @@ TEST_F(CogmapCliTest, RunRecordsTheMapAndThePredicatesAnswer) {
       Somkb({"--kb", db_, "query", "place_category(P, C, B), B > 0.5", "--format", "json"});
   ASSERT_EQ(cats.code, 0) << cats.err;
   EXPECT_GE(Lines(cats.out), 4u) << cats.out;
-  // The rooms as the truth has them (a kitchen, two offices). The corridor's
-  // objects alone do not decide it here: with the prior from place counts (one
-  // corridor per floor) it leads as an office, so only its hypothesis is asked.
+  // The rooms as the truth has them (a kitchen, two offices) and the corridor
+  // a corridor: its objects alone would lead as an office (one corridor per
+  // floor makes its prior small); its laser structure (long, 2 m wide) decides.
+  EXPECT_NE(cats.out.find("\"C\":\"corridor\""), std::string::npos) << cats.out;
   EXPECT_NE(cats.out.find("\"C\":\"kitchen\""), std::string::npos) << cats.out;
   size_t offices = 0;
   for (size_t at = cats.out.find("\"C\":\"office\""); at != std::string::npos;
