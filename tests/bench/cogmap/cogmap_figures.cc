@@ -15,12 +15,14 @@
 //      over several passes.
 // Usage: cogmap_figures [--floors N] [--first-seed S] [--no-real] [--verbose]
 //                       [--uniform-prior] [--objects-only] [--structure]
+//                       [--structure-floors N]
 // --verbose prints each classification error, missed or false recognition
 // and each door of the real logs; --uniform-prior starts the classifier from
 // a uniform prior instead of the place counts (the earlier behaviour);
 // --objects-only runs the mapper without the laser structure (the figures
 // then show the objects-only classifier in both columns); --structure prints
-// the spread of the training visits' structural features per category.
+// the spread of the training visits' structural features per category;
+// --structure-floors maps fewer training floors (default 10; the smoke test).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -51,6 +53,7 @@ unsigned g_first_seed = 1;     // --first-seed: floors first_seed .. first_seed 
 bool g_uniform_prior = false;  // --uniform-prior: the classifier starts from a uniform prior
 bool g_objects_only = false;   // --objects-only: no laser structure in the classifier
 bool g_structure = false;      // --structure: print the training visits' features
+int g_structure_floors = 10;   // --structure-floors: training floors mapped for the structure
 
 cm::MapperOptions Options() {
   cm::MapperOptions o;
@@ -64,7 +67,7 @@ cm::MapperOptions Options() {
 const cm::PlaceConcepts& TrainedConcepts() {
   static std::vector<cm::StructureSample> samples;
   static const cm::PlaceConcepts concepts =
-      cm::LearnConceptsWhileMapping(1000000, 10, 10, cm::MapperOptions{}, &samples);
+      cm::LearnConceptsWhileMapping(1000000, 10, g_structure_floors, cm::MapperOptions{}, &samples);
   if (g_structure && !samples.empty()) {
     std::printf("training visits' structure (the walls their scans hit), per category:\n");
     std::map<std::string, std::vector<const cm::StructureSample*>> by;
@@ -674,12 +677,14 @@ int main(int argc, char** argv) {
       g_uniform_prior = true;
     } else if (!std::strcmp(argv[i], "--objects-only")) {
       g_objects_only = true;
+    } else if (!std::strcmp(argv[i], "--structure-floors") && i + 1 < argc) {
+      g_structure_floors = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--structure")) {
       g_structure = true;
     } else {
       std::fprintf(stderr,
                    "usage: cogmap_figures [--floors N] [--first-seed S] [--no-real] [--verbose] "
-                   "[--uniform-prior] [--objects-only] [--structure]\n");
+                   "[--uniform-prior] [--objects-only] [--structure] [--structure-floors N]\n");
       return 2;
     }
   }
