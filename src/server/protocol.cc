@@ -172,7 +172,8 @@ std::optional<DecodeError> OptionalTime(const RequestId& id,
 std::variant<Request, DecodeError> DecodeBody(const RequestId& id, const json& obj) {
   const json* op = Find(obj, "op");
   if (op == nullptr || !op->is_string())
-    return FieldError(id, "op", "a string: ask, tell, forget, perceive, load or stats", op);
+    return FieldError(id, "op",
+                      "a string: ask, tell, forget, perceive, load, import, stats or hello", op);
   const std::string& name = op->get_ref<const std::string&>();
   Request req;
   req.id = id;
@@ -282,6 +283,15 @@ std::variant<Request, DecodeError> DecodeBody(const RequestId& id, const json& o
     req.body = StatsRequest{};
     return req;
   }
+  if (name == "hello") {
+    HelloRequest hello;
+    if (const json* r = Find(obj, "read_only"); r != nullptr && !r->is_null()) {
+      if (!r->is_boolean()) return FieldError(id, "read_only", "true or false", r);
+      hello.read_only = r->get<bool>();
+    }
+    req.body = hello;
+    return req;
+  }
   if (name == "import") {
     const json* cap = Find(obj, "capture");
     if (cap == nullptr || !cap->is_string() || cap->get_ref<const std::string&>().empty())
@@ -299,7 +309,7 @@ std::variant<Request, DecodeError> DecodeBody(const RequestId& id, const json& o
   }
   return DecodeError{
       id, ErrorCode::kUnknownOp,
-      "unknown op \"" + name + "\": use ask, tell, forget, perceive, load, import or stats"};
+      "unknown op \"" + name + "\": use ask, tell, forget, perceive, load, import, stats or hello"};
 }
 
 void AppendLine(const json& j, std::string* out) {
@@ -386,7 +396,8 @@ Status StatusFromError(ErrorCode code, const std::string& message) {
 }
 
 bool Request::IsWrite() const {
-  return !std::holds_alternative<AskRequest>(body) && !std::holds_alternative<StatsRequest>(body);
+  return !std::holds_alternative<AskRequest>(body) && !std::holds_alternative<StatsRequest>(body) &&
+         !std::holds_alternative<HelloRequest>(body);
 }
 
 Result<RdfTriple> DecodeTriple(const json& value, bool allow_any, const std::string& where) {

@@ -99,6 +99,9 @@ struct Connection {
   Clock::time_point ask_deadline;
   Clock::time_point ask_last_flush;
   std::atomic<bool> cancel{false};
+  // Set by {"op":"hello","read_only":true}; never cleared. Only the one
+  // worker that pumps this connection at a time reads or writes it.
+  bool read_only = false;
 
   size_t Pending() const { return out.size() - out_off; }
 };
@@ -778,6 +781,27 @@ void Server::Impl::Pump(const ConnPtr& c) {
                  "perceive, load and import; send writes to a server started without it");
       continue;
     }
+    if (req.IsWrite() && c->read_only) {
+      ReplyError(c.get(), req.id, ErrorCode::kReadOnly,
+                 "this connection declared itself read-only (hello with \"read_only\":true): it "
+                 "refuses tell, forget, perceive, load and import; send writes on another "
+                 "connection");
+      continue;
+    }
+    if (auto* hello = std::get_if<HelloRequest>(&req.body)) {
+      if (c->read_only && !hello->read_only) {
+        ReplyError(c.get(), req.id, ErrorCode::kReadOnly,
+                   "this connection is already read-only and stays so: open another connection "
+                   "to write");
+        continue;
+      }
+      c->read_only = c->read_only || hello->read_only;
+      std::string out;
+      AppendDoneFields(req.id, {{"protocol", 1}, {"read_only", c->read_only || opt_.read_only}},
+                       &out);
+      Send(c.get(), out);
+      continue;
+    }
     if (req.IsWrite()) {
       {
         std::lock_guard<std::mutex> lock(work_mu_);
@@ -820,7 +844,7 @@ void Server::Impl::StartAsk(const ConnPtr& c, const RequestId& id, AskRequest as
   spec.deadline = Clock::now() + std::chrono::milliseconds(timeout);
   spec.time = ask.time;
   spec.text_format = ask.text_format;
-  spec.read_only = ask.read_only || opt_.read_only;
+  spec.read_only = ask.read_only || opt_.read_only || c->read_only;
   spec.file_access = opt_.allow_file_access;
   spec.max_inferences = opt_.max_inferences;
   spec.max_memory_bytes = opt_.max_memory_bytes;

@@ -210,6 +210,70 @@ TEST_F(IsolationTest, KbWritesFromAsksAreDurableTellsAndRefusableWhenReadOnly) {
   EXPECT_TRUE(*more);
 }
 
+// A connection that says hello with "read_only":true has every write of its
+// own refused (tell, forget, perceive, load, import: code read_only; asked
+// rdf_assert/perceive: permission_error), for good, while another connection
+// of the same server still writes and the read-only one sees its writes.
+TEST_F(IsolationTest, ReadOnlyConnectionRefusesItsWritesWhileOthersWrite) {
+  auto ro = Connect();
+  auto rw = Connect();
+  ASSERT_TRUE(ro && rw);
+  auto hello = ro->Call({{"op", "hello"}, {"read_only", true}});
+  ASSERT_TRUE(hello.ok()) << hello.status();
+  EXPECT_EQ((*hello)["read_only"], true);
+  EXPECT_EQ((*hello)["protocol"], 1);
+  auto plain = rw->Call({{"op", "hello"}});
+  ASSERT_TRUE(plain.ok()) << plain.status();
+  EXPECT_EQ((*plain)["read_only"], false);
+
+  const json writes[] = {
+      {{"op", "tell"}, {"triples", {{"knowrob:Cup1400", "rdf:type", "knowrob:Cup"}}}},
+      {{"op", "tell"}, {"clauses", "ro_fact(1)."}},
+      {{"op", "forget"}, {"triples", {{nullptr, nullptr, nullptr}}}},
+      {{"op", "perceive"},
+       {"object", "http://knowrob.org/kb/knowrob.owl#Cup1400"},
+       {"pose", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}}},
+      {{"op", "load"}, {"path", dir_.Sub("missing.ttl")}},
+      {{"op", "import"}, {"capture", dir_.Sub("no_capture")}},
+  };
+  for (const json& w : writes) {
+    SCOPED_TRACE(w.dump());
+    auto r = ro->Call(w);
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.status().message().rfind("read_only:", 0), 0u) << r.status();
+  }
+  Status err;
+  Ask(*ro, "rdf_assert(knowrob:'Cup1401', rdf:type, knowrob:'Cup')", &err);
+  EXPECT_NE(err.message().find("permission_error(modify,knowledge_base,rdf_assert/3)"),
+            std::string::npos)
+      << err;
+  Ask(*ro, "perceive(knowrob:'Cup1401', [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1], 1700000000)", &err);
+  EXPECT_NE(err.message().find("permission_error(modify,knowledge_base,perceive/3)"),
+            std::string::npos)
+      << err;
+  // It stays read-only: a second hello cannot lift it (a new connection can write).
+  auto lift = ro->Call({{"op", "hello"}, {"read_only", false}});
+  ASSERT_FALSE(lift.ok());
+  EXPECT_EQ(lift.status().message().rfind("read_only:", 0), 0u) << lift.status();
+  auto again =
+      ro->Call({{"op", "tell"}, {"triples", {{"knowrob:Cup1402", "rdf:type", "knowrob:Cup"}}}});
+  EXPECT_FALSE(again.ok());
+
+  // The other connection writes, by tell and from an ask; the read-only one reads both.
+  auto told =
+      rw->Call({{"op", "tell"}, {"triples", {{"knowrob:Cup1403", "rdf:type", "knowrob:Cup"}}}});
+  ASSERT_TRUE(told.ok()) << told.status();
+  ASSERT_EQ(Ask(*rw, "rdf_assert(knowrob:'Cup1404', rdf:type, knowrob:'Cup')").size(), 1u);
+  EXPECT_EQ(Ask(*ro, "rdf(knowrob:'Cup1403', rdf:type, knowrob:'Cup')").size(), 1u);
+  EXPECT_EQ(Ask(*ro, "rdf(knowrob:'Cup1404', rdf:type, knowrob:'Cup')").size(), 1u);
+  EXPECT_TRUE(Ask(*rw, "rdf(knowrob:'Cup1400', _, _)").empty());
+  EXPECT_TRUE(Ask(*rw, "rdf(knowrob:'Cup1401', _, _)").empty());
+  // A bad read_only value is a bad_field, not a silent write permission.
+  auto bad = rw->Call({{"op", "hello"}, {"read_only", "yes"}});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.status().message().rfind("bad_field:", 0), 0u) << bad.status();
+}
+
 // Asks touch the server's files only when it was started with
 // --allow-file-access: without it rdf_load/rdf_save raise a permission_error
 // that names the flag; with it they work (consult stays refused: isolation).

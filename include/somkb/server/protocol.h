@@ -59,6 +59,17 @@
 //       .ttl/.nt/.owl/.rdf as RDF into "graph" (default "A"), .pl as rules).
 //       Done line: count = triples added (or clauses), plus "kind", "read", "skipped".
 //   {"id":7,"op":"stats"}  -> {"id":7,"done":true,"stats":{...}}
+//   {"id":0,"op":"hello","read_only":true}
+//       Declares this connection read-only for the rest of its life: every
+//       later tell, forget, perceive, load and import on it is refused with
+//       read_only, and its asks run as "read_only":true (their rdf_assert,
+//       rdf_retractall and perceive raise permission_error(modify,
+//       knowledge_base, PI)); other connections still write. A robot's
+//       viewers, planners and dashboards send it first, so that a bug in
+//       them cannot change the map that perception writes. It cannot be
+//       undone on that connection ("read_only":false afterwards: read_only
+//       error); reconnect to write. Any request may come before it.
+//       Done line: {"id":0,"done":true,"protocol":1,"read_only":true}.
 //   {"id":8,"op":"import","capture":"/abs/capture","out":"/abs/out","name":"kitchen"}
 //       Runs `somkb import` in the server process on a capture folder the
 //       server can read (out and name optional, as the command's --out and
@@ -115,7 +126,8 @@
 //   shutting_down   the server is stopping; reconnect after restart
 //   cancelled       the ask was cancelled (its client went away, or the server stopped)
 //   internal        a bug: please report it with the request
-//   read_only       a write to a read-only server (serve --read-only): use a writable one
+//   read_only       a write to a read-only server (serve --read-only) or on a connection
+//                   that sent hello with "read_only":true: use a writable connection
 #pragma once
 
 #include <array>
@@ -225,6 +237,11 @@ struct LoadRequest {
 // {"op":"stats"}
 struct StatsRequest {};
 
+// {"op":"hello",...}: what the connection declares about itself.
+struct HelloRequest {
+  bool read_only = false;  // refuse this connection's writes from now on
+};
+
 // {"op":"import",...}
 struct ImportRequest {
   std::string capture;  // capture folder, as the server sees it
@@ -238,7 +255,8 @@ using RequestBody = std::variant<AskRequest,
                                  PerceiveRequest,
                                  LoadRequest,
                                  StatsRequest,
-                                 ImportRequest>;
+                                 ImportRequest,
+                                 HelloRequest>;
 
 // A decoded, validated request.
 struct Request {
