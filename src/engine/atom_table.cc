@@ -7,6 +7,7 @@
 #include <mutex>
 #include <string>
 #include <unordered_map>
+#include <vector>
 
 #include "somkb/base/check.h"
 
@@ -19,32 +20,95 @@ constexpr uint32_t kChunk0Bits = 10;
 constexpr int kMaxChunks = 23;
 
 thread_local uint64_t tls_atom_bytes = 0;
+thread_local AtomScope* tls_scope = nullptr;
+
+struct Slot {
+  std::string name;
+  uint32_t refs = 0;  // scopes holding the atom (while not pinned)
+  // Read without the lock by PinAtom's fast path; set only under it.
+  std::atomic<bool> pinned{true};
+};
 
 class AtomTable {
  public:
   AtomId Intern(std::string_view name) {
+    AtomScope* scope = tls_scope;
     std::lock_guard<std::mutex> lock(mu_);
     auto it = ids_.find(name);
-    if (it != ids_.end()) return it->second;
-    AtomId id = size_.load(std::memory_order_relaxed);
-    auto [chunk, offset] = Locate(id);
-    SOMKB_CHECK(chunk < kMaxChunks);
-    if (!chunks_[chunk])
-      chunks_[chunk] = std::make_unique<std::string[]>(size_t{1} << (kChunk0Bits + chunk));
-    std::string& slot = chunks_[chunk][offset];
-    slot.assign(name.data(), name.size());
-    ids_.emplace(std::string_view(slot), id);
-    size_.store(id + 1, std::memory_order_release);
+    if (it != ids_.end()) {
+      const AtomId id = it->second;
+      if (scope != nullptr) {
+        Slot& slot = At(id);
+        if (!slot.pinned.load(std::memory_order_relaxed) && scope->owned.insert(id).second)
+          ++slot.refs;
+      } else {
+        Pin(At(id));
+      }
+      return id;
+    }
+    AtomId id;
+    if (!free_.empty()) {
+      id = free_.back();
+      free_.pop_back();
+    } else {
+      id = size_.load(std::memory_order_relaxed);
+      auto [chunk, offset] = Locate(id);
+      SOMKB_CHECK(chunk < kMaxChunks);
+      if (!chunks_[chunk])
+        chunks_[chunk] = std::make_unique<Slot[]>(size_t{1} << (kChunk0Bits + chunk));
+    }
+    Slot& slot = At(id);
+    slot.name.assign(name.data(), name.size());
+    slot.refs = scope != nullptr ? 1 : 0;
+    slot.pinned.store(scope == nullptr, std::memory_order_relaxed);
+    if (scope == nullptr)
+      ++pinned_;
+    else
+      scope->owned.insert(id);
+    ids_.emplace(std::string_view(slot.name), id);
+    if (id == size_.load(std::memory_order_relaxed)) size_.store(id + 1, std::memory_order_release);
     // The name, its slot and its hash-map node.
-    tls_atom_bytes += name.size() + sizeof(std::string) + 48;
+    tls_atom_bytes += name.size() + sizeof(Slot) + 48;
     return id;
   }
-  std::string_view Name(AtomId id) const {
-    auto [chunk, offset] = Locate(id);
-    return chunks_[chunk][offset];
+  std::string_view Name(AtomId id) const { return At(id).name; }
+
+  void Release(AtomScope* scope) {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (AtomId id : scope->owned) {
+      Slot& slot = At(id);
+      if (slot.pinned.load(std::memory_order_relaxed) || --slot.refs != 0) continue;
+      ids_.erase(std::string_view(slot.name));
+      std::string().swap(slot.name);  // give the memory back, not only the id
+      free_.push_back(id);
+    }
+    scope->owned.clear();
+  }
+  void PinId(AtomId id) {
+    Slot& slot = At(id);
+    if (slot.pinned.load(std::memory_order_acquire)) return;
+    std::lock_guard<std::mutex> lock(mu_);
+    Pin(slot);
+  }
+  size_t Live() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return ids_.size();
+  }
+  size_t Pinned() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return pinned_;
   }
 
  private:
+  void Pin(Slot& slot) {
+    if (slot.pinned.load(std::memory_order_relaxed)) return;
+    slot.pinned.store(true, std::memory_order_release);
+    ++pinned_;
+  }
+  Slot& At(AtomId id) const {
+    auto [chunk, offset] = Locate(id);
+    return chunks_[chunk][offset];
+  }
   static std::pair<uint32_t, uint32_t> Locate(uint32_t id) {
     uint64_t v = (uint64_t{id} >> kChunk0Bits) + 1;
     uint32_t chunk = 63 - __builtin_clzll(v);
@@ -53,8 +117,10 @@ class AtomTable {
   }
   std::mutex mu_;
   std::unordered_map<std::string_view, AtomId> ids_;
-  std::array<std::unique_ptr<std::string[]>, kMaxChunks> chunks_;
+  std::array<std::unique_ptr<Slot[]>, kMaxChunks> chunks_;
   std::atomic<uint32_t> size_{0};
+  std::vector<AtomId> free_;  // ids of freed atoms, reused first
+  size_t pinned_ = 0;
 };
 
 AtomTable& Table() {
@@ -67,9 +133,24 @@ AtomTable& Table() {
 AtomId Intern(std::string_view name) { return Table().Intern(name); }
 std::string_view Name(AtomId id) { return Table().Name(id); }
 uint64_t ThreadAtomBytes() { return tls_atom_bytes; }
+AtomScope*& ThreadAtomScope() { return tls_scope; }
+void ReleaseAtoms(AtomScope* scope) {
+  if (!scope->owned.empty()) Table().Release(scope);
+}
+void PinAtom(AtomId id) { Table().PinId(id); }
+void PinCells(const Cell* cells, size_t n) {
+  for (size_t i = 0; i < n; ++i) {
+    if (cells[i].tag == kAtom || cells[i].tag == kFunctor)
+      Table().PinId(static_cast<AtomId>(cells[i].value));
+  }
+}
+size_t LiveAtomCount() { return Table().Live(); }
+size_t PinnedAtomCount() { return Table().Pinned(); }
 
 const WellKnownAtoms& Atoms() {
   static const WellKnownAtoms atoms = [] {
+    // Kept in a static: pinned even when first asked for inside a query.
+    AtomScopeGuard no_scope(nullptr);
     WellKnownAtoms a;
     auto I = [](const char* s) { return Intern(s); };
     a.nil = I("[]");
@@ -179,7 +260,12 @@ const WellKnownAtoms& Atoms() {
 
 }  // namespace internal
 
-AtomId InternAtom(std::string_view name) { return internal::Intern(name); }
+// The embedding API's atoms may be kept anywhere (a foreign predicate's
+// static): pinned.
+AtomId InternAtom(std::string_view name) {
+  internal::AtomScopeGuard no_scope(nullptr);
+  return internal::Intern(name);
+}
 std::string_view AtomName(AtomId id) { return internal::Name(id); }
 
 }  // namespace somkb::engine

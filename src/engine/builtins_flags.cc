@@ -24,6 +24,7 @@ bool NbSetval(Ctx& c) {
     m.local_globals().insert_or_assign(key, std::move(value));
     return true;
   }
+  PinAtom(key);  // the program's globals outlive the query
   std::lock_guard<std::mutex> lock(m.program()->globals_mu);
   m.program()->globals.insert_or_assign(key, std::move(value));
   return true;
@@ -294,6 +295,8 @@ bool Statistics(Ctx& c) {
     return UnifyArg(c, 1,
                     m.NewList({MakeIntCell(wall_ms), MakeIntCell(0)}, MakeAtomCell(Atoms().nil)));
   }
+  // SWI's key: atoms in the table now (those of finished queries are freed).
+  if (n == "atoms") return UnifyArg(c, 1, MakeIntCell(static_cast<int64_t>(LiveAtomCount())));
   if (n == "epoch") return UnifyArg(c, 1, MakeFloatCell(static_cast<double>(std::time(nullptr))));
   if (n == "heapused" || n == "globalused" || n == "memory" || n == "stack") {
     return UnifyArg(c, 1, MakeIntCell(static_cast<int64_t>(m.heap().size() * sizeof(Cell))));
@@ -316,6 +319,7 @@ void RegisterFlagBuiltins(BuiltinRegistry& r) {
   t.change_det("create_prolog_flag", 3, [](Ctx& c) {
     Machine& m = M(c);
     AtomId f = NeedAtom(c, ArgCell(c, 0));
+    PinAtom(f);
     std::lock_guard<std::mutex> lock(m.program()->flag_mu);
     m.program()->user_flags.insert_or_assign(f, OwnedTerm::Copy(TermRef(&m.heap(), m.args()[1])));
     return true;

@@ -222,7 +222,12 @@ Outcome Length(Ctx& c) {
         m.ThrowResource(Atoms().memory);
       m.Charge(static_cast<size_t>(extra) * 4 * sizeof(Cell));
       std::vector<Cell> fresh;
-      for (int64_t i = 0; i < extra; ++i) fresh.push_back(m.NewVar());
+      fresh.reserve(static_cast<size_t>(extra));
+      m.heap().reserve(m.heap().size() + 4 * static_cast<size_t>(extra));
+      for (int64_t i = 0; i < extra; ++i) {
+        PollWork();  // length(L, 1000000) makes its million variables in here
+        fresh.push_back(m.NewVar());
+      }
       return m.Unify(tail, m.NewList(fresh, MakeAtomCell(Atoms().nil))) ? Outcome::kTrue
                                                                         : Outcome::kFail;
     }
@@ -237,7 +242,10 @@ Outcome Length(Ctx& c) {
   // Each answer builds k cells: polled, as no inference is made in here.
   PollWork(static_cast<uint64_t>(k) / 4);
   std::vector<Cell> fresh;
-  for (int64_t i = 0; i < k; ++i) fresh.push_back(m.NewVar());
+  for (int64_t i = 0; i < k; ++i) {
+    PollWork();
+    fresh.push_back(m.NewVar());
+  }
   if (!m.Unify(tail, m.NewList(fresh, MakeAtomCell(Atoms().nil)))) return Outcome::kFail;
   if (!m.Unify(m.args()[1], MakeIntCell(static_cast<int64_t>(items.size()) + k)))
     return Outcome::kFail;

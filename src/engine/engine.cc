@@ -282,6 +282,8 @@ Result<Query> Engine::StartQuery(std::string_view goal, QueryOptions options) {
   Query q;
   q.m_ = std::make_unique<Machine>(program_.get(), this, std::move(options));
   Machine& m = *q.m_;
+  // The goal text's atoms are the query's own, freed with it.
+  internal::AtomScopeGuard atoms(&m.atom_scope());
   internal::Reader reader(goal, program_->ops(), m.read_options());
   internal::ReadTerm rt;
   internal::SyntaxError err;

@@ -4,6 +4,7 @@
 // between goals (see machine.h for the roots). Live cells keep their order,
 // so choicepoint heap marks become the number of live cells below them.
 #include <bit>
+#include <chrono>
 
 #include "engine/machine.h"
 
@@ -41,8 +42,20 @@ void Machine::Collect() {
         break;
     }
   };
+  // Marking millions of live cells takes long on a loaded machine; it only
+  // sets bits aside, so it can stop for the query's deadline or cancel
+  // (not for memory: collecting is how the heap gets back under budget).
+  uint64_t visited = 0;
+  auto poll = [&] {
+    if ((++visited & 0xFFFF) != 0) return;
+    if (options_.limits.cancel != nullptr &&
+        options_.limits.cancel->load(std::memory_order_relaxed))
+      ThrowResource(Atoms().cancelled);
+    if (has_deadline_ && std::chrono::steady_clock::now() > deadline_) ThrowResource(Atoms().time);
+  };
   auto drain = [&] {
     while (!stack.empty()) {
+      poll();
       uint64_t i = stack.back();
       stack.pop_back();
       visit(heap_[i]);

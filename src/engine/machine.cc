@@ -118,6 +118,8 @@ Machine::~Machine() {
   program_->UnregisterQuery(query_gen_);
   GiveCached(heap_, tls_buffers.heap);
   GiveCached(trail_, tls_buffers.trail);
+  // Last: nothing of this query refers to its atoms any more.
+  ReleaseAtoms(&atom_scope_);
 }
 
 void Machine::SetGoal(Cell goal) {
@@ -143,6 +145,13 @@ Cell Machine::NewList(const std::vector<Cell>& items, Cell tail) {
   const Cell dot = MakeFunctorCell(Atoms().dot, 2);
   Cell* out = heap_.data() + base;
   for (size_t k = 0; k < n; ++k) {
+    // A builtin's million-element result is seconds of work on a loaded
+    // machine; a poll that throws leaves cells above every choice point's
+    // heap top, dropped by the unwinding.
+    if ((k & (kWorkPerPoll - 1)) == kWorkPerPoll - 1) {
+      PollWork(kWorkPerPoll);
+      out = heap_.data() + base;
+    }
     out[3 * k] = dot;
     out[3 * k + 1] = items[k];
     out[3 * k + 2] = k + 1 < n ? MakeStrCell(base + 3 * (k + 1)) : tail;
@@ -190,11 +199,12 @@ void Machine::PopCp() {
     // Abandoned evaluation (cut or exception): forget the partial table.
     size_t id = cp.aux;
     if (!table_stack_.empty() && table_stack_.back() == id) table_stack_.pop_back();
-    for (auto it = table_index_.begin(); it != table_index_.end(); ++it) {
-      if (it->second == id) {
-        table_index_.erase(it);
-        break;
-      }
+    // By key: a scan of the index per abandoned table made unwinding 20,000
+    // nested evaluations (a time limit inside a right-recursive chain) take
+    // seconds after the error was raised.
+    if (id < tables_.size()) {
+      auto it = table_index_.find(tables_[id]->key);
+      if (it != table_index_.end() && it->second == id) table_index_.erase(it);
     }
   }
   cps_.pop_back();
@@ -1365,6 +1375,9 @@ bool Machine::CollectSolution() {
 bool Machine::AddTableAnswer() {
   size_t id = static_cast<size_t>(IntOf(Deref(args_[0])));
   Table& t = *tables_[id];
+  // The variant key, its hash and a copy per answer: more than an
+  // inference costs, so this polls as well (every 64 answers at most).
+  PollWork(64);
   variant_key_.clear();
   VariantKey(heap_, args_[1], variant_key_);
   if (t.seen.try_emplace(variant_key_, true).second) {
@@ -1430,6 +1443,7 @@ bool Machine::TabledCall(Predicate* p, uint32_t n) {
       // A recursive variant call: consume the answers found so far; every
       // table evaluated above it now depends on it.
       for (size_t i = table_stack_.size(); i-- > 0;) {
+        PollWork();
         if (table_stack_[i] == id) break;
         tables_[table_stack_[i]]->depends_on_older = true;
       }
@@ -1439,6 +1453,7 @@ bool Machine::TabledCall(Predicate* p, uint32_t n) {
   } else {
     id = tables_.size();
     tables_.push_back(std::make_unique<Table>());
+    tables_.back()->key = key;
     table_index_.emplace(std::move(key), id);
   }
   Table& t = *tables_[id];
@@ -1553,7 +1568,10 @@ bool Machine::NextTableIteration(ChoicePoint& cp) {
     t.state = Table::kIncomplete;
   } else {
     t.state = Table::kComplete;
+    // Once per completed table over every later one: 20,000 nested tables
+    // (a right-recursive chain) make this seconds of work in one step.
     for (size_t j = id + 1; j < tables_.size(); ++j) {
+      PollWork();
       if (tables_[j]->state == Table::kIncomplete) tables_[j]->state = Table::kComplete;
     }
   }
@@ -1574,8 +1592,9 @@ bool Machine::NextTableAnswer(ChoicePoint& cp) {
   } else {
     cp.pos = i + 1;
   }
-  // A fixpoint iteration returns every answer so far without an inference of its own.
-  PollWork(8);
+  // A fixpoint iteration returns every answer so far without an inference
+  // of its own; each answer is a copy: a poll every 64 answers at most.
+  PollWork(64);
   Cell answer = CopyTermInto(t.store, t.answers[i], heap_);
   return Unify(heap_[block + 1], answer);
 }
@@ -1661,7 +1680,9 @@ Machine::RunResult Machine::Run() {
   struct PollScope {
     LimitPoll saved;
     Machine* m;
-    explicit PollScope(Machine* machine) : saved(ThreadLimitPoll()), m(machine) {
+    AtomScopeGuard atoms;  // atoms made here are this query's (freed with it unless kept)
+    explicit PollScope(Machine* machine)
+        : saved(ThreadLimitPoll()), m(machine), atoms(&machine->atom_scope_) {
       ThreadLimitPoll() = {
           [](void* ctx) { static_cast<Machine*>(ctx)->PollLimits(); }, m,
           [](void* ctx, size_t bytes) { static_cast<Machine*>(ctx)->Charge(bytes); }, 0};
@@ -1692,6 +1713,9 @@ Machine::RunResult Machine::Run() {
           return RunResult::kTrue;
         }
         if (heap_.size() > gc_threshold_) {
+          // Collecting a large heap takes long and cannot stop half-way:
+          // not for a query already past its limit.
+          PollLimits();
           Collect();
           CheckMemory();
           // A collection of a large heap takes a while: the deadline may have passed in it.

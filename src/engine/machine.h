@@ -141,6 +141,7 @@ struct Table {
   Store store;
   std::vector<Cell> answers;
   std::unordered_map<std::string, bool> seen;
+  std::string key;  // its variant key in table_index_
   bool depends_on_older = false;
   size_t leader_depth = 0;
 };
@@ -233,6 +234,7 @@ class Machine {
   // Output.
   void Write(std::string_view text);
   std::vector<std::string>& captures() { return captures_; }
+  AtomScope& atom_scope() { return atom_scope_; }
   void Flush();
 
   // Reads and writes with this engine's operators and flags.
@@ -419,6 +421,7 @@ class Machine {
   bool occurs_check_call_ = false;                         // inside UnifyWithOccursCheck
   size_t program_bytes_ = 0;      // clauses asserted and atoms made by earlier Run()s
   uint64_t atom_bytes_mark_ = 0;  // ThreadAtomBytes() when this Run() began
+  AtomScope atom_scope_;          // the atoms this query interned, released with it
   size_t table_bytes_ = 0;        // cells of all tables' answer stores, in bytes
   std::unordered_map<AtomId, OwnedTerm> local_globals_;
 };

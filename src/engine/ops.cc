@@ -92,6 +92,7 @@ OpDef OpTable::Lookup(AtomId name) const {
 }
 
 void OpTable::Add(AtomId name, int priority, OpType type) {
+  PinAtom(name);  // the table outlives the query that called op/3
   std::unique_lock lock(mu_);
   OpDef& d = ops_[name];
   if (IsPrefixType(type)) {

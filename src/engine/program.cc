@@ -44,6 +44,7 @@ Predicate* Program::Lookup(AtomId name, uint32_t arity) {
   std::unique_lock lock(preds_mu_);
   auto& slot = preds_[key];
   if (!slot) {
+    PinAtom(name);
     slot = std::make_unique<Predicate>();
     slot->name = name;
     slot->arity = arity;
@@ -346,6 +347,8 @@ ClauseError Program::AddClause(
 
   std::unique_ptr<Clause> clause = CopyClause(s, head, body);
   if (clause == nullptr) return refuse(ClauseError::Kind::kCyclic, term, nullptr);
+  // The clause outlives the query that asserted it: so do its atoms.
+  PinCells(clause->cells.data(), clause->cells.size());
   CompileHead(*clause);
 
   AtomId name = head.tag == kAtom ? AtomOf(head) : AtomOf(s[head.value]);

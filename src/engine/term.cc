@@ -67,11 +67,20 @@ OwnedTerm::OwnedTerm() : root_(internal::MakeAtomCell(internal::Atoms().nil)) {}
 
 bool TermRef::IsAcyclic() const { return store_ == nullptr || internal::IsAcyclic(*store_, cell_); }
 
+namespace {
+// An OwnedTerm may outlive the query whose atoms it holds: they are pinned.
+OwnedTerm Pinned(internal::CellVec cells, Cell root) {
+  internal::PinCells(cells.data(), cells.size());
+  internal::PinCells(&root, 1);
+  return OwnedTerm(std::move(cells), root);
+}
+}  // namespace
+
 OwnedTerm OwnedTerm::Copy(TermRef term) {
   internal::CellVec cells;
   Cell root = term.cell();
   if (term.store() != nullptr) root = internal::CopyTermInto(*term.store(), term.cell(), cells);
-  return OwnedTerm(std::move(cells), root);
+  return Pinned(std::move(cells), root);
 }
 OwnedTerm OwnedTerm::Finite(TermRef term) {
   if (term.store() == nullptr || term.IsAcyclic()) return Copy(term);
@@ -94,9 +103,10 @@ OwnedTerm OwnedTerm::Finite(TermRef term) {
   cells.push_back(internal::MakeFunctorCell(internal::Intern("@"), 2));
   cells.push_back(tmpl);
   cells.push_back(list);
-  return OwnedTerm(std::move(cells), internal::MakeStrCell(root));
+  return Pinned(std::move(cells), internal::MakeStrCell(root));
 }
 OwnedTerm OwnedTerm::Atom(std::string_view name) {
+  internal::AtomScopeGuard pin(nullptr);
   return OwnedTerm({}, internal::MakeAtomCell(internal::Intern(name)));
 }
 OwnedTerm OwnedTerm::Int(int64_t value) { return OwnedTerm({}, internal::MakeIntCell(value)); }
@@ -112,6 +122,7 @@ OwnedTerm OwnedTerm::Var() {
 }
 OwnedTerm OwnedTerm::Compound(std::string_view name, const std::vector<OwnedTerm>& args) {
   if (args.empty()) return Atom(name);
+  internal::AtomScopeGuard pin(nullptr);
   internal::CellVec cells;
   cells.push_back(
       internal::MakeFunctorCell(internal::Intern(name), static_cast<uint32_t>(args.size())));

@@ -16,6 +16,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <thread>
 
@@ -51,6 +52,11 @@ class LimitsTest : public EngineFixture {
       nat(0).
       nat(N) :- nat(M), N is M + 1.
       :- dynamic big/2.
+      % Right recursion over a 20,000-step chain: one table per suffix.
+      :- table chain/1.
+      chain(X) :- link(X, _).
+      chain(X) :- link(X, Y), chain(Y).
+      link(N, M) :- between(1, 20000, N), M is N + 1.
     )");
   }
 
@@ -147,6 +153,67 @@ TEST_F(LimitsTest, TimeLimitHoldsInsideLongBuiltins) {
        "numlist(1, 200000, L), between(1, inf, _), "
        "term_to_atom(L, _), fail",
        "time", 300},
+  };
+  for (const LimitCase& k : cases) {
+    SCOPED_TRACE(k.name);
+    const int64_t ms = Run(k);
+    EXPECT_LT(ms, k.timeout_ms + kSlackMs) << k.name;
+  }
+}
+
+// Builtins that build a million-element result inside one call (issue 13:
+// atom_codes of a 1M-char atom ran 262 ms past a 300 ms limit, tabling
+// 142 ms): the list building itself polls, and so does the check before a
+// garbage collection. Long texts come from one format/2 call (polled).
+TEST_F(LimitsTest, TimeLimitHoldsWhileBuildingLongResults) {
+  const LimitCase cases[] = {
+      {"atom_codes of a 1M atom",
+       "format(atom(A), '~*c', [1000000, 0'a]), between(1, inf, _), atom_codes(A, _), fail", "time",
+       300},
+      {"atom_chars of a 1M atom",
+       "format(atom(A), '~*c', [1000000, 0'a]), between(1, inf, _), atom_chars(A, _), fail", "time",
+       300},
+      {"string_codes of a 1M string",
+       "format(string(S), '~*c', [1000000, 0'a]), between(1, inf, _), string_codes(S, _), fail",
+       "time", 300},
+      {"string_chars of a 1M string",
+       "format(string(S), '~*c', [1000000, 0'a]), between(1, inf, _), string_chars(S, _), fail",
+       "time", 300},
+      {"atom_codes from a 1M list",
+       "format(atom(A), '~*c', [1000000, 0'a]), atom_codes(A, L), between(1, inf, _), "
+       "atom_codes(_, L), fail",
+       "time", 300},
+      {"atom_chars from a 1M list",
+       "format(atom(A), '~*c', [1000000, 0'a]), atom_chars(A, L), between(1, inf, _), "
+       "atom_chars(_, L), fail",
+       "time", 300},
+      {"atom_string of a 1M atom",
+       "format(atom(A), '~*c', [1000000, 0'a]), between(1, inf, _), atom_string(A, S), "
+       "string_length(S, _), fail",
+       "time", 300},
+      {"atom_concat of 1M atoms",
+       "format(atom(A), '~*c', [1000000, 0'a]), between(1, inf, _), atom_concat(A, A, B), "
+       "atom_length(B, _), fail",
+       "time", 300},
+      {"upcase_atom of a 1M atom",
+       "format(atom(A), '~*c', [1000000, 0'a]), between(1, inf, _), upcase_atom(A, _), fail",
+       "time", 300},
+      {"split_string of a 1M string",
+       "length(L, 200000), maplist(=(\"ab\"), L), atomic_list_concat(L, ',', A), "
+       "between(1, inf, _), split_string(A, \",\", \"\", _), fail",
+       "time", 300},
+      {"atomic_list_concat split",
+       "length(L, 200000), maplist(=(ab), L), atomic_list_concat(L, ',', A), "
+       "between(1, inf, _), atomic_list_concat(_, ',', A), fail",
+       "time", 300},
+      {"length of a 1M list", "between(1, inf, _), length(_, 1000000), fail", "time", 300},
+      {"numlist of 1M", "between(1, inf, _), numlist(1, 1000000, _), fail", "time", 300},
+      {"term_to_atom reading a long list",
+       "numlist(1, 100000, L), term_to_atom(L, A), between(1, inf, _), "
+       "term_to_atom(_, A), fail",
+       "time", 300},
+      {"tabling of a long chain", "between(1, inf, _), chain(_), fail", "time", 300},
+      {"tabling, then all answers", "nat(N), N > 100000000", "time", 300},
   };
   for (const LimitCase& k : cases) {
     SCOPED_TRACE(k.name);
@@ -285,6 +352,100 @@ TEST_F(IsolatedQueryTest, GlobalsArePrivate) {
   EXPECT_EQ(Isolated("nb_getval(shared, V)"), "V = 1");  // shared ones are readable
   EXPECT_EQ(Isolated("nb_setval(shared, 2), nb_getval(shared, V)"), "V = 2");
   EXPECT_EQ(Once("nb_getval(shared, V)"), "V = 1");  // and stay unchanged
+}
+
+}  // namespace
+}  // namespace somkb::engine
+namespace somkb::engine {
+namespace {
+
+// Atom collection (issue 13): atoms a query makes are freed when it ends,
+// so a service answering fresh atoms for hours keeps a flat atom table;
+// atoms that reach the program (assert, op, flags, globals) stay.
+class AtomGcTest : public testing::EngineFixture {
+ protected:
+  int64_t Atoms() {
+    std::string a = Once("statistics(atoms, N)");
+    return std::stoll(a.substr(a.find('=') + 1));
+  }
+  static size_t RssBytes() {
+    std::FILE* f = std::fopen("/proc/self/statm", "r");
+    if (f == nullptr) return 0;
+    long pages = 0, rss = 0;
+    const int n = std::fscanf(f, "%ld %ld", &pages, &rss);
+    std::fclose(f);
+    return n == 2 ? static_cast<size_t>(rss) * 4096 : 0;
+  }
+};
+
+TEST_F(AtomGcTest, FreshAtomsOfFinishedQueriesAreFreed) {
+  // 100k queries, each making two atoms of ~200 bytes never seen before
+  // (10 k pairs in the first pass give the baseline: allocator arenas settle).
+  const std::string pad(200, 'p');
+  auto run = [&](int from, int to) {
+    for (int i = from; i < to; ++i) {
+      const std::string goal = "atom_concat(" + pad + ", " + std::to_string(i) +
+                               ", A), atom_concat(A, x, B), atom_length(B, L)";
+      ASSERT_EQ(Once(goal), "A = " + pad + std::to_string(i) + ", B = " + pad + std::to_string(i) +
+                                "x, L = " + std::to_string(201 + std::to_string(i).size()))
+          << i;
+    }
+  };
+  run(0, 10000);
+  const int64_t atoms0 = Atoms();
+  const size_t rss0 = RssBytes();
+  run(10000, 100000);
+  const int64_t atoms1 = Atoms();
+  const size_t rss1 = RssBytes();
+  std::printf(
+      "[ atoms ] after 10k queries: %lld atoms, RSS %.1f MiB; after 100k: %lld atoms, RSS %.1f "
+      "MiB\n",
+      static_cast<long long>(atoms0), rss0 / 1048576.0, static_cast<long long>(atoms1),
+      rss1 / 1048576.0);
+  EXPECT_EQ(atoms1, atoms0);
+  // Kept, 180k such atoms would be over 40 MiB.
+  if (rss0 != 0) {
+    EXPECT_LT(rss1, rss0 + (8u << 20));
+  }
+}
+
+TEST_F(AtomGcTest, AtomsThatReachTheProgramSurvive) {
+  Load(":- dynamic kept/1.");
+  for (int i = 0; i < 50; ++i) {
+    const std::string n = std::to_string(i);
+    Once("atom_concat(kept_atom_, " + n + ", A), assertz(kept(A)), atom_concat(gone_, " + n +
+         ", _)");
+    Once("atom_concat(global_atom_, " + n + ", A), nb_setval(A, f(A)), atom_concat(op_, " + n +
+         ", O), op(700, xfx, O)");
+    Once("atom_concat(flag_, " + n + ", F), atom_concat(val_, " + n +
+         ", V), create_prolog_flag(F, V, [])");
+  }
+  // Churn: other queries make (and free) many atoms, reusing freed slots.
+  for (int i = 0; i < 2000; ++i) Once("atom_concat(churn_, " + std::to_string(i) + ", _)");
+  EXPECT_EQ(
+      Once("findall(X, kept(X), L), length(L, N), L = [F|_], last(L, Z)"),
+      "L = " + std::string("[") +
+          [] {
+            std::string l;
+            for (int i = 0; i < 50; ++i)
+              l += (i ? "," : "") + std::string("kept_atom_") + std::to_string(i);
+            return l;
+          }() +
+          "], N = 50, F = kept_atom_0, Z = kept_atom_49");
+  EXPECT_EQ(Once("nb_getval(global_atom_7, V)"), "V = f(global_atom_7)");
+  EXPECT_EQ(Once("X = (a op_9 b), X =.. L"), "X = (a op_9 b), L = [op_9,a,b]");
+  EXPECT_EQ(Once("current_prolog_flag(flag_3, V)"), "V = val_3");
+  // The query's own fresh atoms are there for its answers, and for its next solutions.
+  auto q = engine_->StartQuery("between(1, 3, I), atom_concat(sol_, I, A)");
+  ASSERT_TRUE(q.ok());
+  for (int i = 1; i <= 3; ++i) {
+    auto r = q->Next();
+    ASSERT_TRUE(r.ok() && *r);
+    Once("atom_concat(sol_, 1, _), atom_concat(other_, " + std::to_string(i) + ", _)");
+    EXPECT_EQ(q->value("A").AtomText(), "sol_" + std::to_string(i));
+  }
+  // A name interned again after it was freed is the same text.
+  EXPECT_EQ(Once("atom_concat(gone_, 3, A), atom_length(A, N)"), "A = gone_3, N = 6");
 }
 
 }  // namespace

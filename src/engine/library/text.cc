@@ -222,6 +222,7 @@ TermRef MakeChars(CallContext& c, std::string_view text) {
   items.reserve(cps.size());
   std::string one;
   for (char32_t cp : cps) {
+    internal::PollWork();
     one.clear();
     AppendUtf8(cp, &one);
     items.push_back(c.MakeAtom(one));
@@ -234,6 +235,7 @@ std::string CodesToText(CallContext& c, TermRef list) {
   std::string out;
   out.reserve(items.size());
   for (TermRef e : items) {
+    internal::PollWork();
     if (e.IsVar()) c.ThrowInstantiationError();
     if (!e.IsInt() || !IsCharCode(e.IntValue())) c.ThrowRepresentationError("character_code");
     AppendUtf8(static_cast<char32_t>(e.IntValue()), &out);
@@ -246,6 +248,7 @@ std::string CharsToText(CallContext& c, TermRef list) {
   std::string out;
   out.reserve(items.size());
   for (TermRef e : items) {
+    internal::PollWork();
     if (e.IsVar()) c.ThrowInstantiationError();
     if (!e.IsAtom() || Utf8Length(e.AtomText()) != 1) c.ThrowTypeError("character", e);
     out.append(e.AtomText());
