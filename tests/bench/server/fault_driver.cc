@@ -4,9 +4,11 @@
 // asserted; tests/server/faults_test.cc keeps short versions). Each phase
 // runs a server over a durable KB in a child process on a private socket:
 //  mix    --clients clients (default 64) for --seconds mix asks (the paper
-//         query, an all-pairs holds/2 ask, an rdf scan) and tells (1 in 5);
-//         prints asks/s, tells/s, p50/p99 per kind, the server's resident
-//         memory at start and end, and the errors (goal: 0, RSS flat).
+//         query, an all-pairs holds/2 ask, an rdf scan, an ask making atoms
+//         never seen before) and tells (1 in 5); prints asks/s, tells/s,
+//         p50/p99 per kind, the server's resident memory at start, middle
+//         and end, its atom count at start and end, and the errors (goal: 0,
+//         RSS and atoms flat).
 //  kill   --rounds rounds of 8 concurrent tell streams, the server killed
 //         (SIGKILL) at a random moment; after each restart every acknowledged
 //         tell must be there (prints rounds, tells, lost: goal 0).
@@ -141,6 +143,18 @@ int64_t CountInFile(const std::string& db) {
   return all->at(0).bindings[0].value.integer;
 }
 
+// The server's atom table size (statistics(atoms, N)), -1 when the ask fails.
+long AtomCount(Client& client) {
+  AskRequest req;
+  req.query = "statistics(atoms, N)";
+  long n = -1;
+  auto r = client.Ask(req, [&](const ordered_json& sol) {
+    n = sol["N"].get<long>();
+    return true;
+  });
+  return r.ok() ? n : -1;
+}
+
 int MixPhase(const Args& a) {
   const std::string db = a.dir + "/mix.db", sock = a.dir + "/mix.sock";
   {
@@ -153,8 +167,10 @@ int MixPhase(const Args& a) {
   pid_t pid = ForkServer(db, sock, 0, 0);
   if (!ConnectTo(sock, pid)) return 1;
   const long rss0 = RssKib(pid);
+  auto probe = ConnectTo(sock, pid);
+  const long atoms0 = probe ? AtomCount(*probe) : -1;
   struct Lat {
-    std::vector<double> paper, pairs, scan, tell;
+    std::vector<double> paper, pairs, scan, fresh, tell;
   };
   std::vector<Lat> lat(static_cast<size_t>(a.clients));
   std::atomic<int> errors{0};
@@ -183,6 +199,17 @@ int MixPhase(const Args& a) {
                                                 5)}});
           st = r.ok() ? somkb::Status::Ok() : r.status();
           into = &mine.tell;
+        } else if (pick == 9) {
+          // Atoms no ask made before, in the goal text and built by it: a
+          // service that never freed them would grow for ever.
+          AskRequest req;
+          const std::string tag = std::to_string(c) + "_" + std::to_string(i);
+          req.query = "atom_concat(somkb_fresh_" + tag + ", '_', P), between(1, 20, K), " +
+                      "atom_concat(P, K, A), atom_length(A, _), fail ; true";
+          req.timeout_ms = 30000;
+          auto r = client->Ask(req, [](const ordered_json&) { return true; });
+          st = r.ok() ? somkb::Status::Ok() : r.status();
+          into = &mine.fresh;
         } else {
           AskRequest req;
           req.query = pick < 6 ? kPaperQuery : pick < 8 ? kAllPairs : kScan;
@@ -204,15 +231,18 @@ int MixPhase(const Args& a) {
   for (auto& t : threads) t.join();
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
   const long rss1 = RssKib(pid);
+  const long atoms1 = probe ? AtomCount(*probe) : -1;
+  probe.reset();
   Stop(pid);
   Lat all;
   for (auto& l : lat) {
     all.paper.insert(all.paper.end(), l.paper.begin(), l.paper.end());
     all.pairs.insert(all.pairs.end(), l.pairs.begin(), l.pairs.end());
     all.scan.insert(all.scan.end(), l.scan.begin(), l.scan.end());
+    all.fresh.insert(all.fresh.end(), l.fresh.begin(), l.fresh.end());
     all.tell.insert(all.tell.end(), l.tell.begin(), l.tell.end());
   }
-  const size_t asks = all.paper.size() + all.pairs.size() + all.scan.size();
+  const size_t asks = all.paper.size() + all.pairs.size() + all.scan.size() + all.fresh.size();
   std::printf("mix: %d clients for %.1f s: %.0f asks/s, %.0f tells/s (5 triples each), errors %d\n",
               a.clients, wall, static_cast<double>(asks) / wall,
               static_cast<double>(all.tell.size()) / wall, errors.load());
@@ -223,12 +253,15 @@ int MixPhase(const Args& a) {
   row("paper query", all.paper);
   row("all pairs", all.pairs);
   row("rdf scan", all.scan);
+  row("fresh atoms", all.fresh);
   row("tell", all.tell);
   const long mid = rss_samples.empty() ? rss0 : rss_samples[rss_samples.size() / 2];
   std::printf(
       "  server RSS: start %ld KiB, middle %ld KiB, end %ld KiB (end/middle %.2f; goal: flat "
       "within 10%%)\n",
       rss0, mid, rss1, mid > 0 ? static_cast<double>(rss1) / static_cast<double>(mid) : 0.0);
+  std::printf("  server atoms: start %ld, end %ld (%zu asks made 22 new atoms each)\n", atoms0,
+              atoms1, all.fresh.size());
   return errors.load() == 0 ? 0 : 1;
 }
 
