@@ -274,6 +274,35 @@ TEST_F(IsolationTest, ReadOnlyConnectionRefusesItsWritesWhileOthersWrite) {
   EXPECT_EQ(bad.status().message().rfind("bad_field:", 0), 0u) << bad.status();
 }
 
+// Asks that make atoms never seen before leave the server's atom table as
+// it was (they are freed with each ask); an atom told in a clause, or
+// asserted into the KB from an ask, is kept and reads back the same.
+TEST_F(IsolationTest, FreshAtomsOfAsksAreFreedAndToldOnesKept) {
+  auto c = Connect();
+  ASSERT_TRUE(c);
+  ASSERT_TRUE(c->Call({{"op", "tell"}, {"clauses", "told_fresh(somkb_told_atom_1)."}}).ok());
+  ASSERT_EQ(Ask(*c, "rdf_assert(knowrob:'Cup_fresh_1500', rdf:type, knowrob:'Cup')").size(), 1u);
+  auto atoms = [&] {
+    auto sols = Ask(*c, "statistics(atoms, N)");
+    return sols.size() == 1 ? sols[0]["N"].get<int64_t>() : -1;
+  };
+  for (int i = 0; i < 20; ++i)  // the first asks intern what any ask needs
+    Ask(*c, "atom_concat(warm_, " + std::to_string(i) +
+                ", A), atom_concat(A, y, _), rdf(knowrob:'Cup_fresh_1500', _, _)");
+  const int64_t before = atoms();
+  for (int i = 0; i < 300; ++i) {
+    auto sols = Ask(*c, "atom_concat(somkb_fresh_" + std::to_string(i) +
+                            "_, x, P), atom_concat(P, y, A), rdf(knowrob:'Cup_fresh_1500', _, _)");
+    ASSERT_EQ(sols.size(), 1u) << i;
+    EXPECT_EQ(sols[0]["A"], "somkb_fresh_" + std::to_string(i) + "_xy");
+  }
+  EXPECT_EQ(atoms(), before);
+  auto told = Ask(*c, "told_fresh(X)");
+  ASSERT_EQ(told.size(), 1u);
+  EXPECT_EQ(told[0]["X"], "somkb_told_atom_1");
+  EXPECT_EQ(Ask(*c, "rdf(knowrob:'Cup_fresh_1500', rdf:type, knowrob:'Cup')").size(), 1u);
+}
+
 // Asks touch the server's files only when it was started with
 // --allow-file-access: without it rdf_load/rdf_save raise a permission_error
 // that names the flag; with it they work (consult stays refused: isolation).
