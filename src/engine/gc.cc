@@ -46,8 +46,8 @@ void Machine::Collect() {
   // sets bits aside, so it can stop for the query's deadline or cancel
   // (not for memory: collecting is how the heap gets back under budget).
   uint64_t visited = 0;
-  auto poll = [&] {
-    if ((++visited & 0xFFFF) != 0) return;
+  auto poll = [&](bool now = false) {
+    if ((++visited & 0xFFFF) != 0 && !now) return;
     if (options_.limits.cancel != nullptr &&
         options_.limits.cancel->load(std::memory_order_relaxed))
       ThrowResource(Atoms().cancelled);
@@ -91,6 +91,8 @@ void Machine::Collect() {
     }
   }
 
+  // The last point to stop: from here on the heap is rewritten.
+  poll(true);
   std::vector<uint64_t> prefix(bits.size(), 0);
   uint64_t acc = 0;
   for (size_t w = 0; w < bits.size(); ++w) {
