@@ -55,7 +55,7 @@ std::string EpisodeLine(const mapping::EpisodeOutcome& o) {
   if (!o.status.ok()) return o.dir + ": not recorded: " + o.status.message();
   std::string line = o.dir + ": " + mapping::JointModelTypeName(o.result->joint.type);
   if (o.record) {
-    line += (o.record->reused ? " confirmed " : " new ") + o.record->part_iri;
+    line += " " + mapping::EpisodeRecordVerb(*o.record) + " " + o.record->part_iri;
     if (!o.record->joint_iri.empty()) line += ", joint " + o.record->joint_iri;
     line += ", trajectory " + o.record->trajectory_iri;
   }

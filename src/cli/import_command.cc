@@ -337,7 +337,7 @@ int RunImport(ImportArgs& a, const CliContext& ctx) {
       else if (e.record)
         std::printf("episode %s: %s %s %s\n", e.dir.c_str(),
                     mapping::JointModelTypeName(e.result->joint.type),
-                    e.record->reused ? "confirmed" : "new", e.record->part_iri.c_str());
+                    mapping::EpisodeRecordVerb(*e.record).c_str(), e.record->part_iri.c_str());
       else
         std::printf("episode %s: %s (no --kb: not recorded)\n", e.dir.c_str(),
                     mapping::JointModelTypeName(e.result->joint.type));

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <optional>
+#include <set>
 
 #include "somkb/geometry/oriented_box.h"
 #include "somkb/reason/knowledge_base.h"
@@ -51,28 +52,40 @@ geometry::OrientedBox PartBox(const EpisodeResult& r,
                              : options.door_thickness_m);
 }
 
-struct Existing {
+// A box reaches the front's plane when it comes this close to it (m).
+constexpr double kPlaneSlack = 0.05;
+
+// A map object that the measured front may be, seen in the front's frame:
+// its box's rectangle across the front's width (u) and height (v) axes,
+// measured from the front's centre, and how much of each rectangle the other
+// covers.
+struct Candidate {
   std::string iri;
-  double iou = 0.0;
-  std::string container;
+  geometry::OrientedBox box;
+  double iou = 0.0;  // 3-D, the front made as deep as the candidate
+  double u0 = 0, u1 = 0, v0 = 0, v1 = 0;
+  bool in_plane = false;   // its box reaches the front's plane
+  double of_theirs = 0.0;  // the share of its rectangle the front covers
+  double of_ours = 0.0;    // the share of the front's rectangle it covers
 };
 
-// The map's object whose box overlaps the measured front most, above
-// `min_iou`. Each candidate is compared with the front made as deep as the
-// candidate is along the front's normal, so that a front the map took for a
-// door (a thin board) still matches the drawer the episode found, and the
-// other way round. Containers are not candidates: a drawer's box lies inside
-// its cupboard's.
-Result<std::optional<Existing>> FindExisting(const reason::KnowledgeBase& kb,
-                                             const MeasuredFront& front,
-                                             double min_iou) {
+// The map's objects that may be the measured front: not containers (a
+// drawer's box lies inside its cupboard's) and not handles (they lie inside
+// the front they belong to). Each is compared with the front made as deep as
+// the candidate is along the front's normal, so that a front the map took for
+// a door (a thin board) still matches the drawer the episode found, and the
+// other way round.
+Result<std::vector<Candidate>> Candidates(const reason::KnowledgeBase& kb,
+                                          const MeasuredFront& front) {
   SOMKB_ASSIGN_OR_RETURN(
       auto solutions,
       kb.AskAll("findall(X, rdf_has(_, knowrob:objectActedOn, X), Xs), sort(Xs, Os), "
                 "member(O, Os), object_extents(O, D, W, H), current_object_pose(O, P), "
                 "\\+ rdfs_individual_of(O, knowrob:'Cupboard'), "
-                "\\+ rdfs_individual_of(O, knowrob:'Cabinet-PieceOfFurniture')"));
-  std::optional<Existing> best;
+                "\\+ rdfs_individual_of(O, knowrob:'Cabinet-PieceOfFurniture'), "
+                "\\+ rdfs_individual_of(O, knowrob:'Handle')"));
+  std::vector<Candidate> out;
+  const double ours_area = front.width_m * front.height_m;
   for (const auto& s : solutions) {
     const reason::Value* o = Binding(s, "O");
     const reason::Value* p = Binding(s, "P");
@@ -95,24 +108,156 @@ Result<std::optional<Existing>> FindExisting(const reason::KnowledgeBase& kb,
       size(k) = x.value_or(0.0);
     }
     if (!ok || !(size.prod() > 0.0)) continue;
-    const geometry::OrientedBox theirs = geometry::OrientedBox::FromRowMajor(m, size);
+    Candidate c;
+    c.iri = o->text;
+    c.box = geometry::OrientedBox::FromRowMajor(m, size);
     double depth = 0.0;
     for (int k = 0; k < 3; ++k)
-      depth += std::fabs(theirs.pose.linear().col(k).dot(front.normal)) * size(k);
-    const double iou = geometry::IoU(theirs, FrontSlab(front, std::max(depth, 1e-3)));
-    if (iou > min_iou && (!best || iou > best->iou)) best = Existing{o->text, iou, {}};
+      depth += std::fabs(c.box.pose.linear().col(k).dot(front.normal)) * size(k);
+    c.iou = geometry::IoU(c.box, FrontSlab(front, std::max(depth, 1e-3)));
+    double n0 = 1e9, n1 = -1e9;
+    c.u0 = c.v0 = 1e9;
+    c.u1 = c.v1 = -1e9;
+    for (const Eigen::Vector3d& q : c.box.Corners()) {
+      const Eigen::Vector3d d = q - front.centre;
+      c.u0 = std::min(c.u0, d.dot(front.width_axis));
+      c.u1 = std::max(c.u1, d.dot(front.width_axis));
+      c.v0 = std::min(c.v0, d.dot(front.height_axis));
+      c.v1 = std::max(c.v1, d.dot(front.height_axis));
+      n0 = std::min(n0, d.dot(front.normal));
+      n1 = std::max(n1, d.dot(front.normal));
+    }
+    c.in_plane = n0 <= kPlaneSlack && n1 >= -kPlaneSlack;
+    const double iu = std::min(c.u1, 0.5 * front.width_m) - std::max(c.u0, -0.5 * front.width_m);
+    const double iv = std::min(c.v1, 0.5 * front.height_m) - std::max(c.v0, -0.5 * front.height_m);
+    const double inter = std::max(iu, 0.0) * std::max(iv, 0.0);
+    const double theirs_area = (c.u1 - c.u0) * (c.v1 - c.v0);
+    if (theirs_area > 0.0) c.of_theirs = inter / theirs_area;
+    if (ours_area > 0.0) c.of_ours = inter / ours_area;
+    out.push_back(std::move(c));
   }
-  if (best) {
-    // The interpretation calls a body with doors a Cupboard, one holding only
-    // drawers a Cabinet-PieceOfFurniture; either contains the part.
-    SOMKB_ASSIGN_OR_RETURN(
-        auto wholes, kb.AskAll("rdf_has(C, knowrob:properPhysicalParts, '" + best->iri +
-                               "'), once((rdfs_individual_of(C, knowrob:'Cupboard') ; "
-                               "rdfs_individual_of(C, knowrob:'Cabinet-PieceOfFurniture')))"));
-    if (!wholes.empty())
-      if (const reason::Value* c = Binding(wholes.front(), "C")) best->container = c->text;
+  return out;
+}
+
+// The container of a part: the interpretation calls a body with doors a
+// Cupboard, one holding only drawers a Cabinet-PieceOfFurniture.
+Result<std::string> ContainerOf(const reason::KnowledgeBase& kb, const std::string& part) {
+  SOMKB_ASSIGN_OR_RETURN(auto wholes,
+                         kb.AskAll("rdf_has(C, knowrob:properPhysicalParts, '" + part +
+                                   "'), once((rdfs_individual_of(C, knowrob:'Cupboard') ; "
+                                   "rdfs_individual_of(C, knowrob:'Cabinet-PieceOfFurniture')))"));
+  if (!wholes.empty())
+    if (const reason::Value* c = Binding(wholes.front(), "C")) return c->text;
+  return std::string();
+}
+
+// How the episode's front relates to the map's fronts.
+struct Match {
+  enum class Kind { kNew, kSame, kMerge, kSplit };
+  Kind kind = Kind::kNew;
+  Candidate part;                 // kSame, kMerge: the front that becomes the part;
+                                  // kSplit: the front the moved part came out of
+  std::vector<Candidate> merged;  // kMerge: the other fronts that moved with it
+  double r0 = 0, r1 = 0;          // kSplit: the rest's interval along split_axis
+  bool split_along_width = true;
+};
+
+// Merge: two or more fronts each lie mostly inside the moved front and
+// together cover most of it. Split: the moved front lies inside one front
+// that reaches well past it (what is left is at least a narrow door wide).
+// Otherwise the front of the largest IoU above the threshold is the part.
+Match Classify(const std::vector<Candidate>& cands,
+               const MeasuredFront& front,
+               const EpisodeRecordOptions& o) {
+  Match out;
+  std::vector<Candidate> inside;
+  double covered = 0.0;
+  for (const Candidate& c : cands)
+    if (c.in_plane && c.of_theirs >= o.merge_inside && c.of_ours >= o.merge_min_share) {
+      inside.push_back(c);
+      covered += c.of_ours;
+    }
+  if (inside.size() >= 2 && covered >= o.merge_cover) {
+    std::sort(inside.begin(), inside.end(),
+              [](const Candidate& a, const Candidate& b) { return a.of_ours > b.of_ours; });
+    out.kind = Match::Kind::kMerge;
+    out.part = inside.front();
+    out.merged.assign(inside.begin() + 1, inside.end());
+    return out;
   }
-  return best;
+  const Candidate* host = nullptr;
+  for (const Candidate& c : cands)
+    if (c.in_plane && c.of_ours >= o.split_inside && c.of_theirs <= o.split_max_share &&
+        (host == nullptr || c.of_ours > host->of_ours))
+      host = &c;
+  if (host != nullptr) {
+    // The rest: the larger of the host's four strips beyond the front's edges.
+    const double hw = 0.5 * front.width_m, hh = 0.5 * front.height_m;
+    const double strips[4] = {-hw - host->u0, host->u1 - hw, -hh - host->v0, host->v1 - hh};
+    const int k = static_cast<int>(std::max_element(strips, strips + 4) - strips);
+    if (strips[k] >= o.split_min_rest_m) {
+      out.kind = Match::Kind::kSplit;
+      out.part = *host;
+      out.split_along_width = k < 2;
+      if (k == 0) out.r0 = host->u0, out.r1 = -hw;
+      if (k == 1) out.r0 = hw, out.r1 = host->u1;
+      if (k == 2) out.r0 = host->v0, out.r1 = -hh;
+      if (k == 3) out.r0 = hh, out.r1 = host->v1;
+      return out;
+    }
+  }
+  const Candidate* best = nullptr;
+  for (const Candidate& c : cands)
+    if (c.iou > o.reuse_iou && (best == nullptr || c.iou > best->iou)) best = &c;
+  if (best != nullptr) {
+    out.kind = Match::Kind::kSame;
+    out.part = *best;
+  }
+  return out;
+}
+
+// Every statement about `object` and naming it, and those of its
+// perceptions and their pose matrices: what a front absorbed by a merge
+// leaves behind. Its parts other than its joints (its handles) are returned
+// in `parts` to be hung on the merged front.
+void AllAbout(const store::Snapshot& snap,
+              const std::string& object,
+              std::vector<som::Statement>* out,
+              std::vector<std::string>* parts) {
+  const auto id = snap.LookupIri(object);
+  if (!id) return;
+  auto take = [&](const store::QuadPattern& pattern) {
+    snap.Scan(pattern, [&](const store::Quad& q) {
+      out->push_back({snap.Get(q.s).ToTerm(), snap.Get(q.p).ToTerm(), snap.Get(q.o).ToTerm()});
+      return true;
+    });
+  };
+  const auto acted = snap.LookupIri(v::kObjectActedOn);
+  const auto occurs = snap.LookupIri(v::kEventOccursAt);
+  const auto part_of = snap.LookupIri(v::kProperPhysicalParts);
+  // Collected before they are scanned: scans are not nested.
+  std::vector<store::TermId> perceptions, matrices;
+  if (acted)
+    snap.Scan({.p = *acted, .o = *id}, [&](const store::Quad& q) {
+      perceptions.push_back(q.s);
+      return true;
+    });
+  if (occurs)
+    for (store::TermId pid : perceptions)
+      snap.Scan({.s = pid, .p = *occurs}, [&](const store::Quad& q) {
+        matrices.push_back(q.o);
+        return true;
+      });
+  for (store::TermId x : perceptions) take({.s = x});
+  for (store::TermId x : matrices) take({.s = x});
+  if (part_of)
+    snap.Scan({.s = *id, .p = *part_of}, [&](const store::Quad& q) {
+      const store::Term t = snap.Get(q.o).ToTerm();
+      if (t.kind == store::TermKind::kIri) parts->push_back(t.value);
+      return true;
+    });
+  take({.s = *id});
+  take({.o = *id});
 }
 
 // What the KB states of a part's joints (object_joint/3): every statement
@@ -123,6 +268,7 @@ Result<std::optional<Existing>> FindExisting(const reason::KnowledgeBase& kb,
 struct OldJoints {
   std::vector<som::Statement> statements;
   int count = 0;
+  std::vector<std::string> joints;
 };
 
 Result<OldJoints> OldJointsOf(reason::KnowledgeBase& kb, const std::string& part) {
@@ -144,6 +290,7 @@ Result<OldJoints> OldJointsOf(reason::KnowledgeBase& kb, const std::string& part
     const auto joint = id(j->text);
     if (!joint) continue;
     ++out.count;
+    out.joints.push_back(j->text);
     for (std::string_view p : {v::kDirection, v::kOrigin}) {
       const auto pid = id(p);
       if (!pid) continue;
@@ -185,7 +332,26 @@ Status EpisodeRecordOptions::Validate() const {
     return InvalidArgumentError("episode_kb: door_thickness_m must be positive");
   if (!(container_depth_m > 0.0))
     return InvalidArgumentError("episode_kb: container_depth_m must be positive");
+  for (const auto& [name, x] : {std::pair<const char*, double>{"merge_inside", merge_inside},
+                                {"merge_min_share", merge_min_share},
+                                {"merge_cover", merge_cover},
+                                {"split_inside", split_inside},
+                                {"split_max_share", split_max_share}})
+    if (!(x > 0.0 && x <= 1.0))
+      return InvalidArgumentError(std::string("episode_kb: ") + name +
+                                  " is a share of a front's area and must be in (0, 1]");
+  if (!(split_min_rest_m > 0.0))
+    return InvalidArgumentError("episode_kb: split_min_rest_m must be positive (e.g. 0.1)");
   return Status::Ok();
+}
+
+std::string EpisodeRecordVerb(const EpisodeRecord& record) {
+  if (!record.split_from.empty()) return "split from " + record.split_from;
+  if (record.merged.empty()) return record.reused ? "confirmed" : "new";
+  std::string out = "merged with ";
+  for (std::size_t i = 0; i < record.merged.size(); ++i)
+    out += (i > 0 ? ", " : "") + record.merged[i];
+  return out;
 }
 
 Result<EpisodeRecord> RecordEpisode(reason::KnowledgeBase& kb,
@@ -200,23 +366,81 @@ Result<EpisodeRecord> RecordEpisode(reason::KnowledgeBase& kb,
   if (!(box.size.prod() > 0.0) || !box.pose.matrix().allFinite())
     return InvalidArgumentError("episode_kb: episode " + r.dir +
                                 " measured no front (width or height 0); nothing to record");
-  SOMKB_ASSIGN_OR_RETURN(auto existing, FindExisting(kb, r.front, options.reuse_iou));
+  SOMKB_ASSIGN_OR_RETURN(const std::vector<Candidate> cands, Candidates(kb, r.front));
+  const Match match = Classify(cands, r.front, options);
+  const bool reuse = match.kind == Match::Kind::kSame || match.kind == Match::Kind::kMerge;
+  std::string container;
+  if (match.kind != Match::Kind::kNew) {
+    SOMKB_ASSIGN_OR_RETURN(container, ContainerOf(kb, match.part.iri));
+  }
   OldJoints old;
-  if (existing) {
-    SOMKB_ASSIGN_OR_RETURN(old, OldJointsOf(kb, existing->iri));
+  if (reuse) {
+    SOMKB_ASSIGN_OR_RETURN(old, OldJointsOf(kb, match.part.iri));
+  }
+  // A merge retracts the other fronts whole (their joints, perceptions and
+  // every statement naming them); their handles become the part's.
+  std::vector<som::Statement> absorbed;
+  std::vector<std::string> absorbed_parts;
+  for (const Candidate& c : match.merged) {
+    SOMKB_ASSIGN_OR_RETURN(OldJoints j, OldJointsOf(kb, c.iri));
+    for (som::Statement& st : j.statements) absorbed.push_back(std::move(st));
+    std::vector<std::string> parts;
+    AllAbout(kb.store().GetSnapshot(), c.iri, &absorbed, &parts);
+    for (const std::string& p : parts)
+      if (std::find(j.joints.begin(), j.joints.end(), p) == j.joints.end())
+        absorbed_parts.push_back(p);
+  }
+  // A split corrects the rest's size: its box shrinks to the strip beyond
+  // the moved front, along the rest's own axis that runs that way.
+  geometry::OrientedBox rest = match.part.box;
+  std::vector<som::Statement> rest_size;
+  if (match.kind == Match::Kind::kSplit) {
+    const Eigen::Vector3d along =
+        match.split_along_width ? r.front.width_axis : r.front.height_axis;
+    const double old_mid = match.split_along_width ? 0.5 * (match.part.u0 + match.part.u1)
+                                                   : 0.5 * (match.part.v0 + match.part.v1);
+    int k = 0;
+    for (int i = 1; i < 3; ++i)
+      if (std::fabs(rest.pose.linear().col(i).dot(along)) >
+          std::fabs(rest.pose.linear().col(k).dot(along)))
+        k = i;
+    rest.size(k) = match.r1 - match.r0;
+    rest.pose.translation() += (0.5 * (match.r0 + match.r1) - old_mid) * along;
+    const store::Snapshot snap = kb.store().GetSnapshot();
+    if (const auto id = snap.LookupIri(match.part.iri))
+      for (std::string_view p : {v::kDepthOfObject, v::kWidthOfObject, v::kHeightOfObject})
+        if (const auto pid = snap.LookupIri(p))
+          snap.Scan({.s = *id, .p = *pid}, [&](const store::Quad& q) {
+            rest_size.push_back(
+                {snap.Get(q.s).ToTerm(), snap.Get(q.p).ToTerm(), snap.Get(q.o).ToTerm()});
+            return true;
+          });
   }
 
   double closed_time = r.trajectory.front().timestamp;
   for (const auto& p : r.trajectory) closed_time = std::min(closed_time, p.timestamp);
+  // The boxes measured now must be the objects' current ones: their
+  // perceptions come after the map's (a simulator's episode clock may start
+  // before the capture's).
+  double box_time = closed_time;
+  if (match.kind != Match::Kind::kNew) {
+    SOMKB_ASSIGN_OR_RETURN(auto times,
+                           kb.AskAll("rdf_has(P, knowrob:objectActedOn, '" + match.part.iri +
+                                     "'), rdf_has(P, knowrob:startTime, T)"));
+    for (const auto& sol : times)
+      if (const reason::Value* t = Binding(sol, "T"))
+        if (const auto secs = v::SecondsOfTimePoint(t->text); secs && *secs >= box_time)
+          box_time = *secs + 1e-3;
+  }
 
   EpisodeRecord record;
   const Status written = kb.Record([&](som::Writer& w) -> Status {
     const std::string label = r.part_id.empty() ? std::string("part") : r.part_id;
-    if (existing) {
-      record.part_iri = existing->iri;
+    record.container_iri = container;
+    if (reuse) {
+      record.part_iri = match.part.iri;
       record.reused = true;
-      record.reuse_iou = existing->iou;
-      record.container_iri = existing->container;
+      record.reuse_iou = match.part.iou;
       record.replaced_joints = old.count;
       for (som::Statement& st : old.statements) w.Retract(std::move(st));
       // The episode corrects the class the map guessed: what slides is a
@@ -226,9 +450,22 @@ Result<EpisodeRecord> RecordEpisode(reason::KnowledgeBase& kb,
       w.Retract({store::Term::Iri(record.part_iri), store::Term::Iri(std::string(v::kRdfType)),
                  store::Term::Iri(wrong)});
       w.Relation(record.part_iri, v::kRdfType, right);
+      std::set<std::string> seen;
+      for (som::Statement& st : absorbed)
+        if (seen.insert(st.s.value + '\n' + st.p.value + '\n' + st.o.value).second)
+          w.Retract(std::move(st));
+      for (const Candidate& c : match.merged) record.merged.push_back(c.iri);
+      for (const std::string& h : absorbed_parts) w.Part(record.part_iri, h);
     } else {
       record.part_iri = w.FreshIri(v::kKnowrob, (drawer ? "Drawer_" : "Door_") + label);
       w.Individual(record.part_iri, drawer ? v::Knowrob("Drawer") : v::Knowrob("Door"), label);
+      if (match.kind == Match::Kind::kSplit) {
+        record.split_from = match.part.iri;
+        for (som::Statement& st : rest_size) w.Retract(std::move(st));
+        SOMKB_RETURN_IF_ERROR(w.Dimensions(match.part.iri, rest.size));
+        SOMKB_RETURN_IF_ERROR(w.Perception(match.part.iri, rest.pose, box_time).status());
+        if (!container.empty()) w.Part(container, record.part_iri);
+      }
     }
     if (record.container_iri.empty()) {
       record.container_iri = w.FreshIri(v::kKnowrob, "Cupboard_" + label);
@@ -244,7 +481,7 @@ Result<EpisodeRecord> RecordEpisode(reason::KnowledgeBase& kb,
     }
     SOMKB_RETURN_IF_ERROR(w.Dimensions(record.part_iri, box.size));
     SOMKB_ASSIGN_OR_RETURN(record.perception_iri,
-                           w.Perception(record.part_iri, box.pose, closed_time));
+                           w.Perception(record.part_iri, box.pose, box_time));
     if (r.joint.type != JointModelType::kRigid) {
       som::JointSpec joint;
       joint.kind = drawer ? som::JointSpec::Kind::kPrismatic : som::JointSpec::Kind::kHinged;

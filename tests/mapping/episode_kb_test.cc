@@ -4,12 +4,14 @@
 // trajectory as KnowRob's maps encode them; a cup perceived at the drawer's
 // centre is in_ContGeneric of it; a second observation of the same part
 // confirms it instead of minting a new one; an interpreted front is reused
-// and its hypothesis joint replaced by the learnt one.
+// and its hypothesis joint replaced by the learnt one; two interpreted
+// fronts that moved as one are merged, one that moved in part is split.
 #include "somkb/mapping/episode_kb.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <random>
 
 #include "mapping/test_util.h"
 #include "somkb/mapping/articulation_kb.h"
@@ -231,6 +233,213 @@ TEST(EpisodeKbTest, MintedCupboardHasABoxBehindTheFront) {
   // Its centre is half its depth behind the front, straight back.
   EXPECT_NEAR((ep.result->front.centre - centre).dot(ep.result->front.normal),
               0.5 * b[0].value.real, 1e-6);
+}
+
+// A generated door episode: a front `width` wide and 0.7 m tall facing -y,
+// centred at `centre`, hinged on its edge at +x (seen from the front, on the
+// left), its handle turned 0..80 degrees with 3 mm noise; the joint learnt
+// from that trajectory.
+EpisodeResult DoorEpisode(const Eigen::Vector3d& centre, double width) {
+  EpisodeResult r;
+  r.dir = "generated_door";
+  r.part_id = "GeneratedDoor";
+  r.front.centre = centre;
+  r.front.normal = -Eigen::Vector3d::UnitY();
+  r.front.height_axis = Eigen::Vector3d::UnitZ();
+  r.front.width_axis = r.front.normal.cross(r.front.height_axis);  // -x
+  r.front.width_m = width;
+  r.front.height_m = 0.7;
+  r.front.complete = true;
+  r.front.hinge_side = "left";
+  const Eigen::Vector3d hinge = centre - 0.5 * width * r.front.width_axis;
+  const Eigen::Vector3d handle =
+      centre + (0.5 * width - 0.05) * r.front.width_axis + 0.03 * r.front.normal;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g(0.0, 0.003);
+  for (int i = 0; i < 40; ++i) {
+    const double a = (80.0 * i / 39.0) * 3.14159265358979 / 180.0;
+    StampedPose p;
+    p.timestamp = 100.0 + 0.1 * i;
+    p.pose.linear() = Eigen::AngleAxisd(a, -Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    p.pose.translation() =
+        hinge + p.pose.linear() * (handle - hinge) + Eigen::Vector3d(g(rng), g(rng), g(rng));
+    r.trajectory.push_back(p);
+  }
+  auto joint = LearnArticulation(SamplesFromPoses(r.trajectory));
+  if (joint.ok()) r.joint = *joint;
+  return r;
+}
+
+// An interpretation's door front (x to the viewer's right, y up, z out) of
+// `width` x 0.7 m at `centre` facing -y, hinged on `hinge`.
+Front InterpretedDoor(const Eigen::Vector3d& centre, double width, HingeSide hinge) {
+  Front front;
+  Eigen::Matrix3d R;
+  R.col(0) = Eigen::Vector3d::UnitX();
+  R.col(1) = Eigen::Vector3d::UnitZ();
+  R.col(2) = -Eigen::Vector3d::UnitY();
+  front.T_world_front.linear() = R;
+  front.T_world_front.translation() = centre;
+  front.width = width;
+  front.height = 0.7;
+  front.klass = FrontClass::kDoor;
+  front.hinge = hinge;
+  front.confidence = 0.6;
+  return front;
+}
+
+// A cupboard body behind fronts at y = 0.5 spanning x in [0.7, 1.3].
+Cabinet CupboardBehind(std::vector<int> fronts) {
+  Cabinet cabinet;
+  cabinet.T_world_box.linear() =
+      InterpretedDoor({0, 0, 0}, 1, HingeSide::kNone).T_world_front.linear();
+  cabinet.T_world_box.translation() = Eigen::Vector3d(1.0, 0.79, 0.6);
+  cabinet.size = Eigen::Vector3d(0.64, 0.9, 0.58);
+  cabinet.fronts = std::move(fronts);
+  return cabinet;
+}
+
+// The box of an object as the KB answers it: centre and (depth, width, height).
+std::pair<Eigen::Vector3d, Eigen::Vector3d> BoxOf(const reason::KnowledgeBase& kb,
+                                                  const std::string& iri) {
+  auto s = kb.AskAll("object_extents(" + Quoted(iri) + ", D, W, H), current_object_pose(" +
+                     Quoted(iri) + ", P)");
+  EXPECT_TRUE(s.ok() && s->size() == 1u) << iri;
+  if (!s.ok() || s->size() != 1u) return {};
+  const auto& b = s->front().bindings;
+  auto num = [](const reason::Value& v) {
+    return v.kind == reason::Value::Kind::kFloat ? v.real : static_cast<double>(v.integer);
+  };
+  return {
+      Eigen::Vector3d(num(b[3].value.args[3]), num(b[3].value.args[7]), num(b[3].value.args[11])),
+      Eigen::Vector3d(num(b[0].value), num(b[1].value), num(b[2].value))};
+}
+
+// The interpretation saw two doors side by side (each with a hinge
+// hypothesis, the right one with a handle); the episode opened one door over
+// both: they are one. The larger becomes the part with the learnt joint, its
+// size the measured one; the other is gone from the KB, its handle now the
+// part's; the cupboard holds one door.
+TEST(EpisodeKbTest, TwoFrontsThatMovedTogetherAreMergedIntoOne) {
+  const Eigen::Vector3d centre(1.0, 0.5, 0.6);
+  const EpisodeResult ep = DoorEpisode(centre, 0.6);
+  ASSERT_EQ(ep.joint.type, JointModelType::kRevolute);
+  SemanticMap map;
+  // Seen from the front, x to the right: the left front is 0.32 wide, the right 0.27.
+  map.fronts.push_back(
+      InterpretedDoor(centre + Eigen::Vector3d(-0.14, 0, 0), 0.32, HingeSide::kLeft));
+  map.fronts.push_back(
+      InterpretedDoor(centre + Eigen::Vector3d(0.165, 0, 0), 0.27, HingeSide::kRight));
+  Handle3d handle;
+  handle.front = 1;
+  handle.position = centre + Eigen::Vector3d(0.25, -0.03, 0);
+  handle.size = Eigen::Vector3d(0.02, 0.12, 0.03);
+  handle.confidence = 0.8;
+  map.handles.push_back(handle);
+  map.fronts[1].handles = {0};
+  map.cabinets.push_back(CupboardBehind({0, 1}));
+  auto kb = reason::KnowledgeBase::OpenMemory();
+  ASSERT_TRUE(kb.ok()) << kb.status();
+  auto interpreted = RecordSemanticMap(**kb, map, "http://knowrob.org/kb/knowrob.owl#Map1", 50.0);
+  ASSERT_TRUE(interpreted.ok()) << interpreted.status();
+  ASSERT_EQ(interpreted->fronts.size(), 2u);
+  ASSERT_EQ(interpreted->joints.size(), 2u);
+  const std::string kept = interpreted->fronts[0], gone = interpreted->fronts[1];
+
+  auto rec = RecordEpisode(**kb, ep);
+  ASSERT_TRUE(rec.ok()) << rec.status();
+  EXPECT_TRUE(rec->reused);
+  EXPECT_EQ(rec->part_iri, kept);
+  ASSERT_EQ(rec->merged.size(), 1u);
+  EXPECT_EQ(rec->merged[0], gone);
+  EXPECT_TRUE(rec->split_from.empty());
+  EXPECT_EQ(rec->container_iri, interpreted->cabinets[0]);
+  EXPECT_EQ(Count(**kb, "rdf_has(" + Quoted(gone) + ", _, _)"), 0u) << "the absorbed front is gone";
+  EXPECT_EQ(Count(**kb, "rdf_has(_, _, " + Quoted(gone) + ")"), 0u);
+  for (const std::string& j : interpreted->joints)
+    EXPECT_EQ(Count(**kb, "rdf_has(" + Quoted(j) + ", _, _)"), 0u) << "hypothesis " << j;
+  auto joints = (*kb)->AskAll("object_joint(" + Quoted(kept) + ", J, T)");
+  ASSERT_TRUE(joints.ok()) << joints.status();
+  ASSERT_EQ(joints->size(), 1u);
+  EXPECT_EQ(joints->front().bindings[0].value.text, rec->joint_iri);
+  EXPECT_EQ(joints->front().bindings[1].value.text, "hinged");
+  EXPECT_EQ(Count(**kb, "rdf_has(" + Quoted(kept) + ", knowrob:properPhysicalParts, " +
+                            Quoted(interpreted->handles[0]) + ")"),
+            1u);
+  EXPECT_EQ(Count(**kb, "rdf_has(" + Quoted(interpreted->cabinets[0]) +
+                            ", knowrob:properPhysicalParts, D), rdfs_individual_of(D, "
+                            "knowrob:'Door')"),
+            1u);
+  const auto [at, size] = BoxOf(**kb, kept);
+  EXPECT_NEAR(size.y(), 0.6, 1e-6);
+  EXPECT_NEAR(at.x(), centre.x(), 0.01);
+  EXPECT_EQ(Count(**kb, "rdf_has(" + Quoted(kept) + ", knowrob:widthOfObject, _)"), 1u);
+}
+
+// The interpretation saw one front 0.6 m wide where two doors of 0.3 m
+// stand; the episode opened the left one only: the front was two. The moved
+// half is a new door with the learnt joint in the same cupboard; the rest
+// keeps its IRI and its hypothesis and is corrected to the other half.
+TEST(EpisodeKbTest, OneFrontThatMovedInPartIsSplitInTwo) {
+  const Eigen::Vector3d centre(1.0, 0.5, 0.6);
+  // Seen from the front the left half is at larger x (width_axis is -x).
+  const Eigen::Vector3d left = centre + Eigen::Vector3d(0.15, 0, 0);
+  const EpisodeResult ep = DoorEpisode(left, 0.3);
+  ASSERT_EQ(ep.joint.type, JointModelType::kRevolute);
+  SemanticMap map;
+  map.fronts.push_back(InterpretedDoor(centre, 0.6, HingeSide::kRight));
+  map.cabinets.push_back(CupboardBehind({0}));
+  auto kb = reason::KnowledgeBase::OpenMemory();
+  ASSERT_TRUE(kb.ok()) << kb.status();
+  auto interpreted = RecordSemanticMap(**kb, map, "http://knowrob.org/kb/knowrob.owl#Map1", 50.0);
+  ASSERT_TRUE(interpreted.ok()) << interpreted.status();
+  const std::string whole = interpreted->fronts[0];
+
+  auto rec = RecordEpisode(**kb, ep);
+  ASSERT_TRUE(rec.ok()) << rec.status();
+  EXPECT_FALSE(rec->reused);
+  EXPECT_EQ(rec->split_from, whole);
+  EXPECT_NE(rec->part_iri, whole);
+  EXPECT_TRUE(rec->merged.empty());
+  EXPECT_EQ(rec->container_iri, interpreted->cabinets[0]);
+  EXPECT_EQ(Count(**kb, "rdf_has(" + Quoted(interpreted->cabinets[0]) +
+                            ", knowrob:properPhysicalParts, D), rdfs_individual_of(D, "
+                            "knowrob:'Door')"),
+            2u);
+  auto joints = (*kb)->AskAll("object_joint(" + Quoted(rec->part_iri) + ", J, T)");
+  ASSERT_TRUE(joints.ok()) << joints.status();
+  ASSERT_EQ(joints->size(), 1u);
+  EXPECT_EQ(joints->front().bindings[1].value.text, "hinged");
+  EXPECT_EQ(Count(**kb, "object_joint(" + Quoted(whole) + ", _, hinged)"), 1u)
+      << "the rest keeps its own hypothesis";
+  const auto [rest_at, rest_size] = BoxOf(**kb, whole);
+  EXPECT_NEAR(rest_size.y(), 0.3, 1e-6) << "the rest's width is corrected";
+  EXPECT_NEAR(rest_size.z(), 0.7, 1e-6);
+  EXPECT_NEAR(rest_at.x(), centre.x() - 0.15, 1e-6) << "the rest is the right half";
+  EXPECT_EQ(Count(**kb, "rdf_has(" + Quoted(whole) + ", knowrob:widthOfObject, _)"), 1u);
+  const auto [part_at, part_size] = BoxOf(**kb, rec->part_iri);
+  EXPECT_NEAR(part_size.y(), 0.3, 1e-6);
+  EXPECT_NEAR(part_at.x(), left.x(), 1e-6);
+}
+
+// A front measured a little narrower than the map's (a door found 5 cm
+// short) is the same front, not a split.
+TEST(EpisodeKbTest, AFrontMeasuredSlightlySmallIsConfirmedNotSplit) {
+  const Eigen::Vector3d centre(1.0, 0.5, 0.6);
+  const EpisodeResult ep = DoorEpisode(centre + Eigen::Vector3d(0.025, 0, 0), 0.55);
+  SemanticMap map;
+  map.fronts.push_back(InterpretedDoor(centre, 0.6, HingeSide::kRight));
+  map.cabinets.push_back(CupboardBehind({0}));
+  auto kb = reason::KnowledgeBase::OpenMemory();
+  ASSERT_TRUE(kb.ok()) << kb.status();
+  auto interpreted = RecordSemanticMap(**kb, map, "http://knowrob.org/kb/knowrob.owl#Map1", 50.0);
+  ASSERT_TRUE(interpreted.ok()) << interpreted.status();
+  auto rec = RecordEpisode(**kb, ep);
+  ASSERT_TRUE(rec.ok()) << rec.status();
+  EXPECT_TRUE(rec->reused);
+  EXPECT_EQ(rec->part_iri, interpreted->fronts[0]);
+  EXPECT_TRUE(rec->split_from.empty());
+  EXPECT_TRUE(rec->merged.empty());
 }
 
 TEST(EpisodeKbTest, EpisodeWithoutTrajectoryIsRefused) {
