@@ -28,7 +28,8 @@ constexpr double kPi = 3.14159265358979323846;
 // The samples, time-sorted, in the form the fitting works on.
 struct Data {
   std::vector<Vector3d> p;
-  std::vector<Matrix3d> R;  // empty when no orientations were given
+  std::vector<Matrix3d> R;     // empty when no orientations were given
+  std::vector<Vector3d> turn;  // rotation vector of R[i] R[0]^T (angle times axis), with R
   bool has_rotation() const { return !R.empty(); }
   std::size_t size() const { return p.size(); }
 };
@@ -46,14 +47,15 @@ class Scorer {
   Scorer(const Data& d, const ArticulationOptions& o) : d_(d), o_(o) {
     gate_sq_ = o.gate_sigmas * o.gate_sigmas;
   }
-  // Adds one sample's position residual (m) and rotation residual (rad).
-  void Add(Score& s, std::size_t i, double r_m, double w_rad) const {
+  // Adds one sample's position residual (m) and squared rotation residual
+  // (rad^2).
+  void Add(Score& s, std::size_t i, double r_m, double w_sq) const {
     double c = std::min(r_m * r_m / (o_.position_sigma_m * o_.position_sigma_m), gate_sq_);
     bool in = r_m <= o_.gate_sigmas * o_.position_sigma_m;
     if (d_.has_rotation()) {
-      c +=
-          std::min(w_rad * w_rad / (o_.orientation_sigma_rad * o_.orientation_sigma_rad), gate_sq_);
-      in = in && w_rad <= o_.gate_sigmas * o_.orientation_sigma_rad;
+      const double w_gate = o_.gate_sigmas * o_.orientation_sigma_rad;
+      c += std::min(w_sq / (o_.orientation_sigma_rad * o_.orientation_sigma_rad), gate_sq_);
+      in = in && w_sq <= w_gate * w_gate;
     }
     s.cost += c;
     if (in) {
@@ -85,10 +87,17 @@ Score NewScore(std::size_t n) {
   return s;
 }
 
-// Rotation angle of A^T B without forming the product's axis.
-double AngleBetween(const Matrix3d& a, const Matrix3d& b) {
-  const double tr = (a.array() * b.array()).sum();
-  return std::acos(std::clamp(0.5 * (tr - 1.0), -1.0, 1.0));
+// The squared rotation angle of A^T B from its trace, without forming the
+// product. Scoring needs only the square, and for the small angles that
+// decide it (within the gate, a few degrees) the series of acos^2 in
+// x = 2 (1 - cos) is exact to 1e-4 relative, where acos took a fifth of the
+// learner's time.
+double SquaredAngleBetween(const Matrix3d& a, const Matrix3d& b) {
+  const double c = std::clamp(0.5 * ((a.array() * b.array()).sum() - 1.0), -1.0, 1.0);
+  const double x = 2.0 * (1.0 - c);
+  if (x < 0.5) return x * (1.0 + x * (1.0 / 12.0 + x / 90.0));
+  const double w = std::acos(c);
+  return w * w;
 }
 
 // The chordal L2 mean of rotations (projection of their sum onto SO(3)).
@@ -118,7 +127,7 @@ struct RigidModel {
 Score ScoreRigid(const Data& d, const Scorer& sc, const RigidModel& m) {
   Score s = NewScore(d.size());
   for (std::size_t i = 0; i < d.size(); ++i)
-    sc.Add(s, i, (d.p[i] - m.c).norm(), d.has_rotation() ? AngleBetween(m.R0, d.R[i]) : 0.0);
+    sc.Add(s, i, (d.p[i] - m.c).norm(), d.has_rotation() ? SquaredAngleBetween(m.R0, d.R[i]) : 0.0);
   return s;
 }
 
@@ -155,7 +164,8 @@ double LineDistance(const PrismaticModel& m, const Vector3d& p) {
 Score ScorePrismatic(const Data& d, const Scorer& sc, const PrismaticModel& m) {
   Score s = NewScore(d.size());
   for (std::size_t i = 0; i < d.size(); ++i)
-    sc.Add(s, i, LineDistance(m, d.p[i]), d.has_rotation() ? AngleBetween(m.R0, d.R[i]) : 0.0);
+    sc.Add(s, i, LineDistance(m, d.p[i]),
+           d.has_rotation() ? SquaredAngleBetween(m.R0, d.R[i]) : 0.0);
   return s;
 }
 
@@ -209,26 +219,60 @@ Matrix3d RotationAbout(const Vector3d& n, double angle) {
   return Eigen::AngleAxisd(angle, n).toRotationMatrix();
 }
 
-// The orientation at angle 0 that best explains the inliers' orientations.
+// The rotation about unit n by the angle whose cosine and sine are c and s
+// (Rodrigues without the trigonometry: the scoring loops know c and s from
+// a point's radial direction).
+Matrix3d RotationCs(const Vector3d& n, double c, double s) {
+  Matrix3d k;
+  k << 0, -n.z(), n.y(), n.z(), 0, -n.x(), -n.y(), n.x(), 0;
+  return c * Matrix3d::Identity() + s * k + (1.0 - c) * n * n.transpose();
+}
+
+// One point against a circle whose axis basis is known: the position
+// residual and the cosine and sine of its angle from e1.
+struct Radial {
+  double dist = 0.0, c = 1.0, s = 0.0;
+};
+Radial RadialOf(const RevoluteModel& m, const Vector3d& e1, const Vector3d& e2, const Vector3d& p) {
+  const Vector3d v = p - m.c;
+  const double axial = v.dot(m.n);
+  const Vector3d radial = v - axial * m.n;
+  const double rn = radial.norm();
+  Radial out;
+  out.dist = std::sqrt(axial * axial + (rn - m.r) * (rn - m.r));
+  if (rn > 1e-12) out.c = radial.dot(e1) / rn, out.s = radial.dot(e2) / rn;
+  return out;
+}
+
+// The orientation at angle 0 that best explains the inliers' orientations
+// (their chordal mean once each is turned back to angle 0).
 Matrix3d RevoluteR0(const Data& d, const RevoluteModel& m, const std::vector<bool>& in) {
-  std::vector<Matrix3d> rs;
+  Vector3d e1, e2;
+  Basis(m.n, &e1, &e2);
+  Matrix3d sum = Matrix3d::Zero();
+  int k = 0;
   for (std::size_t i = 0; i < d.size(); ++i) {
     if (!in[i]) continue;
-    double dist = 0, theta = 0;
-    CircleResidual(m, d.p[i], &dist, &theta);
-    rs.push_back(RotationAbout(m.n, -theta) * d.R[i]);
+    const Radial q = RadialOf(m, e1, e2, d.p[i]);
+    sum.noalias() += RotationCs(m.n, q.c, -q.s) * d.R[i];
+    ++k;
   }
-  return rs.empty() ? Matrix3d::Identity() : ChordalMean(rs);
+  if (k == 0) return Matrix3d::Identity();
+  Eigen::JacobiSVD<Matrix3d> svd(sum, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Matrix3d fix = Matrix3d::Identity();
+  fix(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  return svd.matrixU() * fix * svd.matrixV().transpose();
 }
 
 Score ScoreRevolute(const Data& d, const Scorer& sc, const RevoluteModel& m) {
   Score s = NewScore(d.size());
+  Vector3d e1, e2;
+  Basis(m.n, &e1, &e2);
   for (std::size_t i = 0; i < d.size(); ++i) {
-    double dist = 0, theta = 0;
-    CircleResidual(m, d.p[i], &dist, &theta);
+    const Radial q = RadialOf(m, e1, e2, d.p[i]);
     const double w =
-        d.has_rotation() ? AngleBetween(RotationAbout(m.n, theta) * m.R0, d.R[i]) : 0.0;
-    sc.Add(s, i, dist, w);
+        d.has_rotation() ? SquaredAngleBetween(RotationCs(m.n, q.c, q.s) * m.R0, d.R[i]) : 0.0;
+    sc.Add(s, i, q.dist, w);
   }
   return s;
 }
@@ -261,17 +305,18 @@ std::optional<RevoluteModel> CircleAbout(const Data& d,
     if (in[i]) mean += d.p[i], ++k;
   if (k < 3) return std::nullopt;
   mean /= k;
-  Eigen::MatrixXd A(k, 3);
-  Eigen::VectorXd b(k);
-  int row = 0;
+  // Normal equations of the 3-unknown linear fit (no allocation).
+  Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d Atb = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < d.size(); ++i) {
     if (!in[i]) continue;
     const double x = (d.p[i] - mean).dot(e1), y = (d.p[i] - mean).dot(e2);
-    A.row(row) << x, y, 1.0;
-    b(row) = -(x * x + y * y);
-    ++row;
+    const Eigen::Vector3d a(x, y, 1.0);
+    AtA.noalias() += a * a.transpose();
+    Atb += -(x * x + y * y) * a;
   }
-  const Eigen::Vector3d s = A.colPivHouseholderQr().solve(b);
+  const Eigen::Vector3d s = AtA.ldlt().solve(Atb);
+  if (!s.allFinite()) return std::nullopt;
   const double cx = -0.5 * s(0), cy = -0.5 * s(1);
   const double r2 = cx * cx + cy * cy - s(2);
   if (!(r2 > 0.0) || !std::isfinite(r2)) return std::nullopt;
@@ -322,12 +367,19 @@ struct CircleFunctor {
       const Vector3d v = (*pts)[i] - c;
       const double axial = v.dot(n);
       const Vector3d radial = v - axial * n;
+      const double rn = radial.norm();
       f(stride * i) = axial;
-      f(stride * i + 1) = radial.norm() - x(5);
+      f(stride * i + 1) = rn - x(5);
       if (!rots) continue;
-      const double theta = std::atan2(radial.dot(b2), radial.dot(b1));
-      const Eigen::AngleAxisd err(Matrix3d(RotationAbout(n, theta) * r0).transpose() * (*rots)[i]);
-      f.segment<3>(stride * i + 2) = rot_weight * err.angle() * err.axis();
+      const double cs = rn > 1e-12 ? radial.dot(b1) / rn : 1.0;
+      const double sn = rn > 1e-12 ? radial.dot(b2) / rn : 0.0;
+      // The residual rotation's log (angle times axis) from its skew part.
+      const Matrix3d e = (RotationCs(n, cs, sn) * r0).transpose() * (*rots)[i];
+      const Vector3d vee(0.5 * (e(2, 1) - e(1, 2)), 0.5 * (e(0, 2) - e(2, 0)),
+                         0.5 * (e(1, 0) - e(0, 1)));
+      const double sa = vee.norm();
+      const double angle = std::atan2(sa, 0.5 * (e.trace() - 1.0));
+      f.segment<3>(stride * i + 2) = rot_weight * (sa > 1e-12 ? angle / sa : 1.0) * vee;
     }
     return 0;
   }
@@ -381,9 +433,8 @@ std::optional<Vector3d> RotationAxis(const Data& d, const ArticulationOptions& o
   Vector3d sum = Vector3d::Zero();
   double largest = 0.0;
   for (std::size_t i = 1; i < d.size(); ++i) {
-    const Eigen::AngleAxisd aa(d.R[i] * d.R[0].transpose());
-    sum += aa.angle() * aa.axis();
-    largest = std::max(largest, aa.angle());
+    sum += d.turn[i];
+    largest = std::max(largest, d.turn[i].norm());
   }
   if (largest < 4.0 * o.orientation_sigma_rad || sum.norm() < 1e-9) return std::nullopt;
   return sum.normalized();
@@ -403,20 +454,18 @@ std::optional<RevoluteModel> CircleFromTurns(const Data& d,
   for (std::size_t i = 0; i < d.size(); ++i)
     if (in[i]) ++k, axial += d.p[i].dot(n);
   if (k < 2) return std::nullopt;
-  Eigen::MatrixXd A(2 * k, 4);
-  Eigen::VectorXd b(2 * k);
-  int row = 0;
+  // Normal equations of the 4-unknown linear fit (no allocation).
+  Eigen::Matrix4d AtA = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d Atb = Eigen::Vector4d::Zero();
   for (std::size_t i = 0; i < d.size(); ++i) {
     if (!in[i]) continue;
-    const Eigen::AngleAxisd aa(d.R[i] * d.R[0].transpose());
-    const double th = aa.angle() * aa.axis().dot(n);
+    const double th = d.turn[i].dot(n);
     const double cs = std::cos(th), sn = std::sin(th);
-    A.row(row) << 1, 0, cs, -sn;
-    b(row++) = d.p[i].dot(e1);
-    A.row(row) << 0, 1, sn, cs;
-    b(row++) = d.p[i].dot(e2);
+    const Eigen::Vector4d a1(1, 0, cs, -sn), a2(0, 1, sn, cs);
+    AtA.noalias() += a1 * a1.transpose() + a2 * a2.transpose();
+    Atb += d.p[i].dot(e1) * a1 + d.p[i].dot(e2) * a2;
   }
-  const Eigen::Vector4d x = A.colPivHouseholderQr().solve(b);
+  const Eigen::Vector4d x = AtA.ldlt().solve(Atb);
   if (!x.allFinite()) return std::nullopt;
   RevoluteModel m;
   m.n = n;
@@ -610,6 +659,10 @@ Result<ArticulationModel> LearnArticulation(std::vector<TrajectorySample> sample
     d.p.push_back(s.position);
     if (rot) d.R.push_back(s.orientation->normalized().toRotationMatrix());
   }
+  for (std::size_t i = 0; rot && i < d.R.size(); ++i) {
+    const Eigen::AngleAxisd aa(d.R[i] * d.R[0].transpose());
+    d.turn.push_back(aa.angle() * aa.axis());
+  }
   const std::size_t n = d.size();
   const Scorer sc(d, o);
   std::mt19937_64 rng(o.seed);
@@ -617,9 +670,11 @@ Result<ArticulationModel> LearnArticulation(std::vector<TrajectorySample> sample
   const int rot_params = rot ? 3 : 0;
   const int moving = static_cast<int>(n);  // one configuration per sample
 
-  // Rigid: every sample is a hypothesis, then the inliers' mean.
+  // Rigid: samples are the hypotheses, then the inliers' mean.
+  // At most 25 of them, evenly spread: a rigid trajectory is explained by
+  // any of its samples, a moving one by none.
   Best<RigidModel> rigid;
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < n; i += std::max<std::size_t>(1, n / 25)) {
     RigidModel m;
     m.c = d.p[i];
     if (rot) m.R0 = d.R[i];

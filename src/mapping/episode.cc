@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <limits>
 #include <numeric>
@@ -176,6 +177,13 @@ std::pair<double, double> Extent(const std::vector<double>& x,
   return {Percentile(lo, 0.5), Percentile(hi, 0.5)};
 }
 
+// CPU seconds of the whole process (ICP and preprocessing use two threads).
+double ProcessCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 // The part's motion from closed (q = 0) to the last configuration.
 Eigen::Isometry3d Motion(const ArticulationModel& m) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
@@ -223,6 +231,7 @@ Eigen::Isometry3d MeasuredFront::T_map_front() const {
 
 Result<EpisodeResult> ProcessEpisode(const std::string& dir, const EpisodeOptions& options) {
   const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = ProcessCpuSeconds();
   SOMKB_RETURN_IF_ERROR(options.Validate());
   EpisodeResult out;
   out.dir = dir;
@@ -262,6 +271,7 @@ Result<EpisodeResult> ProcessEpisode(const std::string& dir, const EpisodeOption
   // on the static scene; ICP's correspondence rejection leaves out the part.
   out.T_closed_opened = pose0->inverse() * *pose1;
   const auto register_start = std::chrono::steady_clock::now();
+  out.read_seconds = std::chrono::duration<double>(register_start - start).count();
   if (options.register_views) {
     PreprocessOptions pre;
     pre.features = false;
@@ -499,6 +509,7 @@ Result<EpisodeResult> ProcessEpisode(const std::string& dir, const EpisodeOption
       fr.hinge_side = off.dot(fr.height_axis) > 0.0 ? "top" : "bottom";
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  out.cpu_seconds = ProcessCpuSeconds() - cpu_start;
   return out;
 }
 

@@ -41,7 +41,7 @@ struct ArticulationOptions {
   double position_sigma_m = 0.005;       // per-axis position noise
   double orientation_sigma_rad = 0.015;  // rotation noise (about 0.9 degrees)
   double gate_sigmas = 3.5;              // a residual beyond gate_sigmas * sigma is an outlier
-  int ransac_iterations = 150;           // most hypotheses per model (fewer once 99.9% sure)
+  int ransac_iterations = 60;            // most hypotheses per model (fewer once 99.9% sure)
   std::uint64_t seed = 1;                // sample consensus is deterministic for a seed
   // Returns an error naming the first bad field.
   Status Validate() const;

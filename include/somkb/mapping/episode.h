@@ -74,7 +74,9 @@ struct EpisodeResult {
   int moved_points = 0;                // points of the opened view that moved
   int cluster_points = 0;              // of them, in the largest cluster
   double seconds = 0.0;                // wall time of ProcessEpisode
+  double read_seconds = 0.0;           // of it, the trajectory, learning and both views read
   double register_seconds = 0.0;       // of it, preprocessing and ICP of the two views
+  double cpu_seconds = 0.0;            // CPU time of ProcessEpisode's threads (process clock)
 };
 
 // Reads an episode folder (rgb/, depth/, rgb.txt, depth.txt, groundtruth.txt

@@ -5,8 +5,11 @@
 // against episode.json, the front's width/height errors against truth.json,
 // the time to learn one 50-point trajectory and the time per episode.
 //
-// Usage: articulation_figures [--seeds N] [--interactions K] [--out DIR] [--smoke]
+// Usage: articulation_figures [--seeds N] [--first-seed S] [--interactions K] [--out DIR]
+//                             [--reuse] [--smoke]
+//   --seeds N, --first-seed S  simulator seeds S .. S+N-1 (default 1..5)
 //   --out DIR keeps the simulated captures there (default: a temporary folder)
+//   --reuse   with --out, a seed's capture already there is measured again, not re-simulated
 //   --smoke   one seed, two episodes of a 3-cabinet kitchen (the ctest smoke run)
 #include <unistd.h>
 
@@ -14,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -66,7 +70,8 @@ std::vector<TrajectorySample> Door50() {
 struct Row {
   std::string id, type_truth, type_learnt;
   double axis_deg = 0, hinge_m = std::nan(""), range_err = 0, width_err = std::nan(""),
-         height_err = std::nan(""), seconds = 0, register_seconds = 0;
+         height_err = std::nan(""), seconds = 0, register_seconds = 0, read_seconds = 0,
+         cpu_seconds = 0;
   bool ok = false;
   bool complete = false;
   std::string error;
@@ -75,8 +80,9 @@ struct Row {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int seeds = 5, interactions = 6;
-  bool smoke = false;
+  int seeds = 5, interactions = 6, first_seed = 1;
+  bool smoke = false, reuse = false;
+  EpisodeOptions episode_options;
   std::string out_dir;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -86,12 +92,17 @@ int main(int argc, char** argv) {
       interactions = std::max(1, std::atoi(argv[++i]));
     else if (a == "--out" && i + 1 < argc)
       out_dir = argv[++i];
+    else if (a == "--first-seed" && i + 1 < argc)
+      first_seed = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--reuse")
+      reuse = true;
     else if (a == "--smoke")
       smoke = true;
     else {
       std::fprintf(
           stderr,
-          "usage: articulation_figures [--seeds N] [--interactions K] [--out DIR] [--smoke]\n");
+          "usage: articulation_figures [--seeds N] [--first-seed S] [--interactions K] [--out DIR] "
+          "[--reuse] [--smoke]\n");
       return 2;
     }
   }
@@ -102,14 +113,23 @@ int main(int argc, char** argv) {
         (fs::temp_directory_path() / ("somkb_articulation_figures_" + std::to_string(::getpid())))
             .string();
 
-  // Learning time of one 50-point trajectory, median of many runs.
+  // Learning time of one 50-point trajectory, median of many runs: wall
+  // time, and the thread's CPU time (what the learner costs, whatever the
+  // machine's load).
   const std::vector<TrajectorySample> door = Door50();
-  std::vector<double> learn_ms;
-  for (int i = 0; i < (smoke ? 5 : 300); ++i) {
+  std::vector<double> learn_ms, learn_cpu_ms;
+  auto cpu_now = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+  };
+  for (int i = 0; i < (smoke ? 5 : 1000); ++i) {
+    const double c0 = cpu_now();
     const auto t0 = std::chrono::steady_clock::now();
     auto m = LearnArticulation(door);
     learn_ms.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    learn_cpu_ms.push_back(cpu_now() - c0);
     if (!m.ok() || m->type != JointModelType::kRevolute) {
       std::fprintf(stderr, "articulation_figures: the timing door was not learnt as revolute\n");
       return 1;
@@ -117,7 +137,7 @@ int main(int argc, char** argv) {
   }
 
   std::vector<Row> rows;
-  for (int seed = 1; seed <= seeds; ++seed) {
+  for (int seed = first_seed; seed < first_seed + seeds; ++seed) {
     sim::SimulatorOptions sim;
     sim.out = (fs::path(out_dir) / ("seed" + std::to_string(seed))).string();
     sim.kitchen.seed = static_cast<std::uint64_t>(seed);
@@ -127,22 +147,31 @@ int main(int argc, char** argv) {
     // The smoke run keeps the full image: at 320x240 no moved point is
     // confirmed yet (a known limit of the image-space difference).
     if (smoke) sim.kitchen.cabinets = 3;
-    auto summary = sim::SimulateCapture(sim);
-    if (!summary.ok()) {
-      std::fprintf(stderr, "articulation_figures: seed %d: %s\n", seed,
-                   summary.status().message().c_str());
-      return 2;
+    std::vector<std::string> ids;
+    if (reuse && fs::exists(fs::path(sim.out) / "truth.json")) {
+      // An earlier run's capture of this seed (same --interactions assumed).
+      for (const auto& e : fs::directory_iterator(fs::path(sim.out) / "interactions"))
+        if (e.is_directory()) ids.push_back(e.path().filename().string());
+      std::sort(ids.begin(), ids.end());
+    } else {
+      auto summary = sim::SimulateCapture(sim);
+      if (!summary.ok()) {
+        std::fprintf(stderr, "articulation_figures: seed %d: %s\n", seed,
+                     summary.status().message().c_str());
+        return 2;
+      }
+      ids = summary->interaction_ids;
     }
     std::ifstream truth_in(fs::path(sim.out) / "truth.json");
     const nlohmann::json truth = nlohmann::json::parse(truth_in);
-    for (const std::string& id : summary->interaction_ids) {
+    for (const std::string& id : ids) {
       const fs::path ep_dir = fs::path(sim.out) / "interactions" / id;
       std::ifstream in(ep_dir / "episode.json");
       const nlohmann::json ep = nlohmann::json::parse(in);
       Row row;
       row.id = "seed" + std::to_string(seed) + "/" + id;
       row.type_truth = ep["type"];
-      auto r = ProcessEpisode(ep_dir.string());
+      auto r = ProcessEpisode(ep_dir.string(), episode_options);
       if (!r.ok()) {
         row.error = r.status().message();
         rows.push_back(row);
@@ -151,6 +180,8 @@ int main(int argc, char** argv) {
       row.ok = true;
       row.seconds = r->seconds;
       row.register_seconds = r->register_seconds;
+      row.read_seconds = r->read_seconds;
+      row.cpu_seconds = r->cpu_seconds;
       row.complete = r->front.complete;
       const ArticulationModel& m = r->joint;
       row.type_learnt = JointModelTypeName(m.type);
@@ -187,10 +218,11 @@ int main(int argc, char** argv) {
   }
   if (temp) fs::remove_all(out_dir);
 
-  std::printf("%-22s %-9s %-9s %8s %8s %9s %9s %9s %7s\n", "episode", "truth", "learnt", "axis_deg",
-              "hinge_mm", "range_err", "width_mm", "height_mm", "time_s");
+  std::printf("%-22s %-9s %-9s %8s %8s %9s %9s %9s %7s %6s %6s %6s\n", "episode", "truth", "learnt",
+              "axis_deg", "hinge_mm", "range_err", "width_mm", "height_mm", "time_s", "read", "reg",
+              "cpu_s");
   int right = 0, ok = 0, cut = 0;
-  std::vector<double> axis, hinge, range_m, range_deg, width, height, secs, reg_secs;
+  std::vector<double> axis, hinge, range_m, range_deg, width, height, secs, reg_secs, cpu_secs;
   for (const Row& r : rows) {
     if (!r.ok) {
       std::printf("%-22s %-9s FAILED: %s\n", r.id.c_str(), r.type_truth.c_str(), r.error.c_str());
@@ -198,9 +230,10 @@ int main(int argc, char** argv) {
     }
     ++ok;
     right += r.type_learnt == r.type_truth;
-    std::printf("%-22s %-9s %-9s %8.2f %8.1f %9.2f %9.1f %9.1f %7.2f%s\n", r.id.c_str(),
-                r.type_truth.c_str(), r.type_learnt.c_str(), r.axis_deg, 1000.0 * r.hinge_m,
-                r.range_err, r.width_err, r.height_err, r.seconds, r.complete ? "" : " cut");
+    std::printf("%-22s %-9s %-9s %8.2f %8.1f %9.2f %9.1f %9.1f %7.2f %6.2f %6.2f %6.2f%s\n",
+                r.id.c_str(), r.type_truth.c_str(), r.type_learnt.c_str(), r.axis_deg,
+                1000.0 * r.hinge_m, r.range_err, r.width_err, r.height_err, r.seconds,
+                r.read_seconds, r.register_seconds, r.cpu_seconds, r.complete ? "" : " cut");
     axis.push_back(r.axis_deg);
     if (std::isfinite(r.hinge_m)) hinge.push_back(1000.0 * r.hinge_m);
     (r.type_learnt == "revolute" ? range_deg : range_m).push_back(std::fabs(r.range_err));
@@ -209,6 +242,7 @@ int main(int argc, char** argv) {
     cut += !r.complete;
     secs.push_back(r.seconds);
     reg_secs.push_back(r.register_seconds);
+    cpu_secs.push_back(r.cpu_seconds);
   }
   std::printf("\nepisodes %zu (processed %d), joint type right %d (%.1f%%)\n", rows.size(), ok,
               right, rows.empty() ? 0.0 : 100.0 * right / static_cast<double>(rows.size()));
@@ -226,11 +260,16 @@ int main(int argc, char** argv) {
       "(95th %.1f, max %.1f), height median %.1f (95th %.1f, max %.1f) (goal median <= 5)\n",
       width.size(), cut, Quantile(width, 0.5), Quantile(width, 0.95), Quantile(width, 1.0),
       Quantile(height, 0.5), Quantile(height, 0.95), Quantile(height, 1.0));
-  std::printf("learn one 50-point trajectory: median %.3f ms over %zu runs (goal <= 1 ms)\n",
-              Quantile(learn_ms, 0.5), learn_ms.size());
+  std::printf(
+      "learn one 50-point trajectory: CPU median %.3f ms (95th %.3f), wall median %.3f ms (95th "
+      "%.3f) over %zu runs (goal <= 1 ms)\n",
+      Quantile(learn_cpu_ms, 0.5), Quantile(learn_cpu_ms, 0.95), Quantile(learn_ms, 0.5),
+      Quantile(learn_ms, 0.95), learn_ms.size());
   std::printf(
       "one episode (read, register, difference, front, learn): median %.2f s, max %.2f s "
-      "(goal <= 2 s); of it registration median %.2f s, max %.2f s\n",
-      Quantile(secs, 0.5), Quantile(secs, 1.0), Quantile(reg_secs, 0.5), Quantile(reg_secs, 1.0));
+      "(goal <= 2 s); of it registration median %.2f s, max %.2f s; CPU (both threads) median "
+      "%.2f s, max %.2f s\n",
+      Quantile(secs, 0.5), Quantile(secs, 1.0), Quantile(reg_secs, 0.5), Quantile(reg_secs, 1.0),
+      Quantile(cpu_secs, 0.5), Quantile(cpu_secs, 1.0));
   return ok == static_cast<int>(rows.size()) ? 0 : 1;
 }
