@@ -329,7 +329,7 @@ const Derived::Perceptions& Derived::perceptions() const {
 
 std::shared_ptr<const Derived> Derived::Next(const Derived& prev, const store::Snapshot& snap) {
   const store::CommitDelta* delta = snap.delta();
-  if (delta == nullptr || snap.version() != prev.version() + 1) return nullptr;
+  if (delta == nullptr || delta->base_version != prev.version()) return nullptr;
   // Schema triples: the predicates Schema reads (rdf:type only with the
   // property kinds it reads as object).
   std::unordered_set<TermId> schema_preds, unit_preds, kinds;

@@ -310,15 +310,15 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
   }
 
   Status Tell(const som::Changes& changes) override {
-    std::lock_guard<std::mutex> lock(write_mu_);
+    std::unique_lock<std::mutex> lock(write_mu_);
     store::WriteBatch batch;
-    internal::AddChanges(changes, store_->GetSnapshot(), &batch);
-    return CommitAndPublish(batch);
+    internal::AddChanges(changes, store_->GetLatestSnapshot(), &batch);
+    return CommitAndPublish(batch, lock);
   }
 
   Status Record(const std::function<Status(som::Writer&)>& write) override {
-    std::lock_guard<std::mutex> lock(write_mu_);
-    const store::Snapshot snap = store_->GetSnapshot();
+    std::unique_lock<std::mutex> lock(write_mu_);
+    const store::Snapshot snap = store_->GetLatestSnapshot();
     internal::SnapshotKbView view(snap);
     som::Writer writer(view);
     SOMKB_RETURN_IF_ERROR(write(writer));
@@ -326,18 +326,18 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     if (changes.empty()) return Status::Ok();
     store::WriteBatch batch;
     internal::AddChanges(changes, snap, &batch);
-    return CommitAndPublish(batch);
+    return CommitAndPublish(batch, lock);
   }
 
   Status TellClauses(std::string_view text, std::string_view name) override {
-    std::lock_guard<std::mutex> lock(write_mu_);
+    std::unique_lock<std::mutex> lock(write_mu_);
     SOMKB_RETURN_IF_ERROR(CheckSyntax(text, name));
     // Persist only what consulted cleanly: a stored source whose directive
     // throws would make every later Open() of this KB fail.
     SOMKB_RETURN_IF_ERROR(ConsultLocked(text, name));
     store::WriteBatch batch;
     batch.PutRuleSource(std::string(name), std::string(text));
-    return CommitAndPublish(batch);
+    return CommitAndPublish(batch, lock);
   }
 
   Status Consult(std::string_view text, std::string_view name) override {
@@ -350,8 +350,8 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
                                const std::optional<store::Term>& p,
                                const std::optional<store::Term>& o,
                                std::string_view graph) override {
-    std::lock_guard<std::mutex> lock(write_mu_);
-    const store::Snapshot snap = store_->GetSnapshot();
+    std::unique_lock<std::mutex> lock(write_mu_);
+    const store::Snapshot snap = store_->GetLatestSnapshot();
     store::QuadPattern pat;
     auto bind = [&](const std::optional<store::Term>& t, store::TermId* field) {
       if (!t) return true;
@@ -373,7 +373,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
       ++n;
       return true;
     });
-    if (n > 0) SOMKB_RETURN_IF_ERROR(CommitAndPublish(batch));
+    if (n > 0) SOMKB_RETURN_IF_ERROR(CommitAndPublish(batch, lock));
     return n;
   }
 
@@ -436,7 +436,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     // them, sharing everything the commit did not touch; outside the lock,
     // so that asks on the current version never wait for it.
     std::shared_ptr<const Derived> d;
-    if (base && snap.version() == base->version() + 1) d = Derived::Next(*base, snap);
+    if (base && base->version() < snap.version()) d = Derived::Next(*base, snap);
     if (!d) d = std::make_shared<const Derived>(snap);
     std::lock_guard<std::mutex> lock(derived_mu_);
     if (derived_ && derived_->version() == snap.version()) return derived_;
@@ -453,7 +453,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     {
       std::lock_guard<std::mutex> lock(derived_mu_);
       if (derived_ && derived_->version() == snap.version()) return {snap, derived_};
-      if (derived_ && publishing_.load() > 0 && derived_->version() + 1 == snap.version()) {
+      if (derived_ && publishing_.load() > 0 && derived_->version() < snap.version()) {
         return {derived_->snapshot(), derived_};
       }
     }
@@ -462,8 +462,8 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
   }
 
   Status CommitBatch(const store::WriteBatch& batch) override {
-    std::lock_guard<std::mutex> lock(write_mu_);
-    return CommitAndPublish(batch);
+    std::unique_lock<std::mutex> lock(write_mu_);
+    return CommitAndPublish(batch, lock);
   }
 
   Result<std::string> PerceiveImpl(std::string_view object,
@@ -478,11 +478,23 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
   }
 
  private:
-  // Commits under write_mu_ and brings the derived state up to the new
-  // version before returning, so the next ask finds it ready.
+  // Commits and brings the derived state up to the new version before
+  // returning, so the next ask finds it ready.
   Status CommitAndPublish(const store::WriteBatch& batch) {
     PublishingScope scope(this);
     SOMKB_RETURN_IF_ERROR(store_->Commit(batch));
+    Publish();
+    return Status::Ok();
+  }
+  // The same for a batch computed under write_mu_ (held by `lock`) from
+  // GetLatestSnapshot(): staged under it, then the lock is released while the
+  // commit waits for its sync, so that concurrent writes stage behind it and
+  // share that sync (group commit).
+  Status CommitAndPublish(const store::WriteBatch& batch, std::unique_lock<std::mutex>& lock) {
+    PublishingScope scope(this);
+    SOMKB_ASSIGN_OR_RETURN(std::uint64_t ticket, store_->Stage(batch));
+    lock.unlock();
+    SOMKB_RETURN_IF_ERROR(store_->AwaitDurable(ticket));
     Publish();
     return Status::Ok();
   }

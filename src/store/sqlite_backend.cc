@@ -162,10 +162,64 @@ Result<std::unique_ptr<SqliteBackend>> SqliteBackend::Open(const std::filesystem
                       "'";
     SOMKB_RETURN_IF_ERROR(b->Exec(sql.c_str()));
   }
+  b->StartCheckpointer();
   return b;
 }
 
-SqliteBackend::~SqliteBackend() { sqlite3_close_v2(db_); }
+SqliteBackend::~SqliteBackend() {
+  if (checkpointer_.joinable()) {
+    {
+      std::lock_guard<std::mutex> lock(ckpt_mu_);
+      ckpt_stop_ = true;
+    }
+    ckpt_cv_.notify_one();
+    checkpointer_.join();
+  }
+  sqlite3_close_v2(ckpt_db_);
+  sqlite3_close_v2(db_);  // the last connection: checkpoints the rest
+}
+
+int SqliteBackend::OnWalCommit(void* self, sqlite3*, const char*, int pages) {
+  auto* b = static_cast<SqliteBackend*>(self);
+  if (pages >= kCheckpointPages) {
+    {
+      std::lock_guard<std::mutex> lock(b->ckpt_mu_);
+      b->ckpt_wanted_ = true;
+    }
+    b->ckpt_cv_.notify_one();
+  }
+  return SQLITE_OK;
+}
+
+// The commit path only appends to the WAL (one sync); copying the WAL back
+// into the database file (two more syncs and random writes) runs here. A
+// PASSIVE checkpoint never blocks the writer; once it has copied everything,
+// the writer's next transaction starts the WAL over.
+void SqliteBackend::StartCheckpointer() {
+  if (sqlite3_open_v2(path_.c_str(), &ckpt_db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX,
+                      nullptr) != SQLITE_OK) {
+    // No background checkpoints then: SQLite's own, inside commits.
+    sqlite3_close_v2(ckpt_db_);
+    ckpt_db_ = nullptr;
+    return;
+  }
+  sqlite3_busy_timeout(ckpt_db_, 5000);
+  (void)sqlite3_exec(ckpt_db_, "PRAGMA cache_size=-64", nullptr, nullptr, nullptr);
+  sqlite3_wal_hook(db_, &SqliteBackend::OnWalCommit, this);  // replaces the autocheckpoint
+  checkpointer_ = std::thread([this] {
+    std::unique_lock<std::mutex> lock(ckpt_mu_);
+    for (;;) {
+      ckpt_cv_.wait(lock, [&] { return ckpt_stop_ || ckpt_wanted_; });
+      if (ckpt_stop_) return;
+      ckpt_wanted_ = false;
+      lock.unlock();
+      int log = 0, done = 0;
+      (void)sqlite3_wal_checkpoint_v2(ckpt_db_, nullptr, SQLITE_CHECKPOINT_PASSIVE, &log, &done);
+      checkpoints_.fetch_add(1, std::memory_order_relaxed);
+      lock.lock();
+    }
+  });
+}
 
 Status SqliteBackend::ReadQuads(std::vector<std::pair<TermId, std::vector<Key>>>* graphs,
                                 TermId* max_seen,
@@ -312,9 +366,18 @@ Status SqliteBackend::Load(Dictionary* dict, LoadedData* out) {
 }
 
 Status SqliteBackend::Commit(const CommitData& data) {
+  return Commit(std::vector<CommitData>{data});
+}
+
+Status SqliteBackend::Commit(const std::vector<CommitData>& group) {
+  if (group.empty()) return Status::Ok();
   int rc = sqlite3_exec(db_, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr);
   if (rc != SQLITE_OK) return Error(rc, "cannot write");
-  Status st = CommitLocked(data);
+  Status st;
+  for (const CommitData& data : group) {
+    st = CommitLocked(data);
+    if (!st.ok()) break;
+  }
   if (st.ok()) {
     rc = sqlite3_exec(db_, "COMMIT", nullptr, nullptr, nullptr);
     if (rc == SQLITE_OK) return Status::Ok();

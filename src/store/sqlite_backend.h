@@ -6,15 +6,22 @@
 //   terms(id, kind, value, datatype, lang)  the dictionary, ids as in memory
 //   quads(g, s, p, o)                       WITHOUT ROWID, primary key (g, s, p, o)
 //   rules(name, text)                       rule sources
-// Each commit is one BEGIN IMMEDIATE ... COMMIT transaction.
+// Each commit (or group of commits) is one BEGIN IMMEDIATE ... COMMIT
+// transaction: one sync of the WAL. SQLite's automatic checkpoint (inside the
+// commit that passes 1000 WAL pages, with two more syncs) is replaced by a
+// background thread on a second connection.
 //
-// Thread safety: none; the store calls it under its commit mutex.
+// Thread safety: none; the store calls it from one thread at a time.
 #pragma once
 
+#include <atomic>
+#include <condition_variable>
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -60,6 +67,10 @@ class SqliteBackend {
   Status Load(Dictionary* dict, LoadedData* out);
   // Writes one commit atomically; on error nothing of it is on disk.
   Status Commit(const CommitData& data);
+  // Writes the commits in order in one transaction; on error none is on disk.
+  Status Commit(const std::vector<CommitData>& group);
+  // Background checkpoints run so far.
+  std::uint64_t checkpoints() const { return checkpoints_.load(std::memory_order_relaxed); }
   // Bytes of the database file plus its WAL.
   std::uint64_t FileBytes() const;
 
@@ -72,8 +83,19 @@ class SqliteBackend {
                    TermId* max_seen,
                    std::uint64_t* seq);
 
+  static int OnWalCommit(void* self, sqlite3* db, const char* name, int pages);
+  void StartCheckpointer();
+
+  static constexpr int kCheckpointPages = 1000;  // SQLite's own default threshold
+
   sqlite3* db_;
   std::filesystem::path path_;
+  sqlite3* ckpt_db_ = nullptr;
+  std::thread checkpointer_;
+  std::mutex ckpt_mu_;
+  std::condition_variable ckpt_cv_;
+  bool ckpt_wanted_ = false, ckpt_stop_ = false;
+  std::atomic<std::uint64_t> checkpoints_{0};
 };
 
 }  // namespace somkb::store::internal

@@ -4,6 +4,8 @@
 #include <malloc.h>
 
 #include <algorithm>
+#include <atomic>
+#include <condition_variable>
 #include <mutex>
 #include <unordered_map>
 
@@ -38,7 +40,8 @@ class StoreImpl {
     st->dict = dict_;
     st->rules = std::make_shared<const std::map<std::string, std::string>>();
     st->meta = std::make_shared<const std::map<std::string, std::string>>();
-    current_ = std::move(st);
+    current_ = st;
+    staged_ = std::move(st);
   }
 
   Status LoadFrom(std::unique_ptr<SqliteBackend> backend) {
@@ -59,8 +62,10 @@ class StoreImpl {
     st->version = data.version;
     st->term_count = dict_->size();
     persisted_terms_ = dict_->size();
+    staged_terms_ = persisted_terms_;
     backend_ = std::move(backend);
-    current_ = std::move(st);
+    current_ = st;
+    staged_ = std::move(st);
     return Status::Ok();
   }
 
@@ -68,8 +73,13 @@ class StoreImpl {
     std::lock_guard<std::mutex> lock(snap_mu_);
     return current_;
   }
+  std::shared_ptr<const SnapshotState> Staged() const {
+    std::lock_guard<std::mutex> lock(snap_mu_);
+    return staged_;
+  }
 
-  Status Commit(const WriteBatch& batch);
+  Result<std::uint64_t> Stage(const WriteBatch& batch);
+  Status AwaitDurable(std::uint64_t ticket);
   StoreStats Stats() const;
 
   const StoreOptions options_;
@@ -85,10 +95,37 @@ class StoreImpl {
                  std::size_t op,
                  TermId* out) const;
 
-  mutable std::mutex snap_mu_;  // guards current_ (held only for a pointer copy/swap)
-  std::shared_ptr<const SnapshotState> current_;
-  std::mutex commit_mu_;        // one commit at a time
-  TermId persisted_terms_ = 0;  // dictionary ids <= this are on disk
+  // A commit applied in memory (staged_) whose sync has not yet run.
+  struct Pending {
+    std::uint64_t ticket = 0;
+    std::shared_ptr<const SnapshotState> state;  // the store after it
+    std::shared_ptr<const CommitDelta> changes;  // what it adds and removes
+    std::vector<WriteBatch::RuleOp> rules;
+    std::vector<std::pair<std::string, std::string>> meta;
+    TermId first_new_term = 0, last_term = 0;
+  };
+  void Publish(const std::vector<Pending>& group);
+
+  // guards current_ and staged_ (held only for a pointer copy/swap)
+  mutable std::mutex snap_mu_;
+  std::shared_ptr<const SnapshotState> current_;  // durable: what readers see
+  std::shared_ptr<const SnapshotState> staged_;   // current_ + unsynced_
+
+  std::mutex commit_mu_;  // one Stage at a time; guards the fields below
+  std::vector<Pending> unsynced_;
+  std::uint64_t next_ticket_ = 0;
+  TermId staged_terms_ = 0;  // dictionary ids <= this are on disk or in unsynced_
+
+  // Group commit: one thread at a time (the leader) writes every unsynced
+  // commit in one SQLite transaction, i.e. one sync of the WAL, and settles
+  // their tickets; the others wait for theirs.
+  std::mutex sync_mu_;  // guards the fields below
+  std::condition_variable sync_cv_;
+  bool syncing_ = false;
+  std::uint64_t settled_ = 0;  // every ticket <= this is durable or failed
+  std::map<std::uint64_t, Status> failed_;
+  TermId persisted_terms_ = 0;  // dictionary ids <= this are on disk (leader only)
+  std::atomic<std::uint64_t> commits_{0}, syncs_{0};
 };
 
 Status StoreImpl::Resolve(const WriteBatch& batch,
@@ -117,8 +154,8 @@ Status StoreImpl::Resolve(const WriteBatch& batch,
   return Status::Ok();
 }
 
-Status StoreImpl::Commit(const WriteBatch& batch) {
-  if (batch.empty()) return Status::Ok();
+Result<std::uint64_t> StoreImpl::Stage(const WriteBatch& batch) {
+  if (batch.empty()) return std::uint64_t{0};
   if (options_.read_only) {
     return FailedPreconditionError("the knowledge base " + path_.string() +
                                    " is open read-only; reopen it writable to change it");
@@ -130,7 +167,9 @@ Status StoreImpl::Commit(const WriteBatch& batch) {
     }
   }
   std::lock_guard<std::mutex> lock(commit_mu_);
-  std::shared_ptr<const SnapshotState> cur = Current();
+  // On top of the commits still waiting for their sync: a batch computed
+  // from GetLatestSnapshot() applies to the state it was computed from.
+  std::shared_ptr<const SnapshotState> cur = Staged();
 
   // Validate the shape of every quad before the dictionary grows.
   const std::size_t n_terms = batch.local_term_count();
@@ -233,21 +272,6 @@ Status StoreImpl::Commit(const WriteBatch& batch) {
   }
 
   const TermId term_count = dict_->size();
-  if (backend_) {
-    CommitData data;
-    data.dict = dict_.get();
-    data.first_new_term = persisted_terms_ + 1;
-    data.last_term = term_count;
-    data.adds = &adds;
-    data.dels = &dels;
-    data.rules = &batch.rule_ops();
-    data.meta = &batch.meta();
-    data.expected_version = cur->version;
-    data.new_version = cur->version + 1;
-    SOMKB_RETURN_IF_ERROR(backend_->Commit(data));
-    persisted_terms_ = term_count;
-  }
-
   // Publish: rebuild the touched graphs' indexes, then swap the pointer.
   auto next = std::make_shared<SnapshotState>();
   next->dict = dict_;
@@ -278,17 +302,144 @@ Status StoreImpl::Commit(const WriteBatch& batch) {
     next->size += gi->count;
     next->graphs.push_back(std::move(gi));
   }
-  if (adds.size() + dels.size() <= options_.max_delta_quads) {
-    auto delta = std::make_shared<CommitDelta>();
-    delta->added = std::move(adds);
-    delta->removed = std::move(dels);
-    next->delta = std::move(delta);
+  const bool keep_delta = adds.size() + dels.size() <= options_.max_delta_quads;
+  auto changes = std::make_shared<CommitDelta>();
+  changes->base_version = cur->version;
+  changes->added = std::move(adds);
+  changes->removed = std::move(dels);
+  if (keep_delta) next->delta = changes;
+  commits_.fetch_add(1, std::memory_order_relaxed);
+  const std::uint64_t ticket = ++next_ticket_;
+  if (!backend_) {
+    std::lock_guard<std::mutex> swap(snap_mu_);
+    current_ = next;
+    staged_ = std::move(next);
+    return ticket;
   }
+  Pending p;
+  p.ticket = ticket;
+  p.state = next;
+  p.changes = std::move(changes);
+  p.rules = batch.rule_ops();
+  p.meta = batch.meta();
+  p.first_new_term = staged_terms_ + 1;
+  p.last_term = term_count;
+  staged_terms_ = term_count;
+  unsynced_.push_back(std::move(p));
   {
     std::lock_guard<std::mutex> swap(snap_mu_);
-    current_ = std::move(next);
+    staged_ = std::move(next);
   }
-  return Status::Ok();
+  return ticket;
+}
+
+// The last state of a synced group becomes what readers see, with the net
+// changes of the whole group as its delta (readers' derived state steps from
+// the version before the group to the one after it).
+void StoreImpl::Publish(const std::vector<Pending>& group) {
+  std::shared_ptr<const SnapshotState> last = group.back().state;
+  if (group.size() > 1) {
+    auto merged = std::make_shared<SnapshotState>(*last);
+    merged->delta = nullptr;
+    bool known = true;
+    for (const Pending& p : group) known = known && p.state->delta != nullptr;
+    if (known) {
+      // +1 added, -1 removed; each commit's changes are real, so the sums
+      // of a quad over the group are -1, 0 or +1.
+      std::unordered_map<Quad, int, QuadHash> net;
+      for (const Pending& p : group) {
+        for (const Quad& q : p.changes->added) ++net[q];
+        for (const Quad& q : p.changes->removed) --net[q];
+      }
+      auto delta = std::make_shared<CommitDelta>();
+      delta->base_version = group.front().changes->base_version;
+      for (const auto& [q, n] : net) {
+        if (n > 0) delta->added.push_back(q);
+        if (n < 0) delta->removed.push_back(q);
+      }
+      std::sort(delta->added.begin(), delta->added.end(), ByGraphSpo);
+      std::sort(delta->removed.begin(), delta->removed.end(), ByGraphSpo);
+      merged->delta = std::move(delta);
+    }
+    last = std::move(merged);
+  }
+  std::lock_guard<std::mutex> swap(snap_mu_);
+  current_ = std::move(last);
+}
+
+Status StoreImpl::AwaitDurable(std::uint64_t ticket) {
+  if (!backend_ || ticket == 0) return Status::Ok();
+  std::unique_lock<std::mutex> lock(sync_mu_);
+  for (;;) {
+    if (settled_ >= ticket) {
+      auto it = failed_.find(ticket);
+      if (it == failed_.end()) return Status::Ok();
+      Status st = std::move(it->second);
+      failed_.erase(it);
+      return st;
+    }
+    if (!syncing_) break;
+    sync_cv_.wait(lock);
+  }
+  // Leader: every commit staged so far (this one among them) in one
+  // transaction, while new ones stage behind it for the next sync.
+  syncing_ = true;
+  lock.unlock();
+  std::vector<Pending> group;
+  {
+    std::lock_guard<std::mutex> c(commit_mu_);
+    group.swap(unsynced_);
+  }
+  std::vector<CommitData> data(group.size());
+  for (std::size_t i = 0; i < group.size(); ++i) {
+    const Pending& p = group[i];
+    CommitData& d = data[i];
+    d.dict = dict_.get();
+    d.first_new_term = p.first_new_term;
+    d.last_term = p.last_term;
+    d.adds = &p.changes->added;
+    d.dels = &p.changes->removed;
+    d.rules = &p.rules;
+    d.meta = &p.meta;
+    d.expected_version = p.changes->base_version;
+    d.new_version = p.state->version;
+  }
+  Status st;
+  try {
+    st = backend_->Commit(data);
+  } catch (const std::bad_alloc&) {
+    st = ResourceExhaustedError("out of memory while committing; commit smaller batches");
+  }
+  std::vector<std::uint64_t> failed;
+  std::uint64_t last = group.empty() ? ticket : group.back().ticket;
+  if (st.ok()) {
+    syncs_.fetch_add(1, std::memory_order_relaxed);
+    if (!group.empty()) {
+      persisted_terms_ = group.back().last_term;
+      Publish(group);
+    }
+  } else {
+    for (const Pending& p : group) failed.push_back(p.ticket);
+    // What was staged on top of the failed commits fails with them; the
+    // store goes back to its durable state.
+    std::lock_guard<std::mutex> c(commit_mu_);
+    for (const Pending& p : unsynced_) failed.push_back(p.ticket);
+    if (!unsynced_.empty()) last = unsynced_.back().ticket;
+    unsynced_.clear();
+    staged_terms_ = persisted_terms_;
+    std::lock_guard<std::mutex> swap(snap_mu_);
+    staged_ = current_;
+  }
+  lock.lock();
+  for (std::uint64_t t : failed) failed_[t] = st;
+  settled_ = std::max(settled_, last);
+  syncing_ = false;
+  sync_cv_.notify_all();
+  auto it = failed_.find(ticket);
+  if (it == failed_.end()) return Status::Ok();
+  Status mine = std::move(it->second);
+  failed_.erase(it);
+  return mine;
 }
 
 StoreStats StoreImpl::Stats() const {
@@ -303,6 +454,9 @@ StoreStats StoreImpl::Stats() const {
   }
   s.memory_bytes += dict_->memory_bytes();
   if (backend_) s.file_bytes = backend_->FileBytes();
+  if (backend_) s.checkpoints = backend_->checkpoints();
+  s.commits = commits_.load(std::memory_order_relaxed);
+  s.syncs = syncs_.load(std::memory_order_relaxed);
   return s;
 }
 
@@ -338,14 +492,22 @@ Result<std::unique_ptr<TripleStore>> TripleStore::Open(const std::filesystem::pa
 }
 
 Snapshot TripleStore::GetSnapshot() const { return Snapshot(impl_->Current()); }
+Snapshot TripleStore::GetLatestSnapshot() const { return Snapshot(impl_->Staged()); }
 
 Status TripleStore::Commit(const WriteBatch& batch) {
+  SOMKB_ASSIGN_OR_RETURN(std::uint64_t ticket, Stage(batch));
+  return AwaitDurable(ticket);
+}
+
+Result<std::uint64_t> TripleStore::Stage(const WriteBatch& batch) {
   try {
-    return impl_->Commit(batch);
+    return impl_->Stage(batch);
   } catch (const std::bad_alloc&) {
     return ResourceExhaustedError("out of memory while committing; commit smaller batches");
   }
 }
+
+Status TripleStore::AwaitDurable(std::uint64_t ticket) { return impl_->AwaitDurable(ticket); }
 
 std::optional<TermId> TripleStore::Lookup(const TermView& term) const {
   return impl_->dict_->Lookup(term);

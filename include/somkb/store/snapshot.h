@@ -47,11 +47,14 @@ class QuadCursor {
   std::unique_ptr<internal::CursorState> state_;
 };
 
-// What one commit changed: the quads it really added and removed (an add of a
-// quad already present, or a removal of an absent one, is not listed), each
-// sorted by (graph, s, p, o). Readers that keep state derived from the
-// previous version update it from this instead of re-reading the store.
+// What the commits since version base_version changed: the quads really
+// added and removed (an add of a quad already present, or a removal of an
+// absent one, is not listed), each sorted by (graph, s, p, o). Usually one
+// commit (base_version = version() - 1); several when a group of concurrent
+// commits was made durable by one sync. Readers that keep state derived from
+// the base version update it from this instead of re-reading the store.
 struct CommitDelta {
+  std::uint64_t base_version = 0;
   std::vector<Quad> added;
   std::vector<Quad> removed;
 };
@@ -94,8 +97,9 @@ class Snapshot {
 
   // Commit sequence number this snapshot shows (0 = empty store).
   std::uint64_t version() const;
-  // The changes of the commit that turned version() - 1 into this snapshot;
-  // nullptr when not known (version 0, or the state a file was opened with).
+  // The changes that turned version delta()->base_version into this
+  // snapshot; nullptr when not known (version 0, or the state a file was
+  // opened with).
   const CommitDelta* delta() const;
 
  private:

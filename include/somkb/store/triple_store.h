@@ -14,9 +14,17 @@
 // One process at a time should write a database file: a commit checks that
 // no other process wrote the file since it was opened and fails otherwise.
 //
-// Thread safety: all methods may be called from any thread. Commits are
-// serialized (one writer at a time, the others wait); readers never wait for
-// a writer beyond a pointer swap, and a Snapshot never shows half a batch.
+// Group commit: concurrent commits share syncs. A commit is applied in memory
+// (Stage), then made durable (AwaitDurable): the first waiting thread writes
+// every commit staged so far in one SQLite transaction (one sync of the WAL)
+// while later ones stage behind it, and each returns only once the sync that
+// covers its commit is done. Readers see a commit only once it is durable;
+// checkpoints of the WAL into the database file run on a background thread,
+// never inside a commit.
+//
+// Thread safety: all methods may be called from any thread. Stages are
+// serialized (one at a time, in memory); readers never wait for a writer
+// beyond a pointer swap, and a Snapshot never shows half a batch.
 #pragma once
 
 #include <cstddef>
@@ -57,6 +65,9 @@ struct StoreStats {
   std::uint64_t rule_sources = 0;
   std::uint64_t file_bytes = 0;    // db + WAL on disk; 0 for memory stores
   std::uint64_t memory_bytes = 0;  // estimated heap used by indexes + dictionary
+  std::uint64_t commits = 0;       // non-empty commits since open
+  std::uint64_t syncs = 0;         // durable transactions (syncs of the WAL) since open
+  std::uint64_t checkpoints = 0;   // background WAL checkpoints since open
 };
 
 class TripleStore {
@@ -75,9 +86,24 @@ class TripleStore {
   // The current committed state.
   Snapshot GetSnapshot() const;
 
+  // The committed state as the next Stage() sees it: GetSnapshot() plus the
+  // commits staged but not yet durable. For writers that compute a batch from
+  // the state it will apply to; readers use GetSnapshot().
+  Snapshot GetLatestSnapshot() const;
+
   // Applies the batch atomically; durable when it returns OK. On error the
   // store (memory and disk) is exactly as before. An empty batch is a no-op.
+  // Stage() then AwaitDurable().
   Status Commit(const WriteBatch& batch);
+  // Validates the batch and applies it in memory on top of every commit
+  // staged before; returns the ticket to await (0 for an empty batch). Not
+  // visible to GetSnapshot() until durable. Validation errors leave the store
+  // as before.
+  Result<std::uint64_t> Stage(const WriteBatch& batch);
+  // Returns once the commit of `ticket` is durable (OK: readers now see it)
+  // or failed; a failed sync fails every commit staged on top of it too, and
+  // the store goes back to its durable state. Call once per ticket.
+  Status AwaitDurable(std::uint64_t ticket);
 
   // Cheap O(1) dictionary access without taking a snapshot.
   std::optional<TermId> Lookup(const TermView& term) const;
