@@ -9,6 +9,14 @@
 //    worker queue, a worker, the writer queue, the writer, or parked.
 //  - A parked ask keeps its cursor in the connection and is resubmitted by the
 //    I/O thread once the client has read enough of the output.
+//  - Writes never wait behind asks: a connection whose next request is a
+//    write (a small line naming a write op) goes straight to the writer
+//    queue, from the I/O thread or from the writer after the write before it,
+//    never through the ask queue; ask workers run at a lower CPU priority
+//    than the I/O thread and the writers, and asks run on snapshots, so a
+//    saturating load of asks delays neither. Several writers run writes of
+//    different connections at once, so that the backend's group commit can
+//    make them durable with one sync.
 #include "somkb/server/server.h"
 
 #include <errno.h>
@@ -17,8 +25,10 @@
 #include <sys/epoll.h>
 #include <sys/eventfd.h>
 #include <sys/file.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/syscall.h>
 #include <sys/un.h>
 #include <unistd.h>
 
@@ -176,6 +186,11 @@ class Server::Impl {
   size_t Send(Connection* c, std::string_view data);
   void NotifyIo(const ConnPtr& c);
   void SubmitWork(ConnPtr c);
+  // With c->mu held (by `lock`) and c busy: hands the connection to the
+  // writer queue when its next request is a write, else to the ask queue.
+  void Dispatch(const ConnPtr& c, std::unique_lock<std::mutex>& lock);
+  // Takes the next request off c->lines when it is a write (needs c->mu).
+  bool TakeWrite(Connection* c, Request* out);
 
   // --- workers / writer ---
   void WorkerLoop();
@@ -213,7 +228,7 @@ class Server::Impl {
   std::condition_variable write_cv_;
   bool workers_stop_ = false;
   std::vector<std::thread> workers_;
-  std::thread writer_;
+  std::vector<std::thread> writers_;
   std::thread io_thread_;
   std::mutex wait_mu_;
   Status fatal_;
@@ -318,7 +333,8 @@ void Server::Impl::StartThreads() {
   size_t n = opt_.workers;
   if (n == 0) n = std::max<size_t>(2, std::thread::hardware_concurrency());
   for (size_t i = 0; i < n; ++i) workers_.emplace_back([this] { WorkerLoop(); });
-  writer_ = std::thread([this] { WriterLoop(); });
+  const size_t w = opt_.writers == 0 ? 1 : opt_.writers;
+  for (size_t i = 0; i < w; ++i) writers_.emplace_back([this] { WriterLoop(); });
   io_thread_ = std::thread([this] { IoLoop(); });
 }
 
@@ -392,6 +408,46 @@ void Server::Impl::SubmitWork(ConnPtr c) {
     work_.push_back(std::move(c));
   }
   work_cv_.notify_one();
+}
+
+bool Server::Impl::TakeWrite(Connection* c, Request* out) {
+  // Decoding here runs on the I/O thread or a writer: only small lines, and
+  // only those that can name a write op (asks are the hot path).
+  constexpr size_t kMaxRoutedLine = 64u << 10;
+  if (opt_.read_only || c->dead || c->close_after_flush || c->lines.empty()) return false;
+  const std::string& line = c->lines.front();
+  if (line.size() > kMaxRoutedLine) return false;
+  bool names_write = false;
+  for (const char* op : {"\"tell\"", "\"perceive\"", "\"forget\"", "\"load\"", "\"import\""})
+    names_write = names_write || line.find(op) != std::string::npos;
+  if (!names_write) return false;
+  auto decoded = DecodeRequest(line);
+  auto* req = std::get_if<Request>(&decoded);
+  if (req == nullptr || !req->IsWrite()) return false;
+  *out = std::move(*req);
+  c->lines.pop_front();
+  requests_.fetch_add(1, std::memory_order_relaxed);
+  if (!c->reading && !c->input_eof && !stop_requested_.load() &&
+      c->lines.size() < opt_.max_pending_requests / 2 + 1) {
+    c->reading = true;
+    Rearm(c);
+  }
+  return true;
+}
+
+void Server::Impl::Dispatch(const ConnPtr& c, std::unique_lock<std::mutex>& lock) {
+  Request req;
+  const bool write = TakeWrite(c.get(), &req);
+  lock.unlock();
+  if (!write) {
+    SubmitWork(c);
+    return;
+  }
+  {
+    std::lock_guard<std::mutex> w(work_mu_);
+    writes_.emplace_back(c, std::move(req));
+  }
+  write_cv_.notify_one();
 }
 
 // ---------------------------------------------------------------- I/O thread
@@ -469,7 +525,7 @@ void Server::Impl::FinishStop() {
   write_cv_.notify_all();
   for (auto& c : conns_) c.second->cancel.store(true);
   for (auto& t : workers_) t.join();
-  if (writer_.joinable()) writer_.join();
+  for (auto& t : writers_) t.join();
   for (auto& [fd, c] : conns_) {
     std::lock_guard<std::mutex> lock(c->mu);
     FlushLocked(c.get());
@@ -665,7 +721,7 @@ void Server::Impl::ReadInput(const ConnPtr& c) {
   Rearm(c.get());
   if (!c->busy && !c->lines.empty()) {
     c->busy = true;
-    SubmitWork(c);
+    Dispatch(c, lock);
   }
 }
 
@@ -714,6 +770,14 @@ void Server::Impl::CheckStalls() {
 // ---------------------------------------------------------------- workers
 
 void Server::Impl::WorkerLoop() {
+  // Asks yield the CPU to the I/O thread and the writers (raising one's own
+  // nice value needs no privilege): under a saturating ask load a tell still
+  // runs as soon as it arrives.
+  constexpr int kAskNice = 5;
+  const auto tid = static_cast<id_t>(syscall(SYS_gettid));
+  errno = 0;
+  const int nice_now = getpriority(PRIO_PROCESS, tid);
+  if (errno == 0) (void)setpriority(PRIO_PROCESS, tid, std::min(19, nice_now + kAskNice));
   for (;;) {
     ConnPtr c;
     {
@@ -743,7 +807,8 @@ void Server::Impl::Pump(const ConnPtr& c) {
     std::string line;
     {
       std::unique_lock<std::mutex> lock(c->mu);
-      if (c->dead || c->close_after_flush || c->lines.empty() || served >= 16) {
+      // One request per turn: connections take turns fairly in the ask queue.
+      if (c->dead || c->close_after_flush || c->lines.empty() || served >= 1) {
         if (!c->dead && !c->close_after_flush && !c->lines.empty()) {
           lock.unlock();
           SubmitWork(c);  // let other connections have a turn
@@ -910,7 +975,9 @@ void Server::Impl::WriterLoop() {
       ReplyError(job.first.get(), job.second.id, ErrorCode::kInternal,
                  std::string("internal error: ") + e.what());
     }
-    SubmitWork(std::move(job.first));  // go on with the connection's next request
+    // Go on with the connection's next request: a write stays on this path.
+    std::unique_lock<std::mutex> lock(job.first->mu);
+    Dispatch(job.first, lock);
   }
 }
 

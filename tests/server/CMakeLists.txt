@@ -1,7 +1,7 @@
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 somkb_add_test(somkb_server_test
   SRCS protocol_test.cc server_test.cc kb_server_test.cc http_server_test.cc isolation_test.cc
-       faults_test.cc
+       faults_test.cc writer_path_test.cc
   DEPS somkb::server PkgConfig::HTTPLIB)
 
 # somkb serve/ask/tell through the real binary (output as `somkb query`).

@@ -8,8 +8,11 @@
 // Ask() and Stats() are called from several worker threads at once; each
 // cursor is used by one thread at a time (possibly a different one for each
 // Next() call, when a slow reader made the server park it). The write ops
-// (Tell, Forget, Perceive, Load, Import) are called from a single writer thread, one
-// at a time; each returns only when its change is durable.
+// (Tell, Forget, Perceive, Load, Import) are called from the server's writer
+// threads (ServerOptions::writers), possibly several at once for different
+// connections: a backend serializes what it must, and may let concurrent
+// writes share one sync (group commit); each returns only when its change is
+// durable.
 #pragma once
 
 #include <atomic>

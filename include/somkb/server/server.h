@@ -2,9 +2,10 @@
 //
 // Server: the tell/ask service of `somkb serve` on a Unix-domain stream
 // socket (protocol.h). One I/O thread multiplexes every connection with
-// epoll; a pool of workers runs asks in parallel; one writer thread runs the
-// write ops one at a time and acknowledges each only when the backend says it
-// is durable.
+// epoll; a pool of workers runs asks in parallel; writer threads run the
+// write ops (one at a time per connection, several connections' at once so
+// the backend can group their syncs) and acknowledge each only when the
+// backend says it is durable. Writes never queue behind asks (server.cc).
 //
 // Limits: a line longer than max_line_bytes closes that connection (after a
 // too_large reply); a connection's unsent replies are bounded by
@@ -36,6 +37,7 @@ struct ServerOptions {
   std::string socket_path;        // required
   bool allow_other_uids = false;  // accept peers whose uid differs from ours
   size_t workers = 0;             // ask workers; 0: number of cores (at least 2)
+  size_t writers = 4;             // writer threads (0 is taken as 1)
   size_t max_connections = 1024;
   size_t max_line_bytes = 16u << 20;     // one request line
   size_t max_output_bytes = 1u << 20;    // unsent reply bytes per connection before parking
