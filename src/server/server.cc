@@ -12,9 +12,9 @@
 //  - Writes never wait behind asks: a connection whose next request is a
 //    write (a small line naming a write op) goes straight to the writer
 //    queue, from the I/O thread or from the writer after the write before it,
-//    never through the ask queue; ask workers run at a lower CPU priority
-//    than the I/O thread and the writers, and asks run on snapshots, so a
-//    saturating load of asks delays neither. Several writers run writes of
+//    never through the ask queue (ask workers may also run at a lower CPU
+//    priority: ServerOptions::ask_nice), and asks run on snapshots, so a
+//    saturating load of asks does not delay them. Several writers run writes of
 //    different connections at once, so that the backend's group commit can
 //    make them durable with one sync.
 #include "somkb/server/server.h"
@@ -770,14 +770,16 @@ void Server::Impl::CheckStalls() {
 // ---------------------------------------------------------------- workers
 
 void Server::Impl::WorkerLoop() {
-  // Asks yield the CPU to the I/O thread and the writers (raising one's own
-  // nice value needs no privilege): under a saturating ask load a tell still
-  // runs as soon as it arrives.
-  constexpr int kAskNice = 5;
-  const auto tid = static_cast<id_t>(syscall(SYS_gettid));
-  errno = 0;
-  const int nice_now = getpriority(PRIO_PROCESS, tid);
-  if (errno == 0) (void)setpriority(PRIO_PROCESS, tid, std::min(19, nice_now + kAskNice));
+  // Asks may yield the CPU to the I/O thread and the writers (raising one's
+  // own nice value needs no privilege), so that under a saturating ask load
+  // a tell runs as soon as it arrives; it also lowers asks against other
+  // processes, hence an option.
+  if (opt_.ask_nice > 0) {
+    const auto tid = static_cast<id_t>(syscall(SYS_gettid));
+    errno = 0;
+    const int nice_now = getpriority(PRIO_PROCESS, tid);
+    if (errno == 0) (void)setpriority(PRIO_PROCESS, tid, std::min(19, nice_now + opt_.ask_nice));
+  }
   for (;;) {
     ConnPtr c;
     {

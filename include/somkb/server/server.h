@@ -38,6 +38,7 @@ struct ServerOptions {
   bool allow_other_uids = false;  // accept peers whose uid differs from ours
   size_t workers = 0;             // ask workers; 0: number of cores (at least 2)
   size_t writers = 4;             // writer threads (0 is taken as 1)
+  int ask_nice = 0;               // ask workers' nice value above the server's (0..19)
   size_t max_connections = 1024;
   size_t max_line_bytes = 16u << 20;     // one request line
   size_t max_output_bytes = 1u << 20;    // unsent reply bytes per connection before parking

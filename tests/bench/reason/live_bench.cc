@@ -13,13 +13,25 @@
 //  - resident memory per object (process RSS growth over the load / N);
 //  - the peer, in the same run: the same loop with commit deltas disabled
 //    (StoreOptions::max_delta_quads = 0), so every ask after a tell rebuilds
-//    the derived state from scratch, as main did before issue 12.
+//    the derived state from scratch, as main did before issue 12;
+//  - the floor of a durable tell: this disk's own fdatasync/fsync latency
+//    (4 KiB appended, then synced, in the KB's directory), printed beside
+//    the tell figures, which are also given minus it; and syncs per tell;
+//  - --tellers K: K threads telling perceptions at once (group commit: how
+//    many tells share one sync, tell p50/p99 and tells/s);
+//  - --reopen: the KB closed and opened again: open time, first ask (builds
+//    the derived state), memory per object after the reopen, ask p50/p99.
 // Usage: somkb_live_bench [--sizes 100,1000,10000] [--perceptions 1]
-//        [--tells 200] [--between 5] [--peer-tells 20] [--memory] [--smoke]
+//        [--tells 200] [--between 5] [--peer-tells 20] [--tellers 0]
+//        [--reopen] [--memory] [--smoke]
 // --memory: memory-only KBs (tells not durable: no fsync in the tell figures).
+#include <fcntl.h>
+#include <malloc.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -72,18 +84,84 @@ double WallSeconds() {
 
 std::string Quote(const std::string& iri) { return "'" + iri + "'"; }
 
+// The disk's own sync latency (us), the floor under any durable tell: a
+// 4 KiB append then fdatasync (what SQLite's WAL commit does on Linux) or
+// fsync, `n` times each, in `dir`.
+struct SyncFloor {
+  std::vector<double> fdatasync_us, fsync_us;
+};
+SyncFloor MeasureSyncFloor(const std::filesystem::path& dir, int n) {
+  SyncFloor f;
+  const auto file = dir / "sync_floor.bin";
+  int fd = ::open(file.c_str(), O_CREAT | O_WRONLY | O_TRUNC, 0600);
+  if (fd < 0) return f;
+  std::vector<char> page(4096, 'x');
+  for (int i = 0; i < 2 * n; ++i) {
+    if (::write(fd, page.data(), page.size()) != static_cast<ssize_t>(page.size())) break;
+    auto t0 = Clock::now();
+    const int rc = i % 2 == 0 ? ::fdatasync(fd) : ::fsync(fd);
+    if (rc != 0) break;
+    (i % 2 == 0 ? f.fdatasync_us : f.fsync_us).push_back(Us(t0));
+  }
+  ::close(fd);
+  std::filesystem::remove(file);
+  return f;
+}
+
 struct Figures {
   std::vector<double> between, after, second, tell, visible;
   std::vector<double> between_cpu, after_cpu, tell_cpu;
   std::vector<double> idle, idle_cpu;  // an ask after a pause as long as a tell, without one
   double pairs_now_ms = 0, pairs_past_ms = 0;
   long pairs_now = -1, pairs_past = -1;
+  double syncs_per_tell = 0;
+  std::vector<double> floor;  // fdatasync of 4 KiB, one after each tell
   bool ok = true;
 };
 
+// K threads each telling `each` perceptions of its own object, at once.
+struct Tellers {
+  std::vector<double> tell;
+  double seconds = 0, commits_per_sync = 0;
+  bool ok = true;
+};
+Tellers RunTellers(KnowledgeBase& kb, const std::vector<std::string>& objects, int k, int each) {
+  Tellers t;
+  const auto s0 = kb.store().Stats();
+  std::vector<std::vector<double>> mine(static_cast<size_t>(k));
+  std::vector<std::thread> threads;
+  std::atomic<bool> ok{true};
+  auto t0 = Clock::now();
+  for (int r = 0; r < k; ++r) {
+    threads.emplace_back([&, r] {
+      const std::string& obj = objects[static_cast<size_t>(r) * objects.size() / k];
+      std::array<double, 16> pose = {1, 0, 0, 0.1 * r, 0, 1, 0, 0.2, 0, 0, 1, 0.1, 0, 0, 0, 1};
+      for (int i = 0; i < each; ++i) {
+        pose[3] += 0.001;
+        auto c0 = Clock::now();
+        if (!kb.Perceive(obj, pose, WallSeconds()).ok()) ok = false;
+        mine[static_cast<size_t>(r)].push_back(Us(c0));
+      }
+    });
+  }
+  for (auto& th : threads) th.join();
+  t.seconds = Us(t0) / 1e6;
+  for (const auto& m : mine) t.tell.insert(t.tell.end(), m.begin(), m.end());
+  const auto s1 = kb.store().Stats();
+  t.commits_per_sync = static_cast<double>(s1.commits - s0.commits) /
+                       std::max<double>(1, static_cast<double>(s1.syncs - s0.syncs));
+  t.ok = ok.load();
+  return t;
+}
+
 // The tell/ask loop on one KB. `tells` perceptions of random objects.
-Figures Run(KnowledgeBase& kb, const std::vector<std::string>& objects, int tells, int between) {
+Figures Run(KnowledgeBase& kb,
+            const std::vector<std::string>& objects,
+            int tells,
+            int between,
+            const std::filesystem::path* floor_dir) {
   Figures f;
+  const auto stats0 = kb.store().Stats();
   std::mt19937 rng(12);
   std::uniform_int_distribution<size_t> pick(0, objects.size() - 1);
   std::uniform_real_distribution<double> jitter(-0.01, 0.01);
@@ -145,6 +223,11 @@ Figures Run(KnowledgeBase& kb, const std::vector<std::string>& objects, int tell
     ask(obj);
     f.second.push_back(Us(t2));
     f.tell.push_back(tell_us);
+    if (floor_dir != nullptr) {
+      // The disk's own sync, right after the tell, under the same load.
+      SyncFloor one = MeasureSyncFloor(*floor_dir, 1);
+      f.floor.insert(f.floor.end(), one.fdatasync_us.begin(), one.fdatasync_us.end());
+    }
     f.after.push_back(after_us);
     f.visible.push_back(tell_us + after_us);
     // The ask after the tell saw it (the KB's guarantee, checked here).
@@ -154,6 +237,9 @@ Figures Run(KnowledgeBase& kb, const std::vector<std::string>& objects, int tell
       f.ok = false;
     }
   }
+  const auto stats1 = kb.store().Stats();
+  f.syncs_per_tell = static_cast<double>(stats1.syncs - stats0.syncs) /
+                     std::max<double>(1, static_cast<double>(f.tell.size()));
   auto pairs = [&](const std::string& when, double* ms, long* n) {
     auto t0 = Clock::now();
     auto r = kb.AskAll("findall(X-Y, holds(in_ContGeneric(X, Y), " + when + "), L), length(L, N)");
@@ -173,8 +259,8 @@ Figures Run(KnowledgeBase& kb, const std::vector<std::string>& objects, int tell
 
 int main(int argc, char** argv) {
   std::vector<long> sizes = {100, 1000, 10000};
-  int perceptions = 1, tells = 200, between = 5, peer_tells = 20;
-  bool memory = false;
+  int perceptions = 1, tells = 200, between = 5, peer_tells = 20, tellers = 0;
+  bool memory = false, reopen = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto next = [&]() -> std::string { return i + 1 < argc ? argv[++i] : "0"; };
@@ -193,6 +279,10 @@ int main(int argc, char** argv) {
       tells = std::stoi(next());
     } else if (a == "--between") {
       between = std::stoi(next());
+    } else if (a == "--tellers") {
+      tellers = std::stoi(next());
+    } else if (a == "--reopen") {
+      reopen = true;
     } else if (a == "--memory") {
       memory = true;
     } else if (a == "--peer-tells") {
@@ -206,6 +296,19 @@ int main(int argc, char** argv) {
   const auto tmp =
       std::filesystem::temp_directory_path() / ("somkb_live_bench_" + std::to_string(::getpid()));
   std::filesystem::create_directories(tmp);
+  SyncFloor floor;
+  if (!memory) {
+    floor = MeasureSyncFloor(tmp, 200);
+    std::printf(
+        "disk sync floor in %s (4 KiB append + sync, 200 each): fdatasync p50 %.0f us p99 %.0f "
+        "us max %.0f us; fsync p50 %.0f us p99 %.0f us\n",
+        tmp.c_str(), Percentile(floor.fdatasync_us, 0.5), Percentile(floor.fdatasync_us, 0.99),
+        Percentile(floor.fdatasync_us, 1.0), Percentile(floor.fsync_us, 0.5),
+        Percentile(floor.fsync_us, 0.99));
+    std::printf(
+        "store: SQLite WAL, synchronous=FULL: one WAL sync per commit or per group of concurrent "
+        "commits; checkpoints on a background thread\n");
+  }
   std::printf("%7s %5s %4s | %9s %9s | %9s %9s %6s | %9s %9s | %9s | %8s %8s | %7s %7s | %9s %9s\n",
               "objects", "percs", "kind", "betw p50", "p99 (us)", "after p50", "p99 (us)", "ratio",
               "tell p50", "p99 (us)", "visib p99", "pairs now", "past ms", "load s", "MB/kobj",
@@ -255,9 +358,49 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "the kitchen of %ld objects has no perceived object\n", n);
         return 2;
       }
-      Figures f = Run(**kb, objects, is_peer ? peer_tells : tells, between);
+      Figures f =
+          Run(**kb, objects, is_peer ? peer_tells : tells, between, memory ? nullptr : &tmp);
       if (!f.ok) rc = 1;
       (is_peer ? peer : live) = std::move(f);
+      if (!is_peer && tellers > 0) {
+        Tellers t = RunTellers(**kb, objects, tellers, std::max(1, tells / tellers));
+        if (!t.ok) rc = 1;
+        std::printf(
+            "%7ld objects, %d tellers at once (%zu tells): tell p50 %.1f us p99 %.1f us, %.0f "
+            "tells/s, %.2f commits per sync\n",
+            n, tellers, t.tell.size(), Percentile(t.tell, 0.5), Percentile(t.tell, 0.99),
+            static_cast<double>(t.tell.size()) / std::max(1e-9, t.seconds), t.commits_per_sync);
+      }
+      if (!is_peer && reopen && !memory) {
+        kb->reset();
+        malloc_trim(0);
+        const double rss1 = RssMb();
+        auto r0 = Clock::now();
+        auto again = KnowledgeBase::Open(db, ko);
+        if (!again.ok()) {
+          std::fprintf(stderr, "reopen: %s\n", again.status().ToString().c_str());
+          return 2;
+        }
+        const double open_s = Us(r0) / 1e6;
+        auto a0 = Clock::now();
+        auto first = (*again)->AskAll("holds(in_ContGeneric(" + Quote(objects[0]) + ", B))");
+        const double first_s = Us(a0) / 1e6;
+        if (!first.ok()) rc = 1;
+        const double mb = (RssMb() - rss1) * 1000.0 / static_cast<double>(n);
+        std::mt19937 rng(5);
+        std::vector<double> asks;
+        for (int i = 0; i < 200; ++i) {
+          auto q0 = Clock::now();
+          auto r = (*again)->AskAll("holds(in_ContGeneric(" +
+                                    Quote(objects[rng() % objects.size()]) + ", B))");
+          asks.push_back(Us(q0));
+          if (!r.ok()) rc = 1;
+        }
+        std::printf(
+            "        reopen: open %.2f s, first ask %.2f s (derived state), then ask p50 %.1f us "
+            "p99 %.1f us; %.2f MB per 1,000 objects after the reopen\n",
+            open_s, first_s, Percentile(asks, 0.5), Percentile(asks, 0.99), mb);
+      }
     }
     const double b50 = Percentile(live.between, 0.5);
     std::printf(
@@ -283,6 +426,17 @@ int main(int argc, char** argv) {
         "        all pairs in_ContGeneric (warm): now %.2f ms (peer, no overlay: %.2f ms), past "
         "%.2f ms (peer %.2f ms)\n",
         live.pairs_now_ms, peer.pairs_now_ms, live.pairs_past_ms, peer.pairs_past_ms);
+    if (!memory) {
+      std::printf(
+          "        disk floor beside the tells (a 4 KiB fdatasync after each): p50 %.1f us p99 "
+          "%.1f "
+          "us; tell minus floor: p50 %.1f us p99 %.1f us; tell to visible p99 minus floor p99 "
+          "%.1f us; %.2f syncs per tell\n",
+          Percentile(live.floor, 0.5), Percentile(live.floor, 0.99),
+          Percentile(live.tell, 0.5) - Percentile(live.floor, 0.5),
+          Percentile(live.tell, 0.99) - Percentile(live.floor, 0.99),
+          Percentile(live.visible, 0.99) - Percentile(live.floor, 0.99), live.syncs_per_tell);
+    }
     std::printf(
         "        second ask after a tell p50 %.1f us p99 %.1f us; pairs now %ld, at 1700000300 "
         "%ld; peer pairs now %ld\n",

@@ -14,7 +14,7 @@
 // A client's ask is "after a tell" when some tell was acknowledged since its
 // previous ask started, else "between tells".
 // Usage: somkb_live_socket [--objects 10000] [--robots 10] [--hz 10] [--clients 16]
-//        [--seconds 10] [--pairs-every 200] [--workers 0] [--memory]
+//        [--seconds 10] [--pairs-every 200] [--workers 0] [--ask-nice 0] [--memory]
 #include <stdlib.h>
 #include <unistd.h>
 
@@ -73,6 +73,7 @@ int main(int argc, char** argv) {
   int robots = 10, clients = 16, pairs_every = 200;
   double hz = 10, seconds = 10;
   size_t workers = 0;
+  int ask_nice = 0;
   bool memory = false;
   CLI::App app{"somkb_live_socket: robots telling perceptions while clients ask (issue 12)"};
   app.add_option("--objects", objects_n, "Objects of the generated kitchen")
@@ -83,6 +84,8 @@ int main(int argc, char** argv) {
   app.add_option("--seconds", seconds, "Duration")->check(CLI::Range(0.5, 3600.0));
   app.add_option("--pairs-every", pairs_every, "Every n-th ask of a client is all pairs (0: none)");
   app.add_option("--workers", workers, "Server ask workers (0: cores)");
+  app.add_option("--ask-nice", ask_nice, "Ask workers' nice value above the server's")
+      ->check(CLI::Range(0, 19));
   app.add_flag("--memory", memory, "A memory-only KB (tells not durable)");
   CLI11_PARSE(app, argc, argv);
 
@@ -115,6 +118,7 @@ int main(int argc, char** argv) {
     somkb::server::ServerOptions o;
     o.socket_path = dir + "/kb.sock";
     o.workers = workers;
+    o.ask_nice = ask_nice;
     auto server = somkb::server::Server::Start(&backend, o);
     if (!server.ok()) {
       std::fprintf(stderr, "server: %s\n", server.status().ToString().c_str());
@@ -206,9 +210,9 @@ int main(int argc, char** argv) {
     (void)(*server)->Wait();
     std::printf(
         "somkb_live_socket: %ld objects (%zu perceived), %d robots x %.0f Hz, %d clients, %.0f s, "
-        "%s KB, %u cores\n",
+        "%s KB, %u cores, ask nice +%d\n",
         objects_n, objects.size(), robots, hz, clients, seconds, memory ? "memory" : "durable",
-        std::thread::hardware_concurrency());
+        std::thread::hardware_concurrency(), ask_nice);
     Print("tell (perceive, acknowledged)", tell_ms);
     Print("tell to visible (ack + ask)", visible_ms);
     Print("ask right after a tell", after_ms);
