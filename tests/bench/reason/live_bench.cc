@@ -119,6 +119,28 @@ struct Figures {
   bool ok = true;
 };
 
+// Tells N-Triples text in commits of about 64 MB, split at line ends (the
+// generator writes no blank nodes, so the pieces mean what the whole does):
+// 100,000 objects x 10 perceptions is several GB of text, past what one
+// parse of one string takes.
+bool TellInChunks(KnowledgeBase& kb, const std::string& text) {
+  constexpr size_t kChunk = 64u << 20;
+  for (size_t at = 0; at < text.size();) {
+    size_t end = std::min(text.size(), at + kChunk);
+    if (end < text.size()) {
+      const size_t nl = text.find('\n', end);
+      end = nl == std::string::npos ? text.size() : nl + 1;
+    }
+    auto st = kb.TellRdf(std::string_view(text).substr(at, end - at), "S");
+    if (!st.ok()) {
+      std::fprintf(stderr, "tell: %s\n", st.ToString().c_str());
+      return false;
+    }
+    at = end;
+  }
+  return true;
+}
+
 // K threads each telling `each` perceptions of its own object, at once.
 struct Tellers {
   std::vector<double> tell;
@@ -324,7 +346,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "generator: %s\n", gen.status().ToString().c_str());
       return 2;
     }
-    const std::string text = data.str();
+    const std::string text = std::move(data).str();  // one copy of several GB, not two
     Figures peer;
     Figures live;
     double load_s = 0, mb_per_kobj = 0;
@@ -337,7 +359,7 @@ int main(int argc, char** argv) {
       const double rss0 = RssMb();
       auto t0 = Clock::now();
       auto kb = memory ? KnowledgeBase::OpenMemory(ko) : KnowledgeBase::Open(db, ko);
-      if (!kb.ok() || !(*kb)->TellRdf(text, "S").ok()) {
+      if (!kb.ok() || !TellInChunks(**kb, text)) {
         std::fprintf(stderr, "could not load the generated kitchen of %ld objects\n", n);
         return 2;
       }
