@@ -436,6 +436,17 @@ bool Server::Impl::TakeWrite(Connection* c, Request* out) {
 }
 
 void Server::Impl::Dispatch(const ConnPtr& c, std::unique_lock<std::mutex>& lock) {
+  if (c->dead || c->close_after_flush || c->lines.empty()) {
+    // Nothing more to run (as at the end of Pump): the connection is idle
+    // again without a turn in the ask queue, so its next tell comes straight
+    // here even while every worker is busy.
+    c->busy = false;
+    c->lines.clear();
+    const bool notify = c->dead || c->input_eof || c->close_after_flush || stop_requested_.load();
+    lock.unlock();
+    if (notify) NotifyIo(c);
+    return;
+  }
   Request req;
   const bool write = TakeWrite(c.get(), &req);
   lock.unlock();
