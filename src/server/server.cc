@@ -109,9 +109,10 @@ struct Connection {
   Clock::time_point ask_deadline;
   Clock::time_point ask_last_flush;
   std::atomic<bool> cancel{false};
-  // Set by {"op":"hello","read_only":true}; never cleared. Only the one
-  // worker that pumps this connection at a time reads or writes it.
-  bool read_only = false;
+  // Set by {"op":"hello","read_only":true}; never cleared. Written by the
+  // worker that pumps the connection, read also where writes are routed to
+  // the writers (TakeWrite), hence atomic.
+  std::atomic<bool> read_only{false};
 
   size_t Pending() const { return out.size() - out_off; }
 };
@@ -417,7 +418,10 @@ bool Server::Impl::TakeWrite(Connection* c, Request* out) {
   // Decoding here runs on the I/O thread or a writer: only small lines, and
   // only those that can name a write op (asks are the hot path).
   constexpr size_t kMaxRoutedLine = 64u << 10;
-  if (opt_.read_only || c->dead || c->close_after_flush || c->lines.empty()) return false;
+  // A read-only server or connection refuses writes in Pump, with the reply
+  // that names why: such lines never take the writers' fast path.
+  if (opt_.read_only || c->read_only || c->dead || c->close_after_flush || c->lines.empty())
+    return false;
   const std::string& line = c->lines.front();
   if (line.size() > kMaxRoutedLine) return false;
   bool names_write = false;
