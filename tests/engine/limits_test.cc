@@ -403,10 +403,14 @@ TEST_F(AtomGcTest, FreshAtomsOfFinishedQueriesAreFreed) {
       static_cast<long long>(atoms0), rss0 / 1048576.0, static_cast<long long>(atoms1),
       rss1 / 1048576.0);
   EXPECT_EQ(atoms1, atoms0);
-  // Kept, 180k such atoms would be over 40 MiB.
+  // Kept, 180k such atoms would be over 40 MiB. Under AddressSanitizer freed
+  // memory sits in its quarantine (up to 256 MiB), so RSS says nothing there;
+  // the atom count above is the check that holds in every build.
+#if !defined(__SANITIZE_ADDRESS__)
   if (rss0 != 0) {
     EXPECT_LT(rss1, rss0 + (8u << 20));
   }
+#endif
 }
 
 TEST_F(AtomGcTest, AtomsThatReachTheProgramSurvive) {
