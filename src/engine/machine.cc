@@ -335,14 +335,18 @@ bool Machine::EnterPair(uint64_t a, uint64_t b, uint64_t n) {
   return entered_pairs_.insert({a, b}).second;
 }
 
-void Machine::PollLimits() {
+void Machine::PollDeadline() {
   const WellKnownAtoms& A = Atoms();
   if (options_.limits.cancel != nullptr &&
       options_.limits.cancel->load(std::memory_order_relaxed)) {
     ThrowResource(A.cancelled);
   }
   if (has_deadline_ && std::chrono::steady_clock::now() > deadline_) ThrowResource(A.time);
-  if (UsedBytes() > options_.limits.max_memory_bytes) ThrowResource(A.memory);
+}
+
+void Machine::PollLimits() {
+  PollDeadline();
+  if (UsedBytes() > options_.limits.max_memory_bytes) ThrowResource(Atoms().memory);
 }
 
 size_t Machine::UsedBytes() const {
@@ -1715,13 +1719,15 @@ Machine::RunResult Machine::Run() {
           return RunResult::kTrue;
         }
         if (heap_.size() > gc_threshold_) {
-          // Collecting a large heap takes long and cannot stop half-way:
-          // not for a query already past its limit.
-          PollLimits();
+          // Collecting a large heap takes long and cannot stop half-way: not
+          // for a query already past its time. Memory is judged after the
+          // collection (CheckMemory): a heap over the budget may be mostly
+          // garbage, as the frames of `repeat, fail` are.
+          PollDeadline();
           Collect();
           CheckMemory();
           // A collection of a large heap takes a while: the deadline may have passed in it.
-          PollLimits();
+          PollDeadline();
         }
         if (!Step()) {
           if (!Backtrack()) {

@@ -199,6 +199,8 @@ class Machine {
   // Raises resource_error(time/cancelled/memory) if the query is past its
   // deadline, cancelled or over its memory budget; for loops inside builtins.
   void PollLimits();
+  // The cancel flag and the deadline only (around a collection, which judges memory itself).
+  void PollDeadline();
   // What counts against the memory budget: heap, trail, choicepoints,
   // findall and table stores, output captures, and what the query added to
   // the shared program (clauses asserted, atoms made).

@@ -226,6 +226,25 @@ TEST_F(LimitsTest, TimeLimitHoldsWhileBuildingLongResults) {
 // output captures, texts built outside the heap, and what the query adds
 // to the program (clauses) and the atom table. Before, each of these grew
 // until the time limit (or the machine's memory) ran out.
+// Loops whose heap is all garbage run in constant live memory: a small
+// budget must never stop them before their time limit (`repeat, fail`
+// leaves a frame per turn, collected, never live; it raised
+// resource_error(memory) on a quiet machine when the check before a
+// collection judged the uncollected heap).
+TEST_F(LimitsTest, GarbageOfALoopIsCollectedNotChargedAgainstTheBudget) {
+  const LimitCase cases[] = {
+      {"repeat, fail", "repeat, fail", "time", 1500, 2},
+      {"between, fail", "between(1, inf, _), fail", "time", 1500, 2},
+      {"a long list built and dropped", "between(1, inf, _), numlist(1, 20000, _), fail", "time",
+       1500, 2},
+  };
+  for (const LimitCase& k : cases) {
+    SCOPED_TRACE(k.name);
+    const int64_t ms = Run(k);
+    EXPECT_GE(ms, k.timeout_ms) << k.name << ": stopped before its time limit";
+  }
+}
+
 TEST_F(LimitsTest, MemoryBudgetCountsEveryStore) {
   const LimitCase cases[] = {
       {"asserted clauses", "numlist(1, 1000, L), between(1, inf, I), assertz(big(I, L)), fail",
