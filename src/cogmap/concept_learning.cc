@@ -33,16 +33,7 @@ PlaceConcepts LearnConceptsWhileMapping(unsigned first_seed,
     mapper.Finish();
     for (const VisitRecord& v : mapper.visits()) {
       // The teacher: the place the robot spent most of the visit in.
-      int best = -1;
-      double best_overlap = 0;
-      for (size_t i = 0; i < run.visits.size(); ++i) {
-        const double overlap =
-            std::min(v.t_end, run.visits[i].t_end) - std::max(v.t_begin, run.visits[i].t_begin);
-        if (overlap > best_overlap) {
-          best_overlap = overlap;
-          best = static_cast<int>(i);
-        }
-      }
+      const int best = MostOverlappingVisit(run, v.t_begin, v.t_end);
       if (best < 0) continue;
       const std::string& category = floor.places[run.visits[best].place].category;
       concepts.AddStructure(category, v.structure);

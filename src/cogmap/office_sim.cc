@@ -703,4 +703,18 @@ Result<std::vector<ObjectDetection>> ReadDetections(const std::string& path,
   return out;
 }
 
+int MostOverlappingVisit(const SimRun& run, double t_begin, double t_end) {
+  int best = -1;
+  double best_overlap = 0;
+  for (size_t i = 0; i < run.visits.size(); ++i) {
+    const double overlap =
+        std::min(t_end, run.visits[i].t_end) - std::max(t_begin, run.visits[i].t_begin);
+    if (overlap > best_overlap) {
+      best_overlap = overlap;
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
 }  // namespace somkb::cogmap

@@ -441,26 +441,35 @@ bool Assert(CallContext& ctx, bool with_graph) {
   return true;
 }
 
-bool RetractAll(CallContext& ctx, bool with_graph) {
-  QueryState& qs = State(ctx);
-  qs.RefuseWrite(ctx, "rdf_retractall", with_graph ? 4 : 3);
+// The stored quads that the subject, predicate, object (and graph) arguments
+// of rdf_retractall/rdf_update match in the query's snapshot.
+std::vector<Quad> MatchingQuads(CallContext& ctx, QueryState& qs, bool with_graph) {
   bool unknown = false;
   auto s = ResourceId(ctx, ctx.Arg(0), &unknown);
   auto p = ResourceId(ctx, ctx.Arg(1), &unknown);
   ObjectPattern op = ParseObject(ctx, ctx.Arg(2));
   std::optional<TermId> g;
   if (with_graph) g = ResourceId(ctx, ctx.Arg(3), &unknown);
-  if (unknown || op.impossible) return true;
-  store::WriteBatch batch;
+  std::vector<Quad> hits;
+  if (unknown || op.impossible) return hits;
   QuadPattern pat{.s = s.value_or(store::kAny),
                   .p = p.value_or(store::kAny),
                   .o = op.kind == ObjectPattern::Kind::kId ? op.id : store::kAny,
                   .g = g.value_or(store::kAny)};
   qs.snap.Scan(pat, [&](const Quad& q) {
-    if (Accepts(op, qs.snap, q.o)) batch.Remove(q);
+    if (Accepts(op, qs.snap, q.o)) hits.push_back(q);
     return true;
   });
-  if (batch.empty()) return true;
+  return hits;
+}
+
+bool RetractAll(CallContext& ctx, bool with_graph) {
+  QueryState& qs = State(ctx);
+  qs.RefuseWrite(ctx, "rdf_retractall", with_graph ? 4 : 3);
+  const std::vector<Quad> hits = MatchingQuads(ctx, qs, with_graph);
+  if (hits.empty()) return true;
+  store::WriteBatch batch;
+  for (const Quad& q : hits) batch.Remove(q);
   Status st = qs.kb->CommitBatch(batch);
   if (!st.ok()) ctx.ThrowResourceError("rdf_store: " + st.message());
   qs.Refresh();
@@ -484,31 +493,16 @@ bool Update(CallContext& ctx, bool with_graph) {
                                      : ToStoreTerm(ctx, action.Arg(0));
   if (what == "subject" && repl.is_literal()) ctx.ThrowTypeError("rdf_resource", action.Arg(0));
   if (what == "predicate" && !repl.is_iri()) ctx.ThrowTypeError("rdf_property", action.Arg(0));
-  bool unknown = false;
-  auto s = ResourceId(ctx, ctx.Arg(0), &unknown);
-  auto p = ResourceId(ctx, ctx.Arg(1), &unknown);
-  ObjectPattern op = ParseObject(ctx, ctx.Arg(2));
-  std::optional<TermId> g;
-  if (with_graph) g = ResourceId(ctx, ctx.Arg(3), &unknown);
-  if (unknown || op.impossible) return true;
+  const std::vector<Quad> hits = MatchingQuads(ctx, qs, with_graph);
+  if (hits.empty()) return true;
   store::WriteBatch batch;
   const store::WriteBatch::Ref r = batch.Intern(repl);
-  QuadPattern pat{.s = s.value_or(store::kAny),
-                  .p = p.value_or(store::kAny),
-                  .o = op.kind == ObjectPattern::Kind::kId ? op.id : store::kAny,
-                  .g = g.value_or(store::kAny)};
-  std::vector<Quad> hits;
-  qs.snap.Scan(pat, [&](const Quad& q) {
-    if (Accepts(op, qs.snap, q.o)) hits.push_back(q);
-    return true;
-  });
   for (const Quad& q : hits) batch.Remove(q);
   for (const Quad& q : hits) {
     using W = store::WriteBatch;
     batch.Add(what == "subject" ? r : W::FromId(q.s), what == "predicate" ? r : W::FromId(q.p),
               what == "object" ? r : W::FromId(q.o), what == "graph" ? r : W::FromId(q.g));
   }
-  if (hits.empty()) return true;
   Status st = qs.kb->CommitBatch(batch);
   if (!st.ok()) ctx.ThrowResourceError("rdf_store: " + st.message());
   qs.Refresh();

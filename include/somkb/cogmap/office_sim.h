@@ -118,6 +118,9 @@ OfficeFloor MakePaperFloor();
 
 // Drives the robot through `floor` (see the header comment).
 SimRun SimulateRun(const OfficeFloor& floor, const SimOptions& options);
+// The simulated visit that overlaps [t_begin, t_end] most (its index in
+// run.visits), or -1 if none does: the truth a mapper's visit is scored against.
+int MostOverlappingVisit(const SimRun& run, double t_begin, double t_end);
 
 // Place concepts from the truth of `floors` labelled floors (seeds
 // first_seed, first_seed + 1, ...): what a robot told each place's category

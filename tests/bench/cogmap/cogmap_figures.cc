@@ -115,17 +115,7 @@ void Drive(const cm::SimRun& run, cm::CogMapper* mapper) {
 
 // The simulator's visit that overlaps the mapper's visit most.
 int TruthVisit(const cm::SimRun& run, const cm::VisitRecord& v) {
-  int best = -1;
-  double best_overlap = 0;
-  for (size_t i = 0; i < run.visits.size(); ++i) {
-    const double o =
-        std::min(v.t_end, run.visits[i].t_end) - std::max(v.t_begin, run.visits[i].t_begin);
-    if (o > best_overlap) {
-      best_overlap = o;
-      best = static_cast<int>(i);
-    }
-  }
-  return best;
+  return cm::MostOverlappingVisit(run, v.t_begin, v.t_end);
 }
 
 // Truth place index of a mapped place: the room holding its mean position.
