@@ -7,7 +7,11 @@
 // kitchen (data/kitchen.ttl) with a generated mesh as its map's CAD model, or
 // on a KB given by --kb (e.g. tools/demo's built.db with its textured mesh.glb).
 // Each load prints where its time went (ms since navigation start).
-// node tools/web/figures.mjs SOMKB_EXE OUT_DIR [--kb DB] [--loads N] [--frames N] [--asks N]
+// Loads alternate with a bare WebGL page's (the peer: a fresh context made
+// and cleared once), each timed to the frame issued and to the frame drawn
+// (a WebGL fence signalled: the GPU process has done it).
+// --unthrottled: chromium without its frame rate limit (see harness.mjs).
+// node tools/web/figures.mjs SOMKB_EXE OUT_DIR [--kb DB] [--loads N] [--frames N] [--asks N] [--unthrottled]
 import fs from 'node:fs';
 import http from 'node:http';
 import net from 'node:net';
@@ -23,7 +27,7 @@ const opt = (name, def) => {
   return i >= 0 ? Number(args[i + 1]) : def;
 };
 if (!somkb || !out) {
-  console.error('usage: node tools/web/figures.mjs SOMKB_EXE OUT_DIR [--kb DB] [--loads N] [--frames N] [--asks N]');
+  console.error('usage: node tools/web/figures.mjs SOMKB_EXE OUT_DIR [--kb DB] [--loads N] [--frames N] [--asks N] [--unthrottled]');
   process.exit(2);
 }
 const loads = opt('--loads', 5), frames = opt('--frames', 300), asks = opt('--asks', 200);
@@ -100,31 +104,46 @@ function socketAsker() {
   };
 }
 
-const browser = await launch(chromium, chromiumPath);
-console.log(`load average at start: ${fs.readFileSync('/proc/loadavg', 'utf8').split(' ').slice(0, 3).join(' ')} (2 cores)`);
+const unthrottled = args.includes('--unthrottled');
+const browser = await launch(chromium, chromiumPath, { unthrottled });
+const BARE_PAGE = '<!doctype html><canvas id="c" width="880" height="800"></canvas><script>' +
+  'const gl = document.getElementById("c").getContext("webgl2"); gl.clearColor(1, 0, 0, 1);' +
+  'gl.clear(gl.COLOR_BUFFER_BIT); const s = gl.fenceSync(gl.SYNC_GPU_COMMANDS_COMPLETE, 0); gl.flush();' +
+  'const poll = () => gl.getSyncParameter(s, gl.SYNC_STATUS) === gl.SIGNALED ? (window.drawn = performance.now()) : setTimeout(poll, 2);' +
+  'setTimeout(poll, 0); requestAnimationFrame(() => { window.done = performance.now(); });</script>';
+const loadavg = () => fs.readFileSync('/proc/loadavg', 'utf8').split(' ').slice(0, 3).join(' ');
+console.log(`load average at start: ${loadavg()} (2 cores); chromium ${unthrottled ? 'without its frame rate limit' : 'at 60 Hz'}`);
 try {
   // Page load to first frame: fresh page each time (nothing cached).
-  const firstFrame = [], mapFrame = [], wall = [], cpuBrowser = [], cpuServer = [];
+  const firstFrame = [], firstDrawn = [], mapFrame = [], wall = [], cpuBrowser = [], cpuServer = [];
   // The floor under any page's figure in the same run: a fresh context that
-  // makes a WebGL context and clears it once (SwiftShader starting up).
-  const bareWall = [], bareCpu = [];
-  for (let i = 0; i < loads; i++) {
+  // makes a WebGL context and clears it once (SwiftShader starting up), its
+  // frame issued and drawn timed as the page's are.
+  const bareWall = [], bareCpu = [], bareIssued = [], bareDrawn = [];
+  const bare = async () => {
     const ctx = await browser.newContext({ viewport: { width: 1280, height: 800 } });
     const cpu0 = cpuSeconds(), t0 = Date.now();
     const page = await ctx.newPage();
-    await page.setContent('<canvas id="c" width="880" height="800"></canvas><script>' +
-      'const gl = document.getElementById("c").getContext("webgl2"); gl.clearColor(1, 0, 0, 1);' +
-      'gl.clear(gl.COLOR_BUFFER_BIT); requestAnimationFrame(() => { window.done = performance.now(); });</script>');
-    await page.waitForFunction(() => window.done !== undefined, null, { timeout: 120000 });
+    // Navigated to as the map page is (its times since navigation start),
+    // from the same origin; playwright answers it.
+    const bareUrl = new URL('/bare-webgl.html', url).href;
+    await page.route(bareUrl, (route) => route.fulfill({ contentType: 'text/html', body: BARE_PAGE }));
+    await page.goto(bareUrl);
+    await page.waitForFunction(() => window.done !== undefined && window.drawn !== undefined, null, { timeout: 120000 });
     bareWall.push(Date.now() - t0);
     bareCpu.push((cpuSeconds().browser - cpu0.browser) * 1000);
+    const [issued, drawn] = await page.evaluate(() => [window.done, window.drawn]);
+    bareIssued.push(issued);
+    bareDrawn.push(drawn);
     await ctx.close();
-  }
+  };
   let triangles = 0;
   for (let i = 0; i < loads; i++) {
+    await bare();
     const ctx = await browser.newContext({ viewport: { width: 1280, height: 800 } });
     const cpu0 = cpuSeconds();
     const { page, wallMs } = await openPage(ctx, url);
+    await page.waitForFunction(() => window.somkb.state.firstFrameDrawnMs !== undefined, null, { timeout: 120000 });
     const cpu1 = cpuSeconds();
     cpuBrowser.push((cpu1.browser - cpu0.browser) * 1000);
     cpuServer.push((cpu1.server - cpu0.server) * 1000);
@@ -138,23 +157,31 @@ try {
       const marks = {};
       for (const [k, v] of Object.entries(s.marks)) marks[k] = Array.isArray(v) ? v.map(r) : r(v);
       return { html: r(nav.responseEnd), domContentLoaded: r(nav.domContentLoadedEventEnd), ...marks,
-        firstFrame: r(s.firstFrameMs), mapFrame: r(s.mapFrameMs), fetched: res, firstFrameMs: s.firstFrameMs, mapFrameMs: s.mapFrameMs };
+        firstFrame: r(s.firstFrameMs), firstFrameDrawn: r(s.firstFrameDrawnMs), programs: s.firstFramePrograms,
+        mapFrame: r(s.mapFrameMs), fetched: res, firstFrameMs: s.firstFrameMs, drawnMs: s.firstFrameDrawnMs, mapFrameMs: s.mapFrameMs };
     });
     firstFrame.push(t.firstFrameMs);
+    firstDrawn.push(t.drawnMs);
     mapFrame.push(t.mapFrameMs ?? NaN);
     delete t.firstFrameMs;
+    delete t.drawnMs;
     delete t.mapFrameMs;
-    console.log('load ' + i + ': ' + JSON.stringify(t));
+    console.log('load ' + i + ': ' + JSON.stringify(t) + ` | bare page: issued ${Math.round(bareIssued[i])}, drawn ${Math.round(bareDrawn[i])}`);
     wall.push(wallMs);
     triangles = await page.evaluate(() => window.somkb.triangles());
     if (i < loads - 1) await ctx.close();
     else {
       const file = await page.evaluate(() => window.somkb.state.mapFile && window.somkb.state.mapFile.name);
       console.log(`page: ${triangles} triangles drawn (map ${file} + ${await page.evaluate(() => window.somkb.boxCount())} boxes), 1280x800, headless chromium ${browser.version()} (SwiftShader)`);
-      console.log(`page load to first frame (objects): median ${ms(percentile(firstFrame, 50))} ms over ${loads} loads (max ${ms(Math.max(...firstFrame))}); ` +
-        `to the first frame with the map file: median ${ms(percentile(mapFrame, 50))} ms (max ${ms(Math.max(...mapFrame))}); goto-to-both wall median ${ms(percentile(wall, 50))} ms`);
+      const ratio = (a, b) => (percentile(a, 50) / percentile(b, 50)).toFixed(2);
+      console.log(`page load to first frame (objects): issued median ${ms(percentile(firstFrame, 50))} ms (max ${ms(Math.max(...firstFrame))}), ` +
+        `drawn median ${ms(percentile(firstDrawn, 50))} ms (max ${ms(Math.max(...firstDrawn))}) over ${loads} loads; ` +
+        `bare WebGL page (same run, alternating): issued median ${ms(percentile(bareIssued, 50))} ms, drawn median ${ms(percentile(bareDrawn, 50))} ms; ` +
+        `page/bare ${ratio(firstFrame, bareIssued)}x issued, ${ratio(firstDrawn, bareDrawn)}x drawn`);
+      console.log(`to the first frame with the map file: median ${ms(percentile(mapFrame, 50))} ms (max ${ms(Math.max(...mapFrame))}); goto-to-both wall median ${ms(percentile(wall, 50))} ms; ` +
+        `bare page goto-to-drawn wall median ${ms(percentile(bareWall, 50))} ms`);
       console.log(`CPU per load (goto to the frame with the map file): chromium median ${ms(percentile(cpuBrowser, 50))} ms, server median ${ms(percentile(cpuServer, 50))} ms; ` +
-        `a bare WebGL page in a fresh context (same run): wall median ${ms(percentile(bareWall, 50))} ms, chromium CPU median ${ms(percentile(bareCpu, 50))} ms`);
+        `bare page chromium CPU median ${ms(percentile(bareCpu, 50))} ms; load average now ${loadavg()}`);
       // Orbit the mesh: one rendered frame per animation frame.
       await page.evaluate(() => window.somkb.orbit(5));  // warm-up (shader compile)
       const o = await page.evaluate((n) => window.somkb.orbit(n), frames);

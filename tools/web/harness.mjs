@@ -34,14 +34,19 @@ export function browserOrReason() {
   return { chromium, chromiumPath };
 }
 
-export async function launch(chromium, chromiumPath) {
-  // SwiftShader: WebGL on the CPU, as on a machine without a GPU.
-  return chromium.launch({
-    executablePath: chromiumPath,
-    headless: true,
-    args: ['--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--no-sandbox',
-           '--disable-dev-shm-usage', '--disable-gpu-vsync', '--disable-frame-rate-limit'],
-  });
+// SwiftShader: WebGL on the CPU, as on a machine without a GPU. Frames at
+// the display's rate (60 Hz), as a browser on a desktop draws them.
+// `unthrottled` (figures.mjs --unthrottled) drops that limit, as this harness
+// did at first: headless chromium's display compositor then draws the whole
+// window as fast as it can (a chromium trace: one SwiftShader composite and
+// read-back of 1280x800 after another, 0.1-1.4 s each on a loaded machine),
+// and every WebGL round trip of the page waits behind them in the GPU
+// process: the page's first frame came 4x later, a bare WebGL page's not at
+// all (it waits for nothing from the GPU).
+export async function launch(chromium, chromiumPath, { unthrottled = false } = {}) {
+  const args = ['--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--no-sandbox', '--disable-dev-shm-usage'];
+  if (unthrottled) args.push('--disable-gpu-vsync', '--disable-frame-rate-limit');
+  return chromium.launch({ executablePath: chromiumPath, headless: true, args });
 }
 
 export function run(cmd, args) {

@@ -139,6 +139,45 @@ try {
     assert.deepEqual(small.sizes, [[64, 32]]);
   });
 
+  check('the first frame has the boxes, one shader program, and does not wait for the map file', async () => {
+    // A second page whose map file the browser holds back until the first
+    // frame is out; then it joins the boxes.
+    const held = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+    let release, asked = false;
+    const released = new Promise((r) => { release = r; });
+    await held.route('**/map/files/**', async (route) => {
+      asked = true;
+      await released;
+      await route.continue();
+    });
+    try {
+      await held.goto(url);
+      await held.waitForFunction(() => window.somkb && window.somkb.state.firstFrameMs !== null, null, { timeout: 120000 });
+      const first = await held.evaluate(() => {
+        const s = window.somkb.state;
+        return { mapFrame: s.mapFrameMs, programs: s.firstFramePrograms, boxes: window.somkb.boxCount(),
+                 size: window.somkbPrefetch.size, canvas: window.somkb.canvasSize() };
+      });
+      assert.ok(asked, 'the page asked for its map file before its first frame');
+      assert.equal(first.mapFrame, null, 'no frame with the map file yet');
+      assert.equal(first.boxes, objects.filter((o) => o.box && o.pose).length);
+      assert.equal(first.programs, 1, `the first frame needed ${first.programs} programs: ` +
+        JSON.stringify(await held.evaluate(() => window.somkb.programs())));
+      assert.deepEqual(first.canvas, first.size, 'the canvas keeps the size index.html made its context at');
+      const px = await held.evaluate(() => window.somkb.nonBackgroundPixels());
+      assert.ok(px.nonBackground > px.total * 0.02, `only ${px.nonBackground} of ${px.total} pixels drawn`);
+      release();
+      await held.waitForFunction(() => window.somkb.state.mapReady && window.somkb.state.mapFrameMs !== null, null, { timeout: 120000 });
+      const after = await held.evaluate(() => ({ first: window.somkb.state.firstFrameMs, map: window.somkb.state.mapFrameMs,
+                                                 programs: window.somkb.programs().length }));
+      assert.ok(after.map > after.first, `the map file's frame (${after.map} ms) comes after the first (${after.first} ms)`);
+      assert.equal(after.programs, 2, 'the cloud adds its points program');
+    } finally {
+      release();
+      await held.close();
+    }
+  });
+
   for (const [name, fn] of checks) {
     try {
       await fn();

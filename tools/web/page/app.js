@@ -39,6 +39,7 @@ const state = {
 // No MSAA: on a machine without a GPU (SwiftShader) it multiplies the
 // cost of every frame; the boxes' edges are lines anyway.
 const early = window.somkbPrefetch || {};
+if (early.contextMs) state.marks.context = early.contextMs;
 const canvas = early.gl ? early.canvas : document.createElement('canvas');
 const gl = early.gl || canvas.getContext('webgl2', { antialias: false, stencil: false, powerPreference: 'high-performance' });
 // three.js enables every extension it might use as it starts (float colour
@@ -55,6 +56,11 @@ const getExtension = gl.getExtension.bind(gl);
 gl.getExtension = (name) => (UNUSED_EXTENSIONS.has(name) ? null : getExtension(name));
 const renderer = new THREE.WebGLRenderer({ canvas, context: gl, antialias: false });
 renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+// After linking a program three.js asks for its and its shaders' logs: three
+// more round trips to the GPU process per program, each waiting behind the
+// compositor's frames. A failed program draws nothing, which the browser
+// test sees; ?debug turns the checks back on to read why.
+renderer.debug.checkShaderErrors = new URLSearchParams(location.search).has('debug');
 renderer.setClearColor(0xf4f5f7);
 view.appendChild(renderer.domElement);
 state.marks.renderer = performance.now();
@@ -67,11 +73,18 @@ camera.position.set(4, -4, 3);
 const controls = new OrbitControls(camera, renderer.domElement);
 controls.target.set(1, 1, 0.8);
 // Every line (the grid, the boxes' edges, joints, trajectories) has its
-// colour per vertex and shares this material: each shader program costs a
+// colour per vertex and shares this material; the boxes too have their
+// colours per vertex, in materials that differ from it only in opacity (a
+// uniform): the first frame is drawn with one shader program, which costs a
 // compile of a large part of a second on SwiftShader before its first draw.
+// The lines have a MeshBasicMaterial (three.js draws a LineSegments as lines
+// whatever its material; a LineBasicMaterial's program key differs in a
+// field its shader ignores) and are "transparent" only to share the boxes'
+// program (opaque ones get another); opacity 1 and depth writes keep them
+// opaque lines, drawn before the boxes (renderOrder 0).
 // Nothing is lit (no lights, no normals): boxes and lines have flat colours,
 // and the mesh's atlas is made of photographs, lit as they were taken.
-const lineMaterial = new THREE.LineBasicMaterial({ vertexColors: true });
+const lineMaterial = new THREE.MeshBasicMaterial({ vertexColors: true, transparent: true, opacity: 1, depthWrite: true });
 const grid = new THREE.GridHelper(10, 20, 0xc8ccd4, 0xdde0e6);
 grid.material.dispose();
 grid.material = lineMaterial;
@@ -90,19 +103,27 @@ function resize() {
 }
 window.addEventListener('resize', resize);
 
-let renderQueued = false;
+let renderQueued = false, renderWanted = false;
 function requestRender() {
+  renderWanted = true;
   if (renderQueued) return;
   renderQueued = true;
-  requestAnimationFrame(() => { renderQueued = false; renderNow(); });
+  requestAnimationFrame(() => { renderQueued = false; if (renderWanted) renderNow(); });
 }
+// Nothing is drawn before the objects are in (start() sets state.ready):
+// every frame the page shows costs the GPU process a composite of the whole
+// window, and the first frame's program is compiled meanwhile (start()).
 function renderNow() {
+  if (!state.ready) return;
+  renderWanted = false;
   const t0 = performance.now();
   renderer.render(scene, camera);
   state.frames++;
   if (state.frames <= 3) state.marks['render' + state.frames] = [t0, performance.now()];
-  if (state.ready && state.firstFrameMs === null) {
+  if (state.firstFrameMs === null) {
     state.firstFrameMs = performance.now();
+    state.firstFramePrograms = renderer.info.programs.length;
+    whenDrawn((ms) => { state.firstFrameDrawnMs = ms; });
     // After this frame is shown, not within it.
     if (state.onFirstFrame) setTimeout(state.onFirstFrame, 0);
   }
@@ -110,6 +131,21 @@ function renderNow() {
   labelsAfter();
 }
 controls.addEventListener('change', requestRender);
+
+// Calls back with the time the GPU has finished the commands issued so far
+// (a fence, polled without blocking): when the first frame was drawn, not
+// only issued.
+function whenDrawn(then) {
+  const gl = renderer.getContext();
+  const sync = gl.fenceSync(gl.SYNC_GPU_COMMANDS_COMPLETE, 0);
+  gl.flush();
+  const poll = () => {
+    if (gl.getSyncParameter(sync, gl.SYNC_STATUS) !== gl.SIGNALED) { setTimeout(poll, 2); return; }
+    gl.deleteSync(sync);
+    then(performance.now());
+  };
+  setTimeout(poll, 0);
+}
 
 // ---------------------------------------------------------------- labels
 
@@ -358,23 +394,24 @@ async function loadMapFile(files, drawn) {
 
 // --------------------------------------------------------------- objects
 
-// All boxes are instances of one unit cube, in three layers of one program
-// (faint walls and floors, the rest, what an answer names): three draw calls
-// whatever the number of objects. Their edges, the joints and trajectories
-// are segments of one vertex-coloured geometry, rebuilt when anything changes.
+// All boxes are in three layers (faint walls and floors, the rest, what an
+// answer names), each one geometry of the boxes' corners with their colours
+// per vertex: three draw calls whatever the number of objects, and the same
+// program as the lines (instancing would need another). Their edges, the
+// joints and trajectories are segments of one vertex-coloured geometry; all
+// are rebuilt when anything changes (a few thousand vertices).
 const OPACITY = { slab: 0.06, box: 0.35, hit: 0.75 };
 const unitBox = new THREE.BoxGeometry(1, 1, 1);
+const UNIT_CORNERS = unitBox.attributes.position.array, UNIT_INDEX = unitBox.index.array;
+const BOX_VERTICES = UNIT_CORNERS.length / 3, BOX_TRIANGLES = UNIT_INDEX.length / 3;
 const boxLayers = {};
 for (const [name, opacity] of Object.entries(OPACITY)) {
-  const layer = new THREE.InstancedMesh(unitBox, new THREE.MeshBasicMaterial({
-    transparent: true, opacity, depthWrite: false,
-  }), 1);
-  layer.setColorAt(0, HIGHLIGHT);  // the colour attribute is there from the start: one program
-  layer.count = 0;
+  const layer = new THREE.Mesh(new THREE.BufferGeometry(), new THREE.MeshBasicMaterial({
+    vertexColors: true, transparent: true, opacity, depthWrite: false,
+  }));
   layer.visible = false;
-  layer.frustumCulled = false;  // its instances move; one bounding sphere would go stale
   layer.renderOrder = name === 'slab' ? 1 : name === 'box' ? 2 : 3;
-  layer.userData.iris = [];
+  layer.userData.iris = [];  // the IRI of each box in the layer, in order
   boxLayers[name] = layer;
   scene.add(layer);
 }
@@ -418,29 +455,28 @@ function drawScene() {
     members[state.highlighted.has(iri) ? 'hit' : e.slab ? 'slab' : 'box'].push(e);
   }
   for (const [name, list] of Object.entries(members)) {
-    let layer = boxLayers[name];
-    if (layer.instanceMatrix.count < list.length) {
-      // Grown: a new InstancedMesh of the size needed (same geometry, same material).
-      const bigger = new THREE.InstancedMesh(unitBox, layer.material, list.length);
-      Object.assign(bigger, { frustumCulled: false, renderOrder: layer.renderOrder });
-      bigger.userData.iris = [];
-      scene.remove(layer);
-      layer.dispose();
-      scene.add(bigger);
-      layer = boxLayers[name] = bigger;
-    }
-    layer.count = list.length;
-    layer.visible = list.length > 0;
-    layer.userData.iris = list.map((e) => e.data.iri);
+    const layer = boxLayers[name];
+    const pos = new Float32Array(list.length * BOX_VERTICES * 3), col = new Float32Array(pos.length);
+    const index = new Uint32Array(list.length * UNIT_INDEX.length);
     list.forEach((e, i) => {
       const [x, y, z] = e.data.box.size;
-      layer.setMatrixAt(i, scratch.copy(e.matrix).multiply(new THREE.Matrix4().makeScale(x, y, z)));
-      layer.setColorAt(i, name === 'hit' ? HIGHLIGHT : e.colour);
+      scratch.copy(e.matrix).multiply(new THREE.Matrix4().makeScale(x, y, z));
+      const c = name === 'hit' ? HIGHLIGHT : e.colour;
+      for (let v = 0; v < BOX_VERTICES; v++) {
+        const k = (i * BOX_VERTICES + v) * 3;
+        corner.fromArray(UNIT_CORNERS, v * 3).applyMatrix4(scratch).toArray(pos, k);
+        c.toArray(col, k);
+      }
+      for (let t = 0; t < UNIT_INDEX.length; t++) index[i * UNIT_INDEX.length + t] = UNIT_INDEX[t] + i * BOX_VERTICES;
     });
-    layer.instanceMatrix.needsUpdate = true;
-    if (layer.instanceColor) layer.instanceColor.needsUpdate = true;
-    layer.boundingSphere = null;  // the raycaster's first test: from these instances
-    layer.boundingBox = null;
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
+    g.setAttribute('color', new THREE.BufferAttribute(col, 3));
+    g.setIndex(new THREE.BufferAttribute(index, 1));
+    layer.geometry.dispose();
+    layer.geometry = g;
+    layer.visible = list.length > 0;
+    layer.userData.iris = list.map((e) => e.data.iri);
   }
 
   const pos = [], col = [];
@@ -707,7 +743,7 @@ renderer.domElement.addEventListener('pointerup', (e) => {
   const p = new THREE.Vector2(((e.clientX - r.left) / r.width) * 2 - 1, -((e.clientY - r.top) / r.height) * 2 + 1);
   raycaster.setFromCamera(p, camera);
   const hits = raycaster.intersectObjects(Object.values(boxLayers).filter((l) => l.visible), false)
-    .map((h) => h.object.userData.iris[h.instanceId]);
+    .map((h) => h.object.userData.iris[Math.floor(h.faceIndex / BOX_TRIANGLES)]);
   // The smallest box under the cursor: a handle rather than the cupboard around it.
   hits.sort((a, b) => volume(a) - volume(b));
   if (hits.length) showObject(hits[0]);
@@ -743,6 +779,9 @@ $('query').addEventListener('keydown', (e) => {
 
 async function start() {
   resize();
+  // The one program of the first frame (the grid's, the boxes'), compiled
+  // and linked by the GPU process while the objects' reply is parsed.
+  renderer.compile(scene, camera);
   state.marks.start = performance.now();
   const [summary, list] = await Promise.all([
     prefetched('map', '/api/map').then((x) => { state.marks.summary = performance.now(); return x; }),
@@ -770,7 +809,9 @@ async function start() {
   state.ready = true;
   const status = () => shown() + ' objects' + (state.mapFile ? ', ' + state.mapFile.kind + ' ' + state.mapFile.name : '');
   $('status').textContent = status() + (state.mapFile && state.marks.mapFile === undefined ? ' (loading)' : '');
-  requestRender();
+  // Now, not at the next animation frame: the frame goes out with the
+  // status line's, and a loaded machine may be long in starting another.
+  renderNow();
   await mapLoaded;
   state.mapReady = true;
   $('status').textContent = status();
@@ -785,7 +826,9 @@ start().catch((e) => {
 window.somkb = {
   state,
   // The boxes drawn: the instances of the box layers.
-  boxCount: () => Object.values(boxLayers).reduce((n, l) => n + (l.visible ? l.count : 0), 0),
+  boxCount: () => Object.values(boxLayers).reduce((n, l) => n + (l.visible ? l.userData.iris.length : 0), 0),
+  // The cache keys of the shader programs three.js has made (the first frame needs one).
+  programs: () => renderer.info.programs.map((p) => p.cacheKey),
   boxPosition: (iri) => {
     const e = state.objects.get(iri);
     if (!e || !e.visible) return null;
@@ -816,6 +859,7 @@ window.somkb = {
     return { nonBackground: n, total: w * h };
   },
   triangles: () => renderer.info.render.triangles,
+  canvasSize: () => [renderer.domElement.width, renderer.domElement.height],
   camera: () => ({ position: camera.position.toArray(), target: controls.target.toArray() }),
   // Orbits the camera by `frames` steps, one rendered frame per animation
   // frame; returns each frame's render time and the frame-to-frame intervals (ms).
