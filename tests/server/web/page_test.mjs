@@ -166,6 +166,10 @@ try {
       assert.deepEqual(first.canvas, first.size, 'the canvas keeps the size index.html made its context at');
       const px = await held.evaluate(() => window.somkb.nonBackgroundPixels());
       assert.ok(px.nonBackground > px.total * 0.02, `only ${px.nonBackground} of ${px.total} pixels drawn`);
+      // The legend comes once the first frame is drawn: a swatch per class of the boxes.
+      await held.waitForFunction(() => window.somkb.state.firstFrameDrawnMs !== undefined, null, { timeout: 120000 });
+      const classes = new Set(objects.filter((o) => o.box).map((o) => o.class || 'none'));
+      assert.equal(await held.locator('#legend li').count(), classes.size);
       release();
       await held.waitForFunction(() => window.somkb.state.mapReady && window.somkb.state.mapFrameMs !== null, null, { timeout: 120000 });
       const after = await held.evaluate(() => ({ first: window.somkb.state.firstFrameMs, map: window.somkb.state.mapFrameMs,

@@ -22,7 +22,8 @@ const view = $('view');
 const state = {
   marks: { module: performance.now() },  // ms since navigation: where a load's time went
   ready: false,
-  firstFrameMs: null,
+  firstFrameMs: null,  // the first frame with the objects issued
+  firstFrameDrawnMs: undefined,  // and drawn by the GPU (whenDrawn)
   objects: new Map(),  // IRI -> {data, matrix, visible, colour, label, slab}
   highlighted: new Set(),
   times: [],
@@ -123,9 +124,15 @@ function renderNow() {
   if (state.firstFrameMs === null) {
     state.firstFrameMs = performance.now();
     state.firstFramePrograms = renderer.info.programs.length;
-    whenDrawn((ms) => { state.firstFrameDrawnMs = ms; });
-    // After this frame is shown, not within it.
-    if (state.onFirstFrame) setTimeout(state.onFirstFrame, 0);
+    // The legend, the labels and the map file's parsing after the GPU has
+    // drawn it: the sidebar's new text is rastered on the CPU (SwiftShader)
+    // in the GPU process, the atlas decoded on the same two cores.
+    whenDrawn((ms) => {
+      state.firstFrameDrawnMs = ms;
+      drawLegend();
+      labelsAfter();
+      if (state.onFirstFrame) state.onFirstFrame();
+    });
   }
   if (state.mapFrameMs === null && mapRoot.children.length) state.mapFrameMs = performance.now();
   labelsAfter();
@@ -135,13 +142,15 @@ controls.addEventListener('change', requestRender);
 // Calls back with the time the GPU has finished the commands issued so far
 // (a fence, polled without blocking): when the first frame was drawn, not
 // only issued.
+// A lost context answers null: then at once, as nothing more will be drawn.
 function whenDrawn(then) {
   const gl = renderer.getContext();
   const sync = gl.fenceSync(gl.SYNC_GPU_COMMANDS_COMPLETE, 0);
   gl.flush();
   const poll = () => {
-    if (gl.getSyncParameter(sync, gl.SYNC_STATUS) !== gl.SIGNALED) { setTimeout(poll, 2); return; }
-    gl.deleteSync(sync);
+    const status = sync && gl.getSyncParameter(sync, gl.SYNC_STATUS);
+    if (status && status !== gl.SIGNALED) { setTimeout(poll, 2); return; }
+    if (sync) gl.deleteSync(sync);
     then(performance.now());
   };
   setTimeout(poll, 0);
@@ -157,7 +166,7 @@ const labelScene = new THREE.Scene();
 const labelCamera = new THREE.Matrix4();
 let labelsDirty = true, labelTimer = null;
 function labelsAfter() {
-  if (!state.ready) return;
+  if (state.firstFrameDrawnMs === undefined) return;
   const moved = !labelCamera.equals(camera.matrixWorld);
   if (!moved && !labelsDirty) return;
   if (moved && labels) labels.domElement.style.visibility = 'hidden';
@@ -356,7 +365,8 @@ function light() {
 }
 
 // Fetched at once, parsed only after `drawn` (the first frame with the
-// objects): parsing megabytes on the main thread would hold that frame back.
+// objects, drawn by the GPU): parsing megabytes on the main thread and
+// decoding the atlas would hold that frame back.
 async function loadMapFile(files, drawn) {
   const file = files.find((f) => f.kind === 'mesh') || files.find((f) => f.kind === 'cloud');
   if (!file) return;
@@ -557,7 +567,7 @@ async function loadObjects(list = null) {
   }
   for (const [iri, entry] of state.objects) if (!seen.has(iri)) entry.visible = false;
   drawScene();
-  drawLegend();
+  if (state.firstFrameDrawnMs !== undefined) drawLegend();
 }
 
 function drawLegend() {
