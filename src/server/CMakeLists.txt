@@ -39,8 +39,7 @@ if(SOMKB_WITH_WEB_PAGE)
     VERBATIM)
   set(_web_assets
     "/|text/html|${_web}/page/index.html"
-    "/assets/app.js|application/javascript|${_web_bundle}"
-    "/assets/style.css|text/css|${_web}/page/style.css")
+    "/assets/app.js|application/javascript|${_web_bundle}")
   string(REPLACE ";" "\n" _lines "${_web_assets}")
   file(WRITE "${_web_manifest}.in" "${_lines}\n")
   foreach(a IN LISTS _web_assets)
