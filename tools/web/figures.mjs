@@ -11,7 +11,11 @@
 // and cleared once), each timed to the frame issued and to the frame drawn
 // (a WebGL fence signalled: the GPU process has done it).
 // --unthrottled: chromium without its frame rate limit (see harness.mjs).
-// node tools/web/figures.mjs SOMKB_EXE OUT_DIR [--kb DB] [--loads N] [--frames N] [--asks N] [--unthrottled]
+// --peer-page DIR: another build of the page (DIR/index.html, DIR/app.js
+// the bundle, DIR/style.css if it has one, e.g. from an older commit) loaded
+// in turn with this one from the same server, its files answered by the
+// browser's routing: the two pages' first frames in the same run.
+// node tools/web/figures.mjs SOMKB_EXE OUT_DIR [--kb DB] [--loads N] [--frames N] [--asks N] [--unthrottled] [--peer-page DIR]
 import fs from 'node:fs';
 import http from 'node:http';
 import net from 'node:net';
@@ -27,7 +31,7 @@ const opt = (name, def) => {
   return i >= 0 ? Number(args[i + 1]) : def;
 };
 if (!somkb || !out) {
-  console.error('usage: node tools/web/figures.mjs SOMKB_EXE OUT_DIR [--kb DB] [--loads N] [--frames N] [--asks N] [--unthrottled]');
+  console.error('usage: node tools/web/figures.mjs SOMKB_EXE OUT_DIR [--kb DB] [--loads N] [--frames N] [--asks N] [--unthrottled] [--peer-page DIR]');
   process.exit(2);
 }
 const loads = opt('--loads', 5), frames = opt('--frames', 300), asks = opt('--asks', 200);
@@ -137,10 +141,39 @@ try {
     bareDrawn.push(drawn);
     await ctx.close();
   };
+  const peerIndex = args.indexOf('--peer-page');
+  const peerDir = peerIndex >= 0 ? path.resolve(args[peerIndex + 1]) : null;
+  const peerIssued = [], peerDrawn = [], peerMap = [];
+  const files = { '/': ['index.html', 'text/html'], '/assets/app.js': ['app.js', 'application/javascript'],
+                  '/assets/style.css': ['style.css', 'text/css'] };
+  const pageFile = (u) => u.origin === new URL(url).origin && files[u.pathname] !== undefined;
+  const peer = async () => {
+    const ctx = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+    await ctx.route(pageFile, (route) => {
+      const [name, type] = files[new URL(route.request().url()).pathname];
+      const file = path.join(peerDir, name);
+      if (!fs.existsSync(file)) return route.fulfill({ status: 404, body: '' });
+      return route.fulfill({ contentType: type, body: fs.readFileSync(file) });
+    });
+    const { page } = await openPage(ctx, url);
+    const [issued, drawn, mapMs] = await page.evaluate(async () => {
+      const s = window.somkb.state;
+      for (let k = 0; k < 500 && s.firstFrameDrawnMs === undefined && 'firstFrameDrawnMs' in s; k++) await new Promise((r) => setTimeout(r, 20));
+      return [s.firstFrameMs, s.firstFrameDrawnMs ?? null, s.mapFrameMs];
+    });
+    peerIssued.push(issued);
+    peerMap.push(mapMs ?? NaN);
+    if (drawn !== null) peerDrawn.push(drawn);
+    await ctx.close();
+    return [issued, drawn];
+  };
   let triangles = 0;
   for (let i = 0; i < loads; i++) {
     await bare();
+    const peerTimes = peerDir ? await peer() : null;
     const ctx = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+    // Beside a peer, the page's own files pass through the same routing (its cost on both).
+    if (peerDir) await ctx.route(pageFile, (route) => route.continue());
     const cpu0 = cpuSeconds();
     const { page, wallMs } = await openPage(ctx, url);
     await page.waitForFunction(() => window.somkb.state.firstFrameDrawnMs !== undefined, null, { timeout: 120000 });
@@ -166,7 +199,8 @@ try {
     delete t.firstFrameMs;
     delete t.drawnMs;
     delete t.mapFrameMs;
-    console.log('load ' + i + ': ' + JSON.stringify(t) + ` | bare page: issued ${Math.round(bareIssued[i])}, drawn ${Math.round(bareDrawn[i])}`);
+    console.log('load ' + i + ': ' + JSON.stringify(t) + ` | bare page: issued ${Math.round(bareIssued[i])}, drawn ${Math.round(bareDrawn[i])}` +
+      (peerTimes ? ` | peer page: issued ${Math.round(peerTimes[0])}` + (peerTimes[1] === null ? '' : `, drawn ${Math.round(peerTimes[1])}`) : ''));
     wall.push(wallMs);
     triangles = await page.evaluate(() => window.somkb.triangles());
     if (i < loads - 1) await ctx.close();
@@ -178,6 +212,12 @@ try {
         `drawn median ${ms(percentile(firstDrawn, 50))} ms (max ${ms(Math.max(...firstDrawn))}) over ${loads} loads; ` +
         `bare WebGL page (same run, alternating): issued median ${ms(percentile(bareIssued, 50))} ms, drawn median ${ms(percentile(bareDrawn, 50))} ms; ` +
         `page/bare ${ratio(firstFrame, bareIssued)}x issued, ${ratio(firstDrawn, bareDrawn)}x drawn`);
+      if (peerDir) {
+        console.log(`peer page ${peerDir} (same run, alternating): issued median ${ms(percentile(peerIssued, 50))} ms (max ${ms(Math.max(...peerIssued))})` +
+          (peerDrawn.length ? `, drawn median ${ms(percentile(peerDrawn, 50))} ms` : '') +
+          `; page/peer ${ratio(firstFrame, peerIssued)}x issued` + (peerDrawn.length ? `, ${ratio(firstDrawn, peerDrawn)}x drawn` : '') +
+          `; its frame with the map file median ${ms(percentile(peerMap, 50))} ms (page/peer ${ratio(mapFrame, peerMap)}x)`);
+      }
       console.log(`to the first frame with the map file: median ${ms(percentile(mapFrame, 50))} ms (max ${ms(Math.max(...mapFrame))}); goto-to-both wall median ${ms(percentile(wall, 50))} ms; ` +
         `bare page goto-to-drawn wall median ${ms(percentile(bareWall, 50))} ms`);
       console.log(`CPU per load (goto to the frame with the map file): chromium median ${ms(percentile(cpuBrowser, 50))} ms, server median ${ms(percentile(cpuServer, 50))} ms; ` +
