@@ -9,6 +9,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <cerrno>
@@ -675,6 +676,15 @@ Result<LoadReport> ParseRdfString(std::string_view text,
   }
   LoadReport report;
   report.format = options.format == RdfFormat::kAuto ? Sniff(text) : options.format;
+  if (report.format == RdfFormat::kTurtle &&
+      text.size() > std::min(options.max_turtle_bytes, kMaxTurtleBytes)) {
+    return InvalidArgumentError(
+        std::string(source_name) + ": a Turtle text of " + std::to_string(text.size()) +
+        " bytes is longer than the Turtle parser takes at once (" +
+        std::to_string(std::min(options.max_turtle_bytes, kMaxTurtleBytes)) +
+        " bytes); split it at statement ends into several tells or files of less than that "
+        "(each one commit), or give it as N-Triples (.nt), which is read without this limit");
+  }
   WriteBatch local;
   try {
     if (report.format == RdfFormat::kNTriples) {

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -283,6 +284,50 @@ TEST(RdfIoTest, MalformedInputsNameFileAndLineAndLeaveStoreUnchanged) {
   auto again = TripleStore::Open(dir.path() / "kb.db");
   ASSERT_TRUE(again.ok());
   EXPECT_EQ((*again)->GetSnapshot().size(), before.size());
+}
+
+// raptor2's Turtle lexer takes the text's length as an int: a longer text
+// aborted the process (longjmp inside the lexer). It is refused before the
+// parser instead, naming the limit and what to do; the bound is lowered here
+// so that the test needs no 2 GB of text.
+TEST(RdfIoTest, TurtleLongerThanTheParserTakesIsRefusedNotAborted) {
+  EXPECT_EQ(kMaxTurtleBytes, static_cast<std::size_t>(std::numeric_limits<int>::max()) - 2);
+  std::string ttl = "@prefix e: <http://e/> .\n";
+  for (int i = 0; i < 200; ++i) ttl += "e:a" + std::to_string(i) + " e:p e:b .\n";
+  LoadOptions o;
+  o.format = RdfFormat::kTurtle;
+  o.max_turtle_bytes = ttl.size() - 1;
+  WriteBatch batch;
+  auto r = ParseRdfString(ttl, "<told>", o, &batch);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+  const std::string& m = r.status().message();
+  EXPECT_NE(m.find("<told>: a Turtle text of " + std::to_string(ttl.size()) + " bytes"),
+            std::string::npos)
+      << m;
+  EXPECT_NE(m.find("split it"), std::string::npos) << m;
+  EXPECT_NE(m.find("N-Triples"), std::string::npos) << m;
+  EXPECT_TRUE(batch.empty());
+  // At the bound it parses; N-Triples of any length is not Turtle's to refuse.
+  o.max_turtle_bytes = ttl.size();
+  auto ok = ParseRdfString(ttl, "<told>", o, &batch);
+  ASSERT_TRUE(ok.ok()) << ok.status().ToString();
+  EXPECT_EQ(ok->triples_read, 200u);
+  const std::string nt = "<http://e/a> <http://e/p> <http://e/b> .\n";
+  LoadOptions n;
+  n.format = RdfFormat::kNTriples;
+  n.max_turtle_bytes = 1;
+  WriteBatch nb;
+  ASSERT_TRUE(ParseRdfString(nt, "<told>", n, &nb).ok());
+  // A file is refused the same way, and the store is left as it was.
+  TempDir dir;
+  auto kb = TripleStore::OpenMemory();
+  o.max_turtle_bytes = 100;
+  auto f = LoadRdfFile(kb.get(), Write(dir, "big.ttl", ttl), o);
+  ASSERT_FALSE(f.ok());
+  EXPECT_NE(f.status().message().find("big.ttl: a Turtle text"), std::string::npos)
+      << f.status().message();
+  EXPECT_EQ(kb->GetSnapshot().size(), 0u);
 }
 
 TEST(RdfIoTest, MissingFileIsNotFound) {

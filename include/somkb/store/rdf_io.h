@@ -7,6 +7,7 @@
 // reason, and the store is left exactly as before (a load is one commit).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -30,10 +31,19 @@ RdfFormat FormatFromPath(const std::filesystem::path& path);
 std::string_view FormatName(RdfFormat format);
 std::optional<RdfFormat> ParseFormatName(std::string_view name);
 
+// The longest Turtle text raptor2 can parse at once: its Turtle parser
+// buffers the whole text and hands the lexer its length as an int, which
+// flex grows by 2; past this the length wraps and the process aborts inside
+// the lexer. N-Triples and RDF/XML are read in pieces and have no such limit.
+inline constexpr std::size_t kMaxTurtleBytes = 2'147'483'645;  // INT_MAX - 2
+
 struct LoadOptions {
   std::string graph = std::string(kAssertionGraph);  // graph IRI the triples go to
   RdfFormat format = RdfFormat::kAuto;               // kAuto: from extension, then content
   std::string base_iri;                              // empty: file:// URI of the file
+  // A Turtle text longer than this is refused (InvalidArgument, asking to
+  // split it) before it reaches the parser; lower it to test the refusal.
+  std::size_t max_turtle_bytes = kMaxTurtleBytes;
 };
 
 // Something the loader passed over instead of failing.
