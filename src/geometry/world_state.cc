@@ -215,8 +215,57 @@ std::vector<WorldState::Entry> WorldState::Entries() const {
   return all;
 }
 
+const WorldState::Indexed::Pairs* WorldState::BasePairs(Relation relation) const {
+  const size_t r = static_cast<size_t>(relation);
+  std::call_once(base_->pairs_once[r], [&] {
+    WorldState plain;  // base_ alone: no overlay, nothing masked
+    plain.base_ = base_;
+    plain.size_ = base_->entries.size();
+    plain.semantics_ = semantics_;
+    plain.tol_ = tol_;
+    auto pairs = std::make_unique<Indexed::Pairs>();
+    plain.ScanPairs(relation, pairs.get());
+    // Relations as loose as in_front_of can hold for most pairs: keeping
+    // those would cost more memory than scanning again.
+    if (pairs->size() <= std::max<size_t>(100'000, 8 * base_->entries.size())) {
+      base_->pairs[r] = std::move(pairs);
+    }
+  });
+  return base_->pairs[r].get();
+}
+
 void WorldState::AllPairs(Relation relation,
                           std::vector<std::pair<uint64_t, uint64_t>>* out) const {
+  const Indexed::Pairs* base_pairs = BasePairs(relation);
+  if (base_pairs == nullptr) {
+    ScanPairs(relation, out);
+    return;
+  }
+  const size_t first = out->size();
+  for (const auto& [a, b] : *base_pairs) {
+    if (!Masked(a) && !Masked(b)) out->emplace_back(a, b);
+  }
+  // The pairs with an overlay object: as first from its own query, as
+  // second from the query of every first that is not in the overlay too.
+  std::vector<uint64_t> related;
+  for (const Entry& x : extra_) {
+    related.clear();
+    Related(relation, x.object, /*known_is_first=*/true, &related);
+    for (uint64_t b : related) out->emplace_back(x.object, b);
+    related.clear();
+    Related(relation, x.object, /*known_is_first=*/false, &related);
+    for (uint64_t a : related) {
+      auto it = std::lower_bound(extra_.begin(), extra_.end(), a,
+                                 [](const Entry& e, uint64_t o) { return e.object < o; });
+      const bool in_overlay = it != extra_.end() && it->object == a;
+      if (!in_overlay) out->emplace_back(a, x.object);
+    }
+  }
+  std::sort(out->begin() + static_cast<std::ptrdiff_t>(first), out->end());
+}
+
+void WorldState::ScanPairs(Relation relation,
+                           std::vector<std::pair<uint64_t, uint64_t>>* out) const {
   const size_t first = out->size();
   auto from = [&](const Item& a) {
     ForCandidates(relation, a, /*known_is_first=*/true, [&](const Item& b) {

@@ -183,7 +183,11 @@ TEST(WorldStateTest, IndexedRelationsAgreeWithBruteForce) {
     auto updated = built->Update(changes);
     ASSERT_GT(updated->overlay_size(), 0u);
     ASSERT_EQ(updated->size(), 300u - 10u + 10u);
-    for (const auto& state : {built, updated}) {
+    // And once more on top: an overlay object moved again, a base one
+    // removed, so that the base's cached pairs are filtered twice over.
+    auto twice = updated->Update({{1003, box(3)}, {6, std::nullopt}, {9, box(4)}});
+    ASSERT_EQ(twice->size(), updated->size() - 1);
+    for (const auto& state : {built, updated, twice}) {
       const std::vector<WorldState::Entry> all = state->Entries();
       ASSERT_EQ(all.size(), state->size());
       for (int ri = 0; ri <= static_cast<int>(Relation::kInCenterOf); ++ri) {

@@ -10,8 +10,10 @@
 // Thread safety: immutable after Build(); share it across threads freely.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <unordered_map>
 #include <utility>
@@ -59,7 +61,11 @@ class WorldState {
                bool known_is_first,
                std::vector<uint64_t>* out) const;
 
-  // Appends every pair (a, b) with relation(a, b), sorted.
+  // Appends every pair (a, b) with relation(a, b), sorted. The pairs among
+  // the indexed objects are found once per index and shared by every state
+  // updated from it; an updated state adds those of its overlay objects, so
+  // that all pairs right after a tell costs O(pairs + overlay), not a scan
+  // of every object.
   void AllPairs(Relation relation, std::vector<std::pair<uint64_t, uint64_t>>* out) const;
 
   // Every object and its box, by object id.
@@ -82,6 +88,12 @@ class WorldState {
     std::unordered_map<uint64_t, uint32_t> position;
     SpatialIndex bounds_index;
     SpatialIndex center_index;
+    // All pairs among `entries` per relation, found on first use (null when
+    // there were too many to keep: they are found again each time).
+    using Pairs = std::vector<std::pair<uint64_t, uint64_t>>;
+    static constexpr size_t kRelations = static_cast<size_t>(Relation::kInCenterOf) + 1;
+    mutable std::array<std::once_flag, kRelations> pairs_once;
+    mutable std::array<std::unique_ptr<const Pairs>, kRelations> pairs;
   };
   // An object as the relation tests see it.
   struct Item {
@@ -90,6 +102,10 @@ class WorldState {
   };
 
   std::optional<Item> Lookup(uint64_t object) const;
+  // Every pair among the objects of this state, one index query per object.
+  void ScanPairs(Relation relation, std::vector<std::pair<uint64_t, uint64_t>>* out) const;
+  // The pairs among base_'s objects (cached in base_ when not too many).
+  const Indexed::Pairs* BasePairs(Relation relation) const;
   bool Masked(uint64_t object) const;
   // Calls fn(item) for every object other than `known` that may stand in
   // `relation` with it (a superset, from the indexes and the overlay).
