@@ -328,8 +328,16 @@ const Derived::Perceptions& Derived::perceptions() const {
 }
 
 std::shared_ptr<const Derived> Derived::Next(const Derived& prev, const store::Snapshot& snap) {
-  const store::CommitDelta* delta = snap.delta();
-  if (delta == nullptr || delta->base_version != prev.version()) return nullptr;
+  // Every commit since prev: writers publish out of turn, so prev may lag
+  // several versions behind (the union of their changes is a superset of
+  // what changed between the two, which is all the steps below need).
+  std::vector<const store::CommitDelta*> deltas;
+  if (!snap.DeltasSince(prev.version(), &deltas) || deltas.empty()) return nullptr;
+  std::vector<const std::vector<Quad>*> changed;
+  for (const store::CommitDelta* d : deltas) {
+    changed.push_back(&d->added);
+    changed.push_back(&d->removed);
+  }
   // Schema triples: the predicates Schema reads (rdf:type only with the
   // property kinds it reads as object).
   std::unordered_set<TermId> schema_preds, unit_preds, kinds;
@@ -348,7 +356,7 @@ std::shared_ptr<const Derived> Derived::Next(const Derived& prev, const store::S
   add(&kinds, kOwl, "SymmetricProperty");
   const auto type = snap.LookupIri(kRdfType);
   bool schema_changed = false, units_changed = false;
-  for (const auto* list : {&delta->added, &delta->removed}) {
+  for (const auto* list : changed) {
     for (const Quad& q : *list) {
       if (unit_preds.count(q.p) != 0) units_changed = true;
       if (schema_preds.count(q.p) != 0 || (type && q.p == *type && kinds.count(q.o) != 0)) {
@@ -367,7 +375,7 @@ std::shared_ptr<const Derived> Derived::Next(const Derived& prev, const store::S
   // The objects whose perceptions or dimensions the commit may change.
   const InputIds ids(snap);
   std::unordered_set<TermId> perceptions, matrices, objects;
-  for (const auto* list : {&delta->added, &delta->removed}) {
+  for (const auto* list : changed) {
     for (const Quad& q : *list) {
       auto it = ids.by_predicate.find(q.p);
       if (it == ids.by_predicate.end()) continue;

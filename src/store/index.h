@@ -85,6 +85,9 @@ struct SnapshotState {
   std::uint64_t version = 0;
   // What the commit that made this version changed (null: not known).
   std::shared_ptr<const store::CommitDelta> delta;
+  // The deltas published before `delta`, newest first (at most
+  // Snapshot::kKeptDeltas; none past a version whose delta is not known).
+  std::vector<std::shared_ptr<const store::CommitDelta>> earlier;
   std::uint64_t size = 0;
   std::uint32_t term_count = 0;
 };

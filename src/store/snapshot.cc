@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "somkb/store/snapshot.h"
 
+#include <algorithm>
+
 #include "store/index.h"
 
 namespace somkb::store {
@@ -190,5 +192,26 @@ std::map<std::string, std::string> Snapshot::MetaWithPrefix(const std::string& p
 
 std::uint64_t Snapshot::version() const { return state_ ? state_->version : 0; }
 const CommitDelta* Snapshot::delta() const { return state_ ? state_->delta.get() : nullptr; }
+
+bool Snapshot::DeltasSince(std::uint64_t version, std::vector<const CommitDelta*>* out) const {
+  out->clear();
+  if (!state_ || !state_->delta) return false;
+  if (state_->version == version) return true;
+  const CommitDelta* d = state_->delta.get();
+  out->push_back(d);
+  for (const auto& e : state_->earlier) {
+    if (d->base_version == version) break;
+    // Each step must end where the next one starts.
+    if (e->version != d->base_version) return false;
+    d = e.get();
+    out->push_back(d);
+  }
+  if (d->base_version != version) {
+    out->clear();
+    return false;
+  }
+  std::reverse(out->begin(), out->end());
+  return true;
+}
 
 }  // namespace somkb::store

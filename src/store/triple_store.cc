@@ -32,6 +32,20 @@ bool ByGraphSpo(const Quad& x, const Quad& y) {
   return x.o < y.o;
 }
 
+// Gives `next` (about to be published after `prev`) the deltas published
+// before its own, newest first, up to Snapshot::kKeptDeltas: just the change
+// bodies, which point at nothing, so that no state keeps more than that many.
+void ChainDeltas(const std::shared_ptr<const SnapshotState>& prev, SnapshotState* next) {
+  next->earlier.clear();
+  if (!next->delta || !prev || !prev->delta) return;
+  next->earlier.reserve(std::min(prev->earlier.size() + 1, Snapshot::kKeptDeltas));
+  next->earlier.push_back(prev->delta);
+  for (const auto& e : prev->earlier) {
+    if (next->earlier.size() >= Snapshot::kKeptDeltas) break;
+    next->earlier.push_back(e);
+  }
+}
+
 class StoreImpl {
  public:
   StoreImpl(const StoreOptions& options, std::filesystem::path path)
@@ -305,6 +319,7 @@ Result<std::uint64_t> StoreImpl::Stage(const WriteBatch& batch) {
   const bool keep_delta = adds.size() + dels.size() <= options_.max_delta_quads;
   auto changes = std::make_shared<CommitDelta>();
   changes->base_version = cur->version;
+  changes->version = next->version;
   changes->added = std::move(adds);
   changes->removed = std::move(dels);
   if (keep_delta) next->delta = changes;
@@ -312,6 +327,7 @@ Result<std::uint64_t> StoreImpl::Stage(const WriteBatch& batch) {
   const std::uint64_t ticket = ++next_ticket_;
   if (!backend_) {
     std::lock_guard<std::mutex> swap(snap_mu_);
+    ChainDeltas(current_, next.get());
     current_ = next;
     staged_ = std::move(next);
     return ticket;
@@ -353,6 +369,7 @@ void StoreImpl::Publish(const std::vector<Pending>& group) {
       }
       auto delta = std::make_shared<CommitDelta>();
       delta->base_version = group.front().changes->base_version;
+      delta->version = last->version;
       for (const auto& [q, n] : net) {
         if (n > 0) delta->added.push_back(q);
         if (n < 0) delta->removed.push_back(q);
@@ -364,6 +381,13 @@ void StoreImpl::Publish(const std::vector<Pending>& group) {
     last = std::move(merged);
   }
   std::lock_guard<std::mutex> swap(snap_mu_);
+  if (last->delta) {
+    // Readers see this state with the deltas published before it; a copy, as
+    // the staged state may be the base of later stages.
+    auto chained = std::make_shared<SnapshotState>(*last);
+    ChainDeltas(current_, chained.get());
+    last = std::move(chained);
+  }
   current_ = std::move(last);
 }
 

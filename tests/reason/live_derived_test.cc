@@ -75,6 +75,10 @@ class LiveDerivedTest : public ::testing::Test {
 
   void Commit(const store::WriteBatch& batch) {
     ASSERT_TRUE(store_->Commit(batch).ok());
+    if (skip_ > 0) {
+      --skip_;  // current_ lags behind (another writer's publication is late)
+      return;
+    }
     const store::Snapshot snap = store_->GetSnapshot();
     std::shared_ptr<const Derived> next = Derived::Next(*current_, snap);
     ASSERT_NE(next, nullptr) << "the commit's delta was not usable";
@@ -213,6 +217,7 @@ class LiveDerivedTest : public ::testing::Test {
   std::vector<std::string> objects_;
   std::mt19937 rng_{7};
   int steps_ = 0;
+  int skip_ = 0;  // commits to make before the next step of current_
 };
 
 TEST_F(LiveDerivedTest, EveryStepEqualsARebuild) {
@@ -311,6 +316,34 @@ TEST_F(LiveDerivedTest, EveryStepEqualsARebuild) {
     ExpectSameAsRebuilt();
   }
   EXPECT_GE(steps_, kObjects * 2 + kSteps);
+}
+
+// Concurrent writers publish out of turn: the state a publication starts
+// from may be several commits old. It steps over all of them at once (it
+// rebuilt everything from scratch before, a stall of a whole derived state
+// behind one tell) and equals a rebuild.
+TEST_F(LiveDerivedTest, ALaggingStateStepsOverSeveralCommits) {
+  Use(*current_);
+  ExpectSameAsRebuilt();
+  double newest = kT0 + kObjects;
+  for (int round = 0; round < 12 && !HasFatalFailure(); ++round) {
+    Use(*current_);
+    skip_ = 1 + round % 5;
+    const int commits = skip_ + 1;
+    const int steps_before = steps_;
+    for (int i = 0; i < commits; ++i) {
+      const int object = static_cast<int>(rng_() % kObjects);
+      if (i % 3 == 2) {
+        // A perception in the past, so that past worlds are touched too.
+        Perceive(object, kT0 + static_cast<double>(rng_() % kObjects) + 0.5);
+      } else {
+        Perceive(object, newest += 1);
+      }
+    }
+    ASSERT_EQ(skip_, 0);
+    ASSERT_EQ(steps_, steps_before + 1);
+    ExpectSameAsRebuilt();
+  }
 }
 
 TEST_F(LiveDerivedTest, LiveStateKeepsAnOverlayAndRebuildsPastItsLimit) {

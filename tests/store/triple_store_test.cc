@@ -89,6 +89,60 @@ TYPED_TEST(TripleStoreTest, EveryTermKindRoundTripsThroughTheDictionary) {
   }
 }
 
+// A reader whose derived state lags several commits behind (writers publish
+// out of turn) steps from its version to the newest over every delta in
+// between, oldest first; past the last kKeptDeltas the store does not know.
+TYPED_TEST(TripleStoreTest, DeltasSinceAnEarlierVersionChainEveryCommit) {
+  auto kb = this->Make();
+  ASSERT_TRUE(kb);
+  const std::uint64_t v0 = kb->GetSnapshot().version();
+  const int n = static_cast<int>(Snapshot::kKeptDeltas) + 6;
+  for (int i = 0; i < n; ++i) {
+    WriteBatch b;
+    b.Add(Iri("s" + std::to_string(i)), Iri("p"), Iri("o"), kA);
+    if (i > 0) b.Remove(Iri("s" + std::to_string(i - 1)), Iri("p"), Iri("o"), kA);
+    ASSERT_TRUE(kb->Commit(b).ok());
+  }
+  const Snapshot snap = kb->GetSnapshot();
+  const std::uint64_t v = snap.version();
+  ASSERT_EQ(v, v0 + static_cast<std::uint64_t>(n));
+  std::vector<const CommitDelta*> d;
+  ASSERT_TRUE(snap.DeltasSince(v, &d));
+  EXPECT_TRUE(d.empty());
+  ASSERT_TRUE(snap.DeltasSince(v - 1, &d));
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0], snap.delta());
+  for (std::uint64_t lag : {std::uint64_t{3}, std::uint64_t{Snapshot::kKeptDeltas}}) {
+    ASSERT_TRUE(snap.DeltasSince(v - lag, &d)) << lag;
+    ASSERT_EQ(d.size(), lag);
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      EXPECT_EQ(d[i]->base_version, v - lag + i) << lag;
+      EXPECT_EQ(d[i]->version, v - lag + i + 1) << lag;
+      // Commit k (1-based from v0) added s(k-1).
+      const int k = static_cast<int>(d[i]->version - v0);
+      ASSERT_EQ(d[i]->added.size(), 1u);
+      EXPECT_EQ(snap.Get(d[i]->added[0].s).value, Iri("s" + std::to_string(k - 1)).value);
+    }
+  }
+  EXPECT_FALSE(snap.DeltasSince(v - Snapshot::kKeptDeltas - 2, &d));
+  EXPECT_TRUE(d.empty());
+  EXPECT_FALSE(snap.DeltasSince(v + 1, &d));
+  // A commit too big to keep breaks the chain: nothing before it is offered.
+  StoreOptions small;
+  small.max_delta_quads = 2;
+  auto other = TripleStore::OpenMemory(small);
+  WriteBatch big, one, two;
+  for (int i = 0; i < 3; ++i) big.Add(Iri("b" + std::to_string(i)), Iri("p"), Iri("o"), kA);
+  one.Add(Iri("one"), Iri("p"), Iri("o"), kA);
+  two.Add(Iri("two"), Iri("p"), Iri("o"), kA);
+  ASSERT_TRUE(other->Commit(one).ok());
+  ASSERT_TRUE(other->Commit(big).ok());
+  ASSERT_TRUE(other->Commit(two).ok());
+  const Snapshot o = other->GetSnapshot();
+  EXPECT_TRUE(o.DeltasSince(o.version() - 1, &d));
+  EXPECT_FALSE(o.DeltasSince(o.version() - 2, &d));
+}
+
 TYPED_TEST(TripleStoreTest, AddLookupAndScan) {
   auto kb = this->Make();
   ASSERT_TRUE(kb);

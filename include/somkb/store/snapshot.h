@@ -55,6 +55,7 @@ class QuadCursor {
 // the base version update it from this instead of re-reading the store.
 struct CommitDelta {
   std::uint64_t base_version = 0;
+  std::uint64_t version = 0;  // the version the changes made
   std::vector<Quad> added;
   std::vector<Quad> removed;
 };
@@ -101,6 +102,12 @@ class Snapshot {
   // snapshot; nullptr when not known (version 0, or the state a file was
   // opened with).
   const CommitDelta* delta() const;
+  // The deltas that turned `version` into this snapshot, oldest first, when
+  // the store still knows them (the last kKeptDeltas published changes);
+  // false otherwise. A reader whose derived state lags several commits
+  // behind (concurrent writers publish out of turn) steps over all of them.
+  bool DeltasSince(std::uint64_t version, std::vector<const CommitDelta*>* out) const;
+  static constexpr std::size_t kKeptDeltas = 64;
 
  private:
   friend class TripleStore;
