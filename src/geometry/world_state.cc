@@ -163,8 +163,16 @@ void WorldState::ForCandidates(Relation relation,
       }
       return;
     }
-    const CandidateRegion region =
+    CandidateRegion region =
         CandidatesFor(relation, known.entry->box, known_is_first, semantics_, tol_);
+    // The exact tests compare differences (|a.x - b.x| <= dx), the region
+    // shifted bounds (b.x <= a.x + dx): rounded apart by an ulp, a pair at
+    // the limit was found from one side and not from the other (all pairs
+    // from the overlay's side differed from a scan). A sliver more makes the
+    // region a true superset; the exact test decides.
+    constexpr double kSlack = 1e-9;
+    region.region.min().array() -= kSlack;
+    region.region.max().array() += kSlack;
     (region.by_center ? center_index : bounds_index).Query(region.region, hits);
   };
   std::vector<uint32_t> hits;
