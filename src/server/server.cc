@@ -17,6 +17,11 @@
 //    saturating load of asks does not delay them. Several writers run writes of
 //    different connections at once, so that the backend's group commit can
 //    make them durable with one sync.
+//  - Quick asks never queue behind slow ones: an ask whose query text took
+//    more than ServerOptions::slow_ask_ms of CPU the last time holds one of
+//    the few slow slots while it runs (all workers but one by default); when
+//    none is free its connection waits in the slow queue, with its decoded
+//    ask, and workers go on with the ask queue.
 #include "somkb/server/server.h"
 
 #include <errno.h>
@@ -30,6 +35,7 @@
 #include <sys/stat.h>
 #include <sys/syscall.h>
 #include <sys/un.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -38,8 +44,10 @@
 #include <deque>
 #include <exception>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 namespace somkb::server {
@@ -56,6 +64,14 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 std::string Errno(const char* what) { return std::string(what) + ": " + std::strerror(errno); }
+
+// CPU time of the calling thread: an ask's cost without the time it waited
+// for a core, so that a loaded machine does not make quick asks look slow.
+double ThreadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
 
 std::string ParentDir(const std::string& path) {
   auto slash = path.find_last_of('/');
@@ -113,6 +129,12 @@ struct Connection {
   // worker that pumps the connection, read also where writes are routed to
   // the writers (TakeWrite), hence atomic.
   std::atomic<bool> read_only{false};
+  // The ask's query text and CPU time so far (for the slow-ask memo), whether
+  // it holds a slow slot, and an ask decoded but waiting in the slow queue.
+  std::string ask_query;
+  double ask_cpu_ms = 0;
+  bool slow_slot = false;
+  std::optional<std::pair<RequestId, AskRequest>> deferred;
 
   size_t Pending() const { return out.size() - out_off; }
 };
@@ -203,6 +225,18 @@ class Server::Impl {
   // Runs the current ask; true when it finished, false when parked.
   bool ContinueAsk(const ConnPtr& c);
   void StartAsk(const ConnPtr& c, const RequestId& id, AskRequest ask);
+  // Runs a decoded ask to its end (true) or until parked (false), holding a
+  // slow slot when its text is known slow; false also when it was deferred
+  // to the slow queue because no slot is free.
+  bool RunAsk(const ConnPtr& c, const RequestId& id, AskRequest ask);
+  // After an ask ran on a worker (finished, or parked with ask_cpu_ms so
+  // far): learns whether its text is slow and gives back its slow slot.
+  void EndAsk(const ConnPtr& c, bool finished);
+  size_t SlowLimit() const {
+    const size_t n = workers_.size();
+    if (opt_.slow_ask_workers != 0) return std::min(opt_.slow_ask_workers, n);
+    return n > 1 ? n - 1 : 1;
+  }
   void RunWrite(const ConnPtr& c, const Request& req);
   void ReplyError(Connection* c, const RequestId& id, ErrorCode code, std::string_view msg) {
     errors_.fetch_add(1, std::memory_order_relaxed);
@@ -228,6 +262,10 @@ class Server::Impl {
   std::mutex work_mu_;
   std::condition_variable work_cv_;
   std::deque<ConnPtr> work_;
+  std::deque<ConnPtr> slow_work_;  // connections with a deferred slow ask
+  size_t slow_running_ = 0;        // slow slots taken
+  std::mutex slow_mu_;
+  std::unordered_set<std::string> slow_texts_;  // query texts that ran slow last time
   std::deque<std::pair<ConnPtr, Request>> writes_;
   std::condition_variable write_cv_;
   bool workers_stop_ = false;
@@ -802,16 +840,33 @@ void Server::Impl::WorkerLoop() {
     ConnPtr c;
     {
       std::unique_lock<std::mutex> lock(work_mu_);
-      work_cv_.wait(lock, [&] { return workers_stop_ || !work_.empty(); });
-      if (work_.empty()) return;
-      c = std::move(work_.front());
-      work_.pop_front();
+      auto slow_ready = [&] { return !slow_work_.empty() && slow_running_ < SlowLimit(); };
+      // On stop, a deferred slow ask still runs once a slot is free (every
+      // request received is answered).
+      work_cv_.wait(lock, [&] {
+        return !work_.empty() || slow_ready() || (workers_stop_ && slow_work_.empty());
+      });
+      if (slow_ready()) {
+        // A slot is free: the oldest deferred slow ask goes first, so slow
+        // asks are delayed only while the slots are busy, never starved.
+        c = std::move(slow_work_.front());
+        slow_work_.pop_front();
+        ++slow_running_;
+        c->slow_slot = true;
+      } else if (!work_.empty()) {
+        c = std::move(work_.front());
+        work_.pop_front();
+      } else {
+        return;
+      }
     }
     try {
       Pump(c);
     } catch (const std::exception& e) {
       // Backends must not throw; if one does, answer and go on.
       c->cursor.reset();
+      c->deferred.reset();
+      EndAsk(c, /*finished=*/false);
       ReplyError(c.get(), c->ask_id, ErrorCode::kInternal,
                  std::string("internal error: ") + e.what());
       std::lock_guard<std::mutex> lock(c->mu);
@@ -822,8 +877,23 @@ void Server::Impl::WorkerLoop() {
 }
 
 void Server::Impl::Pump(const ConnPtr& c) {
-  if (c->cursor && !ContinueAsk(c)) return;  // parked again
-  for (int served = 0;; ++served) {
+  int served = 0;
+  if (c->deferred) {
+    // Back from the slow queue, holding a slot.
+    auto [id, ask] = std::move(*c->deferred);
+    c->deferred.reset();
+    if (!RunAsk(c, id, std::move(ask))) return;
+    served = 1;
+  } else if (c->cursor) {
+    // Resumed after parking: the rest runs without a slot (the slot was given
+    // back when it parked, as the client may read slowly).
+    c->ask_cpu_ms -= ThreadCpuMs();
+    const bool finished = ContinueAsk(c);
+    c->ask_cpu_ms += ThreadCpuMs();
+    EndAsk(c, finished);
+    if (!finished) return;  // parked again
+  }
+  for (;; ++served) {
     std::string line;
     {
       std::unique_lock<std::mutex> lock(c->mu);
@@ -913,9 +983,58 @@ void Server::Impl::Pump(const ConnPtr& c) {
       Send(c.get(), out);
       continue;
     }
-    StartAsk(c, req.id, std::get<AskRequest>(std::move(req.body)));
-    if (c->cursor && !ContinueAsk(c)) return;  // parked
+    if (!RunAsk(c, req.id, std::get<AskRequest>(std::move(req.body)))) return;
   }
+}
+
+bool Server::Impl::RunAsk(const ConnPtr& c, const RequestId& id, AskRequest ask) {
+  if (opt_.slow_ask_ms > 0 && !c->slow_slot) {
+    bool slow;
+    {
+      std::lock_guard<std::mutex> lock(slow_mu_);
+      slow = slow_texts_.count(ask.query) != 0;
+    }
+    if (slow) {
+      std::unique_lock<std::mutex> lock(work_mu_);
+      if (slow_running_ >= SlowLimit()) {
+        c->deferred.emplace(id, std::move(ask));
+        slow_work_.push_back(c);
+        return false;
+      }
+      ++slow_running_;
+      c->slow_slot = true;
+    }
+  }
+  c->ask_query = ask.query;
+  c->ask_cpu_ms = -ThreadCpuMs();
+  StartAsk(c, id, std::move(ask));
+  const bool finished = !c->cursor || ContinueAsk(c);
+  c->ask_cpu_ms += ThreadCpuMs();
+  EndAsk(c, finished);
+  return finished;
+}
+
+void Server::Impl::EndAsk(const ConnPtr& c, bool finished) {
+  if (opt_.slow_ask_ms > 0 && !c->ask_query.empty() &&
+      (finished || c->ask_cpu_ms > opt_.slow_ask_ms)) {
+    const bool slow = c->ask_cpu_ms > opt_.slow_ask_ms;
+    std::lock_guard<std::mutex> lock(slow_mu_);
+    if (slow) {
+      // A bound on the memo: clients asking ever new slow texts forget the old ones.
+      if (slow_texts_.size() >= 4096) slow_texts_.clear();
+      slow_texts_.insert(c->ask_query);
+    } else {
+      slow_texts_.erase(c->ask_query);
+    }
+  }
+  if (finished) c->ask_query.clear();
+  if (!c->slow_slot) return;
+  c->slow_slot = false;
+  {
+    std::lock_guard<std::mutex> lock(work_mu_);
+    --slow_running_;
+  }
+  work_cv_.notify_one();
 }
 
 void Server::Impl::StartAsk(const ConnPtr& c, const RequestId& id, AskRequest ask) {

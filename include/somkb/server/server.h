@@ -39,6 +39,12 @@ struct ServerOptions {
   size_t workers = 0;             // ask workers; 0: number of cores (at least 2)
   size_t writers = 4;             // writer threads (0 is taken as 1)
   int ask_nice = 0;               // ask workers' nice value above the server's (0..19)
+  // An ask whose query text ran longer than this the last time it was asked
+  // is slow: at most slow_ask_workers slow asks run at once (0: all workers
+  // but one), so that quick asks always find a free worker instead of
+  // queueing behind them. 0 turns the distinction off.
+  uint32_t slow_ask_ms = 5;
+  size_t slow_ask_workers = 0;
   size_t max_connections = 1024;
   size_t max_line_bytes = 16u << 20;     // one request line
   size_t max_output_bytes = 1u << 20;    // unsent reply bytes per connection before parking
