@@ -12,9 +12,17 @@
 //    holds(in_ContGeneric(Obj, B)) of a random object, and every
 //    --pairs-every-th ask all pairs holds(in_ContGeneric(X, Y)).
 // A client's ask is "after a tell" when some tell was acknowledged since its
-// previous ask started, else "between tells".
+// previous ask started, else "between tells". Clients ask back to back
+// (a closed loop: with more clients than cores an ask waits for the asks
+// queued before it, so its latency is about clients / throughput), or with
+// --ask-hz each at that rate (an open loop, as planners ask), where the
+// latency is the server's own. Beside the tells, a thread appends 4 KiB and
+// fdatasyncs it in the KB's directory at --hz (the disk's own floor under
+// the same load), printed with the tell figures minus it.
 // Usage: somkb_live_socket [--objects 10000] [--robots 10] [--hz 10] [--clients 16]
-//        [--seconds 10] [--pairs-every 200] [--workers 0] [--ask-nice 0] [--memory]
+//        [--ask-hz 0] [--seconds 10] [--pairs-every 200] [--workers 0] [--ask-nice 0]
+//        [--slow-ask-ms 5] [--memory]
+#include <fcntl.h>
 #include <stdlib.h>
 #include <unistd.h>
 
@@ -71,7 +79,8 @@ void Print(const char* what, const std::vector<double>& v) {
 int main(int argc, char** argv) {
   long objects_n = 10000;
   int robots = 10, clients = 16, pairs_every = 200;
-  double hz = 10, seconds = 10;
+  double hz = 10, seconds = 10, ask_hz = 0;
+  double slow_ask_ms = -1;
   size_t workers = 0;
   int ask_nice = 0;
   bool memory = false;
@@ -81,6 +90,10 @@ int main(int argc, char** argv) {
   app.add_option("--robots", robots, "Robots, one object each")->check(CLI::Range(0, 256));
   app.add_option("--hz", hz, "Perceptions per second per robot")->check(CLI::Range(0.1, 1000.0));
   app.add_option("--clients", clients, "Asking clients")->check(CLI::Range(0, 256));
+  app.add_option("--ask-hz", ask_hz, "Asks per second per client (0: back to back)")
+      ->check(CLI::Range(0.0, 100000.0));
+  app.add_option("--slow-ask-ms", slow_ask_ms,
+                 "Server's ServerOptions::slow_ask_ms (negative: its default)");
   app.add_option("--seconds", seconds, "Duration")->check(CLI::Range(0.5, 3600.0));
   app.add_option("--pairs-every", pairs_every, "Every n-th ask of a client is all pairs (0: none)");
   app.add_option("--workers", workers, "Server ask workers (0: cores)");
@@ -119,6 +132,7 @@ int main(int argc, char** argv) {
     o.socket_path = dir + "/kb.sock";
     o.workers = workers;
     o.ask_nice = ask_nice;
+    if (slow_ask_ms >= 0) o.slow_ask_ms = static_cast<uint32_t>(slow_ask_ms);
     auto server = somkb::server::Server::Start(&backend, o);
     if (!server.ok()) {
       std::fprintf(stderr, "server: %s\n", server.status().ToString().c_str());
@@ -128,11 +142,33 @@ int main(int argc, char** argv) {
     std::atomic<uint64_t> acks{0};
     std::atomic<int> errors{0};
     std::mutex mu;
-    std::vector<double> tell_ms, visible_ms, after_ms, between_ms, pairs_ms;
+    std::vector<double> tell_ms, visible_ms, after_ms, between_ms, pairs_ms, floor_ms;
     auto fail = [&](const char* what, const somkb::Status& s) {
       if (errors++ < 5) std::fprintf(stderr, "%s: %s\n", what, s.ToString().c_str());
     };
     std::vector<std::thread> threads;
+    if (!memory) {
+      threads.emplace_back([&] {
+        const std::string file = dir + "/sync_floor.bin";
+        int fd = ::open(file.c_str(), O_CREAT | O_WRONLY | O_TRUNC | O_CLOEXEC, 0600);
+        if (fd < 0) return;
+        std::vector<char> page(4096, 'x');
+        std::vector<double> mine;
+        auto next = Clock::now();
+        while (Clock::now() < deadline) {
+          next +=
+              std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1 / hz));
+          if (::write(fd, page.data(), page.size()) != static_cast<ssize_t>(page.size())) break;
+          auto t0 = Clock::now();
+          if (::fdatasync(fd) != 0) break;
+          mine.push_back(Ms(t0));
+          std::this_thread::sleep_until(next);
+        }
+        ::close(fd);
+        std::lock_guard<std::mutex> lock(mu);
+        floor_ms = std::move(mine);
+      });
+    }
     for (int r = 0; r < robots; ++r) {
       threads.emplace_back([&, r] {
         auto c = Client::Connect(o.socket_path);
@@ -177,9 +213,22 @@ int main(int argc, char** argv) {
         std::mt19937 rng(static_cast<unsigned>(k));
         std::vector<double> mine_after, mine_between, mine_pairs;
         uint64_t seen_acks = acks.load();
+        // Paced clients start spread over one period, not all at once.
+        auto next = Clock::now() +
+                    std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                        ask_hz > 0 ? (k + 0.5) / (clients * ask_hz) : 0));
         for (int i = 0; Clock::now() < deadline; ++i) {
+          if (ask_hz > 0) {
+            std::this_thread::sleep_until(next);
+            next += std::chrono::duration_cast<Clock::duration>(
+                std::chrono::duration<double>(1 / ask_hz));
+          }
           AskRequest req;
-          const bool pairs = pairs_every > 0 && i % pairs_every == pairs_every - 1;
+          // Spread over the clients, so that paced clients do not ask all
+          // pairs at the same instant.
+          const bool pairs =
+              pairs_every > 0 &&
+              (i + k * pairs_every / std::max(clients, 1)) % pairs_every == pairs_every - 1;
           if (pairs) {
             req.query = "findall(X-Y, holds(in_ContGeneric(X, Y)), L), length(L, N)";
           } else if (i % 2 == 0) {
@@ -210,14 +259,24 @@ int main(int argc, char** argv) {
     (void)(*server)->Wait();
     std::printf(
         "somkb_live_socket: %ld objects (%zu perceived), %d robots x %.0f Hz, %d clients, %.0f s, "
-        "%s KB, %u cores, ask nice +%d\n",
+        "%s KB, %u cores, ask nice +%d, clients %s\n",
         objects_n, objects.size(), robots, hz, clients, seconds, memory ? "memory" : "durable",
-        std::thread::hardware_concurrency(), ask_nice);
+        std::thread::hardware_concurrency(), ask_nice,
+        ask_hz > 0 ? (std::to_string(ask_hz) + " Hz each").c_str() : "back to back");
     Print("tell (perceive, acknowledged)", tell_ms);
     Print("tell to visible (ack + ask)", visible_ms);
     Print("ask right after a tell", after_ms);
     Print("ask between tells", between_ms);
     Print("all pairs holds (findall)", pairs_ms);
+    if (!floor_ms.empty()) {
+      Print("disk floor (4 KiB + fdatasync)", floor_ms);
+      std::printf(
+          "tell minus floor: p50 %.3f ms p99 %.3f ms; tell to visible p99 minus floor p99 %.3f "
+          "ms\n",
+          Percentile(tell_ms, 0.5) - Percentile(floor_ms, 0.5),
+          Percentile(tell_ms, 0.99) - Percentile(floor_ms, 0.99),
+          Percentile(visible_ms, 0.99) - Percentile(floor_ms, 0.99));
+    }
     const double asks = static_cast<double>(after_ms.size() + between_ms.size() + pairs_ms.size());
     std::printf("asks/s %.0f, tells/s %.1f, errors %d\n", asks / seconds,
                 static_cast<double>(tell_ms.size()) / seconds, errors.load());
