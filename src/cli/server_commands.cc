@@ -86,6 +86,8 @@ struct ServeArgs {
   std::string socket;
   bool allow_other_users = false;
   size_t workers = 0;
+  uint32_t slow_ask_ms = 5;     // ServerOptions::slow_ask_ms
+  size_t slow_ask_workers = 0;  // ServerOptions::slow_ask_workers
   size_t max_line_bytes = 16u << 20;
   double timeout_s = 10;
   double max_timeout_s = 600;
@@ -186,6 +188,8 @@ int RunServe(const CliContext& ctx, const ServeArgs& a) {
   o.socket_path = a.socket;
   o.allow_other_uids = a.allow_other_users;
   o.workers = a.workers;
+  o.slow_ask_ms = a.slow_ask_ms;
+  o.slow_ask_workers = a.slow_ask_workers;
   o.max_line_bytes = a.max_line_bytes;
   o.default_timeout_ms = static_cast<uint32_t>(std::max(1.0, a.timeout_s * 1000));
   o.max_timeout_ms = static_cast<uint32_t>(std::max(1.0, a.max_timeout_s * 1000));
@@ -398,6 +402,11 @@ void RegisterServerCommands(CLI::App& app, CliContext& ctx) {
     cmd->add_flag("--allow-file-access", a->allow_file_access,
                   "Let asks read and write files on this machine (rdf_load/1,2, rdf_save/1,2)");
     cmd->add_option("--workers", a->workers, "Ask worker threads (default: number of cores)");
+    cmd->add_option("--slow-ask-ms", a->slow_ask_ms,
+                    "An ask whose query used more CPU than this last time waits for a slow slot, "
+                    "so quick asks keep a free worker (default 5; 0: no slow lane)");
+    cmd->add_option("--slow-ask-workers", a->slow_ask_workers,
+                    "Slow asks that may run at once (default 0: all workers but one)");
     cmd->add_option("--max-line-bytes", a->max_line_bytes, "Longest request line (default 16 MiB)");
     cmd->add_option("--timeout", a->timeout_s, "Default ask time limit in seconds (default 10)");
     cmd->add_option("--max-timeout", a->max_timeout_s,

@@ -101,7 +101,8 @@ TEST_F(CogmapCliTest, RunRecordsTheMapAndThePredicatesAnswer) {
   ASSERT_GE(server, 0);
   if (server == 0) {
     execl(SOMKB_EXE, SOMKB_EXE, "-q", "--kb", db_.c_str(), "serve", "--socket", socket.c_str(),
-          "--workers", "1", static_cast<char*>(nullptr));
+          "--workers", "1", "--slow-ask-ms", "1", "--slow-ask-workers", "1",
+          static_cast<char*>(nullptr));
     _exit(127);
   }
   for (int k = 0; k < 200 && !fs::exists(socket); ++k) {
