@@ -173,6 +173,10 @@ std::optional<FeatureFit> FitFeatures(const ViewFeatures& source,
   FeatureFit fit;
   fit.target_from_source = Kabsch(s, d);
   fit.inliers = static_cast<int>(best_inliers.size());
+  for (std::size_t k : best_inliers) {
+    fit.source_points.push_back(src.col(static_cast<Eigen::Index>(k)));
+    fit.target_points.push_back(dst.col(static_cast<Eigen::Index>(k)));
+  }
   fit.matches = static_cast<int>(m);
   return fit;
 }

@@ -92,12 +92,28 @@ double HuberWeight(double r, double k) {
   return a <= k ? 1.0 : k / a;
 }
 
-double Cost(const std::vector<Correspondence>& c, const Eigen::Isometry3d& t, double k) {
+// Point-to-point anchor terms: weight per anchor and Huber threshold (m).
+struct AnchorTerms {
+  const IcpAnchors* a = nullptr;
+  double weight = 0.0;
+  double huber = 0.0;
+};
+
+double Cost(const std::vector<Correspondence>& c,
+            const Eigen::Isometry3d& t,
+            double k,
+            const AnchorTerms& an = {}) {
   double cost = 0;
   for (const auto& e : c) {
     const double r = e.n.dot(t * e.p - e.q);
     const double a = std::abs(r);
     cost += a <= k ? 0.5 * r * r : k * (a - 0.5 * k);
+  }
+  if (an.a) {
+    for (std::size_t i = 0; i < an.a->source.size(); ++i) {
+      const double a = (t * an.a->source[i] - an.a->target[i]).norm();
+      cost += an.weight * (a <= an.huber ? 0.5 * a * a : an.huber * (a - 0.5 * an.huber));
+    }
   }
   return cost;
 }
@@ -108,9 +124,24 @@ void Linearise(const std::vector<Correspondence>& c,
                double k,
                Mat6& h,
                Vec6& g,
-               bool weighted) {
+               bool weighted,
+               const AnchorTerms& an = {}) {
   h.setZero();
   g.setZero();
+  if (an.a) {
+    for (std::size_t i = 0; i < an.a->source.size(); ++i) {
+      const Eigen::Vector3d pt = t * an.a->source[i];
+      const Eigen::Vector3d r = pt - an.a->target[i];
+      const double a = r.norm();
+      const double w = an.weight * (a <= an.huber ? 1.0 : an.huber / a);
+      // Rows e_k: d(e_k . (w x pt))/dw = pt x e_k; skew(pt) holds them as columns.
+      Eigen::Matrix<double, 3, 6> j;
+      j.leftCols<3>() << 0, pt.z(), -pt.y(), -pt.z(), 0, pt.x(), pt.y(), -pt.x(), 0;
+      j.rightCols<3>().setIdentity();
+      h.noalias() += w * j.transpose() * j;
+      g.noalias() += w * j.transpose() * r;
+    }
+  }
   for (const auto& e : c) {
     const Eigen::Vector3d pt = t * e.p;
     const double r = e.n.dot(pt - e.q);
@@ -129,7 +160,8 @@ Result<PairResult> RegisterPointToPlane(const std::vector<PointSet>& source_leve
                                         const std::vector<PointSet>& target_levels,
                                         const std::vector<double>& level_voxels,
                                         const Eigen::Isometry3d& initial_guess,
-                                        const IcpOptions& options) {
+                                        const IcpOptions& options,
+                                        const IcpAnchors* anchors) {
   if (source_levels.empty() || source_levels.size() != target_levels.size() ||
       level_voxels.size() != source_levels.size()) {
     return InvalidArgumentError(
@@ -182,14 +214,20 @@ Result<PairResult> RegisterPointToPlane(const std::vector<PointSet>& source_leve
                                        std::to_string(max_dist) +
                                        " m; the views do not overlap from this initial guess");
       }
+      AnchorTerms an;
+      if (anchors && !anchors->source.empty() && anchors->source.size() == anchors->target.size()) {
+        const double s = std::max(1e-3, anchors->sigma);
+        an = {anchors, static_cast<double>(corr.size()) / 100.0 * (0.005 * 0.005) / (s * s),
+              2.0 * s};
+      }
       // Levenberg-Marquardt on this correspondence set.
       double lambda = 1e-4;
-      double cost = Cost(corr, t, huber);
+      double cost = Cost(corr, t, huber, an);
       Eigen::Isometry3d start = t;
       for (int lm = 0; lm < 5; ++lm) {
         Mat6 h;
         Vec6 g;
-        Linearise(corr, t, huber, h, g, true);
+        Linearise(corr, t, huber, h, g, true, an);
         bool improved = false;
         for (int tries = 0; tries < 6; ++tries) {
           Mat6 a = h;
@@ -197,7 +235,7 @@ Result<PairResult> RegisterPointToPlane(const std::vector<PointSet>& source_leve
           const Vec6 delta = -a.ldlt().solve(g);
           if (!delta.allFinite()) break;
           const Eigen::Isometry3d cand = ExpUpdate(delta) * t;
-          const double c = Cost(corr, cand, huber);
+          const double c = Cost(corr, cand, huber, an);
           if (c < cost) {
             t = cand;
             cost = c;

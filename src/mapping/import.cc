@@ -151,29 +151,51 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
       return a.quality.fitness > b.quality.fitness;
     return a.quality.inlier_rmse < b.quality.inlier_rmse;
   };
+  // Without a pose guess, a result must keep most of a convincing feature
+  // fit's inliers together: ICP from no motion slides along a wall or a row of
+  // fronts to a fit as good as the true one, the features' texture does not.
+  auto keeps_features = [&](const FeatureFit* fit, const Eigen::Isometry3d& t) {
+    if (!fit || fit->inliers < options.min_feature_support) return true;
+    int kept = 0;
+    for (std::size_t k = 0; k < fit->source_points.size(); ++k)
+      kept += (t * fit->source_points[k] - fit->target_points[k]).norm() < 0.05;
+    return 2 * kept >= fit->inliers;
+  };
   // ICP of source onto target from each hypothesis in turn, stopping at the
-  // first acceptable one; the best result and whether it is acceptable.
-  auto register_pair =
-      [&](std::size_t src, std::size_t tgt, const std::vector<Eigen::Isometry3d>& inits,
-          const Eigen::Isometry3d* guess_rel, double scale, std::optional<PairResult>& best) {
-        bool best_ok = false;
-        for (const auto& init : inits) {
-          auto r =
-              RegisterPointToPlane(views[src].levels, views[tgt].levels, voxels, init, options.icp);
-          if (!r.ok()) continue;
-          const bool ok = acceptable(*r, guess_rel, scale);
-          if (!best || better(*r, ok, *best, best_ok)) {
-            best = *r;
-            best_ok = ok;
-          }
-          if (best_ok) break;
-        }
-        return best_ok;
-      };
-  auto feature_init = [&](std::size_t src, std::size_t tgt,
-                          int min_inliers) -> std::optional<Eigen::Isometry3d> {
-    auto f = FeatureGuess(views[src].features, views[tgt].features, min_inliers);
-    if (f && f->translation().norm() < 1.0 && AngleDeg(*f) < 60) return f;
+  // first acceptable one; the best result and whether it is acceptable. ICP
+  // from the feature fit keeps the fit's inliers as anchors.
+  auto register_pair = [&](std::size_t src, std::size_t tgt,
+                           const std::vector<Eigen::Isometry3d>& inits,
+                           const Eigen::Isometry3d* guess_rel, double scale,
+                           std::optional<PairResult>& best, const FeatureFit* fit = nullptr) {
+    bool best_ok = false;
+    for (const auto& init : inits) {
+      IcpAnchors anchors;
+      const IcpAnchors* ap = nullptr;
+      if (fit && init.isApprox(fit->target_from_source, 1e-12)) {
+        anchors.source = fit->source_points;
+        anchors.target = fit->target_points;
+        ap = &anchors;
+      }
+      auto r =
+          RegisterPointToPlane(views[src].levels, views[tgt].levels, voxels, init, options.icp, ap);
+      if (!r.ok()) continue;
+      const bool ok = acceptable(*r, guess_rel, scale) &&
+                      (guess_rel || keeps_features(fit, r->target_from_source));
+      if (!best || better(*r, ok, *best, best_ok)) {
+        best = *r;
+        best_ok = ok;
+      }
+      if (best_ok) break;
+    }
+    return best_ok;
+  };
+  auto feature_fit = [&](std::size_t src, std::size_t tgt,
+                         int min_inliers) -> std::optional<FeatureFit> {
+    auto f = FitFeatures(views[src].features, views[tgt].features, min_inliers);
+    if (f && f->target_from_source.translation().norm() < 1.0 &&
+        AngleDeg(f->target_from_source) < 60)
+      return f;
     return std::nullopt;
   };
   // Each step's ICP starts from the pose guess, features of the two views or
@@ -183,6 +205,7 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
   std::vector<std::vector<Eigen::Isometry3d>> step_inits(n);
   std::vector<std::optional<PairResult>> step_best(n);
   std::vector<char> step_ok(n, 0);
+  std::vector<std::optional<FeatureFit>> step_fit(n);
   {
     std::atomic<std::size_t> snext{1}, sdone{0};
     auto step_work = [&](bool main_thread) {
@@ -217,10 +240,12 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
           if (!step_ok[i]) {
             // The guess (if any) was unconvincing: features, then no motion.
             std::vector<Eigen::Isometry3d> more;
-            if (auto f = feature_init(i, i - 1, 15)) more.push_back(*f);
+            step_fit[i] = feature_fit(i, i - 1, options.min_step_feature_inliers);
+            if (step_fit[i]) more.push_back(step_fit[i]->target_from_source);
             if (!guess) more.push_back(Eigen::Isometry3d::Identity());
             inits.insert(inits.end(), more.begin(), more.end());
-            step_ok[i] = register_pair(i, i - 1, more, gp, 1.0, best);
+            step_ok[i] =
+                register_pair(i, i - 1, more, gp, 1.0, best, step_fit[i] ? &*step_fit[i] : nullptr);
           }
           if (inits.empty()) inits.push_back(Eigen::Isometry3d::Identity());
         }
@@ -277,7 +302,8 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
       if (!accepted && i >= 2 && edges.size() > 0 && has_icp_edge[i - 1] &&
           find(i - 1) == find(0)) {
         const Eigen::Isometry3d* gp = g ? &*g : nullptr;
-        accepted = register_pair(i, i - 1, {step_motion[i - 1]}, gp, 1.0, best);
+        accepted = register_pair(i, i - 1, {step_motion[i - 1]}, gp, 1.0, best,
+                                 step_fit[i] ? &*step_fit[i] : nullptr);
       }
     }
     if (best) {
@@ -311,9 +337,12 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
         } else {
           hyp.push_back(poses[t].inverse() * pred);
         }
-        if (auto f = feature_init(i, t, 15)) hyp.push_back(*f);
+        const std::optional<FeatureFit> f = feature_fit(i, t, options.min_step_feature_inliers);
+        // Without a guess the chained prediction may be what is wrong: features first.
+        if (f) hyp.insert(guess ? hyp.end() : hyp.begin(), f->target_from_source);
         std::optional<PairResult> sk;
-        if (register_pair(i, t, hyp, gt ? &*gt : nullptr, 1.0 + 0.5 * back, sk)) {
+        if (register_pair(i, t, hyp, gt ? &*gt : nullptr, 1.0 + 0.5 * back, sk,
+                          f ? &*f : nullptr)) {
           ImportPair sp{i, t, false, true, sk->quality};
           sp.quality.overlap =
               FrustumOverlap(views[i].levels.front(), sk->target_from_source, intrinsics,
@@ -455,8 +484,10 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
         if (k >= cands.size()) break;
         auto& c = cands[k];
         Eigen::Isometry3d init = poses[c.tgt].inverse() * poses[c.src];
+        IcpAnchors anchors;
         if (c.appearance) {
-          // Verified by features first: ICP starts from their fit.
+          // Verified by features first: ICP starts from their fit, held by
+          // its inliers.
           auto f = FitFeatures(views[c.src].features, views[c.tgt].features,
                                options.min_loop_feature_inliers);
           if (!f) {
@@ -466,9 +497,11 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
           }
           init = f->target_from_source;
           c.init = init;
+          anchors.source = std::move(f->source_points);
+          anchors.target = std::move(f->target_points);
         }
         auto r = RegisterPointToPlane(views[c.src].levels, views[c.tgt].levels, voxels, init,
-                                      options.icp);
+                                      options.icp, anchors.source.empty() ? nullptr : &anchors);
         if (r.ok()) {
           r->quality.overlap =
               c.appearance

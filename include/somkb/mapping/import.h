@@ -84,8 +84,14 @@ struct ImportOptions {
   // feature fit with min_loop_feature_inliers, then ICP.
   bool appearance_loops = true;
   int appearance_candidates = 2;
-  int min_appearance_matches = 25;
-  int min_loop_feature_inliers = 25;
+  int min_appearance_matches = 12;
+  int min_loop_feature_inliers = 12;
+  // Feature fits as step hypotheses need this many RANSAC inliers; ICP from
+  // them is anchored by the inliers. Without a pose guess, a step result that
+  // breaks up a fit of at least min_feature_support inliers (keeps fewer than
+  // half within 5 cm) has slid along planar structure and is refused.
+  int min_step_feature_inliers = 5;
+  int min_feature_support = 8;
   double merge_voxel = 0.01;  // m; voxel of the merged cloud
   // Interpretation after registration (interpret.h): planes, room frame,
   // fronts, handles, cabinets at the registered poses. RGB-D captures only

@@ -45,13 +45,24 @@ struct PairResult {
   Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();  // (rot, trans)
 };
 
+// Matched 3-D points (source frame, target frame) that ICP keeps together
+// beside its point-to-plane terms, so a wall or a row of fronts cannot let it
+// slide away from a feature fit. Weighted as if ICP's correspondences were
+// ~100 independent points at 5 mm and each anchor one point at `sigma`.
+struct IcpAnchors {
+  std::vector<Eigen::Vector3d> source, target;
+  double sigma = 0.015;  // m
+};
+
 // Point-to-plane ICP with Levenberg-Marquardt, coarse to fine over matching
-// levels of source and target (target levels need normals).
+// levels of source and target (target levels need normals); with anchors,
+// their point-to-point terms join the cost (Huber at 2 sigma).
 Result<PairResult> RegisterPointToPlane(const std::vector<PointSet>& source_levels,
                                         const std::vector<PointSet>& target_levels,
                                         const std::vector<double>& level_voxels,
                                         const Eigen::Isometry3d& initial_guess,
-                                        const IcpOptions& options = {});
+                                        const IcpOptions& options = {},
+                                        const IcpAnchors* anchors = nullptr);
 
 // Fraction of the source points that, moved by target_from_source, fall in the
 // target camera's frustum (image bounds, depth range).
@@ -66,6 +77,9 @@ struct FeatureFit {
   Eigen::Isometry3d target_from_source = Eigen::Isometry3d::Identity();
   int inliers = 0;
   int matches = 0;  // mutual ratio-test matches RANSAC chose from
+  // The inlier matches' 3-D points (source frame, target frame): anchors that
+  // keep ICP from sliding along planar structure (IcpAnchors).
+  std::vector<Eigen::Vector3d> source_points, target_points;
 };
 
 // Mutual ratio-test ORB matches (3-point RANSAC + Umeyama on the inliers);

@@ -34,3 +34,4 @@ target_include_directories(objects_figures PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 add_test(NAME bench.mapping.objects_figures
   COMMAND objects_figures --smoke --work ${CMAKE_CURRENT_BINARY_DIR}/objects_figures_smoke)
 set_tests_properties(bench.mapping.objects_figures PROPERTIES LABELS bench TIMEOUT 120)
+somkb_add_tool(reg_debug SRCS reg_debug.cc DEPS somkb::mapping opencv_core opencv_imgproc opencv_imgcodecs)
