@@ -1378,6 +1378,32 @@ bool Machine::CollectSolution() {
   return false;  // on to the next solution
 }
 
+bool Table::InsertKey(std::string_view variant) {
+  auto key_at = [&](size_t k) {
+    const size_t begin = k == 0 ? 0 : key_ends[k - 1];
+    return std::string_view(key_arena).substr(begin, key_ends[k] - begin);
+  };
+  const std::hash<std::string_view> hash;
+  if ((key_ends.size() + 1) * 2 > slots.size()) {
+    std::vector<uint32_t> grown(std::max<size_t>(16, slots.size() * 2), 0);
+    const size_t mask = grown.size() - 1;
+    for (size_t k = 0; k < key_ends.size(); ++k) {
+      size_t i = hash(key_at(k)) & mask;
+      while (grown[i] != 0) i = (i + 1) & mask;
+      grown[i] = static_cast<uint32_t>(k + 1);
+    }
+    slots.swap(grown);
+  }
+  const size_t mask = slots.size() - 1;
+  size_t i = hash(variant) & mask;
+  for (; slots[i] != 0; i = (i + 1) & mask)
+    if (key_at(slots[i] - 1) == variant) return false;
+  key_arena.append(variant);
+  key_ends.push_back(key_arena.size());
+  slots[i] = static_cast<uint32_t>(key_ends.size());
+  return true;
+}
+
 bool Machine::AddTableAnswer() {
   size_t id = static_cast<size_t>(IntOf(Deref(args_[0])));
   Table& t = *tables_[id];
@@ -1386,12 +1412,12 @@ bool Machine::AddTableAnswer() {
   PollWork(64);
   variant_key_.clear();
   VariantKey(heap_, args_[1], variant_key_);
-  if (t.seen.try_emplace(variant_key_, true).second) {
+  if (t.InsertKey(variant_key_)) {
     const size_t before = t.store.size();
     t.answers.push_back(CopyTermInto(heap_, args_[1], t.store));
     ++table_answers_;
-    // The cells, the key and its map node.
-    table_bytes_ += (t.store.size() - before + 1) * sizeof(Cell) + variant_key_.size() + 64;
+    // The cells, the key, its end and its index slots.
+    table_bytes_ += (t.store.size() - before + 1) * sizeof(Cell) + variant_key_.size() + 16;
     if (UsedBytes() > options_.limits.max_memory_bytes) ThrowResource(Atoms().memory);
   }
   return false;  // on to the next answer
@@ -1654,7 +1680,36 @@ void Machine::ThrowResource(AtomId what) {
   if (what == Atoms().inferences) max_inferences_ = inferences_ + 100000;
   if (what == Atoms().time)
     deadline_ = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
-  ThrowError(NewCompound(Atoms().resource_error, {MakeAtomCell(what)}), NewVar());
+  // The ball error(resource_error(What), context(Name/Arity, _)) is built
+  // in the ball store, not on the heap: a limit often strikes a heap at its
+  // capacity, and growing a heap of hundreds of MB (copy and page faults) to
+  // hold a few cells took 100-250 ms past the limit.
+  const WellKnownAtoms& A = Atoms();
+  Store& b = ball_store_;
+  b.clear();
+  const uint64_t formal = b.size();
+  b.push_back(MakeFunctorCell(A.resource_error, 1));
+  b.push_back(MakeAtomCell(what));
+  uint64_t pi = kNone;
+  if (current_pred_ != nullptr) {
+    pi = b.size();
+    b.push_back(MakeFunctorCell(A.slash, 2));
+    b.push_back(MakeAtomCell(current_pred_->name));
+    b.push_back(MakeIntCell(current_pred_->arity));
+  }
+  uint64_t ctx = b.size();
+  if (pi != kNone) {
+    b.push_back(MakeFunctorCell(A.context, 2));
+    b.push_back(MakeStrCell(pi));
+    b.push_back(MakeRef(ctx + 2));
+  } else {
+    b.push_back(MakeRef(ctx));
+  }
+  ball_root_ = MakeStrCell(b.size());
+  b.push_back(MakeFunctorCell(A.error, 2));
+  b.push_back(MakeStrCell(formal));
+  b.push_back(pi != kNone ? MakeStrCell(ctx) : MakeRef(ctx));
+  throw PrologThrow{};
 }
 
 void Machine::CheckLimits() {

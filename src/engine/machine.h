@@ -27,6 +27,7 @@
 #include <ostream>
 #include <set>
 #include <string>
+#include <string_view>
 #include <unordered_map>
 #include <vector>
 
@@ -140,7 +141,15 @@ struct Table {
   enum State { kEvaluating, kIncomplete, kComplete } state = kEvaluating;
   Store store;
   std::vector<Cell> answers;
-  std::unordered_map<std::string, bool> seen;
+  // The answers' variant keys, for the duplicate check: one arena and an
+  // open-addressing index, so that dropping a table of a million answers
+  // is a few frees (a node per key made freeing a query stopped by its
+  // time limit take 100-150 ms past the limit).
+  std::string key_arena;
+  std::vector<size_t> key_ends;  // key k is key_arena[key_ends[k-1], key_ends[k])
+  std::vector<uint32_t> slots;   // 0: empty; else key index + 1
+  // Adds the variant key unless present; true if it was new.
+  bool InsertKey(std::string_view variant);
   std::string key;  // its variant key in table_index_
   bool depends_on_older = false;
   size_t leader_depth = 0;

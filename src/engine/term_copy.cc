@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "engine/term_copy.h"
 
+#include <algorithm>
+#include <cstring>
 #include <unordered_set>
 
 namespace somkb::engine::internal {
@@ -286,5 +288,33 @@ Cell FactorCycles(const Store& s,
 }
 
 LimitPoll& ThreadLimitPoll() { return tls_poll; }
+
+void CellVec::ResizePolled(size_t cap) {
+  Cell* fresh = static_cast<Cell*>(::operator new(cap * sizeof(Cell)));
+  struct Drop {
+    Cell* cells;
+    ~Drop() { ::operator delete(cells); }
+  } drop{fresh};
+  constexpr size_t kPiece = size_t{1} << 20;  // 16 MiB
+  for (size_t at = 0; at < size_; at += kPiece) {
+    if (at != 0 && tls_poll.fn != nullptr) {
+      // The poll may throw (the old cells stay as they were) and builds its
+      // error without growing a store; off during the call all the same, so
+      // that a store grown by it cannot poll again.
+      struct Restore {
+        LimitPoll& poll;
+        void (*fn)(void*);
+        ~Restore() { poll.fn = fn; }
+      } restore{tls_poll, tls_poll.fn};
+      tls_poll.fn = nullptr;
+      restore.fn(tls_poll.ctx);
+    }
+    std::memcpy(static_cast<void*>(fresh + at), data_ + at,
+                std::min(kPiece, size_ - at) * sizeof(Cell));
+  }
+  drop.cells = data_;
+  data_ = fresh;
+  cap_ = cap;
+}
 
 }  // namespace somkb::engine::internal

@@ -17,6 +17,8 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
+#include <sstream>
 #include <string>
 #include <thread>
 
@@ -220,6 +222,50 @@ TEST_F(LimitsTest, TimeLimitHoldsWhileBuildingLongResults) {
     const int64_t ms = Run(k);
     EXPECT_LT(ms, k.timeout_ms + kSlackMs) << k.name;
   }
+}
+
+// What a stopped query leaves costs time too (issue 13: "tabling without
+// end" 131-157 ms over its limit, the atom_codes of a 1M atom 185-268 ms):
+//  - the table of a query stopped while tabling: its answers' variant keys
+//    were a node each in a hash map, freed one by one when the query went
+//    (100-400 ms for the answers of a second); now one arena per table;
+//  - the error term of a limit was built on the heap: at its capacity, a
+//    heap of hundreds of MB was copied to a fresh one (and faulted in) for a
+//    few cells. A fresh thread has no heap cached from an earlier query.
+TEST_F(LimitsTest, AQueryStoppedByItsLimitIsFreedAtOnce) {
+  {
+    std::ostringstream out;
+    QueryOptions o;
+    o.output = &out;
+    o.limits.timeout = std::chrono::milliseconds(1000);
+    auto q = engine_->StartQuery("nat(_), fail", std::move(o));
+    ASSERT_TRUE(q.ok()) << q.status();
+    EXPECT_FALSE(q->Next().ok());
+    EXPECT_NE(q->exception().ToString().find("resource_error(time)"), std::string::npos)
+        << q->exception().ToString();
+    std::optional<Query> query(std::move(q).value());
+    const auto t0 = std::chrono::steady_clock::now();
+    query.reset();
+    const int64_t ms =
+        std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0)
+            .count();
+    std::printf("[ limit ] freeing the table of a stopped query: %lld ms\n",
+                static_cast<long long>(ms));
+    EXPECT_LT(ms, 100);
+  }
+  int64_t over = 0;
+  std::thread fresh([&] {
+    over = Run({"atom_codes of a 1M atom",
+                "format(atom(A), '~*c', [1000000, 0'a]), between(1, inf, _), "
+                "atom_codes(A, _), fail",
+                "time", 300}) -
+           300;
+  });
+  fresh.join();
+#if !defined(__SANITIZE_ADDRESS__)
+  // Slack for a loaded machine; the copy of the heap alone took 200-500 ms.
+  EXPECT_LT(over, 200);
+#endif
 }
 
 // The memory budget counts the heap and also: findall and table stores,

@@ -163,12 +163,19 @@ class CellVec {
     Resize(cap < need ? need : cap);
   }
   void Resize(size_t cap) {
+    if (size_ >= kPolledCopyCells) return ResizePolled(cap);
     Cell* fresh = cap == 0 ? nullptr : static_cast<Cell*>(::operator new(cap * sizeof(Cell)));
     if (size_ != 0) std::memcpy(static_cast<void*>(fresh), data_, size_ * sizeof(Cell));
     ::operator delete(data_);
     data_ = fresh;
     cap_ = cap;
   }
+
+  // Past this many cells (32 MiB) a reallocation copies in pieces and
+  // polls the running query's limits between them: copying and faulting in
+  // a heap of hundreds of MB is 100+ ms with no other poll in between.
+  static constexpr size_t kPolledCopyCells = size_t{1} << 21;
+  void ResizePolled(size_t cap);  // term_copy.cc
 
   Cell* data_ = nullptr;
   size_t size_ = 0;
