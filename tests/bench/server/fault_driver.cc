@@ -8,7 +8,8 @@
 //         never seen before) and tells (1 in 5); prints asks/s, tells/s,
 //         p50/p99 per kind, the server's resident memory at start, middle
 //         and end, its atom count at start and end, and the errors (goal: 0,
-//         RSS and atoms flat).
+//         RSS and atoms flat). --asks-only: no tells, so a growth of RSS is
+//         the asks' own (the told triples grow the store's page cache).
 //  kill   --rounds rounds of 8 concurrent tell streams, the server killed
 //         (SIGKILL) at a random moment; after each restart every acknowledged
 //         tell must be there (prints rounds, tells, lost: goal 0).
@@ -67,6 +68,7 @@ struct Args {
   int clients = 64;
   double seconds = 20;
   int rounds = 10;
+  bool asks_only = false;
   std::string dir;
   std::string kitchen = std::string(SOMKB_SOURCE_DIR) + "/data/kitchen.ttl";
 };
@@ -187,7 +189,7 @@ int MixPhase(const Args& a) {
       std::mt19937 rng(static_cast<unsigned>(c));
       Lat& mine = lat[static_cast<size_t>(c)];
       for (int i = 0; Clock::now() < deadline; ++i) {
-        const int pick = std::uniform_int_distribution<int>(0, 9)(rng);
+        const int pick = std::uniform_int_distribution<int>(a.asks_only ? 2 : 0, 9)(rng);
         const auto s = Clock::now();
         somkb::Status st;
         std::vector<double>* into;
@@ -409,6 +411,7 @@ int main(int argc, char** argv) {
   app.add_option("--seconds", a.seconds, "Length of the mix phase (default 20)");
   app.add_option("--rounds", a.rounds, "Kill rounds (default 10)");
   app.add_option("--kitchen", a.kitchen, "Turtle file the mix phase loads");
+  app.add_flag("--asks-only", a.asks_only, "The mix phase sends asks only (no tells)");
   CLI11_PARSE(app, argc, argv);
   char tmpl[] = "/tmp/somkb-faults-XXXXXX";
   const char* d = mkdtemp(tmpl);
