@@ -35,6 +35,30 @@ set(_fuzz_session_src session_fuzz.cc)
 set(_fuzz_session_libs somkb::server)
 set(_fuzz_session_seeds "${_fuzz_seed_dir}/request")
 
+# The PCD reader and the capture folder parsers: mapping's capture.cc,
+# pcd_io.cc and camera.cc compiled into the harness with PCL's common/io and
+# OpenCV's core/imgproc/imgcodecs only (not the mapping module with CGAL,
+# assimp and the rest of PCL), so the fuzz build needs no SOMKB_WITH_MAPPING.
+# Left out where PCL or OpenCV is missing, or in a normal build without mapping.
+if(SOMKB_FUZZ OR SOMKB_WITH_MAPPING)
+  find_package(PCL 1.13 QUIET COMPONENTS common io)
+  find_package(OpenCV 4 QUIET COMPONENTS core imgproc imgcodecs)
+  if(PCL_FOUND AND OpenCV_FOUND)
+    set(_capture_src "${PROJECT_SOURCE_DIR}/src/mapping/capture.cc"
+        "${PROJECT_SOURCE_DIR}/src/mapping/pcd_io.cc" "${PROJECT_SOURCE_DIR}/src/mapping/camera.cc")
+    set(_capture_libs somkb::base Eigen3::Eigen pcl_common pcl_io opencv_core opencv_imgproc
+        opencv_imgcodecs nlohmann_json::nlohmann_json)
+    list(APPEND _fuzz_targets pcd capture)
+    set(_fuzz_pcd_src pcd_fuzz.cc ${_capture_src})
+    set(_fuzz_pcd_libs ${_capture_libs})
+    # Small generated clouds only: ../shared's are megabytes (slow to replay under ASan).
+    set(_fuzz_pcd_seeds "${_fuzz_seed_dir}/pcd")
+    set(_fuzz_capture_src capture_fuzz.cc ${_capture_src})
+    set(_fuzz_capture_libs ${_capture_libs})
+    set(_fuzz_capture_seeds "${_fuzz_seed_dir}/capture")
+  endif()
+endif()
+
 foreach(name ${_fuzz_targets})
   if(SOMKB_FUZZ)
     set(_exe fuzz_${name})
