@@ -116,6 +116,25 @@ Status CheckPcdHeader(const std::string& path) {
     }
   }
   if (data.empty()) return bad(0, "no DATA line: not a PCD header");
+  // PCL goes on reading header lines after DATA (blank and '#' lines
+  // skipped) while a line starts with a keyword: a data line such as
+  // "COLUMNS-0.48 ..." redefined the fields and sent its reader past its
+  // buffers. Data must not start with one.
+  const std::streampos after_data = in.tellg();
+  for (int n = 0; n < 64 && std::getline(in, line); ++n) {
+    const size_t first = line.find_first_not_of("\t\r ");
+    if (first == std::string::npos || line[first] == '#') continue;
+    static const char* const kKeywords[] = {"VERSION",   "FIELDS", "COLUMNS", "SIZE",
+                                            "TYPE",      "COUNT",  "WIDTH",   "HEIGHT",
+                                            "VIEWPOINT", "POINTS", "DATA"};
+    for (const char* k : kKeywords) {
+      if (line.compare(first, std::strlen(k), k) == 0)
+        return bad(0, std::string("data after DATA starts with the header keyword ") + k);
+    }
+    break;
+  }
+  in.clear();
+  in.seekg(after_data);
   if (fields == 0 || !have_size || !have_type || !have_width)
     return bad(0, "the header needs FIELDS, SIZE, TYPE and WIDTH before DATA");
   // Re-read SIZE and COUNT for the bytes of a point (both were checked above).
