@@ -45,8 +45,14 @@ Status CheckPcdHeader(const std::string& path) {
   int line_no = 0;
   while (data.empty() && std::getline(in, line)) {
     if (++line_no > 64) return bad(line_no, "no DATA line in the first 64 lines");
-    if (!line.empty() && line.back() == '\r') line.pop_back();
+    // As PCL reads a header: only an empty line or one starting with '#' is
+    // skipped; any other line that is not a keyword at column 0 (a line of
+    // blanks, "\r" alone, an indented key) ends its header, fields unknown,
+    // and its reader then dereferenced null.
     if (line.empty() || line[0] == '#') continue;
+    if (line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == ' ' || line[0] == '\t' || line[0] == '\r')
+      return bad(line_no, "a blank or indented line inside the header");
     std::istringstream ls(line);
     std::string key;
     ls >> key;

@@ -7,7 +7,8 @@
 //   === NAME\n<bytes up to the next "\n=== " line or the end>
 // written into a scratch folder (NAME: letters, digits, '_', '-', '.', '/';
 // no "..", at most 12 files). The folder must open and its first frames
-// load, or give an error that names the folder; never a crash.
+// load, or give an error that names the folder (or the absolute path a
+// list gave); never a crash.
 #include <unistd.h>
 
 #include <cmath>
@@ -69,8 +70,11 @@ bool Unpack(std::string_view all, const fs::path& dir) {
   return files > 0;
 }
 
+// The error names the folder, or the absolute path a list gave for a frame
+// (rgb.txt may name files anywhere).
 void MustNameTheFolder(const somkb::Status& st) {
   if (st.message().find(ScratchDir().string()) != std::string::npos) return;
+  if (!st.message().empty() && st.message()[0] == '/') return;
   std::fprintf(stderr, "capture: error without the file or folder: %s\n", st.ToString().c_str());
   __builtin_trap();
 }
