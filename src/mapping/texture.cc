@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 //
 // Texturing (see texture.h for the method and why): charts by normal-cone
-// growth, orthographic chart maps, shelf packing, per-face view selection with
+// growth, orthographic chart maps, skyline packing, per-face view selection with
 // a z-buffer, least-squares exposure levelling, and the bake.
 #include "somkb/mapping/texture.h"
 
@@ -93,6 +93,50 @@ Eigen::Vector3f Sample(const PosedImage& img, double u, double r) {
          (px(x, y + 1) * (1 - fx) + px(x + 1, y + 1) * fx) * fy;
 }
 
+// The angle of the x axis of the smallest-area rectangle around the points:
+// one of the directions of their convex hull's edges (rotating calipers).
+double MinAreaRectangleAngle(std::vector<Eigen::Vector2d> p) {
+  std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  p.erase(std::unique(p.begin(), p.end()), p.end());
+  if (p.size() < 3) return p.size() == 2 ? std::atan2((p[1] - p[0]).y(), (p[1] - p[0]).x()) : 0;
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  // Andrew's monotone chain.
+  std::vector<Eigen::Vector2d> hull(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], p[i]) <= 0) --k;
+    hull[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && cross(hull[k - 2], hull[k - 1], p[i]) <= 0) --k;
+    hull[k++] = p[i];
+  }
+  hull.resize(k - 1);
+  double best_area = std::numeric_limits<double>::infinity(), best_angle = 0;
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Eigen::Vector2d e = hull[(i + 1) % hull.size()] - hull[i];
+    if (e.norm() <= 0) continue;
+    const Eigen::Vector2d u = e.normalized(), v(-u.y(), u.x());
+    double u0 = std::numeric_limits<double>::infinity(), u1 = -u0, v0 = u0, v1 = -u0;
+    for (const auto& h : hull) {
+      u0 = std::min(u0, h.dot(u));
+      u1 = std::max(u1, h.dot(u));
+      v0 = std::min(v0, h.dot(v));
+      v1 = std::max(v1, h.dot(v));
+    }
+    const double area = (u1 - u0) * (v1 - v0);
+    if (area < best_area) {
+      best_area = area;
+      best_angle = std::atan2(u.y(), u.x());
+    }
+  }
+  return best_angle;
+}
+
 struct Chart {
   Eigen::Vector3d normal;
   Eigen::Vector3d axis_u, axis_v;  // orthographic map: s = x . axis_u, t = x . axis_v
@@ -102,37 +146,121 @@ struct Chart {
   int x = 0, y = 0;            // atlas placement
 };
 
-// Shelf packing of the charts' rectangles; returns false when they do not
-// fit within max_size in both directions.
+// Turns a chart's map by 90 degrees (a proper rotation: no mirror).
+void RotateChart(Chart& c) {
+  const Eigen::Vector3d u = c.axis_u;
+  c.axis_u = c.axis_v;
+  c.axis_v = -u;
+  const Eigen::Vector2d lo = c.min2, hi = c.max2;
+  c.min2 = Eigen::Vector2d(lo.y(), -hi.x());
+  c.max2 = Eigen::Vector2d(hi.y(), -lo.x());
+  std::swap(c.w, c.h);
+}
+
+// Bottom-left skyline packing of the charts' rectangles into `width`
+// columns, tallest first, each placed in whichever orientation ends lower;
+// returns the height used (placements and turns in `placed`).
+struct Placement {
+  int x = 0, y = 0;
+  bool turned = false;
+};
+int Skyline(const std::vector<Chart>& charts,
+            const std::vector<std::size_t>& order,
+            int width,
+            std::vector<Placement>& placed) {
+  struct Segment {
+    int x, y, w;
+  };
+  std::vector<Segment> sky{{0, 0, width}};
+  placed.assign(charts.size(), {});
+  int top = 0;
+  for (std::size_t ci : order) {
+    int best_y = std::numeric_limits<int>::max(), best_i = -1, best_w = 0, best_h = 0;
+    bool best_turn = false;
+    for (int turn = 0; turn < 2; ++turn) {
+      const int w = turn ? charts[ci].h : charts[ci].w, h = turn ? charts[ci].w : charts[ci].h;
+      if (w > width) continue;
+      for (std::size_t i = 0; i < sky.size(); ++i) {
+        if (sky[i].x + w > width) break;
+        int y = 0, covered = 0;
+        for (std::size_t j = i; j < sky.size() && covered < w; ++j) {
+          y = std::max(y, sky[j].y);
+          covered = sky[j].x + sky[j].w - sky[i].x;
+        }
+        if (y + h < best_y + best_h || (y + h == best_y + best_h && y < best_y)) {
+          best_y = y;
+          best_h = h;
+          best_w = w;
+          best_i = static_cast<int>(i);
+          best_turn = turn != 0;
+        }
+      }
+    }
+    if (best_i < 0) return std::numeric_limits<int>::max();
+    const int x = sky[static_cast<std::size_t>(best_i)].x;
+    placed[ci] = {x, best_y, best_turn};
+    top = std::max(top, best_y + best_h);
+    // The new segment replaces what it covers; a segment it covers partly keeps its rest.
+    std::vector<Segment> next(sky.begin(), sky.begin() + best_i);
+    next.push_back({x, best_y + best_h, best_w});
+    for (std::size_t j = static_cast<std::size_t>(best_i); j < sky.size(); ++j) {
+      const int end = sky[j].x + sky[j].w;
+      if (end <= x + best_w) continue;
+      const int start = std::max(sky[j].x, x + best_w);
+      next.push_back({start, sky[j].y, end - start});
+    }
+    // Neighbours at one height merge, so the skyline stays short.
+    sky.clear();
+    for (const Segment& g : next) {
+      if (!sky.empty() && sky.back().y == g.y)
+        sky.back().w += g.w;
+      else
+        sky.push_back(g);
+    }
+  }
+  return top;
+}
+
+// Packs the charts into the smallest atlas (by area) of a few widths near
+// the square root of their total area; false when none fits within
+// max_size in both directions.
 bool Pack(std::vector<Chart>& charts, int max_size, int& atlas_w, int& atlas_h) {
   std::vector<std::size_t> order(charts.size());
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(),
-            [&](std::size_t a, std::size_t b) { return charts[a].h > charts[b].h; });
+  // Lying flat (wider than tall), tallest first.
+  for (Chart& c : charts)
+    if (c.h > c.w) RotateChart(c);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return charts[a].h > charts[b].h || (charts[a].h == charts[b].h && charts[a].w > charts[b].w);
+  });
   double total = 0;
   int widest = 1;
   for (const Chart& c : charts) {
     total += static_cast<double>(c.w) * c.h;
-    widest = std::max(widest, c.w);
+    widest = std::max(widest, c.h);  // either orientation may be chosen
   }
-  const int width = std::max(widest, static_cast<int>(std::ceil(std::sqrt(total * 1.05))));
-  if (width > max_size) return false;
-  int x = 0, y = 0, shelf = 0;
-  for (std::size_t i : order) {
-    Chart& c = charts[i];
-    if (x + c.w > width) {
-      y += shelf;
-      x = 0;
-      shelf = 0;
+  double best_area = std::numeric_limits<double>::infinity();
+  std::vector<Placement> placed, best;
+  for (double f : {1.0, 1.03, 1.07, 1.12, 1.2, 1.35}) {
+    const int width =
+        std::min(max_size, std::max(widest, static_cast<int>(std::ceil(std::sqrt(total) * f))));
+    const int height = Skyline(charts, order, width, placed);
+    if (height > max_size) continue;
+    const double area = static_cast<double>(width) * height;
+    if (area < best_area) {
+      best_area = area;
+      best = placed;
+      atlas_w = width;
+      atlas_h = height;
     }
-    c.x = x;
-    c.y = y;
-    x += c.w;
-    shelf = std::max(shelf, c.h);
   }
-  atlas_w = width;
-  atlas_h = y + shelf;
-  return atlas_h <= max_size;
+  if (best.empty()) return false;
+  for (std::size_t i = 0; i < charts.size(); ++i) {
+    if (best[i].turned) RotateChart(charts[i]);
+    charts[i].x = best[i].x;
+    charts[i].y = best[i].y;
+  }
+  return true;
 }
 
 }  // namespace
@@ -431,30 +559,20 @@ Result<TexturedMesh> TextureMesh(const TriangleMesh& mesh,
   texel = std::max(texel, options.min_texel_size);
 
   // 6. Chart maps (orthographic along the seed normal, turned to their
-  // principal axes so their rectangles are tight) and the packing; a larger
+  // smallest bounding rectangles) and the packing; a larger
   // texel when the atlas would exceed its size.
   auto fit = [&](Chart& c) {
     const Eigen::Vector3d u0 = c.normal.unitOrthogonal();
     const Eigen::Vector3d v0 = c.normal.cross(u0);
-    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-    std::size_t n = 0;
+    std::vector<Eigen::Vector2d> projected;
+    projected.reserve(c.faces.size() * 3);
     for (std::uint32_t f : c.faces)
       for (std::uint32_t v : mesh.faces[f]) {
         const Eigen::Vector3d x = mesh.vertices[v].cast<double>();
-        mean += Eigen::Vector2d(x.dot(u0), x.dot(v0));
-        ++n;
+        projected.emplace_back(x.dot(u0), x.dot(v0));
       }
-    mean /= static_cast<double>(n);
-    for (std::uint32_t f : c.faces)
-      for (std::uint32_t v : mesh.faces[f]) {
-        const Eigen::Vector3d x = mesh.vertices[v].cast<double>();
-        const Eigen::Vector2d d = Eigen::Vector2d(x.dot(u0), x.dot(v0)) - mean;
-        cov += d * d.transpose();
-      }
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
-    const Eigen::Vector2d major = es.eigenvectors().col(1);
-    const double angle = std::atan2(major.y(), major.x());
+    // The smallest rectangle around the chart wastes the least atlas.
+    const double angle = MinAreaRectangleAngle(std::move(projected));
     // A proper rotation keeps every chart's orientation, so no map mirrors.
     c.axis_u = std::cos(angle) * u0 + std::sin(angle) * v0;
     c.axis_v = c.normal.cross(c.axis_u);
@@ -529,6 +647,9 @@ Result<TexturedMesh> TextureMesh(const TriangleMesh& mesh,
   }
   rep.texel_size = texel;
   rep.charts = charts.size();
+  double rect_area = 0;
+  for (const Chart& c : charts) rect_area += static_cast<double>(c.w) * c.h;
+  rep.packing = rect_area / (static_cast<double>(atlas_w) * atlas_h);
 
   // 7. Split vertices per chart and assign UVs.
   TexturedMesh out;

@@ -60,7 +60,8 @@ TEST(TextureTest, UvsHaveNoFlipsNorOverlapsAndTheAtlasIsFilled) {
   const UvCheck check = CheckUvs(*t);
   EXPECT_EQ(check.flipped, 0u);
   EXPECT_EQ(check.overlapping, 0u);
-  EXPECT_GT(check.fill, 0.5) << "atlas fill";
+  // Charts turned to their smallest rectangles and packed by a skyline.
+  EXPECT_GT(check.fill, 0.6) << "atlas fill";
   EXPECT_NEAR(check.fill, rep.fill, 0.05);
   // Planar regions are single charts: far fewer charts than faces.
   EXPECT_LT(rep.charts * 5, f.mesh.faces.size());

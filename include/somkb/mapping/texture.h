@@ -11,7 +11,8 @@
 // triangle, with a stretch of at most 1/cos(cone) elsewhere: the simpler
 // choice instead of LSCM (which needs CGAL's GPL parameterisation package and
 // disc-like cuts), justified by the flips/overlap/fill figures of the driver.
-// Charts are packed on shelves into one atlas at a texel size from the views
+// Charts, each turned to its smallest bounding rectangle, are packed by a
+// bottom-left skyline (either way round) into one atlas at a texel size from the views
 // (their median pixel footprint on the faces they texture).
 //
 // Views: a face takes the view that sees it best (z-buffer of the mesh in
@@ -64,6 +65,7 @@ struct TextureReport {
   std::size_t faces_without_view = 0;  // got the chart's mean colour
   double texel_size = 0;
   double fill = 0;            // fraction of the atlas covered by triangles
+  double packing = 0;         // fraction of the atlas the charts' rectangles take
   std::vector<double> gains;  // per view
   double seconds = 0;
 };
