@@ -6,7 +6,8 @@
 // peer PCL Poisson depth 9 untrimmed on the same merged points, same run.
 //
 // Usage: mesh_figures [--frames N] [--work DIR] [--smoke] [--depth D] [--triangles N]
-//   --smoke: a 12-frame 320x240 capture, for ctest (figures are not goals then).
+//   --smoke: a 12-frame 320x240 capture, for ctest (figures are not goals then;
+//   the peer runs at the smoke depth).
 // The views' colour is changed by a per-view exposure gain in [0.8, 1.2]
 // (deterministic) before texturing, so levelling has something to undo.
 #include <sys/resource.h>
@@ -24,6 +25,7 @@
 #include "somkb/mapping/capture.h"
 #include "somkb/mapping/import.h"
 #include "somkb/mapping/mesh_export.h"
+#include "somkb/mapping/preprocess.h"
 #include "somkb/mapping/surface.h"
 #include "somkb/mapping/texture.h"
 #include "somkb/sim/kitchen_model.h"
@@ -46,25 +48,45 @@ double PeakMb() {
   return u.ru_maxrss / 1024.0;
 }
 
-// Unsigned distance from p to the nearest primitive's surface.
-double DistanceToTruth(const std::vector<sim::Primitive>& prims, const Eigen::Vector3d& p) {
+// The point of the nearest primitive's surface closest to p.
+Eigen::Vector3d ClosestOnTruth(const std::vector<sim::Primitive>& prims, const Eigen::Vector3d& p) {
   double best = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d closest = p;
   for (const auto& s : prims) {
     const Eigen::Vector3d q = s.pose.inverse() * p;
     const Eigen::Vector3d h = s.half_extents;
-    double d;
+    Eigen::Vector3d c;
     if (s.shape == sim::PrimitiveShape::kBox) {
-      const Eigen::Vector3d a = q.cwiseAbs();
-      const Eigen::Vector3d out = (a - h).cwiseMax(0.0);
-      d = out.squaredNorm() > 0 ? out.norm() : (h - a).minCoeff();
+      c = q.cwiseMax(-h).cwiseMin(h);
+      if (c == q) {  // inside: onto the nearest face
+        int i = 0;
+        (h - q.cwiseAbs()).minCoeff(&i);
+        c[i] = q[i] < 0 ? -h[i] : h[i];
+      }
     } else {
-      const double dr = std::hypot(q.x(), q.y()) - h.x(), dz = std::abs(q.z()) - h.z();
-      d = (dr > 0 || dz > 0) ? std::hypot(std::max(dr, 0.0), std::max(dz, 0.0))
-                             : std::min(-dr, -dz);
+      const double r = std::hypot(q.x(), q.y()), rad = h.x();
+      const Eigen::Vector2d dir =
+          r > 1e-12 ? Eigen::Vector2d(q.x() / r, q.y() / r) : Eigen::Vector2d(1, 0);
+      c = Eigen::Vector3d(q.x(), q.y(), std::clamp(q.z(), -h.z(), h.z()));
+      if (r > rad) c.head<2>() = dir * rad;
+      if (r <= rad && std::abs(q.z()) <= h.z()) {  // inside: the nearer of side and cap
+        if (rad - r < h.z() - std::abs(q.z()))
+          c.head<2>() = dir * rad;
+        else
+          c.z() = q.z() < 0 ? -h.z() : h.z();
+      }
     }
-    best = std::min(best, d);
+    const double d = (c - q).norm();
+    if (d < best) {
+      best = d;
+      closest = s.pose * c;
+    }
   }
-  return best;
+  return closest;
+}
+
+double DistanceToTruth(const std::vector<sim::Primitive>& prims, const Eigen::Vector3d& p) {
+  return (ClosestOnTruth(prims, p) - p).norm();
 }
 
 std::vector<Eigen::Vector3d> Samples(const TriangleMesh& m, double spacing) {
@@ -98,6 +120,36 @@ Accuracy MeshToTruth(const TriangleMesh& m,
   return a;
 }
 
+// The rigid map -> truth alignment that fits the mesh best (ICP of its
+// samples onto the primitives from `start`, pairs within 5 cm): the error
+// left after it is the map's own inconsistency, not its frame's offset.
+Eigen::Isometry3d BestFit(const TriangleMesh& m,
+                          const Eigen::Isometry3d& start,
+                          const std::vector<sim::Primitive>& prims) {
+  std::vector<Eigen::Vector3d> s = Samples(m, 0.02);
+  const std::size_t stride = std::max<std::size_t>(1, s.size() / 20000);
+  Eigen::Isometry3d T = start;
+  for (int it = 0; it < 8; ++it) {
+    std::vector<Eigen::Vector3d> from, to;
+    for (std::size_t i = 0; i < s.size(); i += stride) {
+      const Eigen::Vector3d x = T * s[i];
+      const Eigen::Vector3d y = ClosestOnTruth(prims, x);
+      if ((x - y).norm() > 0.05) continue;
+      from.push_back(x);
+      to.push_back(y);
+    }
+    if (from.size() < 10) break;
+    Eigen::Matrix3Xd A(3, from.size()), B(3, from.size());
+    for (std::size_t i = 0; i < from.size(); ++i) {
+      A.col(static_cast<Eigen::Index>(i)) = from[i];
+      B.col(static_cast<Eigen::Index>(i)) = to[i];
+    }
+    Eigen::Isometry3d delta(Eigen::umeyama(A, B, false));
+    T = delta * T;
+  }
+  return T;
+}
+
 // Area fraction of faces whose centroid is farther than 2 cm from every input point.
 double InventedFraction(const TriangleMesh& m, const PointSet& cloud) {
   std::vector<Eigen::Vector3f> c;
@@ -127,6 +179,85 @@ double Coverage(const TriangleMesh& m,
   std::size_t ok = 0;
   for (float x : d) ok += std::isfinite(x);
   return seen_truth.empty() ? 0 : static_cast<double>(ok) / seen_truth.size();
+}
+
+// Our surface stage step by step (to measure before decimation), then
+// optionally texture and export; accuracy figures against the truth.
+struct OursRun {
+  TriangleMesh mesh;
+  std::size_t input_points = 0, poisson_tris = 0, trimmed_faces = 0, carved = 0;
+  double poisson_s = 0, trim_s = 0, decimate_s = 0, texture_s = 0, export_s = 0, stage_s = 0;
+  Accuracy dec, trim;
+  double cov_dec = 0, cov_trim = 0, inv_dec = 0, inv_trim = 0;
+  TexturedMesh textured;
+  TextureReport trep;
+  UvCheck uv;
+  std::string glb;
+};
+
+bool RunOurs(const PointSet& cloud,
+             const std::vector<PosedImage>& views,
+             int depth,
+             std::size_t triangles,
+             const Eigen::Isometry3d& T_truth_map,
+             const sim::Kitchen& kitchen,
+             const std::vector<Eigen::Vector3f>& seen_truth,
+             bool texture,
+             const std::string& out_dir,
+             OursRun& r) {
+  SurfaceOptions sopt;
+  sopt.poisson_depth = depth;
+  sopt.target_triangles = triangles;
+  r.input_points = cloud.size();
+  auto t = Clock::now();
+  auto mesh = PoissonSurface(cloud, depth, sopt.samples_per_node, sopt.threads);
+  if (!mesh.ok()) {
+    std::fprintf(stderr, "poisson: %s\n", mesh.status().message().c_str());
+    return false;
+  }
+  r.poisson_s = Since(t);
+  r.poisson_tris = mesh->faces.size();
+  t = Clock::now();
+  RepairMesh(*mesh);
+  TrimByDensity(*mesh, cloud, sopt.trim_distance);
+  r.carved = TrimSeenThrough(*mesh, views, sopt.carve_margin, sopt.threads);
+  RemoveSmallComponents(*mesh, sopt.min_component_faces);
+  r.trim_s = Since(t);
+  r.trimmed_faces = mesh->faces.size();
+  r.trim = MeshToTruth(*mesh, T_truth_map, kitchen.primitives);
+  r.cov_trim = Coverage(*mesh, T_truth_map, seen_truth);
+  r.inv_trim = InventedFraction(*mesh, cloud);
+  t = Clock::now();
+  if (auto st = DecimateMesh(*mesh, triangles); !st.ok()) {
+    std::fprintf(stderr, "decimate: %s\n", st.message().c_str());
+    return false;
+  }
+  r.decimate_s = Since(t);
+  r.dec = MeshToTruth(*mesh, T_truth_map, kitchen.primitives);
+  r.cov_dec = Coverage(*mesh, T_truth_map, seen_truth);
+  r.inv_dec = InventedFraction(*mesh, cloud);
+  r.mesh = std::move(*mesh);
+  if (texture) {
+    t = Clock::now();
+    auto textured = TextureMesh(r.mesh, views, TextureOptions{}, &r.trep);
+    if (!textured.ok()) {
+      std::fprintf(stderr, "texture: %s\n", textured.status().message().c_str());
+      return false;
+    }
+    r.texture_s = Since(t);
+    t = Clock::now();
+    auto files = WriteMeshFiles(*textured, out_dir, "mesh");
+    if (!files.ok()) {
+      std::fprintf(stderr, "export: %s\n", files.status().message().c_str());
+      return false;
+    }
+    r.export_s = Since(t);
+    r.glb = files->glb;
+    r.uv = CheckUvs(*textured);
+    r.textured = std::move(*textured);
+  }
+  r.stage_s = r.poisson_s + r.trim_s + r.decimate_s + r.texture_s + r.export_s;
+  return true;
 }
 
 }  // namespace
@@ -222,6 +353,18 @@ int main(int argc, char** argv) {
   T_truth_map.linear() = Eigen::Quaterniond(mean_q.normalized()).toRotationMatrix();
   T_truth_map.translation() = mean_t / static_cast<double>(n);
 
+  // Each view's pose error in that frame: a rotation error turns its points
+  // by the error times their distance (0.4 deg at 2.5 m is 17 mm).
+  std::vector<double> rot_err, pos_err;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Isometry3d e =
+        (T_truth_map * report->poses[i]).inverse() * *report->frames[i].truth;
+    rot_err.push_back(Eigen::AngleAxisd(e.linear()).angle() * 180 / M_PI);
+    pos_err.push_back(e.translation().norm() * 1000);
+  }
+  std::sort(rot_err.begin(), rot_err.end());
+  std::sort(pos_err.begin(), pos_err.end());
+
   // Views at the registered poses, with exposure changes; the truth they saw.
   t = Clock::now();
   std::vector<PosedImage> views;
@@ -256,99 +399,111 @@ int main(int argc, char** argv) {
   }
   const double views_s = Since(t);
 
-  // Ours, step by step (the steps of ReconstructSurface, to measure before decimation).
-  SurfaceOptions sopt;
-  sopt.poisson_depth = depth;
-  sopt.target_triangles = triangles;
-  t = Clock::now();
-  auto mesh = PoissonSurface(*cloud, depth, sopt.samples_per_node, sopt.threads);
-  if (!mesh.ok()) {
-    std::fprintf(stderr, "poisson: %s\n", mesh.status().message().c_str());
+  // Ours, step by step, at the registered poses (textured and written).
+  OursRun ours;
+  if (!RunOurs(*cloud, views, depth, triangles, T_truth_map, *kitchen, seen_truth, true,
+               (fs::path(work) / "mesh").string(), ours))
     return 1;
-  }
-  const double poisson_s = Since(t);
-  const std::size_t poisson_tris = mesh->faces.size();
-  t = Clock::now();
-  RepairMesh(*mesh);
-  TrimByDensity(*mesh, *cloud, sopt.trim_distance);
-  const std::size_t carved = TrimSeenThrough(*mesh, views, sopt.carve_margin, sopt.threads);
-  RemoveSmallComponents(*mesh, sopt.min_component_faces);
-  const double trim_s = Since(t);
-  const TriangleMesh trimmed = *mesh;
-  t = Clock::now();
-  if (auto st = DecimateMesh(*mesh, triangles); !st.ok()) {
-    std::fprintf(stderr, "decimate: %s\n", st.message().c_str());
-    return 1;
-  }
-  const double decimate_s = Since(t);
-  t = Clock::now();
-  TextureReport trep;
-  auto textured = TextureMesh(*mesh, views, TextureOptions{}, &trep);
-  if (!textured.ok()) {
-    std::fprintf(stderr, "texture: %s\n", textured.status().message().c_str());
-    return 1;
-  }
-  const double texture_s = Since(t);
-  t = Clock::now();
-  auto files = WriteMeshFiles(*textured, (fs::path(work) / "mesh").string(), "mesh");
-  if (!files.ok()) {
-    std::fprintf(stderr, "export: %s\n", files.status().message().c_str());
-    return 1;
-  }
-  const double export_s = Since(t);
   const double ours_peak = PeakMb();
-  const UvCheck uv = CheckUvs(*textured);
+  // The same mesh in the truth frame that fits it best: what remains is the
+  // map's own inconsistency (views registered against each other), not the
+  // choice of frame.
+  const Eigen::Isometry3d T_fit = BestFit(ours.mesh, T_truth_map, kitchen->primitives);
+  const Accuracy a_fit = MeshToTruth(ours.mesh, T_fit, kitchen->primitives);
+  const double cov_fit = Coverage(ours.mesh, T_fit, seen_truth);
+  const Eigen::Isometry3d fit_delta = T_fit * T_truth_map.inverse();
 
-  // The peer: PCL Poisson depth 9, untrimmed, same points.
+  // Ours at the truth poses (the same views merged and carved where the
+  // simulator put the camera): what the mesh stage alone costs in accuracy,
+  // apart from the registration's error.
+  OursRun at_truth;
+  {
+    PointSet merged;
+    std::vector<PosedImage> tviews;
+    PreprocessOptions pre = io.preprocess;
+    pre.features = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      auto v = cap->LoadView(i);
+      if (!v.ok()) return 1;
+      const Eigen::Isometry3d pose = *report->frames[i].truth;
+      auto img = MakePosedImage(*v, cap->intrinsics(), pose);
+      auto pv = Preprocess(*v, pre);
+      if (!img.ok() || !pv.ok()) return 1;
+      const Eigen::Matrix3f r = pose.linear().cast<float>();
+      const Eigen::Vector3f tr = pose.translation().cast<float>();
+      for (std::size_t k = 0; k < pv->fine.size(); ++k) {
+        merged.points.push_back(r * pv->fine.points[k] + tr);
+        merged.normals.push_back(r * pv->fine.normals[k]);
+      }
+      tviews.push_back(std::move(*img));
+    }
+    merged = VoxelDownsample(merged, io.merge_voxel);
+    if (!RunOurs(merged, tviews, depth, triangles, Eigen::Isometry3d::Identity(), *kitchen,
+                 seen_truth, false, "", at_truth))
+      return 1;
+  }
+
+  // The peer: PCL Poisson depth 9, untrimmed, same points (the smoke run's
+  // depth in the smoke run: depth 9 alone took most of its time).
+  const int peer_depth = smoke ? depth : 9;
   t = Clock::now();
-  auto peer = PoissonSurface(*cloud, 9, 1.0f, 2);
+  auto peer = PoissonSurface(*cloud, peer_depth, 1.0f, 2);
   const double peer_s = Since(t);
   if (!peer.ok()) return 1;
-
-  const Accuracy a_dec = MeshToTruth(*mesh, T_truth_map, kitchen->primitives);
-  const Accuracy a_trim = MeshToTruth(trimmed, T_truth_map, kitchen->primitives);
   const Accuracy a_peer = MeshToTruth(*peer, T_truth_map, kitchen->primitives);
-  const double stage_s = poisson_s + trim_s + decimate_s + texture_s + export_s;
+  const double peer_cov = Coverage(*peer, T_truth_map, seen_truth);
+  const double peer_inv = InventedFraction(*peer, *cloud);
 
   std::printf(
       "mesh figures: %zu frames %dx%d simulated kitchen (seed %llu), %zu merged points, "
-      "registration %.1f s (ATE %.1f mm), views loaded in %.1f s\n",
+      "registration %.1f s (ATE %.1f mm; per view in the mean frame: rotation median %.2f max "
+      "%.2f deg, position median %.1f max %.1f mm), views loaded in %.1f s\n",
       n, cap->intrinsics().width, cap->intrinsics().height,
       static_cast<unsigned long long>(so.kitchen.seed), cloud->size(), register_s,
-      report->ate_rmse * 1000, views_s);
-  std::printf("%-34s %16s %16s %16s\n", "figure", "ours", "ours (undecim.)", "PCL Poisson d9");
-  std::printf("%-34s %16.2f %16s %16.2f\n", "time, mesh stage (s)", stage_s, "-", peer_s);
-  std::printf("%-34s %16.2f %16s %16s\n", "  poisson (s)", poisson_s, "", "");
-  std::printf("%-34s %16.2f %16s %16s\n", "  trim (s)", trim_s, "", "");
-  std::printf("%-34s %16.2f %16s %16s\n", "  decimate (s)", decimate_s, "", "");
-  std::printf("%-34s %16.2f %16s %16s\n", "  texture (s)", texture_s, "", "");
-  std::printf("%-34s %16.2f %16s %16s\n", "  export glb/obj/ply (s)", export_s, "", "");
-  std::printf("%-34s %16.0f %16s %16s\n", "peak RSS, process so far (MB)", ours_peak, "", "");
-  std::printf("%-34s %16zu %16zu %16zu\n", "triangles", mesh->faces.size(), trimmed.faces.size(),
-              peer->faces.size());
-  std::printf("%-34s %16.2f %16.2f %16.2f\n", "mesh->truth mean (mm)", a_dec.mean * 1000,
-              a_trim.mean * 1000, a_peer.mean * 1000);
-  std::printf("%-34s %16.2f %16.2f %16.2f\n", "mesh->truth 95th pct (mm)", a_dec.p95 * 1000,
-              a_trim.p95 * 1000, a_peer.p95 * 1000);
-  std::printf("%-34s %16.1f %16.1f %16.1f\n", "seen truth within 1 cm (%)",
-              100 * Coverage(*mesh, T_truth_map, seen_truth),
-              100 * Coverage(trimmed, T_truth_map, seen_truth),
-              100 * Coverage(*peer, T_truth_map, seen_truth));
-  std::printf("%-34s %16.2f %16.2f %16.2f\n", "invented area, >2 cm from points (%)",
-              100 * InventedFraction(*mesh, *cloud), 100 * InventedFraction(trimmed, *cloud),
-              100 * InventedFraction(*peer, *cloud));
-  std::printf("%-34s %16zu %16s %16s\n", "faces carved as seen through", carved, "", "");
-  std::printf("%-34s %16s %16s %16s\n", "atlas (texels)",
-              (std::to_string(textured->atlas_width) + "x" + std::to_string(textured->atlas_height))
-                  .c_str(),
-              "", "-");
-  std::printf("%-34s %16.1f %16s %16s\n", "atlas fill (%)", 100 * uv.fill, "", "-");
-  std::printf("%-34s %16.2f %16s %16s\n", "texel (mm)", trep.texel_size * 1000, "", "-");
-  std::printf("%-34s %16zu %16s %16s\n", "charts", trep.charts, "", "-");
-  std::printf("%-34s %16zu %16s %16s\n", "flipped / overlapping UV tris",
-              uv.flipped + uv.overlapping, "", "-");
-  std::printf("%-34s %16zu %16s %16s\n", "faces without a view", trep.faces_without_view, "", "-");
-  std::printf("poisson triangles before trimming: %zu; glb: %s\n", poisson_tris,
-              files->glb.c_str());
+      report->ate_rmse * 1000, rot_err[n / 2], rot_err.back(), pos_err[n / 2], pos_err.back(),
+      views_s);
+  const auto& o = ours;
+  const auto& tp = at_truth;
+  std::printf("%-34s %14s %14s %14s %14s\n", "figure", "ours", "ours undecim.", "ours, true pose",
+              ("PCL Poisson d" + std::to_string(peer_depth)).c_str());
+  std::printf("%-34s %14.2f %14s %14.2f %14.2f\n", "time, mesh stage (s)", o.stage_s, "-",
+              tp.stage_s, peer_s);
+  std::printf("%-34s %14.2f %14s %14.2f\n", "  poisson (s)", o.poisson_s, "", tp.poisson_s);
+  std::printf("%-34s %14.2f %14s %14.2f\n", "  trim (s)", o.trim_s, "", tp.trim_s);
+  std::printf("%-34s %14.2f %14s %14.2f\n", "  decimate (s)", o.decimate_s, "", tp.decimate_s);
+  std::printf("%-34s %14.2f\n", "  texture (s)", o.texture_s);
+  std::printf("%-34s %14.2f\n", "  export glb/obj/ply (s)", o.export_s);
+  std::printf("%-34s %14.0f\n", "peak RSS, process so far (MB)", ours_peak);
+  std::printf("%-34s %14zu %14zu %14zu %14zu\n", "input points", cloud->size(), cloud->size(),
+              tp.input_points, cloud->size());
+  std::printf("%-34s %14zu %14zu %14zu %14zu\n", "triangles", o.mesh.faces.size(), o.trimmed_faces,
+              tp.mesh.faces.size(), peer->faces.size());
+  std::printf("%-34s %14.2f %14.2f %14.2f %14.2f\n", "mesh->truth mean (mm)", o.dec.mean * 1000,
+              o.trim.mean * 1000, tp.dec.mean * 1000, a_peer.mean * 1000);
+  std::printf("%-34s %14.2f %14.2f %14.2f %14.2f\n", "mesh->truth 95th pct (mm)", o.dec.p95 * 1000,
+              o.trim.p95 * 1000, tp.dec.p95 * 1000, a_peer.p95 * 1000);
+  std::printf("%-34s %14.1f %14.1f %14.1f %14.1f\n", "seen truth within 1 cm (%)", 100 * o.cov_dec,
+              100 * o.cov_trim, 100 * tp.cov_dec, 100 * peer_cov);
+  std::printf("%-34s %14.2f %14s %14s %14s\n", "  best-fit frame: mean (mm)", a_fit.mean * 1000, "",
+              "", "");
+  std::printf("%-34s %14.2f\n", "  best-fit frame: 95th pct (mm)", a_fit.p95 * 1000);
+  std::printf("%-34s %14.1f\n", "  best-fit frame: within 1 cm (%)", 100 * cov_fit);
+  std::printf("%-34s %7.2f/%6.2f\n", "  best-fit frame moved (deg/mm)",
+              Eigen::AngleAxisd(fit_delta.linear()).angle() * 180 / M_PI,
+              fit_delta.translation().norm() * 1000);
+  std::printf("%-34s %14.2f %14.2f %14.2f %14.2f\n", "invented area, >2 cm from points (%)",
+              100 * o.inv_dec, 100 * o.inv_trim, 100 * tp.inv_dec, 100 * peer_inv);
+  std::printf("%-34s %14zu %14s %14zu\n", "faces carved as seen through", o.carved, "", tp.carved);
+  std::printf(
+      "%-34s %14s\n", "atlas (texels)",
+      (std::to_string(o.textured.atlas_width) + "x" + std::to_string(o.textured.atlas_height))
+          .c_str());
+  std::printf("%-34s %14.1f\n", "atlas fill (%)", 100 * o.uv.fill);
+  std::printf("%-34s %14.1f\n", "  chart rectangles' share (%)", 100 * o.trep.packing);
+  std::printf("%-34s %14.2f\n", "texel (mm)", o.trep.texel_size * 1000);
+  std::printf("%-34s %14zu\n", "charts", o.trep.charts);
+  std::printf("%-34s %14zu\n", "flipped / overlapping UV tris", o.uv.flipped + o.uv.overlapping);
+  std::printf("%-34s %14zu\n", "faces without a view", o.trep.faces_without_view);
+  std::printf("poisson triangles before trimming: %zu; glb: %s\n", o.poisson_tris, o.glb.c_str());
   return 0;
 }
