@@ -7,7 +7,7 @@
 //
 // Usage: mesh_figures [--frames N] [--work DIR] [--smoke] [--depth D] [--triangles N]
 //   --smoke: a 12-frame 320x240 capture, for ctest (figures are not goals then;
-//   the peer runs at the smoke depth).
+//   the peer is our untrimmed Poisson at the smoke depth).
 // The views' colour is changed by a per-view exposure gain in [0.8, 1.2]
 // (deterministic) before texturing, so levelling has something to undo.
 #include <sys/resource.h>
@@ -185,6 +185,7 @@ double Coverage(const TriangleMesh& m,
 // optionally texture and export; accuracy figures against the truth.
 struct OursRun {
   TriangleMesh mesh;
+  TriangleMesh untrimmed;  // Poisson's own, when asked for
   std::size_t input_points = 0, poisson_tris = 0, trimmed_faces = 0, carved = 0;
   double poisson_s = 0, trim_s = 0, decimate_s = 0, texture_s = 0, export_s = 0, stage_s = 0;
   Accuracy dec, trim;
@@ -204,7 +205,8 @@ bool RunOurs(const PointSet& cloud,
              const std::vector<Eigen::Vector3f>& seen_truth,
              bool texture,
              const std::string& out_dir,
-             OursRun& r) {
+             OursRun& r,
+             bool keep_untrimmed = false) {
   SurfaceOptions sopt;
   sopt.poisson_depth = depth;
   sopt.target_triangles = triangles;
@@ -217,6 +219,7 @@ bool RunOurs(const PointSet& cloud,
   }
   r.poisson_s = Since(t);
   r.poisson_tris = mesh->faces.size();
+  if (keep_untrimmed) r.untrimmed = *mesh;
   t = Clock::now();
   RepairMesh(*mesh);
   TrimByDensity(*mesh, cloud, sopt.trim_distance);
@@ -402,7 +405,7 @@ int main(int argc, char** argv) {
   // Ours, step by step, at the registered poses (textured and written).
   OursRun ours;
   if (!RunOurs(*cloud, views, depth, triangles, T_truth_map, *kitchen, seen_truth, true,
-               (fs::path(work) / "mesh").string(), ours))
+               (fs::path(work) / "mesh").string(), ours, smoke))
     return 1;
   const double ours_peak = PeakMb();
   // The same mesh in the truth frame that fits it best: what remains is the
@@ -443,12 +446,14 @@ int main(int argc, char** argv) {
       return 1;
   }
 
-  // The peer: PCL Poisson depth 9, untrimmed, same points (the smoke run's
-  // depth in the smoke run: depth 9 alone took most of its time).
+  // The peer: PCL Poisson depth 9, untrimmed, same points. The smoke run
+  // takes our own untrimmed Poisson at its depth instead (a Poisson of its
+  // own took a third of the smoke run).
   const int peer_depth = smoke ? depth : 9;
   t = Clock::now();
-  auto peer = PoissonSurface(*cloud, peer_depth, 1.0f, 2);
-  const double peer_s = Since(t);
+  auto peer = smoke ? Result<TriangleMesh>(std::move(ours.untrimmed))
+                    : PoissonSurface(*cloud, peer_depth, 1.0f, 2);
+  const double peer_s = smoke ? ours.poisson_s : Since(t);
   if (!peer.ok()) return 1;
   const Accuracy a_peer = MeshToTruth(*peer, T_truth_map, kitchen->primitives);
   const double peer_cov = Coverage(*peer, T_truth_map, seen_truth);
