@@ -146,14 +146,17 @@ struct Chart {
   int x = 0, y = 0;            // atlas placement
 };
 
-// Turns a chart's map by 90 degrees (a proper rotation: no mirror).
-void RotateChart(Chart& c) {
+// Turns a chart's map by 90 degrees (a proper rotation: no mirror). The new
+// origin puts the texel centres where they were, so the overlap test made
+// before packing still holds.
+void RotateChart(Chart& c, double texel, int padding) {
   const Eigen::Vector3d u = c.axis_u;
   c.axis_u = c.axis_v;
   c.axis_v = -u;
-  const Eigen::Vector2d lo = c.min2, hi = c.max2;
-  c.min2 = Eigen::Vector2d(lo.y(), -hi.x());
-  c.max2 = Eigen::Vector2d(hi.y(), -lo.x());
+  const Eigen::Vector2d lo = c.min2;
+  const double extent = (c.w - 2 * padding) * texel;
+  c.min2 = Eigen::Vector2d(lo.y(), -(lo.x() + extent));
+  c.max2 = Eigen::Vector2d(c.max2.y(), -lo.x());
   std::swap(c.w, c.h);
 }
 
@@ -224,12 +227,17 @@ int Skyline(const std::vector<Chart>& charts,
 // Packs the charts into the smallest atlas (by area) of a few widths near
 // the square root of their total area; false when none fits within
 // max_size in both directions.
-bool Pack(std::vector<Chart>& charts, int max_size, int& atlas_w, int& atlas_h) {
+bool Pack(std::vector<Chart>& charts,
+          double texel,
+          int padding,
+          int max_size,
+          int& atlas_w,
+          int& atlas_h) {
   std::vector<std::size_t> order(charts.size());
   std::iota(order.begin(), order.end(), 0);
   // Lying flat (wider than tall), tallest first.
   for (Chart& c : charts)
-    if (c.h > c.w) RotateChart(c);
+    if (c.h > c.w) RotateChart(c, texel, padding);
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     return charts[a].h > charts[b].h || (charts[a].h == charts[b].h && charts[a].w > charts[b].w);
   });
@@ -256,7 +264,7 @@ bool Pack(std::vector<Chart>& charts, int max_size, int& atlas_w, int& atlas_h) 
   }
   if (best.empty()) return false;
   for (std::size_t i = 0; i < charts.size(); ++i) {
-    if (best[i].turned) RotateChart(charts[i]);
+    if (best[i].turned) RotateChart(charts[i], texel, padding);
     charts[i].x = best[i].x;
     charts[i].y = best[i].y;
   }
@@ -638,7 +646,7 @@ Result<TexturedMesh> TextureMesh(const TriangleMesh& mesh,
       c.w = static_cast<int>(std::ceil((c.max2.x() - c.min2.x()) / texel)) + 2 * options.padding;
       c.h = static_cast<int>(std::ceil((c.max2.y() - c.min2.y()) / texel)) + 2 * options.padding;
     }
-    if (Pack(charts, options.max_atlas_size, atlas_w, atlas_h)) break;
+    if (Pack(charts, texel, options.padding, options.max_atlas_size, atlas_w, atlas_h)) break;
     if (attempt > 40)
       return ResourceExhaustedError("texture: the charts do not fit a " +
                                     std::to_string(options.max_atlas_size) +
