@@ -33,6 +33,7 @@
 #include <thread>
 #include <vector>
 
+#include "ref_poses.h"
 #include "somkb/mapping/capture.h"
 #include "somkb/mapping/import.h"
 #include "somkb/mapping/preprocess.h"
@@ -494,29 +495,7 @@ int SeedSweep(const std::string& work,
   }
   const std::string mrpt = data + "/mrpt_pbmap";
   if (fs::exists(fs::path(mrpt) / "poses.txt")) {
-    std::vector<Eigen::Isometry3d> ref;
-    std::FILE* f = std::fopen((mrpt + "/poses.txt").c_str(), "r");
-    char line[1024];
-    while (f && std::fgets(line, sizeof line, f)) {
-      if (line[0] == '#') continue;
-      double v[17];
-      int got = 0;
-      char* p = line;
-      for (; got < 17; ++got) {
-        char* end = nullptr;
-        v[got] = std::strtod(p, &end);
-        if (end == p) break;
-        p = end;
-      }
-      if (got != 17) continue;
-      Eigen::Matrix4d m;
-      for (int r = 0; r < 4; ++r)
-        for (int c = 0; c < 4; ++c) m(r, c) = v[1 + 4 * r + c];
-      Eigen::Isometry3d t;
-      t.matrix() = m;
-      ref.push_back(t);
-    }
-    if (f) std::fclose(f);
+    const std::vector<Eigen::Isometry3d> ref = bench::ReadRefPoses(mrpt + "/poses.txt");
     ImportOptions opt;
     CameraIntrinsics k;
     const auto t0 = Clock::now();

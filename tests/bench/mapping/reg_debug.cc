@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "ref_poses.h"
 #include "somkb/mapping/capture.h"
 #include "somkb/mapping/import.h"
 #include "somkb/mapping/preprocess.h"
@@ -30,33 +31,6 @@ void Err(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double& mm, dou
   const Eigen::Isometry3d d = a.inverse() * b;
   mm = d.translation().norm() * 1000;
   deg = Eigen::AngleAxisd(d.linear()).angle() * 180 / M_PI;
-}
-
-std::vector<Eigen::Isometry3d> ReadRef(const std::string& path) {
-  std::vector<Eigen::Isometry3d> ref;
-  std::FILE* f = std::fopen(path.c_str(), "r");
-  char line[1024];
-  while (f && std::fgets(line, sizeof line, f)) {
-    if (line[0] == '#') continue;
-    double v[17];
-    int got = 0;
-    char* p = line;
-    for (; got < 17; ++got) {
-      char* end = nullptr;
-      v[got] = std::strtod(p, &end);
-      if (end == p) break;
-      p = end;
-    }
-    if (got != 17) continue;
-    Eigen::Matrix4d m;
-    for (int r = 0; r < 4; ++r)
-      for (int c = 0; c < 4; ++c) m(r, c) = v[1 + 4 * r + c];
-    Eigen::Isometry3d t;
-    t.matrix() = m;
-    ref.push_back(t);
-  }
-  if (f) std::fclose(f);
-  return ref;
 }
 
 }  // namespace
@@ -83,7 +57,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::vector<Eigen::Isometry3d> ref;
-  if (!refpath.empty()) ref = ReadRef(refpath);
+  if (!refpath.empty()) ref = bench::ReadRefPoses(refpath);
   ImportOptions opt;
   std::vector<View> raw;
   std::vector<ProcessedView> views;
