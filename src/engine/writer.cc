@@ -68,6 +68,7 @@ class Writer {
   // Emits a token, inserting a space when it would glue to the previous one.
   void Token(std::string_view tok) {
     if (tok.empty()) return;
+    SeparateFromPrefixOp(tok);
     if (!out_.empty()) {
       char a = out_.back();
       char b = tok.front();
@@ -78,7 +79,17 @@ class Writer {
     }
     out_.append(tok);
   }
-  void Raw(std::string_view s) { out_.append(s); }
+  void Raw(std::string_view s) {
+    SeparateFromPrefixOp(s);
+    out_.append(s);
+  }
+  // "\+ (a->b) is c" glued as "\+(a->b) is c" reads back as is(\+(a->b), c): an
+  // operand that is not parenthesized as a whole but starts with "(" (its
+  // left operand is) must not touch its prefix operator.
+  void SeparateFromPrefixOp(std::string_view next) {
+    if (out_.size() == after_prefix_op_ && !next.empty() && next.front() == '(')
+      out_.push_back(' ');
+  }
   void AtomTok(AtomId a) {
     std::string tmp;
     AppendAtom(tmp, Name(a), o_.quoted);
@@ -93,7 +104,8 @@ class Writer {
   const WriteOptions& o_;
   const OpTable& ops_;
   const std::unordered_map<uint64_t, std::string>* names_;
-  int recursion_ = 0;    // Write calls active
+  std::size_t after_prefix_op_ = std::string::npos;  // out_'s size right after a prefix operator
+  int recursion_ = 0;                                // Write calls active
   int64_t budget_ = -1;  // compound terms left before CycleSuspect; -1: no budget
   void Spend() {
     if (budget_ >= 0 && budget_-- == 0) throw CycleSuspect{};
@@ -334,6 +346,9 @@ void Writer::Write(Cell t, int prio, int depth, bool operand) {
           // writes it, but glued "\+(a,b)" would read back as \+/2 (and
           // "-(a:-b)" not at all): an operand above 999 needs the space.
           if (op_prio > ap && op_prio > 999) Raw(" ");
+          if (op_prio <= ap) after_prefix_op_ = out_.size();
+        } else {
+          after_prefix_op_ = out_.size();
         }
         if (paren) closers.insert(closers.begin(), ')');
         t = s_[t.value + 1];

@@ -122,6 +122,11 @@ TEST_F(WriterTest, WriteqQuotesAndRoundTrips) {
       "(a:-b)",
       "[(a, b)]",
       "f(a;b)",
+      // Found by fuzz_prolog: written "\+(a->b)is c", this read back as
+      // is(\+(a->b), c): the operand starts with a parenthesis it does not close.
+      "\\+ ((a -> b) is c)",
+      "- ((a , b) = c)",
+      "\\+ ((a :- b) = c)",
   };
   for (const char* t : terms) {
     // Round trip through the writer and the reader in one engine.
