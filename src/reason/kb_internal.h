@@ -8,6 +8,7 @@
 
 #include <array>
 #include <atomic>
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -121,6 +122,50 @@ class Derived {
   mutable std::array<std::shared_ptr<const geometry::WorldState>, 2> live_;
 };
 
+// Atoms of the world states' objects, kept by the KB across versions, and
+// all pairs of a relation in a world state made of them, kept per state: an
+// all-pairs ask then unifies answers with atoms it need not intern (the
+// process-wide atom table's lock, per atom, otherwise serialised the asks of
+// every worker behind it) and its answer list is built from a vector
+// computed once per snapshot, not per ask.
+//
+// Thread safety: all members may be called from any thread.
+class SpatialAtoms {
+ public:
+  using AtomPairs = std::vector<std::array<engine::AtomId, 2>>;
+  // The atom ToProlog makes of IRI or blank node `id` (interned and pinned:
+  // objects are few beside the store's terms, and their ids never change);
+  // nullopt for a literal.
+  std::optional<engine::AtomId> Atom(const store::Snapshot& snap, TermId id);
+  // Every pair of `relation` in `world` as atoms, sorted by their store ids
+  // (as WorldState::AllPairs). Kept for the newest few states asked (unless
+  // there are more pairs than WorldState keeps), so that asks between two
+  // tells share one vector.
+  std::shared_ptr<const AtomPairs> AllPairs(
+      const std::shared_ptr<const geometry::WorldState>& world,
+      geometry::Relation relation,
+      const store::Snapshot& snap);
+  // Atoms of `ids` into `out` (same order); false if one is a literal.
+  bool Atoms(const store::Snapshot& snap,
+             const std::vector<uint64_t>& ids,
+             std::vector<engine::AtomId>* out);
+  // Pairs vectors kept now (tests).
+  size_t cached_pairs() const;
+
+ private:
+  struct Kept {
+    std::weak_ptr<const geometry::WorldState> world;
+    const geometry::WorldState* key;
+    geometry::Relation relation;
+    std::shared_ptr<const AtomPairs> pairs;
+  };
+  static constexpr size_t kKept = 8;
+  mutable std::shared_mutex atoms_mu_;
+  std::unordered_map<TermId, engine::AtomId> atoms_;
+  mutable std::mutex kept_mu_;
+  std::deque<Kept> kept_;  // newest first
+};
+
 class KbImpl;
 
 // The context of one query, handed to every foreign predicate; extensions'
@@ -228,6 +273,7 @@ class KbImpl {
   virtual ~KbImpl() = default;
   virtual store::TripleStore& store_ref() = 0;
   virtual Prefixes& prefixes() = 0;
+  virtual SpatialAtoms& spatial_atoms() = 0;
   virtual std::shared_ptr<const Derived> DerivedFor(const store::Snapshot& snap) const = 0;
   // Perceive as KnowledgeBase::Perceive, serialized with the other writes.
   virtual Result<std::string> PerceiveImpl(std::string_view object,

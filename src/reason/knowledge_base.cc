@@ -425,6 +425,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
 
   store::TripleStore& store_ref() override { return *store_; }
   internal::Prefixes& prefixes() override { return prefixes_; }
+  internal::SpatialAtoms& spatial_atoms() override { return spatial_atoms_; }
 
   std::shared_ptr<const Derived> DerivedFor(const store::Snapshot& snap) const override {
     std::shared_ptr<const Derived> base;
@@ -548,6 +549,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
   std::unique_ptr<store::TripleStore> store_;
   std::unique_ptr<engine::Engine> engine_;
   internal::Prefixes prefixes_;
+  internal::SpatialAtoms spatial_atoms_;
   mutable std::mutex derived_mu_;
   mutable std::shared_ptr<const Derived> derived_;
   std::atomic<int> publishing_{0};

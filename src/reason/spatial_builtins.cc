@@ -17,6 +17,7 @@
 //                                      or [X,Y,Z]-[QX,QY,QZ,QW], or
 //                                      pose([X,Y,Z],[QX,QY,QZ,QW]))
 // T is a number of seconds, a TimePoint IRI (timepoint_<seconds>) or `now`.
+#include <algorithm>
 #include <cmath>
 
 #include "reason/kb_internal.h"
@@ -34,27 +35,32 @@ using engine::Outcome;
 using engine::TermRef;
 
 struct Pairs {
-  std::vector<std::pair<uint64_t, uint64_t>> rows;
+  std::vector<std::pair<uint64_t, uint64_t>> rows;  // store ids
+  // Or the rows as atoms (spatial answers: objects of a world state).
+  std::shared_ptr<const SpatialAtoms::AtomPairs> atoms;
   int arg_a = -1, arg_b = -1;
   size_t pos = 0;
+  size_t size() const { return atoms ? atoms->size() : rows.size(); }
 };
 
 Outcome EmitPairs(CallContext& ctx, Pairs& r) {
-  if (r.pos >= r.rows.size()) return Outcome::kFail;
-  const auto& [a, b] = r.rows[r.pos++];
-  if (r.arg_a >= 0 &&
-      !ctx.UnifyArg(static_cast<uint32_t>(r.arg_a), ToProlog(ctx, static_cast<TermId>(a)))) {
+  if (r.pos >= r.size()) return Outcome::kFail;
+  const size_t i = r.pos++;
+  auto term = [&](int side) {
+    if (r.atoms) return ctx.MakeAtom((*r.atoms)[i][static_cast<size_t>(side)]);
+    return ToProlog(ctx, static_cast<TermId>(side == 0 ? r.rows[i].first : r.rows[i].second));
+  };
+  if (r.arg_a >= 0 && !ctx.UnifyArg(static_cast<uint32_t>(r.arg_a), term(0))) {
     return Outcome::kFail;
   }
-  if (r.arg_b >= 0 &&
-      !ctx.UnifyArg(static_cast<uint32_t>(r.arg_b), ToProlog(ctx, static_cast<TermId>(b)))) {
+  if (r.arg_b >= 0 && !ctx.UnifyArg(static_cast<uint32_t>(r.arg_b), term(1))) {
     return Outcome::kFail;
   }
-  return r.pos < r.rows.size() ? Outcome::kRetry : Outcome::kTrue;
+  return r.pos < r.size() ? Outcome::kRetry : Outcome::kTrue;
 }
 
 Outcome StartPairs(CallContext& ctx, Pairs rows) {
-  if (rows.rows.empty()) return Outcome::kFail;
+  if (rows.size() == 0) return Outcome::kFail;
   ctx.redo_state() = std::move(rows);
   return EmitPairs(ctx, std::any_cast<Pairs&>(ctx.redo_state()));
 }
@@ -93,13 +99,28 @@ Outcome Spatial(CallContext& ctx) {
   if (a || b) {
     std::vector<uint64_t> others;
     world->Related(*rel, a ? *a : *b, /*known_is_first=*/a.has_value(), &others);
-    for (uint64_t o : others) rows.rows.emplace_back(a ? *a : o, a ? o : *b);
     rows.arg_a = a ? -1 : 1;
     rows.arg_b = a ? 2 : -1;
+    QueryState& qs = State(ctx);
+    std::vector<engine::AtomId> atoms;
+    if (qs.kb->spatial_atoms().Atoms(qs.snap, others, &atoms)) {
+      // Only the unbound side is unified: the known one's slot stays 0.
+      auto pairs = std::make_shared<SpatialAtoms::AtomPairs>();
+      pairs->reserve(atoms.size());
+      for (engine::AtomId o : atoms) {
+        pairs->push_back(a ? std::array<engine::AtomId, 2>{0, o}
+                           : std::array<engine::AtomId, 2>{o, 0});
+      }
+      rows.atoms = std::move(pairs);
+    } else {
+      for (uint64_t o : others) rows.rows.emplace_back(a ? *a : o, a ? o : *b);
+    }
   } else {
     // The same variable twice (holds(in_ContGeneric(X, X))) never holds.
     if (ctx.Compare(ctx.Arg(1), ctx.Arg(2)) == 0) return Outcome::kFail;
-    world->AllPairs(*rel, &rows.rows);
+    QueryState& qs = State(ctx);
+    rows.atoms = qs.kb->spatial_atoms().AllPairs(world, *rel, qs.snap);
+    if (!rows.atoms) world->AllPairs(*rel, &rows.rows);
     rows.arg_a = 1;
     rows.arg_b = 2;
   }
@@ -279,6 +300,98 @@ bool Perceive(CallContext& ctx) {
 }
 
 }  // namespace
+
+std::optional<engine::AtomId> SpatialAtoms::Atom(const store::Snapshot& snap, TermId id) {
+  {
+    std::shared_lock lock(atoms_mu_);
+    auto it = atoms_.find(id);
+    if (it != atoms_.end()) return it->second;
+  }
+  const store::TermView v = snap.Get(id);
+  if (v.is_literal()) return std::nullopt;
+  const engine::AtomId atom = engine::InternAtom(
+      v.kind == store::TermKind::kBlank ? "_:" + std::string(v.value) : std::string(v.value));
+  std::unique_lock lock(atoms_mu_);
+  atoms_.emplace(id, atom);
+  return atom;
+}
+
+bool SpatialAtoms::Atoms(const store::Snapshot& snap,
+                         const std::vector<uint64_t>& ids,
+                         std::vector<engine::AtomId>* out) {
+  out->assign(ids.size(), 0);
+  std::vector<size_t> missing;
+  {
+    std::shared_lock lock(atoms_mu_);
+    for (size_t i = 0; i < ids.size(); ++i) {
+      auto it = atoms_.find(static_cast<TermId>(ids[i]));
+      if (it != atoms_.end()) {
+        (*out)[i] = it->second;
+      } else {
+        missing.push_back(i);
+      }
+    }
+  }
+  for (size_t i : missing) {
+    std::optional<engine::AtomId> atom = Atom(snap, static_cast<TermId>(ids[i]));
+    if (!atom) return false;
+    (*out)[i] = *atom;
+  }
+  return true;
+}
+
+std::shared_ptr<const SpatialAtoms::AtomPairs> SpatialAtoms::AllPairs(
+    const std::shared_ptr<const WorldState>& world,
+    geometry::Relation relation,
+    const store::Snapshot& snap) {
+  {
+    std::lock_guard<std::mutex> lock(kept_mu_);
+    for (auto it = kept_.begin(); it != kept_.end(); ++it) {
+      // The weak pointer tells a state kept here from a new one at its address.
+      if (it->key != world.get() || it->relation != relation || it->world.lock() != world) continue;
+      std::shared_ptr<const AtomPairs> pairs = it->pairs;
+      if (it != kept_.begin()) {
+        Kept hit = std::move(*it);
+        kept_.erase(it);
+        kept_.push_front(std::move(hit));
+      }
+      return pairs;
+    }
+  }
+  std::vector<std::pair<uint64_t, uint64_t>> ids;
+  world->AllPairs(relation, &ids);
+  // Each object's atom looked up once, not once per pair it is in.
+  std::vector<uint64_t> objects;
+  objects.reserve(2 * ids.size());
+  for (const auto& [a, b] : ids) {
+    objects.push_back(a);
+    objects.push_back(b);
+  }
+  std::sort(objects.begin(), objects.end());
+  objects.erase(std::unique(objects.begin(), objects.end()), objects.end());
+  std::vector<engine::AtomId> atoms;
+  if (!Atoms(snap, objects, &atoms)) return nullptr;
+  auto atom_of = [&](uint64_t o) {
+    return atoms[static_cast<size_t>(std::lower_bound(objects.begin(), objects.end(), o) -
+                                     objects.begin())];
+  };
+  auto pairs = std::make_shared<AtomPairs>();
+  pairs->reserve(ids.size());
+  for (const auto& [a, b] : ids) pairs->push_back({atom_of(a), atom_of(b)});
+  // As WorldState keeps its own pairs: loose relations' millions are not kept.
+  if (pairs->size() <= std::max<size_t>(100'000, 8 * world->size())) {
+    std::lock_guard<std::mutex> lock(kept_mu_);
+    std::erase_if(kept_, [](const Kept& k) { return k.world.expired(); });
+    kept_.push_front(Kept{world, world.get(), relation, pairs});
+    if (kept_.size() > kKept) kept_.pop_back();
+  }
+  return pairs;
+}
+
+size_t SpatialAtoms::cached_pairs() const {
+  std::lock_guard<std::mutex> lock(kept_mu_);
+  return kept_.size();
+}
 
 double TimeArg(CallContext& ctx, TermRef t) {
   if (t.IsVar()) ctx.ThrowInstantiationError();

@@ -386,5 +386,49 @@ TEST_F(LiveDerivedTest, SchemaIsSharedUntilSchemaTriplesChange) {
   EXPECT_NE(std::find(up.begin(), up.end(), *c0), up.end()) << "Class20 < Class3 < Class1 < Class0";
 }
 
+TEST_F(LiveDerivedTest, AllPairsAsAtomsAreSharedPerStateAndNameTheStatesPairs) {
+  SpatialAtoms atoms;
+  double newest = kT0 + kObjects;
+  std::shared_ptr<const WorldState> before;
+  std::shared_ptr<const SpatialAtoms::AtomPairs> before_pairs;
+  size_t nonempty = 0;
+  for (int step = 0; step < 8; ++step) {
+    Perceive(static_cast<int>(rng_() % kObjects), newest += 1);
+    const store::Snapshot& snap = current_->snapshot();
+    auto world = current_->WorldAt(kInf, Semantics::kOriented);
+    for (Relation rel : {Relation::kInContGeneric, Relation::kOnPhysical}) {
+      auto pairs = atoms.AllPairs(world, rel, snap);
+      ASSERT_NE(pairs, nullptr);
+      EXPECT_EQ(atoms.AllPairs(world, rel, snap).get(), pairs.get())
+          << "step " << step << ": a second ask of the same state shares its vector";
+      std::vector<std::pair<uint64_t, uint64_t>> ids;
+      world->AllPairs(rel, &ids);
+      ASSERT_EQ(pairs->size(), ids.size()) << "step " << step;
+      for (size_t i = 0; i < ids.size(); ++i) {
+        EXPECT_EQ(engine::AtomName((*pairs)[i][0]),
+                  snap.Get(static_cast<TermId>(ids[i].first)).value);
+        EXPECT_EQ(engine::AtomName((*pairs)[i][1]),
+                  snap.Get(static_cast<TermId>(ids[i].second)).value);
+      }
+      nonempty += ids.empty() ? 0 : 1;
+      if (rel == Relation::kInContGeneric) {
+        // A perception makes a new live state: its pairs are not the old state's vector.
+        if (before) {
+          EXPECT_NE(pairs.get(), before_pairs.get()) << "step " << step;
+        }
+        before = world;
+        before_pairs = pairs;
+      }
+    }
+  }
+  EXPECT_GT(nonempty, 8u) << "the kitchen's boxes stand in both relations";
+  EXPECT_LE(atoms.cached_pairs(), 8u);
+  // A literal is no object: no atoms are made for it.
+  std::vector<engine::AtomId> out;
+  auto lit = current_->snapshot().Lookup(store::Term::Double(0.01));
+  ASSERT_TRUE(lit.has_value());
+  EXPECT_FALSE(atoms.Atoms(current_->snapshot(), {*lit}, &out));
+}
+
 }  // namespace
 }  // namespace somkb::reason::internal

@@ -159,5 +159,63 @@ TEST(LiveKbTest, NewSubclassTakesEffectAtTheNextAsk) {
   EXPECT_TRUE(Answers(*kb, ind).empty());
 }
 
+TEST(LiveKbTest, AllPairsAgreeWithEveryPairAskedAloneAfterTellsAndForgets) {
+  // All pairs come from a vector kept per world state (its atoms made once):
+  // asked twice between two changes, and after each change, they must be
+  // exactly the pairs that hold when each pair is asked with both bound.
+  auto kb = Open();
+  std::mt19937 rng(11);
+  constexpr int kObjects = 12;
+  std::vector<std::string> objects;
+  auto place = [&] {
+    return Pose(static_cast<double>(rng() % 2) * 0.3 + 0.01 * (rng() % 4), 0.02 * (rng() % 3),
+                0.04 * (rng() % 3));
+  };
+  for (int i = 0; i < kObjects; ++i) {
+    objects.push_back(Kr("PairThing" + std::to_string(i)));
+    const double s = i % 3 == 0 ? 0.5 : 0.08;
+    ASSERT_TRUE(kb->Record([&](som::Writer& w) {
+                    return w.Dimensions(objects.back(), s, s, s * 0.8);
+                  }).ok());
+    ASSERT_TRUE(kb->Perceive(objects.back(), place(), 1000 + i).ok());
+  }
+  std::vector<std::string> perceptions;
+  double newest = 1000 + kObjects;
+  size_t pairs_seen = 0;
+  for (int step = 0; step < 12; ++step) {
+    for (const std::string rel : {"in_ContGeneric", "on_Physical"}) {
+      for (const std::string t : {"now", "1005.5"}) {
+        const std::string all =
+            "findall(X-Y, holds(" + rel + "(X, Y), " + t + "), L0), msort(L0, L)";
+        const std::string alone = "findall(X-Y, (object_detection(X, " + t +
+                                  ", _), object_detection(Y, " + t + ", _), X \\== Y, holds(" +
+                                  rel + "(X, Y), " + t + ")), L0), msort(L0, L)";
+        const std::vector<std::string> first = Answers(*kb, all);
+        EXPECT_EQ(Answers(*kb, all), first) << "step " << step << ": " << all;
+        EXPECT_EQ(first, Answers(*kb, alone)) << "step " << step << ": " << all;
+        if (!first.empty() && first[0] != "L = []") ++pairs_seen;
+      }
+    }
+    // Each object's containers, one side bound, agree too.
+    const std::string& probe = objects[rng() % kObjects];
+    EXPECT_EQ(
+        Answers(*kb, "findall(B, holds(in_ContGeneric('" + probe + "', B)), L0), msort(L0, L)"),
+        Answers(*kb, "findall(B, (object_detection(B, now, _), holds(in_ContGeneric('" + probe +
+                         "', B))), L0), msort(L0, L)"))
+        << "step " << step;
+    const std::string& obj = objects[rng() % kObjects];
+    if (step % 3 == 2 && !perceptions.empty()) {
+      auto n = kb->Forget(store::Term::Iri(perceptions.back()), std::nullopt, std::nullopt);
+      ASSERT_TRUE(n.ok());
+      perceptions.pop_back();
+    } else {
+      auto p = kb->Perceive(obj, place(), step % 3 == 1 ? 1000.25 + rng() % 8 : (newest += 1));
+      ASSERT_TRUE(p.ok()) << p.status().ToString();
+      perceptions.push_back(*p);
+    }
+  }
+  EXPECT_GT(pairs_seen, 20u) << "the boxes must stand in the relations for the test to mean much";
+}
+
 }  // namespace
 }  // namespace somkb::reason
