@@ -57,10 +57,13 @@ Status Client::SendRaw(std::string_view bytes) {
 
 Result<std::string> Client::ReadLine() {
   for (;;) {
-    size_t nl = buf_.find('\n', off_);
+    // Only what arrived since the last look is searched: a reply line of a
+    // megabyte comes in many reads.
+    size_t nl = buf_.find('\n', off_ + scanned_);
     if (nl != std::string::npos) {
       std::string line = buf_.substr(off_, nl - off_);
       off_ = nl + 1;
+      scanned_ = 0;
       if (off_ == buf_.size()) {
         buf_.clear();
         off_ = 0;
@@ -71,6 +74,7 @@ Result<std::string> Client::ReadLine() {
       buf_.erase(0, off_);
       off_ = 0;
     }
+    scanned_ = buf_.size();
     char tmp[1 << 16];
     ssize_t n = recv(fd_, tmp, sizeof tmp, 0);
     if (n > 0) {
@@ -141,6 +145,34 @@ Result<uint64_t> Client::Ask(
       if (want) want = on_solution(reply["solution"]);
       continue;
     }
+    if (reply.contains("error")) return ErrorStatus(reply);
+    if (reply.contains("done")) return reply.value("count", seen);
+  }
+}
+
+Result<uint64_t> Client::AskRaw(const AskRequest& ask,
+                                const std::function<bool(std::string_view)>& on_solution_line) {
+  uint64_t id = next_id_++;
+  SOMKB_RETURN_IF_ERROR(SendRaw(EncodeAsk(id, ask)));
+  // The server writes a solution line's start this way (AppendSolutionStart).
+  std::string start;
+  AppendSolutionStart(json(id), &start);
+  bool want = true;
+  uint64_t seen = 0;
+  for (;;) {
+    SOMKB_ASSIGN_OR_RETURN(std::string line, ReadLine());
+    if (line.compare(0, start.size(), start) == 0) {
+      ++seen;
+      if (want) want = on_solution_line(line);
+      continue;
+    }
+    json reply;
+    try {
+      reply = json::parse(line);
+    } catch (const std::exception& e) {
+      return InternalError(std::string("the server sent a line that is not JSON: ") + e.what());
+    }
+    if (!reply.is_object()) return InternalError("the server sent a reply that is not an object");
     if (reply.contains("error")) return ErrorStatus(reply);
     if (reply.contains("done")) return reply.value("count", seen);
   }

@@ -17,6 +17,28 @@ class KbCursor : public AskCursor {
   KbCursor(std::unique_ptr<reason::Answers> answers, bool text)
       : answers_(std::move(answers)), text_(text) {}
 
+  Result<bool> NextJson(std::string* out) override {
+    reason::Solution sol;
+    SOMKB_ASSIGN_OR_RETURN(bool more, answers_->Next(&sol));
+    if (!more) return false;
+    out->push_back('{');
+    bool first = true;
+    for (const auto& b : sol.bindings) {
+      if (text_ && b.value.kind == reason::Value::Kind::kVariable) continue;
+      if (!first) out->push_back(',');
+      first = false;
+      AppendJsonString(b.name, out);
+      out->push_back(':');
+      if (text_) {
+        AppendJsonString(b.value.ToText(), out);
+      } else {
+        AppendValueJson(b.value, out);
+      }
+    }
+    out->push_back('}');
+    return true;
+  }
+
   Result<bool> Next(Bindings* out) override {
     reason::Solution sol;
     SOMKB_ASSIGN_OR_RETURN(bool more, answers_->Next(&sol));
@@ -99,6 +121,78 @@ json ValueToJson(const reason::Value& v) {
     }
   }
   return nullptr;
+}
+
+void AppendValueJson(const reason::Value& v, std::string* out) {
+  using K = reason::Value::Kind;
+  auto list = [&](const std::vector<reason::Value>& items) {
+    out->push_back('[');
+    for (size_t i = 0; i < items.size(); ++i) {
+      if (i > 0) out->push_back(',');
+      AppendValueJson(items[i], out);
+    }
+    out->push_back(']');
+  };
+  // Objects' keys in nlohmann's order (sorted), as ValueToJson's dump has them.
+  switch (v.kind) {
+    case K::kAtom:
+    case K::kString:
+      AppendJsonString(v.text, out);
+      return;
+    case K::kInteger:
+      out->append(std::to_string(v.integer));
+      return;
+    case K::kFloat:
+      if (!std::isfinite(v.real)) {
+        AppendJsonString(v.ToText(), out);
+      } else {
+        out->append(json(v.real).dump());
+      }
+      return;
+    case K::kVariable:
+      out->append("{\"var\":");
+      AppendJsonString(v.text, out);
+      out->push_back('}');
+      return;
+    case K::kTerm:
+      out->append("{\"term\":");
+      AppendJsonString(v.text, out);
+      out->push_back('}');
+      return;
+    case K::kList:
+      list(v.args);
+      return;
+    case K::kCompound:
+      break;
+  }
+  if (v.text == "literal" && v.args.size() == 1) {
+    const reason::Value& a = v.args[0];
+    if (a.kind == K::kCompound && a.text == "type" && a.args.size() == 2) {
+      out->append("{\"literal\":");
+      AppendValueJson(a.args[1], out);
+      out->append(",\"type\":");
+      AppendValueJson(a.args[0], out);
+      out->push_back('}');
+      return;
+    }
+    if (a.kind == K::kCompound && a.text == "lang" && a.args.size() == 2) {
+      out->append("{\"lang\":");
+      AppendValueJson(a.args[0], out);
+      out->append(",\"literal\":");
+      AppendValueJson(a.args[1], out);
+      out->push_back('}');
+      return;
+    }
+    out->append("{\"literal\":");
+    AppendValueJson(a, out);
+    out->push_back('}');
+    return;
+  }
+  out->append("{\"args\":");
+  list(v.args);
+  out->append(",\"functor\":");
+  AppendJsonString(v.text, out);
+  out->push_back('}');
 }
 
 Result<std::unique_ptr<AskCursor>> KbBackend::Ask(const AskSpec& spec) {

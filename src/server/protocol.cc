@@ -447,20 +447,46 @@ std::variant<Request, DecodeError> DecodeRequest(std::string_view line) {
   }
 }
 
-void AppendSolution(const RequestId& id, const Bindings& bindings, std::string* out) {
+void AppendJsonString(std::string_view text, std::string* out) {
+  // Printable ASCII needs no escape; anything else is left to nlohmann, so
+  // that the bytes are exactly those json(text).dump() writes.
+  for (unsigned char c : text) {
+    if (c < 0x20 || c >= 0x7f || c == '"' || c == '\\') {
+      out->append(json(std::string(text)).dump(-1, ' ', false, json::error_handler_t::replace));
+      return;
+    }
+  }
+  out->push_back('"');
+  out->append(text);
+  out->push_back('"');
+}
+
+void AppendBindings(const Bindings& bindings, std::string* out) {
   // Written by hand to keep the variables in goal order (json objects sort).
-  out->append("{\"id\":");
-  out->append(id.dump(-1, ' ', false, json::error_handler_t::replace));
-  out->append(",\"solution\":{");
+  out->push_back('{');
   bool first = true;
   for (const auto& [name, value] : bindings) {
     if (!first) out->push_back(',');
     first = false;
-    out->append(json(name).dump(-1, ' ', false, json::error_handler_t::replace));
+    AppendJsonString(name, out);
     out->push_back(':');
     out->append(value.dump(-1, ' ', false, json::error_handler_t::replace));
   }
-  out->append("}}\n");
+  out->push_back('}');
+}
+
+void AppendSolutionStart(const RequestId& id, std::string* out) {
+  out->append("{\"id\":");
+  out->append(id.dump(-1, ' ', false, json::error_handler_t::replace));
+  out->append(",\"solution\":");
+}
+
+void AppendSolutionEnd(std::string* out) { out->append("}\n"); }
+
+void AppendSolution(const RequestId& id, const Bindings& bindings, std::string* out) {
+  AppendSolutionStart(id, out);
+  AppendBindings(bindings, out);
+  AppendSolutionEnd(out);
 }
 
 void AppendDone(const RequestId& id, uint64_t count, std::string* out) {

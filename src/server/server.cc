@@ -59,6 +59,13 @@ Result<WriteResult> Backend::Import(const ImportRequest&) {
                 "with -DSOMKB_WITH_MAPPING=ON");
 }
 
+Result<bool> AskCursor::NextJson(std::string* out) {
+  Bindings bindings;
+  SOMKB_ASSIGN_OR_RETURN(bool more, Next(&bindings));
+  if (more) AppendBindings(bindings, out);
+  return more;
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -1065,7 +1072,6 @@ void Server::Impl::StartAsk(const ConnPtr& c, const RequestId& id, AskRequest as
 
 bool Server::Impl::ContinueAsk(const ConnPtr& c) {
   std::string buf;
-  Bindings bindings;
   auto finish = [&](std::optional<Status> error) {
     c->cursor.reset();
     if (error) {
@@ -1103,8 +1109,11 @@ bool Server::Impl::ContinueAsk(const ConnPtr& c) {
         }
       }
     }
-    bindings.clear();
-    auto more = c->cursor->Next(&bindings);
+    // The solution is written in place, after its line's start.
+    const size_t mark = buf.size();
+    AppendSolutionStart(c->ask_id, &buf);
+    auto more = c->cursor->NextJson(&buf);
+    if (!more.ok() || !*more) buf.resize(mark);
     if (!more.ok()) {
       if (c->cancel.load()) {
         cancelled_.fetch_add(1, std::memory_order_relaxed);
@@ -1115,7 +1124,7 @@ bool Server::Impl::ContinueAsk(const ConnPtr& c) {
     }
     if (!*more) return finish(std::nullopt);
     ++c->ask_count;
-    AppendSolution(c->ask_id, bindings, &buf);
+    AppendSolutionEnd(&buf);
   }
 }
 

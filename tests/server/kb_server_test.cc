@@ -6,7 +6,10 @@
 #include <signal.h>
 #include <sys/wait.h>
 
+#include <climits>
 #include <filesystem>
+#include <functional>
+#include <limits>
 #include <optional>
 #include <random>
 #include <set>
@@ -107,6 +110,157 @@ TEST_F(KbServerTest, ValuesAreEncodedAsDocumented) {
   EXPECT_EQ(r[0]["Z"][2], (json{{"functor", "f"}, {"args", {1, "g"}}}));
   EXPECT_TRUE(r[0]["W"].contains("var"));
   EXPECT_EQ(r[0]["A"], "http://x.org/a#b");
+}
+
+TEST(KbBackendJsonTest, ValuesWrittenInPlaceAreTheBytesOfValueToJson) {
+  // Solutions are written straight from the KB's values (AppendValueJson),
+  // not through JSON trees: the bytes must be those the trees dumped.
+  using K = reason::Value::Kind;
+  std::mt19937 rng(3);
+  const std::vector<std::string> pieces = {"a",
+                                           "http://knowrob.org/kb/knowrob.owl#Cup67",
+                                           "\"",
+                                           "\\",
+                                           "\n",
+                                           "\t",
+                                           "\x01",
+                                           "\x1f",
+                                           "\x7f",
+                                           "\xc3\xa9",
+                                           "\xe2\x82\xac",
+                                           "\xff",
+                                           "\xc3",
+                                           "",
+                                           " ",
+                                           "literal",
+                                           "type",
+                                           "lang"};
+  auto text = [&] {
+    std::string t;
+    for (int n = static_cast<int>(rng() % 4); n > 0; --n) t += pieces[rng() % pieces.size()];
+    return t;
+  };
+  std::function<reason::Value(int)> make = [&](int depth) {
+    reason::Value v;
+    const int kind = static_cast<int>(rng() % (depth > 3 ? 6 : 10));
+    switch (kind) {
+      case 0:
+        v.kind = K::kAtom;
+        v.text = text();
+        break;
+      case 1:
+        v.kind = K::kString;
+        v.text = text();
+        break;
+      case 2: {
+        v.kind = K::kInteger;
+        const int64_t ints[] = {0, -1, 42, INT64_MIN, INT64_MAX};
+        v.integer = ints[rng() % 5];
+        break;
+      }
+      case 3: {
+        v.kind = K::kFloat;
+        const double reals[] = {0.0,
+                                -0.0,
+                                2.5,
+                                0.1,
+                                1e300,
+                                -3.25e-10,
+                                1.0 / 3.0,
+                                std::numeric_limits<double>::infinity(),
+                                -std::numeric_limits<double>::infinity(),
+                                std::numeric_limits<double>::quiet_NaN()};
+        v.real = reals[rng() % 10];
+        break;
+      }
+      case 4:
+        v.kind = K::kVariable;
+        v.text = "_G" + std::to_string(rng() % 100);
+        break;
+      case 5:
+        v.kind = K::kTerm;
+        v.text = text();
+        break;
+      case 6:
+        v.kind = K::kList;
+        for (int n = static_cast<int>(rng() % 4); n > 0; --n) v.args.push_back(make(depth + 1));
+        break;
+      default: {
+        // Compounds, among them the literal forms ValueToJson special-cases.
+        v.kind = K::kCompound;
+        const int form = static_cast<int>(rng() % 4);
+        if (form == 0) {
+          v.text = "literal";
+          reason::Value inner;
+          inner.kind = K::kCompound;
+          inner.text = rng() % 2 ? "type" : "lang";
+          inner.args = {make(depth + 1), make(depth + 1)};
+          v.args = {std::move(inner)};
+        } else if (form == 1) {
+          v.text = "literal";
+          v.args = {make(depth + 1)};
+        } else {
+          v.text = form == 2 ? "-" : text();
+          for (int n = static_cast<int>(rng() % 3); n > 0; --n) v.args.push_back(make(depth + 1));
+        }
+        break;
+      }
+    }
+    return v;
+  };
+  for (int i = 0; i < 3000; ++i) {
+    const reason::Value v = make(0);
+    std::string got;
+    AppendValueJson(v, &got);
+    ASSERT_EQ(got, ValueToJson(v).dump(-1, ' ', false, json::error_handler_t::replace))
+        << "value " << i << ": " << v.ToText();
+  }
+}
+
+TEST_F(KbServerTest, AllPairsOverTheSocketEqualTheKbsAnswer) {
+  // 40 nested boxes: 780 pairs or more, a solution line longer than one read.
+  for (int i = 0; i < 40; ++i) {
+    const std::string obj = "http://knowrob.org/kb/knowrob.owl#Nested" + std::to_string(i);
+    const double s = 1.0 - 0.02 * i;
+    ASSERT_TRUE(kb_->Record([&](som::Writer& w) { return w.Dimensions(obj, s, s, s); }).ok());
+    ASSERT_TRUE(
+        kb_->Perceive(obj, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}, 1000 + i).ok());
+  }
+  const std::string q = "findall(X-Y, holds(in_ContGeneric(X, Y)), L), length(L, N)";
+  auto want = kb_->AskAll(q);
+  ASSERT_TRUE(want.ok()) << want.status();
+  ASSERT_EQ(want->size(), 1u);
+  ASSERT_EQ((*want)[0].bindings.size(), 4u);  // X, Y, L, N
+  const reason::Value& list = (*want)[0].bindings[2].value;
+  const int64_t count = (*want)[0].bindings[3].value.integer;
+  EXPECT_GE(count, 780) << "every smaller box is in every larger one (and more within the margin)";
+  for (int round = 0; round < 2; ++round) {  // the second from the kept pairs
+    std::vector<json> got = Ask(q);
+    ASSERT_EQ(got.size(), 1u);
+    EXPECT_GT(got[0]["L"].dump().size(), size_t{1} << 16);
+    EXPECT_EQ(got[0]["L"], ValueToJson(list));
+    EXPECT_EQ(got[0]["N"], count);
+    std::vector<json> text = Ask(q, nullptr, true);
+    ASSERT_EQ(text.size(), 1u);
+    EXPECT_EQ(text[0]["L"], list.ToText());
+    // Unparsed, the same line.
+    AskRequest a;
+    a.query = q;
+    std::vector<std::string> lines;
+    auto n = client_->AskRaw(a, [&](std::string_view line) {
+      lines.emplace_back(line);
+      return true;
+    });
+    ASSERT_TRUE(n.ok()) << n.status();
+    EXPECT_EQ(*n, 1u);
+    ASSERT_EQ(lines.size(), 1u);
+    EXPECT_EQ(json::parse(lines[0])["solution"], got[0]);
+  }
+  // An error ends a raw ask as it ends a parsed one.
+  AskRequest bad;
+  bad.query = "no_such_predicate_here(X)";
+  auto n = client_->AskRaw(bad, [](std::string_view) { return true; });
+  EXPECT_FALSE(n.ok());
 }
 
 TEST_F(KbServerTest, TellTriplesAndClausesThenAsk) {

@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "somkb/base/result.h"
 #include "somkb/base/status.h"
@@ -51,6 +52,12 @@ class AskCursor {
   // there are no more, or an error (DeadlineExceeded, ResourceExhausted,
   // Cancelled, or a Prolog exception) that ends the ask.
   virtual Result<bool> Next(Bindings* out) = 0;
+  // The same, written as the solution's JSON object ({"X":...}, variables in
+  // goal order, the bytes AppendSolution writes) appended to *out; nothing
+  // appended when it returns false or an error. The default writes Next()'s
+  // bindings; a backend may write its own values without building JSON
+  // trees (a solution can be a list of thousands of pairs).
+  virtual Result<bool> NextJson(std::string* out);
 };
 
 // What a write op did: `count` triples/clauses added or removed, and extra

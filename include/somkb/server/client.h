@@ -34,6 +34,13 @@ class Client {
   Result<uint64_t> Ask(const AskRequest& ask,
                        const std::function<bool(const nlohmann::ordered_json&)>& on_solution);
 
+  // The same, with each solution handed over as its reply line's text,
+  // unparsed ({"id":N,"solution":{...}}): for a client that stores or
+  // forwards answers, or reads them its own way (a solution can be a
+  // megabyte of pairs). Only done and error lines are parsed.
+  Result<uint64_t> AskRaw(const AskRequest& ask,
+                          const std::function<bool(std::string_view line)>& on_solution_line);
+
   // Pull style, for the REPL: BeginAsk, then NextSolution until it returns
   // false (done) or an error. To abandon an ask, destroy the client (the
   // server cancels it) and connect again.
@@ -64,6 +71,7 @@ class Client {
   uint64_t next_id_ = 1;
   std::string buf_;
   size_t off_ = 0;
+  size_t scanned_ = 0;  // bytes of buf_ from off_ known to hold no '\n'
 };
 
 }  // namespace somkb::server

@@ -44,5 +44,7 @@ class KbBackend : public Backend {
 
 // A solution value as protocol JSON (protocol.h "Values in solutions").
 nlohmann::json ValueToJson(const reason::Value& value);
+// The same, written straight to `out`: the bytes of ValueToJson(value).dump().
+void AppendValueJson(const reason::Value& value, std::string* out);
 
 }  // namespace somkb::server

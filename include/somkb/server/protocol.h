@@ -282,6 +282,14 @@ using Bindings = std::vector<std::pair<std::string, nlohmann::json>>;
 // Reply lines, each ending in '\n'. They are appended to `out` so a writer
 // can batch them without copies.
 void AppendSolution(const RequestId& id, const Bindings& bindings, std::string* out);
+// The same line in parts, for a solution object written in place
+// (AskCursor::NextJson): AppendSolutionStart, the object, AppendSolutionEnd.
+void AppendSolutionStart(const RequestId& id, std::string* out);
+void AppendSolutionEnd(std::string* out);
+// {"X":...,"Y":...}: the bindings object of a solution line.
+void AppendBindings(const Bindings& bindings, std::string* out);
+// A string as JSON (as nlohmann's dump(): UTF-8 kept, invalid bytes as U+FFFD).
+void AppendJsonString(std::string_view text, std::string* out);
 void AppendDone(const RequestId& id, uint64_t count, std::string* out);
 void AppendDoneWith(const RequestId& id,
                     std::string_view key,

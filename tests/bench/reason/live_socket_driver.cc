@@ -10,7 +10,11 @@
 //    it sees the new perception (tell-to-visible = ack + that ask);
 //  - --clients clients asking, in turn, the paper query and
 //    holds(in_ContGeneric(Obj, B)) of a random object, and every
-//    --pairs-every-th ask all pairs holds(in_ContGeneric(X, Y)).
+//    --pairs-every-th ask all pairs holds(in_ContGeneric(X, Y)) (timed until
+//    its reply line is here, unparsed; the client's JSON parse of the line
+//    is printed apart: it is the client's cost, not the KB's).
+// Figures per kind of ask (paper query, one object's containers, all pairs),
+// after a tell and between tells, and the first two joined as before.
 // A client's ask is "after a tell" when some tell was acknowledged since its
 // previous ask started, else "between tells". Clients ask back to back
 // (a closed loop: with more clients than cores an ask waits for the asks
@@ -24,10 +28,12 @@
 //        [--slow-ask-ms 5] [--memory]
 #include <fcntl.h>
 #include <stdlib.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -55,11 +61,28 @@ constexpr const char* kPaperQuery =
     "knowrob:openingTrajectory, Traj), "
     "findall(P, rdf_has(Traj, knowrob:pointOnTrajectory, P), Points).";
 
+// The kinds of asks the clients send, printed apart.
+enum Kind : size_t { kPaper, kHoldsOne, kAllPairs, kKinds };
+constexpr const char* kKindNames[kKinds] = {"paper query", "holds(in_ContGeneric(O, B))",
+                                            "all pairs"};
+
 double Percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
   size_t i = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())));
   return v[i];
+}
+
+// CPU time of the calling thread / of the whole process, in milliseconds.
+double ThreadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+double ProcessCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 
 double Ms(Clock::time_point t0) {
@@ -68,7 +91,7 @@ double Ms(Clock::time_point t0) {
 
 void Print(const char* what, const std::vector<double>& v) {
   std::printf(
-      "%-34s n %7zu  p50 %8.3f ms  p99 %8.3f ms  max %8.3f ms  over 5 ms %zu\n", what, v.size(),
+      "%-44s n %7zu  p50 %8.3f ms  p99 %8.3f ms  max %8.3f ms  over 5 ms %zu\n", what, v.size(),
       Percentile(v, 0.5), Percentile(v, 0.99),
       v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()),
       static_cast<size_t>(std::count_if(v.begin(), v.end(), [](double x) { return x > 5; })));
@@ -142,7 +165,12 @@ int main(int argc, char** argv) {
     std::atomic<uint64_t> acks{0};
     std::atomic<int> errors{0};
     std::mutex mu;
-    std::vector<double> tell_ms, visible_ms, after_ms, between_ms, pairs_ms, floor_ms;
+    std::vector<double> tell_ms, visible_ms, floor_ms, pairs_parse_ms;
+    // Per query kind, after a tell [0] and between tells [1].
+    std::array<std::array<std::vector<double>, 2>, kKinds> asked;
+    size_t pairs_bytes = 0;
+    double clients_cpu_ms = 0, parse_cpu_ms = 0;
+    const double cpu0 = ProcessCpuMs();
     auto fail = [&](const char* what, const somkb::Status& s) {
       if (errors++ < 5) std::fprintf(stderr, "%s: %s\n", what, s.ToString().c_str());
     };
@@ -211,7 +239,10 @@ int main(int argc, char** argv) {
         auto c = Client::Connect(o.socket_path);
         if (!c.ok()) return fail("connect", c.status());
         std::mt19937 rng(static_cast<unsigned>(k));
-        std::vector<double> mine_after, mine_between, mine_pairs;
+        std::array<std::array<std::vector<double>, 2>, kKinds> mine;
+        std::vector<double> mine_parse;
+        size_t mine_bytes = 0;
+        double mine_cpu = -ThreadCpuMs(), mine_parse_cpu = 0;
         uint64_t seen_acks = acks.load();
         // Paced clients start spread over one period, not all at once.
         auto next = Clock::now() +
@@ -229,32 +260,56 @@ int main(int argc, char** argv) {
           const bool pairs =
               pairs_every > 0 &&
               (i + k * pairs_every / std::max(clients, 1)) % pairs_every == pairs_every - 1;
+          const Kind kind = pairs ? kAllPairs : i % 2 == 0 ? kPaper : kHoldsOne;
           if (pairs) {
             req.query = "findall(X-Y, holds(in_ContGeneric(X, Y)), L), length(L, N)";
-          } else if (i % 2 == 0) {
+          } else if (kind == kPaper) {
             req.query = kPaperQuery;
           } else {
             req.query = "holds(in_ContGeneric('" + objects[rng() % objects.size()] + "', B))";
           }
           const uint64_t now_acks = acks.load();
           auto t0 = Clock::now();
-          auto n = (*c)->Ask(req, [](const nlohmann::ordered_json&) { return true; });
+          std::string line;
+          // All pairs: the time until the whole reply is here; the client's
+          // own JSON parse of it is timed apart (it is no cost of the KB).
+          auto n = pairs ? (*c)->AskRaw(req,
+                                        [&](std::string_view l) {
+                                          line = l;
+                                          return true;
+                                        })
+                         : (*c)->Ask(req, [](const nlohmann::ordered_json&) { return true; });
           const double ms = Ms(t0);
           if (!n.ok()) return fail("ask", n.status());
+          mine[kind][now_acks != seen_acks ? 0 : 1].push_back(ms);
           if (pairs) {
-            mine_pairs.push_back(ms);
-          } else {
-            (now_acks != seen_acks ? mine_after : mine_between).push_back(ms);
+            auto p0 = Clock::now();
+            const double c0 = ThreadCpuMs();
+            auto parsed = nlohmann::ordered_json::parse(line, nullptr, false);
+            mine_parse_cpu += ThreadCpuMs() - c0;
+            mine_parse.push_back(Ms(p0));
+            mine_bytes += line.size();
+            if (parsed.is_discarded() || !parsed["solution"]["N"].is_number()) {
+              fail("all pairs", somkb::InternalError("the reply is not a solution with N"));
+            }
           }
           seen_acks = now_acks;
         }
+        mine_cpu += ThreadCpuMs();
         std::lock_guard<std::mutex> lock(mu);
-        after_ms.insert(after_ms.end(), mine_after.begin(), mine_after.end());
-        between_ms.insert(between_ms.end(), mine_between.begin(), mine_between.end());
-        pairs_ms.insert(pairs_ms.end(), mine_pairs.begin(), mine_pairs.end());
+        clients_cpu_ms += mine_cpu;
+        parse_cpu_ms += mine_parse_cpu;
+        for (size_t q = 0; q < kKinds; ++q) {
+          for (size_t w = 0; w < 2; ++w) {
+            asked[q][w].insert(asked[q][w].end(), mine[q][w].begin(), mine[q][w].end());
+          }
+        }
+        pairs_parse_ms.insert(pairs_parse_ms.end(), mine_parse.begin(), mine_parse.end());
+        pairs_bytes += mine_bytes;
       });
     }
     for (auto& t : threads) t.join();
+    const double process_cpu_ms = ProcessCpuMs() - cpu0;
     (*server)->RequestStop();
     (void)(*server)->Wait();
     std::printf(
@@ -265,9 +320,28 @@ int main(int argc, char** argv) {
         ask_hz > 0 ? (std::to_string(ask_hz) + " Hz each").c_str() : "back to back");
     Print("tell (perceive, acknowledged)", tell_ms);
     Print("tell to visible (ack + ask)", visible_ms);
-    Print("ask right after a tell", after_ms);
-    Print("ask between tells", between_ms);
-    Print("all pairs holds (findall)", pairs_ms);
+    auto joined = [&](size_t w, bool with_pairs) {
+      std::vector<double> all;
+      for (size_t q = 0; q < kKinds; ++q) {
+        if (q == kAllPairs && !with_pairs) continue;
+        all.insert(all.end(), asked[q][w].begin(), asked[q][w].end());
+      }
+      return all;
+    };
+    Print("ask right after a tell", joined(0, false));
+    Print("ask between tells", joined(1, false));
+    for (size_t q = 0; q < kKinds; ++q) {
+      Print(("  " + std::string(kKindNames[q]) + ", after a tell").c_str(), asked[q][0]);
+      Print(("  " + std::string(kKindNames[q]) + ", between tells").c_str(), asked[q][1]);
+    }
+    std::vector<double> pairs_ms = asked[kAllPairs][0];
+    pairs_ms.insert(pairs_ms.end(), asked[kAllPairs][1].begin(), asked[kAllPairs][1].end());
+    Print("all pairs holds (reply received)", pairs_ms);
+    Print("  client's JSON parse of it", pairs_parse_ms);
+    if (!pairs_ms.empty()) {
+      std::printf("all pairs reply: %.0f kB\n",
+                  static_cast<double>(pairs_bytes) / 1e3 / static_cast<double>(pairs_ms.size()));
+    }
     if (!floor_ms.empty()) {
       Print("disk floor (4 KiB + fdatasync)", floor_ms);
       std::printf(
@@ -277,9 +351,23 @@ int main(int argc, char** argv) {
           Percentile(tell_ms, 0.99) - Percentile(floor_ms, 0.99),
           Percentile(visible_ms, 0.99) - Percentile(floor_ms, 0.99));
     }
-    const double asks = static_cast<double>(after_ms.size() + between_ms.size() + pairs_ms.size());
-    std::printf("asks/s %.0f, tells/s %.1f, errors %d\n", asks / seconds,
-                static_cast<double>(tell_ms.size()) / seconds, errors.load());
+    const double asks = static_cast<double>(joined(0, true).size() + joined(1, true).size());
+    std::printf("asks/s %.0f (", asks / seconds);
+    for (size_t q = 0; q < kKinds; ++q) {
+      std::printf("%s%s %.0f", q > 0 ? ", " : "", kKindNames[q],
+                  static_cast<double>(asked[q][0].size() + asked[q][1].size()) / seconds);
+    }
+    std::printf("), tells/s %.1f, errors %d\n", static_cast<double>(tell_ms.size()) / seconds,
+                errors.load());
+    // On a loaded machine wall times include waiting for a core; CPU does not.
+    // With only asking clients (--robots 0) the process's CPU minus theirs is
+    // the server's.
+    std::printf(
+        "CPU per ask: process %.3f ms, of it the asking clients' own %.3f ms (their JSON parse "
+        "of all pairs %.3f ms per all-pairs ask); the rest (server, robots) %.3f ms\n",
+        process_cpu_ms / std::max(asks, 1.0), clients_cpu_ms / std::max(asks, 1.0),
+        parse_cpu_ms / std::max<double>(1, static_cast<double>(pairs_ms.size())),
+        (process_cpu_ms - clients_cpu_ms) / std::max(asks, 1.0));
     rc = errors.load() == 0 ? 0 : 1;
   }
   std::error_code ec;
