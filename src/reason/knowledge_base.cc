@@ -458,6 +458,12 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
       if (derived_ && publishing_.load() > 0 && derived_->version() < snap.version()) {
         return {derived_->snapshot(), derived_};
       }
+      // A write published a newer version since the snapshot was taken: the
+      // ask starts from that one (DerivedFor would build the older version
+      // from scratch, as it is no step forward from the newest).
+      if (derived_ && derived_->version() > snap.version()) {
+        return {derived_->snapshot(), derived_};
+      }
     }
     auto d = DerivedFor(snap);
     return {std::move(snap), std::move(d)};
@@ -506,7 +512,14 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
     ~PublishingScope() { --kb->publishing_; }
     KnowledgeBaseImpl* kb;
   };
-  void Publish() { (void)DerivedFor(store_->GetSnapshot()); }
+  // Writers that synced together publish one after the other: the first
+  // steps the derived state over all their commits, the others find their
+  // version done instead of making the same step at once (on two cores, ten
+  // tellers' duplicate steps delayed every ack).
+  void Publish() {
+    std::lock_guard<std::mutex> step(publish_mu_);
+    (void)DerivedFor(store_->GetSnapshot());
+  }
 
   static std::string StripFinalDot(std::string_view goal) {
     std::string g(goal);
@@ -553,6 +566,7 @@ class KnowledgeBaseImpl final : public KnowledgeBase, public internal::KbImpl {
   mutable std::mutex derived_mu_;
   mutable std::shared_ptr<const Derived> derived_;
   std::atomic<int> publishing_{0};
+  std::mutex publish_mu_;  // one Publish() step at a time (see there)
   std::mutex write_mu_;
 };
 
