@@ -4,6 +4,10 @@
 # HTTP server with the map page (cpp-httplib; three.js from tools/web).
 find_library(SOMKB_READLINE_LIBRARY readline REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# The page's lighter .glb (page_glb.cc): its PNG atlas read by libpng and
+# written again by libjpeg(-turbo).
+pkg_check_modules(SOMKB_PNG REQUIRED IMPORTED_TARGET libpng)
+pkg_check_modules(SOMKB_JPEG REQUIRED IMPORTED_TARGET libjpeg)
 somkb_add_library(server_core
   SRCS protocol.cc server.cc client.cc
   DEPS somkb::base nlohmann_json::nlohmann_json Threads::Threads)
@@ -60,6 +64,7 @@ add_custom_command(
   VERBATIM)
 
 somkb_add_library(server
-  SRCS kb_backend.cc repl.cc map_view.cc http_server.cc "${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc"
+  SRCS kb_backend.cc repl.cc map_view.cc http_server.cc page_glb.cc
+       "${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc"
   DEPS somkb::server_core somkb::reason
-  PRIVATE_DEPS ${SOMKB_READLINE_LIBRARY} PkgConfig::HTTPLIB)
+  PRIVATE_DEPS ${SOMKB_READLINE_LIBRARY} PkgConfig::HTTPLIB PkgConfig::SOMKB_PNG PkgConfig::SOMKB_JPEG)

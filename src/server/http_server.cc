@@ -6,9 +6,12 @@
 
 #include <atomic>
 #include <cmath>
+#include <condition_variable>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <future>
+#include <map>
 #include <mutex>
 #include <random>
 #include <sstream>
@@ -17,6 +20,7 @@
 #include <vector>
 
 #include "somkb/server/map_view.h"
+#include "somkb/server/page_glb.h"
 #include "somkb/server/web_assets.h"
 
 namespace somkb::server {
@@ -102,6 +106,30 @@ std::string ContentTypeOf(const std::string& path) {
   return "application/octet-stream";
 }
 
+bool IsGlb(const std::string& path) { return std::filesystem::path(path).extension() == ".glb"; }
+
+// A map file's bytes as read once (or the page's lighter .glb made from
+// them), shared by every reply that sends them; `note` says how the page's
+// .glb was made (or why the file is sent as it is).
+struct Bytes {
+  Status status = Status::Ok();
+  std::shared_ptr<const std::string> data;
+  std::string note;
+};
+
+// A reply of `bytes` with its length and without a copy.
+void SendBytes(httplib::Response& res,
+               std::shared_ptr<const std::string> bytes,
+               const std::string& type) {
+  if (bytes->empty()) return res.set_content("", type);
+  const size_t size = bytes->size();
+  res.set_content_provider(
+      size, type,
+      [bytes = std::move(bytes)](size_t offset, size_t length, httplib::DataSink& sink) {
+        return sink.write(bytes->data() + offset, length);
+      });
+}
+
 // One streamed ask: the cursor and the state its chunks carry on.
 struct AskStream {
   std::atomic<bool> cancel{false};
@@ -131,6 +159,7 @@ std::string HttpOptions::Validate() const {
            "(a token is then required) or use 127.0.0.1";
   if (threads < 2) return "the HTTP server needs at least 2 threads";
   if (default_timeout_ms == 0 || max_timeout_ms == 0) return "timeouts must be > 0 ms";
+  if (page_max_texels == 0) return "page_max_texels must be > 0";
   return {};
 }
 
@@ -141,6 +170,7 @@ class HttpServer::Impl {
     limits_.timeout = std::chrono::milliseconds(opt_.default_timeout_ms);
     limits_.max_inferences = opt_.max_inferences;
     limits_.max_memory_bytes = opt_.max_memory_bytes;
+    page_glb_.max_texels = opt_.page_max_texels;
   }
 
   Status Bind() {
@@ -181,12 +211,21 @@ class HttpServer::Impl {
                        "pick another port (or 0 for any free one)");
       port_ = opt_.port;
     }
+    prep_ = std::thread([this] { Prepare(); });
     thread_ = std::thread([this] { http_.listen_after_bind(); });
     return Status::Ok();
   }
 
   void Stop() {
     std::lock_guard<std::mutex> lock(stop_mu_);
+    if (prep_.joinable()) {
+      {
+        std::lock_guard<std::mutex> l(prep_mu_);
+        prep_stop_ = true;
+      }
+      prep_cv_.notify_all();
+      prep_.join();
+    }
     if (!thread_.joinable()) return;
     http_.stop();
     thread_.join();
@@ -279,9 +318,24 @@ class HttpServer::Impl {
       std::vector<MapFile> files;
       auto summary = MapSummary(*backend_, limits_, &files);
       if (!summary.ok()) return ReplyStatus(res, summary.status());
+      // The page asks for this first (index.html, before its script has
+      // loaded): the lighter .glb it fetches next is made meanwhile.
+      std::vector<std::string> glbs;
+      for (size_t i = 0; i < files.size(); ++i) {
+        if (!IsGlb(files[i].path)) continue;
+        (*summary)["files"][i]["page_url"] = "/map/files/" + std::to_string(i) + "/page.glb";
+        glbs.push_back(files[i].path);
+      }
       {
         std::lock_guard<std::mutex> lock(files_mu_);
         files_ = std::move(files);
+      }
+      if (!glbs.empty()) {
+        {
+          std::lock_guard<std::mutex> lock(prep_mu_);
+          prep_queue_.insert(prep_queue_.end(), glbs.begin(), glbs.end());
+        }
+        prep_cv_.notify_all();
       }
       res.set_content(summary->dump(), kJson);
     });
@@ -301,35 +355,27 @@ class HttpServer::Impl {
       res.set_content(objects->dump(), kJson);
     });
     http_.Get(R"(/map/files/(\d+))", [this](const httplib::Request& req, httplib::Response& res) {
-      size_t n = std::stoul(req.matches[1]);
       MapFile f;
-      {
-        std::lock_guard<std::mutex> lock(files_mu_);
-        if (files_.empty()) {
-          // The page asks /api/map first; a direct link still works.
-          std::vector<MapFile> files;
-          auto summary = MapSummary(*backend_, limits_, &files);
-          if (!summary.ok()) return ReplyStatus(res, summary.status());
-          files_ = std::move(files);
-        }
-        if (n >= files_.size())
-          return Reply(res, 404, ErrorCode::kNotFound,
-                       "no map file " + std::to_string(n) + ": see /api/map for the files");
-        f = files_[n];
-      }
-      std::filesystem::path p(f.path);
-      std::error_code ec;
-      if (p.is_relative() && !opt_.base_dir.empty() && !std::filesystem::exists(p, ec))
-        p = std::filesystem::path(opt_.base_dir) / p;
-      std::ifstream in(p, std::ios::binary);
-      if (!in)
-        return Reply(res, 404, ErrorCode::kNotFound,
-                     "the map file " + p.string() + " named by <" + f.map +
-                         "> cannot be read: re-run the import or fix the path in the KB");
-      std::ostringstream data;
-      data << in.rdbuf();
-      res.set_content(data.str(), ContentTypeOf(p.string()));
+      if (!FileAt(req.matches[1], res, &f)) return;
+      Bytes b = Original(f.path);
+      if (!b.status.ok()) return FileError(res, f, b.status);
+      SendBytes(res, b.data, ContentTypeOf(f.path));
     });
+    // The file the page draws: for a .glb, its lighter copy (page_glb.h).
+    http_.Get(R"(/map/files/(\d+)/page\.glb)",
+              [this](const httplib::Request& req, httplib::Response& res) {
+                MapFile f;
+                if (!FileAt(req.matches[1], res, &f)) return;
+                if (!IsGlb(f.path))
+                  return Reply(res, 404, ErrorCode::kNotFound,
+                               "map file " + std::string(req.matches[1]) +
+                                   " is not a .glb: the page loads it from /map/files/N");
+                Bytes b = ForPage(f.path);
+                if (!b.status.ok()) return FileError(res, f, b.status);
+                res.set_header("X-Somkb-Page-Glb", b.note);
+                res.set_header("Cache-Control", "no-cache");
+                SendBytes(res, b.data, "model/gltf-binary");
+              });
     http_.Get("/api/stats", [this](const httplib::Request&, httplib::Response& res) {
       auto stats = backend_->Stats();
       if (!stats.ok()) return ReplyStatus(res, stats.status());
@@ -339,6 +385,130 @@ class HttpServer::Impl {
                [this](const httplib::Request& req, httplib::Response& res) { Ask(req, res); });
     http_.Post("/api/tell",
                [this](const httplib::Request& req, httplib::Response& res) { TellOp(req, res); });
+  }
+
+  // The Nth file of the map summary into *f, or a 404 reply and false.
+  bool FileAt(const std::string& index, httplib::Response& res, MapFile* f) {
+    const size_t n = std::stoul(index);
+    std::lock_guard<std::mutex> lock(files_mu_);
+    if (files_.empty()) {
+      // The page asks /api/map first; a direct link still works.
+      std::vector<MapFile> files;
+      auto summary = MapSummary(*backend_, limits_, &files);
+      if (!summary.ok()) {
+        ReplyStatus(res, summary.status());
+        return false;
+      }
+      files_ = std::move(files);
+    }
+    if (n >= files_.size()) {
+      Reply(res, 404, ErrorCode::kNotFound,
+            "no map file " + index + ": see /api/map for the files");
+      return false;
+    }
+    *f = files_[n];
+    return true;
+  }
+
+  static void FileError(httplib::Response& res, const MapFile& f, const Status& st) {
+    Reply(
+        res, 404, ErrorCode::kNotFound,
+        st.message() + " (named by <" + f.map + ">): re-run the import or fix the path in the KB");
+  }
+
+  std::filesystem::path Resolve(const std::string& path) const {
+    std::filesystem::path p(path);
+    std::error_code ec;
+    if (p.is_relative() && !opt_.base_dir.empty() && !std::filesystem::exists(p, ec))
+      p = std::filesystem::path(opt_.base_dir) / p;
+    return p;
+  }
+
+  // The file's size and modification time: a file rewritten since (a new
+  // import) is read again.
+  static std::string Stamp(const std::filesystem::path& p) {
+    std::error_code ec1, ec2;
+    auto size = std::filesystem::file_size(p, ec1);
+    auto time = std::filesystem::last_write_time(p, ec2);
+    if (ec1 || ec2) return "missing";
+    return std::to_string(size) + "@" + std::to_string(time.time_since_epoch().count());
+  }
+
+  // The value cached under `key` for the file's current stamp, made by
+  // `make` once (callers asking meanwhile wait for it).
+  template <typename Make>
+  Bytes Cached(const std::string& key, const std::string& stamp, Make make) {
+    std::promise<Bytes> promise;
+    std::shared_future<Bytes> value;
+    bool mine = false;
+    {
+      std::lock_guard<std::mutex> lock(cache_mu_);
+      auto& e = cache_[key];
+      if (e.first != stamp || !e.second.valid()) {
+        e.first = stamp;
+        e.second = promise.get_future().share();
+        mine = true;
+      }
+      value = e.second;
+    }
+    if (mine) promise.set_value(make());
+    return value.get();
+  }
+
+  Bytes Original(const std::string& path) {
+    const std::filesystem::path p = Resolve(path);
+    return Cached("file " + p.string(), Stamp(p), [&p] {
+      Bytes b;
+      std::ifstream in(p, std::ios::binary);
+      std::error_code ec;
+      const auto size = std::filesystem::file_size(p, ec);
+      if (!in || ec) {
+        b.status = NotFoundError("the map file " + p.string() + " cannot be read");
+        return b;
+      }
+      auto data = std::make_shared<std::string>(size, '\0');
+      if (!in.read(data->data(), static_cast<std::streamsize>(size))) {
+        b.status = IOError("the map file " + p.string() + " cannot be read to its end");
+        return b;
+      }
+      b.data = std::move(data);
+      return b;
+    });
+  }
+
+  Bytes ForPage(const std::string& path) {
+    const std::filesystem::path p = Resolve(path);
+    return Cached("page " + p.string(), Stamp(p), [this, &path] {
+      Bytes b = Original(path);
+      if (!b.status.ok()) return b;
+      PageGlbStats stats;
+      auto light = PageGlb(*b.data, page_glb_, &stats);
+      if (!light.ok()) {
+        // Served as it is: the page draws it as any glb, only slower.
+        b.note = "as it is: " + light.status().message();
+        return b;
+      }
+      b.note = "lighter: " + std::to_string(stats.images_reencoded) + " PNG as JPEG, " +
+               std::to_string(stats.normals_dropped) + " normals dropped, " +
+               std::to_string(b.data->size()) + " -> " + std::to_string(light->size()) + " bytes";
+      b.data = std::make_shared<const std::string>(std::move(light).value());
+      return b;
+    });
+  }
+
+  // Makes the page's .glbs that /api/map named, one after the other.
+  void Prepare() {
+    for (;;) {
+      std::string path;
+      {
+        std::unique_lock<std::mutex> lock(prep_mu_);
+        prep_cv_.wait(lock, [this] { return prep_stop_ || !prep_queue_.empty(); });
+        if (prep_stop_) return;
+        path = std::move(prep_queue_.back());
+        prep_queue_.pop_back();
+      }
+      ForPage(path);
+    }
   }
 
   static void Reply(httplib::Response& res, int status, ErrorCode code, const std::string& why) {
@@ -512,6 +682,15 @@ class HttpServer::Impl {
   std::thread thread_;
   std::mutex stop_mu_, files_mu_, write_mu_;
   std::vector<MapFile> files_;
+  PageGlbOptions page_glb_;
+  // Map files' bytes by "file PATH" / "page PATH": the stamp read and the value.
+  std::mutex cache_mu_;
+  std::map<std::string, std::pair<std::string, std::shared_future<Bytes>>> cache_;
+  std::mutex prep_mu_;
+  std::condition_variable prep_cv_;
+  std::vector<std::string> prep_queue_;
+  bool prep_stop_ = false;
+  std::thread prep_;
 };
 
 HttpServer::HttpServer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}

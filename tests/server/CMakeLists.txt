@@ -1,8 +1,9 @@
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+pkg_check_modules(SOMKB_TEST_PNG REQUIRED IMPORTED_TARGET libpng)  # the page .glb tests' atlases
 somkb_add_test(somkb_server_test
   SRCS protocol_test.cc server_test.cc kb_server_test.cc http_server_test.cc isolation_test.cc
-       faults_test.cc writer_path_test.cc
-  DEPS somkb::server PkgConfig::HTTPLIB)
+       faults_test.cc writer_path_test.cc page_glb_test.cc
+  DEPS somkb::server PkgConfig::HTTPLIB PkgConfig::SOMKB_TEST_PNG)
 
 # somkb serve/ask/tell through the real binary (output as `somkb query`).
 if(TARGET somkb)

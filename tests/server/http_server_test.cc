@@ -13,6 +13,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "server/glb_test_util.h"
 #include "server/test_util.h"
 #include "somkb/reason/knowledge_base.h"
 #include "somkb/server/kb_backend.h"
@@ -214,6 +215,82 @@ TEST_F(HttpServerTest, MapSummaryAndTheFilesTheKbNames) {
   ASSERT_TRUE(f);
   EXPECT_EQ(f->status, 404);
   EXPECT_NE(f->body.find("re-run the import"), std::string::npos) << f->body;
+}
+
+TEST_F(HttpServerTest, ThePageGetsALighterGlbAndTheFileStaysAsItIs) {
+  TempDir dir;
+  const std::string glb = glb_test::QuadGlb(glb_test::Png(64, 48));
+  std::ofstream(dir.Sub("mesh.glb"), std::ios::binary) << glb;
+  ASSERT_TRUE(kb_->Tell(std::vector<reason::Triple>{{store::Term::Iri(Kr("DemoKitchenMap")),
+                                                     store::Term::Iri(Kr("pathToCadModel")),
+                                                     store::Term::Literal(dir.Sub("mesh.glb"))}})
+                  .ok());
+  HttpOptions o;
+  o.page_max_texels = 1000;
+  StartServer(o);
+  auto r = client_->Get("/api/map");
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body;
+  const json file = json::parse(r->body)["files"][0];
+  EXPECT_EQ(file["url"], "/map/files/0");
+  EXPECT_EQ(file["page_url"], "/map/files/0/page.glb");
+
+  // The KB's file, byte for byte, with its length.
+  auto f = client_->Get("/map/files/0");
+  ASSERT_TRUE(f);
+  EXPECT_EQ(f->status, 200);
+  EXPECT_EQ(f->body, glb);
+  EXPECT_EQ(f->get_header_value("Content-Length"), std::to_string(glb.size()));
+  EXPECT_EQ(f->get_header_value("Content-Type"), "model/gltf-binary");
+
+  // The page's: a JPEG atlas within the texel budget, no normals.
+  auto p = client_->Get("/map/files/0/page.glb");
+  ASSERT_TRUE(p);
+  ASSERT_EQ(p->status, 200) << p->body;
+  EXPECT_EQ(p->get_header_value("Content-Length"), std::to_string(p->body.size()));
+  EXPECT_EQ(p->get_header_value("X-Somkb-Page-Glb").rfind("lighter: 1 PNG as JPEG, 1 normals", 0),
+            0u)
+      << p->get_header_value("X-Somkb-Page-Glb");
+  const auto page = glb_test::ReadGlb(p->body);
+  ASSERT_TRUE(page.json.is_object());
+  EXPECT_EQ(page.json["images"][0]["mimeType"], "image/jpeg");
+  EXPECT_EQ(glb_test::JpegSize(page.View(page.json["images"][0]["bufferView"])),
+            std::make_pair(36, 27));
+  EXPECT_FALSE(page.json["meshes"][0]["primitives"][0]["attributes"].contains("NORMAL"));
+  EXPECT_LT(p->body.size(), glb.size());
+
+  // Rewritten (a new import): both are read again.
+  const std::string glb2 = glb_test::QuadGlb(glb_test::Png(20, 10));
+  std::ofstream(dir.Sub("mesh.glb"), std::ios::binary | std::ios::trunc) << glb2;
+  f = client_->Get("/map/files/0");
+  ASSERT_TRUE(f);
+  EXPECT_EQ(f->body, glb2);
+  p = client_->Get("/map/files/0/page.glb");
+  ASSERT_TRUE(p);
+  const auto page2 = glb_test::ReadGlb(p->body);
+  ASSERT_TRUE(page2.json.is_object());
+  EXPECT_EQ(glb_test::JpegSize(page2.View(page2.json["images"][0]["bufferView"])),
+            std::make_pair(20, 10));
+
+  // One the rewrite does not know: sent as it is, and the header says why.
+  const std::string draco = glb_test::QuadGlb(glb_test::Png(4, 4), "image/png",
+                                              {{"extensionsUsed", {"KHR_draco_mesh_compression"}}});
+  std::ofstream(dir.Sub("mesh.glb"), std::ios::binary | std::ios::trunc) << draco;
+  p = client_->Get("/map/files/0/page.glb");
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->status, 200);
+  EXPECT_EQ(p->body, draco);
+  EXPECT_NE(p->get_header_value("X-Somkb-Page-Glb").find("as it is"), std::string::npos);
+
+  // Only a .glb has a page copy; a file gone is a 404 that says what to do.
+  auto none = client_->Get("/map/files/1/page.glb");
+  ASSERT_TRUE(none);
+  EXPECT_EQ(none->status, 404);
+  std::filesystem::remove(dir.Sub("mesh.glb"));
+  p = client_->Get("/map/files/0/page.glb");
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->status, 404);
+  EXPECT_NE(p->body.find("re-run the import"), std::string::npos) << p->body;
 }
 
 TEST_F(HttpServerTest, MapSummaryHasTheCapturesCameraViews) {

@@ -10,6 +10,8 @@
 //   GET  /api/map               map_view.h MapSummary: maps, files, perception times
 //   GET  /api/objects[?time=T]  map_view.h MapObjects at T (seconds; default now)
 //   GET  /map/files/N           the Nth file of /api/map (only files the KB names)
+//   GET  /map/files/N/page.glb  a .glb's lighter copy for the page (page_glb.h; its
+//                               "page_url" in /api/map), made once per file version
 //   POST /api/ask               body: an ask request object ("op" and "id" optional);
 //                               reply: application/x-ndjson, one solution line each,
 //                               then the done or error line (HTTP 400 when the
@@ -49,6 +51,7 @@ struct HttpOptions {
   uint32_t max_timeout_ms = 600'000;
   uint64_t max_inferences = 0;
   uint64_t max_memory_bytes = 0;
+  size_t page_max_texels = size_t{1} << 20;  // a texture's texels at most in page.glb
 
   // Empty when usable, else what is wrong and how to fix it.
   std::string Validate() const;

@@ -9,9 +9,10 @@
 // node page_test.mjs SOMKB_EXE OUT_DIR   (the screenshot goes to OUT_DIR)
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
+import { createRequire } from 'node:module';
 import path from 'node:path';
 import {
-  browserOrReason, glb, launch, makeKitchenKb, openPage, PAPER_QUERY, serve, SKIP, stop, writePly,
+  browserOrReason, glb, launch, makeKitchenKb, openPage, PAPER_QUERY, root, serve, SKIP, stop, writePly,
 } from '../../../tools/web/harness.mjs';
 
 const [somkb, out] = process.argv.slice(2);
@@ -179,6 +180,52 @@ try {
     } finally {
       release();
       await held.close();
+    }
+  });
+
+  check("a glb mesh comes to the page lighter: a JPEG atlas it draws as it is, valid glTF", async () => {
+    // A second server whose map's mesh is a glb with a 2600x2000 PNG atlas.
+    const mesh = path.join(out, 'atlas_mesh.glb');
+    fs.writeFileSync(mesh, glb(2600, 2000));
+    const meshDb = makeKitchenKb(somkb, path.join(out, 'kb_mesh'), { mesh });
+    const second = await serve(somkb, meshDb);
+    try {
+      const summary = await (await fetch(new URL('/api/map', second.url))).json();
+      assert.equal(summary.files[0].page_url, '/map/files/0/page.glb');
+      const reply = await fetch(new URL(summary.files[0].page_url, second.url));
+      assert.equal(reply.status, 200);
+      assert.match(reply.headers.get('x-somkb-page-glb'), /^lighter: 1 PNG as JPEG/);
+      const bytes = new Uint8Array(await reply.arrayBuffer());
+      assert.equal(Number(reply.headers.get('content-length')), bytes.length);
+      assert.ok(bytes.length < fs.statSync(mesh).size, `${bytes.length} bytes, the file ${fs.statSync(mesh).size}`);
+      const validator = path.join(root, 'tools/node/node_modules/gltf-validator');
+      if (fs.existsSync(validator)) {
+        const report = await createRequire(import.meta.url)(validator).validateBytes(bytes);
+        assert.equal(report.issues.numErrors, 0, JSON.stringify(report.issues.messages.slice(0, 5)));
+      } else {
+        console.log('     (gltf-validator is not installed in tools/node: the page .glb was not validated)');
+      }
+      const { page: meshPage, errors: meshErrors } = await openPage(browser, second.url);
+      try {
+        assert.deepEqual(meshErrors, []);
+        const s = await meshPage.evaluate(() => ({
+          textures: window.somkb.state.textures, mapFrame: window.somkb.state.mapFrameMs,
+          fetched: performance.getEntriesByType('resource').map((e) => new URL(e.name).pathname),
+        }));
+        assert.ok(s.fetched.includes('/map/files/0/page.glb'), JSON.stringify(s.fetched));
+        assert.ok(!s.fetched.includes('/map/files/0'), 'the KB\'s file itself was not fetched');
+        assert.ok(s.mapFrame !== null, 'a frame with the mesh');
+        assert.equal(s.textures.length, 1);
+        const [w, h] = s.textures[0].source;
+        assert.ok(w * h <= 1 << 20 && Math.abs(w / h - 1.3) < 0.01, `the served atlas is ${w}x${h}`);
+        assert.deepEqual(s.textures[0].drawn, s.textures[0].source, 'drawn at the size it came');
+        const px = await meshPage.evaluate(() => window.somkb.nonBackgroundPixels());
+        assert.ok(px.nonBackground > px.total * 0.02, `only ${px.nonBackground} of ${px.total} pixels drawn`);
+      } finally {
+        await meshPage.close();
+      }
+    } finally {
+      await stop(second.child);
     }
   });
 

@@ -133,6 +133,7 @@ function renderNow() {
       labelsAfter();
       if (state.onFirstFrame) state.onFirstFrame();
     });
+    precompileMeshProgram();
   }
   if (state.mapFrameMs === null && mapRoot.children.length) state.mapFrameMs = performance.now();
   labelsAfter();
@@ -352,6 +353,20 @@ async function parseGltf(data, base) {
   return gltf;
 }
 
+// The program of a textured glb's surface (parseGltf's material), linked by
+// the GPU process after it has drawn the first frame, while the file is
+// parsed and its atlas decoded: the mesh's first frame then finds it made
+// (three.js shares programs by their parameters) instead of waiting for the
+// link (a large part of a second on SwiftShader) before its first draw.
+function precompileMeshProgram() {
+  const f = state.mapFile;
+  if (!f || !(f.name.endsWith('.glb') || f.name.endsWith('.gltf'))) return;
+  const standIn = new THREE.Scene();
+  standIn.add(new THREE.Mesh(new THREE.BufferGeometry(),
+    new THREE.MeshBasicMaterial({ map: new THREE.Texture(), side: THREE.DoubleSide })));
+  renderer.compile(standIn, camera);
+}
+
 // Lights only for a map file whose material is lit (a PLY mesh, a glb
 // without texture or colours): the boxes and lines do without.
 let lit = false;
@@ -364,27 +379,34 @@ function light() {
   scene.add(sun);
 }
 
-// Fetched at once, parsed only after `drawn` (the first frame with the
-// objects, drawn by the GPU): parsing megabytes on the main thread and
-// decoding the atlas would hold that frame back.
+// Fetched at once (index.html asks for it as soon as the map's summary names
+// it), parsed as it comes (the atlas decoded by the browser off the main
+// thread), drawn only after `drawn` (the first frame with the objects, drawn
+// by the GPU): uploading megabytes would hold that frame back.
 async function loadMapFile(files, drawn) {
   const file = files.find((f) => f.kind === 'mesh') || files.find((f) => f.kind === 'cloud');
   if (!file) return;
   state.mapFile = file;
-  const bytes = fetch(file.url).then(async (r) => {
-    if (!r.ok) throw new Error(file.url + ': ' + (await r.text()));
-    return r.arrayBuffer();
-  });
-  const data = await bytes;
+  // The page's lighter .glb (a JPEG atlas at the size the page draws, no
+  // normals) when the server has one; the KB's file otherwise.
+  const url = file.page_url || file.url;
+  const early = window.somkbPrefetch && window.somkbPrefetch.mapFile;
+  if (early) delete window.somkbPrefetch.mapFile;
+  const prefetchedFile = early ? await early : null;
+  const r = await (prefetchedFile && prefetchedFile.url === url ? prefetchedFile.reply : fetch(url));
+  if (!r.ok) throw new Error(url + ': ' + (await r.text()));
+  const data = await r.arrayBuffer();
   state.marks.mapBytes = performance.now();
-  await drawn;
   if (file.name.endsWith('.glb') || file.name.endsWith('.gltf')) {
     // A .gltf's other files are relative to its URL.
     const base = file.url.slice(0, file.url.lastIndexOf('/') + 1);
     const gltf = await parseGltf(file.name.endsWith('.glb') ? data : new TextDecoder().decode(data), base);
+    state.marks.mapParsed = performance.now();
+    await drawn;
     mapRoot.add(gltf.scene);
     return;
   }
+  await drawn;
   const geom = new PLYLoader().parse(data);
   if (geom.index) {
     geom.computeVertexNormals();
