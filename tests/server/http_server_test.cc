@@ -257,7 +257,8 @@ TEST_F(HttpServerTest, ThePageGetsALighterGlbAndTheFileStaysAsItIs) {
   EXPECT_EQ(glb_test::JpegSize(page.View(page.json["images"][0]["bufferView"])),
             std::make_pair(36, 27));
   EXPECT_FALSE(page.json["meshes"][0]["primitives"][0]["attributes"].contains("NORMAL"));
-  EXPECT_LT(p->body.size(), glb.size());
+  // (Smaller only for real atlases: a tiny gradient's PNG beats a JPEG's headers;
+  // tests/server/web/page_test.mjs checks a 2600x2000 one.)
 
   // Rewritten (a new import): both are read again.
   const std::string glb2 = glb_test::QuadGlb(glb_test::Png(20, 10));
