@@ -52,10 +52,7 @@ TermRef CallContext::MakeCompound(AtomId name, std::span<const TermRef> args) {
 }
 TermRef CallContext::MakeList(std::span<const TermRef> items) { return MakeList(items, MakeNil()); }
 TermRef CallContext::MakeList(std::span<const TermRef> items, TermRef tail) {
-  std::vector<Cell> cells;
-  cells.reserve(items.size());
-  for (const TermRef& a : items) cells.push_back(a.cell());
-  return TermRef(&m_->heap(), m_->NewList(cells, tail.cell()));
+  return TermRef(&m_->heap(), m_->NewList(items, tail.cell()));
 }
 TermRef CallContext::Import(const OwnedTerm& term) {
   Cell c = internal::CopyTermInto(term.cells(), term.root(), m_->heap());

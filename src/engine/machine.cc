@@ -138,27 +138,50 @@ void Machine::Close() {
   done_ = true;
 }
 
-Cell Machine::NewList(const std::vector<Cell>& items, Cell tail) {
-  if (items.empty()) return tail;
-  // One resize and a forward fill: findall/sort results are long lists.
-  const size_t n = items.size();
+// The list of cells cell(0) .. cell(n - 1), ending in `tail`.
+template <typename CellAt>
+Cell Machine::NewListOf(size_t n, CellAt cell, Cell tail) {
+  if (n == 0) return tail;
+  // One growth and a forward fill: findall/sort results are long lists.
   const uint64_t base = heap_.size();
-  heap_.resize(base + 3 * n);
+  // Grown, not resized: resize() writes every new cell once before the fill
+  // below, with no poll, and on memory not touched yet (a fresh thread's
+  // heap, the first long result of a query) that first write is where the
+  // pages are faulted in: 48 MB for a million elements, 150-250 ms with no
+  // poll on a loaded machine. The fill writes each cell once, polling.
+  heap_.Grow(3 * n);
   const Cell dot = MakeFunctorCell(Atoms().dot, 2);
   Cell* out = heap_.data() + base;
   for (size_t k = 0; k < n; ++k) {
     // A builtin's million-element result is seconds of work on a loaded
-    // machine; a poll that throws leaves cells above every choice point's
-    // heap top, dropped by the unwinding.
+    // machine. A poll that throws drops the cells not written yet (they
+    // are above every choice point's heap top, so the unwinding would too).
     if ((k & (kWorkPerPoll - 1)) == kWorkPerPoll - 1) {
-      PollWork(kWorkPerPoll);
+      try {
+        PollWork(kWorkPerPoll);
+      } catch (...) {
+        heap_.resize(base);
+        throw;
+      }
       out = heap_.data() + base;
     }
     out[3 * k] = dot;
-    out[3 * k + 1] = items[k];
+    out[3 * k + 1] = cell(k);
     out[3 * k + 2] = k + 1 < n ? MakeStrCell(base + 3 * (k + 1)) : tail;
   }
   return MakeStrCell(base);
+}
+
+Cell Machine::NewList(const std::vector<Cell>& items, Cell tail) {
+  return NewListOf(
+      items.size(), [&](size_t k) { return items[k]; }, tail);
+}
+
+Cell Machine::NewList(std::span<const TermRef> items, Cell tail) {
+  // Straight from the builtin's terms: a copy of a million cells first is
+  // 16 MB more to fault in with no poll.
+  return NewListOf(
+      items.size(), [&](size_t k) { return items[k].cell(); }, tail);
 }
 
 uint64_t Machine::PushFrame(

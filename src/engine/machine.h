@@ -26,6 +26,7 @@
 #include <memory>
 #include <ostream>
 #include <set>
+#include <span>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -196,6 +197,7 @@ class Machine {
     return MakeStrCell(base);
   }
   Cell NewList(const std::vector<Cell>& items, Cell tail);
+  Cell NewList(std::span<const TermRef> items, Cell tail);
   // Builds template t of clause c on the heap (variables in the environment at env).
   Cell BuildTemplate(const Clause& c, Cell t, uint64_t env) { return Build(c, t, env); }
   Cell Deref(Cell c) const { return internal::Deref(heap_, c); }
@@ -289,6 +291,8 @@ class Machine {
 
  private:
   friend class CallContext;
+  template <typename CellAt>
+  Cell NewListOf(size_t n, CellAt cell, Cell tail);
   bool Step();
   // Runs body goal g of clause c (environment env, cut barrier cut_b); the
   // continuation is already set to what follows it.

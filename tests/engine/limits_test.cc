@@ -13,10 +13,12 @@
 // leaves slack for a loaded machine and the sanitizer build.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -231,7 +233,7 @@ TEST_F(LimitsTest, TimeLimitHoldsWhileBuildingLongResults) {
 //    (100-400 ms for the answers of a second); now one arena per table;
 //  - the error term of a limit was built on the heap: at its capacity, a
 //    heap of hundreds of MB was copied to a fresh one (and faulted in) for a
-//    few cells. A fresh thread has no heap cached from an earlier query.
+//    few cells.
 TEST_F(LimitsTest, AQueryStoppedByItsLimitIsFreedAtOnce) {
   {
     std::ostringstream out;
@@ -253,19 +255,48 @@ TEST_F(LimitsTest, AQueryStoppedByItsLimitIsFreedAtOnce) {
                 static_cast<long long>(ms));
     EXPECT_LT(ms, 100);
   }
-  int64_t over = 0;
-  std::thread fresh([&] {
-    over = Run({"atom_codes of a 1M atom",
-                "format(atom(A), '~*c', [1000000, 0'a]), between(1, inf, _), "
-                "atom_codes(A, _), fail",
-                "time", 300}) -
-           300;
-  });
-  fresh.join();
+}
+
+// A brand-new thread has no heap cached from an earlier query and has not
+// touched the memory its first long result is built in (issue 13: a fresh
+// thread's atom_codes of a 1M atom stopped 40-158 ms past its limit; the
+// heap's growth wrote every new cell once with no poll, so the 48 MB were
+// faulted in there). Each case runs in a thread of its own and must stop
+// within 100 ms of its limit: the best of two tries, as a loaded machine can
+// stall one of them.
+TEST_F(LimitsTest, FreshThreadsStopWithin100msWhileBuildingLongResults) {
+  const LimitCase cases[] = {
+      {"atom_codes of a 1M atom",
+       "format(atom(A), '~*c', [1000000, 0'a]), between(1, inf, _), atom_codes(A, _), fail", "time",
+       300},
+      {"atom_chars of a 1M atom",
+       "format(atom(A), '~*c', [1000000, 0'a]), between(1, inf, _), atom_chars(A, _), fail", "time",
+       300},
+      {"string_codes of a 1M string",
+       "format(string(S), '~*c', [1000000, 0'a]), between(1, inf, _), string_codes(S, _), fail",
+       "time", 300},
+      {"atom_codes from a 1M list",
+       "format(atom(A), '~*c', [1000000, 0'a]), atom_codes(A, L), between(1, inf, _), "
+       "atom_codes(_, L), fail",
+       "time", 300},
+      {"length of a 1M list", "between(1, inf, _), length(_, 1000000), fail", "time", 300},
+      {"numlist of 1M", "between(1, inf, _), numlist(1, 1000000, _), fail", "time", 300},
+      {"findall of 1M", "between(1, inf, _), findall(X, between(1, 1000000, X), _), fail", "time",
+       300},
+  };
+  for (const LimitCase& k : cases) {
+    SCOPED_TRACE(k.name);
+    int64_t best = std::numeric_limits<int64_t>::max();
+    for (int attempt = 0; attempt < 2 && best >= 100; ++attempt) {
+      int64_t over = 0;
+      std::thread fresh([&] { over = Run(k) - k.timeout_ms; });
+      fresh.join();
+      best = std::min(best, over);
+    }
 #if !defined(__SANITIZE_ADDRESS__)
-  // Slack for a loaded machine; the copy of the heap alone took 200-500 ms.
-  EXPECT_LT(over, 200);
+    EXPECT_LT(best, 100) << k.name;
 #endif
+  }
 }
 
 // The memory budget counts the heap and also: findall and table stores,
