@@ -85,6 +85,7 @@ class Writer {
     Token(tmp);
   }
   bool WriteVarName(Cell t);
+  bool OperandOpensWithParen(Cell t, int prio) const;
   void WriteAtomic(Cell t);
   void WriteList(Cell t, int depth);
 
@@ -222,6 +223,46 @@ void Writer::WriteList(Cell t, int depth) {
   Raw("]");
 }
 
+// Whether compound t, written at priority `prio` and not parenthesized as a
+// whole, starts with "(": the leftmost operand down its chain of infix and
+// postfix operators is.
+bool Writer::OperandOpensWithParen(Cell t, int prio) const {
+  if (o_.ignore_ops) return false;
+  const WellKnownAtoms& A = Atoms();
+  bool top = true;
+  for (int steps = 0; steps < 10000; ++steps, top = false) {
+    t = Deref(s_, t);
+    if (t.tag == kAtom) {
+      if (top || prio >= 1200) return false;
+      const OpDef d = ops_.Lookup(AtomOf(t));
+      return d.any() && std::max({d.prefix, d.infix, d.postfix}) > prio;
+    }
+    if (t.tag != kStr) return false;
+    const Cell& f = s_[t.value];
+    const AtomId name = AtomOf(f);
+    const uint32_t arity = f.aux;
+    if ((name == A.dot && arity == 2) || (name == A.curly && arity == 1 && o_.brace_terms))
+      return false;
+    if (o_.number_vars && name == A.dollar_var && arity == 1) return false;  // a variable name
+    const OpDef d = ops_.Lookup(name);
+    if (arity == 2 && d.infix) {
+      if (d.infix > prio) return !top;
+      prio = d.infix_type == OpType::kYfx ? d.infix : d.infix - 1;
+      t = s_[t.value + 1];
+      continue;
+    }
+    if (arity == 1 && d.prefix) return !top && d.prefix > prio;
+    if (arity == 1 && d.postfix) {
+      if (d.postfix > prio) return !top;
+      prio = d.postfix_type == OpType::kYf ? d.postfix : d.postfix - 1;
+      t = s_[t.value + 1];
+      continue;
+    }
+    return false;
+  }
+  return false;
+}
+
 void Writer::Write(Cell t, int prio, int depth, bool operand) {
   // Nested (not tail-written) arguments recurse: bound the C++ stack.
   if (recursion_ >= kMaxWriteRecursion) {
@@ -334,6 +375,9 @@ void Writer::Write(Cell t, int prio, int depth, bool operand) {
           // writes it, but glued "\+(a,b)" would read back as \+/2 (and
           // "-(a:-b)" not at all): an operand above 999 needs the space.
           if (op_prio > ap && op_prio > 999) Raw(" ");
+          // Not parenthesized itself, but its text opens with a parenthesized
+          // left operand: glued, "\+(a;b)+c" reads back as +(\+(a;b), c).
+          if (op_prio <= ap && OperandOpensWithParen(arg, ap)) Raw(" ");
         }
         if (paren) closers.insert(closers.begin(), ')');
         t = s_[t.value + 1];
