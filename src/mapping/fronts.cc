@@ -209,13 +209,18 @@ void Vote(const PosedView& pv,
 
 // Registration error of a few mm blurs the 6 mm gaps between fronts when
 // every view votes into one raster, yet within one view they are crisp. So
-// each view is shifted in the plane onto the others before voting: its gap
-// and handle samples (rays through the plane, points proud of it) are
-// correlated with everyone else's, splatted into a fine raster, over a grid
+// each view is shifted in the plane onto the others before voting. Its
+// features are the edges it sees: rays through the plane beside a pixel on
+// it (a gap, the end of a front) and points proud of it beside one on it (a
+// handle, a counter's edge), each an x feature where the edge runs up and a
+// y feature where it runs along. Each axis is aligned on its own features,
+// correlated with everyone else's splatted into a fine raster, over a range
 // of shifts (groupwise, a few rounds; the median shift is removed so that
-// the consensus stays where the poses put it). Views with few such samples
-// keep their pose. Returns one shift per view; `sees` says which views have
-// any sample on the plane's raster at all.
+// the consensus stays where the poses put it): a counter top's long edge
+// along a row of fronts, the same under any shift along it, would drown the
+// gaps' peak in x if it were counted there. Views with few features on an
+// axis keep their pose on it. Returns one fix per view; `sees` says which
+// views have any sample on the plane's raster at all.
 std::vector<ViewFix> AlignViewsOnPlane(const std::vector<PosedView>& views,
                                        const MapPlane& plane,
                                        const InterpretOptions& o,
@@ -224,103 +229,138 @@ std::vector<ViewFix> AlignViewsOnPlane(const std::vector<PosedView>& views,
   const std::size_t nv = views.size();
   std::vector<ViewFix> fix(nv);
   sees.assign(nv, false);
-  constexpr double kCell = 0.002;     // m; the alignment raster
-  constexpr int kReach = 6;           // cells searched each way (12 mm)
-  constexpr std::size_t kMax = 2500;  // samples per view kept for the search
-  constexpr std::size_t kMin = 60;    // fewer: the view keeps its pose
+  constexpr double kCell = 0.002;         // m; the alignment raster
+  constexpr int kReach = 6;               // cells searched each way a round (12 mm)
+  constexpr std::size_t kMax = 2500;      // features per view and axis kept for the search
+  constexpr std::size_t kMin = 40;        // fewer: the view keeps its pose on that axis
+  constexpr double kMinFeatureCos = 0.7;  // features from rays within 45 degrees of the normal
+  constexpr double kGain = 1.2;           // a move must gain this much above the floor
   const Eigen::Vector2d lo = r.origin;
   const int ax = static_cast<int>(std::ceil(r.nx * r.cell / kCell));
   const int ay = static_cast<int>(std::ceil(r.ny * r.cell / kCell));
-  std::vector<std::vector<Eigen::Vector2f>> feat(nv);
+  // feat[axis][view]: features locating the view along x (0) or y (1).
+  std::vector<std::vector<Eigen::Vector2f>> feat[2] = {
+      std::vector<std::vector<Eigen::Vector2f>>(nv), std::vector<std::vector<Eigen::Vector2f>>(nv)};
   const Eigen::Vector2d hi = r.origin + Eigen::Vector2d(r.nx * r.cell, r.ny * r.cell);
   for (std::size_t v = 0; v < nv; ++v) {
     std::size_t on = 0;
     fix[v].tilt = FitViewTilt(views[v], plane, lo, hi);
+    // The view's pixels on a grid of every other pixel: what each says, and where.
+    const View& im = views[v].view;
+    const int gw = (im.width + 1) / 2, gh = (im.height + 1) / 2;
+    std::vector<signed char> kind_at(static_cast<std::size_t>(gw) * gh, -1);
+    std::vector<Eigen::Vector2f> q_at(kind_at.size());
+    const Eigen::Vector3d eye =
+        plane.T_world_plane.inverse() * views[v].T_world_camera.translation();
     Visit(views[v], plane, o, fix[v], 2,
-          [&](Ray kind, const Eigen::Vector2d& q, double, std::size_t, const Eigen::Vector3d&) {
+          [&](Ray kind, const Eigen::Vector2d& q, double, std::size_t i, const Eigen::Vector3d&) {
             if (q.x() < lo.x() || q.y() < lo.y() || q.x() >= hi.x() || q.y() >= hi.y()) return;
             if (kind == Ray::kOn) ++on;
-            if (kind == Ray::kThrough || kind == Ray::kProud)
-              feat[v].push_back(((q - lo) / kCell).cast<float>());
+            // Seen at a slant, a gap shows one lip only and an edge the carcass
+            // beside it: features biased by millimetres, the more the slant.
+            if (eye.z() < kMinFeatureCos * (Eigen::Vector3d(q.x(), q.y(), 0) - eye).norm()) return;
+            const std::size_t g =
+                static_cast<std::size_t>(i / im.width / 2) * gw + (i % im.width) / 2;
+            kind_at[g] = static_cast<signed char>(kind);
+            q_at[g] = ((q - lo) / kCell).cast<float>();
           });
-    sees[v] = on > 0 || !feat[v].empty();
-    if (feat[v].size() > kMax) {
-      // An even thinning keeps the pattern's shape.
-      std::vector<Eigen::Vector2f> kept;
-      const double step = static_cast<double>(feat[v].size()) / kMax;
-      for (double k = 0; k < static_cast<double>(feat[v].size()); k += step)
-        kept.push_back(feat[v][static_cast<std::size_t>(k)]);
-      feat[v] = std::move(kept);
-    }
-  }
-  std::vector<float> acc(static_cast<std::size_t>(ax) * ay, 0.f);
-  // A tent of radius 2 cells: a view off by a few mm still feels the pull.
-  auto splat = [&](std::size_t v, float sign) {
-    const Eigen::Vector2f sh = (fix[v].shift / kCell).cast<float>();
-    for (const auto& p : feat[v]) {
-      const int cx = static_cast<int>(std::floor(p.x() + sh.x()));
-      const int cy = static_cast<int>(std::floor(p.y() + sh.y()));
-      for (int dy = -2; dy <= 2; ++dy)
-        for (int dx = -2; dx <= 2; ++dx) {
-          const int x = cx + dx, y = cy + dy;
-          if (x < 0 || y < 0 || x >= ax || y >= ay) continue;
-          acc[static_cast<std::size_t>(y) * ax + x] +=
-              sign * static_cast<float>((3 - std::abs(dx)) * (3 - std::abs(dy)));
+    const signed char kOn = static_cast<signed char>(Ray::kOn);
+    for (int gy = 0; gy < gh; ++gy)
+      for (int gx = 0; gx < gw; ++gx) {
+        const std::size_t g = static_cast<std::size_t>(gy) * gw + gx;
+        if (kind_at[g] != static_cast<signed char>(Ray::kThrough) &&
+            kind_at[g] != static_cast<signed char>(Ray::kProud))
+          continue;
+        // The edge's direction from where its on-plane neighbours lie.
+        bool across[2] = {false, false};
+        for (const auto& [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+          const int nx = gx + dx, ny = gy + dy;
+          if (nx < 0 || ny < 0 || nx >= gw || ny >= gh) continue;
+          const std::size_t n = static_cast<std::size_t>(ny) * gw + nx;
+          if (kind_at[n] != kOn) continue;
+          const Eigen::Vector2f d = q_at[n] - q_at[g];
+          across[std::abs(d.x()) >= std::abs(d.y()) ? 0 : 1] = true;
         }
-    }
-  };
-  for (std::size_t v = 0; v < nv; ++v) splat(v, 1.f);
-  auto score = [&](std::size_t v, int sx, int sy) {
-    double sum = 0;
-    for (const auto& p : feat[v]) {
-      const int x = static_cast<int>(std::floor(p.x())) + sx;
-      const int y = static_cast<int>(std::floor(p.y())) + sy;
-      if (x < 0 || y < 0 || x >= ax || y >= ay) continue;
-      sum += acc[static_cast<std::size_t>(y) * ax + x];
-    }
-    return sum;
-  };
-  for (int round = 0; round < 3; ++round) {
-    bool moved = false;
-    for (std::size_t v = 0; v < nv; ++v) {
-      if (feat[v].size() < kMin) continue;
-      splat(v, -1.f);
-      const int cx = static_cast<int>(std::lround(fix[v].shift.x() / kCell));
-      const int cy = static_cast<int>(std::lround(fix[v].shift.y() / kCell));
-      const double here = score(v, cx, cy);
-      double best = here;
-      int bx = cx, by = cy;
-      for (int sy = cy - kReach; sy <= cy + kReach; ++sy)
-        for (int sx = cx - kReach; sx <= cx + kReach; ++sx) {
-          if (std::abs(sx) > 2 * kReach || std::abs(sy) > 2 * kReach) continue;
-          const double sc = score(v, sx, sy);
+        for (int a = 0; a < 2; ++a)
+          if (across[a]) feat[a][v].push_back(q_at[g]);
+      }
+    sees[v] = on > 0 || !feat[0][v].empty() || !feat[1][v].empty();
+    for (auto& f : feat)
+      if (f[v].size() > kMax) {
+        // An even thinning keeps the pattern's shape.
+        std::vector<Eigen::Vector2f> kept;
+        const double step = static_cast<double>(f[v].size()) / kMax;
+        for (double k = 0; k < static_cast<double>(f[v].size()); k += step)
+          kept.push_back(f[v][static_cast<std::size_t>(k)]);
+        f[v] = std::move(kept);
+      }
+  }
+  for (int a = 0; a < 2; ++a) {
+    const std::vector<std::vector<Eigen::Vector2f>>& fa = feat[a];
+    std::vector<float> acc(static_cast<std::size_t>(ax) * ay, 0.f);
+    // A tent of radius 2 cells: a view off by a few mm still feels the pull.
+    auto splat = [&](std::size_t v, float sign) {
+      const Eigen::Vector2f sh = (fix[v].shift / kCell).cast<float>();
+      for (const auto& p : fa[v]) {
+        const int cx = static_cast<int>(std::floor(p.x() + sh.x()));
+        const int cy = static_cast<int>(std::floor(p.y() + sh.y()));
+        for (int dy = -2; dy <= 2; ++dy)
+          for (int dx = -2; dx <= 2; ++dx) {
+            const int x = cx + dx, y = cy + dy;
+            if (x < 0 || y < 0 || x >= ax || y >= ay) continue;
+            acc[static_cast<std::size_t>(y) * ax + x] +=
+                sign * static_cast<float>((3 - std::abs(dx)) * (3 - std::abs(dy)));
+          }
+      }
+    };
+    for (std::size_t v = 0; v < nv; ++v) splat(v, 1.f);
+    auto score = [&](std::size_t v, int sx, int sy) {
+      double sum = 0;
+      for (const auto& p : fa[v]) {
+        const int x = static_cast<int>(std::floor(p.x())) + sx;
+        const int y = static_cast<int>(std::floor(p.y())) + sy;
+        if (x < 0 || y < 0 || x >= ax || y >= ay) continue;
+        sum += acc[static_cast<std::size_t>(y) * ax + x];
+      }
+      return sum;
+    };
+    for (int round = 0; round < 3; ++round) {
+      bool moved = false;
+      for (std::size_t v = 0; v < nv; ++v) {
+        if (fa[v].size() < kMin) continue;
+        splat(v, -1.f);
+        const int c[2] = {static_cast<int>(std::lround(fix[v].shift.x() / kCell)),
+                          static_cast<int>(std::lround(fix[v].shift.y() / kCell))};
+        const double here = score(v, c[0], c[1]);
+        double best = here, floor = here;
+        int bs = c[a];
+        for (int s = c[a] - kReach; s <= c[a] + kReach; ++s) {
+          if (std::abs(s) > 2 * kReach) continue;
+          const double sc = a == 0 ? score(v, s, c[1]) : score(v, c[0], s);
+          floor = std::min(floor, sc);
           if (sc > best) {
             best = sc;
-            bx = sx;
-            by = sy;
+            bs = s;
           }
         }
-      // Only a clear gain moves a view: flat scores are no evidence.
-      if (best > 1.05 * here && (bx != cx || by != cy)) {
-        fix[v].shift = Eigen::Vector2d(bx, by) * kCell;
-        moved = true;
+        // Only a clear gain moves a view: flat scores are no evidence.
+        if (best - floor > kGain * (here - floor) && bs != c[a]) {
+          fix[v].shift[a] = bs * kCell;
+          moved = true;
+        }
+        splat(v, 1.f);
       }
-      splat(v, 1.f);
+      if (!moved) break;
     }
-    if (!moved) break;
-  }
-  std::vector<double> mx, my;
-  for (std::size_t v = 0; v < nv; ++v)
-    if (feat[v].size() >= kMin) {
-      mx.push_back(fix[v].shift.x());
-      my.push_back(fix[v].shift.y());
-    }
-  if (!mx.empty()) {
-    std::nth_element(mx.begin(), mx.begin() + mx.size() / 2, mx.end());
-    std::nth_element(my.begin(), my.begin() + my.size() / 2, my.end());
-    const Eigen::Vector2d m(mx[mx.size() / 2], my[my.size() / 2]);
+    std::vector<double> m;
     for (std::size_t v = 0; v < nv; ++v)
-      if (feat[v].size() >= kMin) fix[v].shift -= m;
+      if (fa[v].size() >= kMin) m.push_back(fix[v].shift[a]);
+    if (!m.empty()) {
+      std::nth_element(m.begin(), m.begin() + m.size() / 2, m.end());
+      const double med = m[m.size() / 2];
+      for (std::size_t v = 0; v < nv; ++v)
+        if (fa[v].size() >= kMin) fix[v].shift[a] -= med;
+    }
   }
   return fix;
 }

@@ -336,6 +336,38 @@ Result<SemanticMap> Interpret(const std::vector<PosedView>& views,
         m.klass = PlaneClass::kFront;
     }
   }
+  // A front stands out of the room: no cabinet front lies on a wall (a patch
+  // of wall a registration error of a few mm kept from merging with it), nor
+  // inside a counter top's footprint (a sink's back wall, below the counter
+  // and with the counter again beyond the sink's opening in front of it).
+  for (Builder& f : builders) {
+    MapPlane& m = f.plane;
+    if (m.klass != PlaneClass::kFront) continue;
+    const Eigen::Vector3d c = m.moments.Mean();
+    for (const Builder& w : builders) {
+      if (w.plane.klass != PlaneClass::kWall || w.plane.fit.normal.dot(m.fit.normal) < cos_merge ||
+          std::abs(w.plane.fit.normal.dot(c) + w.plane.fit.d) > 2 * o.merge_offset)
+        continue;
+      m.klass = PlaneClass::kWall;
+      break;
+    }
+    if (m.klass != PlaneClass::kFront) continue;
+    const double top = up.dot(m.T_world_plane * Eigen::Vector3d(0, m.max.y(), 0));
+    for (const Builder& s : builders) {
+      if (s.plane.klass != PlaneClass::kSupport) continue;
+      const double h = up.dot(s.plane.moments.Mean());
+      if (h < top - 0.05 || h > top + 0.1) continue;
+      // The counter in front of it (from 15 cm: a counter's overhang is
+      // less), past a sink's opening (up to 60 cm).
+      int covered = 0;
+      for (double ahead = 0.15; ahead < 0.65; ahead += 0.05)
+        covered += s.cells.count(key_of(s, c + ahead * m.fit.normal + up * (h - up.dot(c)))) > 0;
+      if (covered >= 2) {
+        m.klass = PlaneClass::kOther;
+        break;
+      }
+    }
+  }
   for (Builder& b : builders)
     if (b.plane.area >= o.min_plane_area) map.planes.push_back(std::move(b.plane));
   std::sort(map.planes.begin(), map.planes.end(),

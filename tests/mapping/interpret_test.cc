@@ -13,6 +13,7 @@
 
 #include "somkb/mapping/capture.h"
 #include "somkb/mapping/evaluate.h"
+#include "somkb/mapping/import.h"
 #include "test_util.h"
 
 namespace somkb::mapping {
@@ -98,6 +99,31 @@ TEST(InterpretTest, SmallKitchenFrontsAndHandlesMatchTheTruth) {
   EXPECT_LE(MedianOf(score->front_size_errors), 0.01);
   EXPECT_LE(MedianOf(score->handle_position_errors), 0.01);
   EXPECT_EQ(score->class_right, score->matched_fronts);
+}
+
+// The same kitchen at the poses its import registers (not the truth): a few
+// mm of registration error must not cost the fronts (issue 16: the views are
+// aligned on each front plane's gaps before voting). Scored through the
+// trajectory alignment, as `somkb evaluate` does.
+TEST(InterpretTest, SmallKitchenFrontsAtTheImportsPoses) {
+  test_support::TempDir dir("interpret_import");
+  sim::SimulatorOptions so = test_support::SmallSimOptions(dir.path() / "cap", 640, 16, 3, 0);
+  auto capture = test_support::SimulateAndOpen(so);
+  ASSERT_TRUE(capture.ok()) << capture.status().ToString();
+  auto imp = ImportCapture(so.out, ImportOptions{});
+  ASSERT_TRUE(imp.ok()) << imp.status().ToString();
+  const auto truth = test_support::TruePoses(*capture);
+  ASSERT_TRUE(truth.has_value());
+  auto map = InterpretCapture(*capture, imp->poses);
+  ASSERT_TRUE(map.ok()) << map.status().ToString();
+  auto T = AlignTrajectory(imp->poses, *truth);
+  ASSERT_TRUE(T.ok()) << T.status().ToString();
+  auto score = EvaluateInterpretation(*map, so.out + "/truth.json", *T);
+  ASSERT_TRUE(score.ok()) << score.status().ToString();
+  EXPECT_GE(score->matched_fronts, score->truth_fronts / 2);
+  EXPECT_GE(score->matched_fronts, score->built_fronts * 7 / 10);
+  EXPECT_GE(score->matched_handles, score->truth_handles * 7 / 10);
+  EXPECT_LE(MedianOf(score->front_size_errors), 0.01);
 }
 
 using test_support::SharedData;

@@ -16,6 +16,7 @@
 //   --no-align: fronts voted at the poses as they are (no per-view shift on fronts).
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -204,6 +205,35 @@ int main(int argc, char** argv) {
           std::printf("  plane %-7s n=(%.2f %.2f %.2f) c=(%.2f %.2f %.2f) %.2fx%.2f area %.2f\n",
                       PlaneClassName(m.klass), m.fit.normal.x(), m.fit.normal.y(), m.fit.normal.z(),
                       c.x(), c.y(), c.z(), m.max.x() - m.min.x(), m.max.y() - m.min.y(), m.area);
+        }
+        // Each front plane as the views misplace it: the in-plane (x, y) and
+        // normal displacement by each view's pose error where the view looks
+        // at it (6 mm gaps between fronts blur when views disagree by more).
+        for (const MapPlane& m : map->planes) {
+          if (m.klass != PlaneClass::kFront || m.area < 0.3) continue;
+          const Eigen::Isometry3d P = *T * m.T_world_plane;
+          std::vector<double> ex, ey, ez;
+          for (int v : m.views) {
+            const Eigen::Isometry3d E = *T * poses[v] * truth[v].inverse();
+            // Where the view looks at the plane: its optical axis's hit, kept in the extent.
+            const Eigen::Isometry3d Cp = P.inverse() * truth[v];
+            const Eigen::Vector3d o = Cp.translation(), axis = Cp.linear().col(2);
+            Eigen::Vector3d at = o - (o.z() / std::min(-1e-3, axis.z())) * axis;
+            at.x() = std::clamp(at.x(), m.min.x(), m.max.x());
+            at.y() = std::clamp(at.y(), m.min.y(), m.max.y());
+            at.z() = 0;
+            const Eigen::Vector3d pw = P * at;
+            const Eigen::Vector3d dl = P.linear().transpose() * (E * pw - pw);
+            ex.push_back(std::abs(dl.x()));
+            ey.push_back(std::abs(dl.y()));
+            ez.push_back(std::abs(dl.z()));
+          }
+          const Eigen::Vector3d c = P.translation();
+          std::printf(
+              "  front plane c=(%.2f %.2f %.2f) %zu views: |dx| median %.1f max %.1f mm, |dy| %.1f "
+              "/ %.1f mm, |dz| %.1f / %.1f mm\n",
+              c.x(), c.y(), c.z(), m.views.size(), 1000 * MedianOf(ex), 1000 * MaxOf(ex),
+              1000 * MedianOf(ey), 1000 * MaxOf(ey), 1000 * MedianOf(ez), 1000 * MaxOf(ez));
         }
         for (const Front& f : map->fronts) {
           const Eigen::Vector3d c = *T * f.T_world_front.translation();
