@@ -8,8 +8,11 @@
 // cut along gap lines; handles are clusters of proud cells, or of hole cells
 // whose colour stands out from the front's (median/MAD).
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <string>
+#include <thread>
 
 #include "interpret_internal.h"
 
@@ -58,7 +61,52 @@ struct ViewFix {
 // What a pixel of a view says about a front plane.
 enum class Ray { kOn, kProud, kThrough, kHole };
 
-// Visits the pixels of a view that say something about `plane`: f(kind, q,
+// Rows [r0, r1) and columns [c0, c1) of a view's image.
+struct PixelWindow {
+  int r0 = 0, r1 = 0, c0 = 0, c1 = 0;
+};
+
+// The pixels of a view whose point or ray can fall in the plane's rectangle
+// [lo, hi] (plane frame) widened by `margin`, between z_lo and z_hi off the
+// plane: the bounding box of that slab's image (a front seen by a view
+// covers a part of its image only, and most views of a capture do not see
+// a given front at all). The whole image when the slab reaches behind the
+// camera, where the box of its corners' images would not hold it.
+PixelWindow WindowOf(const PosedView& pv,
+                     const MapPlane& plane,
+                     const Eigen::Vector2d& lo,
+                     const Eigen::Vector2d& hi,
+                     double margin,
+                     double z_lo,
+                     double z_hi) {
+  const View& v = pv.view;
+  const PixelWindow full{0, v.height, 0, v.width};
+  const Eigen::Isometry3d to_cam = pv.T_world_camera.inverse() * plane.T_world_plane;
+  const CameraIntrinsics& K = pv.intrinsics;
+  double u0 = 1e18, u1 = -1e18, w0 = 1e18, w1 = -1e18;
+  for (double x : {lo.x() - margin, hi.x() + margin})
+    for (double y : {lo.y() - margin, hi.y() + margin})
+      for (double z : {z_lo, z_hi}) {
+        const Eigen::Vector3d p = to_cam * Eigen::Vector3d(x, y, z);
+        if (!(p.z() > 0.02)) return full;
+        const double u = K.fx * p.x() / p.z() + K.cx, w = K.fy * p.y() / p.z() + K.cy;
+        u0 = std::min(u0, u);
+        u1 = std::max(u1, u);
+        w0 = std::min(w0, w);
+        w1 = std::max(w1, w);
+      }
+  auto clip = [](double a, int n) {
+    return static_cast<int>(std::clamp(a, 0.0, static_cast<double>(n)));
+  };
+  return {clip(std::floor(w0) - 1, v.height), clip(std::ceil(w1) + 2, v.height),
+          clip(std::floor(u0) - 1, v.width), clip(std::ceil(u1) + 2, v.width)};
+}
+
+// The first multiple of `stride` at or after `a`: windows keep the grid of a full pass.
+int OnGrid(int a, int stride) { return (a + stride - 1) / stride * stride; }
+
+// Visits the pixels of a view that say something about `plane` inside its
+// rectangle [lo, hi] (plane frame; others may be visited too): f(kind, q,
 // s, i, dl) with q the in-plane position and s the signed distance of the
 // point from the plane (0 for holes), both corrected by the view's `fix`, i
 // the pixel and dl the ray direction in the plane's frame.
@@ -68,6 +116,8 @@ void Visit(const PosedView& pv,
            const InterpretOptions& o,
            const ViewFix& fix,
            int stride,
+           const Eigen::Vector2d& lo,
+           const Eigen::Vector2d& hi,
            F&& f) {
   const View& v = pv.view;
   const Eigen::Isometry3d& T = pv.T_world_camera;
@@ -80,8 +130,22 @@ void Visit(const PosedView& pv,
   const Eigen::Matrix3d R = T.linear();
   const CameraIntrinsics& K = pv.intrinsics;
   const double coef = o.segment.sigma_coefficient;
-  for (int row = 0; row < v.height; row += stride) {
-    for (int col = 0; col < v.width; col += stride) {
+  // The slab a kept pixel's point (or crossing) lies in: the view's own
+  // plane (its fix, extreme at the corners) from the deepest on-plane
+  // tolerance (a Kinect's noise at 10 m) behind to the farthest proud point
+  // in front; widened by the largest shift a view gets.
+  double off_lo = 0, off_hi = 0;
+  for (double x : {lo.x(), hi.x()})
+    for (double y : {lo.y(), hi.y()}) {
+      off_lo = std::min(off_lo, fix.Offset({x, y, 0}));
+      off_hi = std::max(off_hi, fix.Offset({x, y, 0}));
+    }
+  const double deepest = 1.5 * (coef * 100.0 + 0.001) + 0.01;
+  const double farthest = std::max(o.handle_max_proud, 2.5 * (coef * 100.0 + 0.001)) + 0.01;
+  const double shift = fix.shift.cwiseAbs().maxCoeff() + 0.01;
+  const PixelWindow win = WindowOf(pv, plane, lo, hi, shift, off_lo - deepest, off_hi + farthest);
+  for (int row = OnGrid(win.r0, stride); row < win.r1; row += stride) {
+    for (int col = OnGrid(win.c0, stride); col < win.c1; col += stride) {
       const std::size_t i = static_cast<std::size_t>(row) * v.width + col;
       const Eigen::Vector3f& pc = v.points[i];
       if (!std::isfinite(pc.z()) || pc.z() <= 0) {
@@ -133,8 +197,9 @@ Eigen::Vector3d FitViewTilt(const PosedView& pv,
   if (plane.fit.normal.dot(pv.T_world_camera.translation()) + plane.fit.d < 0.2)
     return Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3d> pts;
-  for (int row = 0; row < v.height; row += 3)
-    for (int col = 0; col < v.width; col += 3) {
+  const PixelWindow win = WindowOf(pv, plane, lo, hi, 0.01, -0.03, 0.03);
+  for (int row = OnGrid(win.r0, 3); row < win.r1; row += 3)
+    for (int col = OnGrid(win.c0, 3); col < win.c1; col += 3) {
       const Eigen::Vector3f& pc = v.points[static_cast<std::size_t>(row) * v.width + col];
       if (!std::isfinite(pc.z()) || pc.z() <= 0) continue;
       const Eigen::Vector3d q = to_plane * pc.cast<double>();
@@ -180,8 +245,9 @@ void Vote(const PosedView& pv,
           Raster& r) {
   const View& v = pv.view;
   int x, y;
+  const Eigen::Vector2d lo = r.origin, hi = r.Centre(r.nx - 0.5, r.ny - 0.5);
   Visit(
-      pv, plane, o, fix, 1,
+      pv, plane, o, fix, 1, lo, hi,
       [&](Ray kind, const Eigen::Vector2d& q, double s, std::size_t i, const Eigen::Vector3d& dl) {
         if (!r.Cell(q, x, y)) return;
         const std::size_t k = r.Index(x, y);
@@ -252,7 +318,7 @@ std::vector<ViewFix> AlignViewsOnPlane(const std::vector<PosedView>& views,
     std::vector<Eigen::Vector2f> q_at(kind_at.size());
     const Eigen::Vector3d eye =
         plane.T_world_plane.inverse() * views[v].T_world_camera.translation();
-    Visit(views[v], plane, o, fix[v], 2,
+    Visit(views[v], plane, o, fix[v], 2, lo, hi,
           [&](Ray kind, const Eigen::Vector2d& q, double, std::size_t i, const Eigen::Vector3d&) {
             if (q.x() < lo.x() || q.y() < lo.y() || q.x() >= hi.x() || q.y() >= hi.y()) return;
             if (kind == Ray::kOn) ++on;
@@ -404,6 +470,303 @@ double Median(std::vector<float> v) {
   return v[v.size() / 2];
 }
 
+// The fronts and handles of one front plane (index pi of the map's planes):
+// handle and front indices in `out` are its own.
+struct PlaneFronts {
+  std::vector<Front> fronts;
+  std::vector<Handle3d> handles;
+};
+
+void FrontsOfPlane(const std::vector<PosedView>& views,
+                   const InterpretOptions& o,
+                   const MapPlane& plane,
+                   int pi,
+                   PlaneFronts& out) {
+  Raster r;
+  r.cell = o.front_cell;
+  const double margin = 0.05;
+  r.origin = plane.min - Eigen::Vector2d::Constant(margin);
+  r.nx = static_cast<int>(std::ceil((plane.max.x() - plane.min.x() + 2 * margin) / r.cell));
+  r.ny = static_cast<int>(std::ceil((plane.max.y() - plane.min.y() + 2 * margin) / r.cell));
+  if (static_cast<double>(r.nx) * r.ny > 8e6) return;  // not a cabinet front (> 8 m^2 at 1 mm)
+  const std::size_t cells = static_cast<std::size_t>(r.nx) * r.ny;
+  for (auto* a : {&r.on, &r.through, &r.proud, &r.hole, &r.proud_max, &r.on_gray, &r.hole_gray,
+                  &r.hole_sx, &r.hole_sy})
+    a->assign(cells, 0.f);
+  std::vector<bool> sees;
+  const std::vector<ViewFix> fix = o.align_views_on_fronts
+                                       ? AlignViewsOnPlane(views, plane, o, r, sees)
+                                       : std::vector<ViewFix>(views.size());
+  for (std::size_t v = 0; v < views.size(); ++v)
+    if (sees.empty() || sees[v]) Vote(views[v], plane, o, fix[v], r);
+
+  // Masks.
+  cv::Mat surf(r.ny, r.nx, CV_8U), gap(r.ny, r.nx, CV_8U), proud(r.ny, r.nx, CV_8U),
+      hole(r.ny, r.nx, CV_8U);
+  for (int y = 0; y < r.ny; ++y)
+    for (int x = 0; x < r.nx; ++x) {
+      const std::size_t k = r.Index(x, y);
+      const float on = r.on[k], th = r.through[k], pr = r.proud[k], ho = r.hole[k];
+      gap.at<uchar>(y, x) = th >= 1 && th > on ? 255 : 0;
+      proud.at<uchar>(y, x) = pr >= 2 && pr > on ? 255 : 0;
+      hole.at<uchar>(y, x) = ho >= 3 && ho >= 0.5f * on ? 255 : 0;
+      surf.at<uchar>(y, x) =
+          (on >= 1 && on >= th) || proud.at<uchar>(y, x) || hole.at<uchar>(y, x) ? 255 : 0;
+    }
+  cv::Mat cedge(r.ny, r.nx, CV_8U, cv::Scalar(0));
+  // Colour edges between fronts of different colour (an oven beside a
+  // cupboard) cut like gaps: a grey step well above the plane's usual
+  // (median/MAD) step between cells two apart.
+  {
+    auto grey = [&](int x, int y) {
+      const std::size_t k = r.Index(x, y);
+      return r.on[k] > 0 ? r.on_gray[k] / r.on[k] : -1.f;
+    };
+    std::vector<float> steps;
+    std::vector<float> step_x(cells, 0.f), step_y(cells, 0.f);
+    for (int y = 2; y + 2 < r.ny; ++y)
+      for (int x = 2; x + 2 < r.nx; ++x) {
+        const float a = grey(x - 2, y), b = grey(x + 2, y), c = grey(x, y - 2), e = grey(x, y + 2);
+        if (a >= 0 && b >= 0) step_x[r.Index(x, y)] = std::abs(a - b);
+        if (c >= 0 && e >= 0) step_y[r.Index(x, y)] = std::abs(c - e);
+        if ((x + y) % 7 == 0 && a >= 0 && b >= 0) steps.push_back(std::abs(a - b));
+      }
+    const double step_med = Median(steps);
+    const double limit = std::max(30.0, step_med + 8.0 * 1.4826 * step_med);
+    for (int y = 0; y < r.ny; ++y)
+      for (int x = 0; x < r.nx; ++x) {
+        const std::size_t k = r.Index(x, y);
+        if (step_x[k] > limit || step_y[k] > limit) cedge.at<uchar>(y, x) = 255;
+      }
+  }
+  const cv::Mat k3 = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
+  cv::Mat front_mask;
+  cv::morphologyEx(surf, front_mask, cv::MORPH_CLOSE, k3);
+  front_mask.setTo(0, gap);
+  cv::morphologyEx(front_mask, front_mask, cv::MORPH_OPEN,
+                   cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
+  // Cut along gap lines: columns/rows of a component where gaps are many.
+  for (int pass = 0; pass < 2; ++pass) {
+    cv::Mat lab, stats, cents;
+    const int nl = cv::connectedComponentsWithStats(front_mask, lab, stats, cents, 4, CV_32S);
+    for (int l = 1; l < nl; ++l) {
+      const cv::Rect bb(stats.at<int>(l, 0), stats.at<int>(l, 1), stats.at<int>(l, 2),
+                        stats.at<int>(l, 3));
+      if (bb.width < 10 || bb.height < 10) continue;
+      for (int x = bb.x; x < bb.x + bb.width; ++x) {
+        int g = 0, ce = 0;
+        for (int y = bb.y; y < bb.y + bb.height; ++y) {
+          g += gap.at<uchar>(y, x) > 0;
+          ce += cedge.at<uchar>(y, x) > 0;
+        }
+        // A colour edge cuts only where it runs the whole component: a
+        // window or a pattern inside a front does not.
+        if (g > 0.15 * bb.height || ce > 0.8 * bb.height)
+          for (int y = bb.y; y < bb.y + bb.height; ++y)
+            if (lab.at<int>(y, x) == l) front_mask.at<uchar>(y, x) = 0;
+      }
+      for (int y = bb.y; y < bb.y + bb.height; ++y) {
+        int g = 0, ce = 0;
+        for (int x = bb.x; x < bb.x + bb.width; ++x) {
+          g += gap.at<uchar>(y, x) > 0;
+          ce += cedge.at<uchar>(y, x) > 0;
+        }
+        if (g > 0.15 * bb.width || ce > 0.8 * bb.width)
+          for (int x = bb.x; x < bb.x + bb.width; ++x)
+            if (lab.at<int>(y, x) == l) front_mask.at<uchar>(y, x) = 0;
+      }
+    }
+  }
+  cv::Mat lab, stats, cents;
+  const int nl = cv::connectedComponentsWithStats(front_mask, lab, stats, cents, 4, CV_32S);
+  std::vector<int> front_of_label(nl, -1);
+  const std::size_t first_front = 0;
+  std::vector<Box2> boxes(nl);
+  for (int l = 1; l < nl; ++l) {
+    const cv::Rect bb(stats.at<int>(l, 0), stats.at<int>(l, 1), stats.at<int>(l, 2),
+                      stats.at<int>(l, 3));
+    const double area = stats.at<int>(l, 4) * r.cell * r.cell;
+    if (area < 0.03) continue;
+    const Box2 b = RobustBox(lab, l, bb, r);
+    if (b.w() < 0.15 || b.h() < 0.15 || b.w() > 1.5 || b.h() > 2.3) continue;
+    boxes[l] = b;
+    Front f;
+    f.plane = pi;
+    f.width = b.w();
+    f.height = b.h();
+    f.T_world_front = plane.T_world_plane;
+    f.T_world_front.translation() =
+        plane.T_world_plane * Eigen::Vector3d(b.Centre().x(), b.Centre().y(), 0.0);
+    front_of_label[l] = static_cast<int>(out.fronts.size());
+    out.fronts.push_back(f);
+  }
+
+  // Front colour (median/MAD of on-plane cells' mean grey) per label.
+  std::vector<std::vector<float>> grays(nl);
+  for (int y = 0; y < r.ny; ++y)
+    for (int x = 0; x < r.nx; ++x) {
+      const int l = lab.at<int>(y, x);
+      const std::size_t k = r.Index(x, y);
+      if (l > 0 && front_of_label[l] >= 0 && r.on[k] >= 1)
+        grays[l].push_back(r.on_gray[k] / r.on[k]);
+    }
+  std::vector<double> med(nl, 0), mad(nl, 0);
+  for (int l = 1; l < nl; ++l) {
+    med[l] = Median(grays[l]);
+    std::vector<float> dev;
+    for (float g : grays[l]) dev.push_back(std::abs(g - static_cast<float>(med[l])));
+    mad[l] = Median(dev);
+  }
+
+  // Handles: clusters of proud cells, then of hole cells.
+  auto add_handles = [&](const cv::Mat& mask, bool specular) {
+    cv::Mat m, hl, hs, hc;
+    cv::morphologyEx(mask, m, cv::MORPH_CLOSE, k3);
+    // Runs longer than any handle (a counter top's edge along the fronts)
+    // come out first: blurred by poses a few mm off, they would join the
+    // handles beside them into one component too big to be a handle.
+    const int run = static_cast<int>(std::ceil(0.4 / r.cell));
+    for (const cv::Size ks : {cv::Size(run, 1), cv::Size(1, run)}) {
+      cv::Mat longest;
+      cv::morphologyEx(m, longest, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, ks));
+      cv::dilate(longest, longest, k3);
+      m.setTo(0, longest);
+    }
+    const int nh = cv::connectedComponentsWithStats(m, hl, hs, hc, 8, CV_32S);
+    for (int h = 1; h < nh; ++h) {
+      const cv::Rect bb(hs.at<int>(h, 0), hs.at<int>(h, 1), hs.at<int>(h, 2), hs.at<int>(h, 3));
+      const double w = bb.width * r.cell, ht = bb.height * r.cell;
+      const double lo = std::min(w, ht), hi = std::max(w, ht);
+      if (hs.at<int>(h, 4) < 8 || lo < 0.008 || lo > 0.06 || hi > 0.36) continue;
+      Eigen::Vector2d c = r.Centre(bb.x + 0.5 * bb.width - 0.5, bb.y + 0.5 * bb.height - 0.5);
+      int cx, cy;
+      if (!r.Cell(c, cx, cy)) continue;
+      // The front it is on: the label under it, or the box containing it.
+      int fl = -1;
+      for (int l = 1; l < nl; ++l) {
+        if (front_of_label[l] < 0) continue;
+        const Box2& b = boxes[l];
+        if (c.x() > b.x0 + 0.005 && c.x() < b.x1 - 0.005 && c.y() > b.y0 + 0.005 &&
+            c.y() < b.y1 - 0.005)
+          fl = l;
+      }
+      if (fl < 0) continue;
+      double depth = 0.03;
+      double conf = 0.9;
+      if (!specular) {
+        float mx = 0;
+        for (int y = bb.y; y < bb.y + bb.height; ++y)
+          for (int x = bb.x; x < bb.x + bb.width; ++x)
+            if (hl.at<int>(y, x) == h) mx = std::max(mx, r.proud_max[r.Index(x, y)]);
+        depth = mx;
+      } else {
+        // A specular handle shows in colour: how far its holes' grey stands out of
+        // the front's (median/MAD) weighs the confidence. The renderer's chrome is
+        // often as bright as a light front, so it is no gate.
+        double g = 0, cnt = 0, sx = 0, sy = 0, rays = 0;
+        for (int y = bb.y; y < bb.y + bb.height; ++y)
+          for (int x = bb.x; x < bb.x + bb.width; ++x) {
+            const std::size_t k = r.Index(x, y);
+            if (hl.at<int>(y, x) == h && r.hole[k] > 0) {
+              g += r.hole_gray[k] / r.hole[k];
+              ++cnt;
+              sx += r.hole_sx[k];
+              sy += r.hole_sy[k];
+              rays += r.hole[k];
+            }
+          }
+        if (cnt == 0) continue;
+        const double contrast = std::abs(g / cnt - med[fl]) / (1.4826 * mad[fl] + 2.0);
+        conf = std::min(0.95, 0.6 + 0.05 * contrast);
+        // The holes are the handle's shadow cast along the rays onto the front:
+        // move back up the mean ray to the standoff of a bar (2.3 cm).
+        c -= kSpecularStandoff * Eigen::Vector2d(sx / rays, sy / rays);
+        depth = 2 * kSpecularStandoff;
+      }
+      // Proud geometry where a specular cluster is: one handle, not two.
+      bool dup = false;
+      for (int hi2 : out.fronts[front_of_label[fl]].handles) {
+        const Handle3d& other = out.handles[hi2];
+        const Eigen::Vector3d l = plane.T_world_plane.inverse() * other.position;
+        if (std::abs(l.x() - c.x()) < 0.5 * (other.size.x() + w) &&
+            std::abs(l.y() - c.y()) < 0.5 * (other.size.y() + ht))
+          dup = true;
+      }
+      if (dup) continue;
+      Handle3d hd;
+      hd.front = front_of_label[fl];
+      hd.position = plane.T_world_plane *
+                    Eigen::Vector3d(c.x(), c.y(), specular ? kSpecularCentre : 0.5 * depth);
+      hd.size = Eigen::Vector3d(w, ht, depth);
+      hd.bar = hi > 0.06;
+      hd.vertical = ht > w;
+      hd.specular = specular;
+      hd.confidence = conf;
+      out.fronts[hd.front].handles.push_back(static_cast<int>(out.handles.size()));
+      out.handles.push_back(hd);
+    }
+  };
+  add_handles(proud, false);
+  add_handles(hole, true);
+
+  // A drawer stack whose gaps no view saw through: split a front between
+  // horizontal handles stacked one above the other, on the row between
+  // them with the most gap cells (the middle when there is none).
+  const std::size_t plane_fronts_end = out.fronts.size();
+  for (std::size_t fi = first_front; fi < plane_fronts_end; ++fi) {
+    std::vector<int> hs = out.fronts[fi].handles;
+    if (hs.size() < 2) continue;
+    const Eigen::Isometry3d to_plane = plane.T_world_plane.inverse();
+    auto hy = [&](int h) { return (to_plane * out.handles[h].position).y(); };
+    std::sort(hs.begin(), hs.end(), [&](int a, int b) { return hy(a) < hy(b); });
+    bool stacked = true;
+    for (std::size_t k = 0; k < hs.size(); ++k) {
+      const Handle3d& h = out.handles[hs[k]];
+      stacked = stacked && h.bar && !h.vertical;
+      if (k > 0)
+        stacked = stacked && hy(hs[k]) - hy(hs[k - 1]) >
+                                 0.5 * (h.size.y() + out.handles[hs[k - 1]].size.y()) + 0.03;
+    }
+    if (!stacked) continue;
+    const Front whole = out.fronts[fi];
+    const Eigen::Vector3d centre = to_plane * whole.T_world_front.translation();
+    const double x0 = centre.x() - 0.5 * whole.width, x1 = centre.x() + 0.5 * whole.width;
+    std::vector<double> cuts = {centre.y() - 0.5 * whole.height};
+    for (std::size_t k = 1; k < hs.size(); ++k) {
+      const double lo = hy(hs[k - 1]) + 0.5 * out.handles[hs[k - 1]].size.y() + 0.01;
+      const double hi = hy(hs[k]) - 0.5 * out.handles[hs[k]].size.y() - 0.01;
+      double best = 0.5 * (lo + hi);
+      int best_count = 0;
+      for (double yy = lo; yy <= hi; yy += r.cell) {
+        int count = 0;
+        for (double xx = x0; xx <= x1; xx += r.cell) {
+          int cx, cy;
+          if (r.Cell({xx, yy}, cx, cy)) count += gap.at<uchar>(cy, cx) > 0;
+        }
+        if (count > best_count) {
+          best_count = count;
+          best = yy;
+        }
+      }
+      cuts.push_back(best);
+    }
+    cuts.push_back(centre.y() + 0.5 * whole.height);
+    for (std::size_t k = 0; k < hs.size(); ++k) {
+      Front f = whole;
+      f.height = cuts[k + 1] - cuts[k];
+      f.T_world_front.translation() =
+          plane.T_world_plane * Eigen::Vector3d(centre.x(), 0.5 * (cuts[k] + cuts[k + 1]), 0);
+      f.handles = {hs[k]};
+      const std::size_t index = k == 0 ? fi : out.fronts.size();
+      out.handles[hs[k]].front = static_cast<int>(index);
+      if (k == 0)
+        out.fronts[fi] = f;
+      else
+        out.fronts.push_back(f);
+    }
+  }
+}
+
 }  // namespace
 
 Status FindFrontsAndHandles(const std::vector<PosedView>& views,
@@ -411,294 +774,43 @@ Status FindFrontsAndHandles(const std::vector<PosedView>& views,
                             SemanticMap& map) {
   try {
     const Eigen::Vector3d up = map.up;
-    for (int pi = 0; pi < static_cast<int>(map.planes.size()); ++pi) {
-      const MapPlane& plane = map.planes[pi];
-      if (plane.klass != PlaneClass::kFront || plane.area < 0.05) continue;
-      Raster r;
-      r.cell = o.front_cell;
-      const double margin = 0.05;
-      r.origin = plane.min - Eigen::Vector2d::Constant(margin);
-      r.nx = static_cast<int>(std::ceil((plane.max.x() - plane.min.x() + 2 * margin) / r.cell));
-      r.ny = static_cast<int>(std::ceil((plane.max.y() - plane.min.y() + 2 * margin) / r.cell));
-      if (static_cast<double>(r.nx) * r.ny > 8e6)
-        continue;  // not a cabinet front (> 8 m^2 at 1 mm)
-      const std::size_t cells = static_cast<std::size_t>(r.nx) * r.ny;
-      for (auto* a : {&r.on, &r.through, &r.proud, &r.hole, &r.proud_max, &r.on_gray, &r.hole_gray,
-                      &r.hole_sx, &r.hole_sy})
-        a->assign(cells, 0.f);
-      std::vector<bool> sees;
-      const std::vector<ViewFix> fix = o.align_views_on_fronts
-                                           ? AlignViewsOnPlane(views, plane, o, r, sees)
-                                           : std::vector<ViewFix>(views.size());
-      for (std::size_t v = 0; v < views.size(); ++v)
-        if (sees.empty() || sees[v]) Vote(views[v], plane, o, fix[v], r);
-
-      // Masks.
-      cv::Mat surf(r.ny, r.nx, CV_8U), gap(r.ny, r.nx, CV_8U), proud(r.ny, r.nx, CV_8U),
-          hole(r.ny, r.nx, CV_8U);
-      for (int y = 0; y < r.ny; ++y)
-        for (int x = 0; x < r.nx; ++x) {
-          const std::size_t k = r.Index(x, y);
-          const float on = r.on[k], th = r.through[k], pr = r.proud[k], ho = r.hole[k];
-          gap.at<uchar>(y, x) = th >= 1 && th > on ? 255 : 0;
-          proud.at<uchar>(y, x) = pr >= 2 && pr > on ? 255 : 0;
-          hole.at<uchar>(y, x) = ho >= 3 && ho >= 0.5f * on ? 255 : 0;
-          surf.at<uchar>(y, x) =
-              (on >= 1 && on >= th) || proud.at<uchar>(y, x) || hole.at<uchar>(y, x) ? 255 : 0;
-        }
-      cv::Mat cedge(r.ny, r.nx, CV_8U, cv::Scalar(0));
-      // Colour edges between fronts of different colour (an oven beside a
-      // cupboard) cut like gaps: a grey step well above the plane's usual
-      // (median/MAD) step between cells two apart.
-      {
-        auto grey = [&](int x, int y) {
-          const std::size_t k = r.Index(x, y);
-          return r.on[k] > 0 ? r.on_gray[k] / r.on[k] : -1.f;
-        };
-        std::vector<float> steps;
-        std::vector<float> step_x(cells, 0.f), step_y(cells, 0.f);
-        for (int y = 2; y + 2 < r.ny; ++y)
-          for (int x = 2; x + 2 < r.nx; ++x) {
-            const float a = grey(x - 2, y), b = grey(x + 2, y), c = grey(x, y - 2),
-                        e = grey(x, y + 2);
-            if (a >= 0 && b >= 0) step_x[r.Index(x, y)] = std::abs(a - b);
-            if (c >= 0 && e >= 0) step_y[r.Index(x, y)] = std::abs(c - e);
-            if ((x + y) % 7 == 0 && a >= 0 && b >= 0) steps.push_back(std::abs(a - b));
-          }
-        const double step_med = Median(steps);
-        const double limit = std::max(30.0, step_med + 8.0 * 1.4826 * step_med);
-        for (int y = 0; y < r.ny; ++y)
-          for (int x = 0; x < r.nx; ++x) {
-            const std::size_t k = r.Index(x, y);
-            if (step_x[k] > limit || step_y[k] > limit) cedge.at<uchar>(y, x) = 255;
-          }
-      }
-      const cv::Mat k3 = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
-      cv::Mat front_mask;
-      cv::morphologyEx(surf, front_mask, cv::MORPH_CLOSE, k3);
-      front_mask.setTo(0, gap);
-      cv::morphologyEx(front_mask, front_mask, cv::MORPH_OPEN,
-                       cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
-      // Cut along gap lines: columns/rows of a component where gaps are many.
-      for (int pass = 0; pass < 2; ++pass) {
-        cv::Mat lab, stats, cents;
-        const int nl = cv::connectedComponentsWithStats(front_mask, lab, stats, cents, 4, CV_32S);
-        for (int l = 1; l < nl; ++l) {
-          const cv::Rect bb(stats.at<int>(l, 0), stats.at<int>(l, 1), stats.at<int>(l, 2),
-                            stats.at<int>(l, 3));
-          if (bb.width < 10 || bb.height < 10) continue;
-          for (int x = bb.x; x < bb.x + bb.width; ++x) {
-            int g = 0, ce = 0;
-            for (int y = bb.y; y < bb.y + bb.height; ++y) {
-              g += gap.at<uchar>(y, x) > 0;
-              ce += cedge.at<uchar>(y, x) > 0;
-            }
-            // A colour edge cuts only where it runs the whole component: a
-            // window or a pattern inside a front does not.
-            if (g > 0.15 * bb.height || ce > 0.8 * bb.height)
-              for (int y = bb.y; y < bb.y + bb.height; ++y)
-                if (lab.at<int>(y, x) == l) front_mask.at<uchar>(y, x) = 0;
-          }
-          for (int y = bb.y; y < bb.y + bb.height; ++y) {
-            int g = 0, ce = 0;
-            for (int x = bb.x; x < bb.x + bb.width; ++x) {
-              g += gap.at<uchar>(y, x) > 0;
-              ce += cedge.at<uchar>(y, x) > 0;
-            }
-            if (g > 0.15 * bb.width || ce > 0.8 * bb.width)
-              for (int x = bb.x; x < bb.x + bb.width; ++x)
-                if (lab.at<int>(y, x) == l) front_mask.at<uchar>(y, x) = 0;
-          }
+    // Front planes are independent: two workers, merged in plane order so
+    // that the map does not depend on which worker finished first.
+    std::vector<int> todo;
+    for (int pi = 0; pi < static_cast<int>(map.planes.size()); ++pi)
+      if (map.planes[pi].klass == PlaneClass::kFront && map.planes[pi].area >= 0.05)
+        todo.push_back(pi);
+    std::vector<PlaneFronts> found(todo.size());
+    std::vector<std::string> failed(todo.size());
+    std::atomic<std::size_t> next{0};
+    auto work = [&] {
+      for (;;) {
+        const std::size_t k = next.fetch_add(1);
+        if (k >= todo.size()) break;
+        try {
+          FrontsOfPlane(views, o, map.planes[todo[k]], todo[k], found[k]);
+        } catch (const std::exception& e) {
+          failed[k] = e.what();
         }
       }
-      cv::Mat lab, stats, cents;
-      const int nl = cv::connectedComponentsWithStats(front_mask, lab, stats, cents, 4, CV_32S);
-      std::vector<int> front_of_label(nl, -1);
-      const std::size_t first_front = map.fronts.size();
-      std::vector<Box2> boxes(nl);
-      for (int l = 1; l < nl; ++l) {
-        const cv::Rect bb(stats.at<int>(l, 0), stats.at<int>(l, 1), stats.at<int>(l, 2),
-                          stats.at<int>(l, 3));
-        const double area = stats.at<int>(l, 4) * r.cell * r.cell;
-        if (area < 0.03) continue;
-        const Box2 b = RobustBox(lab, l, bb, r);
-        if (b.w() < 0.15 || b.h() < 0.15 || b.w() > 1.5 || b.h() > 2.3) continue;
-        boxes[l] = b;
-        Front f;
-        f.plane = pi;
-        f.width = b.w();
-        f.height = b.h();
-        f.T_world_front = plane.T_world_plane;
-        f.T_world_front.translation() =
-            plane.T_world_plane * Eigen::Vector3d(b.Centre().x(), b.Centre().y(), 0.0);
-        front_of_label[l] = static_cast<int>(map.fronts.size());
-        map.fronts.push_back(f);
+    };
+    {
+      std::vector<std::thread> pool;
+      if (todo.size() > 1) pool.emplace_back(work);
+      work();
+      for (auto& t : pool) t.join();
+    }
+    for (std::size_t k = 0; k < todo.size(); ++k) {
+      if (!failed[k].empty()) return InternalError("interpret: fronts: " + failed[k]);
+      const int front0 = static_cast<int>(map.fronts.size());
+      const int handle0 = static_cast<int>(map.handles.size());
+      for (Front& f : found[k].fronts) {
+        for (int& h : f.handles) h += handle0;
+        map.fronts.push_back(std::move(f));
       }
-
-      // Front colour (median/MAD of on-plane cells' mean grey) per label.
-      std::vector<std::vector<float>> grays(nl);
-      for (int y = 0; y < r.ny; ++y)
-        for (int x = 0; x < r.nx; ++x) {
-          const int l = lab.at<int>(y, x);
-          const std::size_t k = r.Index(x, y);
-          if (l > 0 && front_of_label[l] >= 0 && r.on[k] >= 1)
-            grays[l].push_back(r.on_gray[k] / r.on[k]);
-        }
-      std::vector<double> med(nl, 0), mad(nl, 0);
-      for (int l = 1; l < nl; ++l) {
-        med[l] = Median(grays[l]);
-        std::vector<float> dev;
-        for (float g : grays[l]) dev.push_back(std::abs(g - static_cast<float>(med[l])));
-        mad[l] = Median(dev);
-      }
-
-      // Handles: clusters of proud cells, then of hole cells.
-      auto add_handles = [&](const cv::Mat& mask, bool specular) {
-        cv::Mat m, hl, hs, hc;
-        cv::morphologyEx(mask, m, cv::MORPH_CLOSE, k3);
-        // Runs longer than any handle (a counter top's edge along the fronts)
-        // come out first: blurred by poses a few mm off, they would join the
-        // handles beside them into one component too big to be a handle.
-        const int run = static_cast<int>(std::ceil(0.4 / r.cell));
-        for (const cv::Size ks : {cv::Size(run, 1), cv::Size(1, run)}) {
-          cv::Mat longest;
-          cv::morphologyEx(m, longest, cv::MORPH_OPEN,
-                           cv::getStructuringElement(cv::MORPH_RECT, ks));
-          cv::dilate(longest, longest, k3);
-          m.setTo(0, longest);
-        }
-        const int nh = cv::connectedComponentsWithStats(m, hl, hs, hc, 8, CV_32S);
-        for (int h = 1; h < nh; ++h) {
-          const cv::Rect bb(hs.at<int>(h, 0), hs.at<int>(h, 1), hs.at<int>(h, 2), hs.at<int>(h, 3));
-          const double w = bb.width * r.cell, ht = bb.height * r.cell;
-          const double lo = std::min(w, ht), hi = std::max(w, ht);
-          if (hs.at<int>(h, 4) < 8 || lo < 0.008 || lo > 0.06 || hi > 0.36) continue;
-          Eigen::Vector2d c = r.Centre(bb.x + 0.5 * bb.width - 0.5, bb.y + 0.5 * bb.height - 0.5);
-          int cx, cy;
-          if (!r.Cell(c, cx, cy)) continue;
-          // The front it is on: the label under it, or the box containing it.
-          int fl = -1;
-          for (int l = 1; l < nl; ++l) {
-            if (front_of_label[l] < 0) continue;
-            const Box2& b = boxes[l];
-            if (c.x() > b.x0 + 0.005 && c.x() < b.x1 - 0.005 && c.y() > b.y0 + 0.005 &&
-                c.y() < b.y1 - 0.005)
-              fl = l;
-          }
-          if (fl < 0) continue;
-          double depth = 0.03;
-          double conf = 0.9;
-          if (!specular) {
-            float mx = 0;
-            for (int y = bb.y; y < bb.y + bb.height; ++y)
-              for (int x = bb.x; x < bb.x + bb.width; ++x)
-                if (hl.at<int>(y, x) == h) mx = std::max(mx, r.proud_max[r.Index(x, y)]);
-            depth = mx;
-          } else {
-            // A specular handle shows in colour: how far its holes' grey stands out of
-            // the front's (median/MAD) weighs the confidence. The renderer's chrome is
-            // often as bright as a light front, so it is no gate.
-            double g = 0, cnt = 0, sx = 0, sy = 0, rays = 0;
-            for (int y = bb.y; y < bb.y + bb.height; ++y)
-              for (int x = bb.x; x < bb.x + bb.width; ++x) {
-                const std::size_t k = r.Index(x, y);
-                if (hl.at<int>(y, x) == h && r.hole[k] > 0) {
-                  g += r.hole_gray[k] / r.hole[k];
-                  ++cnt;
-                  sx += r.hole_sx[k];
-                  sy += r.hole_sy[k];
-                  rays += r.hole[k];
-                }
-              }
-            if (cnt == 0) continue;
-            const double contrast = std::abs(g / cnt - med[fl]) / (1.4826 * mad[fl] + 2.0);
-            conf = std::min(0.95, 0.6 + 0.05 * contrast);
-            // The holes are the handle's shadow cast along the rays onto the front:
-            // move back up the mean ray to the standoff of a bar (2.3 cm).
-            c -= kSpecularStandoff * Eigen::Vector2d(sx / rays, sy / rays);
-            depth = 2 * kSpecularStandoff;
-          }
-          // Proud geometry where a specular cluster is: one handle, not two.
-          bool dup = false;
-          for (int hi2 : map.fronts[front_of_label[fl]].handles) {
-            const Handle3d& other = map.handles[hi2];
-            const Eigen::Vector3d l = plane.T_world_plane.inverse() * other.position;
-            if (std::abs(l.x() - c.x()) < 0.5 * (other.size.x() + w) &&
-                std::abs(l.y() - c.y()) < 0.5 * (other.size.y() + ht))
-              dup = true;
-          }
-          if (dup) continue;
-          Handle3d hd;
-          hd.front = front_of_label[fl];
-          hd.position = plane.T_world_plane *
-                        Eigen::Vector3d(c.x(), c.y(), specular ? kSpecularCentre : 0.5 * depth);
-          hd.size = Eigen::Vector3d(w, ht, depth);
-          hd.bar = hi > 0.06;
-          hd.vertical = ht > w;
-          hd.specular = specular;
-          hd.confidence = conf;
-          map.fronts[hd.front].handles.push_back(static_cast<int>(map.handles.size()));
-          map.handles.push_back(hd);
-        }
-      };
-      add_handles(proud, false);
-      add_handles(hole, true);
-
-      // A drawer stack whose gaps no view saw through: split a front between
-      // horizontal handles stacked one above the other, on the row between
-      // them with the most gap cells (the middle when there is none).
-      const std::size_t plane_fronts_end = map.fronts.size();
-      for (std::size_t fi = first_front; fi < plane_fronts_end; ++fi) {
-        std::vector<int> hs = map.fronts[fi].handles;
-        if (hs.size() < 2) continue;
-        const Eigen::Isometry3d to_plane = plane.T_world_plane.inverse();
-        auto hy = [&](int h) { return (to_plane * map.handles[h].position).y(); };
-        std::sort(hs.begin(), hs.end(), [&](int a, int b) { return hy(a) < hy(b); });
-        bool stacked = true;
-        for (std::size_t k = 0; k < hs.size(); ++k) {
-          const Handle3d& h = map.handles[hs[k]];
-          stacked = stacked && h.bar && !h.vertical;
-          if (k > 0)
-            stacked = stacked && hy(hs[k]) - hy(hs[k - 1]) >
-                                     0.5 * (h.size.y() + map.handles[hs[k - 1]].size.y()) + 0.03;
-        }
-        if (!stacked) continue;
-        const Front whole = map.fronts[fi];
-        const Eigen::Vector3d centre = to_plane * whole.T_world_front.translation();
-        const double x0 = centre.x() - 0.5 * whole.width, x1 = centre.x() + 0.5 * whole.width;
-        std::vector<double> cuts = {centre.y() - 0.5 * whole.height};
-        for (std::size_t k = 1; k < hs.size(); ++k) {
-          const double lo = hy(hs[k - 1]) + 0.5 * map.handles[hs[k - 1]].size.y() + 0.01;
-          const double hi = hy(hs[k]) - 0.5 * map.handles[hs[k]].size.y() - 0.01;
-          double best = 0.5 * (lo + hi);
-          int best_count = 0;
-          for (double yy = lo; yy <= hi; yy += r.cell) {
-            int count = 0;
-            for (double xx = x0; xx <= x1; xx += r.cell) {
-              int cx, cy;
-              if (r.Cell({xx, yy}, cx, cy)) count += gap.at<uchar>(cy, cx) > 0;
-            }
-            if (count > best_count) {
-              best_count = count;
-              best = yy;
-            }
-          }
-          cuts.push_back(best);
-        }
-        cuts.push_back(centre.y() + 0.5 * whole.height);
-        for (std::size_t k = 0; k < hs.size(); ++k) {
-          Front f = whole;
-          f.height = cuts[k + 1] - cuts[k];
-          f.T_world_front.translation() =
-              plane.T_world_plane * Eigen::Vector3d(centre.x(), 0.5 * (cuts[k] + cuts[k + 1]), 0);
-          f.handles = {hs[k]};
-          const std::size_t index = k == 0 ? fi : map.fronts.size();
-          map.handles[hs[k]].front = static_cast<int>(index);
-          if (k == 0)
-            map.fronts[fi] = f;
-          else
-            map.fronts.push_back(f);
-        }
+      for (Handle3d& h : found[k].handles) {
+        h.front += front0;
+        map.handles.push_back(h);
       }
     }
 
@@ -708,7 +820,22 @@ Status FindFrontsAndHandles(const std::vector<PosedView>& views,
     for (std::size_t i = 0; i < map.fronts.size(); ++i) {
       Front f = map.fronts[i];
       if (f.handles.empty()) continue;
-      const Handle3d& h = map.handles[f.handles.front()];
+      // The handle it opens by: the one deepest inside it (an edge of the
+      // front, where a wall cupboard's underside leaves depth holes, can give
+      // a cluster along its border, the first found when it is the bottom).
+      int opener = f.handles.front();
+      double deepest = -1e9;
+      for (int hi : f.handles) {
+        const Handle3d& c = map.handles[hi];
+        const Eigen::Vector3d lc = f.T_world_front.inverse() * c.position;
+        const double inside = std::min(0.5 * (f.width - c.size.x()) - std::abs(lc.x()),
+                                       0.5 * (f.height - c.size.y()) - std::abs(lc.y()));
+        if (inside > deepest) {
+          deepest = inside;
+          opener = hi;
+        }
+      }
+      const Handle3d& h = map.handles[opener];
       const Eigen::Vector3d l = f.T_world_front.inverse() * h.position;
       if (f.height > 1.2) {
         f.klass = FrontClass::kAppliance;  // a tall unit's door: fridge

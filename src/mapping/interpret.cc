@@ -48,8 +48,15 @@ struct CellHash {
 // plane, and the occupied raster cells in that frame.
 struct Builder {
   MapPlane plane;
-  Eigen::Isometry3d frame;
+  Eigen::Isometry3d frame, frame_inverse;
   std::unordered_set<CellKey, CellHash> cells;
+  // The cells within one cell of an occupied one: touching is one look-up.
+  std::unordered_set<CellKey, CellHash> near;
+  void Occupy(const CellKey& k) {
+    if (!cells.insert(k).second) return;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) near.insert({k.x + dx, k.y + dy});
+  }
 };
 
 Eigen::Isometry3d PlaneFrame(const Eigen::Vector3d& normal,
@@ -205,7 +212,7 @@ Result<SemanticMap> Interpret(const std::vector<PosedView>& views,
   const double cell = o.extent_cell;
   std::vector<Builder> builders;
   auto key_of = [&](const Builder& b, const Eigen::Vector3d& p) {
-    const Eigen::Vector3d l = b.frame.inverse() * p;
+    const Eigen::Vector3d l = b.frame_inverse * p;
     return CellKey{static_cast<int>(std::floor(l.x() / cell)),
                    static_cast<int>(std::floor(l.y() / cell))};
   };
@@ -219,14 +226,7 @@ Result<SemanticMap> Interpret(const std::vector<PosedView>& views,
       if (std::abs(w->fit.normal.dot(m.moments.Mean()) + w->fit.d) > o.merge_offset) continue;
       // Touching: a share of its sample within one cell of an occupied cell.
       int touch = 0;
-      for (const auto& p : w->sample) {
-        const CellKey k = key_of(builders[b], p);
-        bool hit = false;
-        for (int dy = -1; dy <= 1 && !hit; ++dy)
-          for (int dx = -1; dx <= 1 && !hit; ++dx)
-            hit = builders[b].cells.count({k.x + dx, k.y + dy}) > 0;
-        touch += hit;
-      }
+      for (const auto& p : w->sample) touch += builders[b].near.count(key_of(builders[b], p)) > 0;
       const double share = w->sample.empty() ? 0.0 : static_cast<double>(touch) / w->sample.size();
       if (share > 0.05 && share > best_touch) {
         best_touch = share;
@@ -237,6 +237,7 @@ Result<SemanticMap> Interpret(const std::vector<PosedView>& views,
       Builder nb;
       nb.plane.fit = w->fit;
       nb.frame = PlaneFrame(w->fit.normal, w->moments.Mean(), up_hint);
+      nb.frame_inverse = nb.frame.inverse();
       builders.push_back(std::move(nb));
       best = static_cast<int>(builders.size()) - 1;
     }
@@ -250,7 +251,7 @@ Result<SemanticMap> Interpret(const std::vector<PosedView>& views,
     }
     if (std::find(b.plane.views.begin(), b.plane.views.end(), w->view) == b.plane.views.end())
       b.plane.views.push_back(w->view);
-    for (const auto& p : w->sample) b.cells.insert(key_of(b, p));
+    for (const auto& p : w->sample) b.Occupy(key_of(b, p));
   }
 
   // 3. Floor and room frame.
@@ -394,7 +395,9 @@ Result<SemanticMap> Interpret(const std::vector<PosedView>& views,
   map.T_world_room.translation() = origin;
 
   // 4. Fronts, handles, cabinets.
+  progress("fronts", 0, 1);
   SOMKB_RETURN_IF_ERROR(internal::FindFrontsAndHandles(views, o, map));
+  progress("fronts", 1, 1);
   // 5. Objects on the supports.
   progress("objects", 0, 1);
   SOMKB_ASSIGN_OR_RETURN(map.objects, FindSurfaceObjects(views, map, o.objects));

@@ -73,7 +73,7 @@ void WritePoses(const std::string& file, const std::vector<Eigen::Isometry3d>& p
 struct Totals {
   InterpretScore sum;
   std::vector<double> size_err, pos_err, handle_err, cab_size_err[3], cab_pos_err;
-  double seg_ms = 0, pcl_ms = 0, interp_s = 0;
+  double seg_ms = 0, pcl_ms = 0, interp_s = 0, planes_s = 0, fronts_s = 0, objects_s = 0;
   int seg_views = 0, pcl_views = 0;
   std::size_t ours_planes = 0, pcl_planes = 0;
 };
@@ -181,8 +181,23 @@ int main(int argc, char** argv) {
       const auto t0 = Clock::now();
       InterpretOptions iopt;
       iopt.align_views_on_fronts = align;
+      // Stage times from the progress reports: each stage starts with its first.
+      std::vector<std::pair<std::string, Clock::time_point>> starts;
+      iopt.progress = [&](const std::string& stage, std::size_t, std::size_t) {
+        if (starts.empty() || starts.back().first != stage)
+          starts.emplace_back(stage, Clock::now());
+      };
       auto map = InterpretCapture(*capture, poses, iopt);
       const double interp_s = Since(t0);
+      const auto t_end = Clock::now();
+      double planes_s = interp_s, fronts_s = 0, objects_s = 0;
+      for (std::size_t k = 0; k < starts.size(); ++k) {
+        const auto until = k + 1 < starts.size() ? starts[k + 1].second : t_end;
+        const double sec = std::chrono::duration<double>(until - starts[k].second).count();
+        if (starts[k].first == "fronts") fronts_s = sec;
+        if (starts[k].first == "objects") objects_s = sec;
+      }
+      planes_s = interp_s - fronts_s - objects_s;
       if (!map.ok()) {
         std::printf("%s: interpret failed: %s\n", dir.c_str(), map.status().ToString().c_str());
         continue;
@@ -255,6 +270,9 @@ int main(int argc, char** argv) {
       }
       Add(all, *score);
       all.interp_s += interp_s;
+      all.planes_s += planes_s;
+      all.fronts_s += fronts_s;
+      all.objects_s += objects_s;
       all.seg_ms += 1000 * map->segment_seconds;
       all.seg_views += static_cast<int>(map->views);
       // PCL's OMPS on a few of the same views.
@@ -272,8 +290,9 @@ int main(int argc, char** argv) {
       const std::string name = dir + (truth_poses ? " (true poses)" : "");
       PrintScore(name.c_str(), *score, score->front_size_errors, score->handle_position_errors);
       std::printf(
-          "%s: %zu views, import %.1f s, interpretation %.2f s (segmentation %.1f ms/view)\n",
-          dir.c_str(), map->views, import_s, interp_s,
+          "%s: %zu views, import %.1f s, interpretation %.2f s (planes %.2f s, fronts %.2f s, "
+          "objects %.2f s; segmentation %.1f ms/view)\n",
+          dir.c_str(), map->views, import_s, interp_s, planes_s, fronts_s, objects_s,
           1000 * map->segment_seconds / std::max<std::size_t>(1, map->views));
       std::fflush(stdout);
     }
@@ -308,7 +327,11 @@ int main(int argc, char** argv) {
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
   std::printf(
-      "interpretation wall time %.2f s per capture (2 threads); peak RSS %.0f MB (whole run)\n",
-      all.interp_s / std::max<std::size_t>(1, paths.size() * seeds), ru.ru_maxrss / 1024.0);
+      "interpretation wall time %.2f s per capture (2 threads: planes %.2f s, fronts %.2f s, "
+      "objects %.2f s); peak RSS %.0f MB (whole run)\n",
+      all.interp_s / std::max<std::size_t>(1, paths.size() * seeds),
+      all.planes_s / std::max<std::size_t>(1, paths.size() * seeds),
+      all.fronts_s / std::max<std::size_t>(1, paths.size() * seeds),
+      all.objects_s / std::max<std::size_t>(1, paths.size() * seeds), ru.ru_maxrss / 1024.0);
   return 0;
 }
