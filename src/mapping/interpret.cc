@@ -48,8 +48,15 @@ struct CellHash {
 // plane, and the occupied raster cells in that frame.
 struct Builder {
   MapPlane plane;
-  Eigen::Isometry3d frame;
+  Eigen::Isometry3d frame, frame_inverse;
   std::unordered_set<CellKey, CellHash> cells;
+  // The cells within one cell of an occupied one: touching is one look-up.
+  std::unordered_set<CellKey, CellHash> near;
+  void Occupy(const CellKey& k) {
+    if (!cells.insert(k).second) return;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) near.insert({k.x + dx, k.y + dy});
+  }
 };
 
 Eigen::Isometry3d PlaneFrame(const Eigen::Vector3d& normal,
@@ -205,7 +212,7 @@ Result<SemanticMap> Interpret(const std::vector<PosedView>& views,
   const double cell = o.extent_cell;
   std::vector<Builder> builders;
   auto key_of = [&](const Builder& b, const Eigen::Vector3d& p) {
-    const Eigen::Vector3d l = b.frame.inverse() * p;
+    const Eigen::Vector3d l = b.frame_inverse * p;
     return CellKey{static_cast<int>(std::floor(l.x() / cell)),
                    static_cast<int>(std::floor(l.y() / cell))};
   };
@@ -219,14 +226,7 @@ Result<SemanticMap> Interpret(const std::vector<PosedView>& views,
       if (std::abs(w->fit.normal.dot(m.moments.Mean()) + w->fit.d) > o.merge_offset) continue;
       // Touching: a share of its sample within one cell of an occupied cell.
       int touch = 0;
-      for (const auto& p : w->sample) {
-        const CellKey k = key_of(builders[b], p);
-        bool hit = false;
-        for (int dy = -1; dy <= 1 && !hit; ++dy)
-          for (int dx = -1; dx <= 1 && !hit; ++dx)
-            hit = builders[b].cells.count({k.x + dx, k.y + dy}) > 0;
-        touch += hit;
-      }
+      for (const auto& p : w->sample) touch += builders[b].near.count(key_of(builders[b], p)) > 0;
       const double share = w->sample.empty() ? 0.0 : static_cast<double>(touch) / w->sample.size();
       if (share > 0.05 && share > best_touch) {
         best_touch = share;
@@ -237,6 +237,7 @@ Result<SemanticMap> Interpret(const std::vector<PosedView>& views,
       Builder nb;
       nb.plane.fit = w->fit;
       nb.frame = PlaneFrame(w->fit.normal, w->moments.Mean(), up_hint);
+      nb.frame_inverse = nb.frame.inverse();
       builders.push_back(std::move(nb));
       best = static_cast<int>(builders.size()) - 1;
     }
@@ -250,7 +251,7 @@ Result<SemanticMap> Interpret(const std::vector<PosedView>& views,
     }
     if (std::find(b.plane.views.begin(), b.plane.views.end(), w->view) == b.plane.views.end())
       b.plane.views.push_back(w->view);
-    for (const auto& p : w->sample) b.cells.insert(key_of(b, p));
+    for (const auto& p : w->sample) b.Occupy(key_of(b, p));
   }
 
   // 3. Floor and room frame.
@@ -336,6 +337,38 @@ Result<SemanticMap> Interpret(const std::vector<PosedView>& views,
         m.klass = PlaneClass::kFront;
     }
   }
+  // A front stands out of the room: no cabinet front lies on a wall (a patch
+  // of wall a registration error of a few mm kept from merging with it), nor
+  // inside a counter top's footprint (a sink's back wall, below the counter
+  // and with the counter again beyond the sink's opening in front of it).
+  for (Builder& f : builders) {
+    MapPlane& m = f.plane;
+    if (m.klass != PlaneClass::kFront) continue;
+    const Eigen::Vector3d c = m.moments.Mean();
+    for (const Builder& w : builders) {
+      if (w.plane.klass != PlaneClass::kWall || w.plane.fit.normal.dot(m.fit.normal) < cos_merge ||
+          std::abs(w.plane.fit.normal.dot(c) + w.plane.fit.d) > 2 * o.merge_offset)
+        continue;
+      m.klass = PlaneClass::kWall;
+      break;
+    }
+    if (m.klass != PlaneClass::kFront) continue;
+    const double top = up.dot(m.T_world_plane * Eigen::Vector3d(0, m.max.y(), 0));
+    for (const Builder& s : builders) {
+      if (s.plane.klass != PlaneClass::kSupport) continue;
+      const double h = up.dot(s.plane.moments.Mean());
+      if (h < top - 0.05 || h > top + 0.1) continue;
+      // The counter in front of it (from 15 cm: a counter's overhang is
+      // less), past a sink's opening (up to 60 cm).
+      int covered = 0;
+      for (double ahead = 0.15; ahead < 0.65; ahead += 0.05)
+        covered += s.cells.count(key_of(s, c + ahead * m.fit.normal + up * (h - up.dot(c)))) > 0;
+      if (covered >= 2) {
+        m.klass = PlaneClass::kOther;
+        break;
+      }
+    }
+  }
   for (Builder& b : builders)
     if (b.plane.area >= o.min_plane_area) map.planes.push_back(std::move(b.plane));
   std::sort(map.planes.begin(), map.planes.end(),
@@ -362,7 +395,9 @@ Result<SemanticMap> Interpret(const std::vector<PosedView>& views,
   map.T_world_room.translation() = origin;
 
   // 4. Fronts, handles, cabinets.
+  progress("fronts", 0, 1);
   SOMKB_RETURN_IF_ERROR(internal::FindFrontsAndHandles(views, o, map));
+  progress("fronts", 1, 1);
   // 5. Objects on the supports.
   progress("objects", 0, 1);
   SOMKB_ASSIGN_OR_RETURN(map.objects, FindSurfaceObjects(views, map, o.objects));

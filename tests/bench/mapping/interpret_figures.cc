@@ -16,6 +16,7 @@
 //   --no-align: fronts voted at the poses as they are (no per-view shift on fronts).
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -72,7 +73,7 @@ void WritePoses(const std::string& file, const std::vector<Eigen::Isometry3d>& p
 struct Totals {
   InterpretScore sum;
   std::vector<double> size_err, pos_err, handle_err, cab_size_err[3], cab_pos_err;
-  double seg_ms = 0, pcl_ms = 0, interp_s = 0;
+  double seg_ms = 0, pcl_ms = 0, interp_s = 0, planes_s = 0, fronts_s = 0, objects_s = 0;
   int seg_views = 0, pcl_views = 0;
   std::size_t ours_planes = 0, pcl_planes = 0;
 };
@@ -180,8 +181,23 @@ int main(int argc, char** argv) {
       const auto t0 = Clock::now();
       InterpretOptions iopt;
       iopt.align_views_on_fronts = align;
+      // Stage times from the progress reports: each stage starts with its first.
+      std::vector<std::pair<std::string, Clock::time_point>> starts;
+      iopt.progress = [&](const std::string& stage, std::size_t, std::size_t) {
+        if (starts.empty() || starts.back().first != stage)
+          starts.emplace_back(stage, Clock::now());
+      };
       auto map = InterpretCapture(*capture, poses, iopt);
       const double interp_s = Since(t0);
+      const auto t_end = Clock::now();
+      double planes_s = interp_s, fronts_s = 0, objects_s = 0;
+      for (std::size_t k = 0; k < starts.size(); ++k) {
+        const auto until = k + 1 < starts.size() ? starts[k + 1].second : t_end;
+        const double sec = std::chrono::duration<double>(until - starts[k].second).count();
+        if (starts[k].first == "fronts") fronts_s = sec;
+        if (starts[k].first == "objects") objects_s = sec;
+      }
+      planes_s = interp_s - fronts_s - objects_s;
       if (!map.ok()) {
         std::printf("%s: interpret failed: %s\n", dir.c_str(), map.status().ToString().c_str());
         continue;
@@ -205,6 +221,35 @@ int main(int argc, char** argv) {
                       PlaneClassName(m.klass), m.fit.normal.x(), m.fit.normal.y(), m.fit.normal.z(),
                       c.x(), c.y(), c.z(), m.max.x() - m.min.x(), m.max.y() - m.min.y(), m.area);
         }
+        // Each front plane as the views misplace it: the in-plane (x, y) and
+        // normal displacement by each view's pose error where the view looks
+        // at it (6 mm gaps between fronts blur when views disagree by more).
+        for (const MapPlane& m : map->planes) {
+          if (m.klass != PlaneClass::kFront || m.area < 0.3) continue;
+          const Eigen::Isometry3d P = *T * m.T_world_plane;
+          std::vector<double> ex, ey, ez;
+          for (int v : m.views) {
+            const Eigen::Isometry3d E = *T * poses[v] * truth[v].inverse();
+            // Where the view looks at the plane: its optical axis's hit, kept in the extent.
+            const Eigen::Isometry3d Cp = P.inverse() * truth[v];
+            const Eigen::Vector3d o = Cp.translation(), axis = Cp.linear().col(2);
+            Eigen::Vector3d at = o - (o.z() / std::min(-1e-3, axis.z())) * axis;
+            at.x() = std::clamp(at.x(), m.min.x(), m.max.x());
+            at.y() = std::clamp(at.y(), m.min.y(), m.max.y());
+            at.z() = 0;
+            const Eigen::Vector3d pw = P * at;
+            const Eigen::Vector3d dl = P.linear().transpose() * (E * pw - pw);
+            ex.push_back(std::abs(dl.x()));
+            ey.push_back(std::abs(dl.y()));
+            ez.push_back(std::abs(dl.z()));
+          }
+          const Eigen::Vector3d c = P.translation();
+          std::printf(
+              "  front plane c=(%.2f %.2f %.2f) %zu views: |dx| median %.1f max %.1f mm, |dy| %.1f "
+              "/ %.1f mm, |dz| %.1f / %.1f mm\n",
+              c.x(), c.y(), c.z(), m.views.size(), 1000 * MedianOf(ex), 1000 * MaxOf(ex),
+              1000 * MedianOf(ey), 1000 * MaxOf(ey), 1000 * MedianOf(ez), 1000 * MaxOf(ez));
+        }
         for (const Front& f : map->fronts) {
           const Eigen::Vector3d c = *T * f.T_world_front.translation();
           std::printf("  front %s c=(%.3f %.3f %.3f) %.3fx%.3f handles %zu\n",
@@ -225,6 +270,9 @@ int main(int argc, char** argv) {
       }
       Add(all, *score);
       all.interp_s += interp_s;
+      all.planes_s += planes_s;
+      all.fronts_s += fronts_s;
+      all.objects_s += objects_s;
       all.seg_ms += 1000 * map->segment_seconds;
       all.seg_views += static_cast<int>(map->views);
       // PCL's OMPS on a few of the same views.
@@ -242,8 +290,9 @@ int main(int argc, char** argv) {
       const std::string name = dir + (truth_poses ? " (true poses)" : "");
       PrintScore(name.c_str(), *score, score->front_size_errors, score->handle_position_errors);
       std::printf(
-          "%s: %zu views, import %.1f s, interpretation %.2f s (segmentation %.1f ms/view)\n",
-          dir.c_str(), map->views, import_s, interp_s,
+          "%s: %zu views, import %.1f s, interpretation %.2f s (planes %.2f s, fronts %.2f s, "
+          "objects %.2f s; segmentation %.1f ms/view)\n",
+          dir.c_str(), map->views, import_s, interp_s, planes_s, fronts_s, objects_s,
           1000 * map->segment_seconds / std::max<std::size_t>(1, map->views));
       std::fflush(stdout);
     }
@@ -278,7 +327,11 @@ int main(int argc, char** argv) {
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
   std::printf(
-      "interpretation wall time %.2f s per capture (2 threads); peak RSS %.0f MB (whole run)\n",
-      all.interp_s / std::max<std::size_t>(1, paths.size() * seeds), ru.ru_maxrss / 1024.0);
+      "interpretation wall time %.2f s per capture (2 threads: planes %.2f s, fronts %.2f s, "
+      "objects %.2f s); peak RSS %.0f MB (whole run)\n",
+      all.interp_s / std::max<std::size_t>(1, paths.size() * seeds),
+      all.planes_s / std::max<std::size_t>(1, paths.size() * seeds),
+      all.fronts_s / std::max<std::size_t>(1, paths.size() * seeds),
+      all.objects_s / std::max<std::size_t>(1, paths.size() * seeds), ru.ru_maxrss / 1024.0);
   return 0;
 }
