@@ -345,9 +345,17 @@ int RunImport(ImportArgs& a, const CliContext& ctx) {
     for (const auto& s : report->skipped) std::printf("skipped: %s\n", s.c_str());
     for (std::size_t v : report->unregistered) {
       std::printf(
-          "unregistered: view %zu (%s): no step or loop registered it; left out of the "
-          "cloud and the map\n",
+          "unregistered: view %zu (%s): no step or loop registered it to the map; left out "
+          "of the cloud and the map\n",
           v + 1, report->frames[v].depth_path.c_str());
+    }
+    for (const auto& g : report->detached_groups) {
+      std::string list;
+      for (std::size_t v : g) list += (list.empty() ? "" : " ") + std::to_string(v + 1);
+      std::printf(
+          "detached: views %s registered to each other but to no view of the map (a larger "
+          "group anchors it); try a smaller --stride or more overlap between them\n",
+          list.c_str());
     }
     for (const auto& d : report->pose_graph.dropped) {
       std::printf("dropped loop %zu-%zu (%s): off by %.0f mm, %.1f deg\n", d.i + 1, d.j + 1,

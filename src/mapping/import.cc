@@ -106,6 +106,7 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
   report.frames.clear();
   report.pairs.clear();
   report.unregistered.clear();
+  report.detached_groups.clear();
   report.pose_graph = {};
   report.ate_rmse = report.guess_ate_rmse = -1.0;
   for (const auto& v : views) report.frames.push_back(v.info);
@@ -261,8 +262,9 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
     for (auto& t : pool) t.join();
     if (n > 1) report_progress("odometry", n - 1, n - 1);
   }
-  // Views reached by an accepted ICP edge (or odometry), by component: a view
-  // outside view 0's component has only a predicted pose.
+  // Views reached by an accepted ICP edge (or odometry), by component: the
+  // largest component anchors the map (anchor_root below); a view outside it
+  // has only a predicted pose.
   std::vector<std::size_t> component(n);
   for (std::size_t i = 0; i < n; ++i) component[i] = i;
   auto find = [&](std::size_t v) {
@@ -273,6 +275,24 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
     a = find(a);
     b = find(b);
     if (a != b) component[std::max(a, b)] = std::min(a, b);
+  };
+  auto component_size = [&](std::size_t root) {
+    std::size_t s = 0;
+    for (std::size_t v = 0; v < n; ++v) s += find(v) == root;
+    return s;
+  };
+  // The largest component (the earliest of equals) anchors the map.
+  auto anchor_root = [&]() {
+    std::size_t best = find(0), best_size = component_size(best);
+    for (std::size_t v = 1; v < n; ++v) {
+      if (find(v) != v) continue;
+      const std::size_t s = component_size(v);
+      if (s > best_size) {
+        best = v;
+        best_size = s;
+      }
+    }
+    return best;
   };
   std::vector<char> has_icp_edge(n, 0);
   std::vector<Eigen::Isometry3d> step_motion(n, Eigen::Isometry3d::Identity());
@@ -299,8 +319,7 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
     } else {
       accepted = step_ok[i];
       // Constant velocity: the previous step's motion, when it was registered.
-      if (!accepted && i >= 2 && edges.size() > 0 && has_icp_edge[i - 1] &&
-          find(i - 1) == find(0)) {
+      if (!accepted && i >= 2 && edges.size() > 0 && has_icp_edge[i - 1]) {
         const Eigen::Isometry3d* gp = g ? &*g : nullptr;
         accepted = register_pair(i, i - 1, {step_motion[i - 1]}, gp, 1.0, best,
                                  step_fit[i] ? &*step_fit[i] : nullptr);
@@ -327,7 +346,10 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
       // Skip: register onto an earlier view (a blank or blurred view between).
       for (int back = 2; back <= options.max_skip && static_cast<std::size_t>(back) <= i; ++back) {
         const std::size_t t = i - static_cast<std::size_t>(back);
-        if (find(t) != find(0)) continue;
+        // Without a guess only onto a registered view (view 0 counts until a
+        // step fails on it): an edge onto a view nothing registered would
+        // register it by proxy. (With a guess the chain is whole anyway.)
+        if (!guess && t != 0 && !has_icp_edge[t]) continue;
         const Eigen::Isometry3d pred = poses[i - 1] * predicted;
         std::vector<Eigen::Isometry3d> hyp;
         std::optional<Eigen::Isometry3d> gt;
@@ -537,6 +559,12 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
           max_r = std::max(
               max_r, options.loop_gate_sigmas * std::sqrt(chain_var_deg[b] - chain_var_deg[a]));
         }
+        if (guess && k >= n_frustum && options.appearance_gate_sigmas > 0) {
+          const std::size_t a = cands[k].tgt, b = cands[k].src;
+          const double g = options.appearance_gate_sigmas;
+          max_t = std::max(max_t, g * std::sqrt(chain_var_t[b] - chain_var_t[a]));
+          max_r = std::max(max_r, g * std::sqrt(chain_var_deg[b] - chain_var_deg[a]));
+        }
         // Without a pose guess an appearance loop is not held to the chain
         // (the chain may be what is wrong); the back end's cycle check is.
         const bool gated = !(k >= n_frustum && !guess);
@@ -561,18 +589,22 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
       }
       report.pairs.push_back(pair);
     }
-    // Attach detached components through their loops: re-pose the component
-    // so the loop holds, then let the pose graph settle it.
+    // Join components through their loops: re-pose the smaller one (the
+    // later one when equal) so the loop holds, then let the pose graph settle
+    // it. Any two may join, not only view 0's: a first view nothing registers
+    // must not leave the rest detached.
     if (robust) {
       for (bool changed = true; changed;) {
         changed = false;
         for (const auto& e : edges) {
           if (!e.loop) continue;
-          const std::size_t ci = find(e.i), cj = find(e.j), c0 = find(0);
-          if (ci == cj || (ci != c0 && cj != c0)) continue;
-          const std::size_t inner = ci == c0 ? e.i : e.j, outer = ci == c0 ? e.j : e.i;
+          const std::size_t ci = find(e.i), cj = find(e.j);
+          if (ci == cj) continue;
+          const std::size_t si = component_size(ci), sj = component_size(cj);
+          const bool move_j = sj < si || (sj == si && cj > ci);
+          const std::size_t inner = move_j ? e.i : e.j, outer = move_j ? e.j : e.i;
           const Eigen::Isometry3d want =
-              ci == c0 ? poses[e.i] * e.i_from_j : poses[e.j] * e.i_from_j.inverse();
+              move_j ? poses[e.i] * e.i_from_j : poses[e.j] * e.i_from_j.inverse();
           const Eigen::Isometry3d fix = want * poses[outer].inverse();
           const std::size_t co = find(outer);
           for (std::size_t v = 0; v < n; ++v)
@@ -583,18 +615,40 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
         }
       }
       for (const auto& e : edges)
-        if (e.loop && find(e.i) == find(0) && find(e.j) == find(0))
-          has_icp_edge[e.i] = has_icp_edge[e.j] = 1;
+        if (e.loop && find(e.i) == find(e.j)) has_icp_edge[e.i] = has_icp_edge[e.j] = 1;
     }
     if (loops > 0 || guess) {
-      // Views still detached stay out of the graph (their edges would only
-      // hold them to each other).
+      // The graph of the anchoring component alone, its first view the gauge
+      // (views outside it stay out: their edges would only hold them to each
+      // other), its indices mapped back after.
+      const std::size_t anchor = anchor_root();
+      std::vector<std::size_t> members, local(n, n);
+      for (std::size_t v = 0; v < n; ++v) {
+        if (robust && find(v) != anchor) continue;
+        local[v] = members.size();
+        members.push_back(v);
+      }
       std::vector<PoseEdge> kept_edges;
-      for (const auto& e : edges)
-        if (!robust || (find(e.i) == find(0) && find(e.j) == find(0))) kept_edges.push_back(e);
+      for (PoseEdge e : edges) {
+        if (local[e.i] == n || local[e.j] == n) continue;
+        e.i = local[e.i];
+        e.j = local[e.j];
+        kept_edges.push_back(e);
+      }
+      std::vector<Eigen::Isometry3d> sub;
+      for (std::size_t v : members) sub.push_back(poses[v]);
       report_progress("pose graph", 0, 1);
       SOMKB_ASSIGN_OR_RETURN(report.pose_graph,
-                             OptimisePoseGraph(poses, kept_edges, options.pose_graph));
+                             OptimisePoseGraph(sub, kept_edges, options.pose_graph));
+      for (std::size_t k = 0; k < members.size(); ++k) poses[members[k]] = sub[k];
+      for (PoseEdge& e : kept_edges) {
+        e.i = members[e.i];
+        e.j = members[e.j];
+      }
+      for (DroppedEdge& d : report.pose_graph.dropped) {
+        d.i = members[d.i];
+        d.j = members[d.j];
+      }
       // Mark pruned loops as not accepted in the report.
       for (auto& p : report.pairs) {
         if (!p.loop || !p.accepted) continue;
@@ -607,8 +661,14 @@ Status RegisterViewsImpl(const std::vector<ProcessedView>& views,
     }
   }
   if (robust) {
-    for (std::size_t v = 0; v < n; ++v)
-      if (find(v) != find(0) || (n > 1 && !has_icp_edge[v])) report.unregistered.push_back(v);
+    const std::size_t anchor = anchor_root();
+    std::map<std::size_t, std::vector<std::size_t>> groups;
+    for (std::size_t v = 0; v < n; ++v) {
+      if (find(v) != anchor || (n > 1 && !has_icp_edge[v])) report.unregistered.push_back(v);
+      if (find(v) != anchor && has_icp_edge[v]) groups[find(v)].push_back(v);
+    }
+    for (auto& [root, views_of] : groups)
+      if (views_of.size() > 1) report.detached_groups.push_back(std::move(views_of));
   }
   report.poses = poses;
 
@@ -834,8 +894,12 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
         report_progress(("interpret " + stage).c_str(), d, t);
       };
       const bool z_up = report.kind == CaptureKind::kSimulator || capture.has_pose_guess();
-      const Eigen::Vector3d up = z_up ? Eigen::Vector3d::UnitZ()
-                                      : (poses.front().linear() * -Eigen::Vector3d::UnitY()).eval();
+      // Else the first registered view's image up (view 0 may be unregistered).
+      const std::size_t first = static_cast<std::size_t>(
+          std::find(registered.begin(), registered.end(), 1) - registered.begin());
+      const Eigen::Vector3d up =
+          z_up ? Eigen::Vector3d::UnitZ()
+               : (poses[first < n ? first : 0].linear() * -Eigen::Vector3d::UnitY()).eval();
       SOMKB_ASSIGN_OR_RETURN(report.map, Interpret(posed, up, io));
     }
   }
@@ -885,6 +949,7 @@ Result<ImportReport> ImportCapture(const std::string& capture_dir, const ImportO
     j["views"] = n;
     j["skipped"] = report.skipped;
     j["unregistered_views"] = report.unregistered;
+    j["detached_groups"] = report.detached_groups;
     for (const DroppedEdge& d : report.pose_graph.dropped) {
       j["dropped_loops"].push_back({{"i", d.i},
                                     {"j", d.j},

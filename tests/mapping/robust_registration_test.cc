@@ -2,9 +2,9 @@
 //
 // Registration that holds on wide baselines and every seed (issue 15): a
 // wide pair registered through features, ICP anchored by feature matches on a
-// wall, a wide-baseline walk without a pose guess, a blank view reported
-// while the others register, a wrong loop between identical cabinets dropped
-// by the back end, and a small seed sweep in which every view registers.
+// wall, a wide-baseline walk without a pose guess, a blank view (in the
+// middle or first) reported while the others register, a wrong loop between identical cabinets
+// dropped by the back end, and a small seed sweep in which every view registers.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -194,44 +194,65 @@ std::vector<ProcessedView> HandheldViews(const std::string& name,
   return out;
 }
 
+// A view that sees nothing but a featureless wall 40 cm in front of the
+// camera (a hand over the lens, a turn to a blank wall): nothing to register.
+ProcessedView BlankWall(const CameraIntrinsics& k, const FrameInfo& info) {
+  View wall;
+  wall.width = k.width;
+  wall.height = k.height;
+  wall.info = info;
+  for (int r = 0; r < k.height; ++r)
+    for (int c = 0; c < k.width; ++c)
+      wall.points.emplace_back(static_cast<float>((c - k.cx) / k.fx * 0.4),
+                               static_cast<float>((r - k.cy) / k.fy * 0.4), 0.4f);
+  wall.colors.assign(wall.points.size(), {128, 128, 128});
+  wall.gray.assign(wall.points.size(), 128);
+  auto p = Preprocess(wall, {});
+  EXPECT_TRUE(p.ok()) << p.status();
+  return p.ok() ? std::move(*p) : ProcessedView{};
+}
+
+// Eight handheld views of the seed-5 walk at 320 px, rendered once for the
+// blank-view tests.
+const std::vector<ProcessedView>& WalkViews(CameraIntrinsics* k) {
+  static CameraIntrinsics intrinsics;
+  static const std::vector<ProcessedView> views =
+      HandheldViews("blank", 5, 20, 8, &intrinsics, 320);
+  *k = intrinsics;
+  return views;
+}
+
+// ATE of the views not in `skip` against their truth.
+double AteWithout(const ImportReport& r,
+                  const std::vector<ProcessedView>& views,
+                  const std::vector<std::size_t>& skip) {
+  std::vector<Eigen::Isometry3d> est, truth;
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    if (std::find(skip.begin(), skip.end(), i) != skip.end()) continue;
+    est.push_back(r.poses[i]);
+    truth.push_back(*views[i].info.truth);
+  }
+  auto ate = AbsoluteTrajectoryError(est, truth);
+  return ate.ok() ? ate->rmse : 1e9;
+}
+
 TEST(RobustRegistrationTest, BlankWallViewInTheMiddleIsReportedAndTheOthersRegister) {
   CameraIntrinsics k;
-  std::vector<ProcessedView> views = HandheldViews("blank", 5, 20, 8, &k, 320);
+  std::vector<ProcessedView> views = WalkViews(&k);
   ASSERT_EQ(views.size(), 8u);
-  // View 4 sees nothing but a featureless wall 40 cm in front of the camera
-  // (a hand over the lens, a turn to a blank wall): nothing to register.
-  {
-    View wall;
-    wall.width = k.width;
-    wall.height = k.height;
-    wall.info = views[4].info;
-    for (int r = 0; r < k.height; ++r)
-      for (int c = 0; c < k.width; ++c)
-        wall.points.emplace_back(static_cast<float>((c - k.cx) / k.fx * 0.4),
-                                 static_cast<float>((r - k.cy) / k.fy * 0.4), 0.4f);
-    wall.colors.assign(wall.points.size(), {128, 128, 128});
-    wall.gray.assign(wall.points.size(), 128);
-    auto p = Preprocess(wall, {});
-    ASSERT_TRUE(p.ok()) << p.status();
-    views[4] = std::move(*p);
-  }
+  ProcessedView view4 = views[4];
+  views[4] = BlankWall(k, views[4].info);
+  ASSERT_FALSE(views[4].levels.empty());
   ImportOptions opt;
   opt.use_pose_guess = false;
   ImportReport r;
   ASSERT_TRUE(RegisterViews(views, k, opt, r).ok());
   EXPECT_EQ(r.unregistered, std::vector<std::size_t>{4});
+  EXPECT_TRUE(r.detached_groups.empty());
   // The others form one trajectory that follows the truth.
-  std::vector<Eigen::Isometry3d> est, truth;
-  for (std::size_t i = 0; i < views.size(); ++i) {
-    if (i == 4) continue;
-    est.push_back(r.poses[i]);
-    truth.push_back(*views[i].info.truth);
-  }
-  auto ate = AbsoluteTrajectoryError(est, truth);
-  ASSERT_TRUE(ate.ok());
   // Measured 67 mm (steps of ~10 cm without a pose guess at 320 px): the
   // chain holds together but is not yet accurate; the bound says only that.
-  EXPECT_LT(ate->rmse, 0.1);
+  EXPECT_LT(AteWithout(r, views, {4}), 0.1);
   // View 5 was registered onto view 3, past the blank one.
   const bool skipped = std::any_of(r.pairs.begin(), r.pairs.end(), [](const ImportPair& p) {
     return !p.loop && p.source == 5 && p.target == 3 && p.accepted;
@@ -244,6 +265,41 @@ TEST(RobustRegistrationTest, BlankWallViewInTheMiddleIsReportedAndTheOthersRegis
   ImportReport old;
   ASSERT_TRUE(RegisterViews(views, k, before, old).ok());
   EXPECT_TRUE(old.unregistered.empty());
+  // With no skip past a blank view 2 and no loops, the capture falls in two
+  // groups, views 0-1 and 3-7: the larger anchors the map although view 0 is
+  // not in it, and the other is reported as a detached group, its views
+  // unregistered.
+  views[4] = std::move(view4);
+  views[2] = BlankWall(k, views[2].info);
+  ImportOptions split = opt;
+  split.max_skip = 1;
+  split.loop_closure = false;
+  ImportReport parts;
+  ASSERT_TRUE(RegisterViews(views, k, split, parts).ok());
+  EXPECT_EQ(parts.unregistered, (std::vector<std::size_t>{0, 1, 2}));
+  ASSERT_EQ(parts.detached_groups.size(), 1u);
+  EXPECT_EQ(parts.detached_groups[0], (std::vector<std::size_t>{0, 1}));
+  EXPECT_LT(AteWithout(parts, views, {0, 1, 2}), 0.1);
+}
+
+TEST(RobustRegistrationTest, BlankFirstViewLeavesTheRestRegistered) {
+  // The capture starts on a blank wall: the map is anchored on the views that
+  // register to each other, not on view 0 (which used to leave all detached).
+  CameraIntrinsics k;
+  std::vector<ProcessedView> views = WalkViews(&k);
+  ASSERT_EQ(views.size(), 8u);
+  views[0] = BlankWall(k, views[0].info);
+  ASSERT_FALSE(views[0].levels.empty());
+  ImportOptions opt;
+  opt.use_pose_guess = false;
+  ImportReport r;
+  ASSERT_TRUE(RegisterViews(views, k, opt, r).ok());
+  EXPECT_EQ(r.unregistered, std::vector<std::size_t>{0});
+  EXPECT_TRUE(r.detached_groups.empty());
+  std::size_t steps = 0;
+  for (const auto& p : r.pairs) steps += !p.loop && p.accepted;
+  EXPECT_EQ(steps, views.size() - 2);  // every step but the one onto view 0
+  EXPECT_LT(AteWithout(r, views, {0}), 0.1);
 }
 
 TEST(RobustRegistrationTest, WrongLoopBetweenIdenticalCabinetsIsDropped) {
@@ -330,8 +386,9 @@ TEST(RobustRegistrationTest, WideBaselineWalkWithoutPoseGuessRegistersEveryViewT
   for (std::uint64_t seed : {5u}) {
     CameraIntrinsics k;
     // Every 2nd view of a 16-frame walk, from the second: the walk's first
-    // frame can face a blank front, and a first view that nothing registers
-    // leaves the others detached (still open).
+    // frame can face a blank front, which nothing registers (the others are
+    // then anchored without it, as BlankFirstViewLeavesTheRestRegistered
+    // shows, but this test wants every view).
     const std::vector<ProcessedView> all =
         HandheldViews("wide" + std::to_string(seed), seed, 16, 16, &k, 320);
     ASSERT_EQ(all.size(), 16u) << "seed " << seed;

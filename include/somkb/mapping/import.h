@@ -69,12 +69,17 @@ struct ImportOptions {
   // Off by default: it also admits loops ICP slid along repeated fronts (sim60 seed 1
   // ATE 6.1 -> 9.4 mm, seed 2 27.3 -> 9.6 mm).
   double loop_gate_sigmas = 0.0;
+  // The same for appearance loops alone (> 0 = on): their ICP starts from a
+  // feature fit and must stay near it, so they are no slides along fronts,
+  // and after a base move they are what can correct the chain.
+  double appearance_gate_sigmas = 0.0;
   // Robust registration (issue 15). A step whose ICP is unconvincing tries
   // more hypotheses (ORB features with RANSAC, constant velocity, the
   // previous pose; the best by fitness and RMSE is kept), then registers onto
   // up to max_skip views back; a view nothing registers is reported in
   // ImportReport::unregistered (attached later by a loop if one verifies),
-  // never chained on as if it had not moved. Off = the single-hypothesis
+  // never chained on as if it had not moved; the largest group of views
+  // registered to each other anchors the map. Off = the single-hypothesis
   // chain of before (for comparison).
   bool feature_hypotheses = true;
   int max_skip = 3;
@@ -126,9 +131,14 @@ struct ImportReport {
   std::vector<Eigen::Isometry3d> poses;  // estimated world_from_camera, one per kept frame
   std::vector<ImportPair> pairs;
   std::vector<std::string> skipped;  // "file: reason" of views skipped by --skip-bad
-  // Views no step or loop registered (index into frames): their poses are
-  // only a prediction, and they are left out of the merged cloud and the map.
+  // Views no step or loop registered to the map (index into frames): their
+  // poses are only a prediction, and they are left out of the merged cloud
+  // and the map. The map is anchored on the largest group of views registered
+  // to each other (not necessarily the one holding view 0, which may be a
+  // blank wall); smaller groups are unregistered too and listed, each in
+  // view order, in detached_groups (groups of one are not).
   std::vector<std::size_t> unregistered;
+  std::vector<std::vector<std::size_t>> detached_groups;
   PoseGraphSummary pose_graph;
   std::size_t raw_points = 0;
   std::size_t merged_points = 0;
