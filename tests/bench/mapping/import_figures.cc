@@ -12,7 +12,8 @@
 //   variants.
 //   --seed-sweep WORKDIR [--seeds LIST] [--frames N] renders simulator captures (cached in
 //   WORKDIR) over seeds and both paths and prints median/worst ATE with the pose guess and as
-//   wide baselines (every 4th view, no pose guess), then tum_fr1_desk and mrpt_pbmap (issue 15).
+//   wide baselines (every 4th view, no pose guess), then tum_fr1_desk and mrpt_pbmap (issue 15);
+//   --no-before leaves out the registration of before (the legacy peer), halving its time.
 //   --make-sim DIR renders a 60-frame kitchen sweep there first (the simulator's
 //   defaults: 5 cm / 5 deg odometry drift) unless DIR already holds a capture.
 #include <pcl/point_cloud.h>
@@ -272,6 +273,7 @@ void RegistrationVariants(const std::string& dir, bool verbose) {
   add("odometry without drift",
       [](ImportOptions& o) { o.odom_drift_per_m = o.odom_drift_deg_per_m = 0; });
   add("loop gate 2 chain sigmas", [](ImportOptions& o) { o.loop_gate_sigmas = 2.0; });
+  add("appearance gate 3 chain sigmas", [](ImportOptions& o) { o.appearance_gate_sigmas = 3.0; });
   add("odometry 5 mm / 0.3 deg fixed", [](ImportOptions& o) {
     o.odom_sigma = 0.005;
     o.odom_sigma_deg = 0.3;
@@ -397,7 +399,9 @@ void PrintSummary(const char* name,
 int SeedSweep(const std::string& work,
               const std::vector<std::uint64_t>& seeds,
               int frames,
-              const std::string& shared) {
+              const std::string& shared,
+              bool before) {
+  const auto sweep_start = Clock::now();
   struct Row {
     std::string name;
     std::vector<double> ate, secs;
@@ -412,8 +416,9 @@ int SeedSweep(const std::string& work,
                  {"before: handheld (pose guess)", {}, {}},
                  {"before: sweep --stride 4 --no-pose-guess", {}, {}},
                  {"before: handheld --stride 4 --no-pose-guess", {}, {}}};
-  for (int path = 0; path < 2; ++path) {
-    for (const std::uint64_t seed : seeds) {
+  // Seed by seed, both paths each, so a sweep cut short still covers both.
+  for (const std::uint64_t seed : seeds) {
+    for (int path = 0; path < 2; ++path) {
       const std::string tag = std::string(path == 0 ? "sweep" : "handheld") + "_" +
                               std::to_string(seed) + "_" + std::to_string(frames);
       const std::string dir = (fs::path(work) / tag).string();
@@ -446,8 +451,11 @@ int SeedSweep(const std::string& work,
       wide.use_pose_guess = false;
       const std::vector<ProcessedView> strided = Strided(*views, 4);
       const SweepRun w = RunRegistration(strided, k, wide);
-      const SweepRun old_full = RunRegistration(*views, k, Legacy(opt));
-      const SweepRun old_w = RunRegistration(strided, k, Legacy(wide));
+      SweepRun old_full, old_w;
+      if (before) {
+        old_full = RunRegistration(*views, k, Legacy(opt));
+        old_w = RunRegistration(strided, k, Legacy(wide));
+      }
       std::printf(
           "sweep: %-16s %zu views: ATE %6.1f mm (preprocess %.1f s + register %.1f s), %zu "
           "rejected steps, %zu/%zu loops, %d dropped, %zu unregistered | stride 4 no guess: %zu "
@@ -456,15 +464,17 @@ int SeedSweep(const std::string& work,
           tag.c_str(), full.views, full.ate_mm, pre_s, full.seconds, full.rejected_steps,
           full.loops_kept, full.loops, full.dropped, full.unregistered, w.views, w.ate_mm,
           w.seconds, w.rejected_steps, w.loops_kept, w.loops, w.dropped, w.unregistered);
-      std::printf(
-          "sweep: %-16s before: ATE %6.1f mm (%.1f s) | stride 4 no guess: ATE %6.1f mm "
-          "(%.1f s)\n",
-          tag.c_str(), old_full.ate_mm, old_full.seconds, old_w.ate_mm, old_w.seconds);
+      if (before) {
+        std::printf(
+            "sweep: %-16s before: ATE %6.1f mm (%.1f s) | stride 4 no guess: ATE %6.1f mm "
+            "(%.1f s)\n",
+            tag.c_str(), old_full.ate_mm, old_full.seconds, old_w.ate_mm, old_w.seconds);
+        rows[4 + path].ate.push_back(old_full.ate_mm);
+        rows[4 + path].secs.push_back(pre_s + old_full.seconds);
+        rows[6 + path].ate.push_back(old_w.ate_mm);
+        rows[6 + path].secs.push_back(old_w.seconds);
+      }
       std::fflush(stdout);
-      rows[4 + path].ate.push_back(old_full.ate_mm);
-      rows[4 + path].secs.push_back(pre_s + old_full.seconds);
-      rows[6 + path].ate.push_back(old_w.ate_mm);
-      rows[6 + path].secs.push_back(old_w.seconds);
       rows[path].ate.push_back(full.ate_mm);
       rows[path].secs.push_back(pre_s + full.seconds);
       rows[path].unregistered += full.unregistered;
@@ -474,6 +484,10 @@ int SeedSweep(const std::string& work,
     }
   }
   for (const Row& r : rows) PrintSummary(r.name.c_str(), r.ate, r.unregistered, r.secs);
+  std::printf(
+      "sweep: simulator captures done in %.0f s wall (rendering included when not cached)\n",
+      Since(sweep_start));
+  std::fflush(stdout);
   // Real captures.
   const std::string data = shared + "/data";
   const std::string tum = data + "/tum_fr1_desk";
@@ -484,7 +498,7 @@ int SeedSweep(const std::string& work,
     auto views = PreprocessAll(tum, opt, &k);
     if (views.ok()) {
       const SweepRun r = RunRegistration(*views, k, opt);
-      const SweepRun old = RunRegistration(*views, k, Legacy(opt));
+      const SweepRun old = before ? RunRegistration(*views, k, Legacy(opt)) : SweepRun{};
       std::printf(
           "sweep: tum_fr1_desk %zu views: ATE %.1f mm (goal <= 5; before %.1f mm), %zu "
           "unregistered, %.1f s\n",
@@ -500,7 +514,8 @@ int SeedSweep(const std::string& work,
     CameraIntrinsics k;
     const auto t0 = Clock::now();
     auto views = PreprocessAll(mrpt, opt, &k);
-    for (int variant = 0; variant < 2 && views.ok() && views->size() == ref.size(); ++variant) {
+    for (int variant = 0; variant < (before ? 2 : 1) && views.ok() && views->size() == ref.size();
+         ++variant) {
       ImportReport r;
       const Status st = RegisterViews(*views, k, variant == 0 ? opt : Legacy(opt), r);
       const char* label = variant == 0 ? "mrpt_pbmap" : "mrpt_pbmap before";
@@ -546,6 +561,7 @@ int main(int argc, char** argv) {
   std::string variants;
   bool verbose = false;
   std::string sweep_dir;
+  bool before = true;
   std::vector<std::uint64_t> seeds = {1, 2, 3, 4, 5, 11, 17, 23, 37, 42};
   int sweep_frames = 60;
   for (int i = 1; i < argc; ++i) {
@@ -568,6 +584,8 @@ int main(int argc, char** argv) {
       verbose = true;
     else if (a == "--seed-sweep" && i + 1 < argc)
       sweep_dir = argv[++i];
+    else if (a == "--no-before")
+      before = false;
     else if (a == "--seeds" && i + 1 < argc) {
       seeds.clear();
       for (std::string list = argv[++i]; !list.empty();) {
@@ -581,7 +599,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr,
                    "usage: import_figures [--shared DIR] [--sim CAPTURE] [--make-sim DIR] "
                    "[--repeat N] [--smoke] [--sim-only] [--variants CAPTURE [--verbose]] "
-                   "[--seed-sweep WORKDIR [--seeds 1,2,..] [--frames N]]\n");
+                   "[--seed-sweep WORKDIR [--seeds 1,2,..] [--frames N] [--no-before]]\n");
       return 2;
     }
   }
@@ -589,7 +607,7 @@ int main(int argc, char** argv) {
   std::printf("load average at start: %s (%ld cores online)\n", LoadAverage().c_str(),
               sysconf(_SC_NPROCESSORS_ONLN));
   if (!sweep_dir.empty()) {
-    const int rc = SeedSweep(sweep_dir, seeds, sweep_frames, shared);
+    const int rc = SeedSweep(sweep_dir, seeds, sweep_frames, shared, before);
     std::printf("load average at end: %s\n", LoadAverage().c_str());
     return rc;
   }
