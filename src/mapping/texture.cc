@@ -15,6 +15,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <opencv2/imgproc.hpp>
 #include <thread>
 #include <unordered_map>
 
@@ -93,48 +94,21 @@ Eigen::Vector3f Sample(const PosedImage& img, double u, double r) {
          (px(x, y + 1) * (1 - fx) + px(x + 1, y + 1) * fx) * fy;
 }
 
-// The angle of the x axis of the smallest-area rectangle around the points:
-// one of the directions of their convex hull's edges (rotating calipers).
-double MinAreaRectangleAngle(std::vector<Eigen::Vector2d> p) {
-  std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  p.erase(std::unique(p.begin(), p.end()), p.end());
-  if (p.size() < 3) return p.size() == 2 ? std::atan2((p[1] - p[0]).y(), (p[1] - p[0]).x()) : 0;
-  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
-  };
-  // Andrew's monotone chain.
-  std::vector<Eigen::Vector2d> hull(2 * p.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross(hull[k - 2], hull[k - 1], p[i]) <= 0) --k;
-    hull[k++] = p[i];
-  }
-  for (std::size_t i = p.size() - 1, t = k + 1; i-- > 0;) {
-    while (k >= t && cross(hull[k - 2], hull[k - 1], p[i]) <= 0) --k;
-    hull[k++] = p[i];
-  }
-  hull.resize(k - 1);
-  double best_area = std::numeric_limits<double>::infinity(), best_angle = 0;
-  for (std::size_t i = 0; i < hull.size(); ++i) {
-    const Eigen::Vector2d e = hull[(i + 1) % hull.size()] - hull[i];
-    if (e.norm() <= 0) continue;
-    const Eigen::Vector2d u = e.normalized(), v(-u.y(), u.x());
-    double u0 = std::numeric_limits<double>::infinity(), u1 = -u0, v0 = u0, v1 = -u0;
-    for (const auto& h : hull) {
-      u0 = std::min(u0, h.dot(u));
-      u1 = std::max(u1, h.dot(u));
-      v0 = std::min(v0, h.dot(v));
-      v1 = std::max(v1, h.dot(v));
-    }
-    const double area = (u1 - u0) * (v1 - v0);
-    if (area < best_area) {
-      best_area = area;
-      best_angle = std::atan2(u.y(), u.x());
-    }
-  }
-  return best_angle;
+// The direction (radians) of a side of the smallest-area rectangle around
+// the points (OpenCV's rotating calipers on their hull). The points are
+// taken relative to their first so that float keeps sub-micrometre steps.
+double MinAreaRectangleAngle(const std::vector<Eigen::Vector2d>& p) {
+  if (p.empty()) return 0;
+  std::vector<cv::Point2f> q;
+  q.reserve(p.size());
+  for (const Eigen::Vector2d& x : p)
+    q.emplace_back(static_cast<float>(x.x() - p[0].x()), static_cast<float>(x.y() - p[0].y()));
+  const cv::RotatedRect r = cv::minAreaRect(q);
+  cv::Point2f corner[4];
+  r.points(corner);
+  const cv::Point2f side = corner[1] - corner[0];
+  if (side.x == 0 && side.y == 0) return 0;
+  return std::atan2(static_cast<double>(side.y), static_cast<double>(side.x));
 }
 
 struct Chart {
@@ -271,6 +245,152 @@ bool Pack(std::vector<Chart>& charts,
   return true;
 }
 
+// The texels a chart owns in its w x h rectangle (its triangles' texels
+// grown by the padding), row-major.
+struct ChartMask {
+  int w = 0, h = 0;
+  std::vector<std::uint8_t> bits;
+  bool at(int x, int y) const { return bits[static_cast<std::size_t>(y) * w + x] != 0; }
+};
+
+// The mask of a chart turned as RotateChart turns it: texel (x', y') of the
+// result is texel (w - 1 - y', x') of the original.
+ChartMask Turned(const ChartMask& m) {
+  ChartMask r;
+  r.w = m.h;
+  r.h = m.w;
+  r.bits.assign(m.bits.size(), 0);
+  for (int y = 0; y < r.h; ++y)
+    for (int x = 0; x < r.w; ++x)
+      r.bits[static_cast<std::size_t>(y) * r.w + x] = m.at(m.w - 1 - y, x) ? 1 : 0;
+  return r;
+}
+
+// Per column, the first owned row and one past the last (lo > hi when none).
+struct Profile {
+  int w = 0;
+  std::vector<int> lo, hi;
+};
+Profile ProfileOf(const ChartMask& m) {
+  Profile p;
+  p.w = m.w;
+  p.lo.assign(m.w, std::numeric_limits<int>::max());
+  p.hi.assign(m.w, 0);
+  for (int y = 0; y < m.h; ++y)
+    for (int x = 0; x < m.w; ++x)
+      if (m.at(x, y)) {
+        p.lo[x] = std::min(p.lo[x], y);
+        p.hi[x] = y + 1;
+      }
+  return p;
+}
+
+// Skyline packing by the charts' column profiles rather than their
+// rectangles: a chart sinks into the skyline as far as its own lower outline
+// allows, so an L-shaped floor or a front with a notch leaves its empty
+// corner to the next chart. Each chart takes whichever of its four turns
+// ends lowest (then wastes least below it). Returns the height used and each
+// chart's placement and number of quarter turns.
+struct ProfilePlacement {
+  int x = 0, y = 0, turns = 0;
+};
+int ProfileSkyline(const std::vector<std::array<Profile, 4>>& profiles,
+                   const std::vector<std::size_t>& order,
+                   int width,
+                   std::vector<ProfilePlacement>& placed) {
+  std::vector<int> sky(static_cast<std::size_t>(width), 0);
+  placed.assign(profiles.size(), {});
+  int top = 0;
+  for (std::size_t ci : order) {
+    long best_top = std::numeric_limits<long>::max(), best_waste = 0;
+    int best_x = -1, best_y = 0, best_turn = 0;
+    for (int turn = 0; turn < 4; ++turn) {
+      const Profile& p = profiles[ci][turn];
+      if (p.w > width) continue;
+      for (int x = 0; x + p.w <= width; ++x) {
+        int y = 0;
+        for (int c = 0; c < p.w; ++c)
+          if (p.lo[c] <= p.hi[c]) y = std::max(y, sky[x + c] - p.lo[c]);
+        long t = 0, waste = 0;
+        for (int c = 0; c < p.w; ++c)
+          if (p.lo[c] <= p.hi[c]) {
+            t = std::max<long>(t, y + p.hi[c]);
+            waste += y + p.lo[c] - sky[x + c];
+          }
+        if (t < best_top || (t == best_top && waste < best_waste)) {
+          best_top = t;
+          best_waste = waste;
+          best_x = x;
+          best_y = y;
+          best_turn = turn;
+        }
+      }
+    }
+    if (best_x < 0) return std::numeric_limits<int>::max();
+    const Profile& p = profiles[ci][best_turn];
+    for (int c = 0; c < p.w; ++c)
+      if (p.lo[c] <= p.hi[c]) sky[best_x + c] = std::max(sky[best_x + c], best_y + p.hi[c]);
+    placed[ci] = {best_x, best_y, best_turn};
+    top = std::max<int>(top, static_cast<int>(best_top));
+  }
+  return top;
+}
+
+// Packs the charts by their masks at a few widths near the square root of
+// the texels they own; false when none fits within max_size both ways.
+bool PackByProfiles(std::vector<Chart>& charts,
+                    const std::vector<ChartMask>& masks,
+                    double texel,
+                    int padding,
+                    int max_size,
+                    int& atlas_w,
+                    int& atlas_h) {
+  std::vector<std::array<Profile, 4>> profiles(charts.size());
+  double owned = 0;
+  int widest = 1;
+  for (std::size_t i = 0; i < charts.size(); ++i) {
+    ChartMask m = masks[i];
+    for (int turn = 0; turn < 4; ++turn) {
+      profiles[i][turn] = ProfileOf(m);
+      if (turn < 3) m = Turned(m);
+    }
+    for (std::uint8_t b : masks[i].bits) owned += b;
+    widest = std::max(widest, std::min(masks[i].w, masks[i].h));
+  }
+  // Largest first (by the texels they own), so the small fill the gaps.
+  std::vector<std::size_t> order(charts.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::vector<double> size(charts.size(), 0);
+  for (std::size_t i = 0; i < charts.size(); ++i)
+    size[i] = static_cast<double>(std::max(masks[i].w, masks[i].h)) * 1e9 +
+              static_cast<double>(std::min(masks[i].w, masks[i].h));
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return size[a] > size[b] || (size[a] == size[b] && a < b);
+  });
+  double best_area = std::numeric_limits<double>::infinity();
+  std::vector<ProfilePlacement> placed, best;
+  for (double f : {1.0, 1.1, 1.25}) {
+    const int width =
+        std::min(max_size, std::max(widest, static_cast<int>(std::ceil(std::sqrt(owned) * f))));
+    const int height = ProfileSkyline(profiles, order, width, placed);
+    if (height > max_size) continue;
+    const double area = static_cast<double>(width) * height;
+    if (area < best_area) {
+      best_area = area;
+      best = placed;
+      atlas_w = width;
+      atlas_h = height;
+    }
+  }
+  if (best.empty()) return false;
+  for (std::size_t i = 0; i < charts.size(); ++i) {
+    for (int t = 0; t < best[i].turns; ++t) RotateChart(charts[i], texel, padding);
+    charts[i].x = best[i].x;
+    charts[i].y = best[i].y;
+  }
+  return true;
+}
+
 }  // namespace
 
 Status TextureOptions::Validate() const {
@@ -379,30 +499,35 @@ Result<TexturedMesh> TextureMesh(const TriangleMesh& mesh,
   std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
     return area[a] > area[b] || (area[a] == area[b] && a < b);
   });
-  std::vector<std::uint32_t> chart_of(nf, kNone);
-  std::vector<Chart> charts;
   const double cone = std::cos(options.max_chart_angle_deg * M_PI / 180.0);
-  for (std::uint32_t seed : order) {
-    if (chart_of[seed] != kNone) continue;
-    Chart c;
-    c.normal = normal[seed];
-    const auto id = static_cast<std::uint32_t>(charts.size());
-    std::vector<std::uint32_t> stack{seed};
-    chart_of[seed] = id;
-    while (!stack.empty()) {
-      const std::uint32_t f = stack.back();
-      stack.pop_back();
-      c.faces.push_back(f);
-      for (int k = 0; k < 3; ++k) {
-        for (std::uint32_t g : edge_faces[edge_key(mesh.faces[f][k], mesh.faces[f][(k + 1) % 3])]) {
-          if (chart_of[g] != kNone || normal[g].dot(c.normal) < cone) continue;
-          chart_of[g] = id;
-          stack.push_back(g);
+  // Charts over the faces flagged in `free` (cleared as they are taken).
+  auto grow = [&](std::vector<char>& free) {
+    std::vector<Chart> out;
+    for (std::uint32_t seed : order) {
+      if (!free[seed]) continue;
+      Chart c;
+      c.normal = normal[seed];
+      std::vector<std::uint32_t> stack{seed};
+      free[seed] = 0;
+      while (!stack.empty()) {
+        const std::uint32_t f = stack.back();
+        stack.pop_back();
+        c.faces.push_back(f);
+        for (int k = 0; k < 3; ++k) {
+          for (std::uint32_t g :
+               edge_faces[edge_key(mesh.faces[f][k], mesh.faces[f][(k + 1) % 3])]) {
+            if (!free[g] || normal[g].dot(c.normal) < cone) continue;
+            free[g] = 0;
+            stack.push_back(g);
+          }
         }
       }
+      out.push_back(std::move(c));
     }
-    charts.push_back(std::move(c));
-  }
+    return out;
+  };
+  std::vector<char> all(nf, 1);
+  std::vector<Chart> charts = grow(all);
   rep.charts = charts.size();
 
   // 2. View scores per face: z-buffer of the mesh in each view, agreement
@@ -580,7 +705,7 @@ Result<TexturedMesh> TextureMesh(const TriangleMesh& mesh,
         projected.emplace_back(x.dot(u0), x.dot(v0));
       }
     // The smallest rectangle around the chart wastes the least atlas.
-    const double angle = MinAreaRectangleAngle(std::move(projected));
+    const double angle = MinAreaRectangleAngle(projected);
     // A proper rotation keeps every chart's orientation, so no map mirrors.
     c.axis_u = std::cos(angle) * u0 + std::sin(angle) * v0;
     c.axis_v = c.normal.cross(c.axis_u);
@@ -599,16 +724,88 @@ Result<TexturedMesh> TextureMesh(const TriangleMesh& mesh,
   // Faces whose map covers a texel centre another face of the chart already
   // covers (a fold seen along the chart's axis) move to charts of their own,
   // at the texel size of this attempt, so the atlas has no overlaps.
+  // Rounds in which clashing faces are grown into charts again before the
+  // rest become charts of one face each.
+  const int regroup_rounds = 6;
   auto split_overlaps = [&](double tx) {
-    charts = grown;
-    std::vector<Chart> singles;
-    for (Chart& c : charts) {
-      const int w =
-          static_cast<int>(std::ceil((c.max2.x() - c.min2.x()) / tx)) + 2 * options.padding;
-      const int h =
-          static_cast<int>(std::ceil((c.max2.y() - c.min2.y()) / tx)) + 2 * options.padding;
-      std::vector<std::uint8_t> owned(static_cast<std::size_t>(w) * h, 0);
-      std::vector<std::uint32_t> kept;
+    std::vector<Chart> pending = grown;
+    charts.clear();
+    for (int round = 0; !pending.empty(); ++round) {
+      std::vector<char> clashed(nf, 0);
+      bool any = false;
+      for (Chart& c : pending) {
+        const int w =
+            static_cast<int>(std::ceil((c.max2.x() - c.min2.x()) / tx)) + 2 * options.padding;
+        const int h =
+            static_cast<int>(std::ceil((c.max2.y() - c.min2.y()) / tx)) + 2 * options.padding;
+        std::vector<std::uint8_t> owned(static_cast<std::size_t>(w) * h, 0);
+        std::vector<std::uint32_t> kept;
+        Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+        Eigen::Vector2d hi = -lo;
+        for (std::uint32_t f : c.faces) {
+          Eigen::Vector2d q[3], p[3];
+          for (int k = 0; k < 3; ++k) {
+            const Eigen::Vector3d x = mesh.vertices[mesh.faces[f][k]].cast<double>();
+            q[k] = Eigen::Vector2d(x.dot(c.axis_u), x.dot(c.axis_v));
+            p[k] = Eigen::Vector2d::Constant(options.padding) + (q[k] - c.min2) / tx;
+          }
+          bool clash = false;
+          std::vector<std::size_t> cells;
+          RasteriseUv(p[0], p[1], p[2], w, h, -1e-6, [&](int x, int y, const Eigen::Vector3d&) {
+            const std::size_t i = static_cast<std::size_t>(y) * w + x;
+            clash = clash || owned[i];
+            cells.push_back(i);
+          });
+          // The last rounds leave a clashing face a chart of its own.
+          if (clash && round < regroup_rounds) {
+            clashed[f] = 1;
+            any = true;
+            continue;
+          }
+          if (clash) {
+            Chart s1;
+            s1.normal = normal[f];
+            s1.faces = {f};
+            fit(s1);
+            charts.push_back(std::move(s1));
+            continue;
+          }
+          for (std::size_t i : cells) owned[i] = 1;
+          kept.push_back(f);
+          for (const auto& x : q) {
+            lo = lo.cwiseMin(x);
+            hi = hi.cwiseMax(x);
+          }
+        }
+        // A chart keeps at least its first face (nothing is owned before it).
+        // What it lost may shrink its rectangle, by whole texels from its
+        // origin so that its texel centres stay where the test found them.
+        c.faces.swap(kept);
+        c.min2 += ((lo - c.min2) / tx).array().floor().max(0.0).matrix() * tx;
+        c.max2 = hi;
+        charts.push_back(std::move(c));
+      }
+      if (!any) break;
+      // The faces that clashed make charts of their own, tested again.
+      pending = grow(clashed);
+      for (Chart& c : pending) fit(c);
+    }
+  };
+  // Each chart's mask at its w x h: the texels its triangles touch (centres
+  // inside, and every texel an edge passes through, for slivers), grown by
+  // the padding so that charts packed by their masks keep it between them.
+  auto mask_charts = [&](double tx) {
+    std::vector<ChartMask> masks(charts.size());
+    ParallelFor(charts.size(), options.threads, [&](std::size_t ci) {
+      const Chart& c = charts[ci];
+      ChartMask core;
+      core.w = c.w;
+      core.h = c.h;
+      core.bits.assign(static_cast<std::size_t>(c.w) * c.h, 0);
+      auto mark = [&](int x, int y) {
+        if (x >= 0 && y >= 0 && x < c.w && y < c.h)
+          core.bits[static_cast<std::size_t>(y) * c.w + x] = 1;
+      };
       for (std::uint32_t f : c.faces) {
         Eigen::Vector2d p[3];
         for (int k = 0; k < 3; ++k) {
@@ -616,28 +813,34 @@ Result<TexturedMesh> TextureMesh(const TriangleMesh& mesh,
           p[k] = Eigen::Vector2d(options.padding + (x.dot(c.axis_u) - c.min2.x()) / tx,
                                  options.padding + (x.dot(c.axis_v) - c.min2.y()) / tx);
         }
-        bool clash = false;
-        std::vector<std::size_t> cells;
-        RasteriseUv(p[0], p[1], p[2], w, h, -1e-6, [&](int x, int y, const Eigen::Vector3d&) {
-          const std::size_t i = static_cast<std::size_t>(y) * w + x;
-          clash = clash || owned[i];
-          cells.push_back(i);
-        });
-        if (clash) {
-          Chart s1;
-          s1.normal = normal[f];
-          s1.faces = {f};
-          fit(s1);
-          singles.push_back(std::move(s1));
-          continue;
+        RasteriseUv(p[0], p[1], p[2], c.w, c.h, 1e-3,
+                    [&](int x, int y, const Eigen::Vector3d&) { mark(x, y); });
+        for (int k = 0; k < 3; ++k) {
+          const Eigen::Vector2d a = p[k], b = p[(k + 1) % 3];
+          const int steps = 1 + static_cast<int>(std::ceil(4 * (b - a).norm()));
+          for (int i = 0; i <= steps; ++i) {
+            const Eigen::Vector2d q = a + (b - a) * (static_cast<double>(i) / steps);
+            mark(static_cast<int>(std::floor(q.x())), static_cast<int>(std::floor(q.y())));
+          }
         }
-        for (std::size_t i : cells) owned[i] = 1;
-        kept.push_back(f);
       }
-      c.faces.swap(kept);
-    }
-    // A chart can be emptied only if all its faces clashed, which its first cannot.
-    for (Chart& s1 : singles) charts.push_back(std::move(s1));
+      ChartMask& m = masks[ci];
+      m.w = c.w;
+      m.h = c.h;
+      m.bits.assign(core.bits.size(), 0);
+      const int pad = options.padding;
+      for (int y = 0; y < c.h; ++y)
+        for (int x = 0; x < c.w; ++x) {
+          if (!core.at(x, y)) continue;
+          for (int dy = -pad; dy <= pad; ++dy)
+            for (int dx = -pad; dx <= pad; ++dx) {
+              const int xx = x + dx, yy = y + dy;
+              if (xx >= 0 && yy >= 0 && xx < c.w && yy < c.h)
+                m.bits[static_cast<std::size_t>(yy) * c.w + xx] = 1;
+            }
+        }
+    });
+    return masks;
   };
   int atlas_w = 0, atlas_h = 0;
   for (int attempt = 0;; ++attempt) {
@@ -646,7 +849,14 @@ Result<TexturedMesh> TextureMesh(const TriangleMesh& mesh,
       c.w = static_cast<int>(std::ceil((c.max2.x() - c.min2.x()) / texel)) + 2 * options.padding;
       c.h = static_cast<int>(std::ceil((c.max2.y() - c.min2.y()) / texel)) + 2 * options.padding;
     }
-    if (Pack(charts, texel, options.padding, options.max_atlas_size, atlas_w, atlas_h)) break;
+    if (!options.pack_by_outline) {
+      if (Pack(charts, texel, options.padding, options.max_atlas_size, atlas_w, atlas_h)) break;
+    } else {
+      const std::vector<ChartMask> masks = mask_charts(texel);
+      if (PackByProfiles(charts, masks, texel, options.padding, options.max_atlas_size, atlas_w,
+                         atlas_h))
+        break;
+    }
     if (attempt > 40)
       return ResourceExhaustedError("texture: the charts do not fit a " +
                                     std::to_string(options.max_atlas_size) +

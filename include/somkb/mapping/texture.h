@@ -11,8 +11,10 @@
 // triangle, with a stretch of at most 1/cos(cone) elsewhere: the simpler
 // choice instead of LSCM (which needs CGAL's GPL parameterisation package and
 // disc-like cuts), justified by the flips/overlap/fill figures of the driver.
-// Charts, each turned to its smallest bounding rectangle, are packed by a
-// bottom-left skyline (either way round) into one atlas at a texel size from the views
+// Charts, each turned to its smallest bounding rectangle (OpenCV's
+// minAreaRect), are packed by a skyline of their outlines in any of four
+// quarter turns (faces that would overlap in a chart's map are grown into
+// charts of their own first) into one atlas at a texel size from the views
 // (their median pixel footprint on the faces they texture).
 //
 // Views: a face takes the view that sees it best (z-buffer of the mesh in
@@ -51,6 +53,9 @@ struct TextureOptions {
   int max_atlas_size = 4096;      // texels per side; the texel grows to fit
   double max_chart_angle_deg = 35.0;
   int padding = 2;  // texels around each chart
+  // Pack charts by their outlines (a chart sinks into the skyline as far as
+  // its own lower outline allows) rather than by their rectangles.
+  bool pack_by_outline = true;
   double max_view_angle_deg = 75.0;
   double depth_tolerance = 0.03;  // m: a face is visible where the view's depth agrees
   bool level_exposure = true;
@@ -64,8 +69,8 @@ struct TextureReport {
   std::size_t charts = 0;
   std::size_t faces_without_view = 0;  // got the chart's mean colour
   double texel_size = 0;
-  double fill = 0;            // fraction of the atlas covered by triangles
-  double packing = 0;         // fraction of the atlas the charts' rectangles take
+  double fill = 0;     // fraction of the atlas covered by triangles
+  double packing = 0;  // the charts' rectangles over the atlas (above 1 when outlines interlock)
   std::vector<double> gains;  // per view
   double seconds = 0;
 };
