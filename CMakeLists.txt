@@ -56,6 +56,8 @@ if(SOMKB_WITH_MAPPING)
   find_package(CGAL REQUIRED)
   # Mesh export (glb, OBJ, PLY) of the mesh stage, inside src/mapping only.
   find_package(assimp REQUIRED)
+  # Quadric edge collapse of the mesh stage (MIT), inside src/mapping only.
+  find_package(meshoptimizer REQUIRED)
 endif()
 
 configure_file(include/somkb/config.h.in "${PROJECT_BINARY_DIR}/include/somkb/config.h")

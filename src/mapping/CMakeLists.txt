@@ -24,7 +24,7 @@ target_include_directories(somkb_mapping_gpl PRIVATE
 # Garland-Heckbert quadrics instantiate it (CGAL's code, not ours).
 target_compile_options(somkb_mapping_gpl PRIVATE ${SOMKB_WARNING_FLAGS} -Wno-maybe-uninitialized)
 target_link_libraries(somkb_mapping_gpl PRIVATE somkb::base Eigen3::Eigen CGAL::CGAL)
-list(APPEND _somkb_mapping_private_deps somkb_mapping_gpl assimp::assimp)
+list(APPEND _somkb_mapping_private_deps somkb_mapping_gpl assimp::assimp meshoptimizer::meshoptimizer)
 # icp.cc uses FLANN directly; its headers need lz4 at link time.
 if(TARGET FLANN::FLANN)
   list(APPEND _somkb_mapping_private_deps FLANN::FLANN)

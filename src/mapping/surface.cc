@@ -4,6 +4,8 @@
 // whole. Poisson is in poisson.cc (PCL), decimation in decimate.cc (CGAL).
 #include "somkb/mapping/surface.h"
 
+#include <meshoptimizer.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -123,6 +125,9 @@ Status SurfaceOptions::Validate() const {
     return bad("target_triangles is " + std::to_string(target_triangles) +
                "; use at least 100 (or 0 for no decimation)");
   if (threads < 1) return bad("threads must be >= 1");
+  if (poisson_solver_divide < 0 || poisson_solver_divide > 12 || poisson_iso_divide < 0 ||
+      poisson_iso_divide > 12)
+    return bad("poisson_solver_divide and poisson_iso_divide must be within 0..12 (0 = automatic)");
   return Status::Ok();
 }
 
@@ -286,8 +291,35 @@ std::size_t RepairMesh(TriangleMesh& mesh) {
   return removed;
 }
 
-Status DecimateMesh(TriangleMesh& mesh, std::size_t target_triangles) {
-  SOMKB_RETURN_IF_ERROR(internal::CollapseEdges(mesh, target_triangles));
+Status DecimateMesh(TriangleMesh& mesh, std::size_t target_triangles, Decimator how) {
+  if (how == Decimator::kCgal) {
+    SOMKB_RETURN_IF_ERROR(internal::CollapseEdges(mesh, target_triangles));
+    RepairMesh(mesh);
+    return Status::Ok();
+  }
+  if (mesh.faces.size() <= target_triangles) return Status::Ok();
+  const std::size_t nv = mesh.vertices.size();
+  std::vector<std::uint32_t> indices;
+  indices.reserve(mesh.faces.size() * 3);
+  for (const auto& f : mesh.faces) {
+    for (std::uint32_t v : f) {
+      if (v >= nv)
+        return InvalidArgumentError("mesh: a face refers to vertex " + std::to_string(v) + " of " +
+                                    std::to_string(nv) + "; repair the mesh first");
+      indices.push_back(v);
+    }
+  }
+  static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "positions must be packed");
+  std::vector<std::uint32_t> out(indices.size());
+  // The target error is the whole extent: the triangle count decides where
+  // it stops (or the topology, which meshoptimizer never breaks).
+  const std::size_t n =
+      meshopt_simplify(out.data(), indices.data(), indices.size(), mesh.vertices.front().data(), nv,
+                       sizeof(Eigen::Vector3f), target_triangles * 3, 1.0f, 0, nullptr);
+  mesh.faces.resize(n / 3);
+  for (std::size_t f = 0; f < n / 3; ++f)
+    mesh.faces[f] = {out[3 * f], out[3 * f + 1], out[3 * f + 2]};
+  CompactVertices(mesh);
   RepairMesh(mesh);
   return Status::Ok();
 }
@@ -302,7 +334,8 @@ Result<TriangleMesh> ReconstructSurface(const PointSet& cloud,
   auto t0 = Clock::now();
   SOMKB_ASSIGN_OR_RETURN(
       TriangleMesh mesh,
-      PoissonSurface(cloud, options.poisson_depth, options.samples_per_node, options.threads));
+      PoissonSurface(cloud, options.poisson_depth, options.samples_per_node, options.threads,
+                     options.poisson_solver_divide, options.poisson_iso_divide));
   r.poisson_seconds = Seconds(t0);
   r.poisson_triangles = mesh.faces.size();
   t0 = Clock::now();
@@ -320,7 +353,7 @@ Result<TriangleMesh> ReconstructSurface(const PointSet& cloud,
   r.before_decimation = mesh.faces.size();
   t0 = Clock::now();
   if (options.target_triangles > 0 && mesh.faces.size() > options.target_triangles)
-    SOMKB_RETURN_IF_ERROR(DecimateMesh(mesh, options.target_triangles));
+    SOMKB_RETURN_IF_ERROR(DecimateMesh(mesh, options.target_triangles, options.decimator));
   r.decimate_seconds = Seconds(t0);
   r.triangles = mesh.faces.size();
   if (report) *report = r;

@@ -173,15 +173,18 @@ TEST(SurfaceTest, DegenerateFacesAreRepairedAndDecimationSurvivesThem) {
   m.faces.push_back({0, 1, static_cast<std::uint32_t>(m.vertices.size() - 1)});  // NaN vertex
   EXPECT_EQ(RepairMesh(m), 5u);
   EXPECT_EQ(m.faces.size(), good);
-  ASSERT_TRUE(DecimateMesh(m, 200).ok());
-  EXPECT_LE(m.faces.size(), 220u);
-  EXPECT_GT(m.faces.size(), 10u);
-  // A plane stays a plane, and its border stays where it was.
-  Eigen::AlignedBox3d box = m.Bounds();
-  EXPECT_NEAR(box.min().z(), 0.0, 1e-6);
-  EXPECT_NEAR(box.max().z(), 0.0, 1e-6);
-  EXPECT_NEAR(box.max().x(), 0.8, 1e-3);
-  EXPECT_NEAR(m.Area(), 0.64, 1e-3);
+  for (Decimator how : {Decimator::kMeshoptimizer, Decimator::kCgal}) {
+    TriangleMesh d = m;
+    ASSERT_TRUE(DecimateMesh(d, 200, how).ok());
+    EXPECT_LE(d.faces.size(), 220u);
+    EXPECT_GT(d.faces.size(), 10u);
+    // A plane stays a plane, and its border stays where it was.
+    Eigen::AlignedBox3d box = d.Bounds();
+    EXPECT_NEAR(box.min().z(), 0.0, 1e-6);
+    EXPECT_NEAR(box.max().z(), 0.0, 1e-6);
+    EXPECT_NEAR(box.max().x(), 0.8, 1e-3);
+    EXPECT_NEAR(d.Area(), 0.64, 1e-3);
+  }
 }
 
 TEST(SurfaceTest, OptionsAreValidated) {

@@ -4,10 +4,12 @@
 // then removal of the surface Poisson invents where there was no data (by
 // sample density, and by the views' depth: a face that the views see through
 // and none observes is free space), repair, and decimation to a target
-// triangle count by quadric edge collapse (CGAL; plane quadrics keep planes
-// flat, border quadrics keep trimmed edges in place). PCL and CGAL stay in the
-// implementation. Note: the decimation links CGAL's GPL-3.0-or-later
-// Surface_mesh_simplification package (see LICENSE).
+// triangle count by quadric edge collapse (plane quadrics keep planes flat;
+// trimmed borders collapse only along themselves): meshoptimizer's by
+// default, CGAL's as the option it was. PCL, CGAL and meshoptimizer stay in
+// the implementation. Note: the mapping module still links CGAL's
+// GPL-3.0-or-later Surface_mesh_simplification package for that option (see
+// LICENSE).
 #pragma once
 
 #include <Eigen/Geometry>
@@ -49,10 +51,19 @@ Result<PosedImage> MakePosedImage(const View& view,
                                   const CameraIntrinsics& intrinsics,
                                   const Eigen::Isometry3d& T_world_camera);
 
+// How DecimateMesh collapses edges: meshoptimizer's quadric simplifier
+// (MIT; vertices stay where Poisson put them) or CGAL's Garland-Heckbert
+// edge collapse (GPL-3.0-or-later; optimal placement, several times slower).
+enum class Decimator { kMeshoptimizer, kCgal };
+
 // Options of ReconstructSurface. Validate() names the first bad field.
 struct SurfaceOptions {
   int poisson_depth = 9;         // octree depth (cell = scene extent / 2^depth)
   float samples_per_node = 1.5;  // PCL Poisson: more = smoother, fewer small features
+  // Depths at which PCL's solver and iso-surface extraction split the octree
+  // into blocks (less memory, more time); 0 = PoissonSurface's choice.
+  int poisson_solver_divide = 0;
+  int poisson_iso_divide = 0;
   // Faces with a vertex farther than this from every input point are removed
   // (what the issue counts as invented is 2 cm).
   double trim_distance = 0.015;
@@ -62,6 +73,7 @@ struct SurfaceOptions {
   // Connected pieces smaller than this after trimming are dropped (Poisson's bubbles).
   std::size_t min_component_faces = 50;
   std::size_t target_triangles = 60000;  // 0 = no decimation
+  Decimator decimator = Decimator::kMeshoptimizer;
   int threads = 2;
   Status Validate() const;
 };
@@ -88,11 +100,14 @@ Result<TriangleMesh> ReconstructSurface(const PointSet& cloud,
 
 // The steps, for tests and figure drivers.
 
-// Untrimmed screened Poisson (PCL) of an oriented cloud at this depth.
+// Untrimmed screened Poisson (PCL) of an oriented cloud at this depth
+// (solver_divide, iso_divide as in SurfaceOptions).
 Result<TriangleMesh> PoissonSurface(const PointSet& cloud,
                                     int depth,
                                     float samples_per_node = 1.5f,
-                                    int threads = 2);
+                                    int threads = 2,
+                                    int solver_divide = 0,
+                                    int iso_divide = 0);
 // Removes faces with a vertex farther than max_distance from every point;
 // returns how many.
 std::size_t TrimByDensity(TriangleMesh& mesh, const PointSet& cloud, double max_distance);
@@ -108,9 +123,12 @@ std::size_t RemoveSmallComponents(TriangleMesh& mesh, std::size_t min_faces);
 // vertex or no area, and duplicate faces; compacts the vertices. Returns how
 // many faces were dropped.
 std::size_t RepairMesh(TriangleMesh& mesh);
-// Quadric edge collapse (CGAL) to at most target_triangles; the mesh must be
-// repaired. Non-manifold vertices are split first.
-Status DecimateMesh(TriangleMesh& mesh, std::size_t target_triangles);
+// Quadric edge collapse to at most target_triangles; the mesh must be
+// repaired. CGAL's splits non-manifold vertices first; meshoptimizer's leaves
+// them (and the topology) as they are, so it may stop short of the target.
+Status DecimateMesh(TriangleMesh& mesh,
+                    std::size_t target_triangles,
+                    Decimator how = Decimator::kMeshoptimizer);
 
 // Distances from points to their nearest neighbour in a point set, through a
 // hash grid of cell `cell`; points with none within `cell` get +infinity.
