@@ -83,6 +83,56 @@ TEST(TextureTest, UvsHaveNoFlipsNorOverlapsAndTheAtlasIsFilled) {
   EXPECT_GT(blue / n, red / n + 30) << "floor colour is not the floor's";
 }
 
+// Eight flat L-shaped pieces seen from above: each is a chart of its own
+// (they share no edge), 51% of its rectangle, 36% of it with the 2-texel
+// border (11.4 mm texels: 22 x 22 texels and 26 x 26 padded). Packed by their
+// outlines the Ls interlock, so the atlas fill passes what any packing of
+// their rectangles could reach.
+TEST(TextureTest, LShapedChartsInterlockInTheAtlas) {
+  TriangleMesh m;
+  const float cell = 0.025f;
+  for (int piece = 0; piece < 8; ++piece) {
+    const float ox = -0.7f + 0.36f * static_cast<float>(piece % 4);
+    const float oy = -0.35f + 0.36f * static_cast<float>(piece / 4);
+    const auto base = static_cast<std::uint32_t>(m.vertices.size());
+    for (int y = 0; y <= 10; ++y)
+      for (int x = 0; x <= 10; ++x) m.vertices.push_back({ox + x * cell, oy + y * cell, 0.0f});
+    auto id = [&](int x, int y) { return base + static_cast<std::uint32_t>(y * 11 + x); };
+    for (int y = 0; y < 10; ++y)
+      for (int x = 0; x < 10; ++x) {
+        if (x >= 3 && y >= 3) continue;  // the notch
+        m.faces.push_back({id(x, y), id(x + 1, y), id(x + 1, y + 1)});
+        m.faces.push_back({id(x, y), id(x + 1, y + 1), id(x, y + 1)});
+      }
+  }
+  // One camera 1.5 m above, looking down; its depth is the plane's.
+  PosedImage view;
+  view.intrinsics.width = 160;
+  view.intrinsics.height = 120;
+  view.intrinsics.fx = view.intrinsics.fy = 131.25;
+  view.intrinsics.cx = 79.5;
+  view.intrinsics.cy = 59.5;
+  Eigen::Matrix3d r;
+  r.col(0) = Eigen::Vector3d::UnitX();
+  r.col(1) = -Eigen::Vector3d::UnitY();
+  r.col(2) = -Eigen::Vector3d::UnitZ();
+  view.T_world_camera.linear() = r;
+  view.T_world_camera.translation() = Eigen::Vector3d(0, 0, 1.5);
+  view.depth.assign(160 * 120, 1.5f);
+  view.rgb.resize(160 * 120);
+  for (std::size_t i = 0; i < view.rgb.size(); ++i)
+    view.rgb[i] = {static_cast<std::uint8_t>(100 + i % 50), 140, 160};
+  TextureReport rep;
+  auto t = TextureMesh(m, {view}, {}, &rep);
+  ASSERT_TRUE(t.ok()) << t.status().message();
+  EXPECT_EQ(rep.charts, 8u);
+  EXPECT_EQ(rep.faces_without_view, 0u);
+  const UvCheck check = CheckUvs(*t);
+  EXPECT_EQ(check.flipped, 0u);
+  EXPECT_EQ(check.overlapping, 0u);
+  EXPECT_GT(check.fill, 0.40) << "atlas " << t->atlas_width << "x" << t->atlas_height;
+}
+
 TEST(TextureTest, ExposureLevellingRecoversGainsBetweenViews) {
   // Three views of 50 faces; view 1 is 20% brighter, view 2 20% darker.
   std::vector<std::vector<std::pair<std::uint32_t, float>>> samples;
