@@ -26,6 +26,8 @@ somkb_add_tool(mesh_figures SRCS mesh_figures.cc DEPS somkb::mapping somkb::sim)
 add_test(NAME bench.mapping.mesh_figures
   COMMAND mesh_figures --smoke --work ${CMAKE_CURRENT_BINARY_DIR}/mesh_figures_smoke)
 set_tests_properties(bench.mapping.mesh_figures PROPERTIES LABELS bench TIMEOUT 300)
+# The surface stage's steps timed on one cloud (tuning between mesh_figures runs).
+somkb_add_tool(surface_sweep SRCS surface_sweep.cc DEPS somkb::mapping)
 # Objects on supports and plane segmentation speed (issue 16 items 7 and 2):
 # times the tests' reference segmentation and PCL's OMPS beside ours.
 somkb_add_tool(objects_figures SRCS objects_figures.cc ${PROJECT_SOURCE_DIR}/tests/mapping/planes_reference.cc

@@ -6,8 +6,17 @@
 // peer PCL Poisson depth 9 untrimmed on the same merged points, same run.
 //
 // Usage: mesh_figures [--frames N] [--work DIR] [--smoke] [--depth D] [--triangles N]
+//                     [--reuse] [--no-peer] [--cgal] [--rect-pack]
 //   --smoke: a 12-frame 320x240 capture, for ctest (figures are not goals then;
 //   the peer is our untrimmed Poisson at the smoke depth).
+//   --reuse: take DIR/capture and DIR/import (cloud.ply, trajectory.txt) of an
+//   earlier run instead of simulating and registering again (registration is
+//   most of a run's time and none of the mesh stage's), so that two builds of
+//   the mesh stage are compared on the same merged points and poses.
+//   --no-peer: leave the peer's Poisson out (a quicker run while tuning).
+//   --cgal, --rect-pack: CGAL's edge collapse instead of meshoptimizer's, the
+//   charts packed by their rectangles instead of their outlines (the previous
+//   stage, for a before/after in one binary).
 // The views' colour is changed by a per-view exposure gain in [0.8, 1.2]
 // (deterministic) before texturing, so levelling has something to undo.
 #include <sys/resource.h>
@@ -38,9 +47,20 @@ using namespace somkb::mapping;  // NOLINT
 
 namespace {
 
+// --cgal, --rect-pack: the previous decimation and atlas packing, to compare.
+bool g_cgal = false, g_rect_pack = false;
+
 using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
+}
+// CPU seconds of the whole process (all threads): on a shared machine the
+// wall time of a step depends on the load, its CPU time much less.
+double CpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 double PeakMb() {
   rusage u{};
@@ -188,6 +208,8 @@ struct OursRun {
   TriangleMesh untrimmed;  // Poisson's own, when asked for
   std::size_t input_points = 0, poisson_tris = 0, trimmed_faces = 0, carved = 0;
   double poisson_s = 0, trim_s = 0, decimate_s = 0, texture_s = 0, export_s = 0, stage_s = 0;
+  double poisson_cpu = 0, trim_cpu = 0, decimate_cpu = 0, texture_cpu = 0, export_cpu = 0,
+         stage_cpu = 0;
   Accuracy dec, trim;
   double cov_dec = 0, cov_trim = 0, inv_dec = 0, inv_trim = 0;
   TexturedMesh textured;
@@ -207,59 +229,74 @@ bool RunOurs(const PointSet& cloud,
              const std::string& out_dir,
              OursRun& r,
              bool keep_untrimmed = false) {
+  const Decimator decimator = g_cgal ? Decimator::kCgal : Decimator::kMeshoptimizer;
   SurfaceOptions sopt;
   sopt.poisson_depth = depth;
   sopt.target_triangles = triangles;
   r.input_points = cloud.size();
   auto t = Clock::now();
-  auto mesh = PoissonSurface(cloud, depth, sopt.samples_per_node, sopt.threads);
+  double c = CpuSeconds();
+  auto mesh = PoissonSurface(cloud, depth, sopt.samples_per_node, sopt.threads,
+                             sopt.poisson_solver_divide, sopt.poisson_iso_divide);
   if (!mesh.ok()) {
     std::fprintf(stderr, "poisson: %s\n", mesh.status().message().c_str());
     return false;
   }
   r.poisson_s = Since(t);
+  r.poisson_cpu = CpuSeconds() - c;
   r.poisson_tris = mesh->faces.size();
   if (keep_untrimmed) r.untrimmed = *mesh;
   t = Clock::now();
+  c = CpuSeconds();
   RepairMesh(*mesh);
   TrimByDensity(*mesh, cloud, sopt.trim_distance);
   r.carved = TrimSeenThrough(*mesh, views, sopt.carve_margin, sopt.threads);
   RemoveSmallComponents(*mesh, sopt.min_component_faces);
   r.trim_s = Since(t);
+  r.trim_cpu = CpuSeconds() - c;
   r.trimmed_faces = mesh->faces.size();
   r.trim = MeshToTruth(*mesh, T_truth_map, kitchen.primitives);
   r.cov_trim = Coverage(*mesh, T_truth_map, seen_truth);
   r.inv_trim = InventedFraction(*mesh, cloud);
   t = Clock::now();
-  if (auto st = DecimateMesh(*mesh, triangles); !st.ok()) {
+  c = CpuSeconds();
+  if (auto st = DecimateMesh(*mesh, triangles, decimator); !st.ok()) {
     std::fprintf(stderr, "decimate: %s\n", st.message().c_str());
     return false;
   }
   r.decimate_s = Since(t);
+  r.decimate_cpu = CpuSeconds() - c;
   r.dec = MeshToTruth(*mesh, T_truth_map, kitchen.primitives);
   r.cov_dec = Coverage(*mesh, T_truth_map, seen_truth);
   r.inv_dec = InventedFraction(*mesh, cloud);
   r.mesh = std::move(*mesh);
   if (texture) {
     t = Clock::now();
-    auto textured = TextureMesh(r.mesh, views, TextureOptions{}, &r.trep);
+    c = CpuSeconds();
+    TextureOptions topt;
+    topt.pack_by_outline = !g_rect_pack;
+    auto textured = TextureMesh(r.mesh, views, topt, &r.trep);
     if (!textured.ok()) {
       std::fprintf(stderr, "texture: %s\n", textured.status().message().c_str());
       return false;
     }
     r.texture_s = Since(t);
+    r.texture_cpu = CpuSeconds() - c;
     t = Clock::now();
+    c = CpuSeconds();
     auto files = WriteMeshFiles(*textured, out_dir, "mesh");
     if (!files.ok()) {
       std::fprintf(stderr, "export: %s\n", files.status().message().c_str());
       return false;
     }
     r.export_s = Since(t);
+    r.export_cpu = CpuSeconds() - c;
     r.glb = files->glb;
     r.uv = CheckUvs(*textured);
     r.textured = std::move(*textured);
   }
   r.stage_s = r.poisson_s + r.trim_s + r.decimate_s + r.texture_s + r.export_s;
+  r.stage_cpu = r.poisson_cpu + r.trim_cpu + r.decimate_cpu + r.texture_cpu + r.export_cpu;
   return true;
 }
 
@@ -268,7 +305,7 @@ bool RunOurs(const PointSet& cloud,
 int main(int argc, char** argv) {
   int frames = 60, depth = 9;
   std::size_t triangles = 60000;
-  bool smoke = false;
+  bool smoke = false, reuse = false, peer_run = true;
   std::string work = (fs::temp_directory_path() / "somkb_mesh_figures").string();
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -289,10 +326,19 @@ int main(int argc, char** argv) {
       triangles = std::stoul(next());
     else if (a == "--smoke")
       smoke = true;
+    else if (a == "--reuse")
+      reuse = true;
+    else if (a == "--no-peer")
+      peer_run = false;
+    else if (a == "--cgal")
+      g_cgal = true;
+    else if (a == "--rect-pack")
+      g_rect_pack = true;
     else {
       std::fprintf(
           stderr,
-          "usage: mesh_figures [--frames N] [--work DIR] [--depth D] [--triangles N] [--smoke]\n");
+          "usage: mesh_figures [--frames N] [--work DIR] [--depth D] [--triangles N] [--smoke] "
+          "[--reuse] [--no-peer] [--cgal] [--rect-pack]\n");
       return 2;
     }
   }
@@ -314,29 +360,66 @@ int main(int argc, char** argv) {
     so.intrinsics.cx = 159.5;
     so.intrinsics.cy = 119.5;
   }
-  std::fprintf(stderr, "simulating %d frames into %s\n", frames, capture.c_str());
-  if (auto s = sim::SimulateCapture(so); !s.ok()) {
-    std::fprintf(stderr, "simulate: %s\n", s.status().message().c_str());
-    return 1;
-  }
-  auto kitchen = sim::GenerateKitchen(so.kitchen);
-  if (!kitchen.ok()) return 1;
-
-  // Registration (the import without interpretation), its merged cloud.
   ImportOptions io;
   io.interpret = false;
   io.out_dir = (fs::path(work) / "import").string();
-  auto t = Clock::now();
-  auto report = ImportCapture(capture.string(), io);
-  if (!report.ok()) {
-    std::fprintf(stderr, "import: %s\n", report.status().message().c_str());
+  ImportReport registered;
+  double register_s = 0;
+  if (!reuse) {
+    std::fprintf(stderr, "simulating %d frames into %s\n", frames, capture.c_str());
+    if (auto s = sim::SimulateCapture(so); !s.ok()) {
+      std::fprintf(stderr, "simulate: %s\n", s.status().message().c_str());
+      return 1;
+    }
+    // Registration (the import without interpretation), its merged cloud.
+    auto t = Clock::now();
+    auto report = ImportCapture(capture.string(), io);
+    if (!report.ok()) {
+      std::fprintf(stderr, "import: %s\n", report.status().message().c_str());
+      return 1;
+    }
+    register_s = Since(t);
+    registered = std::move(*report);
+  }
+  auto kitchen = sim::GenerateKitchen(so.kitchen);
+  if (!kitchen.ok()) return 1;
+  auto cloud = ReadPointCloud((fs::path(io.out_dir) / "cloud.ply").string());
+  if (!cloud.ok()) {
+    std::fprintf(stderr, "mesh_figures: %s\n", cloud.status().message().c_str());
     return 1;
   }
-  const double register_s = Since(t);
-  auto cloud = ReadPointCloud((fs::path(io.out_dir) / "cloud.ply").string());
-  if (!cloud.ok()) return 1;
   auto cap = Capture::Open(capture.string());
-  if (!cap.ok()) return 1;
+  if (!cap.ok()) {
+    std::fprintf(stderr, "mesh_figures: %s\n", cap.status().message().c_str());
+    return 1;
+  }
+  if (reuse) {
+    // The earlier import's poses, one per view of the capture in its order.
+    const std::string traj = (fs::path(io.out_dir) / "trajectory.txt").string();
+    auto poses = ReadTumTrajectory(traj);
+    if (!poses.ok() || poses->size() != cap->size()) {
+      std::fprintf(stderr,
+                   "mesh_figures --reuse: %s does not hold one pose per view of %s (%s); run "
+                   "once without --reuse\n",
+                   traj.c_str(), capture.c_str(),
+                   poses.ok() ? (std::to_string(poses->size()) + " poses, " +
+                                 std::to_string(cap->size()) + " views")
+                                    .c_str()
+                              : poses.status().message().c_str());
+      return 1;
+    }
+    for (std::size_t i = 0; i < cap->size(); ++i) {
+      if (!cap->frames()[i].truth ||
+          std::abs((*poses)[i].timestamp - cap->frames()[i].timestamp) > 1e-3) {
+        std::fprintf(stderr, "mesh_figures --reuse: view %zu of %s has no truth or no pose\n", i,
+                     capture.c_str());
+        return 1;
+      }
+      registered.frames.push_back(cap->frames()[i]);
+      registered.poses.push_back((*poses)[i].pose);
+    }
+  }
+  const ImportReport* report = &registered;
   const std::size_t n = report->poses.size();
 
   // Map -> truth alignment: the mean of truth_i * estimate_i^-1 over the
@@ -369,7 +452,7 @@ int main(int argc, char** argv) {
   std::sort(pos_err.begin(), pos_err.end());
 
   // Views at the registered poses, with exposure changes; the truth they saw.
-  t = Clock::now();
+  auto t = Clock::now();
   std::vector<PosedImage> views;
   std::vector<Eigen::Vector3f> seen_truth;
   auto renderer = sim::SceneRenderer::Create(kitchen->primitives, kitchen->light);
@@ -451,8 +534,9 @@ int main(int argc, char** argv) {
   // own took a third of the smoke run).
   const int peer_depth = smoke ? depth : 9;
   t = Clock::now();
-  auto peer = smoke ? Result<TriangleMesh>(std::move(ours.untrimmed))
-                    : PoissonSurface(*cloud, peer_depth, 1.0f, 2);
+  auto peer = smoke      ? Result<TriangleMesh>(std::move(ours.untrimmed))
+              : peer_run ? PoissonSurface(*cloud, peer_depth, 1.0f, 2)
+                         : Result<TriangleMesh>(TriangleMesh{});
   const double peer_s = smoke ? ours.poisson_s : Since(t);
   if (!peer.ok()) return 1;
   const Accuracy a_peer = MeshToTruth(*peer, T_truth_map, kitchen->primitives);
@@ -461,16 +545,16 @@ int main(int argc, char** argv) {
 
   std::printf(
       "mesh figures: %zu frames %dx%d simulated kitchen (seed %llu), %zu merged points, "
-      "registration %.1f s (ATE %.1f mm; per view in the mean frame: rotation median %.2f max "
+      "registration %.1f s%s (ATE %.1f mm; per view in the mean frame: rotation median %.2f max "
       "%.2f deg, position median %.1f max %.1f mm), views loaded in %.1f s\n",
       n, cap->intrinsics().width, cap->intrinsics().height,
       static_cast<unsigned long long>(so.kitchen.seed), cloud->size(), register_s,
-      report->ate_rmse * 1000, rot_err[n / 2], rot_err.back(), pos_err[n / 2], pos_err.back(),
-      views_s);
+      reuse ? " (reused from an earlier run)" : "", report->ate_rmse * 1000, rot_err[n / 2],
+      rot_err.back(), pos_err[n / 2], pos_err.back(), views_s);
   const auto& o = ours;
   const auto& tp = at_truth;
   std::printf("%-34s %14s %14s %14s %14s\n", "figure", "ours", "ours undecim.", "ours, true pose",
-              ("PCL Poisson d" + std::to_string(peer_depth)).c_str());
+              peer_run ? ("PCL Poisson d" + std::to_string(peer_depth)).c_str() : "(peer not run)");
   std::printf("%-34s %14.2f %14s %14.2f %14.2f\n", "time, mesh stage (s)", o.stage_s, "-",
               tp.stage_s, peer_s);
   std::printf("%-34s %14.2f %14s %14.2f\n", "  poisson (s)", o.poisson_s, "", tp.poisson_s);
@@ -478,6 +562,13 @@ int main(int argc, char** argv) {
   std::printf("%-34s %14.2f %14s %14.2f\n", "  decimate (s)", o.decimate_s, "", tp.decimate_s);
   std::printf("%-34s %14.2f\n", "  texture (s)", o.texture_s);
   std::printf("%-34s %14.2f\n", "  export glb/obj/ply (s)", o.export_s);
+  std::printf("%-34s %14.2f %14s %14.2f\n", "CPU, mesh stage (s, all threads)", o.stage_cpu, "-",
+              tp.stage_cpu);
+  std::printf("%-34s %14.2f %14s %14.2f\n", "  poisson (s)", o.poisson_cpu, "", tp.poisson_cpu);
+  std::printf("%-34s %14.2f %14s %14.2f\n", "  trim (s)", o.trim_cpu, "", tp.trim_cpu);
+  std::printf("%-34s %14.2f %14s %14.2f\n", "  decimate (s)", o.decimate_cpu, "", tp.decimate_cpu);
+  std::printf("%-34s %14.2f\n", "  texture (s)", o.texture_cpu);
+  std::printf("%-34s %14.2f\n", "  export glb/obj/ply (s)", o.export_cpu);
   std::printf("%-34s %14.0f\n", "peak RSS, process so far (MB)", ours_peak);
   std::printf("%-34s %14zu %14zu %14zu %14zu\n", "input points", cloud->size(), cloud->size(),
               tp.input_points, cloud->size());
