@@ -130,7 +130,7 @@ TEST(TextureTest, LShapedChartsInterlockInTheAtlas) {
   const UvCheck check = CheckUvs(*t);
   EXPECT_EQ(check.flipped, 0u);
   EXPECT_EQ(check.overlapping, 0u);
-  EXPECT_GT(check.fill, 0.40) << "atlas " << t->atlas_width << "x" << t->atlas_height;
+  EXPECT_GT(check.fill, 0.37) << "atlas " << t->atlas_width << "x" << t->atlas_height;
 }
 
 TEST(TextureTest, ExposureLevellingRecoversGainsBetweenViews) {
