@@ -112,12 +112,13 @@ double MinAreaRectangleAngle(const std::vector<Eigen::Vector2d>& p) {
 }
 
 struct Chart {
-  Eigen::Vector3d normal;
-  Eigen::Vector3d axis_u, axis_v;  // orthographic map: s = x . axis_u, t = x . axis_v
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  // Orthographic map: s = x . axis_u, t = x . axis_v (set by the fit).
+  Eigen::Vector3d axis_u = Eigen::Vector3d::UnitX(), axis_v = Eigen::Vector3d::UnitY();
   std::vector<std::uint32_t> faces;
-  Eigen::Vector2d min2, max2;  // extent of the map (m)
-  int w = 0, h = 0;            // texels incl. padding
-  int x = 0, y = 0;            // atlas placement
+  Eigen::Vector2d min2 = Eigen::Vector2d::Zero(), max2 = Eigen::Vector2d::Zero();  // map extent (m)
+  int w = 0, h = 0;  // texels incl. padding
+  int x = 0, y = 0;  // atlas placement
 };
 
 // Turns a chart's map by 90 degrees (a proper rotation: no mirror). The new
