@@ -123,7 +123,9 @@ TEST(TextureTest, LShapedChartsInterlockInTheAtlas) {
   for (std::size_t i = 0; i < view.rgb.size(); ++i)
     view.rgb[i] = {static_cast<std::uint8_t>(100 + i % 50), 140, 160};
   TextureReport rep;
-  auto t = TextureMesh(m, {view}, {}, &rep);
+  TextureOptions opt;
+  opt.pack_by_outline = true;
+  auto t = TextureMesh(m, {view}, opt, &rep);
   ASSERT_TRUE(t.ok()) << t.status().message();
   EXPECT_EQ(rep.charts, 8u);
   EXPECT_EQ(rep.faces_without_view, 0u);

@@ -54,8 +54,10 @@ struct TextureOptions {
   double max_chart_angle_deg = 35.0;
   int padding = 2;  // texels around each chart
   // Pack charts by their outlines (a chart sinks into the skyline as far as
-  // its own lower outline allows) rather than by their rectangles.
-  bool pack_by_outline = true;
+  // its own lower outline allows) rather than by their rectangles. Off by
+  // default: on the 60-view kitchen it gained no fill (56.6% against 56.9%)
+  // and cost 2-3 s of the texture stage; it pays for interlocking shapes.
+  bool pack_by_outline = false;
   double max_view_angle_deg = 75.0;
   double depth_tolerance = 0.03;  // m: a face is visible where the view's depth agrees
   bool level_exposure = true;

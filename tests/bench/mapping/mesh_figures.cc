@@ -6,7 +6,7 @@
 // peer PCL Poisson depth 9 untrimmed on the same merged points, same run.
 //
 // Usage: mesh_figures [--frames N] [--work DIR] [--smoke] [--depth D] [--triangles N]
-//                     [--reuse] [--no-peer] [--cgal] [--rect-pack]
+//                     [--reuse] [--no-peer] [--cgal] [--outline-pack]
 //   --smoke: a 12-frame 320x240 capture, for ctest (figures are not goals then;
 //   the peer is our untrimmed Poisson at the smoke depth).
 //   --reuse: take DIR/capture and DIR/import (cloud.ply, trajectory.txt) of an
@@ -14,9 +14,9 @@
 //   most of a run's time and none of the mesh stage's), so that two builds of
 //   the mesh stage are compared on the same merged points and poses.
 //   --no-peer: leave the peer's Poisson out (a quicker run while tuning).
-//   --cgal, --rect-pack: CGAL's edge collapse instead of meshoptimizer's, the
-//   charts packed by their rectangles instead of their outlines (the previous
-//   stage, for a before/after in one binary).
+//   --cgal: CGAL's edge collapse instead of meshoptimizer's (the previous
+//   decimation, for a before/after in one binary); --outline-pack: the charts
+//   packed by their outlines instead of their rectangles (TextureOptions).
 // The views' colour is changed by a per-view exposure gain in [0.8, 1.2]
 // (deterministic) before texturing, so levelling has something to undo.
 #include <sys/resource.h>
@@ -47,8 +47,8 @@ using namespace somkb::mapping;  // NOLINT
 
 namespace {
 
-// --cgal, --rect-pack: the previous decimation and atlas packing, to compare.
-bool g_cgal = false, g_rect_pack = false;
+// --cgal, --outline-pack: the other decimation and atlas packing, to compare.
+bool g_cgal = false, g_outline_pack = false;
 
 using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point t) {
@@ -274,7 +274,7 @@ bool RunOurs(const PointSet& cloud,
     t = Clock::now();
     c = CpuSeconds();
     TextureOptions topt;
-    topt.pack_by_outline = !g_rect_pack;
+    if (g_outline_pack) topt.pack_by_outline = true;
     auto textured = TextureMesh(r.mesh, views, topt, &r.trep);
     if (!textured.ok()) {
       std::fprintf(stderr, "texture: %s\n", textured.status().message().c_str());
@@ -332,13 +332,13 @@ int main(int argc, char** argv) {
       peer_run = false;
     else if (a == "--cgal")
       g_cgal = true;
-    else if (a == "--rect-pack")
-      g_rect_pack = true;
+    else if (a == "--outline-pack")
+      g_outline_pack = true;
     else {
       std::fprintf(
           stderr,
           "usage: mesh_figures [--frames N] [--work DIR] [--depth D] [--triangles N] [--smoke] "
-          "[--reuse] [--no-peer] [--cgal] [--rect-pack]\n");
+          "[--reuse] [--no-peer] [--cgal] [--outline-pack]\n");
       return 2;
     }
   }
