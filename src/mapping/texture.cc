@@ -13,6 +13,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
@@ -202,6 +203,35 @@ int Skyline(const std::vector<Chart>& charts,
 // Packs the charts into the smallest atlas (by area) of a few widths near
 // the square root of their total area; false when none fits within
 // max_size in both directions.
+// Packs at a few atlas widths around the square root of the area to place
+// and keeps the smallest atlas: `pack(width, placed)` returns the height.
+template <typename P, typename PackFn>
+bool BestAtlasWidth(std::initializer_list<double> factors,
+                    double area_to_place,
+                    int widest,
+                    int max_size,
+                    PackFn pack,
+                    std::vector<P>& best,
+                    int& atlas_w,
+                    int& atlas_h) {
+  double best_area = std::numeric_limits<double>::infinity();
+  std::vector<P> placed;
+  for (double f : factors) {
+    const int width = std::min(
+        max_size, std::max(widest, static_cast<int>(std::ceil(std::sqrt(area_to_place) * f))));
+    const int height = pack(width, placed);
+    if (height > max_size) continue;
+    const double area = static_cast<double>(width) * height;
+    if (area < best_area) {
+      best_area = area;
+      best = placed;
+      atlas_w = width;
+      atlas_h = height;
+    }
+  }
+  return !best.empty();
+}
+
 bool Pack(std::vector<Chart>& charts,
           double texel,
           int padding,
@@ -222,22 +252,14 @@ bool Pack(std::vector<Chart>& charts,
     total += static_cast<double>(c.w) * c.h;
     widest = std::max(widest, c.h);  // either orientation may be chosen
   }
-  double best_area = std::numeric_limits<double>::infinity();
-  std::vector<Placement> placed, best;
-  for (double f : {1.0, 1.03, 1.07, 1.12, 1.2, 1.35}) {
-    const int width =
-        std::min(max_size, std::max(widest, static_cast<int>(std::ceil(std::sqrt(total) * f))));
-    const int height = Skyline(charts, order, width, placed);
-    if (height > max_size) continue;
-    const double area = static_cast<double>(width) * height;
-    if (area < best_area) {
-      best_area = area;
-      best = placed;
-      atlas_w = width;
-      atlas_h = height;
-    }
-  }
-  if (best.empty()) return false;
+  std::vector<Placement> best;
+  if (!BestAtlasWidth<Placement>(
+          {1.0, 1.03, 1.07, 1.12, 1.2, 1.35}, total, widest, max_size,
+          [&](int width, std::vector<Placement>& placed) {
+            return Skyline(charts, order, width, placed);
+          },
+          best, atlas_w, atlas_h))
+    return false;
   for (std::size_t i = 0; i < charts.size(); ++i) {
     if (best[i].turned) RotateChart(charts[i], texel, padding);
     charts[i].x = best[i].x;
@@ -368,22 +390,14 @@ bool PackByProfiles(std::vector<Chart>& charts,
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     return size[a] > size[b] || (size[a] == size[b] && a < b);
   });
-  double best_area = std::numeric_limits<double>::infinity();
-  std::vector<ProfilePlacement> placed, best;
-  for (double f : {1.0, 1.1, 1.25}) {
-    const int width =
-        std::min(max_size, std::max(widest, static_cast<int>(std::ceil(std::sqrt(owned) * f))));
-    const int height = ProfileSkyline(profiles, order, width, placed);
-    if (height > max_size) continue;
-    const double area = static_cast<double>(width) * height;
-    if (area < best_area) {
-      best_area = area;
-      best = placed;
-      atlas_w = width;
-      atlas_h = height;
-    }
-  }
-  if (best.empty()) return false;
+  std::vector<ProfilePlacement> best;
+  if (!BestAtlasWidth<ProfilePlacement>(
+          {1.0, 1.1, 1.25}, owned, widest, max_size,
+          [&](int width, std::vector<ProfilePlacement>& placed) {
+            return ProfileSkyline(profiles, order, width, placed);
+          },
+          best, atlas_w, atlas_h))
+    return false;
   for (std::size_t i = 0; i < charts.size(); ++i) {
     for (int t = 0; t < best[i].turns; ++t) RotateChart(charts[i], texel, padding);
     charts[i].x = best[i].x;
